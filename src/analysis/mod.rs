@@ -1,0 +1,4 @@
+//! Analyses: what a user asks for, built on the integrators (and later the
+//! ensemble engine). Nothing here imports wgpu.
+
+pub mod simulate;

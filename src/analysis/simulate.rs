@@ -1,0 +1,124 @@
+//! One trajectory of the vehicle: transient periods skipped, then a row every K
+//! steps and at every period end, by RK4 on the period grid or the adaptive
+//! reference on the same output times.
+
+use crate::integrate::dopri5::AdaptiveError;
+use crate::integrate::{rk4_period, Dopri5, StepGrid, Tolerances};
+use crate::model::{State, Vehicle};
+
+/// Which integrator produces the trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    Rk4,
+    Adaptive,
+}
+
+/// Everything `simulate` needs, already validated.
+#[derive(Debug, Clone)]
+pub struct SimulateRequest {
+    pub vehicle: Vehicle,
+    pub grid: StepGrid,
+    pub transient: u32,
+    pub periods: u32,
+    pub every: u32,
+    pub initial: State,
+    pub method: Method,
+}
+
+/// Output rows: times and states.
+#[derive(Debug, Clone, Default)]
+pub struct Trajectory {
+    pub t: Vec<f64>,
+    pub states: Vec<State>,
+}
+
+/// Why a simulation ended early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulateError {
+    #[error("the state became non-finite (NaN or infinite) by t = {t} s; try a smaller --dt-max or gentler parameters")]
+    NonFinite { t: f64 },
+    #[error("adaptive integrator: {0}")]
+    Adaptive(#[from] AdaptiveError),
+}
+
+impl SimulateRequest {
+    /// Whether step `k` (1..=n) of a recorded period is written.
+    fn records(&self, period_in_record: u32, k: u32) -> bool {
+        let n = self.grid.steps_per_period as u64;
+        let g = period_in_record as u64 * n + k as u64;
+        g % self.every as u64 == 0 || k == self.grid.steps_per_period
+    }
+
+    /// Absolute time of step `k` of period `p` (counted from t = 0).
+    fn time(&self, p: u32, k: u32) -> f64 {
+        p as f64 * self.grid.period + k as f64 * self.grid.dt
+    }
+
+    /// Runs the simulation.
+    pub fn run(&self) -> Result<Trajectory, SimulateError> {
+        match self.method {
+            Method::Rk4 => self.run_rk4(),
+            Method::Adaptive => self.run_adaptive(),
+        }
+    }
+
+    fn run_rk4(&self) -> Result<Trajectory, SimulateError> {
+        let mut y = self.initial;
+        for p in 0..self.transient {
+            rk4_period(&self.vehicle, &self.grid, &mut y, |_, _| {});
+            check_finite(&y, self.time(p + 1, 0))?;
+        }
+        let mut out = Trajectory::default();
+        out.push(self.time(self.transient, 0), &y);
+        for r in 0..self.periods {
+            let p = self.transient + r;
+            rk4_period(&self.vehicle, &self.grid, &mut y, |k, y| {
+                if self.records(r, k) {
+                    out.push(self.time(p, k), y);
+                }
+            });
+            check_finite(&y, self.time(p + 1, 0))?;
+        }
+        Ok(out)
+    }
+
+    fn run_adaptive(&self) -> Result<Trajectory, SimulateError> {
+        let mut solver = Dopri5::new(Tolerances::REFERENCE);
+        let mut y = self.initial;
+        let mut t = 0.0;
+        if self.transient > 0 {
+            t = self.time(self.transient, 0);
+            solver.integrate(&self.vehicle, 0.0, t, &mut y)?;
+        }
+        let mut out = Trajectory::default();
+        out.push(t, &y);
+        for r in 0..self.periods {
+            let p = self.transient + r;
+            for k in 1..=self.grid.steps_per_period {
+                if self.records(r, k) {
+                    let next = self.time(p, k);
+                    solver.integrate(&self.vehicle, t, next, &mut y)?;
+                    check_finite(&y, next)?;
+                    t = next;
+                    out.push(t, &y);
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+impl Trajectory {
+    fn push(&mut self, t: f64, y: &State) {
+        self.t.push(t);
+        self.states.push(*y);
+    }
+}
+
+fn check_finite(y: &State, t: f64) -> Result<(), SimulateError> {
+    if y.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(SimulateError::NonFinite { t })
+    }
+}

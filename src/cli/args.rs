@@ -1,0 +1,80 @@
+//! Raw command-line arguments as clap parses them. Nothing here is validated
+//! beyond its type; [`super::settings`] turns these into checked requests.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "fullcar",
+    version,
+    about = "Nonlinear 7-DOF full-vehicle model: trajectories, ensembles and the paper's analyses",
+    propagate_version = true
+)]
+pub struct Cli {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Options every command accepts, before or after the command name.
+#[derive(Debug, Args, Clone)]
+pub struct CommonArgs {
+    /// TOML file of parameter assignments (any subset of the keys of `fullcar params`)
+    #[arg(long, global = true, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Override one parameter, e.g. --set d_n=1.2 (repeatable; later wins, and wins over --config)
+    #[arg(long = "set", global = true, value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    pub sets: Vec<String>,
+    /// Largest RK4 step in seconds
+    #[arg(long, global = true, default_value_t = 1e-3, allow_negative_numbers = true)]
+    pub dt_max: f64,
+    /// Fewest RK4 steps per forcing period
+    #[arg(long, global = true, default_value_t = 100)]
+    pub min_steps: u32,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Integrate one vehicle and write its trajectory as CSV (and optionally a PNG)
+    Simulate(SimulateArgs),
+    /// Print the effective parameter table: key, value, unit, meaning
+    Params,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Fixed-step RK4 with a whole number of steps per period
+    Rk4,
+    /// Adaptive Dormand-Prince 5(4) at rtol 1e-12 (the reference)
+    Adaptive,
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
+    #[arg(long, allow_negative_numbers = true)]
+    pub frequency: Option<f64>,
+    /// Forcing periods to record
+    #[arg(long, default_value_t = 50)]
+    pub periods: u32,
+    /// Forcing periods to integrate before recording
+    #[arg(long, default_value_t = 0)]
+    pub transient: u32,
+    /// Write a row every K steps (every period end is always written)
+    #[arg(long, default_value_t = 1)]
+    pub every: u32,
+    /// Initial state entry by column name, e.g. --initial z_s=0.01 (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Integrator
+    #[arg(long, value_enum, default_value_t = MethodArg::Rk4)]
+    pub method: MethodArg,
+    /// CSV file to write
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// PNG figure of the seven displacements against time
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+}

@@ -1,0 +1,23 @@
+//! `fullcar params`: the effective parameter table after config and overrides.
+
+use crate::cli::args::CommonArgs;
+use crate::cli::settings::effective_params;
+use anyhow::Result;
+use std::io::Write;
+
+pub fn run(common: &CommonArgs) -> Result<()> {
+    let params = effective_params(common)?;
+    let rows = params.rows();
+    let width = |f: fn(&(&str, String, &str, &str)) -> usize| rows.iter().map(f).max().unwrap_or(0);
+    let (wk, wv, wu) = (
+        width(|r| r.0.len()).max(3),
+        width(|r| r.1.len()).max(5),
+        width(|r| r.2.len()).max(4),
+    );
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{:wk$}  {:>wv$}  {:wu$}  meaning", "key", "value", "unit")?;
+    for (key, value, unit, meaning) in rows {
+        writeln!(out, "{key:wk$}  {value:>wv$}  {unit:wu$}  {meaning}")?;
+    }
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! Second layer of the CLI: raw arguments validated into real objects — the
+//! effective parameter set, the step grid, initial states — with messages that
+//! name the offending value.
+
+use super::args::CommonArgs;
+use crate::integrate::StepGrid;
+use crate::model::config::{apply_override, load_config};
+use crate::model::state::state_index;
+use crate::model::{Params, State, STATE_LEN};
+use anyhow::{bail, Context, Result};
+use std::path::Path;
+
+/// Defaults, then the config file, then each `--set` in order.
+pub fn effective_params(common: &CommonArgs) -> Result<Params> {
+    let mut params = Params::default();
+    if let Some(path) = &common.config {
+        load_config(path, &mut params)?;
+    }
+    for text in &common.sets {
+        apply_override(text, &mut params)?;
+    }
+    params.validate()?;
+    Ok(params)
+}
+
+/// The step grid at `frequency` from `--dt-max` and `--min-steps`.
+pub fn step_grid(common: &CommonArgs, frequency: f64) -> Result<StepGrid> {
+    Ok(StepGrid::new(frequency, common.dt_max, common.min_steps)?)
+}
+
+/// A state at rest with the entries named by `--initial NAME=VALUE` set.
+pub fn initial_state(assignments: &[String]) -> Result<State> {
+    let mut y = [0.0; STATE_LEN];
+    for text in assignments {
+        let (name, value) = text
+            .split_once('=')
+            .with_context(|| format!("--initial `{text}` is not of the form NAME=VALUE"))?;
+        let name = name.trim();
+        let index = state_index(name).map_err(|near| {
+            let hint = near
+                .map(|n| format!(" (did you mean `{n}`?)"))
+                .unwrap_or_default();
+            anyhow::anyhow!("--initial: unknown state name `{name}`{hint}; names are those of the CSV columns, e.g. z_s, phi_dot")
+        })?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .with_context(|| format!("--initial {name} = `{}` is not a finite number", value.trim()))?;
+        y[index] = v;
+    }
+    Ok(y)
+}
+
+/// Refuses an output path whose extension is not `ext`.
+pub fn require_extension(path: &Path, flag: &str, ext: &str) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case(ext) => Ok(()),
+        _ => bail!("{flag} {} must end in .{ext}", path.display()),
+    }
+}
+
+/// Refuses a count that must be at least 1.
+pub fn require_positive(flag: &str, value: u32) -> Result<()> {
+    if value == 0 {
+        bail!("{flag} = 0 must be at least 1");
+    }
+    Ok(())
+}

@@ -1,0 +1,312 @@
+//! The parameter table of MODEL.md — the one place that names every key, its
+//! default, unit, meaning and validation rule. CLI, config files, CSV headers and
+//! `fullcar params` all read it.
+
+use std::fmt;
+
+/// What a parameter's value must satisfy (MODEL.md, "Physical validation").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// finite and > 0
+    Positive,
+    /// finite and ≥ 0
+    NonNegative,
+    /// finite
+    Finite,
+}
+
+impl Rule {
+    /// Whether `v` satisfies the rule.
+    pub fn admits(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Rule::Positive => v > 0.0,
+                Rule::NonNegative => v >= 0.0,
+                Rule::Finite => true,
+            }
+    }
+}
+
+impl fmt::Display for Rule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Rule::Positive => "must be finite and > 0",
+            Rule::NonNegative => "must be finite and >= 0",
+            Rule::Finite => "must be finite",
+        })
+    }
+}
+
+/// One row of the parameter table.
+#[derive(Debug, Clone, Copy)]
+pub struct ParamSpec {
+    pub key: &'static str,
+    pub default: f64,
+    pub unit: &'static str,
+    pub rule: Rule,
+    pub meaning: &'static str,
+}
+
+/// How the tire acts on the wheel (MODEL.md, "Extension").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TireContact {
+    /// The paper's model: the tire spring pushes and pulls.
+    #[default]
+    Bilateral,
+    /// The tire force is clamped so it never pulls the wheel down.
+    Unilateral,
+}
+
+impl TireContact {
+    pub const KEY: &'static str = "tire_contact";
+    pub const CHOICES: [&'static str; 2] = ["bilateral", "unilateral"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            TireContact::Bilateral => "bilateral",
+            TireContact::Unilateral => "unilateral",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "bilateral" => Some(TireContact::Bilateral),
+            "unilateral" => Some(TireContact::Unilateral),
+            _ => None,
+        }
+    }
+}
+
+macro_rules! param_table {
+    ($( $key:ident = $default:expr, $unit:literal, $rule:ident, $meaning:literal; )*) => {
+        /// Every numeric parameter of the model and its road input, by MODEL.md key.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Params {
+            $(#[doc = $meaning] pub $key: f64,)*
+            /// Tire contact law.
+            pub tire_contact: TireContact,
+        }
+
+        /// The numeric keys in table order.
+        pub const TABLE: &[ParamSpec] = &[
+            $(ParamSpec { key: stringify!($key), default: $default, unit: $unit,
+                          rule: Rule::$rule, meaning: $meaning },)*
+        ];
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params { $($key: $default,)* tire_contact: TireContact::Bilateral }
+            }
+        }
+
+        impl Params {
+            /// The value of a numeric key.
+            pub fn get(&self, key: &str) -> Option<f64> {
+                match key { $(stringify!($key) => Some(self.$key),)* _ => None }
+            }
+
+            fn slot(&mut self, key: &str) -> Option<&mut f64> {
+                match key { $(stringify!($key) => Some(&mut self.$key),)* _ => None }
+            }
+        }
+    };
+}
+
+param_table! {
+    m_s = 1500.0, "kg", Positive, "sprung mass";
+    i_phi = 460.0, "kg m^2", Positive, "roll moment of inertia";
+    i_theta = 2160.0, "kg m^2", Positive, "pitch moment of inertia";
+    m_uf = 59.0, "kg", Positive, "each front unsprung mass";
+    m_ur = 59.0, "kg", Positive, "each rear unsprung mass";
+    k_sf = 35000.0, "N/m", Positive, "front suspension spring (stiffness at 1 cm)";
+    k_sr = 38000.0, "N/m", Positive, "rear suspension spring";
+    n_sf = 1.5, "-", Positive, "front suspension spring exponent";
+    n_sr = 1.5, "-", Positive, "rear suspension spring exponent";
+    c_suf = 1000.0, "N s/m", NonNegative, "front damper, extension (tension)";
+    c_sdf = 720.0, "N s/m", NonNegative, "front damper, compression";
+    c_sur = 1000.0, "N s/m", NonNegative, "rear damper, extension";
+    c_sdr = 720.0, "N s/m", NonNegative, "rear damper, compression";
+    k_usf = 190000.0, "N/m", Positive, "front tire spring (at 1 cm)";
+    k_usr = 190000.0, "N/m", Positive, "rear tire spring";
+    n_usf = 1.25, "-", Positive, "front tire spring exponent";
+    n_usr = 1.25, "-", Positive, "rear tire spring exponent";
+    c_usf = 10.0, "N s/m", NonNegative, "front tire damping";
+    c_usr = 10.0, "N s/m", NonNegative, "rear tire damping";
+    a = 1.4, "m", Positive, "centre of gravity to front axle";
+    b = 1.7, "m", Positive, "centre of gravity to rear axle";
+    s = 1.5, "m", Positive, "track width (left to right wheel)";
+    g = 9.81, "m/s^2", Positive, "gravity";
+    d_n = 1.0, "-", NonNegative, "damping scale: multiplies all six damping coefficients";
+    amplitude = 0.08, "m", NonNegative, "road amplitude";
+    frequency = 3.4, "Hz", Positive, "road frequency; omega = 2 pi f";
+    alpha = 58.0, "deg", Finite, "front-to-rear phase delay";
+    beta = 9.0, "deg", Finite, "right-to-left phase delay";
+}
+
+/// A value a parameter key was given, as read from a file or the command line.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Number(f64),
+    Text(String),
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Number(v) => write!(f, "{v}"),
+            Value::Text(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+/// Why a parameter assignment or a parameter set was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    #[error("unknown parameter key `{key}`{}", suggestion_text(.suggestion))]
+    UnknownKey {
+        key: String,
+        suggestion: Option<&'static str>,
+    },
+    #[error("parameter `{key}` = {value} {rule}")]
+    Invalid {
+        key: &'static str,
+        value: f64,
+        rule: Rule,
+    },
+    #[error("parameter `{key}` = {value} is not a number")]
+    NotANumber { key: &'static str, value: String },
+    #[error("parameter `tire_contact` = {value} must be one of \"bilateral\", \"unilateral\"")]
+    BadChoice { value: String },
+}
+
+fn suggestion_text(s: &Option<&'static str>) -> String {
+    s.map(|k| format!(" (did you mean `{k}`?)")).unwrap_or_default()
+}
+
+/// The valid key closest to `key`, if any is close enough to be a likely typo.
+pub fn nearest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (strsim::jaro_winkler(key, c), c))
+        .filter(|(score, _)| *score > 0.75)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c)
+}
+
+/// Every key a config file or `--set` accepts.
+pub fn all_keys() -> impl Iterator<Item = &'static str> {
+    TABLE
+        .iter()
+        .map(|s| s.key)
+        .chain(std::iter::once(TireContact::KEY))
+}
+
+fn spec(key: &str) -> Option<&'static ParamSpec> {
+    TABLE.iter().find(|s| s.key == key)
+}
+
+impl Params {
+    /// Assigns one key; the value is checked against the key's rule.
+    pub fn set(&mut self, key: &str, value: &Value) -> Result<(), ParamError> {
+        if key == TireContact::KEY {
+            let text = match value {
+                Value::Text(s) => s.clone(),
+                Value::Number(v) => v.to_string(),
+            };
+            self.tire_contact =
+                TireContact::parse(&text).ok_or(ParamError::BadChoice { value: text })?;
+            return Ok(());
+        }
+        let spec = spec(key).ok_or_else(|| ParamError::UnknownKey {
+            key: key.to_string(),
+            suggestion: nearest(key, all_keys()),
+        })?;
+        let v = match value {
+            Value::Number(v) => *v,
+            Value::Text(s) => s.trim().parse::<f64>().map_err(|_| ParamError::NotANumber {
+                key: spec.key,
+                value: s.clone(),
+            })?,
+        };
+        if !spec.rule.admits(v) {
+            return Err(ParamError::Invalid {
+                key: spec.key,
+                value: v,
+                rule: spec.rule,
+            });
+        }
+        *self.slot(key).expect("key from TABLE") = v;
+        Ok(())
+    }
+
+    /// Checks every key against its rule (for sets built in code).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for spec in TABLE {
+            let v = self.get(spec.key).expect("key from TABLE");
+            if !spec.rule.admits(v) {
+                return Err(ParamError::Invalid {
+                    key: spec.key,
+                    value: v,
+                    rule: spec.rule,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Forcing period T = 1/f in seconds.
+    pub fn period(&self) -> f64 {
+        1.0 / self.frequency
+    }
+
+    /// `(key, value, unit, meaning)` for every key, in table order, tire contact last.
+    pub fn rows(&self) -> Vec<(&'static str, String, &'static str, &'static str)> {
+        let mut rows: Vec<_> = TABLE
+            .iter()
+            .map(|s| (s.key, fmt_value(self.get(s.key).unwrap()), s.unit, s.meaning))
+            .collect();
+        rows.push((
+            TireContact::KEY,
+            self.tire_contact.name().to_string(),
+            "-",
+            "tire contact law: bilateral (paper) or unilateral (no pull)",
+        ));
+        rows
+    }
+}
+
+fn fmt_value(v: f64) -> String {
+    format!("{v}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_defaults_are_valid_and_complete() {
+        assert_eq!(TABLE.len(), 28);
+        Params::default().validate().unwrap();
+        assert_eq!(Params::default().get("k_usf"), Some(190000.0));
+    }
+
+    #[test]
+    fn typo_suggests_nearest_key() {
+        let err = Params::default()
+            .set("dn", &Value::Number(1.0))
+            .unwrap_err();
+        assert!(err.to_string().contains("did you mean `d_n`"), "{err}");
+    }
+
+    #[test]
+    fn rule_names_key_value_and_rule() {
+        let err = Params::default()
+            .set("m_s", &Value::Number(-3.0))
+            .unwrap_err();
+        assert_eq!(err.to_string(), "parameter `m_s` = -3 must be finite and > 0");
+        let err = Params::default()
+            .set("d_n", &Value::Text("nan".into()))
+            .unwrap_err();
+        assert!(err.to_string().contains("d_n"), "{err}");
+    }
+}

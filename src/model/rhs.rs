@@ -1,0 +1,204 @@
+//! The f64 right-hand side of MODEL.md's equations of motion. Everything that
+//! depends only on the parameters is computed once in [`Vehicle::new`]; the
+//! WGSL twin in `shaders/model.wgsl` follows this file line by line.
+
+use super::params::{Params, TireContact};
+use super::state::{State, DOF};
+use crate::integrate::Ode;
+use std::f64::consts::PI;
+
+/// Corner order everywhere: front-left, front-right, rear-left, rear-right.
+pub const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+
+/// `sgn(d)·|d|^n` with exact fast paths for the exponents the model uses.
+#[inline(always)]
+pub fn signed_pow(d: f64, n: f64) -> f64 {
+    if n == 1.5 {
+        d * d.abs().sqrt()
+    } else if n == 1.25 {
+        d * d.abs().sqrt().sqrt()
+    } else if n == 1.0 {
+        d
+    } else {
+        d.signum() * d.abs().powf(n)
+    }
+}
+
+/// The parameter set with every parameter-only quantity precomputed: per-corner
+/// spring factors 100^(n-1)·k, static deflections, damping times D_N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vehicle {
+    pub params: Params,
+    /// Lateral lever of each corner: +s/2 on the left, −s/2 on the right.
+    pub lat: [f64; 4],
+    /// Longitudinal lever: −a at the front, +b at the rear.
+    pub lon: [f64; 4],
+    /// Suspension spring 100^(n−1)·k, exponent n, static deflection δ.
+    pub ks: [f64; 4],
+    pub ns: [f64; 4],
+    pub delta_s: [f64; 4],
+    /// Damping D_N·c in extension and in compression.
+    pub c_ext: [f64; 4],
+    pub c_comp: [f64; 4],
+    /// Tire spring 100^(n−1)·k, exponent, static deflection, damping D_N·c.
+    pub kt: [f64; 4],
+    pub nt: [f64; 4],
+    pub delta_t: [f64; 4],
+    pub ct: [f64; 4],
+    /// Unsprung mass of each corner.
+    pub mu: [f64; 4],
+    /// Road: amplitude A, angular frequency ω, and cos/sin of each corner's phase offset.
+    pub amp: f64,
+    pub omega: f64,
+    pub road_cos: [f64; 4],
+    pub road_sin: [f64; 4],
+    pub unilateral: bool,
+}
+
+fn static_deflection(weight: f64, k_eff: f64, n: f64) -> f64 {
+    (weight / k_eff).powf(1.0 / n)
+}
+
+impl Vehicle {
+    /// Precomputes everything the right-hand side needs from a parameter set.
+    pub fn new(p: &Params) -> Vehicle {
+        let front_share = p.m_s * p.b / (2.0 * (p.a + p.b));
+        let rear_share = p.m_s * p.a / (2.0 * (p.a + p.b));
+        let ksf = 100f64.powf(p.n_sf - 1.0) * p.k_sf;
+        let ksr = 100f64.powf(p.n_sr - 1.0) * p.k_sr;
+        let ktf = 100f64.powf(p.n_usf - 1.0) * p.k_usf;
+        let ktr = 100f64.powf(p.n_usr - 1.0) * p.k_usr;
+        let dsf = static_deflection(front_share * p.g, ksf, p.n_sf);
+        let dsr = static_deflection(rear_share * p.g, ksr, p.n_sr);
+        let dtf = static_deflection(p.g * (front_share + p.m_uf), ktf, p.n_usf);
+        let dtr = static_deflection(p.g * (rear_share + p.m_ur), ktr, p.n_usr);
+        let (alpha, beta) = (p.alpha.to_radians(), p.beta.to_radians());
+        // r_fl = A sin(ωt+β), r_fr = A sin(ωt), r_rl = A sin(ωt+α+β), r_rr = A sin(ωt+α)
+        let offsets = [beta, 0.0, alpha + beta, alpha];
+        let h = p.s / 2.0;
+        let fr = |f: f64, r: f64| [f, f, r, r];
+        Vehicle {
+            params: *p,
+            lat: [h, -h, h, -h],
+            lon: [-p.a, -p.a, p.b, p.b],
+            ks: fr(ksf, ksr),
+            ns: fr(p.n_sf, p.n_sr),
+            delta_s: fr(dsf, dsr),
+            c_ext: fr(p.d_n * p.c_suf, p.d_n * p.c_sur),
+            c_comp: fr(p.d_n * p.c_sdf, p.d_n * p.c_sdr),
+            kt: fr(ktf, ktr),
+            nt: fr(p.n_usf, p.n_usr),
+            delta_t: fr(dtf, dtr),
+            ct: fr(p.d_n * p.c_usf, p.d_n * p.c_usr),
+            mu: fr(p.m_uf, p.m_ur),
+            amp: p.amplitude,
+            omega: 2.0 * PI * p.frequency,
+            road_cos: offsets.map(f64::cos),
+            road_sin: offsets.map(f64::sin),
+            unilateral: p.tire_contact == TireContact::Unilateral,
+        }
+    }
+
+    /// Suspension deflection Δ and its rate for every corner.
+    #[inline(always)]
+    pub fn deflections(&self, y: &State) -> ([f64; 4], [f64; 4]) {
+        let (sin_phi, cos_phi) = y[1].sin_cos();
+        let (sin_theta, cos_theta) = y[2].sin_cos();
+        let mut d = [0.0; 4];
+        let mut d_dot = [0.0; 4];
+        for c in 0..4 {
+            d[c] = self.lat[c] * sin_phi + self.lon[c] * sin_theta + y[0] - y[3 + c];
+            d_dot[c] = self.lat[c] * cos_phi * y[8] + self.lon[c] * cos_theta * y[9] + y[7]
+                - y[10 + c];
+        }
+        (d, d_dot)
+    }
+
+    /// Suspension forces F (positive pulls body down, wheel up).
+    #[inline(always)]
+    pub fn suspension_forces(&self, y: &State) -> [f64; 4] {
+        let (d, d_dot) = self.deflections(y);
+        let mut f = [0.0; 4];
+        for c in 0..4 {
+            let damping = if d_dot[c] >= 0.0 {
+                self.c_ext[c]
+            } else {
+                self.c_comp[c]
+            };
+            f[c] = self.ks[c] * signed_pow(d[c] - self.delta_s[c], self.ns[c]) + damping * d_dot[c];
+        }
+        f
+    }
+
+    /// Road displacement and rate under each wheel at time `t`.
+    #[inline(always)]
+    pub fn road(&self, t: f64) -> ([f64; 4], [f64; 4]) {
+        let (s0, c0) = (self.omega * t).sin_cos();
+        let mut r = [0.0; 4];
+        let mut r_dot = [0.0; 4];
+        for c in 0..4 {
+            r[c] = self.amp * (s0 * self.road_cos[c] + c0 * self.road_sin[c]);
+            r_dot[c] = self.amp * self.omega * (c0 * self.road_cos[c] - s0 * self.road_sin[c]);
+        }
+        (r, r_dot)
+    }
+
+    /// Tire forces T (positive pulls the wheel down) at time `t`.
+    #[inline(always)]
+    pub fn tire_forces(&self, t: f64, y: &State) -> [f64; 4] {
+        let (r, r_dot) = self.road(t);
+        let mut tf = [0.0; 4];
+        for c in 0..4 {
+            let spring = self.kt[c] * signed_pow(y[3 + c] - r[c] - self.delta_t[c], self.nt[c]);
+            let force = spring + self.ct[c] * (y[10 + c] - r_dot[c]);
+            tf[c] = if self.unilateral { force.min(0.0) } else { force };
+        }
+        tf
+    }
+
+    /// The state derivative: MODEL.md's equations of motion.
+    #[inline(always)]
+    pub fn derivative(&self, t: f64, y: &State, dy: &mut State) {
+        let p = &self.params;
+        let f = self.suspension_forces(y);
+        let tf = self.tire_forces(t, y);
+        let half_s = 0.5 * p.s;
+        dy[..DOF].copy_from_slice(&y[DOF..]);
+        dy[7] = -(f[0] + f[1] + f[2] + f[3]) / p.m_s - p.g;
+        dy[8] = half_s * y[1].cos() * ((-f[0] + f[1]) + (-f[2] + f[3])) / p.i_phi;
+        dy[9] = y[2].cos() * (p.a * (f[0] + f[1]) - p.b * (f[2] + f[3])) / p.i_theta;
+        for c in 0..4 {
+            dy[10 + c] = (f[c] - tf[c]) / self.mu[c] - p.g;
+        }
+    }
+}
+
+impl Ode<14> for Vehicle {
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &State, dy: &mut State) {
+        self.derivative(t, y, dy)
+    }
+}
+
+impl Vehicle {
+    /// Total mechanical energy relative to static equilibrium: kinetic energy,
+    /// spring potentials and gravity (exact invariant when damping and A are 0).
+    pub fn energy(&self, y: &State) -> f64 {
+        let p = &self.params;
+        let mut kinetic = p.m_s * y[7] * y[7] + p.i_phi * y[8] * y[8] + p.i_theta * y[9] * y[9];
+        for c in 0..4 {
+            kinetic += self.mu[c] * y[10 + c] * y[10 + c];
+        }
+        let potential_of = |k: f64, n: f64, d: f64| k * d.abs().powf(n + 1.0) / (n + 1.0);
+        let (d, _) = self.deflections(y);
+        let mut potential = p.m_s * p.g * y[0];
+        for c in 0..4 {
+            potential += potential_of(self.ks[c], self.ns[c], d[c] - self.delta_s[c])
+                - potential_of(self.ks[c], self.ns[c], -self.delta_s[c]);
+            potential += potential_of(self.kt[c], self.nt[c], y[3 + c] - self.delta_t[c])
+                - potential_of(self.kt[c], self.nt[c], -self.delta_t[c]);
+            potential += self.mu[c] * p.g * y[3 + c];
+        }
+        0.5 * kinetic + potential
+    }
+}
