@@ -46,7 +46,7 @@ impl SimulateRequest {
     fn records(&self, period_in_record: u32, k: u32) -> bool {
         let n = self.grid.steps_per_period as u64;
         let g = period_in_record as u64 * n + k as u64;
-        g % self.every as u64 == 0 || k == self.grid.steps_per_period
+        g.is_multiple_of(self.every as u64) || k == self.grid.steps_per_period
     }
 
     /// Absolute time of step `k` of period `p` (counted from t = 0).

@@ -25,10 +25,20 @@ pub struct CommonArgs {
     #[arg(long, global = true, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Override one parameter, e.g. --set d_n=1.2 (repeatable; later wins, and wins over --config)
-    #[arg(long = "set", global = true, value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    #[arg(
+        long = "set",
+        global = true,
+        value_name = "KEY=VALUE",
+        allow_hyphen_values = true
+    )]
     pub sets: Vec<String>,
     /// Largest RK4 step in seconds
-    #[arg(long, global = true, default_value_t = 1e-3, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        global = true,
+        default_value_t = 1e-3,
+        allow_negative_numbers = true
+    )]
     pub dt_max: f64,
     /// Fewest RK4 steps per forcing period
     #[arg(long, global = true, default_value_t = 100)]

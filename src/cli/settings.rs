@@ -47,7 +47,12 @@ pub fn initial_state(assignments: &[String]) -> Result<State> {
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite())
-            .with_context(|| format!("--initial {name} = `{}` is not a finite number", value.trim()))?;
+            .with_context(|| {
+                format!(
+                    "--initial {name} = `{}` is not a finite number",
+                    value.trim()
+                )
+            })?;
         y[index] = v;
     }
     Ok(y)

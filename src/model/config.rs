@@ -38,10 +38,12 @@ pub fn load_config(path: &Path, params: &mut Params) -> Result<(), ConfigError> 
 
 /// Applies the TOML text `text` (read from `path`, named in errors) to `params`.
 pub fn apply_toml(text: &str, path: &Path, params: &mut Params) -> Result<(), ConfigError> {
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Syntax {
-        path: path.to_path_buf(),
-        message: e.to_string().trim_end().replace('\n', "\n  "),
-    })?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Syntax {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().replace('\n', "\n  "),
+        })?;
     for (key, item) in &table {
         let value = match item {
             toml::Value::Integer(i) => Value::Number(*i as f64),
@@ -93,13 +95,20 @@ mod tests {
         .unwrap();
         assert_eq!(p.d_n, 2.0);
         assert_eq!(p.frequency, 5.5);
-        assert_eq!(p.tire_contact, super::super::params::TireContact::Unilateral);
+        assert_eq!(
+            p.tire_contact,
+            super::super::params::TireContact::Unilateral
+        );
     }
 
     #[test]
     fn malformed_toml_names_the_line() {
-        let err = apply_toml("d_n = 1\nfrequency = = 3\n", Path::new("x.toml"), &mut Params::default())
-            .unwrap_err();
+        let err = apply_toml(
+            "d_n = 1\nfrequency = = 3\n",
+            Path::new("x.toml"),
+            &mut Params::default(),
+        )
+        .unwrap_err();
         assert!(err.to_string().contains("line 2"), "{err}");
     }
 

@@ -180,17 +180,26 @@ pub enum ParamError {
 }
 
 fn suggestion_text(s: &Option<&'static str>) -> String {
-    s.map(|k| format!(" (did you mean `{k}`?)")).unwrap_or_default()
+    s.map(|k| format!(" (did you mean `{k}`?)"))
+        .unwrap_or_default()
 }
 
-/// The valid key closest to `key`, if any is close enough to be a likely typo.
+/// The valid key closest to `key` by edit distance, if close enough to be a
+/// likely typo (ties broken by Jaro–Winkler similarity).
 pub fn nearest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let limit = ((key.chars().count() + 1) / 3).max(1);
     candidates
         .into_iter()
-        .map(|c| (strsim::jaro_winkler(key, c), c))
-        .filter(|(score, _)| *score > 0.75)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, c)| c)
+        .map(|c| {
+            (
+                strsim::damerau_levenshtein(key, c),
+                -strsim::jaro_winkler(key, c),
+                c,
+            )
+        })
+        .filter(|(d, _, _)| *d <= limit)
+        .min_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))
+        .map(|(_, _, c)| c)
 }
 
 /// Every key a config file or `--set` accepts.
@@ -223,10 +232,13 @@ impl Params {
         })?;
         let v = match value {
             Value::Number(v) => *v,
-            Value::Text(s) => s.trim().parse::<f64>().map_err(|_| ParamError::NotANumber {
-                key: spec.key,
-                value: s.clone(),
-            })?,
+            Value::Text(s) => s
+                .trim()
+                .parse::<f64>()
+                .map_err(|_| ParamError::NotANumber {
+                    key: spec.key,
+                    value: s.clone(),
+                })?,
         };
         if !spec.rule.admits(v) {
             return Err(ParamError::Invalid {
@@ -263,7 +275,14 @@ impl Params {
     pub fn rows(&self) -> Vec<(&'static str, String, &'static str, &'static str)> {
         let mut rows: Vec<_> = TABLE
             .iter()
-            .map(|s| (s.key, fmt_value(self.get(s.key).unwrap()), s.unit, s.meaning))
+            .map(|s| {
+                (
+                    s.key,
+                    fmt_value(self.get(s.key).unwrap()),
+                    s.unit,
+                    s.meaning,
+                )
+            })
             .collect();
         rows.push((
             TireContact::KEY,
@@ -303,7 +322,10 @@ mod tests {
         let err = Params::default()
             .set("m_s", &Value::Number(-3.0))
             .unwrap_err();
-        assert_eq!(err.to_string(), "parameter `m_s` = -3 must be finite and > 0");
+        assert_eq!(
+            err.to_string(),
+            "parameter `m_s` = -3 must be finite and > 0"
+        );
         let err = Params::default()
             .set("d_n", &Value::Text("nan".into()))
             .unwrap_err();

@@ -108,8 +108,8 @@ impl Vehicle {
         let mut d_dot = [0.0; 4];
         for c in 0..4 {
             d[c] = self.lat[c] * sin_phi + self.lon[c] * sin_theta + y[0] - y[3 + c];
-            d_dot[c] = self.lat[c] * cos_phi * y[8] + self.lon[c] * cos_theta * y[9] + y[7]
-                - y[10 + c];
+            d_dot[c] =
+                self.lat[c] * cos_phi * y[8] + self.lon[c] * cos_theta * y[9] + y[7] - y[10 + c];
         }
         (d, d_dot)
     }
@@ -151,7 +151,11 @@ impl Vehicle {
         for c in 0..4 {
             let spring = self.kt[c] * signed_pow(y[3 + c] - r[c] - self.delta_t[c], self.nt[c]);
             let force = spring + self.ct[c] * (y[10 + c] - r_dot[c]);
-            tf[c] = if self.unilateral { force.min(0.0) } else { force };
+            tf[c] = if self.unilateral {
+                force.min(0.0)
+            } else {
+                force
+            };
         }
         tf
     }
@@ -200,5 +204,40 @@ impl Vehicle {
             potential += self.mu[c] * p.g * y[3 + c];
         }
         0.5 * kinetic + potential
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unilateral_tire_never_pulls() {
+        let mut p = Params {
+            amplitude: 0.0,
+            ..Default::default()
+        };
+        let mut y = [0.0; 14];
+        y[3] = 0.05; // front-left wheel 5 cm up, beyond the 2 cm static tire deflection
+        let bilateral = Vehicle::new(&p).tire_forces(0.0, &y);
+        p.tire_contact = TireContact::Unilateral;
+        let unilateral = Vehicle::new(&p).tire_forces(0.0, &y);
+        assert!(bilateral[0] > 0.0, "bilateral tire pulls: {}", bilateral[0]);
+        assert_eq!(unilateral[0], 0.0);
+        assert_eq!(
+            unilateral[1], bilateral[1],
+            "wheels on the road are unaffected"
+        );
+    }
+
+    #[test]
+    fn zero_state_is_an_equilibrium() {
+        let p = Params {
+            amplitude: 0.0,
+            ..Default::default()
+        };
+        let mut dy = [1.0; 14];
+        Vehicle::new(&p).derivative(0.3, &[0.0; 14], &mut dy);
+        assert!(dy.iter().all(|d| d.abs() < 1e-12), "{dy:?}");
     }
 }

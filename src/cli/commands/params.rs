@@ -15,7 +15,11 @@ pub fn run(common: &CommonArgs) -> Result<()> {
         width(|r| r.2.len()).max(4),
     );
     let mut out = std::io::stdout().lock();
-    writeln!(out, "{:wk$}  {:>wv$}  {:wu$}  meaning", "key", "value", "unit")?;
+    writeln!(
+        out,
+        "{:wk$}  {:>wv$}  {:wu$}  meaning",
+        "key", "value", "unit"
+    )?;
     for (key, value, unit, meaning) in rows {
         writeln!(out, "{key:wk$}  {value:>wv$}  {unit:wu$}  {meaning}")?;
     }

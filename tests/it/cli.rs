@@ -1,0 +1,219 @@
+//! The real `fullcar` binary: good runs write what they promise; bad input
+//! exits non-zero with a message naming the problem and writes nothing.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn fullcar() -> Command {
+    Command::cargo_bin("fullcar").unwrap()
+}
+
+/// Runs `args` expecting failure; returns stderr. Checks no panic and that
+/// `must_not_exist` was not written.
+fn refused(args: &[&str], must_not_exist: &Path) -> String {
+    let out = fullcar().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    assert!(
+        !must_not_exist.exists(),
+        "{args:?} wrote {}",
+        must_not_exist.display()
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(must_not_exist.parent().unwrap())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".partial-"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    stderr
+}
+
+/// Width and height from a PNG's IHDR chunk.
+pub fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG", "{} is not a PNG", path.display());
+    let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+#[test]
+fn simulate_writes_csv_and_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv_path = dir.path().join("run.csv");
+    let png_path = dir.path().join("run.png");
+    fullcar()
+        .args([
+            "simulate",
+            "--frequency",
+            "6",
+            "--periods",
+            "3",
+            "--transient",
+            "1",
+        ])
+        .args(["--every", "10", "--initial", "z_s=0.01", "--out"])
+        .arg(&csv_path)
+        .arg("--plot")
+        .arg(&png_path)
+        .assert()
+        .success();
+    let mut rdr = csv::Reader::from_path(&csv_path).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header[0], "t");
+    assert_eq!(header[1..], fullcar::model::STATE_NAMES.map(String::from));
+    let rows: Vec<Vec<f64>> = rdr
+        .records()
+        .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // 167 steps per period at 6 Hz, 501 recorded steps: the start row, the 50
+    // multiples of 10, and the three period ends (167, 334, 501).
+    assert_eq!(rows.len(), 1 + 50 + 3);
+    assert!(
+        (rows[0][0] - 1.0 / 6.0).abs() < 1e-12,
+        "starts after the transient"
+    );
+    assert!((rows.last().unwrap()[0] - 4.0 / 6.0).abs() < 1e-12);
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
+    assert_eq!(png_size(&png_path), (1400, 1100));
+}
+
+#[test]
+fn params_shows_overrides_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("car.toml");
+    std::fs::write(
+        &cfg,
+        "d_n = 0.5\nm_s = 1200\ntire_contact = \"unilateral\"\n",
+    )
+    .unwrap();
+    let out = fullcar()
+        .arg("params")
+        .arg("--config")
+        .arg(&cfg)
+        .args(["--set", "d_n=0.8", "--set", "d_n=0.9"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = |key: &str| {
+        text.lines()
+            .find(|l| l.split_whitespace().next() == Some(key))
+            .unwrap_or_else(|| panic!("no row {key} in\n{text}"))
+            .split_whitespace()
+            .nth(1)
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(line("d_n"), "0.9");
+    assert_eq!(line("m_s"), "1200");
+    assert_eq!(line("tire_contact"), "unilateral");
+    assert_eq!(line("k_usf"), "190000");
+    assert!(text.contains("N/m") && text.contains("sprung mass"));
+}
+
+#[test]
+fn bad_input_is_refused_with_a_message_and_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let o = out.to_str().unwrap();
+    let bad_toml = dir.path().join("bad.toml");
+    std::fs::write(&bad_toml, "d_n = 1.0\nm_s = = 3\n").unwrap();
+    let unknown_toml = dir.path().join("unknown.toml");
+    std::fs::write(&unknown_toml, "i_thta = 2000\n").unwrap();
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (
+            vec!["simulate", "--frequency", "-2", "--out", o],
+            &["frequency", "-2", "> 0"],
+        ),
+        (
+            vec!["simulate", "--frequency", "0", "--out", o],
+            &["frequency", "0"],
+        ),
+        (
+            vec!["simulate", "--set", "d_n=nan", "--out", o],
+            &["d_n", "NaN"],
+        ),
+        (
+            vec!["simulate", "--set", "m_s=-1", "--out", o],
+            &["m_s", "-1", "> 0"],
+        ),
+        (
+            vec!["simulate", "--set", "dn=1", "--out", o],
+            &["dn", "did you mean `d_n`"],
+        ),
+        (
+            vec!["simulate", "--set", "m_s=heavy", "--out", o],
+            &["m_s", "heavy"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--config",
+                bad_toml.to_str().unwrap(),
+                "--out",
+                o,
+            ],
+            &["line 2"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--config",
+                unknown_toml.to_str().unwrap(),
+                "--out",
+                o,
+            ],
+            &["i_thta", "i_theta"],
+        ),
+        (
+            vec!["simulate", "--initial", "z_sprung=0.1", "--out", o],
+            &["z_sprung"],
+        ),
+        (
+            vec!["simulate", "--initial", "z_s=abc", "--out", o],
+            &["z_s", "abc"],
+        ),
+        (
+            vec!["simulate", "--periods", "0", "--out", o],
+            &["--periods", "0"],
+        ),
+        (vec!["simulate", "--every", "0", "--out", o], &["--every"]),
+        (
+            vec!["simulate", "--dt-max", "-1", "--out", o],
+            &["dt-max", "-1"],
+        ),
+        (
+            vec!["simulate", "--set", "tire_contact=sticky", "--out", o],
+            &["tire_contact", "sticky"],
+        ),
+        (
+            vec!["simulate", "--out", "/nonexistent-dir/x.csv"],
+            &["nonexistent-dir"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let stderr = refused(&args, &out);
+        for needle in needles {
+            assert!(
+                stderr.contains(needle),
+                "{args:?}: `{needle}` not in: {stderr}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_failed_run_does_not_replace_an_existing_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("keep.csv");
+    std::fs::write(&out, "precious\n").unwrap();
+    let status = fullcar()
+        .args(["simulate", "--set", "m_s=0", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap()
+        .status;
+    assert!(!status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious\n");
+}

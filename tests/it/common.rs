@@ -1,0 +1,48 @@
+//! Shared helpers: reference trajectories and small integration drivers.
+
+use fullcar::integrate::{rk4_period, StepGrid};
+use fullcar::model::{Params, State, Vehicle};
+
+/// A reference trajectory file from tests/data: times and states.
+pub fn load_reference(name: &str) -> (Vec<f64>, Vec<State>) {
+    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut rdr = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let (mut t, mut ys) = (Vec::new(), Vec::new());
+    for rec in rdr.records() {
+        let rec = rec.unwrap();
+        let v: Vec<f64> = rec.iter().map(|x| x.parse().unwrap()).collect();
+        t.push(v[0]);
+        ys.push(v[1..15].try_into().unwrap());
+    }
+    (t, ys)
+}
+
+/// Parameters from defaults with `(key, value)` overrides.
+pub fn params_with(overrides: &[(&str, f64)]) -> Params {
+    let mut p = Params::default();
+    for (k, v) in overrides {
+        p.set(k, &fullcar::model::params::Value::Number(*v))
+            .unwrap();
+    }
+    p
+}
+
+/// RK4 over `periods` forcing periods; returns the state at every period end.
+pub fn rk4_period_ends(p: &Params, grid: &StepGrid, y0: State, periods: u32) -> Vec<State> {
+    let v = Vehicle::new(p);
+    let mut y = y0;
+    let mut out = vec![y];
+    for _ in 0..periods {
+        rk4_period(&v, grid, &mut y, |_, _| {});
+        out.push(y);
+    }
+    out
+}
+
+/// Largest absolute difference over the seven displacements.
+pub fn max_displacement_diff(a: &State, b: &State) -> f64 {
+    (0..7).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
+}

@@ -1,0 +1,8 @@
+//! Integration tests, compiled into one binary: physics against known answers,
+//! integrators on closed-form problems, the reference trajectories, and the CLI.
+
+mod cli;
+mod common;
+mod integrators;
+mod physics;
+mod reference;
