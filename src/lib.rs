@@ -3,7 +3,9 @@
 //! around [`cli::main`].
 
 pub mod analysis;
+pub mod backend;
 pub mod cli;
+pub mod ensemble;
 pub mod integrate;
 pub mod model;
 pub mod output;

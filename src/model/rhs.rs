@@ -101,23 +101,21 @@ impl Vehicle {
 
     /// Suspension deflection Δ and its rate for every corner.
     #[inline(always)]
-    pub fn deflections(&self, y: &State) -> ([f64; 4], [f64; 4]) {
-        let (sin_phi, cos_phi) = y[1].sin_cos();
-        let (sin_theta, cos_theta) = y[2].sin_cos();
+    pub fn deflections(&self, trig: &BodyTrig, y: &State) -> ([f64; 4], [f64; 4]) {
         let mut d = [0.0; 4];
         let mut d_dot = [0.0; 4];
         for c in 0..4 {
-            d[c] = self.lat[c] * sin_phi + self.lon[c] * sin_theta + y[0] - y[3 + c];
-            d_dot[c] =
-                self.lat[c] * cos_phi * y[8] + self.lon[c] * cos_theta * y[9] + y[7] - y[10 + c];
+            d[c] = self.lat[c] * trig.sin_phi + self.lon[c] * trig.sin_theta + y[0] - y[3 + c];
+            d_dot[c] = self.lat[c] * trig.cos_phi * y[8] + self.lon[c] * trig.cos_theta * y[9] + y[7]
+                - y[10 + c];
         }
         (d, d_dot)
     }
 
     /// Suspension forces F (positive pulls body down, wheel up).
     #[inline(always)]
-    pub fn suspension_forces(&self, y: &State) -> [f64; 4] {
-        let (d, d_dot) = self.deflections(y);
+    pub fn suspension_forces(&self, trig: &BodyTrig, y: &State) -> [f64; 4] {
+        let (d, d_dot) = self.deflections(trig, y);
         let mut f = [0.0; 4];
         for c in 0..4 {
             let damping = if d_dot[c] >= 0.0 {
@@ -130,10 +128,15 @@ impl Vehicle {
         f
     }
 
-    /// Road displacement and rate under each wheel at time `t`.
+    /// (sin ωt, cos ωt): the forcing phase at time `t`.
     #[inline(always)]
-    pub fn road(&self, t: f64) -> ([f64; 4], [f64; 4]) {
-        let (s0, c0) = (self.omega * t).sin_cos();
+    pub fn road_phase(&self, t: f64) -> (f64, f64) {
+        (self.omega * t).sin_cos()
+    }
+
+    /// Road displacement and rate under each wheel at forcing phase `(s0, c0)`.
+    #[inline(always)]
+    pub fn road(&self, (s0, c0): (f64, f64)) -> ([f64; 4], [f64; 4]) {
         let mut r = [0.0; 4];
         let mut r_dot = [0.0; 4];
         for c in 0..4 {
@@ -143,19 +146,15 @@ impl Vehicle {
         (r, r_dot)
     }
 
-    /// Tire forces T (positive pulls the wheel down) at time `t`.
+    /// Tire forces T (positive pulls the wheel down) at forcing phase `phase`.
     #[inline(always)]
-    pub fn tire_forces(&self, t: f64, y: &State) -> [f64; 4] {
-        let (r, r_dot) = self.road(t);
+    pub fn tire_forces(&self, phase: (f64, f64), y: &State) -> [f64; 4] {
+        let (r, r_dot) = self.road(phase);
         let mut tf = [0.0; 4];
         for c in 0..4 {
             let spring = self.kt[c] * signed_pow(y[3 + c] - r[c] - self.delta_t[c], self.nt[c]);
             let force = spring + self.ct[c] * (y[10 + c] - r_dot[c]);
-            tf[c] = if self.unilateral {
-                force.min(0.0)
-            } else {
-                force
-            };
+            tf[c] = if self.unilateral { force.min(0.0) } else { force };
         }
         tf
     }
@@ -164,15 +163,39 @@ impl Vehicle {
     #[inline(always)]
     pub fn derivative(&self, t: f64, y: &State, dy: &mut State) {
         let p = &self.params;
-        let f = self.suspension_forces(y);
-        let tf = self.tire_forces(t, y);
+        let trig = BodyTrig::of(y);
+        let f = self.suspension_forces(&trig, y);
+        let tf = self.tire_forces(self.road_phase(t), y);
         let half_s = 0.5 * p.s;
         dy[..DOF].copy_from_slice(&y[DOF..]);
         dy[7] = -(f[0] + f[1] + f[2] + f[3]) / p.m_s - p.g;
-        dy[8] = half_s * y[1].cos() * ((-f[0] + f[1]) + (-f[2] + f[3])) / p.i_phi;
-        dy[9] = y[2].cos() * (p.a * (f[0] + f[1]) - p.b * (f[2] + f[3])) / p.i_theta;
+        dy[8] = half_s * trig.cos_phi * ((-f[0] + f[1]) + (-f[2] + f[3])) / p.i_phi;
+        dy[9] = trig.cos_theta * (p.a * (f[0] + f[1]) - p.b * (f[2] + f[3])) / p.i_theta;
         for c in 0..4 {
             dy[10 + c] = (f[c] - tf[c]) / self.mu[c] - p.g;
+        }
+    }
+}
+
+/// Sine and cosine of the body's roll and pitch, computed once per evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct BodyTrig {
+    pub sin_phi: f64,
+    pub cos_phi: f64,
+    pub sin_theta: f64,
+    pub cos_theta: f64,
+}
+
+impl BodyTrig {
+    #[inline(always)]
+    pub fn of(y: &State) -> BodyTrig {
+        let (sin_phi, cos_phi) = y[1].sin_cos();
+        let (sin_theta, cos_theta) = y[2].sin_cos();
+        BodyTrig {
+            sin_phi,
+            cos_phi,
+            sin_theta,
+            cos_theta,
         }
     }
 }
@@ -194,7 +217,7 @@ impl Vehicle {
             kinetic += self.mu[c] * y[10 + c] * y[10 + c];
         }
         let potential_of = |k: f64, n: f64, d: f64| k * d.abs().powf(n + 1.0) / (n + 1.0);
-        let (d, _) = self.deflections(y);
+        let (d, _) = self.deflections(&BodyTrig::of(y), y);
         let mut potential = p.m_s * p.g * y[0];
         for c in 0..4 {
             potential += potential_of(self.ks[c], self.ns[c], d[c] - self.delta_s[c])
@@ -219,9 +242,9 @@ mod tests {
         };
         let mut y = [0.0; 14];
         y[3] = 0.05; // front-left wheel 5 cm up, beyond the 2 cm static tire deflection
-        let bilateral = Vehicle::new(&p).tire_forces(0.0, &y);
+        let bilateral = Vehicle::new(&p).tire_forces((0.0, 1.0), &y);
         p.tire_contact = TireContact::Unilateral;
-        let unilateral = Vehicle::new(&p).tire_forces(0.0, &y);
+        let unilateral = Vehicle::new(&p).tire_forces((0.0, 1.0), &y);
         assert!(bilateral[0] > 0.0, "bilateral tire pulls: {}", bilateral[0]);
         assert_eq!(unilateral[0], 0.0);
         assert_eq!(

@@ -3,6 +3,7 @@
 
 mod cli;
 mod common;
+mod gpu_common;
 mod integrators;
 mod physics;
 mod reference;

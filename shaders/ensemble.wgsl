@@ -1,0 +1,150 @@
+// The ensemble kernel: one invocation integrates one member with RK4 on its
+// period grid, state in
+// registers; only the records (max |q|, Poincaré points, status) and the state
+// at the end of the dispatch are written to memory. Layouts are the
+// structure-of-arrays of src/backend/gpu/layout.rs.
+
+@group(0) @binding(0) var<uniform> job: Job;
+@group(0) @binding(1) var<storage, read> members: array<Member>;
+@group(0) @binding(2) var<storage, read_write> states: array<fp>;
+@group(0) @binding(3) var<storage, read_write> max_abs: array<fp>;
+@group(0) @binding(4) var<storage, read_write> poincare: array<fp>;
+@group(0) @binding(5) var<storage, read_write> status: array<u32>;
+
+fn axpy(y: State, h: fp, k: State) -> State {
+    return State(y.qb + h * k.qb, y.qw + h * k.qw, y.vb + h * k.vb, y.vw + h * k.vw);
+}
+
+// One RK4 step; phases at the step's start, middle and end.
+fn rk4_step(m: Member, p0: vec2<fp>, p_half: vec2<fp>, p1: vec2<fp>, dt: fp, y: State) -> State {
+    let h2 = fp(0.5) * dt;
+    let k1 = derivative(m, p0, y);
+    let k2 = derivative(m, p_half, axpy(y, h2, k1));
+    let k3 = derivative(m, p_half, axpy(y, h2, k2));
+    let k4 = derivative(m, p1, axpy(y, dt, k3));
+    let h6 = dt / fp(6.0);
+    return State(
+        y.qb + h6 * (k1.qb + fp(2.0) * (k2.qb + k3.qb) + k4.qb),
+        y.qw + h6 * (k1.qw + fp(2.0) * (k2.qw + k3.qw) + k4.qw),
+        y.vb + h6 * (k1.vb + fp(2.0) * (k2.vb + k3.vb) + k4.vb),
+        y.vw + h6 * (k1.vw + fp(2.0) * (k2.vw + k3.vw) + k4.vw),
+    );
+}
+
+// Forcing phase (sin, cos) at half-step j of a period of n steps: the angle
+// comes from the integer step index, never from an accumulated time.
+fn phase_at(j: u32, n: u32) -> vec2<fp> {
+    let pi = fp(3.14159265358979323846);
+    return sin_cos(pi * fp(j) / fp(n));
+}
+
+fn load_state(i: u32) -> State {
+    let c = job.count;
+    return State(
+        vec4<fp>(states[i], states[c + i], states[2u * c + i], fp(0.0)),
+        vec4<fp>(states[3u * c + i], states[4u * c + i], states[5u * c + i], states[6u * c + i]),
+        vec4<fp>(states[7u * c + i], states[8u * c + i], states[9u * c + i], fp(0.0)),
+        vec4<fp>(states[10u * c + i], states[11u * c + i], states[12u * c + i], states[13u * c + i]),
+    );
+}
+
+// Writes the 14 state entries starting at base + s * count.
+fn store_state(buffer_base: u32, i: u32, y: State, to_points: bool) {
+    let c = job.count;
+    let v = array<fp, 14>(y.qb.x, y.qb.y, y.qb.z, y.qw.x, y.qw.y, y.qw.z, y.qw.w,
+                          y.vb.x, y.vb.y, y.vb.z, y.vw.x, y.vw.y, y.vw.z, y.vw.w);
+    for (var s = 0u; s < STATE_LEN; s++) {
+        if to_points {
+            poincare[buffer_base + s * c + i] = v[s];
+        } else {
+            states[s * c + i] = v[s];
+        }
+    }
+}
+
+fn vmax4(a: vec4<fp>, b: vec4<fp>) -> vec4<fp> {
+    return select(a, b, b > a);
+}
+
+// Status of a state at a period end (twin of `Status::of_state`).
+fn status_of(y: State) -> u32 {
+    let limit = vec4<fp>(FP_MAX);
+    let finite = all(fabs4(y.qb) <= limit) && all(fabs4(y.qw) <= limit)
+        && all(fabs4(y.vb) <= limit) && all(fabs4(y.vw) <= limit);
+    if !finite {
+        return STATUS_NON_FINITE;
+    }
+    let bound = vec4<fp>(fp(job.runaway));
+    if any(fabs4(y.qb) > bound) || any(fabs4(y.qw) > bound) {
+        return STATUS_RUNAWAY;
+    }
+    return STATUS_OK;
+}
+
+// Each dispatch advances every member by up to `job.steps` RK4 steps from its
+// own cursor (status word 2): members with different steps per period finish
+// their periods at different dispatches, and no invocation loops more than
+// `job.steps` times (Mesa's llvmpipe silently stops a loop after 65535 iterations).
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
+             @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = gid.x + gid.y * groups.x * WORKGROUP_SIZE;
+    if i >= job.count || status[i] != STATUS_OK {
+        return;
+    }
+    let c = job.count;
+    let m = members[i];
+    let dt = m.drive.z;
+    let n = u32(m.drive.w);
+    let total = (job.transient + job.recorded) * n;
+    var g = status[2u * c + i];
+    let g_end = min(g + job.steps, total);
+    var y = load_state(i);
+    var mb = vec4<fp>(0.0);
+    var mw = vec4<fp>(0.0);
+    if job.record_max != 0u && g > job.transient * n {
+        mb = vec4<fp>(max_abs[i], max_abs[c + i], max_abs[2u * c + i], fp(0.0));
+        mw = vec4<fp>(max_abs[3u * c + i], max_abs[4u * c + i], max_abs[5u * c + i], max_abs[6u * c + i]);
+    }
+    var p = g / n;
+    var k = g % n;
+    var p0 = phase_at(2u * k, n);
+    for (; g < g_end; g++) {
+        if k == 0u && p == job.transient {
+            mb = fabs4(y.qb);
+            mw = fabs4(y.qw);
+        }
+        let p_half = phase_at(2u * k + 1u, n);
+        let p1 = phase_at(2u * k + 2u, n);
+        y = rk4_step(m, p0, p_half, p1, dt, y);
+        p0 = p1;
+        let recording = p >= job.transient;
+        if recording && job.record_max != 0u {
+            mb = vmax4(mb, fabs4(y.qb));
+            mw = vmax4(mw, fabs4(y.qw));
+        }
+        k += 1u;
+        if k == n {
+            let s = status_of(y);
+            if s != STATUS_OK {
+                status[i] = s;
+                status[c + i] = p;
+                break;
+            }
+            if recording && job.record_points != 0u {
+                store_state((p - job.transient) * STATE_LEN * c, i, y, true);
+            }
+            k = 0u;
+            p += 1u;
+            p0 = vec2<fp>(fp(0.0), fp(1.0));
+        }
+    }
+    status[2u * c + i] = g;
+    store_state(0u, i, y, false);
+    if job.record_max != 0u {
+        let mv = array<fp, 7>(mb.x, mb.y, mb.z, mw.x, mw.y, mw.z, mw.w);
+        for (var s = 0u; s < DOF; s++) {
+            max_abs[s * c + i] = mv[s];
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! Finding adapters and opening a device: built once per backend and reused.
+//! Errors the driver reports asynchronously are collected, not panicked on.
+
+use crate::ensemble::{BackendError, Precision};
+use std::sync::{Arc, Mutex};
+
+/// What `fullcar info` shows of one adapter.
+#[derive(Debug, Clone)]
+pub struct AdapterReport {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    pub f64: bool,
+    pub max_storage_binding: u64,
+    pub max_buffer: u64,
+    pub max_workgroups_per_dim: u32,
+    pub max_invocations_per_workgroup: u32,
+    /// Software rasterisers (e.g. Mesa's lavapipe) run on the CPU.
+    pub is_software: bool,
+}
+
+fn instance() -> wgpu::Instance {
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+fn report(adapter: &wgpu::Adapter) -> AdapterReport {
+    let info = adapter.get_info();
+    let limits = adapter.limits();
+    AdapterReport {
+        name: info.name.clone(),
+        backend: format!("{:?}", info.backend),
+        device_type: format!("{:?}", info.device_type),
+        driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+        f64: adapter.features().contains(wgpu::Features::SHADER_F64),
+        max_storage_binding: limits.max_storage_buffer_binding_size as u64,
+        max_buffer: limits.max_buffer_size,
+        max_workgroups_per_dim: limits.max_compute_workgroups_per_dimension,
+        max_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+        is_software: info.device_type == wgpu::DeviceType::Cpu,
+    }
+}
+
+/// Preference among adapters: discrete, integrated, virtual, then software.
+fn rank(adapter: &wgpu::Adapter) -> u8 {
+    match adapter.get_info().device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+fn sorted_adapters() -> Vec<wgpu::Adapter> {
+    let mut adapters = pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all()));
+    adapters.retain(|a| a.get_info().backend != wgpu::Backend::Noop);
+    adapters.sort_by_key(rank);
+    adapters
+}
+
+/// Every adapter found, best first (the one the GPU backend would use first).
+pub fn discover() -> Vec<AdapterReport> {
+    sorted_adapters().iter().map(report).collect()
+}
+
+/// An open device and queue with the adapter's limits, and a sink for errors
+/// the driver raises outside any error scope.
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub report: AdapterReport,
+    pub limits: wgpu::Limits,
+    errors: Arc<Mutex<Vec<String>>>,
+}
+
+impl GpuContext {
+    /// Opens the best adapter; `f64` requires SHADER_F64.
+    pub fn open(precision: Precision) -> Result<GpuContext, BackendError> {
+        let adapters = sorted_adapters();
+        let adapter = adapters.first().ok_or_else(|| {
+            BackendError::Gpu(
+                "no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers, or use --backend cpu)"
+                    .into(),
+            )
+        })?;
+        let report = report(adapter);
+        let mut features = wgpu::Features::empty();
+        if precision == Precision::F64 {
+            if !report.f64 {
+                return Err(BackendError::Unsupported(format!(
+                    "adapter {} does not support f64 in shaders (SHADER_F64); use --precision f32 or --backend cpu",
+                    report.name
+                )));
+            }
+            features |= wgpu::Features::SHADER_F64;
+        }
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("fullcar"),
+            required_features: features,
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| BackendError::Gpu(format!("cannot open {}: {e}", report.name)))?;
+        let errors = Arc::new(Mutex::new(Vec::new()));
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            sink.lock().unwrap().push(e.to_string());
+        }));
+        Ok(GpuContext {
+            device,
+            queue,
+            report,
+            limits,
+            errors,
+        })
+    }
+
+    /// The first error the driver reported since the last check, if any.
+    pub fn take_error(&self) -> Result<(), BackendError> {
+        let first = self.errors.lock().unwrap().drain(..).next();
+        match first {
+            Some(e) => Err(BackendError::Gpu(e)),
+            None => Ok(()),
+        }
+    }
+
+    /// Blocks until all submitted work is done.
+    pub fn wait(&self) -> Result<(), BackendError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| BackendError::Gpu(format!("waiting for the device failed: {e}")))?;
+        self.take_error()
+    }
+}

@@ -1,0 +1,474 @@
+//! The GPU ensemble engine: planning chunks within the device's buffer limits,
+//! uploading members, dispatching period slices short enough for driver
+//! watchdogs, and reading back only the records.
+
+use super::device::GpuContext;
+use super::layout::{float_bytes, soa, Job, Member, WORKGROUP_SIZE};
+use super::pipeline::{Kernel, BINDINGS};
+use crate::ensemble::{
+    member_steps_of, Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage,
+    Status,
+};
+use crate::model::{State, Vehicle, DOF, STATE_LEN};
+use std::time::{Duration, Instant};
+
+/// How the GPU backend runs.
+#[derive(Debug, Clone, Copy)]
+pub struct GpuOptions {
+    pub precision: Precision,
+    /// Cap on any one buffer (bytes), below the device's own limits; for tests.
+    pub max_binding_bytes: Option<u64>,
+    /// Target wall time of one dispatch (driver watchdogs fire at about 2 s;
+    /// short dispatches also let progress be shown).
+    pub dispatch_target: Duration,
+}
+
+impl Default for GpuOptions {
+    fn default() -> Self {
+        GpuOptions {
+            precision: Precision::F32,
+            max_binding_bytes: None,
+            dispatch_target: Duration::from_millis(50),
+        }
+    }
+}
+
+/// How a stage's members are split into chunks that fit the buffer limits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Plan {
+    members: usize,
+    chunk: usize,
+    points: usize,
+}
+
+/// Device buffers of one chunk of members.
+struct Chunk {
+    begin: usize,
+    count: usize,
+    job: wgpu::Buffer,
+    members: wgpu::Buffer,
+    states: wgpu::Buffer,
+    max_abs: wgpu::Buffer,
+    poincare: wgpu::Buffer,
+    status: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    /// Byte offsets in `readback` of states, max_abs, poincare, status.
+    offsets: [u64; 4],
+    sizes: [u64; 4],
+    bind_group: wgpu::BindGroup,
+}
+
+/// The wgpu engine. Build once; run many stages.
+pub struct GpuBackend {
+    ctx: GpuContext,
+    kernel: Kernel,
+    options: GpuOptions,
+    plan: Option<Plan>,
+    chunks: Vec<Chunk>,
+    previous: Option<Vec<State>>,
+}
+
+const READBACK_ALIGN: u64 = 256;
+
+/// Mesa's llvmpipe stops any shader loop after 65535 iterations without an
+/// error; no dispatch asks for more steps than this.
+pub const MAX_STEPS_PER_DISPATCH: u32 = 60_000;
+
+fn align_up(v: u64, a: u64) -> u64 {
+    v.div_ceil(a) * a
+}
+
+impl GpuBackend {
+    pub fn new(options: GpuOptions) -> Result<GpuBackend, BackendError> {
+        let ctx = GpuContext::open(options.precision)?;
+        let kernel = Kernel::new(&ctx, options.precision)?;
+        Ok(GpuBackend {
+            ctx,
+            kernel,
+            options,
+            plan: None,
+            chunks: Vec::new(),
+            previous: None,
+        })
+    }
+
+    pub fn adapter(&self) -> &super::AdapterReport {
+        &self.ctx.report
+    }
+
+    fn fb(&self) -> u64 {
+        float_bytes(self.options.precision)
+    }
+
+    /// Largest per-buffer size allowed.
+    fn buffer_limit(&self) -> u64 {
+        let l = &self.ctx.limits;
+        let device = (l.max_storage_buffer_binding_size as u64).min(l.max_buffer_size);
+        self.options.max_binding_bytes.map_or(device, |m| m.min(device))
+    }
+
+    fn plan(&self, members: usize, points: usize) -> Result<Plan, BackendError> {
+        let fb = self.fb();
+        let per_member = [
+            Member::LEN as u64 * fb,
+            STATE_LEN as u64 * fb,
+            (points * STATE_LEN) as u64 * fb,
+        ]
+        .into_iter()
+        .max()
+        .unwrap();
+        let chunk = (self.buffer_limit() / per_member) as usize;
+        if chunk == 0 {
+            return Err(BackendError::Unsupported(format!(
+                "one member needs a {per_member}-byte buffer ({points} Poincaré points), more than the device's limit of {} bytes; record fewer points",
+                self.buffer_limit()
+            )));
+        }
+        Ok(Plan {
+            members,
+            chunk: chunk.min(members.max(1)),
+            points,
+        })
+    }
+
+    fn allocate(&self, plan: Plan) -> Vec<Chunk> {
+        (0..plan.members)
+            .step_by(plan.chunk)
+            .map(|begin| self.allocate_chunk(begin, plan.chunk.min(plan.members - begin), plan.points))
+            .collect()
+    }
+
+    fn allocate_chunk(&self, begin: usize, count: usize, points: usize) -> Chunk {
+        let device = &self.ctx.device;
+        let fb = self.fb();
+        let c = count as u64;
+        let storage = |label: &str, size: u64| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(8),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_DST
+                    | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            })
+        };
+        let sizes = [
+            c * STATE_LEN as u64 * fb,
+            c * DOF as u64 * fb,
+            c * (points * STATE_LEN) as u64 * fb,
+            c * soa::STATUS_WORDS as u64 * 4,
+        ];
+        let mut offsets = [0u64; 4];
+        let mut end = 0;
+        for (o, s) in offsets.iter_mut().zip(sizes) {
+            *o = end;
+            end = align_up(end + s, READBACK_ALIGN);
+        }
+        let job = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("job"),
+            size: std::mem::size_of::<Job>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let members = storage("members", c * Member::LEN as u64 * fb);
+        let states = storage("states", sizes[0]);
+        let max_abs = storage("max_abs", sizes[1]);
+        let poincare = storage("poincare", sizes[2]);
+        let status = storage("status", sizes[3]);
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: end.max(8),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let buffers = [&job, &members, &states, &max_abs, &poincare, &status];
+        let entries: Vec<_> = buffers
+            .iter()
+            .zip(0u32..BINDINGS.len() as u32)
+            .map(|(b, i)| wgpu::BindGroupEntry {
+                binding: i,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ensemble"),
+            layout: &self.kernel.layout,
+            entries: &entries,
+        });
+        Chunk {
+            begin,
+            count,
+            job,
+            members,
+            states,
+            max_abs,
+            poincare,
+            status,
+            readback,
+            offsets,
+            sizes,
+            bind_group,
+        }
+    }
+
+    fn to_bytes(&self, values: &[f64]) -> Vec<u8> {
+        match self.options.precision {
+            Precision::F32 => {
+                let v: Vec<f32> = values.iter().map(|x| *x as f32).collect();
+                bytemuck::cast_slice(&v).to_vec()
+            }
+            Precision::F64 => bytemuck::cast_slice(values).to_vec(),
+        }
+    }
+
+    fn from_bytes(&self, bytes: &[u8]) -> Vec<f64> {
+        match self.options.precision {
+            Precision::F32 => bytemuck::pod_collect_to_vec::<u8, f32>(bytes)
+                .into_iter()
+                .map(f64::from)
+                .collect(),
+            Precision::F64 => bytemuck::pod_collect_to_vec::<u8, f64>(bytes),
+        }
+    }
+
+    fn upload_states(&self, chunk: &Chunk, states: &[State]) {
+        let mut soa_values = vec![0.0; chunk.count * STATE_LEN];
+        for (i, y) in states[chunk.begin..chunk.begin + chunk.count].iter().enumerate() {
+            for (s, v) in y.iter().enumerate() {
+                soa_values[soa::state(s, i, chunk.count)] = *v;
+            }
+        }
+        self.ctx
+            .queue
+            .write_buffer(&chunk.states, 0, &self.to_bytes(&soa_values));
+    }
+
+    /// Uploads members and resets statuses and cursors; returns each member's
+    /// total steps through the stage.
+    fn upload_members(&self, chunk: &Chunk, stage: &Stage) -> Result<Vec<u64>, BackendError> {
+        let mut packed = Vec::with_capacity(chunk.count * Member::LEN);
+        let mut totals = Vec::with_capacity(chunk.count);
+        for p in &stage.params[chunk.begin..chunk.begin + chunk.count] {
+            let grid = stage.schedule.grid(p.frequency)?;
+            Member::pack(&Vehicle::new(p), grid.dt, grid.steps_per_period).append_to(&mut packed);
+            totals.push(member_steps_of(p, &stage.schedule));
+        }
+        if totals.iter().any(|&t| t > u32::MAX as u64) {
+            return Err(BackendError::Unsupported(format!(
+                "a member needs more than {} steps in one stage; split the run into stages",
+                u32::MAX
+            )));
+        }
+        let q = &self.ctx.queue;
+        q.write_buffer(&chunk.members, 0, &self.to_bytes(&packed));
+        let mut status = vec![Status::OK; chunk.count];
+        status.extend(std::iter::repeat_n(u32::MAX, chunk.count));
+        status.extend(std::iter::repeat_n(0u32, chunk.count));
+        q.write_buffer(&chunk.status, 0, bytemuck::cast_slice(&status));
+        Ok(totals)
+    }
+
+    fn dispatch_size(&self, count: usize) -> (u32, u32) {
+        let groups = (count as u32).div_ceil(WORKGROUP_SIZE);
+        let max = self.ctx.limits.max_compute_workgroups_per_dimension.max(1);
+        if groups <= max {
+            (groups.max(1), 1)
+        } else {
+            (max, groups.div_ceil(max))
+        }
+    }
+
+    /// Integrates one chunk through the stage in dispatches of about the
+    /// target duration, each advancing every member by up to `steps` steps.
+    fn integrate_chunk(
+        &self,
+        chunk: &Chunk,
+        stage: &Stage,
+        totals: &[u64],
+        progress: &dyn Progress,
+    ) -> Result<(), BackendError> {
+        let longest = totals.iter().copied().max().unwrap_or(0);
+        let (gx, gy) = self.dispatch_size(chunk.count);
+        let mut done = 0u64;
+        let mut steps = 64u32;
+        while done < longest {
+            let job = Job {
+                count: chunk.count as u32,
+                steps,
+                transient: stage.schedule.transient,
+                recorded: stage.schedule.recorded,
+                record_max: stage.record.max_abs as u32,
+                record_points: stage.record.poincare as u32,
+                runaway: stage.schedule.runaway as f32,
+                _pad: 0,
+            };
+            let started = Instant::now();
+            self.ctx
+                .queue
+                .write_buffer(&chunk.job, 0, bytemuck::bytes_of(&job));
+            let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&self.kernel.pipeline);
+                pass.set_bind_group(0, &chunk.bind_group, &[]);
+                pass.dispatch_workgroups(gx, gy, 1);
+            }
+            self.ctx.queue.submit([encoder.finish()]);
+            self.ctx.wait()?;
+            let advanced: u64 = totals
+                .iter()
+                .map(|&t| t.saturating_sub(done).min(steps as u64))
+                .sum();
+            progress.advance(advanced);
+            done += steps as u64;
+            let per_step = started.elapsed().as_secs_f64() / steps as f64;
+            let ideal = self.options.dispatch_target.as_secs_f64() / per_step.max(1e-12);
+            steps = (ideal as u32).clamp(1, steps.saturating_mul(4).min(MAX_STEPS_PER_DISPATCH));
+        }
+        Ok(())
+    }
+
+    /// Copies a chunk's records to its readback buffer and reads them.
+    fn read_chunk(&self, chunk: &Chunk) -> Result<[Vec<u8>; 4], BackendError> {
+        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        let sources = [&chunk.states, &chunk.max_abs, &chunk.poincare, &chunk.status];
+        for ((src, off), size) in sources.iter().zip(chunk.offsets).zip(chunk.sizes) {
+            if size > 0 {
+                encoder.copy_buffer_to_buffer(src, 0, &chunk.readback, off, size);
+            }
+        }
+        self.ctx.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        chunk
+            .readback
+            .map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send(r);
+            });
+        self.ctx.wait()?;
+        rx.recv()
+            .map_err(|_| BackendError::Gpu("readback was dropped".into()))?
+            .map_err(|e| BackendError::Gpu(format!("cannot read results back: {e}")))?;
+        let view = chunk
+            .readback
+            .get_mapped_range(..)
+            .map_err(|e| BackendError::Gpu(format!("cannot map results: {e}")))?;
+        let part = |k: usize| view[chunk.offsets[k] as usize..(chunk.offsets[k] + chunk.sizes[k]) as usize].to_vec();
+        let out = [part(0), part(1), part(2), part(3)];
+        drop(view);
+        chunk.readback.unmap();
+        Ok(out)
+    }
+
+    /// Checks what the f64 kernel can do: exponents must be multiples of 1/4.
+    fn check_supported(&self, stage: &Stage) -> Result<(), BackendError> {
+        if self.options.precision != Precision::F64 {
+            return Ok(());
+        }
+        for (i, p) in stage.params.iter().enumerate() {
+            for (key, n) in [("n_sf", p.n_sf), ("n_sr", p.n_sr), ("n_usf", p.n_usf), ("n_usr", p.n_usr)] {
+                let k = n * 4.0;
+                if k.fract() != 0.0 || !(1.0..=64.0).contains(&k) {
+                    return Err(BackendError::Unsupported(format!(
+                        "member {i}: {key} = {n}: the f64 GPU kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU); use --precision f32 or --backend cpu"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Backend for GpuBackend {
+    fn describe(&self) -> String {
+        format!(
+            "gpu {} ({}, {})",
+            self.options.precision.name(),
+            self.ctx.report.name,
+            self.ctx.report.backend
+        )
+    }
+
+    fn precision(&self) -> Precision {
+        self.options.precision
+    }
+
+    fn run(&mut self, stage: &Stage, progress: &dyn Progress) -> Result<EnsembleResult, BackendError> {
+        stage.check()?;
+        self.check_supported(stage)?;
+        let n = stage.len();
+        let points = if stage.record.poincare {
+            stage.schedule.recorded as usize
+        } else {
+            0
+        };
+        let plan = self.plan(n, points)?;
+        let same_layout = self.plan == Some(plan);
+        if !same_layout {
+            self.chunks = self.allocate(plan);
+            self.plan = Some(plan);
+        }
+        match &stage.initial {
+            Initial::Given(states) => {
+                for chunk in &self.chunks {
+                    self.upload_states(chunk, states);
+                }
+            }
+            Initial::Continue => match &self.previous {
+                // Same layout: the final states are still in the device buffers.
+                Some(prev) if prev.len() == n && same_layout => {}
+                Some(prev) if prev.len() == n => {
+                    for chunk in &self.chunks {
+                        self.upload_states(chunk, prev);
+                    }
+                }
+                prev => {
+                    return Err(BackendError::NoPrevious {
+                        had: prev.as_ref().map_or(0, Vec::len),
+                        want: n,
+                    })
+                }
+            },
+        }
+        let mut result = EnsembleResult {
+            status: Vec::with_capacity(n),
+            failed_at: Vec::with_capacity(n),
+            final_state: Vec::with_capacity(n),
+            max_abs: Vec::new(),
+            points_per_member: points,
+            poincare: vec![[0.0; STATE_LEN]; n * points],
+        };
+        for chunk in &self.chunks {
+            let totals = self.upload_members(chunk, stage)?;
+            self.integrate_chunk(chunk, stage, &totals, progress)?;
+            let [states, max_abs, poincare, status] = self.read_chunk(chunk)?;
+            self.collect(chunk, stage, &mut result, [&states, &max_abs, &poincare], &status);
+        }
+        self.previous = Some(result.final_state.clone());
+        Ok(result)
+    }
+}
+
+impl GpuBackend {
+    /// Converts one chunk's structure-of-arrays records into the result.
+    fn collect(&self, chunk: &Chunk, stage: &Stage, out: &mut EnsembleResult, floats: [&[u8]; 3], status: &[u8]) {
+        let c = chunk.count;
+        let states = self.from_bytes(floats[0]);
+        let max_abs = self.from_bytes(floats[1]);
+        let poincare = self.from_bytes(floats[2]);
+        let words: Vec<u32> = bytemuck::pod_collect_to_vec(status);
+        let points = out.points_per_member;
+        for i in 0..c {
+            let code = words[i];
+            out.status.push(Status::from_code(code));
+            out.failed_at.push(words[c + i]);
+            out.final_state.push(std::array::from_fn(|s| states[soa::state(s, i, c)]));
+            if stage.record.max_abs {
+                out.max_abs.push(std::array::from_fn(|s| max_abs[soa::state(s, i, c)]));
+            }
+            let m = chunk.begin + i;
+            for j in 0..points {
+                out.poincare[m * points + j] = std::array::from_fn(|s| poincare[soa::point(j, s, i, c)]);
+            }
+        }
+    }
+}

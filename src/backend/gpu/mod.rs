@@ -1,0 +1,12 @@
+//! The GPU backend: wgpu compute, one invocation per member, state in
+//! registers, records written back in structure-of-arrays buffers. Device,
+//! pipeline and buffers are built once and reused; between continuation stages
+//! the states stay on the device.
+
+pub mod device;
+mod engine;
+pub mod layout;
+pub mod pipeline;
+
+pub use device::{discover, AdapterReport, GpuContext};
+pub use engine::{GpuBackend, GpuOptions};

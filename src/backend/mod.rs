@@ -1,0 +1,8 @@
+//! The engines behind [`crate::ensemble::Backend`]: the f64 CPU reference and
+//! the wgpu GPU backend, and the `auto` choice between them.
+
+pub mod cpu;
+pub mod gpu;
+pub mod select;
+
+pub use cpu::CpuBackend;

@@ -1,0 +1,127 @@
+//! The ensemble: N members (each a full parameter set and an initial state), a
+//! schedule, what to record, and the result with a status per member. The
+//! [`Backend`] trait is the only door from analyses to the engines.
+
+mod result;
+mod schedule;
+
+pub use result::{EnsembleResult, Status};
+pub use schedule::{Record, Schedule};
+
+use crate::model::{Params, State};
+
+/// Where a stage's initial states come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Initial {
+    /// One state per member.
+    Given(Vec<State>),
+    /// The final states of the previous stage run on the same backend (a
+    /// continuation); a backend may keep them on its device.
+    Continue,
+}
+
+/// One stage of work: members, where they start, and how long they run.
+#[derive(Debug, Clone)]
+pub struct Stage {
+    pub params: Vec<Params>,
+    pub initial: Initial,
+    pub schedule: Schedule,
+    pub record: Record,
+}
+
+impl Stage {
+    /// Number of members.
+    pub fn len(&self) -> usize {
+        self.params.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.params.is_empty()
+    }
+
+    /// Refuses a stage whose parts do not fit together.
+    pub fn check(&self) -> Result<(), BackendError> {
+        if let Initial::Given(states) = &self.initial {
+            if states.len() != self.params.len() {
+                return Err(BackendError::Shape(format!(
+                    "{} initial states for {} members",
+                    states.len(),
+                    self.params.len()
+                )));
+            }
+        }
+        for (i, p) in self.params.iter().enumerate() {
+            p.validate()
+                .map_err(|e| BackendError::Shape(format!("member {i}: {e}")))?;
+        }
+        self.schedule.check()
+    }
+}
+
+/// Which arithmetic an engine integrates in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+impl Precision {
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+}
+
+/// Why a backend could not run a stage (a failed *member* is not an error:
+/// it is a [`Status`] in the result).
+#[derive(Debug, thiserror::Error)]
+pub enum BackendError {
+    #[error("ensemble is malformed: {0}")]
+    Shape(String),
+    #[error("no previous stage to continue from (or it had {had} members, this one {want})")]
+    NoPrevious { had: usize, want: usize },
+    #[error("GPU: {0}")]
+    Gpu(String),
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+/// Progress of a long run, reported in member-steps done out of a total.
+pub trait Progress: Sync {
+    fn advance(&self, member_steps: u64);
+}
+
+/// A progress sink that ignores everything.
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn advance(&self, _: u64) {}
+}
+
+/// An engine that integrates ensembles. Analyses talk only to this trait.
+pub trait Backend {
+    /// Short description, e.g. "cpu f64 (2 threads)".
+    fn describe(&self) -> String;
+    fn precision(&self) -> Precision;
+    /// Runs one stage; `Initial::Continue` starts from the previous stage's final states.
+    fn run(&mut self, stage: &Stage, progress: &dyn Progress) -> Result<EnsembleResult, BackendError>;
+}
+
+/// Member-steps one member takes through a schedule.
+pub fn member_steps_of(params: &Params, schedule: &Schedule) -> u64 {
+    schedule
+        .grid(params.frequency)
+        .map_or(0, |g| g.steps_per_period as u64)
+        * schedule.total_periods() as u64
+}
+
+/// Total member-steps of a stage (for progress bars and throughput).
+pub fn member_steps(stage: &Stage) -> u64 {
+    stage
+        .params
+        .iter()
+        .map(|p| member_steps_of(p, &stage.schedule))
+        .sum()
+}

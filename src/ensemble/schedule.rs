@@ -1,0 +1,62 @@
+//! How long members run and what is kept of them.
+
+use super::BackendError;
+use crate::integrate::StepGrid;
+
+/// Transient then recorded periods; steps per period from dt_max and min_steps
+/// (MODEL.md), per member since each member has its own frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Schedule {
+    pub transient: u32,
+    pub recorded: u32,
+    pub dt_max: f64,
+    pub min_steps: u32,
+    /// A member whose displacement (m or rad) exceeds this is a runaway.
+    pub runaway: f64,
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Schedule {
+            transient: 0,
+            recorded: 1,
+            dt_max: 1e-3,
+            min_steps: 100,
+            runaway: Schedule::DEFAULT_RUNAWAY,
+        }
+    }
+}
+
+impl Schedule {
+    /// One metre of heave (or one radian of roll) is far beyond any physical response.
+    pub const DEFAULT_RUNAWAY: f64 = 1.0;
+
+    pub fn total_periods(&self) -> u32 {
+        self.transient + self.recorded
+    }
+
+    /// The step grid of a member at `frequency`.
+    pub fn grid(&self, frequency: f64) -> Result<StepGrid, BackendError> {
+        StepGrid::new(frequency, self.dt_max, self.min_steps)
+            .map_err(|e| BackendError::Shape(e.to_string()))
+    }
+
+    pub fn check(&self) -> Result<(), BackendError> {
+        if !(self.runaway.is_finite() && self.runaway > 0.0) {
+            return Err(BackendError::Shape(format!(
+                "runaway bound {} must be finite and > 0",
+                self.runaway
+            )));
+        }
+        self.grid(1.0).map(|_| ())
+    }
+}
+
+/// What to keep per member beyond status and final state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Record {
+    /// max |q| of each displacement over the recorded periods.
+    pub max_abs: bool,
+    /// The state at each recorded period end (phase zero).
+    pub poincare: bool,
+}
