@@ -36,7 +36,9 @@ mod tests {
 
     #[test]
     fn finds_the_smallest_period() {
-        let two: Vec<State> = (0..10).map(|j| pt(if j % 2 == 0 { 1.0 } else { 2.0 })).collect();
+        let two: Vec<State> = (0..10)
+            .map(|j| pt(if j % 2 == 0 { 1.0 } else { 2.0 }))
+            .collect();
         assert_eq!(period_of(&two, 8, 1e-9), Some(2));
         let one: Vec<State> = (0..10).map(|_| pt(0.5)).collect();
         assert_eq!(period_of(&one, 8, 1e-9), Some(1));

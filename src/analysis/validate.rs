@@ -14,6 +14,12 @@ pub const CHAOTIC_BOX_REL_TOL: f64 = 0.05;
 /// A reference member is periodic if its points repeat within this (m or rad).
 pub const PERIOD_DETECT_TOL: f64 = 1e-7;
 pub const MAX_PERIOD: usize = 16;
+/// Initial states per parameter set, transient and recorded periods of the
+/// built-in run: aperiodic clouds are pooled over the members of a set, and
+/// 8 × 400 points pin their bounding boxes to about 2% (measured).
+pub const DEFAULT_PER_GROUP: usize = 8;
+pub const DEFAULT_TRANSIENT: u32 = 100;
+pub const DEFAULT_RECORDED: u32 = 400;
 
 /// One member of the built-in ensemble.
 #[derive(Debug, Clone)]
@@ -92,7 +98,12 @@ fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(1e-6)
 }
 
-fn periodic_row(k: usize, members: &[usize], reference: &EnsembleResult, test: &EnsembleResult) -> ClassRow {
+fn periodic_row(
+    k: usize,
+    members: &[usize],
+    reference: &EnsembleResult,
+    test: &EnsembleResult,
+) -> ClassRow {
     let mut max_abs_dev: f64 = 0.0;
     let mut point_dev: f64 = 0.0;
     let mut ok = true;
@@ -118,7 +129,11 @@ fn periodic_row(k: usize, members: &[usize], reference: &EnsembleResult, test: &
     }
 }
 
-fn chaotic_row(groups: &[(String, Vec<usize>)], reference: &EnsembleResult, test: &EnsembleResult) -> ClassRow {
+fn chaotic_row(
+    groups: &[(String, Vec<usize>)],
+    reference: &EnsembleResult,
+    test: &EnsembleResult,
+) -> ClassRow {
     let mut box_dev: f64 = 0.0;
     let mut ok = true;
     let mut count = 0;

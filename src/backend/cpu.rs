@@ -51,7 +51,11 @@ impl Backend for CpuBackend {
         Precision::F64
     }
 
-    fn run(&mut self, stage: &Stage, progress: &dyn Progress) -> Result<EnsembleResult, BackendError> {
+    fn run(
+        &mut self,
+        stage: &Stage,
+        progress: &dyn Progress,
+    ) -> Result<EnsembleResult, BackendError> {
         stage.check()?;
         let n = stage.len();
         let initial: &[State] = match &stage.initial {
@@ -74,8 +78,17 @@ impl Backend for CpuBackend {
         let mut poincare = vec![[0.0; 14]; n * ppm];
         let mut summaries = Vec::with_capacity(n);
         let work = |(m, points): (usize, &mut [State])| {
-            let s = integrate_member(&stage.params[m], &initial[m], &stage.schedule, stage.record, points);
-            progress.advance(crate::ensemble::member_steps_of(&stage.params[m], &stage.schedule));
+            let s = integrate_member(
+                &stage.params[m],
+                &initial[m],
+                &stage.schedule,
+                stage.record,
+                points,
+            );
+            progress.advance(crate::ensemble::member_steps_of(
+                &stage.params[m],
+                &stage.schedule,
+            ));
             s
         };
         self.pool.install(|| {

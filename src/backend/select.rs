@@ -36,7 +36,8 @@ pub fn choose(
     let cpu = |reason: String| -> Result<Chosen, BackendError> {
         if precision == Some(Precision::F32) {
             return Err(BackendError::Unsupported(
-                "the cpu backend computes in f64; --precision f32 applies to the gpu backend".into(),
+                "the cpu backend computes in f64; --precision f32 applies to the gpu backend"
+                    .into(),
             ));
         }
         Ok(Chosen {
@@ -59,7 +60,10 @@ pub fn choose(
                 return cpu("auto: no GPU adapter found".into());
             };
             if best.is_software {
-                return cpu(format!("auto: the only adapter, {}, is a software renderer", best.name));
+                return cpu(format!(
+                    "auto: the only adapter, {}, is a software renderer",
+                    best.name
+                ));
             }
             if members < AUTO_GPU_MIN_MEMBERS {
                 return cpu(format!(

@@ -106,7 +106,11 @@ pub trait Backend {
     fn describe(&self) -> String;
     fn precision(&self) -> Precision;
     /// Runs one stage; `Initial::Continue` starts from the previous stage's final states.
-    fn run(&mut self, stage: &Stage, progress: &dyn Progress) -> Result<EnsembleResult, BackendError>;
+    fn run(
+        &mut self,
+        stage: &Stage,
+        progress: &dyn Progress,
+    ) -> Result<EnsembleResult, BackendError>;
 }
 
 /// Member-steps one member takes through a schedule.

@@ -84,4 +84,3 @@ impl EnsembleResult {
         &self.poincare[m * n..(m + 1) * n]
     }
 }
-

@@ -106,8 +106,9 @@ impl Vehicle {
         let mut d_dot = [0.0; 4];
         for c in 0..4 {
             d[c] = self.lat[c] * trig.sin_phi + self.lon[c] * trig.sin_theta + y[0] - y[3 + c];
-            d_dot[c] = self.lat[c] * trig.cos_phi * y[8] + self.lon[c] * trig.cos_theta * y[9] + y[7]
-                - y[10 + c];
+            d_dot[c] =
+                self.lat[c] * trig.cos_phi * y[8] + self.lon[c] * trig.cos_theta * y[9] + y[7]
+                    - y[10 + c];
         }
         (d, d_dot)
     }
@@ -154,7 +155,11 @@ impl Vehicle {
         for c in 0..4 {
             let spring = self.kt[c] * signed_pow(y[3 + c] - r[c] - self.delta_t[c], self.nt[c]);
             let force = spring + self.ct[c] * (y[10 + c] - r_dot[c]);
-            tf[c] = if self.unilateral { force.min(0.0) } else { force };
+            tf[c] = if self.unilateral {
+                force.min(0.0)
+            } else {
+                force
+            };
         }
         tf
     }

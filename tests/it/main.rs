@@ -3,7 +3,10 @@
 
 mod cli;
 mod common;
+mod ensemble;
+mod gpu;
 mod gpu_common;
 mod integrators;
 mod physics;
 mod reference;
+mod shaders;

@@ -31,7 +31,9 @@ fn report(adapter: &wgpu::Adapter) -> AdapterReport {
         name: info.name.clone(),
         backend: format!("{:?}", info.backend),
         device_type: format!("{:?}", info.device_type),
-        driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+        driver: format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_string(),
         f64: adapter.features().contains(wgpu::Features::SHADER_F64),
         max_storage_binding: limits.max_storage_buffer_binding_size as u64,
         max_buffer: limits.max_buffer_size,

@@ -104,7 +104,9 @@ impl GpuBackend {
     fn buffer_limit(&self) -> u64 {
         let l = &self.ctx.limits;
         let device = (l.max_storage_buffer_binding_size as u64).min(l.max_buffer_size);
-        self.options.max_binding_bytes.map_or(device, |m| m.min(device))
+        self.options
+            .max_binding_bytes
+            .map_or(device, |m| m.min(device))
     }
 
     fn plan(&self, members: usize, points: usize) -> Result<Plan, BackendError> {
@@ -134,7 +136,9 @@ impl GpuBackend {
     fn allocate(&self, plan: Plan) -> Vec<Chunk> {
         (0..plan.members)
             .step_by(plan.chunk)
-            .map(|begin| self.allocate_chunk(begin, plan.chunk.min(plan.members - begin), plan.points))
+            .map(|begin| {
+                self.allocate_chunk(begin, plan.chunk.min(plan.members - begin), plan.points)
+            })
             .collect()
     }
 
@@ -233,7 +237,10 @@ impl GpuBackend {
 
     fn upload_states(&self, chunk: &Chunk, states: &[State]) {
         let mut soa_values = vec![0.0; chunk.count * STATE_LEN];
-        for (i, y) in states[chunk.begin..chunk.begin + chunk.count].iter().enumerate() {
+        for (i, y) in states[chunk.begin..chunk.begin + chunk.count]
+            .iter()
+            .enumerate()
+        {
             for (s, v) in y.iter().enumerate() {
                 soa_values[soa::state(s, i, chunk.count)] = *v;
             }
@@ -331,7 +338,12 @@ impl GpuBackend {
     /// Copies a chunk's records to its readback buffer and reads them.
     fn read_chunk(&self, chunk: &Chunk) -> Result<[Vec<u8>; 4], BackendError> {
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
-        let sources = [&chunk.states, &chunk.max_abs, &chunk.poincare, &chunk.status];
+        let sources = [
+            &chunk.states,
+            &chunk.max_abs,
+            &chunk.poincare,
+            &chunk.status,
+        ];
         for ((src, off), size) in sources.iter().zip(chunk.offsets).zip(chunk.sizes) {
             if size > 0 {
                 encoder.copy_buffer_to_buffer(src, 0, &chunk.readback, off, size);
@@ -339,11 +351,9 @@ impl GpuBackend {
         }
         self.ctx.queue.submit([encoder.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
-        chunk
-            .readback
-            .map_async(wgpu::MapMode::Read, .., move |r| {
-                let _ = tx.send(r);
-            });
+        chunk.readback.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
         self.ctx.wait()?;
         rx.recv()
             .map_err(|_| BackendError::Gpu("readback was dropped".into()))?
@@ -352,7 +362,9 @@ impl GpuBackend {
             .readback
             .get_mapped_range(..)
             .map_err(|e| BackendError::Gpu(format!("cannot map results: {e}")))?;
-        let part = |k: usize| view[chunk.offsets[k] as usize..(chunk.offsets[k] + chunk.sizes[k]) as usize].to_vec();
+        let part = |k: usize| {
+            view[chunk.offsets[k] as usize..(chunk.offsets[k] + chunk.sizes[k]) as usize].to_vec()
+        };
         let out = [part(0), part(1), part(2), part(3)];
         drop(view);
         chunk.readback.unmap();
@@ -365,7 +377,12 @@ impl GpuBackend {
             return Ok(());
         }
         for (i, p) in stage.params.iter().enumerate() {
-            for (key, n) in [("n_sf", p.n_sf), ("n_sr", p.n_sr), ("n_usf", p.n_usf), ("n_usr", p.n_usr)] {
+            for (key, n) in [
+                ("n_sf", p.n_sf),
+                ("n_sr", p.n_sr),
+                ("n_usf", p.n_usf),
+                ("n_usr", p.n_usr),
+            ] {
                 let k = n * 4.0;
                 if k.fract() != 0.0 || !(1.0..=64.0).contains(&k) {
                     return Err(BackendError::Unsupported(format!(
@@ -392,7 +409,11 @@ impl Backend for GpuBackend {
         self.options.precision
     }
 
-    fn run(&mut self, stage: &Stage, progress: &dyn Progress) -> Result<EnsembleResult, BackendError> {
+    fn run(
+        &mut self,
+        stage: &Stage,
+        progress: &dyn Progress,
+    ) -> Result<EnsembleResult, BackendError> {
         stage.check()?;
         self.check_supported(stage)?;
         let n = stage.len();
@@ -441,7 +462,13 @@ impl Backend for GpuBackend {
             let totals = self.upload_members(chunk, stage)?;
             self.integrate_chunk(chunk, stage, &totals, progress)?;
             let [states, max_abs, poincare, status] = self.read_chunk(chunk)?;
-            self.collect(chunk, stage, &mut result, [&states, &max_abs, &poincare], &status);
+            self.collect(
+                chunk,
+                stage,
+                &mut result,
+                [&states, &max_abs, &poincare],
+                &status,
+            );
         }
         self.previous = Some(result.final_state.clone());
         Ok(result)
@@ -450,7 +477,14 @@ impl Backend for GpuBackend {
 
 impl GpuBackend {
     /// Converts one chunk's structure-of-arrays records into the result.
-    fn collect(&self, chunk: &Chunk, stage: &Stage, out: &mut EnsembleResult, floats: [&[u8]; 3], status: &[u8]) {
+    fn collect(
+        &self,
+        chunk: &Chunk,
+        stage: &Stage,
+        out: &mut EnsembleResult,
+        floats: [&[u8]; 3],
+        status: &[u8],
+    ) {
         let c = chunk.count;
         let states = self.from_bytes(floats[0]);
         let max_abs = self.from_bytes(floats[1]);
@@ -461,13 +495,16 @@ impl GpuBackend {
             let code = words[i];
             out.status.push(Status::from_code(code));
             out.failed_at.push(words[c + i]);
-            out.final_state.push(std::array::from_fn(|s| states[soa::state(s, i, c)]));
+            out.final_state
+                .push(std::array::from_fn(|s| states[soa::state(s, i, c)]));
             if stage.record.max_abs {
-                out.max_abs.push(std::array::from_fn(|s| max_abs[soa::state(s, i, c)]));
+                out.max_abs
+                    .push(std::array::from_fn(|s| max_abs[soa::state(s, i, c)]));
             }
             let m = chunk.begin + i;
             for j in 0..points {
-                out.poincare[m * points + j] = std::array::from_fn(|s| poincare[soa::point(j, s, i, c)]);
+                out.poincare[m * points + j] =
+                    std::array::from_fn(|s| poincare[soa::point(j, s, i, c)]);
             }
         }
     }

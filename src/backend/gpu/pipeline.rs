@@ -77,7 +77,10 @@ impl Kernel {
             cache: None,
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(BackendError::Gpu(format!("the {} kernel does not compile: {e}", precision.name())));
+            return Err(BackendError::Gpu(format!(
+                "the {} kernel does not compile: {e}",
+                precision.name()
+            )));
         }
         Ok(Kernel { pipeline, layout })
     }

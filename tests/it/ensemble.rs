@@ -1,0 +1,158 @@
+//! The CPU backend: determinism across thread counts, failed members as data,
+//! continuation stages.
+
+use fullcar::backend::CpuBackend;
+use fullcar::ensemble::{
+    Backend, BackendError, EnsembleResult, Initial, NoProgress, Record, Schedule, Stage, Status,
+};
+use fullcar::model::{Params, State};
+
+/// A mixed stage: several frequencies and initial states.
+pub fn mixed_stage(members: usize, transient: u32, recorded: u32) -> Stage {
+    let params = (0..members)
+        .map(|m| Params {
+            frequency: 1.0 + 0.7 * m as f64,
+            d_n: 0.6 + 0.1 * (m % 5) as f64,
+            ..Params::default()
+        })
+        .collect();
+    let initial = (0..members)
+        .map(|m| {
+            let mut y = [0.0; 14];
+            y[0] = 0.002 * m as f64;
+            y[8] = -0.01 * (m % 3) as f64;
+            y
+        })
+        .collect();
+    Stage {
+        params,
+        initial: Initial::Given(initial),
+        schedule: Schedule {
+            transient,
+            recorded,
+            ..Schedule::default()
+        },
+        record: Record {
+            max_abs: true,
+            poincare: true,
+        },
+    }
+}
+
+/// Adds a member that becomes non-finite (NaN start) and one that runs away
+/// (a 3 m road); returns their indices.
+pub fn with_failing_members(mut stage: Stage) -> (Stage, usize, usize) {
+    let Initial::Given(states) = &mut stage.initial else {
+        unreachable!()
+    };
+    let mut nan = [0.0; 14];
+    nan[3] = f64::NAN;
+    states.push(nan);
+    stage.params.push(Params::default());
+    states.push([0.0; 14]);
+    stage.params.push(Params {
+        amplitude: 3.0,
+        ..Params::default()
+    });
+    let n = stage.params.len();
+    (stage, n - 2, n - 1)
+}
+
+/// Checks that the failing members are reported and the others equal `clean`.
+pub fn check_failures(result: &EnsembleResult, clean: &EnsembleResult, nan: usize, runaway: usize) {
+    assert_eq!(result.status[nan], Status::NonFinite);
+    assert_eq!(result.failed_at[nan], 0);
+    assert_eq!(result.status[runaway], Status::Runaway);
+    for m in 0..clean.len() {
+        assert_eq!(result.status[m], Status::Ok, "member {m}");
+        assert_eq!(result.final_state[m], clean.final_state[m], "member {m}");
+        assert_eq!(result.points(m), clean.points(m), "member {m}");
+        assert_eq!(result.max_abs[m], clean.max_abs[m], "member {m}");
+    }
+}
+
+#[test]
+fn cpu_results_do_not_depend_on_thread_count() {
+    let stage = mixed_stage(9, 5, 6);
+    let one = CpuBackend::new(1)
+        .unwrap()
+        .run(&stage, &NoProgress)
+        .unwrap();
+    let two = CpuBackend::new(2)
+        .unwrap()
+        .run(&stage, &NoProgress)
+        .unwrap();
+    assert_eq!(one, two);
+    assert_eq!(one.points_per_member, 6);
+    assert!(one.status.iter().all(|s| *s == Status::Ok));
+}
+
+#[test]
+fn cpu_failed_members_are_data_not_panics() {
+    let clean_stage = mixed_stage(4, 2, 3);
+    let clean = CpuBackend::new(0)
+        .unwrap()
+        .run(&clean_stage, &NoProgress)
+        .unwrap();
+    let (stage, nan, runaway) = with_failing_members(clean_stage);
+    let result = CpuBackend::new(0)
+        .unwrap()
+        .run(&stage, &NoProgress)
+        .unwrap();
+    check_failures(&result, &clean, nan, runaway);
+}
+
+/// Two continuation stages equal one long run; the second stage's changed
+/// parameters take effect from the first stage's final states.
+pub fn check_continuation(backend: &mut dyn Backend, fresh: &mut dyn Backend) {
+    let whole = mixed_stage(5, 0, 7);
+    let reference = fresh.run(&whole, &NoProgress).unwrap();
+    let mut first = mixed_stage(5, 0, 3);
+    let a = backend.run(&first, &NoProgress).unwrap();
+    first.initial = Initial::Continue;
+    first.schedule.recorded = 4;
+    let b = backend.run(&first, &NoProgress).unwrap();
+    assert_eq!(b.final_state, reference.final_state);
+    for m in 0..5 {
+        assert_eq!(b.points(m), &reference.points(m)[3..]);
+        assert_eq!(a.points(m), &reference.points(m)[..3]);
+    }
+    // Changed parameters: continue at a new frequency.
+    let mut changed = first.clone();
+    for p in &mut changed.params {
+        p.frequency += 0.5;
+    }
+    let c = backend.run(&changed, &NoProgress).unwrap();
+    let mut restart = changed.clone();
+    restart.initial = Initial::Given(b.final_state.clone());
+    let d = fresh.run(&restart, &NoProgress).unwrap();
+    assert_eq!(c.final_state, d.final_state);
+}
+
+#[test]
+fn cpu_continuation_stages() {
+    check_continuation(
+        &mut CpuBackend::new(0).unwrap(),
+        &mut CpuBackend::new(0).unwrap(),
+    );
+}
+
+#[test]
+fn malformed_stages_are_refused() {
+    let mut backend = CpuBackend::new(0).unwrap();
+    let mut stage = mixed_stage(3, 0, 1);
+    stage.initial = Initial::Continue;
+    assert!(matches!(
+        backend.run(&stage, &NoProgress),
+        Err(BackendError::NoPrevious { had: 0, want: 3 })
+    ));
+    stage.initial = Initial::Given(vec![[0.0; 14]; 2] as Vec<State>);
+    assert!(matches!(
+        backend.run(&stage, &NoProgress),
+        Err(BackendError::Shape(_))
+    ));
+    let mut stage = mixed_stage(3, 0, 1);
+    stage.params[1].m_s = -1.0;
+    let err = backend.run(&stage, &NoProgress).unwrap_err().to_string();
+    assert!(err.contains("member 1") && err.contains("m_s"), "{err}");
+}

@@ -1,0 +1,100 @@
+//! The GPU backend against the f64 CPU reference, on Mesa's lavapipe in CI:
+//! periodic and aperiodic members within the validation tolerances, failed
+//! members, chunking under a forced small buffer limit, continuation.
+
+use super::ensemble::{check_continuation, check_failures, mixed_stage, with_failing_members};
+use super::gpu_common::{gpu, gpu_with};
+use fullcar::analysis::validate::{
+    builtin_cases, compare, stage, DEFAULT_PER_GROUP, DEFAULT_RECORDED, DEFAULT_TRANSIENT,
+};
+use fullcar::backend::gpu::GpuOptions;
+use fullcar::backend::CpuBackend;
+use fullcar::ensemble::{Backend, BackendError, NoProgress, Precision};
+use fullcar::model::Params;
+
+fn check_against_cpu(precision: Precision) {
+    let Some(mut g) = gpu(precision) else { return };
+    let cases = builtin_cases(DEFAULT_PER_GROUP);
+    let st = stage(&cases, DEFAULT_TRANSIENT, DEFAULT_RECORDED);
+    let cpu = CpuBackend::new(0).unwrap().run(&st, &NoProgress).unwrap();
+    let result = g.run(&st, &NoProgress).unwrap();
+    let rows = compare(&cases, &cpu, &result);
+    assert!(rows.iter().any(|r| r.class == "period-1"), "{rows:?}");
+    assert!(rows.iter().any(|r| r.class == "aperiodic"), "{rows:?}");
+    for row in rows {
+        assert!(row.pass, "{} GPU vs CPU: {row:?}", precision.name());
+    }
+}
+
+#[test]
+fn gpu_f32_matches_cpu_on_periodic_and_aperiodic_members() {
+    check_against_cpu(Precision::F32);
+}
+
+#[test]
+fn gpu_f64_matches_cpu_on_periodic_and_aperiodic_members() {
+    check_against_cpu(Precision::F64);
+}
+
+#[test]
+fn gpu_failed_members_are_data() {
+    let Some(mut g) = gpu(Precision::F32) else {
+        return;
+    };
+    let clean_stage = mixed_stage(4, 2, 3);
+    let clean = g.run(&clean_stage, &NoProgress).unwrap();
+    let (stage, nan, runaway) = with_failing_members(clean_stage);
+    let result = g.run(&stage, &NoProgress).unwrap();
+    check_failures(&result, &clean, nan, runaway);
+}
+
+#[test]
+fn gpu_splits_an_ensemble_larger_than_the_buffer_limit() {
+    let Some(mut whole) = gpu(Precision::F32) else {
+        return;
+    };
+    let small = GpuOptions {
+        max_binding_bytes: Some(2048),
+        ..Default::default()
+    };
+    let Some(mut split) = gpu_with(small) else {
+        return;
+    };
+    // 150 members × 240-byte records = 36 kB: 18 chunks of 8 members.
+    let stage = mixed_stage(150, 1, 2);
+    let a = whole.run(&stage, &NoProgress).unwrap();
+    let b = split.run(&stage, &NoProgress).unwrap();
+    assert_eq!(a, b);
+    let too_many_points = mixed_stage(2, 0, 10);
+    let tiny = GpuOptions {
+        max_binding_bytes: Some(256),
+        ..Default::default()
+    };
+    if let Some(mut t) = gpu_with(tiny) {
+        let err = t.run(&too_many_points, &NoProgress).unwrap_err();
+        assert!(err.to_string().contains("record fewer points"), "{err}");
+    }
+}
+
+#[test]
+fn gpu_continuation_keeps_states_on_the_device() {
+    let (Some(mut a), Some(mut b)) = (gpu(Precision::F32), gpu(Precision::F32)) else {
+        return;
+    };
+    check_continuation(&mut a, &mut b);
+}
+
+#[test]
+fn gpu_f64_refuses_exponents_it_cannot_raise() {
+    let Some(mut g) = gpu(Precision::F64) else {
+        return;
+    };
+    let mut stage = mixed_stage(2, 0, 1);
+    stage.params[1] = Params {
+        n_usf: 1.3,
+        ..Params::default()
+    };
+    let err = g.run(&stage, &NoProgress).unwrap_err();
+    assert!(matches!(err, BackendError::Unsupported(_)), "{err}");
+    assert!(err.to_string().contains("n_usf = 1.3"), "{err}");
+}
