@@ -51,6 +51,63 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Print the effective parameter table: key, value, unit, meaning
     Params,
+    /// List the GPU adapters found and which one `--backend auto` would use
+    Info,
+    /// Run a built-in ensemble of periodic and chaotic members on the CPU and the GPU and compare
+    Validate(ValidateArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// The GPU when an adapter exists and the ensemble is large enough to gain, else the CPU
+    Auto,
+    /// f64 on all cores (the reference)
+    Cpu,
+    /// wgpu compute shaders
+    Gpu,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PrecisionArg {
+    F32,
+    F64,
+}
+
+/// How an ensemble command picks its engine.
+#[derive(Debug, Args, Clone)]
+pub struct EngineArgs {
+    /// Which engine integrates the ensemble
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+    /// GPU arithmetic (the CPU always computes in f64); f64 needs an adapter with SHADER_F64
+    #[arg(long, value_enum)]
+    pub precision: Option<PrecisionArg>,
+    /// CPU threads (0: one per core)
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// GPU arithmetic to validate
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
+    /// Initial states per parameter set
+    #[arg(long, default_value_t = fullcar_defaults::PER_GROUP)]
+    pub per_set: usize,
+    /// Transient periods before recording
+    #[arg(long, default_value_t = fullcar_defaults::TRANSIENT)]
+    pub transient: u32,
+    /// Recorded periods (Poincaré points per member)
+    #[arg(long, default_value_t = fullcar_defaults::RECORDED)]
+    pub recorded: u32,
+}
+
+mod fullcar_defaults {
+    use crate::analysis::validate as v;
+    pub const PER_GROUP: usize = v::DEFAULT_PER_GROUP;
+    pub const TRANSIENT: u32 = v::DEFAULT_TRANSIENT;
+    pub const RECORDED: u32 = v::DEFAULT_RECORDED;
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -2,7 +2,9 @@
 //! effective parameter set, the step grid, initial states — with messages that
 //! name the offending value.
 
-use super::args::CommonArgs;
+use super::args::{BackendArg, CommonArgs, EngineArgs, PrecisionArg};
+use crate::backend::select::{choose, BackendChoice, Chosen};
+use crate::ensemble::Precision;
 use crate::integrate::StepGrid;
 use crate::model::config::{apply_override, load_config};
 use crate::model::state::state_index;
@@ -72,4 +74,23 @@ pub fn require_positive(flag: &str, value: u32) -> Result<()> {
         bail!("{flag} = 0 must be at least 1");
     }
     Ok(())
+}
+
+pub fn precision(arg: PrecisionArg) -> Precision {
+    match arg {
+        PrecisionArg::F32 => Precision::F32,
+        PrecisionArg::F64 => Precision::F64,
+    }
+}
+
+/// Opens the engine an ensemble of `members` runs on and says which on stderr.
+pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
+    let choice = match args.backend {
+        BackendArg::Auto => BackendChoice::Auto,
+        BackendArg::Cpu => BackendChoice::Cpu,
+        BackendArg::Gpu => BackendChoice::Gpu,
+    };
+    let chosen = choose(choice, args.precision.map(precision), members, args.threads)?;
+    eprintln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
+    Ok(chosen)
 }

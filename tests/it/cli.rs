@@ -217,3 +217,57 @@ fn a_failed_run_does_not_replace_an_existing_output() {
     assert!(!status.success());
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious\n");
 }
+
+#[test]
+fn info_lists_adapters_and_the_auto_choice() {
+    let out = fullcar().arg("info").output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("cpu: f64 reference"), "{text}");
+    assert!(text.contains("auto: "), "{text}");
+    if super::gpu_common::require_gpu() {
+        assert!(
+            text.contains("adapter 0:") && text.contains("f64 in shaders"),
+            "{text}"
+        );
+    }
+}
+
+#[test]
+fn validate_passes_on_the_available_gpu() {
+    let out = fullcar()
+        .args(["validate", "--per-set", "8", "--recorded", "400"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success()
+        && stderr.contains("needs a GPU adapter")
+        && !super::gpu_common::require_gpu()
+    {
+        eprintln!("notice: skipping validate CLI test: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("period-1") && stdout.contains("verdict: PASS"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn a_missing_gpu_is_a_clear_error() {
+    // No adapter exists for this backend on Linux.
+    let out = fullcar()
+        .env("WGPU_BACKEND", "metal")
+        .arg("validate")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(
+        stderr.contains("needs a GPU adapter") && stderr.contains("no GPU adapter found"),
+        "{stderr}"
+    );
+}

@@ -1,8 +1,10 @@
 //! One module per command; each turns validated settings into an analysis call
 //! and its outputs.
 
+mod info;
 mod params;
 mod simulate;
+mod validate;
 
 use super::args::{Cli, Command};
 use anyhow::Result;
@@ -12,5 +14,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Simulate(args) => simulate::run(&cli.common, &args),
         Command::Params => params::run(&cli.common),
+        Command::Info => info::run(),
+        Command::Validate(args) => validate::run(&cli.common, &args),
     }
 }

@@ -1,0 +1,41 @@
+//! `fullcar info`: every adapter found and what `--backend auto` would do.
+
+use crate::backend::gpu::discover;
+use crate::backend::select::AUTO_GPU_MIN_MEMBERS;
+use anyhow::Result;
+
+pub fn run() -> Result<()> {
+    let adapters = discover();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!("cpu: f64 reference, {threads} threads");
+    if adapters.is_empty() {
+        println!("no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers)");
+    }
+    for (i, a) in adapters.iter().enumerate() {
+        println!("adapter {i}: {}", a.name);
+        println!(
+            "  backend: {}, type: {}, driver: {}",
+            a.backend, a.device_type, a.driver
+        );
+        println!("  f64 in shaders: {}", if a.f64 { "yes" } else { "no" });
+        println!(
+            "  max storage binding: {} MiB, max buffer: {} MiB, workgroups per dimension: {}, invocations per workgroup: {}",
+            a.max_storage_binding >> 20,
+            a.max_buffer >> 20,
+            a.max_workgroups_per_dim,
+            a.max_invocations_per_workgroup
+        );
+    }
+    match adapters.first() {
+        Some(a) if !a.is_software => println!(
+            "auto: gpu on {} for ensembles of {AUTO_GPU_MIN_MEMBERS} members or more, cpu below",
+            a.name
+        ),
+        Some(a) => println!(
+            "auto: cpu ({} is a software renderer; --backend gpu uses it anyway)",
+            a.name
+        ),
+        None => println!("auto: cpu"),
+    }
+    Ok(())
+}
