@@ -1,6 +1,10 @@
 //! Analyses: what a user asks for, built on the integrators (and later the
 //! ensemble engine). Nothing here imports wgpu.
 
+pub mod bifurcation;
 pub mod classify;
+pub mod grid;
+pub mod poincare;
 pub mod simulate;
+pub mod sweep;
 pub mod validate;

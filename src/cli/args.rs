@@ -55,6 +55,128 @@ pub enum Command {
     Info,
     /// Run a built-in ensemble of periodic and chaotic members on the CPU and the GPU and compare
     Validate(ValidateArgs),
+    /// Frequency-response sweep up and/or down as a continuation (the paper's Fig. 2)
+    Sweep(SweepArgs),
+    /// Poincaré map: the state once per period after transients (the paper's Fig. 3)
+    Poincare(PoincareArgs),
+    /// Bifurcation diagram: Poincaré points against a parameter (the paper's Fig. 4)
+    Bifurcation(BifurcationArgs),
+    /// Regenerate the paper's Figs. 2-4 at its settings, with CSVs and a summary
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DirectionArg {
+    Up,
+    Down,
+    Both,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ContinuationArg {
+    Up,
+    Down,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Lowest frequency in Hz
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    pub from: f64,
+    /// Highest frequency in Hz
+    #[arg(long, default_value_t = 15.0, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Frequency step in Hz
+    #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
+    pub step: f64,
+    #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
+    pub direction: DirectionArg,
+    /// Periods integrated at each frequency before recording
+    #[arg(long, default_value_t = 10)]
+    pub transient: u32,
+    /// Periods over which max |q| is recorded at each frequency
+    #[arg(long, default_value_t = 5)]
+    pub record: u32,
+    /// Run COUNT sweeps at once, one per value of KEY: KEY=FROM:TO:COUNT
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
+    pub vary: Option<String>,
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Response curves (or, with --vary, heat maps per direction)
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct PoincareArgs {
+    /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
+    #[arg(long, allow_negative_numbers = true)]
+    pub frequency: Option<f64>,
+    #[arg(long, default_value_t = 300)]
+    pub transient: u32,
+    /// Poincaré points (periods recorded)
+    #[arg(long, default_value_t = 500)]
+    pub points: u32,
+    /// Initial state entry by column name (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct BifurcationArgs {
+    /// Parameter key on the horizontal axis
+    #[arg(long, default_value = "d_n")]
+    pub param: String,
+    #[arg(long, default_value_t = 0.3, allow_negative_numbers = true)]
+    pub from: f64,
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Number of parameter values
+    #[arg(long, default_value_t = 341)]
+    pub count: usize,
+    #[arg(long, default_value_t = 200)]
+    pub transient: u32,
+    /// Poincaré points per value
+    #[arg(long, default_value_t = 100)]
+    pub points: u32,
+    /// Start each value from where the previous one ended, in this order
+    #[arg(long, value_enum)]
+    pub continuation: Option<ContinuationArg>,
+    /// Initial state entry by column name (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Output directory (created if missing)
+    #[arg(long, default_value = "fullcar-out")]
+    pub out: PathBuf,
+    /// Sweep frequency step in Hz (the paper's 0.001; larger for a quick look)
+    #[arg(long, default_value_t = 0.001)]
+    pub step: f64,
+    /// Number of D_N values in the bifurcation diagram
+    #[arg(long, default_value_t = 341)]
+    pub count: usize,
+    /// Poincaré points (Fig. 3) and per D_N value (Fig. 4 uses 100 unless fewer)
+    #[arg(long, default_value_t = 500)]
+    pub points: u32,
+    #[command(flatten)]
+    pub engine: EngineArgs,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -28,8 +28,9 @@ impl Default for Schedule {
 }
 
 impl Schedule {
-    /// One metre of heave (or one radian of roll) is far beyond any physical response.
-    pub const DEFAULT_RUNAWAY: f64 = 1.0;
+    /// Ten metres (or radians): the paper's bilateral model reaches 2 m of heave
+    /// near 3.8 Hz at A = 0.08 m (measured), so the bound must lie well above that.
+    pub const DEFAULT_RUNAWAY: f64 = 10.0;
 
     pub fn total_periods(&self) -> u32 {
         self.transient + self.recorded

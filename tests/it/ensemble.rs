@@ -40,7 +40,7 @@ pub fn mixed_stage(members: usize, transient: u32, recorded: u32) -> Stage {
 }
 
 /// Adds a member that becomes non-finite (NaN start) and one that runs away
-/// (a 3 m road); returns their indices.
+/// (a 50 m road, beyond the 10 m runaway bound); returns their indices.
 pub fn with_failing_members(mut stage: Stage) -> (Stage, usize, usize) {
     let Initial::Given(states) = &mut stage.initial else {
         unreachable!()
@@ -51,7 +51,7 @@ pub fn with_failing_members(mut stage: Stage) -> (Stage, usize, usize) {
     stage.params.push(Params::default());
     states.push([0.0; 14]);
     stage.params.push(Params {
-        amplitude: 3.0,
+        amplitude: 50.0,
         ..Params::default()
     });
     let n = stage.params.len();

@@ -1,9 +1,12 @@
 //! Integration tests, compiled into one binary: physics against known answers,
 //! integrators on closed-form problems, the reference trajectories, and the CLI.
 
+mod analyses;
 mod cli;
+mod cli_analyses;
 mod common;
 mod ensemble;
+mod explore;
 mod gpu;
 mod gpu_common;
 mod integrators;

@@ -35,7 +35,7 @@ fn report(adapter: &wgpu::Adapter) -> AdapterReport {
             .trim()
             .to_string(),
         f64: adapter.features().contains(wgpu::Features::SHADER_F64),
-        max_storage_binding: limits.max_storage_buffer_binding_size as u64,
+        max_storage_binding: limits.max_storage_buffer_binding_size,
         max_buffer: limits.max_buffer_size,
         max_workgroups_per_dim: limits.max_compute_workgroups_per_dimension,
         max_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,

@@ -103,7 +103,7 @@ impl GpuBackend {
     /// Largest per-buffer size allowed.
     fn buffer_limit(&self) -> u64 {
         let l = &self.ctx.limits;
-        let device = (l.max_storage_buffer_binding_size as u64).min(l.max_buffer_size);
+        let device = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
         self.options
             .max_binding_bytes
             .map_or(device, |m| m.min(device))
@@ -225,7 +225,7 @@ impl GpuBackend {
         }
     }
 
-    fn from_bytes(&self, bytes: &[u8]) -> Vec<f64> {
+    fn decode(&self, bytes: &[u8]) -> Vec<f64> {
         match self.options.precision {
             Precision::F32 => bytemuck::pod_collect_to_vec::<u8, f32>(bytes)
                 .into_iter()
@@ -486,9 +486,9 @@ impl GpuBackend {
         status: &[u8],
     ) {
         let c = chunk.count;
-        let states = self.from_bytes(floats[0]);
-        let max_abs = self.from_bytes(floats[1]);
-        let poincare = self.from_bytes(floats[2]);
+        let states = self.decode(floats[0]);
+        let max_abs = self.decode(floats[1]);
+        let poincare = self.decode(floats[2]);
         let words: Vec<u32> = bytemuck::pod_collect_to_vec(status);
         let points = out.points_per_member;
         for i in 0..c {

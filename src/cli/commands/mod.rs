@@ -1,12 +1,17 @@
 //! One module per command; each turns validated settings into an analysis call
 //! and its outputs.
 
+mod bifurcation;
 mod info;
 mod params;
+mod poincare;
+mod reproduce;
 mod simulate;
+mod sweep;
 mod validate;
 
 use super::args::{Cli, Command};
+use crate::output::progress::Bar;
 use anyhow::Result;
 
 /// Runs the parsed command line.
@@ -16,5 +21,17 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Params => params::run(&cli.common),
         Command::Info => info::run(),
         Command::Validate(args) => validate::run(&cli.common, &args),
+        Command::Sweep(args) => sweep::run(&cli.common, &args),
+        Command::Poincare(args) => poincare::run(&cli.common, &args),
+        Command::Bifurcation(args) => bifurcation::run(&cli.common, &args),
+        Command::Reproduce(args) => reproduce::run(&cli.common, &args),
     }
+}
+
+/// Runs `work` with a progress bar of `total` member-steps on stderr.
+fn with_bar<T>(total: u64, label: &str, work: impl FnOnce(&Bar) -> Result<T>) -> Result<T> {
+    let bar = Bar::new(total, label);
+    let out = work(&bar);
+    bar.finish();
+    out
 }

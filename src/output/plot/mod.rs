@@ -1,15 +1,28 @@
 //! PNG figures drawn with plotters' bitmap backend and a bundled open font, so
-//! they render on any machine without system font libraries.
+//! they render on any machine without system font libraries. Shared pieces
+//! live here; each figure kind has its own module.
 
-use crate::model::state::{State, DOF_UNITS, STATE_NAMES};
+mod bifurcation;
+mod heatmap;
+mod poincare;
+mod sweep;
+mod trajectory;
+
+pub use bifurcation::plot_bifurcation;
+pub use heatmap::{plot_heatmap, Heatmap};
+pub use poincare::plot_poincare;
+pub use sweep::plot_sweep;
+pub use trajectory::plot_trajectory;
+
 use anyhow::{anyhow, Result};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
 /// DejaVu Sans (Bitstream Vera licence, see assets/DejaVuSans-LICENSE.txt).
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 pub const FONT_FAMILY: &str = "sans-serif";
 
 /// Registers the bundled font with plotters once per process.
@@ -59,69 +72,60 @@ pub(crate) fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing the figure failed: {e:?}")
 }
 
-/// Draws the seven displacements against time: body heave, body angles and
-/// wheels in three panels with units and legends.
-pub fn plot_trajectory(path: &Path, t: &[f64], states: &[State], title: &str) -> Result<()> {
+/// A bitmap drawing area.
+pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+/// A chart with f64 axes on a bitmap.
+pub type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A white figure of `size` pixels with a title; returns the root and the area below the title.
+pub fn figure<'a>(path: &'a Path, size: (u32, u32), title: &str) -> Result<(Area<'a>, Area<'a>)> {
     ensure_font();
-    let root = BitMapBackend::new(path, (1400, 1100)).into_drawing_area();
+    let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let (head, body) = root.split_vertically(50);
     head.titled(title, (FONT_FAMILY, 26)).map_err(plot_err)?;
-    let panels = body.split_evenly((3, 1));
-    let groups: [(&[usize], &str); 3] = [
-        (&[0], "body heave"),
-        (&[1, 2], "body roll and pitch"),
-        (&[3, 4, 5, 6], "wheels"),
-    ];
-    for (area, (dofs, name)) in panels.iter().zip(groups) {
-        draw_time_panel(area, t, states, dofs, name)?;
-    }
-    root.present().map_err(plot_err)?;
-    Ok(())
+    Ok((root, body))
 }
 
-fn draw_time_panel(
-    area: &DrawingArea<BitMapBackend, Shift>,
-    t: &[f64],
-    states: &[State],
-    dofs: &[usize],
-    name: &str,
-) -> Result<()> {
-    let (t0, t1) = (t[0], *t.last().unwrap());
-    let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
-    let (y0, y1) = padded_range(states.iter().flat_map(|y| dofs.iter().map(move |&i| y[i])));
-    let unit = DOF_UNITS[dofs[0]];
+/// A panel with f64 axes, a caption, axis descriptions and a light mesh.
+pub fn panel<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<Chart<'a, 'b>> {
     let mut chart = ChartBuilder::on(area)
-        .caption(name, (FONT_FAMILY, 20))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(90)
-        .build_cartesian_2d(t0..t1, y0..y1)
+        .caption(caption, (FONT_FAMILY, 18))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(plot_err)?;
+    let (xs, ys) = (x.1 - x.0, y.1 - y.0);
     chart
         .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc(format!("displacement [{unit}]"))
-        .label_style((FONT_FAMILY, 15))
-        .y_label_formatter(&|v| tick_label(*v, y1 - y0))
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT_FAMILY, 14))
+        .x_label_formatter(&|v| tick_label(*v, xs))
+        .y_label_formatter(&|v| tick_label(*v, ys))
+        .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(plot_err)?;
-    for &i in dofs {
-        let colour = COLOURS[i];
-        let line = t.iter().zip(states).map(|(ti, y)| (*ti, y[i]));
-        chart
-            .draw_series(LineSeries::new(line, colour.stroke_width(2)))
-            .map_err(plot_err)?
-            .label(format!("{} [{}]", STATE_NAMES[i], DOF_UNITS[i]))
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
-    }
+    Ok(chart)
+}
+
+/// Draws the legend of a chart whose series carry labels.
+pub fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<()> {
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT_FAMILY, 15))
+        .label_font((FONT_FAMILY, 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
-        .map_err(plot_err)?;
-    Ok(())
+        .map_err(plot_err)
 }

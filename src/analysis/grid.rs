@@ -1,0 +1,216 @@
+//! Parameter and frequency grids from the command line, refused with a clear
+//! message when reversed, empty or malformed. Values are computed from the
+//! index, never accumulated.
+
+use crate::model::params::{nearest, TABLE};
+use std::fmt;
+
+/// Why a grid was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GridSpecError {
+    #[error("{what} `{text}` is not of the form {form}")]
+    Form {
+        what: String,
+        text: String,
+        form: &'static str,
+    },
+    #[error("{what}: `{text}` is not a finite number")]
+    Number { what: String, text: String },
+    #[error("{what}: the range {from} to {to} is reversed (FROM must be below TO)")]
+    Reversed { what: String, from: f64, to: f64 },
+    #[error("{what}: the range {from} to {to} is empty but asks for {count} values")]
+    Empty {
+        what: String,
+        from: f64,
+        to: f64,
+        count: usize,
+    },
+    #[error("{what}: count {count} must be at least 1")]
+    Count { what: String, count: usize },
+    #[error("{what}: step {step} must be finite, > 0 and no larger than the range {from} to {to}")]
+    Step {
+        what: String,
+        step: f64,
+        from: f64,
+        to: f64,
+    },
+    #[error("unknown parameter key `{key}`{}", .suggestion.map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
+    Key {
+        key: String,
+        suggestion: Option<&'static str>,
+    },
+}
+
+/// `count` evenly spaced values from `from` to `to` inclusive.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linspace {
+    pub from: f64,
+    pub to: f64,
+    pub count: usize,
+}
+
+impl Linspace {
+    /// Checks the range: finite, not reversed, not empty, count ≥ 1.
+    pub fn new(what: &str, from: f64, to: f64, count: usize) -> Result<Linspace, GridSpecError> {
+        let what = what.to_string();
+        for v in [from, to] {
+            if !v.is_finite() {
+                return Err(GridSpecError::Number {
+                    what,
+                    text: v.to_string(),
+                });
+            }
+        }
+        if count == 0 {
+            return Err(GridSpecError::Count { what, count });
+        }
+        if from > to {
+            return Err(GridSpecError::Reversed { what, from, to });
+        }
+        if from == to && count > 1 {
+            return Err(GridSpecError::Empty {
+                what,
+                from,
+                to,
+                count,
+            });
+        }
+        Ok(Linspace { from, to, count })
+    }
+
+    pub fn value(&self, i: usize) -> f64 {
+        if self.count == 1 {
+            self.from
+        } else {
+            round12(self.from + (self.to - self.from) * i as f64 / (self.count - 1) as f64)
+        }
+    }
+
+    pub fn values(&self) -> Vec<f64> {
+        (0..self.count).map(|i| self.value(i)).collect()
+    }
+}
+
+fn number(what: &str, text: &str) -> Result<f64, GridSpecError> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| GridSpecError::Number {
+            what: what.to_string(),
+            text: text.trim().to_string(),
+        })
+}
+
+/// Parses `FROM:TO:COUNT`.
+pub fn parse_range(what: &str, text: &str) -> Result<Linspace, GridSpecError> {
+    let parts: Vec<&str> = text.split(':').collect();
+    let [from, to, count] = parts[..] else {
+        return Err(GridSpecError::Form {
+            what: what.into(),
+            text: text.into(),
+            form: "FROM:TO:COUNT",
+        });
+    };
+    let count: usize = count.trim().parse().map_err(|_| GridSpecError::Number {
+        what: what.into(),
+        text: count.trim().into(),
+    })?;
+    Linspace::new(what, number(what, from)?, number(what, to)?, count)
+}
+
+/// A numeric parameter key, or the nearest one in the error.
+pub fn param_key(key: &str) -> Result<&'static str, GridSpecError> {
+    TABLE
+        .iter()
+        .map(|s| s.key)
+        .find(|k| *k == key)
+        .ok_or_else(|| GridSpecError::Key {
+            key: key.to_string(),
+            suggestion: nearest(key, TABLE.iter().map(|s| s.key)),
+        })
+}
+
+/// Parses `KEY=FROM:TO:COUNT` for a numeric parameter key.
+pub fn parse_vary(text: &str) -> Result<(&'static str, Linspace), GridSpecError> {
+    let (key, range) = text.split_once('=').ok_or_else(|| GridSpecError::Form {
+        what: "--vary".into(),
+        text: text.into(),
+        form: "KEY=FROM:TO:COUNT",
+    })?;
+    let key = param_key(key.trim())?;
+    Ok((key, parse_range(&format!("--vary {key}"), range)?))
+}
+
+/// Frequencies from `from` to `to` in steps of `step` (the last one ≤ to).
+pub fn frequency_steps(from: f64, to: f64, step: f64) -> Result<Vec<f64>, GridSpecError> {
+    let what = "sweep frequencies".to_string();
+    if !(from.is_finite() && from > 0.0) {
+        return Err(GridSpecError::Number {
+            what: "--from (a frequency, must be > 0)".into(),
+            text: from.to_string(),
+        });
+    }
+    Linspace::new(&what, from, to, 2)?;
+    if !(step.is_finite() && step > 0.0 && step <= to - from) {
+        return Err(GridSpecError::Step {
+            what,
+            step,
+            from,
+            to,
+        });
+    }
+    let count = ((to - from) / step * (1.0 + 1e-12)).floor() as usize + 1;
+    Ok((0..count)
+        .map(|i| round12(from + step * i as f64))
+        .collect())
+}
+
+/// Rounds to 12 significant digits, so 0.1 + 0.1 + 0.1 reads as 0.3.
+fn round12(v: f64) -> f64 {
+    format!("{v:.11e}").parse().unwrap_or(v)
+}
+
+impl fmt::Display for Linspace {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.from, self.to, self.count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_and_refusals() {
+        assert_eq!(
+            parse_range("x", "0:1:3").unwrap().values(),
+            vec![0.0, 0.5, 1.0]
+        );
+        assert!(matches!(
+            parse_range("x", "1:0:3"),
+            Err(GridSpecError::Reversed { .. })
+        ));
+        assert!(matches!(
+            parse_range("x", "1:1:3"),
+            Err(GridSpecError::Empty { .. })
+        ));
+        assert!(matches!(
+            parse_range("x", "0:1:0"),
+            Err(GridSpecError::Count { .. })
+        ));
+        assert!(matches!(
+            parse_range("x", "0:1"),
+            Err(GridSpecError::Form { .. })
+        ));
+        assert!(parse_vary("dn=0:1:2")
+            .unwrap_err()
+            .to_string()
+            .contains("d_n"));
+        let f = frequency_steps(1.0, 2.0, 0.25).unwrap();
+        assert_eq!(f, vec![1.0, 1.25, 1.5, 1.75, 2.0]);
+        assert_eq!(frequency_steps(0.01, 15.0, 0.001).unwrap().len(), 14991);
+        assert!(frequency_steps(1.0, 2.0, 5.0).is_err());
+        assert!(frequency_steps(2.0, 1.0, 0.1).is_err());
+    }
+}

@@ -1,0 +1,79 @@
+//! `fullcar poincare`: one member's Poincaré points to CSV and a (q, q̇) figure.
+
+use super::with_bar;
+use crate::analysis::poincare::{PoincareMap, PoincareRequest};
+use crate::cli::args::{CommonArgs, EngineArgs, PoincareArgs};
+use crate::cli::settings::{
+    effective_params, engine, initial_state, require_extension, require_positive,
+};
+use crate::ensemble::{member_steps, Status};
+use crate::model::params::Value;
+use crate::output::atomic::{commit_all, Staged};
+use crate::output::csv;
+use crate::output::plot::plot_poincare;
+use anyhow::{bail, Result};
+use std::path::Path;
+
+pub fn request(common: &CommonArgs, args: &PoincareArgs) -> Result<PoincareRequest> {
+    let mut params = effective_params(common)?;
+    if let Some(f) = args.frequency {
+        params.set("frequency", &Value::Number(f))?;
+    }
+    require_positive("--points", args.points)?;
+    Ok(PoincareRequest {
+        params,
+        initial: initial_state(&args.initial)?,
+        transient: args.transient,
+        points: args.points,
+        dt_max: common.dt_max,
+        min_steps: common.min_steps,
+    })
+}
+
+pub fn execute(
+    req: &PoincareRequest,
+    engine_args: &EngineArgs,
+    out: &Path,
+    plot: Option<&Path>,
+) -> Result<PoincareMap> {
+    require_extension(out, "--out", "csv")?;
+    if let Some(p) = plot {
+        require_extension(p, "--plot", "png")?;
+    }
+    let mut staged = vec![Staged::new(out)?];
+    if let Some(p) = plot {
+        staged.push(Staged::new(p)?);
+    }
+    let mut chosen = engine(engine_args, 1)?;
+    let map = with_bar(member_steps(&req.stage()), "poincare", |bar| {
+        Ok(req.run(chosen.backend.as_mut(), bar)?)
+    })?;
+    if map.status != Status::Ok {
+        bail!(
+            "the member failed ({}) after {} points; nothing written",
+            map.status.name(),
+            map.points.len()
+        );
+    }
+    staged[0].write_with(|w| csv::write_points(w, &map.points))?;
+    if let Some(png) = staged.get(1) {
+        let p = &req.params;
+        let title = format!(
+            "Poincare map: f = {} Hz, A = {} m, D_N = {}, {} points after {} periods",
+            p.frequency, p.amplitude, p.d_n, req.points, req.transient
+        );
+        plot_poincare(&png.temp, &map.points, &title)?;
+    }
+    commit_all(staged)?;
+    eprintln!(
+        "wrote {} Poincare points to {}",
+        map.points.len(),
+        out.display()
+    );
+    Ok(map)
+}
+
+pub fn run(common: &CommonArgs, args: &PoincareArgs) -> Result<()> {
+    let req = request(common, args)?;
+    execute(&req, &args.engine, &args.out, args.plot.as_deref()).map(|_| ())
+}

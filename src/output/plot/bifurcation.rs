@@ -1,0 +1,43 @@
+//! Bifurcation figure like the paper's Fig. 4: one panel per displacement,
+//! Poincaré points against the parameter as small translucent dots, readable
+//! at thousands of values × hundreds of points.
+
+use super::{figure, padded_range, panel, plot_err};
+use crate::model::state::{DOF, DOF_UNITS, STATE_NAMES};
+use anyhow::Result;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// `points[k] = (parameter value, displacements)`.
+pub fn plot_bifurcation(
+    path: &Path,
+    key: &str,
+    points: &[(f64, [f64; DOF])],
+    title: &str,
+) -> Result<()> {
+    let (root, body) = figure(path, (1600, 1100), title)?;
+    let x = padded_range(points.iter().map(|p| p.0));
+    let alpha = (2000.0 / points.len().max(1) as f64).clamp(0.08, 0.8);
+    for (dof, area) in body.split_evenly((4, 2)).iter().enumerate().take(DOF) {
+        let y = padded_range(points.iter().map(|p| p.1[dof]));
+        let unit = DOF_UNITS[dof];
+        let mut chart = panel(
+            area,
+            STATE_NAMES[dof],
+            x,
+            y,
+            key,
+            &format!("{} [{unit}]", STATE_NAMES[dof]),
+        )?;
+        let colour = RGBColor(20, 40, 120).mix(alpha);
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|p| Circle::new((p.0, p.1[dof]), 1, colour.filled())),
+            )
+            .map_err(plot_err)?;
+    }
+    root.present().map_err(plot_err)?;
+    Ok(())
+}

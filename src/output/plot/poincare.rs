@@ -1,0 +1,36 @@
+//! Poincaré map figure like the paper's Fig. 3: one (q, q̇) panel per degree
+//! of freedom.
+
+use super::{figure, padded_range, panel, plot_err, COLOURS};
+use crate::model::state::{State, DOF, DOF_UNITS, STATE_NAMES};
+use anyhow::Result;
+use plotters::prelude::*;
+use std::path::Path;
+
+pub fn plot_poincare(path: &Path, points: &[State], title: &str) -> Result<()> {
+    let (root, body) = figure(path, (1600, 900), title)?;
+    let areas = body.split_evenly((2, 4));
+    for (dof, area) in areas.iter().enumerate().take(DOF) {
+        let x = padded_range(points.iter().map(|p| p[dof]));
+        let y = padded_range(points.iter().map(|p| p[DOF + dof]));
+        let unit = DOF_UNITS[dof];
+        let mut chart = panel(
+            area,
+            STATE_NAMES[dof],
+            x,
+            y,
+            &format!("{} [{unit}]", STATE_NAMES[dof]),
+            &format!("{} [{unit}/s]", STATE_NAMES[DOF + dof]),
+        )?;
+        let colour = COLOURS[dof].mix(0.6);
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|p| Circle::new((p[dof], p[DOF + dof]), 2, colour.filled())),
+            )
+            .map_err(plot_err)?;
+    }
+    root.present().map_err(plot_err)?;
+    Ok(())
+}

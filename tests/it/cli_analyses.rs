@@ -1,0 +1,280 @@
+//! The analyses through the real binary: CSVs parse back with their headers,
+//! figures have the expected size and are not blank, `--vary` equals separate
+//! sweeps, and bad flags are refused with nothing written.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn fullcar() -> Command {
+    Command::cargo_bin("fullcar").unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = fullcar().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "{args:?} failed: {stderr}");
+    String::from_utf8_lossy(&out.stdout).to_string() + &stderr
+}
+
+/// Header and rows of a CSV.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut rdr = csv::Reader::from_path(path).unwrap();
+    let header = rdr.headers().unwrap().iter().map(String::from).collect();
+    let rows = rdr
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The PNG has this size and is not blank: many distinct colours, and pixels
+/// other than white in the middle of the figure.
+fn check_figure(path: &Path, size: (u32, u32)) {
+    let img = image::open(path).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), size, "{}", path.display());
+    let mut colours = std::collections::HashSet::new();
+    for p in img.pixels() {
+        colours.insert(p.0);
+    }
+    assert!(
+        colours.len() > 20,
+        "{} has only {} colours",
+        path.display(),
+        colours.len()
+    );
+    let inked = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    assert!(
+        inked * 50 > (size.0 * size.1) as usize,
+        "{} is nearly blank",
+        path.display()
+    );
+}
+
+fn p(dir: &Path, name: &str) -> String {
+    dir.join(name).to_str().unwrap().to_string()
+}
+
+#[test]
+fn sweep_csv_jumps_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv_path, png) = (p(dir.path(), "s.csv"), p(dir.path(), "s.png"));
+    ok(&[
+        "sweep", "--from", "2.8", "--to", "4", "--step", "0.1", "--out", &csv_path, "--plot", &png,
+    ]);
+    let (header, rows) = read_csv(Path::new(&csv_path));
+    assert_eq!(
+        header,
+        "direction,frequency,max_z_s,max_phi,max_theta,max_z_ufl,max_z_ufr,max_z_url,max_z_urr,status"
+            .split(',')
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(rows.len(), 2 * 13);
+    assert_eq!(rows[0][0], "up");
+    assert_eq!(rows[13][0], "down");
+    assert_eq!(rows[13][1], "4");
+    assert!(rows
+        .iter()
+        .all(|r| r[9] == "ok" && r[2].parse::<f64>().unwrap() > 0.0));
+    let (jh, _) = read_csv(&dir.path().join("s.jumps.csv"));
+    assert_eq!(jh[0], "direction");
+    check_figure(Path::new(&png), (1400, 1000));
+}
+
+#[test]
+fn vary_gives_the_rows_of_separate_sweeps() {
+    let dir = tempfile::tempdir().unwrap();
+    let vary = p(dir.path(), "vary.csv");
+    let heat = p(dir.path(), "vary.png");
+    let sweep = ["sweep", "--from", "3", "--to", "3.6", "--step", "0.2"];
+    ok(&[
+        &sweep[..],
+        &["--vary", "d_n=0.8:1.2:3", "--out", &vary, "--plot", &heat],
+    ]
+    .concat());
+    let (header, rows) = read_csv(Path::new(&vary));
+    assert_eq!(header[1], "d_n");
+    check_figure(Path::new(&heat), (1600, 800));
+    for (i, v) in ["0.8", "1", "1.2"].iter().enumerate() {
+        let single = p(dir.path(), &format!("single{i}.csv"));
+        ok(&[
+            &sweep[..],
+            &["--set", &format!("d_n={v}"), "--out", &single],
+        ]
+        .concat());
+        let (_, expected) = read_csv(Path::new(&single));
+        let got: Vec<Vec<String>> = rows
+            .iter()
+            .filter(|r| r[1] == *v)
+            .map(|r| [&r[..1], &r[2..]].concat())
+            .collect();
+        assert_eq!(got, expected, "d_n = {v}");
+    }
+}
+
+#[test]
+fn poincare_and_bifurcation_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pc, pp) = (p(dir.path(), "p.csv"), p(dir.path(), "p.png"));
+    ok(&[
+        "poincare",
+        "--frequency",
+        "3.4",
+        "--transient",
+        "20",
+        "--points",
+        "50",
+        "--out",
+        &pc,
+        "--plot",
+        &pp,
+    ]);
+    let (header, rows) = read_csv(Path::new(&pc));
+    assert_eq!(header, fullcar::model::STATE_NAMES);
+    assert_eq!(rows.len(), 50);
+    check_figure(Path::new(&pp), (1600, 900));
+
+    let (bc, bp) = (p(dir.path(), "b.csv"), p(dir.path(), "b.png"));
+    ok(&[
+        "bifurcation",
+        "--from",
+        "0.8",
+        "--to",
+        "1.6",
+        "--count",
+        "5",
+        "--transient",
+        "20",
+        "--points",
+        "10",
+        "--out",
+        &bc,
+        "--plot",
+        &bp,
+    ]);
+    let (header, rows) = read_csv(Path::new(&bc));
+    assert_eq!(
+        header,
+        "d_n,k,z_s,phi,theta,z_ufl,z_ufr,z_url,z_urr,status"
+            .split(',')
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(rows.len(), 50);
+    check_figure(Path::new(&bp), (1600, 1100));
+
+    let cont = p(dir.path(), "c.csv");
+    ok(&[
+        "bifurcation",
+        "--param",
+        "amplitude",
+        "--from",
+        "0.01",
+        "--to",
+        "0.05",
+        "--count",
+        "3",
+        "--transient",
+        "5",
+        "--points",
+        "4",
+        "--continuation",
+        "down",
+        "--out",
+        &cont,
+    ]);
+    let (header, rows) = read_csv(Path::new(&cont));
+    assert_eq!(header[0], "amplitude");
+    assert_eq!(
+        rows[0][0], "0.05",
+        "down continuation visits the largest value first"
+    );
+}
+
+#[test]
+fn reproduce_writes_every_figure_and_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "paper");
+    let text = ok(&[
+        "reproduce",
+        "--out",
+        &out,
+        "--step",
+        "0.1",
+        "--count",
+        "6",
+        "--points",
+        "20",
+    ]);
+    for f in [
+        "fig2_sweep.csv",
+        "fig2_sweep.jumps.csv",
+        "fig2_sweep.png",
+        "fig3_poincare.csv",
+        "fig3_poincare.png",
+        "fig4_bifurcation.csv",
+        "fig4_bifurcation.png",
+        "summary.txt",
+    ] {
+        assert!(Path::new(&out).join(f).exists(), "{f} missing");
+    }
+    let summary = std::fs::read_to_string(Path::new(&out).join("summary.txt")).unwrap();
+    assert!(
+        summary.contains("jumps") && summary.contains("do not settle"),
+        "{summary}"
+    );
+    assert!(text.contains("Fig. 4"));
+}
+
+#[test]
+fn bad_analysis_flags_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "x.csv");
+    let o: &str = &out;
+    let sweep =
+        |extra: &[&'static str]| -> Vec<&str> { [&["sweep", "--out", o][..], extra].concat() };
+    let bif = |extra: &[&'static str]| -> Vec<&str> {
+        [&["bifurcation", "--out", o][..], extra].concat()
+    };
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (sweep(&["--from", "5", "--to", "1"]), &["reversed"]),
+        (
+            sweep(&["--from", "1", "--to", "2", "--step", "5"]),
+            &["step 5"],
+        ),
+        (
+            sweep(&["--from", "1", "--to", "2", "--step", "0"]),
+            &["step 0"],
+        ),
+        (sweep(&["--from", "0", "--to", "2"]), &["--from"]),
+        (sweep(&["--from", "1", "--to", "1"]), &["empty"]),
+        (sweep(&["--vary", "d_n=1:0:3"]), &["reversed"]),
+        (sweep(&["--vary", "dn=0:1:3"]), &["dn", "d_n"]),
+        (sweep(&["--vary", "d_n=0:1:0"]), &["count 0"]),
+        (sweep(&["--vary", "d_n=0:1"]), &["FROM:TO:COUNT"]),
+        (sweep(&["--vary", "frequency=1:2:3"]), &["sweep's own axis"]),
+        (sweep(&["--record", "0"]), &["--record"]),
+        (bif(&["--count", "0"]), &["count 0"]),
+        (bif(&["--param", "damping"]), &["damping"]),
+        (bif(&["--from", "2", "--to", "1"]), &["reversed"]),
+        (bif(&["--from", "-1", "--to", "1"]), &["d_n", "-1"]),
+        (bif(&["--points", "0"]), &["--points"]),
+        (vec!["poincare", "--points", "0", "--out", o], &["--points"]),
+        (
+            vec!["poincare", "--frequency", "-3", "--out", o],
+            &["frequency"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let o = fullcar().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        for n in needles {
+            assert!(stderr.contains(n), "{args:?}: `{n}` not in {stderr}");
+        }
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?} wrote a file"
+        );
+    }
+}
