@@ -10,6 +10,8 @@
 @group(0) @binding(3) var<storage, read_write> max_abs: array<fp>;
 @group(0) @binding(4) var<storage, read_write> poincare: array<fp>;
 @group(0) @binding(5) var<storage, read_write> status: array<u32>;
+@group(0) @binding(6) var<storage, read_write> shadow: array<fp>;
+@group(0) @binding(7) var<storage, read_write> growth: array<fp>;
 
 fn axpy(y: State, h: fp, k: State) -> State {
     return State(y.qb + h * k.qb, y.qw + h * k.qw, y.vb + h * k.vb, y.vw + h * k.vw);
@@ -38,28 +40,67 @@ fn phase_at(j: u32, n: u32) -> vec2<fp> {
     return sin_cos(pi * fp(j) / fp(n));
 }
 
-fn load_state(i: u32) -> State {
+// Where a state is loaded from or stored to.
+const TO_STATES: u32 = 0u;
+const TO_POINTS: u32 = 1u;
+const TO_SHADOW: u32 = 2u;
+
+fn load_entry(target: u32, k: u32) -> fp {
+    if target == TO_SHADOW {
+        return shadow[k];
+    }
+    return states[k];
+}
+
+fn load_state(target: u32, i: u32) -> State {
     let c = job.count;
+    var v: array<fp, 14>;
+    for (var s = 0u; s < STATE_LEN; s++) {
+        v[s] = load_entry(target, s * c + i);
+    }
     return State(
-        vec4<fp>(states[i], states[c + i], states[2u * c + i], fp(0.0)),
-        vec4<fp>(states[3u * c + i], states[4u * c + i], states[5u * c + i], states[6u * c + i]),
-        vec4<fp>(states[7u * c + i], states[8u * c + i], states[9u * c + i], fp(0.0)),
-        vec4<fp>(states[10u * c + i], states[11u * c + i], states[12u * c + i], states[13u * c + i]),
+        vec4<fp>(v[0], v[1], v[2], fp(0.0)),
+        vec4<fp>(v[3], v[4], v[5], v[6]),
+        vec4<fp>(v[7], v[8], v[9], fp(0.0)),
+        vec4<fp>(v[10], v[11], v[12], v[13]),
     );
 }
 
-// Writes the 14 state entries starting at base + s * count.
-fn store_state(buffer_base: u32, i: u32, y: State, to_points: bool) {
+// Writes the 14 state entries at base + s * count.
+fn store_state(target: u32, base: u32, i: u32, y: State) {
     let c = job.count;
     let v = array<fp, 14>(y.qb.x, y.qb.y, y.qb.z, y.qw.x, y.qw.y, y.qw.z, y.qw.w,
                           y.vb.x, y.vb.y, y.vb.z, y.vw.x, y.vw.y, y.vw.z, y.vw.w);
     for (var s = 0u; s < STATE_LEN; s++) {
-        if to_points {
-            poincare[buffer_base + s * c + i] = v[s];
+        let k = base + s * c + i;
+        if target == TO_POINTS {
+            poincare[k] = v[s];
+        } else if target == TO_SHADOW {
+            shadow[k] = v[s];
         } else {
-            states[s * c + i] = v[s];
+            states[k] = v[s];
         }
     }
+}
+
+fn distance(a: State, b: State) -> fp {
+    let d0 = a.qb - b.qb;
+    let d1 = a.qw - b.qw;
+    let d2 = a.vb - b.vb;
+    let d3 = a.vw - b.vw;
+    return sqrt(dot(d0, d0) + dot(d1, d1) + dot(d2, d2) + dot(d3, d3));
+}
+
+// Pulls the shadow back to the separation d0 along the current direction
+// (twin of `renormalize` in src/integrate/lyapunov.rs); returns d / d0.
+fn renormalize(y: State, ys: ptr<function, State>, d0: fp) -> fp {
+    let d = distance(y, *ys);
+    if d > fp(0.0) && d <= FP_MAX {
+        let s = d0 / d;
+        *ys = State(y.qb + ((*ys).qb - y.qb) * s, y.qw + ((*ys).qw - y.qw) * s,
+                    y.vb + ((*ys).vb - y.vb) * s, y.vw + ((*ys).vw - y.vw) * s);
+    }
+    return d / d0;
 }
 
 fn vmax4(a: vec4<fp>, b: vec4<fp>) -> vec4<fp> {
@@ -99,7 +140,13 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
     let total = (job.transient + job.recorded) * n;
     var g = status[2u * c + i];
     let g_end = min(g + job.steps, total);
-    var y = load_state(i);
+    var y = load_state(TO_STATES, i);
+    let lyap = job.record_lyap != 0u;
+    let d0 = fp(job.separation);
+    var ys = y;
+    if lyap {
+        ys = load_state(TO_SHADOW, i);
+    }
     var mb = vec4<fp>(0.0);
     var mw = vec4<fp>(0.0);
     if job.record_max != 0u && g > job.transient * n {
@@ -117,6 +164,9 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
         let p_half = phase_at(2u * k + 1u, n);
         let p1 = phase_at(2u * k + 2u, n);
         y = rk4_step(m, p0, p_half, p1, dt, y);
+        if lyap {
+            ys = rk4_step(m, p0, p_half, p1, dt, ys);
+        }
         p0 = p1;
         let recording = p >= job.transient;
         if recording && job.record_max != 0u {
@@ -125,6 +175,12 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
         }
         k += 1u;
         if k == n {
+            if lyap {
+                let g = renormalize(y, &ys, d0);
+                if recording {
+                    growth[(p - job.transient) * c + i] = g;
+                }
+            }
             let s = status_of(y);
             if s != STATUS_OK {
                 status[i] = s;
@@ -132,7 +188,7 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
                 break;
             }
             if recording && job.record_points != 0u {
-                store_state((p - job.transient) * STATE_LEN * c, i, y, true);
+                store_state(TO_POINTS, (p - job.transient) * STATE_LEN * c, i, y);
             }
             k = 0u;
             p += 1u;
@@ -140,7 +196,10 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
         }
     }
     status[2u * c + i] = g;
-    store_state(0u, i, y, false);
+    store_state(TO_STATES, 0u, i, y);
+    if lyap {
+        store_state(TO_SHADOW, 0u, i, ys);
+    }
     if job.record_max != 0u {
         let mv = array<fp, 7>(mb.x, mb.y, mb.z, mw.x, mw.y, mw.z, mw.w);
         for (var s = 0u; s < DOF; s++) {

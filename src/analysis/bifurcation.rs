@@ -82,6 +82,7 @@ impl BifurcationRequest {
             record: Record {
                 max_abs: false,
                 poincare: true,
+                ..Default::default()
             },
         }
     }

@@ -37,6 +37,7 @@ impl PoincareRequest {
             record: Record {
                 max_abs: false,
                 poincare: true,
+                ..Default::default()
             },
         }
     }

@@ -171,6 +171,7 @@ impl SweepRequest {
                 record: Record {
                     max_abs: true,
                     poincare: false,
+                    ..Default::default()
                 },
             };
             let result = backend.run(&stage, progress)?;

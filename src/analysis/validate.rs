@@ -76,6 +76,7 @@ pub fn stage(cases: &[Case], transient: u32, recorded: u32) -> Stage {
         record: Record {
             max_abs: true,
             poincare: true,
+            ..Default::default()
         },
     }
 }

@@ -5,6 +5,8 @@ use crate::ensemble::{
     Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Record, Schedule, Stage,
     Status,
 };
+use crate::ensemble::lyapunov_separation;
+use crate::integrate::lyapunov::{perturbed, renormalize, GrowthStats};
 use crate::integrate::rk4_period;
 use crate::model::{Params, State, Vehicle, DOF};
 use rayon::prelude::*;
@@ -22,6 +24,8 @@ struct Summary {
     failed_at: u32,
     final_state: State,
     max_abs: [f64; DOF],
+    growth: GrowthStats,
+    period: f64,
 }
 
 impl CpuBackend {
@@ -107,6 +111,11 @@ impl Backend for CpuBackend {
         });
         let summaries: Vec<Summary> = summaries.into_iter().collect::<Result<_, _>>()?;
         let final_state: Vec<State> = summaries.iter().map(|s| s.final_state).collect();
+        let lyap: Vec<(f64, f64)> = if stage.record.lyapunov {
+            summaries.iter().map(|s| s.growth.rate(s.period)).collect()
+        } else {
+            Vec::new()
+        };
         self.previous = Some(final_state.clone());
         Ok(EnsembleResult {
             status: summaries.iter().map(|s| s.status).collect(),
@@ -119,6 +128,8 @@ impl Backend for CpuBackend {
             },
             points_per_member: ppm,
             poincare,
+            lyapunov: lyap.iter().map(|l| l.0).collect(),
+            lyapunov_se: lyap.iter().map(|l| l.1).collect(),
         })
     }
 }
@@ -137,14 +148,24 @@ fn integrate_member(
 ) -> Result<Summary, BackendError> {
     let vehicle = Vehicle::new(params);
     let grid = schedule.grid(params.frequency)?;
+    let d0 = lyapunov_separation(Precision::F64);
     let mut y = *y0;
-    let mut max_abs = [0.0; DOF];
+    let mut shadow = perturbed(&y, d0);
+    let mut summary = Summary {
+        status: Status::Ok,
+        failed_at: u32::MAX,
+        final_state: y,
+        max_abs: [0.0; DOF],
+        growth: GrowthStats::default(),
+        period: grid.period,
+    };
     for period in 0..schedule.total_periods() {
         let recording = period >= schedule.transient;
         if period == schedule.transient {
-            max_abs = abs_q(&y);
+            summary.max_abs = abs_q(&y);
         }
         if recording && record.max_abs {
+            let max_abs = &mut summary.max_abs;
             rk4_period(&vehicle, &grid, &mut y, |_, y| {
                 for (m, q) in max_abs.iter_mut().zip(y) {
                     *m = m.max(q.abs());
@@ -153,23 +174,23 @@ fn integrate_member(
         } else {
             rk4_period(&vehicle, &grid, &mut y, |_, _| {});
         }
+        if record.lyapunov {
+            rk4_period(&vehicle, &grid, &mut shadow, |_, _| {});
+            let g = renormalize(&y, &mut shadow, d0);
+            if recording {
+                summary.growth.add(g);
+            }
+        }
         let status = Status::of_state(&y, schedule.runaway);
         if status != Status::Ok {
-            return Ok(Summary {
-                status,
-                failed_at: period,
-                final_state: y,
-                max_abs,
-            });
+            summary.status = status;
+            summary.failed_at = period;
+            break;
         }
         if recording && !points.is_empty() {
             points[(period - schedule.transient) as usize] = y;
         }
     }
-    Ok(Summary {
-        status: Status::Ok,
-        failed_at: u32::MAX,
-        final_state: y,
-        max_abs,
-    })
+    summary.final_state = y;
+    Ok(summary)
 }

@@ -6,7 +6,7 @@ mod result;
 mod schedule;
 
 pub use result::{EnsembleResult, Status};
-pub use schedule::{Record, Schedule};
+pub use schedule::{lyapunov_separation, Record, Schedule};
 
 use crate::model::{Params, State};
 

@@ -67,6 +67,9 @@ pub struct EnsembleResult {
     pub points_per_member: usize,
     /// Member-major: member m's point j is `poincare[m * points_per_member + j]`.
     pub poincare: Vec<State>,
+    /// Largest Lyapunov exponent (1/s) and its standard error (empty if not recorded).
+    pub lyapunov: Vec<f64>,
+    pub lyapunov_se: Vec<f64>,
 }
 
 impl EnsembleResult {

@@ -60,4 +60,16 @@ pub struct Record {
     pub max_abs: bool,
     /// The state at each recorded period end (phase zero).
     pub poincare: bool,
+    /// The largest Lyapunov exponent over the recorded periods (Benettin's
+    /// method, renormalised every period; the transient aligns the separation).
+    pub lyapunov: bool,
+}
+
+/// Initial separation of the Lyapunov shadow trajectory: small enough to stay
+/// linear on attractors of 0.01–1 m, large enough to stay above rounding.
+pub fn lyapunov_separation(precision: super::Precision) -> f64 {
+    match precision {
+        super::Precision::F64 => 1e-8,
+        super::Precision::F32 => 1e-4,
+    }
 }

@@ -4,6 +4,7 @@
 
 pub mod dopri5;
 pub mod grid;
+pub mod lyapunov;
 pub mod rk4;
 
 pub use dopri5::{Dopri5, Tolerances};

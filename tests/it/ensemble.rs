@@ -35,6 +35,7 @@ pub fn mixed_stage(members: usize, transient: u32, recorded: u32) -> Stage {
         record: Record {
             max_abs: true,
             poincare: true,
+            lyapunov: false,
         },
     }
 }

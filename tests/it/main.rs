@@ -10,6 +10,7 @@ mod explore;
 mod gpu;
 mod gpu_common;
 mod integrators;
+mod lyapunov;
 mod physics;
 mod reference;
 mod shaders;

@@ -79,8 +79,12 @@ fn job_uniform_layout_matches_rust() {
         ("recorded", offset_of!(Job, recorded)),
         ("record_max", offset_of!(Job, record_max)),
         ("record_points", offset_of!(Job, record_points)),
+        ("record_lyap", offset_of!(Job, record_lyap)),
         ("runaway", offset_of!(Job, runaway)),
-        ("_pad", offset_of!(Job, _pad)),
+        ("separation", offset_of!(Job, separation)),
+        ("_pad0", offset_of!(Job, _pad0)),
+        ("_pad1", offset_of!(Job, _pad1)),
+        ("_pad2", offset_of!(Job, _pad2)),
     ];
     let wgsl: Vec<(&str, usize)> = fields
         .iter()

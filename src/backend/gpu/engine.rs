@@ -6,9 +6,11 @@ use super::device::GpuContext;
 use super::layout::{float_bytes, soa, Job, Member, WORKGROUP_SIZE};
 use super::pipeline::{Kernel, BINDINGS};
 use crate::ensemble::{
-    member_steps_of, Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage,
-    Status,
+    member_steps_of, Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Schedule,
+    Stage, Status,
 };
+use crate::ensemble::lyapunov_separation;
+use crate::integrate::lyapunov::{perturbed, GrowthStats};
 use crate::model::{State, Vehicle, DOF, STATE_LEN};
 use std::time::{Duration, Instant};
 
@@ -39,6 +41,8 @@ struct Plan {
     members: usize,
     chunk: usize,
     points: usize,
+    /// Recorded periods with a Lyapunov growth factor each (0 if not recorded).
+    growth: usize,
 }
 
 /// Device buffers of one chunk of members.
@@ -51,10 +55,12 @@ struct Chunk {
     max_abs: wgpu::Buffer,
     poincare: wgpu::Buffer,
     status: wgpu::Buffer,
+    shadow: wgpu::Buffer,
+    growth: wgpu::Buffer,
     readback: wgpu::Buffer,
-    /// Byte offsets in `readback` of states, max_abs, poincare, status.
-    offsets: [u64; 4],
-    sizes: [u64; 4],
+    /// Byte offsets in `readback` of states, max_abs, poincare, status, growth.
+    offsets: [u64; 5],
+    sizes: [u64; 5],
     bind_group: wgpu::BindGroup,
 }
 
@@ -73,6 +79,18 @@ const READBACK_ALIGN: u64 = 256;
 /// Mesa's llvmpipe stops any shader loop after 65535 iterations without an
 /// error; no dispatch asks for more steps than this.
 pub const MAX_STEPS_PER_DISPATCH: u32 = 60_000;
+
+/// States laid out structure-of-arrays.
+fn soa_states(states: &[State]) -> Vec<f64> {
+    let count = states.len();
+    let mut out = vec![0.0; count * STATE_LEN];
+    for (i, y) in states.iter().enumerate() {
+        for (s, v) in y.iter().enumerate() {
+            out[soa::state(s, i, count)] = *v;
+        }
+    }
+    out
+}
 
 fn align_up(v: u64, a: u64) -> u64 {
     v.div_ceil(a) * a
@@ -109,12 +127,13 @@ impl GpuBackend {
             .map_or(device, |m| m.min(device))
     }
 
-    fn plan(&self, members: usize, points: usize) -> Result<Plan, BackendError> {
+    fn plan(&self, members: usize, points: usize, growth: usize) -> Result<Plan, BackendError> {
         let fb = self.fb();
         let per_member = [
             Member::LEN as u64 * fb,
             STATE_LEN as u64 * fb,
             (points * STATE_LEN) as u64 * fb,
+            growth as u64 * fb,
         ]
         .into_iter()
         .max()
@@ -130,6 +149,7 @@ impl GpuBackend {
             members,
             chunk: chunk.min(members.max(1)),
             points,
+            growth,
         })
     }
 
@@ -137,12 +157,13 @@ impl GpuBackend {
         (0..plan.members)
             .step_by(plan.chunk)
             .map(|begin| {
-                self.allocate_chunk(begin, plan.chunk.min(plan.members - begin), plan.points)
+                self.allocate_chunk(begin, plan.chunk.min(plan.members - begin), plan)
             })
             .collect()
     }
 
-    fn allocate_chunk(&self, begin: usize, count: usize, points: usize) -> Chunk {
+    fn allocate_chunk(&self, begin: usize, count: usize, plan: Plan) -> Chunk {
+        let points = plan.points;
         let device = &self.ctx.device;
         let fb = self.fb();
         let c = count as u64;
@@ -161,8 +182,9 @@ impl GpuBackend {
             c * DOF as u64 * fb,
             c * (points * STATE_LEN) as u64 * fb,
             c * soa::STATUS_WORDS as u64 * 4,
+            c * plan.growth as u64 * fb,
         ];
-        let mut offsets = [0u64; 4];
+        let mut offsets = [0u64; 5];
         let mut end = 0;
         for (o, s) in offsets.iter_mut().zip(sizes) {
             *o = end;
@@ -179,13 +201,15 @@ impl GpuBackend {
         let max_abs = storage("max_abs", sizes[1]);
         let poincare = storage("poincare", sizes[2]);
         let status = storage("status", sizes[3]);
+        let shadow = storage("shadow", if plan.growth > 0 { sizes[0] } else { 0 });
+        let growth = storage("growth", sizes[4]);
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: end.max(8),
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let buffers = [&job, &members, &states, &max_abs, &poincare, &status];
+        let buffers = [&job, &members, &states, &max_abs, &poincare, &status, &shadow, &growth];
         let entries: Vec<_> = buffers
             .iter()
             .zip(0u32..BINDINGS.len() as u32)
@@ -208,6 +232,8 @@ impl GpuBackend {
             max_abs,
             poincare,
             status,
+            shadow,
+            growth,
             readback,
             offsets,
             sizes,
@@ -235,19 +261,15 @@ impl GpuBackend {
         }
     }
 
-    fn upload_states(&self, chunk: &Chunk, states: &[State]) {
-        let mut soa_values = vec![0.0; chunk.count * STATE_LEN];
-        for (i, y) in states[chunk.begin..chunk.begin + chunk.count]
-            .iter()
-            .enumerate()
-        {
-            for (s, v) in y.iter().enumerate() {
-                soa_values[soa::state(s, i, chunk.count)] = *v;
-            }
+    fn upload_states(&self, chunk: &Chunk, states: &[State], with_shadow: bool) {
+        let mine = &states[chunk.begin..chunk.begin + chunk.count];
+        let q = &self.ctx.queue;
+        q.write_buffer(&chunk.states, 0, &self.to_bytes(&soa_states(mine)));
+        if with_shadow {
+            let d0 = lyapunov_separation(self.options.precision);
+            let shadows: Vec<State> = mine.iter().map(|y| perturbed(y, d0)).collect();
+            q.write_buffer(&chunk.shadow, 0, &self.to_bytes(&soa_states(&shadows)));
         }
-        self.ctx
-            .queue
-            .write_buffer(&chunk.states, 0, &self.to_bytes(&soa_values));
     }
 
     /// Uploads members and resets statuses and cursors; returns each member's
@@ -306,8 +328,12 @@ impl GpuBackend {
                 recorded: stage.schedule.recorded,
                 record_max: stage.record.max_abs as u32,
                 record_points: stage.record.poincare as u32,
+                record_lyap: stage.record.lyapunov as u32,
                 runaway: stage.schedule.runaway as f32,
-                _pad: 0,
+                separation: lyapunov_separation(self.options.precision) as f32,
+                _pad0: 0,
+                _pad1: 0,
+                _pad2: 0,
             };
             let started = Instant::now();
             self.ctx
@@ -336,13 +362,14 @@ impl GpuBackend {
     }
 
     /// Copies a chunk's records to its readback buffer and reads them.
-    fn read_chunk(&self, chunk: &Chunk) -> Result<[Vec<u8>; 4], BackendError> {
+    fn read_chunk(&self, chunk: &Chunk) -> Result<[Vec<u8>; 5], BackendError> {
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         let sources = [
             &chunk.states,
             &chunk.max_abs,
             &chunk.poincare,
             &chunk.status,
+            &chunk.growth,
         ];
         for ((src, off), size) in sources.iter().zip(chunk.offsets).zip(chunk.sizes) {
             if size > 0 {
@@ -365,7 +392,7 @@ impl GpuBackend {
         let part = |k: usize| {
             view[chunk.offsets[k] as usize..(chunk.offsets[k] + chunk.sizes[k]) as usize].to_vec()
         };
-        let out = [part(0), part(1), part(2), part(3)];
+        let out = [part(0), part(1), part(2), part(3), part(4)];
         drop(view);
         chunk.readback.unmap();
         Ok(out)
@@ -422,7 +449,12 @@ impl Backend for GpuBackend {
         } else {
             0
         };
-        let plan = self.plan(n, points)?;
+        let growth = if stage.record.lyapunov {
+            stage.schedule.recorded as usize
+        } else {
+            0
+        };
+        let plan = self.plan(n, points, growth)?;
         let same_layout = self.plan == Some(plan);
         if !same_layout {
             self.chunks = self.allocate(plan);
@@ -431,7 +463,7 @@ impl Backend for GpuBackend {
         match &stage.initial {
             Initial::Given(states) => {
                 for chunk in &self.chunks {
-                    self.upload_states(chunk, states);
+                    self.upload_states(chunk, states, growth > 0);
                 }
             }
             Initial::Continue => match &self.previous {
@@ -439,7 +471,7 @@ impl Backend for GpuBackend {
                 Some(prev) if prev.len() == n && same_layout => {}
                 Some(prev) if prev.len() == n => {
                     for chunk in &self.chunks {
-                        self.upload_states(chunk, prev);
+                        self.upload_states(chunk, prev, growth > 0);
                     }
                 }
                 prev => {
@@ -457,16 +489,18 @@ impl Backend for GpuBackend {
             max_abs: Vec::new(),
             points_per_member: points,
             poincare: vec![[0.0; STATE_LEN]; n * points],
+            lyapunov: Vec::new(),
+            lyapunov_se: Vec::new(),
         };
         for chunk in &self.chunks {
             let totals = self.upload_members(chunk, stage)?;
             self.integrate_chunk(chunk, stage, &totals, progress)?;
-            let [states, max_abs, poincare, status] = self.read_chunk(chunk)?;
+            let [states, max_abs, poincare, status, growth] = self.read_chunk(chunk)?;
             self.collect(
                 chunk,
                 stage,
                 &mut result,
-                [&states, &max_abs, &poincare],
+                [&states, &max_abs, &poincare, &growth],
                 &status,
             );
         }
@@ -482,13 +516,14 @@ impl GpuBackend {
         chunk: &Chunk,
         stage: &Stage,
         out: &mut EnsembleResult,
-        floats: [&[u8]; 3],
+        floats: [&[u8]; 4],
         status: &[u8],
     ) {
         let c = chunk.count;
         let states = self.decode(floats[0]);
         let max_abs = self.decode(floats[1]);
         let poincare = self.decode(floats[2]);
+        let growth = self.decode(floats[3]);
         let words: Vec<u32> = bytemuck::pod_collect_to_vec(status);
         let points = out.points_per_member;
         for i in 0..c {
@@ -501,6 +536,12 @@ impl GpuBackend {
                 out.max_abs
                     .push(std::array::from_fn(|s| max_abs[soa::state(s, i, c)]));
             }
+            if stage.record.lyapunov {
+                let period = 1.0 / stage.params[chunk.begin + i].frequency;
+                let (l, se) = lyapunov_of(&growth, i, c, words[c + i], &stage.schedule, period);
+                out.lyapunov.push(l);
+                out.lyapunov_se.push(se);
+            }
             let m = chunk.begin + i;
             for j in 0..points {
                 out.poincare[m * points + j] =
@@ -508,4 +549,20 @@ impl GpuBackend {
             }
         }
     }
+}
+
+/// The exponent of member `i` from its per-period growth factors, up to the
+/// period it failed at.
+fn lyapunov_of(growth: &[f64], i: usize, count: usize, failed_at: u32, schedule: &Schedule, period: f64) -> (f64, f64) {
+    let recorded = schedule.recorded as usize;
+    let valid = if failed_at == u32::MAX {
+        recorded
+    } else {
+        (failed_at as usize).saturating_sub(schedule.transient as usize).min(recorded)
+    };
+    let mut stats = GrowthStats::default();
+    for j in 0..valid {
+        stats.add(growth[j * count + i]);
+    }
+    stats.rate(period)
 }

@@ -77,12 +77,17 @@ pub struct Job {
     pub steps: u32,
     pub transient: u32,
     pub recorded: u32,
-    /// 1 to record max |q|, 1 to record Poincaré points.
+    /// 1 to record max |q|, Poincaré points, Lyapunov growth factors.
     pub record_max: u32,
     pub record_points: u32,
+    pub record_lyap: u32,
     /// The schedule's runaway bound (m or rad).
     pub runaway: f32,
-    pub _pad: u32,
+    /// Separation of the Lyapunov shadow trajectory.
+    pub separation: f32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// The job struct as WGSL (field order and types of [`Job`]).
@@ -93,8 +98,12 @@ pub const JOB_WGSL: &str = "struct Job {
     recorded: u32,
     record_max: u32,
     record_points: u32,
+    record_lyap: u32,
     runaway: f32,
-    _pad: u32,
+    separation: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 ";
 
@@ -109,7 +118,9 @@ pub fn float_bytes(precision: Precision) -> u64 {
 /// Structure-of-arrays layouts in global memory, for `count` members:
 /// state entry `s` of member `i` at `s * count + i`; max |q| likewise with
 /// `DOF` entries; Poincaré point `j` at `(j * STATE_LEN + s) * count + i`;
-/// status words (status, failed_at, steps done) at `w * count + i`.
+/// status words (status, failed_at, steps done) at `w * count + i`; the
+/// Lyapunov shadow state like the state; growth factor of recorded period `j`
+/// at `j * count + i`.
 pub mod soa {
     /// Status words per member: status code, failed period, steps done.
     pub const STATUS_WORDS: usize = 3;

@@ -6,13 +6,15 @@ use super::layout::kernel_source;
 use crate::ensemble::{BackendError, Precision};
 
 /// The kernel's bindings in order: (name, kind). Binding i is `@binding(i)`.
-pub const BINDINGS: [(&str, BindingKind); 6] = [
+pub const BINDINGS: [(&str, BindingKind); 8] = [
     ("job", BindingKind::Uniform),
     ("members", BindingKind::ReadOnly),
     ("states", BindingKind::ReadWrite),
     ("max_abs", BindingKind::ReadWrite),
     ("poincare", BindingKind::ReadWrite),
     ("status", BindingKind::ReadWrite),
+    ("shadow", BindingKind::ReadWrite),
+    ("growth", BindingKind::ReadWrite),
 ];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

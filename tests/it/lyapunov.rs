@@ -1,0 +1,142 @@
+//! Largest Lyapunov exponents: the generic method on the Lorenz system, the
+//! vehicle's linear limit against eigenvalues, the signs of periodic and
+//! chaotic cases, and the GPU against the CPU.
+
+use super::gpu_common::gpu;
+use fullcar::backend::CpuBackend;
+use fullcar::ensemble::{Backend, EnsembleResult, Initial, NoProgress, Precision, Record, Schedule, Stage};
+use fullcar::integrate::lyapunov::largest_lyapunov;
+use fullcar::integrate::Ode;
+use fullcar::model::{Params, State};
+use nalgebra::DMatrix;
+
+/// Lorenz (σ = 10, ρ = 28, β = 8/3): largest exponent 0.9056 within 2%.
+const LORENZ_EXPONENT: f64 = 0.9056;
+const LORENZ_TOL: f64 = 0.02;
+/// The linear vehicle's exponent against the slowest decay rate, relative.
+const LINEAR_TOL: f64 = 0.02;
+/// GPU f32 against CPU f64 on chaotic members, relative.
+const GPU_CHAOTIC_TOL: f64 = 0.10;
+
+struct Lorenz;
+
+impl Ode<3> for Lorenz {
+    fn rhs(&self, _t: f64, y: &[f64; 3], dy: &mut [f64; 3]) {
+        dy[0] = 10.0 * (y[1] - y[0]);
+        dy[1] = y[0] * (28.0 - y[2]) - y[1];
+        dy[2] = y[0] * y[1] - 8.0 / 3.0 * y[2];
+    }
+}
+
+#[test]
+fn lorenz_largest_exponent() {
+    let (l, se) = largest_lyapunov(&Lorenz, [1.0, 1.0, 1.0], 0.005, 20, 100, 20_000, 1e-8);
+    let rel = (l - LORENZ_EXPONENT).abs() / LORENZ_EXPONENT;
+    assert!(rel < LORENZ_TOL, "Lorenz exponent {l} (se {se})");
+}
+
+fn lyapunov_stage(params: Vec<Params>, transient: u32, recorded: u32) -> Stage {
+    let n = params.len();
+    Stage {
+        params,
+        initial: Initial::Given(vec![[0.0; 14] as State; n]),
+        schedule: Schedule {
+            transient,
+            recorded,
+            ..Schedule::default()
+        },
+        record: Record {
+            lyapunov: true,
+            ..Default::default()
+        },
+    }
+}
+
+fn cpu(stage: &Stage) -> EnsembleResult {
+    CpuBackend::new(0).unwrap().run(stage, &NoProgress).unwrap()
+}
+
+/// Slowest decay rate max Re(λ) of the linearised first-order system.
+fn slowest_decay(p: &Params) -> f64 {
+    let h = p.s / 2.0;
+    let lat = [h, -h, h, -h];
+    let lon = [-p.a, -p.a, p.b, p.b];
+    let ks = [p.k_sf, p.k_sf, p.k_sr, p.k_sr];
+    let cs = [p.c_suf, p.c_suf, p.c_sur, p.c_sur].map(|c| c * p.d_n);
+    let kt = [p.k_usf, p.k_usf, p.k_usr, p.k_usr];
+    let ct = [p.c_usf, p.c_usf, p.c_usr, p.c_usr].map(|c| c * p.d_n);
+    let m = [p.m_s, p.i_phi, p.i_theta, p.m_uf, p.m_uf, p.m_ur, p.m_ur];
+    let (mut k, mut c) = (DMatrix::<f64>::zeros(7, 7), DMatrix::<f64>::zeros(7, 7));
+    for corner in 0..4 {
+        let mut g = [0.0; 7];
+        g[0] = 1.0;
+        g[1] = lat[corner];
+        g[2] = lon[corner];
+        g[3 + corner] = -1.0;
+        for i in 0..7 {
+            for j in 0..7 {
+                k[(i, j)] += ks[corner] * g[i] * g[j];
+                c[(i, j)] += cs[corner] * g[i] * g[j];
+            }
+        }
+        k[(3 + corner, 3 + corner)] += kt[corner];
+        c[(3 + corner, 3 + corner)] += ct[corner];
+    }
+    let mut a = DMatrix::<f64>::zeros(14, 14);
+    for i in 0..7 {
+        a[(i, 7 + i)] = 1.0;
+        for j in 0..7 {
+            a[(7 + i, j)] = -k[(i, j)] / m[i];
+            a[(7 + i, 7 + j)] = -c[(i, j)] / m[i];
+        }
+    }
+    a.complex_eigenvalues().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+}
+
+#[test]
+fn linear_damped_exponent_is_the_slowest_decay_rate() {
+    let p = Params {
+        n_sf: 1.0,
+        n_sr: 1.0,
+        n_usf: 1.0,
+        n_usr: 1.0,
+        c_sdf: 1000.0,
+        c_sdr: 1000.0,
+        amplitude: 0.0,
+        frequency: 1.0,
+        ..Params::default()
+    };
+    let expected = slowest_decay(&p);
+    assert!(expected < 0.0);
+    let r = cpu(&lyapunov_stage(vec![p], 20, 200));
+    let rel = (r.lyapunov[0] - expected).abs() / expected.abs();
+    assert!(rel < LINEAR_TOL, "exponent {} vs max Re(eigenvalue) {expected}", r.lyapunov[0]);
+}
+
+#[test]
+fn periodic_case_is_negative_and_the_papers_chaos_positive() {
+    let periodic = Params { frequency: 1.0, ..Params::default() };
+    let chaotic = Params { frequency: 3.4, ..Params::default() };
+    let r = cpu(&lyapunov_stage(vec![periodic, chaotic], 100, 3000));
+    assert!(r.lyapunov[0] < -3.0 * r.lyapunov_se[0] && r.lyapunov[0] < 0.0, "1 Hz: {} ± {}", r.lyapunov[0], r.lyapunov_se[0]);
+    assert!(r.lyapunov[1] > 3.0 * r.lyapunov_se[1] && r.lyapunov[1] > 0.0, "3.4 Hz: {} ± {}", r.lyapunov[1], r.lyapunov_se[1]);
+}
+
+#[test]
+fn gpu_exponents_agree_with_cpu() {
+    let Some(mut g) = gpu(Precision::F32) else { return };
+    let params: Vec<Params> = [(1.0, 1.0), (2.0, 1.0), (6.0, 1.0), (3.4, 1.0), (3.4, 0.6), (3.3, 1.0)]
+        .iter()
+        .map(|&(f, d_n)| Params { frequency: f, d_n, ..Params::default() })
+        .collect();
+    let stage = lyapunov_stage(params, 100, 1000);
+    let a = cpu(&stage);
+    let b = g.run(&stage, &NoProgress).unwrap();
+    for m in 0..stage.len() {
+        let (x, y) = (a.lyapunov[m], b.lyapunov[m]);
+        assert_eq!(x.signum(), y.signum(), "member {m}: cpu {x} gpu {y}");
+        if x > 3.0 * a.lyapunov_se[m] {
+            assert!((x - y).abs() / x < GPU_CHAOTIC_TOL, "chaotic member {m}: cpu {x} ± {} gpu {y} ± {}", a.lyapunov_se[m], b.lyapunov_se[m]);
+        }
+    }
+}
