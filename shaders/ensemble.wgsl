@@ -45,18 +45,18 @@ const TO_STATES: u32 = 0u;
 const TO_POINTS: u32 = 1u;
 const TO_SHADOW: u32 = 2u;
 
-fn load_entry(target: u32, k: u32) -> fp {
-    if target == TO_SHADOW {
+fn load_entry(dest: u32, k: u32) -> fp {
+    if dest == TO_SHADOW {
         return shadow[k];
     }
     return states[k];
 }
 
-fn load_state(target: u32, i: u32) -> State {
+fn load_state(dest: u32, i: u32) -> State {
     let c = job.count;
     var v: array<fp, 14>;
     for (var s = 0u; s < STATE_LEN; s++) {
-        v[s] = load_entry(target, s * c + i);
+        v[s] = load_entry(dest, s * c + i);
     }
     return State(
         vec4<fp>(v[0], v[1], v[2], fp(0.0)),
@@ -67,15 +67,15 @@ fn load_state(target: u32, i: u32) -> State {
 }
 
 // Writes the 14 state entries at base + s * count.
-fn store_state(target: u32, base: u32, i: u32, y: State) {
+fn store_state(dest: u32, base: u32, i: u32, y: State) {
     let c = job.count;
     let v = array<fp, 14>(y.qb.x, y.qb.y, y.qb.z, y.qw.x, y.qw.y, y.qw.z, y.qw.w,
                           y.vb.x, y.vb.y, y.vb.z, y.vw.x, y.vw.y, y.vw.z, y.vw.w);
     for (var s = 0u; s < STATE_LEN; s++) {
         let k = base + s * c + i;
-        if target == TO_POINTS {
+        if dest == TO_POINTS {
             poincare[k] = v[s];
-        } else if target == TO_SHADOW {
+        } else if dest == TO_SHADOW {
             shadow[k] = v[s];
         } else {
             states[k] = v[s];

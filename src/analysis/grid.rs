@@ -142,6 +142,20 @@ pub fn parse_vary(text: &str) -> Result<(&'static str, Linspace), GridSpecError>
     Ok((key, parse_range(&format!("--vary {key}"), range)?))
 }
 
+/// Parses `KEY:FROM:TO:N` for an axis (`what` names the flag in errors);
+/// returns the key text and the range.
+pub fn parse_axis<'a>(what: &str, text: &'a str) -> Result<(&'a str, Linspace), GridSpecError> {
+    let (key, range) = text.split_once(':').ok_or_else(|| GridSpecError::Form {
+        what: what.into(),
+        text: text.into(),
+        form: "KEY:FROM:TO:N",
+    })?;
+    Ok((
+        key.trim(),
+        parse_range(&format!("{what} {}", key.trim()), range)?,
+    ))
+}
+
 /// Frequencies from `from` to `to` in steps of `step` (the last one ≤ to).
 pub fn frequency_steps(from: f64, to: f64, step: f64) -> Result<Vec<f64>, GridSpecError> {
     let what = "sweep frequencies".to_string();

@@ -1,7 +1,10 @@
 //! Analyses: what a user asks for, built on the integrators (and later the
 //! ensemble engine). Nothing here imports wgpu.
 
+pub mod attractor;
+pub mod basin;
 pub mod bifurcation;
+pub mod chaos;
 pub mod classify;
 pub mod grid;
 pub mod poincare;

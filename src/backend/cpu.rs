@@ -1,11 +1,11 @@
 //! The CPU backend: f64 RK4 on each member's period grid, rayon across members.
 //! Members are independent, so results are bit-identical for any thread count.
 
+use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
     Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Record, Schedule, Stage,
     Status,
 };
-use crate::ensemble::lyapunov_separation;
 use crate::integrate::lyapunov::{perturbed, renormalize, GrowthStats};
 use crate::integrate::rk4_period;
 use crate::model::{Params, State, Vehicle, DOF};

@@ -63,6 +63,93 @@ pub enum Command {
     Bifurcation(BifurcationArgs),
     /// Regenerate the paper's Figs. 2-4 at its settings, with CSVs and a summary
     Reproduce(ReproduceArgs),
+    /// Largest Lyapunov exponent of one member and the verdict
+    Lyapunov(LyapunovArgs),
+    /// The exponent over a grid of two parameters: a chaos map
+    #[command(name = "chaos-map")]
+    ChaosMap(ChaosMapArgs),
+    /// Basins of attraction over a grid of two initial-state entries
+    Basin(BasinArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct LyapunovArgs {
+    /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
+    #[arg(long, allow_negative_numbers = true)]
+    pub frequency: Option<f64>,
+    #[arg(long, default_value_t = 100)]
+    pub transient: u32,
+    /// Periods averaged over
+    #[arg(long, default_value_t = 3000)]
+    pub periods: u32,
+    /// Initial state entry by column name (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct ChaosMapArgs {
+    /// Horizontal axis: a parameter key and its grid
+    #[arg(
+        long,
+        value_name = "KEY:FROM:TO:N",
+        default_value = "frequency:0.5:15:64"
+    )]
+    pub x: String,
+    /// Vertical axis: a parameter key and its grid
+    #[arg(long, value_name = "KEY:FROM:TO:N", default_value = "d_n:0.3:2:32")]
+    pub y: String,
+    #[arg(long, default_value_t = 50)]
+    pub transient: u32,
+    /// Periods the exponent is averaged over
+    #[arg(long, default_value_t = 200)]
+    pub periods: u32,
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct BasinArgs {
+    /// Horizontal axis: a state entry and its grid
+    #[arg(
+        long,
+        value_name = "STATE:FROM:TO:N",
+        default_value = "z_s:-0.5:0.5:40",
+        allow_hyphen_values = true
+    )]
+    pub x: String,
+    /// Vertical axis: a state entry and its grid
+    #[arg(
+        long,
+        value_name = "STATE:FROM:TO:N",
+        default_value = "z_s_dot:-5:5:40",
+        allow_hyphen_values = true
+    )]
+    pub y: String,
+    /// Road frequency in Hz; the default 3.2 Hz lies where up and down sweeps disagree
+    #[arg(long, default_value_t = 3.2, allow_negative_numbers = true)]
+    pub frequency: f64,
+    /// The other initial-state entries (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    #[arg(long, default_value_t = 300)]
+    pub transient: u32,
+    /// Poincaré points per member used to classify it
+    #[arg(long, default_value_t = 200)]
+    pub points: u32,
+    /// CSV of each cell's attractor label and class
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

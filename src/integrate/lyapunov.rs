@@ -12,7 +12,11 @@ pub fn perturbed<const N: usize>(y: &[f64; N], d0: f64) -> [f64; N] {
 
 /// Euclidean distance between two states.
 pub fn separation<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// Pulls the shadow back to distance `d0` along the current separation;

@@ -136,3 +136,43 @@ pub fn write_bifurcation(w: &mut dyn Write, b: &Bifurcation) -> Result<()> {
     out.flush()?;
     Ok(())
 }
+
+use crate::analysis::basin::Basin;
+use crate::analysis::chaos::ChaosMap;
+
+/// Chaos map cells: `X,Y,lyapunov,lyapunov_se,status` (exponent empty on failure).
+pub fn write_chaos_map(w: &mut dyn Write, keys: (&str, &str), map: &ChaosMap) -> Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record([keys.0, keys.1, "lyapunov", "lyapunov_se", "status"])?;
+    let nx = map.x.len();
+    for (k, c) in map.cells.iter().enumerate() {
+        let ok = c.status == Status::Ok;
+        let num = |v: f64| if ok { fmt_f64(v) } else { String::new() };
+        out.write_record([
+            fmt_f64(map.x[k % nx]),
+            fmt_f64(map.y[k / nx]),
+            num(c.value),
+            num(c.se),
+            c.status.name().into(),
+        ])?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// Basin cells: `X,Y,attractor,class`.
+pub fn write_basin(w: &mut dyn Write, names: (&str, &str), basin: &Basin) -> Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record([names.0, names.1, "attractor", "class"])?;
+    let nx = basin.x.len();
+    for (k, id) in basin.labels.iter().enumerate() {
+        out.write_record([
+            fmt_f64(basin.x[k % nx]),
+            fmt_f64(basin.y[k / nx]),
+            id.to_string(),
+            basin.attractors[*id].class.to_string(),
+        ])?;
+    }
+    out.flush()?;
+    Ok(())
+}

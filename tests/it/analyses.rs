@@ -128,3 +128,43 @@ fn paper_chaotic_setting_does_not_settle() {
     assert_eq!(b.periods(), vec![None]);
     assert_eq!(b.unsettled_values(), vec![1.0]);
 }
+
+#[test]
+fn basin_with_two_coexisting_attractors_finds_both() {
+    use fullcar::analysis::attractor::Class;
+    use fullcar::analysis::basin::BasinRequest;
+    use fullcar::analysis::grid::Linspace;
+    // At 3.2 Hz the up sweep rides a 1.1 m period-1 response, the down sweep a
+    // 0.49 m chaotic one (measured); both are reached from rest-like states.
+    let req = BasinRequest {
+        params: Params {
+            frequency: 3.2,
+            ..Params::default()
+        },
+        x: (0, Linspace::new("z_s", -0.5, 0.5, 8).unwrap()),
+        y: (7, Linspace::new("z_s_dot", -5.0, 5.0, 8).unwrap()),
+        initial: [0.0; 14],
+        transient: 300,
+        points: 200,
+        dt_max: 1e-3,
+        min_steps: 100,
+    };
+    let b = req
+        .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
+        .unwrap();
+    let classes: Vec<Class> = b.attractors.iter().map(|a| a.class).collect();
+    assert_eq!(b.attractors.len(), 2, "{classes:?}");
+    assert!(
+        classes.contains(&Class::Periodic(1)) && classes.contains(&Class::Chaotic),
+        "{classes:?}"
+    );
+    let total: f64 = b.attractors.iter().map(|a| a.fraction(64)).sum();
+    assert!((total - 1.0).abs() < 1e-12);
+    assert!(b.attractors.iter().all(|a| a.members > 0));
+    let big = b
+        .attractors
+        .iter()
+        .find(|a| a.class == Class::Periodic(1))
+        .unwrap();
+    assert!(big.max_z_s > 1.0 && big.exponent < 0.0, "{big:?}");
+}

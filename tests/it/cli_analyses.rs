@@ -278,3 +278,123 @@ fn bad_analysis_flags_are_refused() {
         );
     }
 }
+
+#[test]
+fn lyapunov_chaos_map_and_basin_outputs() {
+    let text = ok(&["lyapunov", "--frequency", "1", "--periods", "200"]);
+    assert!(
+        text.contains("largest Lyapunov exponent") && text.contains("verdict: regular"),
+        "{text}"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let (cm, cp) = (p(dir.path(), "cm.csv"), p(dir.path(), "cm.png"));
+    ok(&[
+        "chaos-map",
+        "--x",
+        "frequency:2:5:4",
+        "--y",
+        "d_n:0.5:1.5:3",
+        "--transient",
+        "10",
+        "--periods",
+        "30",
+        "--out",
+        &cm,
+        "--plot",
+        &cp,
+    ]);
+    let (header, rows) = read_csv(Path::new(&cm));
+    assert_eq!(
+        header,
+        ["frequency", "d_n", "lyapunov", "lyapunov_se", "status"]
+    );
+    assert_eq!(rows.len(), 12);
+    assert!(rows
+        .iter()
+        .all(|r| r[2].parse::<f64>().unwrap().is_finite()));
+    check_figure(Path::new(&cp), (900, 800));
+
+    let (bc, bp) = (p(dir.path(), "b.csv"), p(dir.path(), "b.png"));
+    let text = ok(&[
+        "basin",
+        "--x",
+        "z_s:-0.3:0.3:4",
+        "--y",
+        "theta:-0.1:0.1:3",
+        "--transient",
+        "30",
+        "--points",
+        "20",
+        "--out",
+        &bc,
+        "--plot",
+        &bp,
+    ]);
+    assert!(text.contains("fraction"), "{text}");
+    let (header, rows) = read_csv(Path::new(&bc));
+    assert_eq!(header, ["z_s", "theta", "attractor", "class"]);
+    assert_eq!(rows.len(), 12);
+    check_figure(Path::new(&bp), (1200, 950));
+}
+
+#[test]
+fn bad_grids_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "x.csv");
+    let o: &str = &out;
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (vec!["basin", "--x", "z_s:1:0:5", "--out", o], &["reversed"]),
+        (vec!["basin", "--x", "z_s:0:1:0", "--out", o], &["count 0"]),
+        (
+            vec!["basin", "--x", "z_q:0:1:3", "--out", o],
+            &["z_q", "z_s"],
+        ),
+        (
+            vec!["basin", "--x", "z_s:0:1", "--out", o],
+            &["FROM:TO:COUNT"],
+        ),
+        (
+            vec!["basin", "--x", "z_s:0:1:3", "--y", "z_s:0:1:3", "--out", o],
+            &["both"],
+        ),
+        (
+            vec!["chaos-map", "--x", "dn:0:1:3", "--out", o],
+            &["dn", "d_n"],
+        ),
+        (
+            vec!["chaos-map", "--y", "d_n:1:1:3", "--out", o],
+            &["empty"],
+        ),
+        (
+            vec!["chaos-map", "--x", "frequency:-1:2:3", "--out", o],
+            &["frequency", "-1"],
+        ),
+        (
+            vec![
+                "chaos-map",
+                "--x",
+                "d_n:0.5:1:3",
+                "--y",
+                "d_n:0.5:1:3",
+                "--out",
+                o,
+            ],
+            &["both"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let out = fullcar().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        for n in needles {
+            assert!(stderr.contains(n), "{args:?}: `{n}` not in {stderr}");
+        }
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?} wrote a file"
+        );
+    }
+}

@@ -4,7 +4,9 @@
 
 use super::gpu_common::gpu;
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::{Backend, EnsembleResult, Initial, NoProgress, Precision, Record, Schedule, Stage};
+use fullcar::ensemble::{
+    Backend, EnsembleResult, Initial, NoProgress, Precision, Record, Schedule, Stage,
+};
 use fullcar::integrate::lyapunov::largest_lyapunov;
 use fullcar::integrate::Ode;
 use fullcar::model::{Params, State};
@@ -90,7 +92,10 @@ fn slowest_decay(p: &Params) -> f64 {
             a[(7 + i, 7 + j)] = -c[(i, j)] / m[i];
         }
     }
-    a.complex_eigenvalues().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+    a.complex_eigenvalues()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 #[test]
@@ -110,25 +115,58 @@ fn linear_damped_exponent_is_the_slowest_decay_rate() {
     assert!(expected < 0.0);
     let r = cpu(&lyapunov_stage(vec![p], 20, 200));
     let rel = (r.lyapunov[0] - expected).abs() / expected.abs();
-    assert!(rel < LINEAR_TOL, "exponent {} vs max Re(eigenvalue) {expected}", r.lyapunov[0]);
+    assert!(
+        rel < LINEAR_TOL,
+        "exponent {} vs max Re(eigenvalue) {expected}",
+        r.lyapunov[0]
+    );
 }
 
 #[test]
 fn periodic_case_is_negative_and_the_papers_chaos_positive() {
-    let periodic = Params { frequency: 1.0, ..Params::default() };
-    let chaotic = Params { frequency: 3.4, ..Params::default() };
+    let periodic = Params {
+        frequency: 1.0,
+        ..Params::default()
+    };
+    let chaotic = Params {
+        frequency: 3.4,
+        ..Params::default()
+    };
     let r = cpu(&lyapunov_stage(vec![periodic, chaotic], 100, 3000));
-    assert!(r.lyapunov[0] < -3.0 * r.lyapunov_se[0] && r.lyapunov[0] < 0.0, "1 Hz: {} ± {}", r.lyapunov[0], r.lyapunov_se[0]);
-    assert!(r.lyapunov[1] > 3.0 * r.lyapunov_se[1] && r.lyapunov[1] > 0.0, "3.4 Hz: {} ± {}", r.lyapunov[1], r.lyapunov_se[1]);
+    assert!(
+        r.lyapunov[0] < -3.0 * r.lyapunov_se[0] && r.lyapunov[0] < 0.0,
+        "1 Hz: {} ± {}",
+        r.lyapunov[0],
+        r.lyapunov_se[0]
+    );
+    assert!(
+        r.lyapunov[1] > 3.0 * r.lyapunov_se[1] && r.lyapunov[1] > 0.0,
+        "3.4 Hz: {} ± {}",
+        r.lyapunov[1],
+        r.lyapunov_se[1]
+    );
 }
 
 #[test]
 fn gpu_exponents_agree_with_cpu() {
-    let Some(mut g) = gpu(Precision::F32) else { return };
-    let params: Vec<Params> = [(1.0, 1.0), (2.0, 1.0), (6.0, 1.0), (3.4, 1.0), (3.4, 0.6), (3.3, 1.0)]
-        .iter()
-        .map(|&(f, d_n)| Params { frequency: f, d_n, ..Params::default() })
-        .collect();
+    let Some(mut g) = gpu(Precision::F32) else {
+        return;
+    };
+    let params: Vec<Params> = [
+        (1.0, 1.0),
+        (2.0, 1.0),
+        (6.0, 1.0),
+        (3.4, 1.0),
+        (3.4, 0.6),
+        (3.3, 1.0),
+    ]
+    .iter()
+    .map(|&(f, d_n)| Params {
+        frequency: f,
+        d_n,
+        ..Params::default()
+    })
+    .collect();
     let stage = lyapunov_stage(params, 100, 1000);
     let a = cpu(&stage);
     let b = g.run(&stage, &NoProgress).unwrap();
@@ -136,7 +174,12 @@ fn gpu_exponents_agree_with_cpu() {
         let (x, y) = (a.lyapunov[m], b.lyapunov[m]);
         assert_eq!(x.signum(), y.signum(), "member {m}: cpu {x} gpu {y}");
         if x > 3.0 * a.lyapunov_se[m] {
-            assert!((x - y).abs() / x < GPU_CHAOTIC_TOL, "chaotic member {m}: cpu {x} ± {} gpu {y} ± {}", a.lyapunov_se[m], b.lyapunov_se[m]);
+            assert!(
+                (x - y).abs() / x < GPU_CHAOTIC_TOL,
+                "chaotic member {m}: cpu {x} ± {} gpu {y} ± {}",
+                a.lyapunov_se[m],
+                b.lyapunov_se[m]
+            );
         }
     }
 }

@@ -6,7 +6,6 @@ mod cli;
 mod cli_analyses;
 mod common;
 mod ensemble;
-mod explore;
 mod gpu;
 mod gpu_common;
 mod integrators;

@@ -5,11 +5,11 @@
 use super::device::GpuContext;
 use super::layout::{float_bytes, soa, Job, Member, WORKGROUP_SIZE};
 use super::pipeline::{Kernel, BINDINGS};
+use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
     member_steps_of, Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Schedule,
     Stage, Status,
 };
-use crate::ensemble::lyapunov_separation;
 use crate::integrate::lyapunov::{perturbed, GrowthStats};
 use crate::model::{State, Vehicle, DOF, STATE_LEN};
 use std::time::{Duration, Instant};
@@ -156,9 +156,7 @@ impl GpuBackend {
     fn allocate(&self, plan: Plan) -> Vec<Chunk> {
         (0..plan.members)
             .step_by(plan.chunk)
-            .map(|begin| {
-                self.allocate_chunk(begin, plan.chunk.min(plan.members - begin), plan)
-            })
+            .map(|begin| self.allocate_chunk(begin, plan.chunk.min(plan.members - begin), plan))
             .collect()
     }
 
@@ -209,7 +207,9 @@ impl GpuBackend {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let buffers = [&job, &members, &states, &max_abs, &poincare, &status, &shadow, &growth];
+        let buffers = [
+            &job, &members, &states, &max_abs, &poincare, &status, &shadow, &growth,
+        ];
         let entries: Vec<_> = buffers
             .iter()
             .zip(0u32..BINDINGS.len() as u32)
@@ -553,12 +553,21 @@ impl GpuBackend {
 
 /// The exponent of member `i` from its per-period growth factors, up to the
 /// period it failed at.
-fn lyapunov_of(growth: &[f64], i: usize, count: usize, failed_at: u32, schedule: &Schedule, period: f64) -> (f64, f64) {
+fn lyapunov_of(
+    growth: &[f64],
+    i: usize,
+    count: usize,
+    failed_at: u32,
+    schedule: &Schedule,
+    period: f64,
+) -> (f64, f64) {
     let recorded = schedule.recorded as usize;
     let valid = if failed_at == u32::MAX {
         recorded
     } else {
-        (failed_at as usize).saturating_sub(schedule.transient as usize).min(recorded)
+        (failed_at as usize)
+            .saturating_sub(schedule.transient as usize)
+            .min(recorded)
     };
     let mut stats = GrowthStats::default();
     for j in 0..valid {

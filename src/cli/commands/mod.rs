@@ -1,8 +1,11 @@
 //! One module per command; each turns validated settings into an analysis call
 //! and its outputs.
 
+mod basin;
 mod bifurcation;
+mod chaos_map;
 mod info;
+mod lyapunov;
 mod params;
 mod poincare;
 mod reproduce;
@@ -25,6 +28,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Poincare(args) => poincare::run(&cli.common, &args),
         Command::Bifurcation(args) => bifurcation::run(&cli.common, &args),
         Command::Reproduce(args) => reproduce::run(&cli.common, &args),
+        Command::Lyapunov(args) => lyapunov::run(&cli.common, &args),
+        Command::ChaosMap(args) => chaos_map::run(&cli.common, &args),
+        Command::Basin(args) => basin::run(&cli.common, &args),
     }
 }
 

@@ -2,12 +2,14 @@
 //! they render on any machine without system font libraries. Shared pieces
 //! live here; each figure kind has its own module.
 
+mod basin;
 mod bifurcation;
 mod heatmap;
 mod poincare;
 mod sweep;
 mod trajectory;
 
+pub use basin::plot_basin;
 pub use bifurcation::plot_bifurcation;
 pub use heatmap::{plot_heatmap, Heatmap};
 pub use poincare::plot_poincare;

@@ -1,0 +1,82 @@
+//! `fullcar chaos-map`: the exponent over a grid of two parameters, as one
+//! ensemble; CSV and a diverging heat map centred on zero.
+
+use super::with_bar;
+use crate::analysis::chaos::ChaosMapRequest;
+use crate::analysis::grid::{param_key, parse_axis};
+use crate::cli::args::{ChaosMapArgs, CommonArgs};
+use crate::cli::settings::{effective_params, engine, require_extension, require_positive};
+use crate::ensemble::Status;
+use crate::model::params::Value;
+use crate::output::atomic::{commit_all, Staged};
+use crate::output::csv;
+use crate::output::plot::{plot_heatmap, Heatmap};
+use anyhow::{bail, Result};
+
+pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
+    let base = effective_params(common)?;
+    let axis = |flag: &str, text: &str| -> Result<(&'static str, _)> {
+        let (key, range) = parse_axis(flag, text)?;
+        let key = param_key(key)?;
+        for v in [range.from, range.to] {
+            base.clone().set(key, &Value::Number(v))?;
+        }
+        Ok((key, range))
+    };
+    let (x, y) = (axis("--x", &args.x)?, axis("--y", &args.y)?);
+    if x.0 == y.0 {
+        bail!("--x and --y both vary `{}`; choose two different keys", x.0);
+    }
+    require_positive("--periods", args.periods)?;
+    require_extension(&args.out, "--out", "csv")?;
+    let mut staged = vec![Staged::new(&args.out)?];
+    if let Some(p) = &args.plot {
+        require_extension(p, "--plot", "png")?;
+        staged.push(Staged::new(p)?);
+    }
+    let req = ChaosMapRequest {
+        base,
+        x,
+        y,
+        transient: args.transient,
+        periods: args.periods,
+        dt_max: common.dt_max,
+        min_steps: common.min_steps,
+    };
+    let members = x.1.count * y.1.count;
+    let mut chosen = engine(&args.engine, members)?;
+    let map = with_bar(req.total_member_steps(), "chaos-map", |bar| {
+        Ok(req.run(chosen.backend.as_mut(), bar)?)
+    })?;
+    staged[0].write_with(|w| csv::write_chaos_map(w, (x.0, y.0), &map))?;
+    if let Some(png) = staged.get(1) {
+        let panel = Heatmap {
+            caption: format!(
+                "{} x {} cells, exponent over {} periods after {}",
+                x.1.count, y.1.count, args.periods, args.transient
+            ),
+            x: map.x.clone(),
+            y: map.y.clone(),
+            values: map
+                .cells
+                .iter()
+                .map(|c| (c.status == Status::Ok).then_some(c.value))
+                .collect(),
+        };
+        let title = format!("largest Lyapunov exponent: A = {} m", req.base.amplitude);
+        plot_heatmap(
+            &png.temp,
+            &title,
+            &[panel],
+            (x.0, y.0),
+            "exponent [1/s]",
+            true,
+        )?;
+    }
+    commit_all(staged)?;
+    let chaotic = map.cells.iter().filter(|c| c.is_chaotic()).count();
+    let failed = map.cells.iter().filter(|c| c.status != Status::Ok).count();
+    println!("{members} cells: {chaotic} chaotic (exponent clearly > 0), {failed} failed");
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}
