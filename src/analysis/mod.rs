@@ -3,6 +3,7 @@
 
 pub mod attractor;
 pub mod basin;
+pub mod bench;
 pub mod bifurcation;
 pub mod chaos;
 pub mod classify;

@@ -70,6 +70,37 @@ pub enum Command {
     ChaosMap(ChaosMapArgs),
     /// Basins of attraction over a grid of two initial-state entries
     Basin(BasinArgs),
+    /// Time the same ensemble on one CPU thread, all CPU threads and the GPU
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BenchBackendArg {
+    /// One CPU thread, all CPU threads, and the GPU when there is one
+    All,
+    Cpu,
+    Gpu,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Ensemble sizes, comma separated
+    #[arg(long, value_delimiter = ',', default_value = "1000,16000")]
+    pub members: Vec<usize>,
+    /// Forcing periods per member (2-6 Hz, so 167-500 steps each)
+    #[arg(long, default_value_t = 2)]
+    pub periods: u32,
+    #[arg(long, value_enum, default_value_t = BenchBackendArg::All)]
+    pub backend: BenchBackendArg,
+    /// GPU arithmetic
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
+    /// CPU threads for the multi-threaded run (0: one per core)
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Also write the rows as JSON
+    #[arg(long, value_name = "FILE.json")]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

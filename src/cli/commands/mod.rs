@@ -2,6 +2,7 @@
 //! and its outputs.
 
 mod basin;
+mod bench;
 mod bifurcation;
 mod chaos_map;
 mod info;
@@ -31,6 +32,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Lyapunov(args) => lyapunov::run(&cli.common, &args),
         Command::ChaosMap(args) => chaos_map::run(&cli.common, &args),
         Command::Basin(args) => basin::run(&cli.common, &args),
+        Command::Bench(args) => bench::run(&args),
     }
 }
 
