@@ -1,14 +1,16 @@
-//! The CPU backend: f64 RK4 on each member's period grid, rayon across members.
-//! Members are independent, so results are bit-identical for any thread count.
+//! The CPU backend: f64 RK4 on each member's period grid, rayon across batches
+//! of `LANES` members that are integrated together (see [`super::lanes`]).
+//! Batches are fixed by member index, so results are bit-identical for any
+//! thread count.
 
+use super::lanes::{lane_of, phases, set_lane, LaneState, VehicleLanes, LANES};
 use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
     Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Record, Schedule, Stage,
     Status,
 };
 use crate::integrate::lyapunov::{perturbed, renormalize, GrowthStats};
-use crate::integrate::rk4_period;
-use crate::model::{Params, State, Vehicle, DOF};
+use crate::model::{Params, State, Vehicle, DOF, STATE_LEN};
 use rayon::prelude::*;
 
 /// f64 reference engine; keeps the last stage's final states for continuations.
@@ -80,36 +82,41 @@ impl Backend for CpuBackend {
             0
         };
         let mut poincare = vec![[0.0; 14]; n * ppm];
-        let mut summaries = Vec::with_capacity(n);
-        let work = |(m, points): (usize, &mut [State])| {
-            let s = integrate_member(
-                &stage.params[m],
-                &initial[m],
+        let mut batches = Vec::with_capacity(n.div_ceil(LANES));
+        let work = |(b, points): (usize, &mut [State])| {
+            let members = b * LANES..((b + 1) * LANES).min(n);
+            let steps: u64 = stage.params[members.clone()]
+                .iter()
+                .map(|p| crate::ensemble::member_steps_of(p, &stage.schedule))
+                .sum();
+            let s = integrate_batch(
+                &stage.params[members.clone()],
+                &initial[members],
                 &stage.schedule,
                 stage.record,
                 points,
             );
-            progress.advance(crate::ensemble::member_steps_of(
-                &stage.params[m],
-                &stage.schedule,
-            ));
+            progress.advance(steps);
             s
         };
         self.pool.install(|| {
             if ppm == 0 {
-                (0..n)
+                (0..n.div_ceil(LANES))
                     .into_par_iter()
-                    .map(|m| work((m, &mut [])))
-                    .collect_into_vec(&mut summaries);
+                    .map(|b| work((b, &mut [])))
+                    .collect_into_vec(&mut batches);
             } else {
                 poincare
-                    .par_chunks_mut(ppm)
+                    .par_chunks_mut(ppm * LANES)
                     .enumerate()
                     .map(work)
-                    .collect_into_vec(&mut summaries);
+                    .collect_into_vec(&mut batches);
             }
         });
-        let summaries: Vec<Summary> = summaries.into_iter().collect::<Result<_, _>>()?;
+        let mut summaries = Vec::with_capacity(n);
+        for b in batches {
+            summaries.extend(b?);
+        }
         let final_state: Vec<State> = summaries.iter().map(|s| s.final_state).collect();
         let lyap: Vec<(f64, f64)> = if stage.record.lyapunov {
             summaries.iter().map(|s| s.growth.rate(s.period)).collect()
@@ -138,59 +145,158 @@ fn abs_q(y: &State) -> [f64; DOF] {
     std::array::from_fn(|i| y[i].abs())
 }
 
-/// Integrates one member through the schedule, writing its Poincaré points.
-fn integrate_member(
-    params: &Params,
-    y0: &State,
+/// Per-lane progress through the schedule.
+struct Cursor {
+    k: [u32; LANES],
+    period: [u32; LANES],
+    active: [bool; LANES],
+}
+
+/// Integrates up to `LANES` members together, compiled for the widest vector
+/// instructions this processor has (checked at run time).
+fn integrate_batch(
+    params: &[Params],
+    y0: &[State],
     schedule: &Schedule,
     record: Record,
     points: &mut [State],
-) -> Result<Summary, BackendError> {
-    let vehicle = Vehicle::new(params);
-    let grid = schedule.grid(params.frequency)?;
-    let d0 = lyapunov_separation(Precision::F64);
-    let mut y = *y0;
-    let mut shadow = perturbed(&y, d0);
-    let mut summary = Summary {
-        status: Status::Ok,
-        failed_at: u32::MAX,
-        final_state: y,
-        max_abs: [0.0; DOF],
-        growth: GrowthStats::default(),
-        period: grid.period,
-    };
-    for period in 0..schedule.total_periods() {
-        let recording = period >= schedule.transient;
-        if period == schedule.transient {
-            summary.max_abs = abs_q(&y);
+) -> Result<Vec<Summary>, BackendError> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor supports AVX-512F, checked just above.
+            return unsafe { batch_avx512(params, y0, schedule, record, points) };
         }
-        if recording && record.max_abs {
-            let max_abs = &mut summary.max_abs;
-            rk4_period(&vehicle, &grid, &mut y, |_, y| {
-                for (m, q) in max_abs.iter_mut().zip(y) {
-                    *m = m.max(q.abs());
-                }
-            });
-        } else {
-            rk4_period(&vehicle, &grid, &mut y, |_, _| {});
-        }
-        if record.lyapunov {
-            rk4_period(&vehicle, &grid, &mut shadow, |_, _| {});
-            let g = renormalize(&y, &mut shadow, d0);
-            if recording {
-                summary.growth.add(g);
-            }
-        }
-        let status = Status::of_state(&y, schedule.runaway);
-        if status != Status::Ok {
-            summary.status = status;
-            summary.failed_at = period;
-            break;
-        }
-        if recording && !points.is_empty() {
-            points[(period - schedule.transient) as usize] = y;
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            return unsafe { batch_avx2(params, y0, schedule, record, points) };
         }
     }
-    summary.final_state = y;
-    Ok(summary)
+    batch_generic(params, y0, schedule, record, points)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn batch_avx512(
+    params: &[Params],
+    y0: &[State],
+    schedule: &Schedule,
+    record: Record,
+    points: &mut [State],
+) -> Result<Vec<Summary>, BackendError> {
+    batch_generic(params, y0, schedule, record, points)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn batch_avx2(
+    params: &[Params],
+    y0: &[State],
+    schedule: &Schedule,
+    record: Record,
+    points: &mut [State],
+) -> Result<Vec<Summary>, BackendError> {
+    batch_generic(params, y0, schedule, record, points)
+}
+
+/// Integrates up to `LANES` members together through the schedule, writing
+/// their Poincaré points (`points` holds `recorded` points per member).
+#[inline(always)]
+fn batch_generic(
+    params: &[Params],
+    y0: &[State],
+    schedule: &Schedule,
+    record: Record,
+    points: &mut [State],
+) -> Result<Vec<Summary>, BackendError> {
+    let m = params.len();
+    let vehicles: Vec<Vehicle> = params.iter().map(Vehicle::new).collect();
+    let grids = params
+        .iter()
+        .map(|p| schedule.grid(p.frequency))
+        .collect::<Result<Vec<_>, _>>()?;
+    let lanes = VehicleLanes::new(&vehicles);
+    let pad = |l: usize| l.min(m - 1);
+    let n: [u32; LANES] = std::array::from_fn(|l| grids[pad(l)].steps_per_period);
+    let dt: [f64; LANES] = std::array::from_fn(|l| grids[pad(l)].dt);
+    let d0 = lyapunov_separation(Precision::F64);
+    let mut y: LaneState = [[0.0; LANES]; STATE_LEN];
+    let mut ys = y;
+    for l in 0..LANES {
+        set_lane(&mut y, l, &y0[pad(l)]);
+        set_lane(&mut ys, l, &perturbed(&y0[pad(l)], d0));
+    }
+    let mut out: Vec<Summary> = (0..m)
+        .map(|l| Summary {
+            status: Status::Ok,
+            failed_at: u32::MAX,
+            final_state: y0[l],
+            max_abs: if schedule.transient == 0 {
+                abs_q(&y0[l])
+            } else {
+                [0.0; DOF]
+            },
+            growth: GrowthStats::default(),
+            period: grids[l].period,
+        })
+        .collect();
+    let mut cur = Cursor {
+        k: [0; LANES],
+        period: [0; LANES],
+        active: std::array::from_fn(|l| l < m),
+    };
+    let ppm = points.len() / m.max(1);
+    let (transient, total) = (schedule.transient, schedule.total_periods());
+    while cur.active.iter().any(|a| *a) {
+        let ph = phases(&cur.k, &n);
+        lanes.step(&ph, &dt, &mut y);
+        if record.lyapunov {
+            lanes.step(&ph, &dt, &mut ys);
+        }
+        for l in 0..m {
+            if !cur.active[l] {
+                continue;
+            }
+            if record.max_abs && cur.period[l] >= transient {
+                for (i, q) in out[l].max_abs.iter_mut().enumerate() {
+                    *q = q.max(y[i][l].abs());
+                }
+            }
+            cur.k[l] += 1;
+            if cur.k[l] < n[l] {
+                continue;
+            }
+            // Period end: renormalise the shadow, check the status, record.
+            let p = cur.period[l];
+            let yl = lane_of(&y, l);
+            let s = &mut out[l];
+            if record.lyapunov {
+                let mut shadow = lane_of(&ys, l);
+                let g = renormalize(&yl, &mut shadow, d0);
+                set_lane(&mut ys, l, &shadow);
+                if p >= transient {
+                    s.growth.add(g);
+                }
+            }
+            let status = Status::of_state(&yl, schedule.runaway);
+            if status != Status::Ok {
+                (s.status, s.failed_at, s.final_state) = (status, p, yl);
+                cur.active[l] = false;
+                continue;
+            }
+            if p >= transient && ppm > 0 {
+                points[l * ppm + (p - transient) as usize] = yl;
+            }
+            cur.k[l] = 0;
+            cur.period[l] = p + 1;
+            if p + 1 == transient {
+                s.max_abs = abs_q(&yl);
+            }
+            if p + 1 == total {
+                s.final_state = yl;
+                cur.active[l] = false;
+            }
+        }
+    }
+    Ok(out)
 }
