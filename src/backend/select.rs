@@ -2,7 +2,8 @@
 
 use super::cpu::CpuBackend;
 use super::gpu::{discover, GpuBackend, GpuOptions};
-use crate::ensemble::{Backend, BackendError, Precision};
+use crate::ensemble::{Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage};
+use crate::model::State;
 
 /// What the user asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,11 +72,84 @@ pub fn choose(
                     best.name
                 ));
             }
-            let gpu = GpuBackend::new(gpu_options)?;
+            let gpu = match GpuBackend::new(gpu_options) {
+                Ok(g) => g,
+                Err(e) => return cpu(format!("auto: the GPU could not be opened ({e})")),
+            };
             Ok(Chosen {
                 reason: format!("auto: {members} members on {}", best.name),
-                backend: Box::new(gpu),
+                backend: Box::new(WithFallback::new(Box::new(gpu), threads)),
             })
         }
+    }
+}
+
+/// Under `--backend auto`: the GPU, and if it faults mid-run (device lost, out
+/// of memory), the CPU from the last states the GPU delivered, with a warning.
+pub struct WithFallback {
+    primary: Box<dyn Backend>,
+    threads: usize,
+    cpu: Option<CpuBackend>,
+    last: Option<Vec<State>>,
+}
+
+impl WithFallback {
+    pub fn new(primary: Box<dyn Backend>, threads: usize) -> WithFallback {
+        WithFallback {
+            primary,
+            threads,
+            cpu: None,
+            last: None,
+        }
+    }
+
+    /// Whether the run has moved to the CPU.
+    pub fn fell_back(&self) -> bool {
+        self.cpu.is_some()
+    }
+}
+
+impl Backend for WithFallback {
+    fn describe(&self) -> String {
+        match &self.cpu {
+            Some(c) => format!("{} (after a GPU fault)", c.describe()),
+            None => self.primary.describe(),
+        }
+    }
+
+    fn precision(&self) -> Precision {
+        match &self.cpu {
+            Some(c) => c.precision(),
+            None => self.primary.precision(),
+        }
+    }
+
+    fn run(&mut self, stage: &Stage, progress: &dyn Progress) -> Result<EnsembleResult, BackendError> {
+        if self.cpu.is_none() {
+            match self.primary.run(stage, progress) {
+                Ok(r) => {
+                    self.last = Some(r.final_state.clone());
+                    return Ok(r);
+                }
+                Err(BackendError::Gpu(msg)) => {
+                    eprintln!("warning: the GPU failed ({msg}); continuing on the CPU");
+                    let cpu = CpuBackend::new(self.threads)?;
+                    self.cpu = Some(cpu);
+                    if stage.initial == Initial::Continue {
+                        let states = self.last.take().ok_or(BackendError::NoPrevious {
+                            had: 0,
+                            want: stage.len(),
+                        })?;
+                        let restart = Stage {
+                            initial: Initial::Given(states),
+                            ..stage.clone()
+                        };
+                        return self.cpu.as_mut().unwrap().run(&restart, progress);
+                    }
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        self.cpu.as_mut().unwrap().run(stage, progress)
     }
 }

@@ -12,4 +12,5 @@ mod integrators;
 mod lyapunov;
 mod physics;
 mod reference;
+mod robustness;
 mod shaders;
