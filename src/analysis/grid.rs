@@ -34,12 +34,18 @@ pub enum GridSpecError {
         from: f64,
         to: f64,
     },
+    #[error("{what}: {count} values is more than the {max} one grid may hold")]
+    TooLarge { what: String, count: f64, max: usize },
     #[error("unknown parameter key `{key}`{}", .suggestion.map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
     Key {
         key: String,
         suggestion: Option<&'static str>,
     },
 }
+
+/// Most values one axis or sweep may hold (a guard against typos such as a
+/// step of 1e-9, which would otherwise try to allocate without end).
+pub const MAX_GRID_VALUES: usize = 10_000_000;
 
 /// `count` evenly spaced values from `from` to `to` inclusive.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,6 +69,9 @@ impl Linspace {
         }
         if count == 0 {
             return Err(GridSpecError::Count { what, count });
+        }
+        if count > MAX_GRID_VALUES {
+            return Err(GridSpecError::TooLarge { what, count: count as f64, max: MAX_GRID_VALUES });
         }
         if from > to {
             return Err(GridSpecError::Reversed { what, from, to });
@@ -174,7 +183,11 @@ pub fn frequency_steps(from: f64, to: f64, step: f64) -> Result<Vec<f64>, GridSp
             to,
         });
     }
-    let count = ((to - from) / step * (1.0 + 1e-12)).floor() as usize + 1;
+    let count = ((to - from) / step * (1.0 + 1e-12)).floor() + 1.0;
+    if count > MAX_GRID_VALUES as f64 {
+        return Err(GridSpecError::TooLarge { what, count, max: MAX_GRID_VALUES });
+    }
+    let count = count as usize;
     Ok((0..count)
         .map(|i| round12(from + step * i as f64))
         .collect())

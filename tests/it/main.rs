@@ -6,6 +6,7 @@ mod cli;
 mod cli_analyses;
 mod common;
 mod ensemble;
+mod fuzz;
 mod gpu;
 mod gpu_common;
 mod integrators;

@@ -1,0 +1,67 @@
+//! Property tests: arbitrary strings and numbers fed to every parser of user
+//! input end in a value or an error, never a panic.
+
+use fullcar::analysis::grid::{frequency_steps, parse_axis, parse_range, parse_vary, Linspace};
+use fullcar::cli::settings::initial_state;
+use fullcar::integrate::StepGrid;
+use fullcar::model::config::{apply_override, apply_toml};
+use fullcar::model::params::{Params, Value};
+use proptest::prelude::*;
+use std::path::Path;
+
+fn any_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        any::<f64>(),
+        -1e6..1e6f64,
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(0.0),
+        Just(1e-300)
+    ]
+}
+
+/// Text that looks like our inputs often enough to reach deep into parsers.
+fn inputish() -> impl Strategy<Value = String> {
+    prop_oneof![
+        any::<String>(),
+        "[a-z_]{0,8}=[-0-9.eE:naif]{0,12}",
+        "[a-z_]{0,8}:[-0-9.e]{0,6}:[-0-9.e]{0,6}:[-0-9]{0,12}",
+        "[-0-9.e]{0,6}:[-0-9.e]{0,6}:[-0-9]{0,20}",
+        "([a-z_]{1,8} = [-0-9.\"a-z\\[\\]{}]{0,10}\n){0,4}",
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn overrides_and_config_files_never_panic(text in inputish()) {
+        let mut p = Params::default();
+        let _ = apply_override(&text, &mut p);
+        let _ = apply_toml(&text, Path::new("fuzz.toml"), &mut p);
+        let _ = p.set(&text, &Value::Text(text.clone()));
+        let _ = initial_state(std::slice::from_ref(&text));
+    }
+
+    #[test]
+    fn grid_specs_never_panic(text in inputish()) {
+        if let Ok(r) = parse_range("--x", &text) {
+            prop_assert!(r.count >= 1 && r.from <= r.to);
+        }
+        let _ = parse_vary(&text);
+        let _ = parse_axis("--x", &text);
+    }
+
+    #[test]
+    fn numeric_ranges_never_panic(from in any_f64(), to in any_f64(), step in any_f64(), count in 0usize..100) {
+        if let Ok(f) = frequency_steps(from, to, step) {
+            prop_assert!(!f.is_empty() && f.iter().all(|v| v.is_finite() && *v > 0.0));
+        }
+        if let Ok(l) = Linspace::new("x", from, to, count) {
+            prop_assert_eq!(l.values().len(), count);
+        }
+        if let Ok(g) = StepGrid::new(from, step.abs(), count as u32) {
+            prop_assert!(g.steps_per_period >= 1 && g.dt > 0.0);
+        }
+    }
+}
