@@ -35,7 +35,11 @@ pub enum GridSpecError {
         to: f64,
     },
     #[error("{what}: {count} values is more than the {max} one grid may hold")]
-    TooLarge { what: String, count: f64, max: usize },
+    TooLarge {
+        what: String,
+        count: f64,
+        max: usize,
+    },
     #[error("unknown parameter key `{key}`{}", .suggestion.map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
     Key {
         key: String,
@@ -71,7 +75,11 @@ impl Linspace {
             return Err(GridSpecError::Count { what, count });
         }
         if count > MAX_GRID_VALUES {
-            return Err(GridSpecError::TooLarge { what, count: count as f64, max: MAX_GRID_VALUES });
+            return Err(GridSpecError::TooLarge {
+                what,
+                count: count as f64,
+                max: MAX_GRID_VALUES,
+            });
         }
         if from > to {
             return Err(GridSpecError::Reversed { what, from, to });
@@ -185,7 +193,11 @@ pub fn frequency_steps(from: f64, to: f64, step: f64) -> Result<Vec<f64>, GridSp
     }
     let count = ((to - from) / step * (1.0 + 1e-12)).floor() + 1.0;
     if count > MAX_GRID_VALUES as f64 {
-        return Err(GridSpecError::TooLarge { what, count, max: MAX_GRID_VALUES });
+        return Err(GridSpecError::TooLarge {
+            what,
+            count,
+            max: MAX_GRID_VALUES,
+        });
     }
     let count = count as usize;
     Ok((0..count)

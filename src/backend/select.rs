@@ -124,7 +124,11 @@ impl Backend for WithFallback {
         }
     }
 
-    fn run(&mut self, stage: &Stage, progress: &dyn Progress) -> Result<EnsembleResult, BackendError> {
+    fn run(
+        &mut self,
+        stage: &Stage,
+        progress: &dyn Progress,
+    ) -> Result<EnsembleResult, BackendError> {
         if self.cpu.is_none() {
             match self.primary.run(stage, progress) {
                 Ok(r) => {

@@ -3,6 +3,7 @@
 
 pub mod args;
 pub mod commands;
+pub mod guard;
 pub mod settings;
 
 use clap::Parser;

@@ -252,13 +252,17 @@ fn bad_analysis_flags_are_refused() {
         (sweep(&["--vary", "d_n=0:1"]), &["FROM:TO:COUNT"]),
         (sweep(&["--vary", "frequency=1:2:3"]), &["sweep's own axis"]),
         (sweep(&["--record", "0"]), &["--record"]),
-        (sweep(&["--from", "1", "--to", "2", "--step", "1e-9"]), &["more than"]),
+        (
+            sweep(&["--from", "1", "--to", "2", "--step", "1e-9"]),
+            &["more than"],
+        ),
         (sweep(&["--vary", "d_n=0:1:99999999999"]), &["more than"]),
         (bif(&["--count", "0"]), &["count 0"]),
         (bif(&["--param", "damping"]), &["damping"]),
         (bif(&["--from", "2", "--to", "1"]), &["reversed"]),
         (bif(&["--from", "-1", "--to", "1"]), &["d_n", "-1"]),
         (bif(&["--points", "0"]), &["--points"]),
+        (bif(&["--count", "1000000", "--points", "100000"]), &["needs about", "available", "fewer --points"]),
         (vec!["poincare", "--points", "0", "--out", o], &["--points"]),
         (
             vec!["poincare", "--frequency", "-3", "--out", o],

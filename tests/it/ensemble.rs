@@ -167,14 +167,22 @@ fn cpu_batches_match_the_scalar_integrator() {
     use super::common::rk4_period_ends;
     use fullcar::integrate::StepGrid;
     let stage = mixed_stage(11, 0, 10);
-    let r = CpuBackend::new(0).unwrap().run(&stage, &NoProgress).unwrap();
-    let Initial::Given(initial) = &stage.initial else { unreachable!() };
+    let r = CpuBackend::new(0)
+        .unwrap()
+        .run(&stage, &NoProgress)
+        .unwrap();
+    let Initial::Given(initial) = &stage.initial else {
+        unreachable!()
+    };
     for (m, p) in stage.params.iter().enumerate() {
         let grid = StepGrid::new(p.frequency, 1e-3, 100).unwrap();
         let ends = rk4_period_ends(p, &grid, initial[m], 10);
         for (j, point) in r.points(m).iter().enumerate() {
             let diff = super::common::max_displacement_diff(point, &ends[j + 1]);
-            assert!(diff < BATCH_VS_SCALAR_TOL, "member {m}, period {j}: {diff:e}");
+            assert!(
+                diff < BATCH_VS_SCALAR_TOL,
+                "member {m}, period {j}: {diff:e}"
+            );
         }
         assert_eq!(r.final_state[m], r.points(m)[9]);
     }

@@ -7,7 +7,9 @@ use fullcar::analysis::grid::frequency_steps;
 use fullcar::analysis::sweep::{Direction, SweepRequest};
 use fullcar::backend::select::WithFallback;
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::{Backend, BackendError, EnsembleResult, NoProgress, Precision, Progress, Stage};
+use fullcar::ensemble::{
+    Backend, BackendError, EnsembleResult, NoProgress, Precision, Progress, Stage,
+};
 use fullcar::model::Params;
 
 /// A backend that works like the CPU until its `fail_at`-th stage, where it
@@ -25,10 +27,16 @@ impl Backend for Faulty {
     fn precision(&self) -> Precision {
         Precision::F64
     }
-    fn run(&mut self, stage: &Stage, progress: &dyn Progress) -> Result<EnsembleResult, BackendError> {
+    fn run(
+        &mut self,
+        stage: &Stage,
+        progress: &dyn Progress,
+    ) -> Result<EnsembleResult, BackendError> {
         self.runs += 1;
         if self.runs == self.fail_at {
-            return Err(BackendError::Gpu("device lost (injected by the test)".into()));
+            return Err(BackendError::Gpu(
+                "device lost (injected by the test)".into(),
+            ));
         }
         self.inner.run(stage, progress)
     }
@@ -46,7 +54,9 @@ fn a_gpu_fault_mid_sweep_continues_on_the_cpu_with_the_same_result() {
         dt_max: 1e-3,
         min_steps: 100,
     };
-    let reference = req.run(&mut CpuBackend::new(0).unwrap(), &NoProgress).unwrap();
+    let reference = req
+        .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
+        .unwrap();
     let faulty = Faulty {
         inner: CpuBackend::new(0).unwrap(),
         runs: 0,
@@ -66,6 +76,14 @@ fn the_gpu_repeats_itself_exactly() {
     };
     let stage = mixed_stage(70, 3, 4);
     let first = a.run(&stage, &NoProgress).unwrap();
-    assert_eq!(first, a.run(&stage, &NoProgress).unwrap(), "same backend, twice");
-    assert_eq!(first, b.run(&stage, &NoProgress).unwrap(), "a second backend");
+    assert_eq!(
+        first,
+        a.run(&stage, &NoProgress).unwrap(),
+        "same backend, twice"
+    );
+    assert_eq!(
+        first,
+        b.run(&stage, &NoProgress).unwrap(),
+        "a second backend"
+    );
 }

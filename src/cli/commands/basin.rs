@@ -5,6 +5,7 @@ use super::with_bar;
 use crate::analysis::basin::BasinRequest;
 use crate::analysis::grid::parse_axis;
 use crate::cli::args::{BasinArgs, CommonArgs};
+use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, engine, initial_state, require_extension, require_positive,
 };
@@ -54,6 +55,13 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         min_steps: common.min_steps,
     };
     let members = x.1.count * y.1.count;
+    let hint = "use fewer --points or a coarser grid";
+    guard::check_memory(
+        guard::ensemble_bytes(members, args.points as usize, args.points as usize),
+        "this basin",
+        hint,
+    )?;
+    guard::check_disk(&args.out, members as f64 * 60.0, hint)?;
     let mut chosen = engine(&args.engine, members)?;
     let basin = with_bar(req.total_member_steps(), "basin", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)

@@ -5,6 +5,7 @@ use crate::analysis::bifurcation::{Bifurcation, BifurcationRequest};
 use crate::analysis::grid::{param_key, Linspace};
 use crate::analysis::sweep::Direction;
 use crate::cli::args::{BifurcationArgs, CommonArgs, ContinuationArg, EngineArgs};
+use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, engine, initial_state, require_extension, require_positive,
 };
@@ -60,6 +61,14 @@ pub fn execute(
     } else {
         req.values.len()
     };
+    let hint = "record fewer --points or fewer --count values";
+    let rows = (req.values.len() * req.points as usize) as f64;
+    guard::check_memory(
+        guard::ensemble_bytes(req.values.len(), req.points as usize, 0),
+        "this bifurcation diagram",
+        hint,
+    )?;
+    guard::check_disk(out, rows * 200.0, hint)?;
     let mut chosen = engine(engine_args, members)?;
     let b = with_bar(req.total_member_steps(), "bifurcation", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)

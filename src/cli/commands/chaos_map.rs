@@ -5,6 +5,7 @@ use super::with_bar;
 use crate::analysis::chaos::ChaosMapRequest;
 use crate::analysis::grid::{param_key, parse_axis};
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
+use crate::cli::guard;
 use crate::cli::settings::{effective_params, engine, require_extension, require_positive};
 use crate::ensemble::Status;
 use crate::model::params::Value;
@@ -44,6 +45,13 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         min_steps: common.min_steps,
     };
     let members = x.1.count * y.1.count;
+    let hint = "use a coarser grid";
+    guard::check_memory(
+        guard::ensemble_bytes(members, 0, args.periods as usize),
+        "this chaos map",
+        hint,
+    )?;
+    guard::check_disk(&args.out, members as f64 * 70.0, hint)?;
     let mut chosen = engine(&args.engine, members)?;
     let map = with_bar(req.total_member_steps(), "chaos-map", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)

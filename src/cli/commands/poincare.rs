@@ -3,6 +3,7 @@
 use super::with_bar;
 use crate::analysis::poincare::{PoincareMap, PoincareRequest};
 use crate::cli::args::{CommonArgs, EngineArgs, PoincareArgs};
+use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, engine, initial_state, require_extension, require_positive,
 };
@@ -44,6 +45,13 @@ pub fn execute(
     if let Some(p) = plot {
         staged.push(Staged::new(p)?);
     }
+    let hint = "record fewer --points";
+    guard::check_memory(
+        guard::ensemble_bytes(1, req.points as usize, 0),
+        "this Poincare map",
+        hint,
+    )?;
+    guard::check_disk(out, req.points as f64 * 300.0, hint)?;
     let mut chosen = engine(engine_args, 1)?;
     let map = with_bar(member_steps(&req.stage()), "poincare", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)

@@ -5,6 +5,7 @@ use super::with_bar;
 use crate::analysis::grid::{frequency_steps, parse_vary};
 use crate::analysis::sweep::{detect_jumps, Direction, Jump, SweepRequest, SweepRow};
 use crate::cli::args::{CommonArgs, DirectionArg, EngineArgs, SweepArgs};
+use crate::cli::guard;
 use crate::cli::settings::{effective_params, engine, require_extension, require_positive};
 use crate::ensemble::Status;
 use crate::output::atomic::{commit_all, Staged};
@@ -66,6 +67,14 @@ pub fn execute(
     if let Some(p) = plot {
         staged.push(Staged::new(p)?);
     }
+    let hint = "use a larger --step or fewer --vary values";
+    let rows = (req.member_count() * req.frequencies.len()) as f64;
+    guard::check_memory(
+        rows * 128.0 + guard::ensemble_bytes(req.member_count(), 0, 0),
+        "this sweep",
+        hint,
+    )?;
+    guard::check_disk(out, rows * 180.0, hint)?;
     let mut chosen = engine(engine_args, req.member_count())?;
     let rows = with_bar(req.total_member_steps(), "sweep", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)

@@ -1,0 +1,102 @@
+//! Memory and disk guards: a run whose records would not fit in memory, or
+//! whose output would not fit on the output's disk, is refused before it
+//! starts, with the estimate and what to change.
+
+use anyhow::{bail, Result};
+use std::path::Path;
+
+/// Refuse runs estimated above this share of the memory available now.
+pub const MEMORY_SHARE: f64 = 0.8;
+
+/// Bytes of memory available to new allocations (Linux: MemAvailable).
+pub fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kib: u64 = info
+        .lines()
+        .find(|l| l.starts_with("MemAvailable:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kib * 1024)
+}
+
+/// Free bytes on the file system holding `path`'s directory.
+pub fn available_disk(path: &Path) -> Option<u64> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let c = std::ffi::CString::new(dir.as_os_str().as_encoded_bytes()).ok()?;
+    let mut s: libc::statvfs = unsafe { std::mem::zeroed() };
+    // SAFETY: `c` is a valid NUL-terminated path and `s` a writable statvfs.
+    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut s) };
+    (rc == 0).then(|| s.f_bavail as u64 * s.f_frsize as u64)
+}
+
+fn human(bytes: f64) -> String {
+    let units = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = bytes;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < units.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    format!("{v:.1} {}", units[u])
+}
+
+/// Refuses a run whose records need more than the memory available.
+pub fn check_memory(bytes: f64, what: &str, hint: &str) -> Result<()> {
+    if let Some(free) = available_memory() {
+        if bytes > MEMORY_SHARE * free as f64 {
+            bail!(
+                "{what} needs about {} of memory but {} is available; {hint}",
+                human(bytes),
+                human(free as f64)
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a run whose output would not fit on the disk it is written to.
+pub fn check_disk(path: &Path, bytes: f64, hint: &str) -> Result<()> {
+    if let Some(free) = available_disk(path) {
+        if bytes > free as f64 {
+            bail!(
+                "{} would be about {} but its disk has {} free; {hint}",
+                path.display(),
+                human(bytes),
+                human(free as f64)
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Host bytes of an ensemble's parameters, states and records.
+pub fn ensemble_bytes(members: usize, points_per_member: usize, lyapunov: usize) -> f64 {
+    let per_member = std::mem::size_of::<crate::model::Params>()
+        + 4 * std::mem::size_of::<crate::model::State>()
+        + 128
+        + points_per_member * std::mem::size_of::<crate::model::State>()
+        + lyapunov * 8;
+    members as f64 * per_member as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn this_machine_reports_memory_and_disk() {
+        assert!(available_memory().unwrap_or(1) > 0);
+        assert!(available_disk(Path::new("Cargo.toml")).unwrap_or(1) > 0);
+        assert!(check_memory(1e30, "x", "y").is_err() || available_memory().is_none());
+        assert!(
+            check_disk(Path::new("x.csv"), 1e30, "y").is_err()
+                || available_disk(Path::new(".")).is_none()
+        );
+        assert_eq!(human(2048.0), "2.0 KiB");
+    }
+}
