@@ -75,13 +75,16 @@ pub struct ChaosMapRequest {
     pub periods: u32,
     pub dt_max: f64,
     pub min_steps: u32,
+    /// Only these cells (a shard); all when None.
+    pub slice: Option<std::ops::Range<usize>>,
 }
 
-/// Row-major in y: cell (i, j) at `j * nx + i`.
+/// Row-major in y: cell (i, j) at `j * nx + i`; `cells[c]` is cell `first + c`.
 #[derive(Debug, Clone)]
 pub struct ChaosMap {
     pub x: Vec<f64>,
     pub y: Vec<f64>,
+    pub first: usize,
     pub cells: Vec<Exponent>,
 }
 
@@ -99,6 +102,10 @@ impl ChaosMapRequest {
                 params.push(p);
             }
         }
+        let params = match &self.slice {
+            Some(r) => params[r.clone()].to_vec(),
+            None => params,
+        };
         let n = params.len();
         Ok(exponent_stage(
             params,
@@ -124,6 +131,7 @@ impl ChaosMapRequest {
         Ok(ChaosMap {
             x: self.x.1.values(),
             y: self.y.1.values(),
+            first: self.slice.as_ref().map_or(0, |r| r.start),
             cells: (0..r.len())
                 .map(|m| Exponent {
                     value: r.lyapunov[m],

@@ -9,6 +9,7 @@ pub mod chaos;
 pub mod classify;
 pub mod grid;
 pub mod poincare;
+pub mod shard;
 pub mod simulate;
 pub mod sweep;
 pub mod validate;

@@ -37,6 +37,8 @@ pub struct SweepRequest {
     pub record: u32,
     pub dt_max: f64,
     pub min_steps: u32,
+    /// Only these members (a shard) of directions × values; all when None.
+    pub slice: Option<std::ops::Range<usize>>,
 }
 
 /// One output row: a member at one frequency.
@@ -98,7 +100,10 @@ impl SweepRequest {
                 });
             }
         }
-        Ok(out)
+        Ok(match &self.slice {
+            Some(r) => out[r.clone()].to_vec(),
+            None => out,
+        })
     }
 
     fn schedule(&self) -> Schedule {
@@ -118,9 +123,16 @@ impl SweepRequest {
         }
     }
 
-    /// Ensemble members (values × directions).
-    pub fn member_count(&self) -> usize {
+    /// Ensemble members of the whole run (values × directions).
+    pub fn total_members(&self) -> usize {
         self.directions.len() * self.vary.as_ref().map_or(1, |(_, v)| v.len())
+    }
+
+    /// Members this run integrates (a shard's slice, or all).
+    pub fn member_count(&self) -> usize {
+        self.slice
+            .as_ref()
+            .map_or(self.total_members(), |r| r.len())
     }
 
     /// Member-steps of the whole sweep, for progress.

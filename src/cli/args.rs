@@ -72,6 +72,17 @@ pub enum Command {
     Basin(BasinArgs),
     /// Time the same ensemble on one CPU thread, all CPU threads and the GPU
     Bench(BenchArgs),
+    /// Join the CSVs of --shard runs into the file one run would have written
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard outputs (each with its .shard.json manifest beside it), any order
+    #[arg(required = true, value_name = "SHARD.csv")]
+    pub shards: Vec<PathBuf>,
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -141,6 +152,8 @@ pub struct ChaosMapArgs {
     pub out: PathBuf,
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub shard: ShardArgs,
     #[command(flatten)]
     pub engine: EngineArgs,
 }
@@ -224,6 +237,8 @@ pub struct SweepArgs {
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
     #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
     pub engine: EngineArgs,
 }
 
@@ -276,6 +291,8 @@ pub struct BifurcationArgs {
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
     #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
     pub engine: EngineArgs,
 }
 
@@ -311,6 +328,14 @@ pub enum BackendArg {
 pub enum PrecisionArg {
     F32,
     F64,
+}
+
+/// Running one slice of an ensemble (merge the slices with `fullcar merge`).
+#[derive(Debug, Args, Clone)]
+pub struct ShardArgs {
+    /// Run only the K-th of N contiguous slices of the members, e.g. --shard 3/8
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
 }
 
 /// How an ensemble command picks its engine.

@@ -94,3 +94,61 @@ pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
     eprintln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
     Ok(chosen)
 }
+
+/// The member range of `--shard K/N` for `total` members (all of them without
+/// the flag); a sharded run draws no figure, since the figure needs all shards.
+pub fn shard_range(
+    args: &super::args::ShardArgs,
+    total: usize,
+    plot: Option<&Path>,
+) -> Result<Option<(crate::analysis::shard::Shard, std::ops::Range<usize>)>> {
+    let Some(text) = &args.shard else {
+        return Ok(None);
+    };
+    let shard = crate::analysis::shard::Shard::parse(text)?;
+    if plot.is_some() {
+        bail!("--plot cannot be used with --shard: merge the shards, then plot from the merged CSV's run");
+    }
+    Ok(Some((shard, shard.range(total)?)))
+}
+
+/// The command line without --shard, --out and --plot (and their values): what
+/// every shard of one run has in common.
+pub fn run_signature() -> String {
+    let mut out = Vec::new();
+    let mut skip = false;
+    for a in std::env::args().skip(1) {
+        if skip {
+            skip = false;
+            continue;
+        }
+        let flag = a.split('=').next().unwrap_or("");
+        if ["--shard", "--out", "--plot"].contains(&flag) {
+            skip = !a.contains('=');
+            continue;
+        }
+        out.push(a);
+    }
+    out.join(" ")
+}
+
+/// Writes the manifest of a shard's output `out` (staged with the outputs).
+pub fn stage_manifest(
+    out: &Path,
+    shard: Option<&(crate::analysis::shard::Shard, std::ops::Range<usize>)>,
+    total: usize,
+) -> Result<Option<crate::output::atomic::Staged>> {
+    let Some((shard, range)) = shard else {
+        return Ok(None);
+    };
+    let manifest = crate::output::manifest::Manifest {
+        run: run_signature(),
+        shard: *shard,
+        members: total,
+        first_member: range.start,
+        end_member: range.end,
+    };
+    let staged = crate::output::atomic::Staged::new(&crate::output::manifest::manifest_path(out))?;
+    staged.write_with(|w| Ok(serde_json::to_writer_pretty(w, &manifest)?))?;
+    Ok(Some(staged))
+}

@@ -145,7 +145,7 @@ pub fn write_chaos_map(w: &mut dyn Write, keys: (&str, &str), map: &ChaosMap) ->
     let mut out = csv::Writer::from_writer(w);
     out.write_record([keys.0, keys.1, "lyapunov", "lyapunov_se", "status"])?;
     let nx = map.x.len();
-    for (k, c) in map.cells.iter().enumerate() {
+    for (c, k) in map.cells.iter().zip(map.first..) {
         let ok = c.status == Status::Ok;
         let num = |v: f64| if ok { fmt_f64(v) } else { String::new() };
         out.write_record([

@@ -3,5 +3,6 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod manifest;
 pub mod plot;
 pub mod progress;

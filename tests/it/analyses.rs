@@ -26,6 +26,7 @@ fn sweep(base: Params, from: f64, to: f64, step: f64, transient: u32) -> Vec<Swe
         record: 5,
         dt_max: 1e-3,
         min_steps: 100,
+        slice: None,
     }
     .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
     .unwrap()

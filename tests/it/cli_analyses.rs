@@ -262,7 +262,10 @@ fn bad_analysis_flags_are_refused() {
         (bif(&["--from", "2", "--to", "1"]), &["reversed"]),
         (bif(&["--from", "-1", "--to", "1"]), &["d_n", "-1"]),
         (bif(&["--points", "0"]), &["--points"]),
-        (bif(&["--count", "1000000", "--points", "100000"]), &["needs about", "available", "fewer --points"]),
+        (
+            bif(&["--count", "1000000", "--points", "100000"]),
+            &["needs about", "available", "fewer --points"],
+        ),
         (vec!["poincare", "--points", "0", "--out", o], &["--points"]),
         (
             vec!["poincare", "--frequency", "-3", "--out", o],
@@ -397,6 +400,147 @@ fn bad_grids_are_refused() {
         for n in needles {
             assert!(stderr.contains(n), "{args:?}: `{n}` not in {stderr}");
         }
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?} wrote a file"
+        );
+    }
+}
+
+/// Runs `args` whole and in `n` shards; the merged shards equal the whole run
+/// byte for byte (for every output file named in `files`).
+fn check_shards(args: &[&str], n: usize, files: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = p(dir.path(), "whole.csv");
+    ok(&[args, &["--out", &whole]].concat());
+    let mut shards = Vec::new();
+    for k in (1..=n).rev() {
+        let out = p(dir.path(), &format!("part{k}.csv"));
+        ok(&[args, &["--out", &out, "--shard", &format!("{k}/{n}")]].concat());
+        shards.push(out);
+    }
+    for suffix in files {
+        let merged = p(dir.path(), &format!("merged{suffix}"));
+        let parts: Vec<String> = shards.iter().map(|s| s.replace(".csv", suffix)).collect();
+        ok(&[
+            &["merge", "--out", &merged][..],
+            &parts.iter().map(String::as_str).collect::<Vec<_>>(),
+        ]
+        .concat());
+        let a = std::fs::read(dir.path().join(format!("whole{suffix}"))).unwrap();
+        let b = std::fs::read(&merged).unwrap();
+        assert!(
+            a == b,
+            "{args:?}: merged {suffix} differs from the whole run"
+        );
+    }
+    // An incomplete or mixed set is refused.
+    let out = fullcar()
+        .args(["merge", "--out", &p(dir.path(), "bad.csv"), &shards[0]])
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("complete set"));
+}
+
+#[test]
+fn shards_merge_into_the_whole_run_byte_for_byte() {
+    check_shards(
+        &[
+            "chaos-map",
+            "--x",
+            "frequency:2:4:5",
+            "--y",
+            "d_n:0.6:1.2:2",
+            "--transient",
+            "5",
+            "--periods",
+            "10",
+        ],
+        3,
+        &[".csv"],
+    );
+    check_shards(
+        &[
+            "bifurcation",
+            "--from",
+            "0.8",
+            "--to",
+            "1.2",
+            "--count",
+            "7",
+            "--transient",
+            "5",
+            "--points",
+            "3",
+        ],
+        2,
+        &[".csv"],
+    );
+    check_shards(
+        &[
+            "sweep",
+            "--from",
+            "3",
+            "--to",
+            "3.4",
+            "--step",
+            "0.2",
+            "--vary",
+            "d_n=0.8:1.2:3",
+            "--transient",
+            "3",
+            "--record",
+            "2",
+        ],
+        4,
+        &[".csv", ".jumps.csv"],
+    );
+}
+
+#[test]
+fn bad_shards_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "x.csv");
+    for (args, needle) in [
+        (vec!["chaos-map", "--shard", "0/3", "--out", &out], "K/N"),
+        (
+            vec![
+                "chaos-map",
+                "--x",
+                "frequency:1:2:2",
+                "--y",
+                "d_n:1:2:1",
+                "--shard",
+                "1/5",
+                "--out",
+                &out,
+            ],
+            "cannot be split",
+        ),
+        (
+            vec![
+                "bifurcation",
+                "--shard",
+                "1/2",
+                "--continuation",
+                "up",
+                "--out",
+                &out,
+            ],
+            "--continuation",
+        ),
+        (
+            vec!["sweep", "--shard", "1/2", "--plot", "x.png", "--out", &out],
+            "--plot",
+        ),
+    ] {
+        let o = fullcar().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && stderr.contains(needle),
+            "{args:?}: {stderr}"
+        );
         assert_eq!(
             std::fs::read_dir(dir.path()).unwrap().count(),
             0,

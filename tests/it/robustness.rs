@@ -53,6 +53,7 @@ fn a_gpu_fault_mid_sweep_continues_on_the_cpu_with_the_same_result() {
         record: 3,
         dt_max: 1e-3,
         min_steps: 100,
+        slice: None,
     };
     let reference = req
         .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)

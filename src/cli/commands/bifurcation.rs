@@ -7,7 +7,8 @@ use crate::analysis::sweep::Direction;
 use crate::cli::args::{BifurcationArgs, CommonArgs, ContinuationArg, EngineArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_extension, require_positive,
+    effective_params, engine, initial_state, require_extension, require_positive, shard_range,
+    stage_manifest,
 };
 use crate::ensemble::Status;
 use crate::model::params::Value;
@@ -101,6 +102,19 @@ pub fn execute(
 }
 
 pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
-    let req = request(common, args)?;
-    execute(&req, &args.engine, &args.out, args.plot.as_deref()).map(|_| ())
+    let mut req = request(common, args)?;
+    let total = req.values.len();
+    let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
+    if let Some((_, range)) = &shard {
+        if req.continuation.is_some() {
+            anyhow::bail!("--shard cannot split a --continuation run: each value starts where the previous ended");
+        }
+        req.values = req.values[range.clone()].to_vec();
+    }
+    let manifest = stage_manifest(&args.out, shard.as_ref(), total)?;
+    execute(&req, &args.engine, &args.out, args.plot.as_deref())?;
+    if let Some(m) = manifest {
+        m.commit()?;
+    }
+    Ok(())
 }

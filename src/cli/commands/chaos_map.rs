@@ -6,7 +6,9 @@ use crate::analysis::chaos::ChaosMapRequest;
 use crate::analysis::grid::{param_key, parse_axis};
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
-use crate::cli::settings::{effective_params, engine, require_extension, require_positive};
+use crate::cli::settings::{
+    effective_params, engine, require_extension, require_positive, shard_range, stage_manifest,
+};
 use crate::ensemble::Status;
 use crate::model::params::Value;
 use crate::output::atomic::{commit_all, Staged};
@@ -35,6 +37,8 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         require_extension(p, "--plot", "png")?;
         staged.push(Staged::new(p)?);
     }
+    let total = x.1.count * y.1.count;
+    let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
     let req = ChaosMapRequest {
         base,
         x,
@@ -43,8 +47,9 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         periods: args.periods,
         dt_max: common.dt_max,
         min_steps: common.min_steps,
+        slice: shard.as_ref().map(|s| s.1.clone()),
     };
-    let members = x.1.count * y.1.count;
+    let members = shard.as_ref().map_or(total, |s| s.1.len());
     let hint = "use a coarser grid";
     guard::check_memory(
         guard::ensemble_bytes(members, 0, args.periods as usize),
@@ -81,6 +86,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
             true,
         )?;
     }
+    staged.extend(stage_manifest(&args.out, shard.as_ref(), total)?);
     commit_all(staged)?;
     let chaotic = map.cells.iter().filter(|c| c.is_chaotic()).count();
     let failed = map.cells.iter().filter(|c| c.status != Status::Ok).count();

@@ -7,6 +7,7 @@ mod bifurcation;
 mod chaos_map;
 mod info;
 mod lyapunov;
+mod merge;
 mod params;
 mod poincare;
 mod reproduce;
@@ -33,6 +34,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::ChaosMap(args) => chaos_map::run(&cli.common, &args),
         Command::Basin(args) => basin::run(&cli.common, &args),
         Command::Bench(args) => bench::run(&args),
+        Command::Merge(args) => merge::run(&args),
     }
 }
 

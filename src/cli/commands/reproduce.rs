@@ -83,6 +83,7 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         record: 5,
         dt_max: common.dt_max,
         min_steps: common.min_steps,
+        slice: None,
     };
     let (_, jumps) = sweep::execute(
         &sweep_req,

@@ -6,7 +6,9 @@ use crate::analysis::grid::{frequency_steps, parse_vary};
 use crate::analysis::sweep::{detect_jumps, Direction, Jump, SweepRequest, SweepRow};
 use crate::cli::args::{CommonArgs, DirectionArg, EngineArgs, SweepArgs};
 use crate::cli::guard;
-use crate::cli::settings::{effective_params, engine, require_extension, require_positive};
+use crate::cli::settings::{
+    effective_params, engine, require_extension, require_positive, shard_range, stage_manifest,
+};
 use crate::ensemble::Status;
 use crate::output::atomic::{commit_all, Staged};
 use crate::output::csv;
@@ -41,6 +43,7 @@ pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
         record: args.record,
         dt_max: common.dt_max,
         min_steps: common.min_steps,
+        slice: None,
     })
 }
 
@@ -161,6 +164,17 @@ fn report(rows: &[SweepRow], jumps: &[Jump], key: Option<&str>) {
 }
 
 pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
-    let req = request(common, args)?;
-    execute(&req, &args.engine, &args.out, args.plot.as_deref()).map(|_| ())
+    let mut req = request(common, args)?;
+    let total = req.total_members();
+    let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
+    req.slice = shard.as_ref().map(|s| s.1.clone());
+    let manifests = [
+        stage_manifest(&args.out, shard.as_ref(), total)?,
+        stage_manifest(&jumps_path(&args.out), shard.as_ref(), total)?,
+    ];
+    execute(&req, &args.engine, &args.out, args.plot.as_deref())?;
+    for m in manifests.into_iter().flatten() {
+        m.commit()?;
+    }
+    Ok(())
 }

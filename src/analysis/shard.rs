@@ -1,0 +1,69 @@
+//! Sharding: `--shard K/N` runs the K-th of N contiguous, deterministic slices
+//! of an ensemble's members, so a large run spreads over machines and
+//! `fullcar merge` joins the slices into the file one run would have written.
+
+use std::ops::Range;
+
+/// Why a shard spec was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShardError {
+    #[error("--shard `{0}` is not of the form K/N with 1 <= K <= N (e.g. 3/8)")]
+    Form(String),
+    #[error("--shard {k}/{n}: {members} members cannot be split into {n} non-empty shards")]
+    TooMany { k: usize, n: usize, members: usize },
+}
+
+/// The K-th (1-based) of N shards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    pub k: usize,
+    pub n: usize,
+}
+
+impl Shard {
+    pub fn parse(text: &str) -> Result<Shard, ShardError> {
+        let bad = || ShardError::Form(text.to_string());
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if k == 0 || n == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// This shard's members of `total`: [(k−1)·total/n, k·total/n).
+    pub fn range(&self, total: usize) -> Result<Range<usize>, ShardError> {
+        if self.n > total {
+            return Err(ShardError::TooMany {
+                k: self.k,
+                n: self.n,
+                members: total,
+            });
+        }
+        Ok((self.k - 1) * total / self.n..self.k * total / self.n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_tile_the_members() {
+        let mut covered = Vec::new();
+        for k in 1..=7 {
+            covered.extend(Shard { k, n: 7 }.range(100).unwrap());
+        }
+        assert_eq!(covered, (0..100).collect::<Vec<_>>());
+        assert!(
+            Shard::parse("0/3").is_err()
+                && Shard::parse("4/3").is_err()
+                && Shard::parse("x").is_err()
+        );
+        assert_eq!(Shard::parse("2/5").unwrap(), Shard { k: 2, n: 5 });
+        assert!(Shard { k: 1, n: 5 }.range(3).is_err());
+    }
+}
