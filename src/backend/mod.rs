@@ -1,6 +1,7 @@
 //! The engines behind [`crate::ensemble::Backend`]: the f64 CPU reference and
 //! the wgpu GPU backend, and the `auto` choice between them.
 
+pub mod checkpoint;
 pub mod cpu;
 pub mod gpu;
 pub mod lanes;

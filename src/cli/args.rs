@@ -155,6 +155,8 @@ pub struct ChaosMapArgs {
     #[command(flatten)]
     pub shard: ShardArgs,
     #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
+    #[command(flatten)]
     pub engine: EngineArgs,
 }
 
@@ -192,6 +194,8 @@ pub struct BasinArgs {
     pub out: PathBuf,
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
     #[command(flatten)]
     pub engine: EngineArgs,
 }
@@ -238,6 +242,8 @@ pub struct SweepArgs {
     pub plot: Option<PathBuf>,
     #[command(flatten)]
     pub shard: ShardArgs,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
     #[command(flatten)]
     pub engine: EngineArgs,
 }
@@ -293,6 +299,8 @@ pub struct BifurcationArgs {
     #[command(flatten)]
     pub shard: ShardArgs,
     #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
+    #[command(flatten)]
     pub engine: EngineArgs,
 }
 
@@ -328,6 +336,17 @@ pub enum BackendArg {
 pub enum PrecisionArg {
     F32,
     F64,
+}
+
+/// Resumable runs.
+#[derive(Debug, Args, Clone)]
+pub struct CheckpointArgs {
+    /// Save finished chunks here; the same command started again resumes from it
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
+    /// Members per checkpointed chunk
+    #[arg(long, value_name = "MEMBERS", default_value_t = crate::backend::checkpoint::CHUNK_MEMBERS)]
+    pub checkpoint_every: usize,
 }
 
 /// Running one slice of an ensemble (merge the slices with `fullcar merge`).

@@ -115,6 +115,11 @@ pub fn shard_range(
 /// The command line without --shard, --out and --plot (and their values): what
 /// every shard of one run has in common.
 pub fn run_signature() -> String {
+    signature_without(&["--shard", "--out", "--plot", "--checkpoint"])
+}
+
+/// The command line without the `excluded` flags and their values.
+pub fn signature_without(excluded: &[&str]) -> String {
     let mut out = Vec::new();
     let mut skip = false;
     for a in std::env::args().skip(1) {
@@ -123,7 +128,7 @@ pub fn run_signature() -> String {
             continue;
         }
         let flag = a.split('=').next().unwrap_or("");
-        if ["--shard", "--out", "--plot"].contains(&flag) {
+        if excluded.contains(&flag) {
             skip = !a.contains('=');
             continue;
         }
@@ -151,4 +156,27 @@ pub fn stage_manifest(
     let staged = crate::output::atomic::Staged::new(&crate::output::manifest::manifest_path(out))?;
     staged.write_with(|w| Ok(serde_json::to_writer_pretty(w, &manifest)?))?;
     Ok(Some(staged))
+}
+
+/// Wraps the engine in a checkpointing one when `--checkpoint FILE` is given;
+/// the checkpoint matches the command line less --checkpoint and --plot.
+pub fn with_checkpoint(chosen: &mut Chosen, args: &super::args::CheckpointArgs) -> Result<()> {
+    let Some(path) = &args.checkpoint else {
+        return Ok(());
+    };
+    if args.checkpoint_every == 0 {
+        bail!("--checkpoint-every = 0 must be at least 1");
+    }
+    let placeholder: Box<dyn crate::ensemble::Backend> =
+        Box::new(crate::backend::CpuBackend::new(1)?);
+    let inner = std::mem::replace(&mut chosen.backend, placeholder);
+    let run = signature_without(&["--checkpoint", "--plot"]);
+    let wrapped = crate::backend::checkpoint::Checkpointed::open(
+        inner,
+        path.clone(),
+        run,
+        args.checkpoint_every,
+    )?;
+    chosen.backend = Box::new(wrapped);
+    Ok(())
 }

@@ -86,6 +86,8 @@ pub enum BackendError {
     Gpu(String),
     #[error("{0}")]
     Unsupported(String),
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
 }
 
 /// Progress of a long run, reported in member-steps done out of a total.
@@ -111,6 +113,11 @@ pub trait Backend {
         stage: &Stage,
         progress: &dyn Progress,
     ) -> Result<EnsembleResult, BackendError>;
+    /// Called once the whole run and its outputs are done (a checkpointing
+    /// backend removes its checkpoint then).
+    fn complete(&mut self) -> Result<(), BackendError> {
+        Ok(())
+    }
 }
 
 /// Member-steps one member takes through a schedule.

@@ -548,3 +548,113 @@ fn bad_shards_are_refused() {
         );
     }
 }
+
+/// Starts `args`, kills it (SIGKILL) once its checkpoint exists, starts it
+/// again to the end, and compares the output with an uninterrupted run.
+fn check_resume(args: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, resumed, ckpt) = (
+        p(dir.path(), "whole.csv"),
+        p(dir.path(), "resumed.csv"),
+        p(dir.path(), "run.ckpt"),
+    );
+    ok(&[args, &["--out", &whole]].concat());
+    let full: Vec<&str> = [args, &["--out", &resumed, "--checkpoint", &ckpt]].concat();
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("fullcar"))
+        .args(&full)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !Path::new(&ckpt).exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "{args:?} ended before its first checkpoint"
+        );
+        assert!(started.elapsed().as_secs() < 60, "no checkpoint written");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "{args:?} ended before it could be killed"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!Path::new(&resumed).exists(), "a killed run left an output");
+    let text = ok(&full);
+    assert!(text.contains("resuming from"), "{text}");
+    assert_eq!(
+        std::fs::read(&whole).unwrap(),
+        std::fs::read(&resumed).unwrap(),
+        "{args:?}"
+    );
+    assert!(
+        !Path::new(&ckpt).exists(),
+        "the checkpoint outlived the finished run"
+    );
+}
+
+#[test]
+fn killed_runs_resume_to_the_same_output() {
+    check_resume(&[
+        "chaos-map",
+        "--x",
+        "frequency:2:4:8",
+        "--y",
+        "d_n:0.6:1.2:8",
+        "--transient",
+        "5",
+        "--periods",
+        "400",
+        "--checkpoint-every",
+        "4",
+    ]);
+    check_resume(&[
+        "bifurcation",
+        "--from",
+        "0.8",
+        "--to",
+        "1.2",
+        "--count",
+        "48",
+        "--transient",
+        "300",
+        "--points",
+        "100",
+        "--checkpoint-every",
+        "4",
+    ]);
+}
+
+#[test]
+fn a_checkpoint_of_another_run_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let ckpt = p(dir.path(), "run.ckpt");
+    std::fs::write(
+        &ckpt,
+        r#"{"run":"chaos-map --x frequency:1:2:2","stages":[]}"#,
+    )
+    .unwrap();
+    let out = fullcar()
+        .args([
+            "bifurcation",
+            "--count",
+            "3",
+            "--points",
+            "2",
+            "--transient",
+            "1",
+            "--out",
+            &p(dir.path(), "b.csv"),
+            "--checkpoint",
+            &ckpt,
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("another run"),
+        "{stderr}"
+    );
+}

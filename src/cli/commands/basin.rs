@@ -7,7 +7,7 @@ use crate::analysis::grid::parse_axis;
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_extension, require_positive,
+    effective_params, engine, initial_state, require_extension, require_positive, with_checkpoint,
 };
 use crate::model::params::Value;
 use crate::model::state::{state_index, STATE_NAMES};
@@ -63,6 +63,7 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     )?;
     guard::check_disk(&args.out, members as f64 * 60.0, hint)?;
     let mut chosen = engine(&args.engine, members)?;
+    with_checkpoint(&mut chosen, &args.checkpoint)?;
     let basin = with_bar(req.total_member_steps(), "basin", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)
     })?;
@@ -76,6 +77,7 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         plot_basin(&png.temp, &basin, names, &title)?;
     }
     commit_all(staged)?;
+    chosen.backend.complete()?;
     println!(
         "{:>3}  {:<15} {:>6}  {:>14}  {:>11}  {:>8}",
         "id", "class", "period", "exponent [1/s]", "max|z_s| [m]", "fraction"

@@ -4,11 +4,11 @@ use super::with_bar;
 use crate::analysis::bifurcation::{Bifurcation, BifurcationRequest};
 use crate::analysis::grid::{param_key, Linspace};
 use crate::analysis::sweep::Direction;
-use crate::cli::args::{BifurcationArgs, CommonArgs, ContinuationArg, EngineArgs};
+use crate::cli::args::{BifurcationArgs, CheckpointArgs, CommonArgs, ContinuationArg, EngineArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, engine, initial_state, require_extension, require_positive, shard_range,
-    stage_manifest,
+    stage_manifest, with_checkpoint,
 };
 use crate::ensemble::Status;
 use crate::model::params::Value;
@@ -48,6 +48,7 @@ pub fn execute(
     engine_args: &EngineArgs,
     out: &Path,
     plot: Option<&Path>,
+    checkpoint: Option<&CheckpointArgs>,
 ) -> Result<Bifurcation> {
     require_extension(out, "--out", "csv")?;
     if let Some(p) = plot {
@@ -71,6 +72,9 @@ pub fn execute(
     )?;
     guard::check_disk(out, rows * 200.0, hint)?;
     let mut chosen = engine(engine_args, members)?;
+    if let Some(c) = checkpoint {
+        with_checkpoint(&mut chosen, c)?;
+    }
     let b = with_bar(req.total_member_steps(), "bifurcation", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)
     })?;
@@ -90,6 +94,7 @@ pub fn execute(
         plot_bifurcation(&png.temp, req.key, &points, &title)?;
     }
     commit_all(staged)?;
+    chosen.backend.complete()?;
     let failed = b.status.iter().filter(|s| **s != Status::Ok).count();
     if failed > 0 {
         eprintln!(
@@ -112,7 +117,13 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         req.values = req.values[range.clone()].to_vec();
     }
     let manifest = stage_manifest(&args.out, shard.as_ref(), total)?;
-    execute(&req, &args.engine, &args.out, args.plot.as_deref())?;
+    execute(
+        &req,
+        &args.engine,
+        &args.out,
+        args.plot.as_deref(),
+        Some(&args.checkpoint),
+    )?;
     if let Some(m) = manifest {
         m.commit()?;
     }

@@ -8,6 +8,7 @@ use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, engine, require_extension, require_positive, shard_range, stage_manifest,
+    with_checkpoint,
 };
 use crate::ensemble::Status;
 use crate::model::params::Value;
@@ -58,6 +59,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     )?;
     guard::check_disk(&args.out, members as f64 * 70.0, hint)?;
     let mut chosen = engine(&args.engine, members)?;
+    with_checkpoint(&mut chosen, &args.checkpoint)?;
     let map = with_bar(req.total_member_steps(), "chaos-map", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)
     })?;
@@ -88,6 +90,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     }
     staged.extend(stage_manifest(&args.out, shard.as_ref(), total)?);
     commit_all(staged)?;
+    chosen.backend.complete()?;
     let chaotic = map.cells.iter().filter(|c| c.is_chaotic()).count();
     let failed = map.cells.iter().filter(|c| c.status != Status::Ok).count();
     println!("{members} cells: {chaotic} chaotic (exponent clearly > 0), {failed} failed");

@@ -90,6 +90,7 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         &args.engine,
         &dir.join("fig2_sweep.csv"),
         Some(&dir.join("fig2_sweep.png")),
+        None,
     )?;
     let _ = writeln!(
         summary,
@@ -146,6 +147,7 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         &args.engine,
         &dir.join("fig4_bifurcation.csv"),
         Some(&dir.join("fig4_bifurcation.png")),
+        None,
     )?;
     let unsettled = b.unsettled_values();
     let _ = writeln!(

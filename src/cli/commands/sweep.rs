@@ -4,10 +4,11 @@
 use super::with_bar;
 use crate::analysis::grid::{frequency_steps, parse_vary};
 use crate::analysis::sweep::{detect_jumps, Direction, Jump, SweepRequest, SweepRow};
-use crate::cli::args::{CommonArgs, DirectionArg, EngineArgs, SweepArgs};
+use crate::cli::args::{CheckpointArgs, CommonArgs, DirectionArg, EngineArgs, SweepArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, engine, require_extension, require_positive, shard_range, stage_manifest,
+    with_checkpoint,
 };
 use crate::ensemble::Status;
 use crate::output::atomic::{commit_all, Staged};
@@ -61,6 +62,7 @@ pub fn execute(
     engine_args: &EngineArgs,
     out: &Path,
     plot: Option<&Path>,
+    checkpoint: Option<&CheckpointArgs>,
 ) -> Result<(Vec<SweepRow>, Vec<Jump>)> {
     require_extension(out, "--out", "csv")?;
     if let Some(p) = plot {
@@ -79,6 +81,9 @@ pub fn execute(
     )?;
     guard::check_disk(out, rows * 180.0, hint)?;
     let mut chosen = engine(engine_args, req.member_count())?;
+    if let Some(c) = checkpoint {
+        with_checkpoint(&mut chosen, c)?;
+    }
     let rows = with_bar(req.total_member_steps(), "sweep", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)
     })?;
@@ -90,6 +95,7 @@ pub fn execute(
         draw(&png.temp, req, &rows)?;
     }
     commit_all(staged)?;
+    chosen.backend.complete()?;
     report(&rows, &jumps, key);
     eprintln!(
         "wrote {} rows to {} and {} jumps to {}",
@@ -172,7 +178,13 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
         stage_manifest(&args.out, shard.as_ref(), total)?,
         stage_manifest(&jumps_path(&args.out), shard.as_ref(), total)?,
     ];
-    execute(&req, &args.engine, &args.out, args.plot.as_deref())?;
+    execute(
+        &req,
+        &args.engine,
+        &args.out,
+        args.plot.as_deref(),
+        Some(&args.checkpoint),
+    )?;
     for m in manifests.into_iter().flatten() {
         m.commit()?;
     }
