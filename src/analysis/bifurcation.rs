@@ -87,50 +87,77 @@ impl BifurcationRequest {
         }
     }
 
+    /// Runs all values and keeps every point.
     pub fn run(
         &self,
         backend: &mut dyn Backend,
         progress: &dyn Progress,
     ) -> Result<Bifurcation, BackendError> {
-        let values = self.order();
-        let mut out = Bifurcation {
+        let mut all = Bifurcation {
             key: self.key,
-            values: values.clone(),
+            values: Vec::new(),
             status: Vec::new(),
             points: Vec::new(),
         };
-        let mut collect = |r: &crate::ensemble::EnsembleResult| {
-            for m in 0..r.len() {
-                out.status.push(r.status[m]);
-                out.points.push(if r.status[m] == Status::Ok {
-                    r.points(m).to_vec()
-                } else {
-                    Vec::new()
-                });
+        self.run_chunked(backend, progress, usize::MAX, |b| {
+            all.values.extend(&b.values);
+            all.status.extend(&b.status);
+            all.points.extend(b.points.iter().cloned());
+            Ok(())
+        })?;
+        Ok(all)
+    }
+
+    /// Runs the values in visiting order, `chunk` values at a time, handing
+    /// each finished chunk to `sink`: a diagram larger than memory streams to
+    /// disk. Without continuation a chunk is one ensemble.
+    pub fn run_chunked(
+        &self,
+        backend: &mut dyn Backend,
+        progress: &dyn Progress,
+        chunk: usize,
+        mut sink: impl FnMut(&Bifurcation) -> Result<(), BackendError>,
+    ) -> Result<(), BackendError> {
+        let values = self.order();
+        let mut first = true;
+        for part in values.chunks(chunk.max(1)) {
+            let mut out = Bifurcation {
+                key: self.key,
+                values: part.to_vec(),
+                status: Vec::with_capacity(part.len()),
+                points: Vec::with_capacity(part.len()),
+            };
+            let mut collect = |r: &crate::ensemble::EnsembleResult| {
+                for m in 0..r.len() {
+                    out.status.push(r.status[m]);
+                    let ok = r.status[m] == Status::Ok;
+                    out.points
+                        .push(if ok { r.points(m).to_vec() } else { Vec::new() });
+                }
+            };
+            if self.continuation.is_none() {
+                let params = part
+                    .iter()
+                    .map(|&v| self.params_at(v))
+                    .collect::<Result<_, _>>()?;
+                let initial = Initial::Given(vec![self.initial; part.len()]);
+                collect(&backend.run(&self.stage(params, initial), progress)?);
+            } else {
+                for &v in part {
+                    let initial = if first {
+                        Initial::Given(vec![self.initial])
+                    } else {
+                        Initial::Continue
+                    };
+                    first = false;
+                    collect(
+                        &backend.run(&self.stage(vec![self.params_at(v)?], initial), progress)?,
+                    );
+                }
             }
-        };
-        if self.continuation.is_none() {
-            let params = values
-                .iter()
-                .map(|&v| self.params_at(v))
-                .collect::<Result<_, _>>()?;
-            let r = backend.run(
-                &self.stage(params, Initial::Given(vec![self.initial; values.len()])),
-                progress,
-            )?;
-            collect(&r);
-        } else {
-            for (k, &v) in values.iter().enumerate() {
-                let initial = if k == 0 {
-                    Initial::Given(vec![self.initial])
-                } else {
-                    Initial::Continue
-                };
-                let r = backend.run(&self.stage(vec![self.params_at(v)?], initial), progress)?;
-                collect(&r);
-            }
+            sink(&out)?;
         }
-        Ok(out)
+        Ok(())
     }
 }
 
@@ -149,12 +176,30 @@ impl Bifurcation {
             .collect()
     }
 
+    /// The values and their periods.
+    pub fn settled(&self) -> Settled {
+        Settled {
+            values: self.values.clone(),
+            periods: self.periods(),
+        }
+    }
+}
+
+/// What a bifurcation run leaves when its points were streamed away: each
+/// value's period.
+#[derive(Debug, Clone, Default)]
+pub struct Settled {
+    pub values: Vec<f64>,
+    pub periods: Vec<Option<usize>>,
+}
+
+impl Settled {
     /// The values (sorted) whose points do not settle to a period ≤ 16.
     pub fn unsettled_values(&self) -> Vec<f64> {
         let mut v: Vec<f64> = self
             .values
             .iter()
-            .zip(self.periods())
+            .zip(&self.periods)
             .filter(|(_, p)| p.is_none())
             .map(|(v, _)| *v)
             .collect();

@@ -110,14 +110,18 @@ pub fn write_points(w: &mut dyn Write, points: &[State]) -> Result<()> {
     Ok(())
 }
 
-/// Bifurcation points, long format: `KEY,k,z_s,…,z_urr,status`. A failed value
-/// has one row with empty k and displacements.
-pub fn write_bifurcation(w: &mut dyn Write, b: &Bifurcation) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    let mut header = vec![b.key, "k"];
+/// Header of the bifurcation CSV: `KEY,k,z_s,…,z_urr,status`.
+pub fn bifurcation_header<W: Write>(out: &mut csv::Writer<W>, key: &str) -> Result<()> {
+    let mut header = vec![key, "k"];
     header.extend(&STATE_NAMES[..DOF]);
     header.push("status");
     out.write_record(&header)?;
+    Ok(())
+}
+
+/// Bifurcation points, long format, one row per point. A failed value has one
+/// row with empty k and displacements.
+pub fn bifurcation_rows<W: Write>(out: &mut csv::Writer<W>, b: &Bifurcation) -> Result<()> {
     for ((v, status), points) in b.values.iter().zip(&b.status).zip(&b.points) {
         if *status != Status::Ok {
             let mut rec = vec![fmt_f64(*v), String::new()];
@@ -133,7 +137,6 @@ pub fn write_bifurcation(w: &mut dyn Write, b: &Bifurcation) -> Result<()> {
             out.write_record(&rec)?;
         }
     }
-    out.flush()?;
     Ok(())
 }
 

@@ -119,7 +119,7 @@ fn period_one_range_has_one_point_per_value() {
         }
     }
     assert_eq!(b.periods(), vec![Some(1); 3]);
-    assert!(b.unsettled_values().is_empty());
+    assert!(b.settled().unsettled_values().is_empty());
 }
 
 #[test]
@@ -127,7 +127,7 @@ fn paper_chaotic_setting_does_not_settle() {
     let b = bifurcation(vec![1.0], 200, 100);
     assert_eq!(b.status[0], Status::Ok);
     assert_eq!(b.periods(), vec![None]);
-    assert_eq!(b.unsettled_values(), vec![1.0]);
+    assert_eq!(b.settled().unsettled_values(), vec![1.0]);
 }
 
 #[test]
@@ -168,4 +168,36 @@ fn basin_with_two_coexisting_attractors_finds_both() {
         .find(|a| a.class == Class::Periodic(1))
         .unwrap();
     assert!(big.max_z_s > 1.0 && big.exponent < 0.0, "{big:?}");
+}
+
+#[test]
+fn a_streamed_bifurcation_equals_the_whole_one() {
+    for continuation in [None, Some(Direction::Up)] {
+        let req = BifurcationRequest {
+            base: Params::default(),
+            key: "d_n",
+            values: (0..7).map(|i| 0.8 + 0.1 * i as f64).collect(),
+            transient: 5,
+            points: 4,
+            continuation,
+            initial: [0.0; 14],
+            dt_max: 1e-3,
+            min_steps: 100,
+        };
+        let whole = req
+            .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
+            .unwrap();
+        let mut chunks = Vec::new();
+        req.run_chunked(&mut CpuBackend::new(0).unwrap(), &NoProgress, 3, |b| {
+            chunks.push(b.clone());
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(
+            chunks.iter().map(|b| b.values.len()).collect::<Vec<_>>(),
+            [3, 3, 1]
+        );
+        let points: Vec<_> = chunks.iter().flat_map(|b| b.points.clone()).collect();
+        assert_eq!(points, whole.points, "{continuation:?}");
+    }
 }

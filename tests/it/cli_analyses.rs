@@ -264,7 +264,21 @@ fn bad_analysis_flags_are_refused() {
         (bif(&["--points", "0"]), &["--points"]),
         (
             bif(&["--count", "1000000", "--points", "100000"]),
-            &["needs about", "available", "fewer --points"],
+            &["would be about", "free", "fewer --points"],
+        ),
+        (
+            vec![
+                "basin",
+                "--x",
+                "z_s:0:1:3000",
+                "--y",
+                "theta:0:1:3000",
+                "--points",
+                "1000",
+                "--out",
+                o,
+            ],
+            &["needs about", "available"],
         ),
         (vec!["poincare", "--points", "0", "--out", o], &["--points"]),
         (

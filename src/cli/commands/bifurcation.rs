@@ -1,7 +1,7 @@
 //! `fullcar bifurcation`: Poincaré points against any parameter key.
 
 use super::with_bar;
-use crate::analysis::bifurcation::{Bifurcation, BifurcationRequest};
+use crate::analysis::bifurcation::{BifurcationRequest, Settled};
 use crate::analysis::grid::{param_key, Linspace};
 use crate::analysis::sweep::Direction;
 use crate::cli::args::{BifurcationArgs, CheckpointArgs, CommonArgs, ContinuationArg, EngineArgs};
@@ -43,13 +43,22 @@ pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<Bifurcatio
     })
 }
 
+/// Values per streamed chunk: about 256 MiB of Poincaré points at a time.
+fn chunk_values(points: u32) -> usize {
+    let per_value = points.max(1) as usize * std::mem::size_of::<crate::model::State>();
+    ((256usize << 20) / per_value).clamp(1, 65_536)
+}
+
+/// Most points drawn in the figure (evenly thinned beyond that).
+pub const PLOT_MAX_POINTS: usize = 2_000_000;
+
 pub fn execute(
     req: &BifurcationRequest,
     engine_args: &EngineArgs,
     out: &Path,
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
-) -> Result<Bifurcation> {
+) -> Result<Settled> {
     require_extension(out, "--out", "csv")?;
     if let Some(p) = plot {
         require_extension(p, "--plot", "png")?;
@@ -58,15 +67,18 @@ pub fn execute(
     if let Some(p) = plot {
         staged.push(Staged::new(p)?);
     }
+    let chunk = chunk_values(req.points);
     let members = if req.continuation.is_some() {
         1
     } else {
-        req.values.len()
+        req.values.len().min(chunk)
     };
     let hint = "record fewer --points or fewer --count values";
     let rows = (req.values.len() * req.points as usize) as f64;
+    let total_points = rows as usize;
     guard::check_memory(
-        guard::ensemble_bytes(req.values.len(), req.points as usize, 0),
+        guard::ensemble_bytes(members, req.points as usize, 0)
+            + total_points.min(PLOT_MAX_POINTS) as f64 * 64.0,
         "this bifurcation diagram",
         hint,
     )?;
@@ -75,35 +87,62 @@ pub fn execute(
     if let Some(c) = checkpoint {
         with_checkpoint(&mut chosen, c)?;
     }
-    let b = with_bar(req.total_member_steps(), "bifurcation", |bar| {
-        Ok(req.run(chosen.backend.as_mut(), bar)?)
+    let stride = total_points.div_ceil(PLOT_MAX_POINTS).max(1);
+    let mut drawn: Vec<(f64, [f64; 7])> = Vec::new();
+    let mut settled = Settled {
+        values: Vec::new(),
+        periods: Vec::new(),
+    };
+    let mut failed = 0;
+    let mut seen = 0usize;
+    staged[0].write_with(|w| {
+        let mut writer = ::csv::Writer::from_writer(w);
+        csv::bifurcation_header(&mut writer, req.key)?;
+        let mut write_err = None;
+        with_bar(req.total_member_steps(), "bifurcation", |bar| {
+            Ok(req.run_chunked(chosen.backend.as_mut(), bar, chunk, |b| {
+                if let Err(e) = csv::bifurcation_rows(&mut writer, b) {
+                    write_err = Some(e);
+                    return Err(crate::ensemble::BackendError::Shape(
+                        "cannot write the CSV".into(),
+                    ));
+                }
+                failed += b.status.iter().filter(|s| **s != Status::Ok).count();
+                settled.values.extend(&b.values);
+                settled.periods.extend(b.periods());
+                for (v, ps) in b.values.iter().zip(&b.points) {
+                    for p in ps {
+                        if seen.is_multiple_of(stride) {
+                            drawn.push((*v, std::array::from_fn(|i| p[i])));
+                        }
+                        seen += 1;
+                    }
+                }
+                Ok(())
+            })?)
+        })
+        .map_err(|e| write_err.take().unwrap_or(e))?;
+        writer.flush()?;
+        Ok(())
     })?;
-    staged[0].write_with(|w| csv::write_bifurcation(w, &b))?;
     if let Some(png) = staged.get(1) {
-        let points: Vec<(f64, [f64; 7])> = b
-            .values
-            .iter()
-            .zip(&b.points)
-            .flat_map(|(v, ps)| ps.iter().map(move |p| (*v, std::array::from_fn(|i| p[i]))))
-            .collect();
         let p = &req.base;
         let title = format!(
             "bifurcation over {}: f = {} Hz, A = {} m, {} points per value after {} periods",
             req.key, p.frequency, p.amplitude, req.points, req.transient
         );
-        plot_bifurcation(&png.temp, req.key, &points, &title)?;
+        plot_bifurcation(&png.temp, req.key, &drawn, &title)?;
     }
     commit_all(staged)?;
     chosen.backend.complete()?;
-    let failed = b.status.iter().filter(|s| **s != Status::Ok).count();
     if failed > 0 {
         eprintln!(
             "warning: {failed} of {} values failed (status column)",
-            b.values.len()
+            settled.values.len()
         );
     }
-    eprintln!("wrote {} values to {}", b.values.len(), out.display());
-    Ok(b)
+    eprintln!("wrote {} values to {}", settled.values.len(), out.display());
+    Ok(settled)
 }
 
 pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
