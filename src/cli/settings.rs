@@ -180,3 +180,20 @@ pub fn with_checkpoint(chosen: &mut Chosen, args: &super::args::CheckpointArgs) 
     chosen.backend = Box::new(wrapped);
     Ok(())
 }
+
+/// Checks `--out FILE.csv` and `--plot FILE.png` and reserves both: the CSV is
+/// element 0 of the result, the figure (if any) the last element.
+pub fn stage_outputs(
+    out: &Path,
+    plot: Option<&Path>,
+) -> Result<Vec<crate::output::atomic::Staged>> {
+    require_extension(out, "--out", "csv")?;
+    if let Some(p) = plot {
+        require_extension(p, "--plot", "png")?;
+    }
+    let mut staged = vec![crate::output::atomic::Staged::new(out)?];
+    if let Some(p) = plot {
+        staged.push(crate::output::atomic::Staged::new(p)?);
+    }
+    Ok(staged)
+}

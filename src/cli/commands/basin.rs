@@ -7,11 +7,11 @@ use crate::analysis::grid::parse_axis;
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_extension, require_positive, with_checkpoint,
+    effective_params, engine, initial_state, require_positive, stage_outputs, with_checkpoint,
 };
 use crate::model::params::Value;
 use crate::model::state::{state_index, STATE_NAMES};
-use crate::output::atomic::{commit_all, Staged};
+use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::plot_basin;
 use anyhow::{anyhow, bail, Result};
@@ -38,12 +38,7 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         );
     }
     require_positive("--points", args.points)?;
-    require_extension(&args.out, "--out", "csv")?;
-    let mut staged = vec![Staged::new(&args.out)?];
-    if let Some(p) = &args.plot {
-        require_extension(p, "--plot", "png")?;
-        staged.push(Staged::new(p)?);
-    }
+    let staged = stage_outputs(&args.out, args.plot.as_deref())?;
     let req = BasinRequest {
         params,
         x,

@@ -7,12 +7,12 @@ use crate::analysis::sweep::Direction;
 use crate::cli::args::{BifurcationArgs, CheckpointArgs, CommonArgs, ContinuationArg, EngineArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_extension, require_positive, shard_range,
-    stage_manifest, with_checkpoint,
+    effective_params, engine, initial_state, require_positive, shard_range, stage_manifest,
+    stage_outputs, with_checkpoint,
 };
 use crate::ensemble::Status;
 use crate::model::params::Value;
-use crate::output::atomic::{commit_all, Staged};
+use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::plot_bifurcation;
 use anyhow::Result;
@@ -59,14 +59,7 @@ pub fn execute(
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
 ) -> Result<Settled> {
-    require_extension(out, "--out", "csv")?;
-    if let Some(p) = plot {
-        require_extension(p, "--plot", "png")?;
-    }
-    let mut staged = vec![Staged::new(out)?];
-    if let Some(p) = plot {
-        staged.push(Staged::new(p)?);
-    }
+    let staged = stage_outputs(out, plot)?;
     let chunk = chunk_values(req.points);
     let members = if req.continuation.is_some() {
         1

@@ -7,12 +7,12 @@ use crate::analysis::grid::{param_key, parse_axis};
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, require_extension, require_positive, shard_range, stage_manifest,
+    effective_params, engine, require_positive, shard_range, stage_manifest, stage_outputs,
     with_checkpoint,
 };
 use crate::ensemble::Status;
 use crate::model::params::Value;
-use crate::output::atomic::{commit_all, Staged};
+use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, Heatmap};
 use anyhow::{bail, Result};
@@ -32,12 +32,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         bail!("--x and --y both vary `{}`; choose two different keys", x.0);
     }
     require_positive("--periods", args.periods)?;
-    require_extension(&args.out, "--out", "csv")?;
-    let mut staged = vec![Staged::new(&args.out)?];
-    if let Some(p) = &args.plot {
-        require_extension(p, "--plot", "png")?;
-        staged.push(Staged::new(p)?);
-    }
+    let mut staged = stage_outputs(&args.out, args.plot.as_deref())?;
     let total = x.1.count * y.1.count;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
     let req = ChaosMapRequest {

@@ -5,11 +5,11 @@ use crate::analysis::poincare::{PoincareMap, PoincareRequest};
 use crate::cli::args::{CommonArgs, EngineArgs, PoincareArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_extension, require_positive,
+    effective_params, engine, initial_state, require_positive, stage_outputs,
 };
 use crate::ensemble::{member_steps, Status};
 use crate::model::params::Value;
-use crate::output::atomic::{commit_all, Staged};
+use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::plot_poincare;
 use anyhow::{bail, Result};
@@ -37,14 +37,7 @@ pub fn execute(
     out: &Path,
     plot: Option<&Path>,
 ) -> Result<PoincareMap> {
-    require_extension(out, "--out", "csv")?;
-    if let Some(p) = plot {
-        require_extension(p, "--plot", "png")?;
-    }
-    let mut staged = vec![Staged::new(out)?];
-    if let Some(p) = plot {
-        staged.push(Staged::new(p)?);
-    }
+    let staged = stage_outputs(out, plot)?;
     let hint = "record fewer --points";
     guard::check_memory(
         guard::ensemble_bytes(1, req.points as usize, 0),

@@ -3,10 +3,10 @@
 use crate::analysis::simulate::{Method, SimulateRequest};
 use crate::cli::args::{CommonArgs, MethodArg, SimulateArgs};
 use crate::cli::settings::{
-    effective_params, initial_state, require_extension, require_positive, step_grid,
+    effective_params, initial_state, require_positive, stage_outputs, step_grid,
 };
 use crate::model::Vehicle;
-use crate::output::atomic::{commit_all, Staged};
+use crate::output::atomic::commit_all;
 use crate::output::{csv, plot};
 use anyhow::Result;
 
@@ -17,10 +17,6 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     }
     require_positive("--periods", args.periods)?;
     require_positive("--every", args.every)?;
-    require_extension(&args.out, "--out", "csv")?;
-    if let Some(p) = &args.plot {
-        require_extension(p, "--plot", "png")?;
-    }
     let request = SimulateRequest {
         vehicle: Vehicle::new(&params),
         grid: step_grid(common, params.frequency)?,
@@ -33,10 +29,7 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
             MethodArg::Adaptive => Method::Adaptive,
         },
     };
-    let mut staged = vec![Staged::new(&args.out)?];
-    if let Some(p) = &args.plot {
-        staged.push(Staged::new(p)?);
-    }
+    let staged = stage_outputs(&args.out, args.plot.as_deref())?;
     let traj = request.run()?;
     staged[0].write_with(|w| csv::write_trajectory(w, &traj.t, &traj.states))?;
     if let Some(png) = staged.get(1) {

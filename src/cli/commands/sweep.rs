@@ -7,7 +7,7 @@ use crate::analysis::sweep::{detect_jumps, Direction, Jump, SweepRequest, SweepR
 use crate::cli::args::{CheckpointArgs, CommonArgs, DirectionArg, EngineArgs, SweepArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, require_extension, require_positive, shard_range, stage_manifest,
+    effective_params, engine, require_positive, shard_range, stage_manifest, stage_outputs,
     with_checkpoint,
 };
 use crate::ensemble::Status;
@@ -64,14 +64,8 @@ pub fn execute(
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
 ) -> Result<(Vec<SweepRow>, Vec<Jump>)> {
-    require_extension(out, "--out", "csv")?;
-    if let Some(p) = plot {
-        require_extension(p, "--plot", "png")?;
-    }
-    let mut staged = vec![Staged::new(out)?, Staged::new(&jumps_path(out))?];
-    if let Some(p) = plot {
-        staged.push(Staged::new(p)?);
-    }
+    let mut staged = stage_outputs(out, plot)?;
+    staged.insert(1, Staged::new(&jumps_path(out))?);
     let hint = "use a larger --step or fewer --vary values";
     let rows = (req.member_count() * req.frequencies.len()) as f64;
     guard::check_memory(

@@ -1,25 +1,11 @@
 //! Basin figure: each cell of the initial-state grid coloured by the attractor
 //! it reached, with a legend of attractors.
 
-use super::{figure, plot_err, tick_label, FONT_FAMILY};
+use super::{figure, plot_err, tick_label, COLOURS, FONT_FAMILY};
 use crate::analysis::basin::Basin;
 use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
-
-/// Categorical colours (Tableau 10), repeated if there are more attractors.
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
 
 fn half_step(v: &[f64]) -> f64 {
     if v.len() > 1 {
@@ -55,13 +41,13 @@ pub fn plot_basin(path: &Path, basin: &Basin, axes: (&str, &str), title: &str) -
         let (x, y) = (basin.x[k % nx], basin.y[k / nx]);
         Rectangle::new(
             [(x - hx, y - hy), (x + hx, y + hy)],
-            PALETTE[id % PALETTE.len()].filled(),
+            COLOURS[id % COLOURS.len()].filled(),
         )
     });
     chart.draw_series(cells).map_err(plot_err)?;
     let total = basin.labels.len();
     for a in &basin.attractors {
-        let colour = PALETTE[a.id % PALETTE.len()];
+        let colour = COLOURS[a.id % COLOURS.len()];
         chart
             .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
             .map_err(plot_err)?

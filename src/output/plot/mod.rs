@@ -36,8 +36,8 @@ pub fn ensure_font() {
     });
 }
 
-/// Distinguishable line colours (Tableau 10).
-pub const COLOURS: [RGBColor; 7] = [
+/// Distinguishable colours (Tableau 10): lines by degree of freedom, basins by attractor.
+pub const COLOURS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -45,6 +45,9 @@ pub const COLOURS: [RGBColor; 7] = [
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
 
 /// A padded value range that is never empty.
