@@ -82,36 +82,38 @@ impl Backend for CpuBackend {
             0
         };
         let mut poincare = vec![[0.0; 14]; n * ppm];
-        let mut batches = Vec::with_capacity(n.div_ceil(LANES));
-        let work = |(b, points): (usize, &mut [State])| {
-            let members = b * LANES..((b + 1) * LANES).min(n);
+        // Full batches of LANES members run vectorised; the remainder one lane
+        // per member (the same arithmetic, so grouping never changes a result).
+        let mut units: Vec<(std::ops::Range<usize>, &mut [State])> = Vec::new();
+        let mut rest: &mut [State] = &mut poincare;
+        let mut begin = 0;
+        while begin < n {
+            let size = if n - begin >= LANES { LANES } else { 1 };
+            let (mine, tail) = std::mem::take(&mut rest).split_at_mut(size * ppm);
+            units.push((begin..begin + size, mine));
+            rest = tail;
+            begin += size;
+        }
+        let mut batches = Vec::with_capacity(units.len());
+        let work = |(members, points): (std::ops::Range<usize>, &mut [State])| {
             let steps: u64 = stage.params[members.clone()]
                 .iter()
                 .map(|p| crate::ensemble::member_steps_of(p, &stage.schedule))
                 .sum();
-            let s = integrate_batch(
-                &stage.params[members.clone()],
-                &initial[members],
-                &stage.schedule,
-                stage.record,
-                points,
-            );
+            let (params, y0) = (&stage.params[members.clone()], &initial[members.clone()]);
+            let s = if members.len() == LANES {
+                integrate_batch::<LANES>(params, y0, &stage.schedule, stage.record, points)
+            } else {
+                integrate_batch::<1>(params, y0, &stage.schedule, stage.record, points)
+            };
             progress.advance(steps);
             s
         };
         self.pool.install(|| {
-            if ppm == 0 {
-                (0..n.div_ceil(LANES))
-                    .into_par_iter()
-                    .map(|b| work((b, &mut [])))
-                    .collect_into_vec(&mut batches);
-            } else {
-                poincare
-                    .par_chunks_mut(ppm * LANES)
-                    .enumerate()
-                    .map(work)
-                    .collect_into_vec(&mut batches);
-            }
+            units
+                .into_par_iter()
+                .map(work)
+                .collect_into_vec(&mut batches)
         });
         let mut summaries = Vec::with_capacity(n);
         for b in batches {
@@ -146,15 +148,15 @@ fn abs_q(y: &State) -> [f64; DOF] {
 }
 
 /// Per-lane progress through the schedule.
-struct Cursor {
-    k: [u32; LANES],
-    period: [u32; LANES],
-    active: [bool; LANES],
+struct Cursor<const L: usize> {
+    k: [u32; L],
+    period: [u32; L],
+    active: [bool; L],
 }
 
 /// Integrates up to `LANES` members together, compiled for the widest vector
 /// instructions this processor has (checked at run time).
-fn integrate_batch(
+fn integrate_batch<const L: usize>(
     params: &[Params],
     y0: &[State],
     schedule: &Schedule,
@@ -165,44 +167,44 @@ fn integrate_batch(
     {
         if std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor supports AVX-512F, checked just above.
-            return unsafe { batch_avx512(params, y0, schedule, record, points) };
+            return unsafe { batch_avx512::<L>(params, y0, schedule, record, points) };
         }
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor supports AVX2, checked just above.
-            return unsafe { batch_avx2(params, y0, schedule, record, points) };
+            return unsafe { batch_avx2::<L>(params, y0, schedule, record, points) };
         }
     }
-    batch_generic(params, y0, schedule, record, points)
+    batch_generic::<L>(params, y0, schedule, record, points)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn batch_avx512(
+fn batch_avx512<const L: usize>(
     params: &[Params],
     y0: &[State],
     schedule: &Schedule,
     record: Record,
     points: &mut [State],
 ) -> Result<Vec<Summary>, BackendError> {
-    batch_generic(params, y0, schedule, record, points)
+    batch_generic::<L>(params, y0, schedule, record, points)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn batch_avx2(
+fn batch_avx2<const L: usize>(
     params: &[Params],
     y0: &[State],
     schedule: &Schedule,
     record: Record,
     points: &mut [State],
 ) -> Result<Vec<Summary>, BackendError> {
-    batch_generic(params, y0, schedule, record, points)
+    batch_generic::<L>(params, y0, schedule, record, points)
 }
 
 /// Integrates up to `LANES` members together through the schedule, writing
 /// their Poincaré points (`points` holds `recorded` points per member).
 #[inline(always)]
-fn batch_generic(
+fn batch_generic<const L: usize>(
     params: &[Params],
     y0: &[State],
     schedule: &Schedule,
@@ -215,14 +217,14 @@ fn batch_generic(
         .iter()
         .map(|p| schedule.grid(p.frequency))
         .collect::<Result<Vec<_>, _>>()?;
-    let lanes = VehicleLanes::new(&vehicles);
+    let lanes = VehicleLanes::<L>::new(&vehicles);
     let pad = |l: usize| l.min(m - 1);
-    let n: [u32; LANES] = std::array::from_fn(|l| grids[pad(l)].steps_per_period);
-    let dt: [f64; LANES] = std::array::from_fn(|l| grids[pad(l)].dt);
+    let n: [u32; L] = std::array::from_fn(|l| grids[pad(l)].steps_per_period);
+    let dt: [f64; L] = std::array::from_fn(|l| grids[pad(l)].dt);
     let d0 = lyapunov_separation(Precision::F64);
-    let mut y: LaneState = [[0.0; LANES]; STATE_LEN];
+    let mut y: LaneState<L> = [[0.0; L]; STATE_LEN];
     let mut ys = y;
-    for l in 0..LANES {
+    for l in 0..L {
         set_lane(&mut y, l, &y0[pad(l)]);
         set_lane(&mut ys, l, &perturbed(&y0[pad(l)], d0));
     }
@@ -241,8 +243,8 @@ fn batch_generic(
         })
         .collect();
     let mut cur = Cursor {
-        k: [0; LANES],
-        period: [0; LANES],
+        k: [0; L],
+        period: [0; L],
         active: std::array::from_fn(|l| l < m),
     };
     let ppm = points.len() / m.max(1);

@@ -8,10 +8,13 @@ use crate::model::rhs::signed_pow;
 use crate::model::{State, Vehicle, DOF, STATE_LEN};
 use std::f64::consts::PI;
 
-/// Members per batch: eight f64 lanes fill an AVX-512 register (two AVX2 ones).
+/// Members per full batch: eight f64 lanes fill an AVX-512 register (two AVX2
+/// ones). Every function here is generic over the lane count `L`; a batch of
+/// one lane does exactly the same arithmetic per member, so results never
+/// depend on how members were grouped.
 pub const LANES: usize = 8;
-pub type Lane = [f64; LANES];
-pub type LaneState = [Lane; STATE_LEN];
+pub type Lane<const L: usize> = [f64; L];
+pub type LaneState<const L: usize> = [Lane<L>; STATE_LEN];
 
 const PIO2_HI: f64 = 1.570_796_326_734_125_6;
 const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
@@ -58,46 +61,46 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 
 /// A batch's parameter-only constants, lane by lane (padding lanes repeat the
 /// last member).
-pub struct VehicleLanes {
-    lat: [Lane; 4],
-    lon: [Lane; 4],
-    ks: [Lane; 4],
-    ns: [Lane; 4],
-    delta_s: [Lane; 4],
-    c_ext: [Lane; 4],
-    c_comp: [Lane; 4],
-    kt: [Lane; 4],
-    nt: [Lane; 4],
-    delta_t: [Lane; 4],
-    ct: [Lane; 4],
-    mu: [Lane; 4],
-    road_cos: [Lane; 4],
-    road_sin: [Lane; 4],
-    m_s: Lane,
-    i_phi: Lane,
-    i_theta: Lane,
-    g: Lane,
-    half_s: Lane,
-    a: Lane,
-    b: Lane,
-    amp: Lane,
-    omega: Lane,
+pub struct VehicleLanes<const L: usize> {
+    lat: [Lane<L>; 4],
+    lon: [Lane<L>; 4],
+    ks: [Lane<L>; 4],
+    ns: [Lane<L>; 4],
+    delta_s: [Lane<L>; 4],
+    c_ext: [Lane<L>; 4],
+    c_comp: [Lane<L>; 4],
+    kt: [Lane<L>; 4],
+    nt: [Lane<L>; 4],
+    delta_t: [Lane<L>; 4],
+    ct: [Lane<L>; 4],
+    mu: [Lane<L>; 4],
+    road_cos: [Lane<L>; 4],
+    road_sin: [Lane<L>; 4],
+    m_s: Lane<L>,
+    i_phi: Lane<L>,
+    i_theta: Lane<L>,
+    g: Lane<L>,
+    half_s: Lane<L>,
+    a: Lane<L>,
+    b: Lane<L>,
+    amp: Lane<L>,
+    omega: Lane<L>,
     /// 0 for the paper's bilateral tire, 1 when the tire cannot pull.
-    unilateral: Lane,
+    unilateral: Lane<L>,
     /// Every lane has the default exponents (1.5 suspension, 1.25 tire).
     default_exponents: bool,
 }
 
-fn lanes(v: &[Vehicle], f: impl Fn(&Vehicle) -> f64) -> Lane {
+fn lanes<const L: usize>(v: &[Vehicle], f: impl Fn(&Vehicle) -> f64) -> Lane<L> {
     std::array::from_fn(|l| f(&v[l.min(v.len() - 1)]))
 }
 
-fn corners(v: &[Vehicle], f: impl Fn(&Vehicle) -> [f64; 4]) -> [Lane; 4] {
+fn corners<const L: usize>(v: &[Vehicle], f: impl Fn(&Vehicle) -> [f64; 4]) -> [Lane<L>; 4] {
     std::array::from_fn(|c| lanes(v, |x| f(x)[c]))
 }
 
-impl VehicleLanes {
-    pub fn new(v: &[Vehicle]) -> VehicleLanes {
+impl<const L: usize> VehicleLanes<L> {
+    pub fn new(v: &[Vehicle]) -> VehicleLanes<L> {
         VehicleLanes {
             lat: corners(v, |x| x.lat),
             lon: corners(v, |x| x.lon),
@@ -134,11 +137,11 @@ impl VehicleLanes {
     #[inline(always)]
     fn derivative<const DEFAULT_EXPONENTS: bool>(
         &self,
-        phase: &(Lane, Lane),
-        y: &LaneState,
-        dy: &mut LaneState,
+        phase: &(Lane<L>, Lane<L>),
+        y: &LaneState<L>,
+        dy: &mut LaneState<L>,
     ) {
-        for l in 0..LANES {
+        for l in 0..L {
             let (sin_phi, cos_phi) = sin_cos(y[1][l]);
             let (sin_theta, cos_theta) = sin_cos(y[2][l]);
             let (s0, c0) = (phase.0[l], phase.1[l]);
@@ -194,20 +197,25 @@ impl VehicleLanes {
     }
 
     #[inline(always)]
-    fn rk4<const D: bool>(&self, phases: &[(Lane, Lane); 3], dt: &Lane, y: &mut LaneState) {
-        let mut k = [[[0.0; LANES]; STATE_LEN]; 4];
+    fn rk4<const D: bool>(
+        &self,
+        phases: &[(Lane<L>, Lane<L>); 3],
+        dt: &Lane<L>,
+        y: &mut LaneState<L>,
+    ) {
+        let mut k = [[[0.0; L]; STATE_LEN]; 4];
         let mut tmp = *y;
         self.derivative::<D>(&phases[0], y, &mut k[0]);
         for (stage, (phase, h)) in [(1, 0.5), (1, 0.5), (2, 1.0)].into_iter().enumerate() {
             for i in 0..STATE_LEN {
-                for l in 0..LANES {
+                for l in 0..L {
                     tmp[i][l] = y[i][l] + h * dt[l] * k[stage][i][l];
                 }
             }
             self.derivative::<D>(&phases[phase], &tmp, &mut k[stage + 1]);
         }
         for i in 0..STATE_LEN {
-            for l in 0..LANES {
+            for l in 0..L {
                 y[i][l] +=
                     dt[l] / 6.0 * (k[0][i][l] + 2.0 * (k[1][i][l] + k[2][i][l]) + k[3][i][l]);
             }
@@ -216,7 +224,7 @@ impl VehicleLanes {
 
     /// One RK4 step in every lane; `phases` at the step's start, middle and end.
     #[inline(always)]
-    pub fn step(&self, phases: &[(Lane, Lane); 3], dt: &Lane, y: &mut LaneState) {
+    pub fn step(&self, phases: &[(Lane<L>, Lane<L>); 3], dt: &Lane<L>, y: &mut LaneState<L>) {
         if self.default_exponents {
             self.rk4::<true>(phases, dt, y)
         } else {
@@ -227,12 +235,12 @@ impl VehicleLanes {
 
 /// Forcing phases (sin, cos) of each lane at half-step `2k + j` of `n` steps.
 #[inline(always)]
-pub fn phases(k: &[u32; LANES], n: &[u32; LANES]) -> [(Lane, Lane); 3] {
+pub fn phases<const L: usize>(k: &[u32; L], n: &[u32; L]) -> [(Lane<L>, Lane<L>); 3] {
     // Plain loops, not `array::from_fn`: everything here must inline into the
     // vector-compiled batch loop.
-    let mut out = [([0.0; LANES], [0.0; LANES]); 3];
+    let mut out = [([0.0; L], [0.0; L]); 3];
     for (j, (s, c)) in out.iter_mut().enumerate() {
-        for l in 0..LANES {
+        for l in 0..L {
             let angle = PI * (2 * k[l] + j as u32) as f64 / n[l] as f64;
             (s[l], c[l]) = sin_cos(angle);
         }
@@ -242,7 +250,7 @@ pub fn phases(k: &[u32; LANES], n: &[u32; LANES]) -> [(Lane, Lane); 3] {
 
 /// Copies lane `l` out of a lane state.
 #[inline(always)]
-pub fn lane_of(y: &LaneState, l: usize) -> State {
+pub fn lane_of<const L: usize>(y: &LaneState<L>, l: usize) -> State {
     let mut s = [0.0; STATE_LEN];
     for (i, v) in s.iter_mut().enumerate() {
         *v = y[i][l];
@@ -252,7 +260,7 @@ pub fn lane_of(y: &LaneState, l: usize) -> State {
 
 /// Writes `s` into lane `l`.
 #[inline(always)]
-pub fn set_lane(y: &mut LaneState, l: usize, s: &State) {
+pub fn set_lane<const L: usize>(y: &mut LaneState<L>, l: usize, s: &State) {
     for i in 0..STATE_LEN {
         y[i][l] = s[i];
     }
