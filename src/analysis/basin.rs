@@ -4,7 +4,7 @@
 use super::attractor::{classify, deduplicate, Attractor, Class, MemberView};
 use super::chaos::exponent_stage;
 use super::grid::Linspace;
-use crate::ensemble::{member_steps, Backend, BackendError, Progress, Stage};
+use crate::ensemble::{member_steps, Backend, BackendError, EnsembleResult, Progress, Stage};
 use crate::model::{Params, State};
 
 /// A validated basin run.
@@ -20,6 +20,8 @@ pub struct BasinRequest {
     pub points: u32,
     pub dt_max: f64,
     pub min_steps: u32,
+    /// Only these cells (a shard); all when None.
+    pub slice: Option<std::ops::Range<usize>>,
 }
 
 /// Row-major in y: cell (i, j) at `j * nx + i`.
@@ -27,6 +29,8 @@ pub struct BasinRequest {
 pub struct Basin {
     pub x: Vec<f64>,
     pub y: Vec<f64>,
+    /// Cell index of `labels[0]` (non-zero for a shard).
+    pub first: usize,
     pub labels: Vec<usize>,
     pub classes: Vec<Class>,
     pub attractors: Vec<Attractor>,
@@ -44,6 +48,9 @@ impl BasinRequest {
                 initial.push(s);
             }
         }
+        if let Some(r) = &self.slice {
+            initial = initial[r.clone()].to_vec();
+        }
         let mut stage = exponent_stage(
             vec![self.params; initial.len()],
             initial,
@@ -60,12 +67,23 @@ impl BasinRequest {
         member_steps(&self.stage())
     }
 
+    /// Runs the cells and classifies them; also returns the raw results.
     pub fn run(
         &self,
         backend: &mut dyn Backend,
         progress: &dyn Progress,
-    ) -> Result<Basin, BackendError> {
+    ) -> Result<(Basin, EnsembleResult), BackendError> {
         let r = backend.run(&self.stage(), progress)?;
+        let mut basin = Basin::classify(self.x.1.values(), self.y.1.values(), &r);
+        basin.first = self.slice.as_ref().map_or(0, |s| s.start);
+        Ok((basin, r))
+    }
+}
+
+impl Basin {
+    /// Classifies every member of `r` (cells row-major in y) and deduplicates
+    /// the attractors in member order.
+    pub fn classify(x: Vec<f64>, y: Vec<f64>, r: &EnsembleResult) -> Basin {
         let classes: Vec<Class> = (0..r.len())
             .map(|m| classify(r.status[m], r.points(m), r.lyapunov[m], r.lyapunov_se[m]))
             .collect();
@@ -79,12 +97,13 @@ impl BasinRequest {
             })
             .collect();
         let (attractors, labels) = deduplicate(&views);
-        Ok(Basin {
-            x: self.x.1.values(),
-            y: self.y.1.values(),
+        Basin {
+            x,
+            y,
+            first: 0,
             labels,
             classes,
             attractors,
-        })
+        }
     }
 }

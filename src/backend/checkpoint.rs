@@ -24,7 +24,7 @@ pub const SAVE_INTERVAL: Duration = Duration::from_secs(1);
 
 /// One chunk's results with every f64 stored as its bits (exact, NaN-safe).
 #[derive(Debug, Clone, Serialize, Deserialize)]
-struct Packed {
+pub struct Packed {
     status: Vec<u32>,
     failed_at: Vec<u32>,
     final_state: Vec<u64>,
@@ -50,7 +50,7 @@ fn states<const N: usize>(v: &[u64]) -> Vec<[f64; N]> {
 }
 
 impl Packed {
-    fn pack(r: &EnsembleResult) -> Packed {
+    pub fn pack(r: &EnsembleResult) -> Packed {
         Packed {
             status: r.status.iter().map(|s| s.code()).collect(),
             failed_at: r.failed_at.clone(),
@@ -63,7 +63,7 @@ impl Packed {
         }
     }
 
-    fn unpack(&self) -> EnsembleResult {
+    pub fn unpack(&self) -> EnsembleResult {
         EnsembleResult {
             status: self.status.iter().map(|c| Status::from_code(*c)).collect(),
             failed_at: self.failed_at.clone(),
@@ -85,7 +85,7 @@ struct Progressed {
 }
 
 /// Appends `b`'s members to `a`.
-fn extend(a: &mut EnsembleResult, b: EnsembleResult) {
+pub fn extend(a: &mut EnsembleResult, b: EnsembleResult) {
     a.status.extend(b.status);
     a.failed_at.extend(b.failed_at);
     a.final_state.extend(b.final_state);

@@ -197,6 +197,8 @@ pub struct BasinArgs {
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
     #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
     pub engine: EngineArgs,
 }
 

@@ -152,6 +152,7 @@ pub fn stage_manifest(
         members: total,
         first_member: range.start,
         end_member: range.end,
+        basin: None,
     };
     let staged = crate::output::atomic::Staged::new(&crate::output::manifest::manifest_path(out))?;
     staged.write_with(|w| Ok(serde_json::to_writer_pretty(w, &manifest)?))?;

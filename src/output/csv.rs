@@ -168,7 +168,7 @@ pub fn write_basin(w: &mut dyn Write, names: (&str, &str), basin: &Basin) -> Res
     let mut out = csv::Writer::from_writer(w);
     out.write_record([names.0, names.1, "attractor", "class"])?;
     let nx = basin.x.len();
-    for (k, id) in basin.labels.iter().enumerate() {
+    for (id, k) in basin.labels.iter().zip(basin.first..) {
         out.write_record([
             fmt_f64(basin.x[k % nx]),
             fmt_f64(basin.y[k / nx]),

@@ -15,6 +15,26 @@ pub struct Manifest {
     pub members: usize,
     pub first_member: usize,
     pub end_member: usize,
+    /// Set for basin shards: their labels need every member's Poincaré points,
+    /// which they keep in a raw file beside the CSV.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basin: Option<BasinShard>,
+}
+
+/// What merging basin shards needs: the axes, and the raw member results.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct BasinShard {
+    pub names: (String, String),
+    /// Grid values as f64 bits (exact).
+    pub x: Vec<u64>,
+    pub y: Vec<u64>,
+}
+
+/// `out.csv` → `out.csv.raw.json`: a basin shard's raw member results.
+pub fn raw_path(out: &Path) -> PathBuf {
+    let mut name = out.as_os_str().to_os_string();
+    name.push(".raw.json");
+    PathBuf::from(name)
 }
 
 /// `out.csv` → `out.csv.shard.json`.
@@ -32,9 +52,10 @@ pub fn read_manifest(out: &Path) -> Result<Manifest> {
         .with_context(|| format!("{} is not a shard manifest", path.display()))
 }
 
-/// Concatenates shard CSVs into one file's bytes: the common header once, then
-/// each shard's rows in shard order. Refuses shards of different runs, a
-/// missing or repeated shard, and differing headers.
+/// Joins shard CSVs into one file's bytes: the common header once, then each
+/// shard's rows in shard order; basin shards are classified again from their
+/// raw results over all members. Refuses shards of different runs, a missing
+/// or repeated shard, and differing headers.
 pub fn merge(shards: &[PathBuf]) -> Result<Vec<u8>> {
     let mut parts: Vec<(Manifest, Vec<u8>, &Path)> = Vec::new();
     for path in shards {
@@ -64,6 +85,9 @@ pub fn merge(shards: &[PathBuf]) -> Result<Vec<u8>> {
             first.shard.n
         );
     }
+    if let Some(meta) = &first.basin {
+        return merge_basin(&parts.iter().map(|p| p.2).collect::<Vec<_>>(), meta);
+    }
     let mut out = Vec::new();
     let mut header: Option<&[u8]> = None;
     for (_, bytes, path) in &parts {
@@ -85,5 +109,29 @@ pub fn merge(shards: &[PathBuf]) -> Result<Vec<u8>> {
         }
         out.extend_from_slice(body);
     }
+    Ok(out)
+}
+
+/// Basin shards: the raw member results concatenated in shard order, then
+/// classified and deduplicated exactly as a single run does.
+fn merge_basin(ordered: &[&Path], meta: &BasinShard) -> Result<Vec<u8>> {
+    use crate::backend::checkpoint::{extend, Packed};
+    let mut all: Option<crate::ensemble::EnsembleResult> = None;
+    for path in ordered {
+        let raw = raw_path(path);
+        let text = std::fs::read_to_string(&raw)
+            .with_context(|| format!("cannot read {}", raw.display()))?;
+        let packed: Packed = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a basin shard's raw file", raw.display()))?;
+        match &mut all {
+            Some(a) => extend(a, packed.unpack()),
+            None => all = Some(packed.unpack()),
+        }
+    }
+    let all = all.context("merge needs at least one shard")?;
+    let floats = |v: &[u64]| v.iter().map(|b| f64::from_bits(*b)).collect::<Vec<_>>();
+    let basin = crate::analysis::basin::Basin::classify(floats(&meta.x), floats(&meta.y), &all);
+    let mut out = Vec::new();
+    crate::output::csv::write_basin(&mut out, (&meta.names.0, &meta.names.1), &basin)?;
     Ok(out)
 }

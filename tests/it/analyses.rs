@@ -149,8 +149,9 @@ fn basin_with_two_coexisting_attractors_finds_both() {
         points: 200,
         dt_max: 1e-3,
         min_steps: 100,
+        slice: None,
     };
-    let b = req
+    let (b, _) = req
         .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
         .unwrap();
     let classes: Vec<Class> = b.attractors.iter().map(|a| a.class).collect();

@@ -510,6 +510,24 @@ fn shards_merge_into_the_whole_run_byte_for_byte() {
         4,
         &[".csv", ".jumps.csv"],
     );
+    // Basin shards carry raw results; merge classifies all members again.
+    check_shards(
+        &[
+            "basin",
+            "--frequency",
+            "3.2",
+            "--x",
+            "z_s:-0.5:0.5:5",
+            "--y",
+            "z_s_dot:-5:5:4",
+            "--transient",
+            "300",
+            "--points",
+            "100",
+        ],
+        3,
+        &[".csv"],
+    );
 }
 
 #[test]

@@ -191,15 +191,23 @@ fn cpu_batches_match_the_scalar_integrator() {
 #[test]
 fn a_members_result_does_not_depend_on_its_batch() {
     let stage = mixed_stage(11, 2, 3);
-    let all = CpuBackend::new(0).unwrap().run(&stage, &NoProgress).unwrap();
-    let Initial::Given(initial) = &stage.initial else { unreachable!() };
+    let all = CpuBackend::new(0)
+        .unwrap()
+        .run(&stage, &NoProgress)
+        .unwrap();
+    let Initial::Given(initial) = &stage.initial else {
+        unreachable!()
+    };
     for m in [0, 5, 9, 10] {
         let alone = Stage {
             params: vec![stage.params[m]],
             initial: Initial::Given(vec![initial[m]]),
             ..stage.clone()
         };
-        let r = CpuBackend::new(1).unwrap().run(&alone, &NoProgress).unwrap();
+        let r = CpuBackend::new(1)
+            .unwrap()
+            .run(&alone, &NoProgress)
+            .unwrap();
         assert_eq!(r.final_state[0], all.final_state[m], "member {m}");
         assert_eq!(r.points(0), all.points(m), "member {m}");
         assert_eq!(r.max_abs[0], all.max_abs[m], "member {m}");

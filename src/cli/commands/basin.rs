@@ -7,7 +7,8 @@ use crate::analysis::grid::parse_axis;
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_positive, stage_outputs, with_checkpoint,
+    effective_params, engine, initial_state, require_positive, shard_range, stage_outputs,
+    with_checkpoint,
 };
 use crate::model::params::Value;
 use crate::model::state::{state_index, STATE_NAMES};
@@ -38,7 +39,9 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         );
     }
     require_positive("--points", args.points)?;
-    let staged = stage_outputs(&args.out, args.plot.as_deref())?;
+    let mut staged = stage_outputs(&args.out, args.plot.as_deref())?;
+    let total = x.1.count * y.1.count;
+    let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
     let req = BasinRequest {
         params,
         x,
@@ -48,8 +51,9 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         points: args.points,
         dt_max: common.dt_max,
         min_steps: common.min_steps,
+        slice: shard.as_ref().map(|s| s.1.clone()),
     };
-    let members = x.1.count * y.1.count;
+    let members = shard.as_ref().map_or(total, |s| s.1.len());
     let hint = "use fewer --points or a coarser grid";
     guard::check_memory(
         guard::ensemble_bytes(members, args.points as usize, args.points as usize),
@@ -59,7 +63,7 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     guard::check_disk(&args.out, members as f64 * 60.0, hint)?;
     let mut chosen = engine(&args.engine, members)?;
     with_checkpoint(&mut chosen, &args.checkpoint)?;
-    let basin = with_bar(req.total_member_steps(), "basin", |bar| {
+    let (basin, raw) = with_bar(req.total_member_steps(), "basin", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)
     })?;
     let names = (STATE_NAMES[x.0], STATE_NAMES[y.0]);
@@ -70,6 +74,13 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
             params.frequency, params.amplitude, params.d_n
         );
         plot_basin(&png.temp, &basin, names, &title)?;
+    }
+    if let Some(s) = &shard {
+        staged.extend(stage_basin_shard(&args.out, s, total, names, &basin, &raw)?);
+        eprintln!(
+            "shard {}/{}: attractor ids are local until `fullcar merge`",
+            s.0.k, s.0.n
+        );
     }
     commit_all(staged)?;
     chosen.backend.complete()?;
@@ -90,4 +101,35 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     }
     eprintln!("wrote {}", args.out.display());
     Ok(())
+}
+
+/// A basin shard's manifest and raw member results, for `fullcar merge`.
+fn stage_basin_shard(
+    out: &std::path::Path,
+    shard: &(crate::analysis::shard::Shard, std::ops::Range<usize>),
+    total: usize,
+    names: (&str, &str),
+    basin: &crate::analysis::basin::Basin,
+    raw: &crate::ensemble::EnsembleResult,
+) -> Result<Vec<crate::output::atomic::Staged>> {
+    use crate::output::manifest::{manifest_path, raw_path, BasinShard, Manifest};
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect();
+    let manifest = Manifest {
+        run: crate::cli::settings::run_signature(),
+        shard: shard.0,
+        members: total,
+        first_member: shard.1.start,
+        end_member: shard.1.end,
+        basin: Some(BasinShard {
+            names: (names.0.to_string(), names.1.to_string()),
+            x: bits(&basin.x),
+            y: bits(&basin.y),
+        }),
+    };
+    let m = crate::output::atomic::Staged::new(&manifest_path(out))?;
+    m.write_with(|w| Ok(serde_json::to_writer_pretty(w, &manifest)?))?;
+    let r = crate::output::atomic::Staged::new(&raw_path(out))?;
+    let packed = crate::backend::checkpoint::Packed::pack(raw);
+    r.write_with(|w| Ok(serde_json::to_writer(w, &packed)?))?;
+    Ok(vec![m, r])
 }
