@@ -20,8 +20,8 @@ rate() { python3 -c "import json,sys; r=[x for x in json.load(open('$json')) if 
 cpu=$(rate cpu)
 gpu=$(rate gpu)
 
-declare -A module=([numba]=numba [numpy]=numpy [scipy]=scipy)
-for peer in numba numpy scipy; do
+declare -A module=([numba]=numba [numpy]=numpy [scipy]=scipy [jax]=jax)
+for peer in numba numpy scipy jax; do
   if ! python3 -c "import ${module[$peer]}" 2>/dev/null; then
     echo "notice: skipping $peer peer (pip install ${module[$peer]})"
     continue
@@ -39,4 +39,4 @@ if gpu:
 print(line)
 PY
 done
-echo "notice: the JAX (vmap) and CuPy (CUDA kernel) peers are not written yet; see issue 6"
+echo "notice: the CuPy (hand-written CUDA kernel) peer is not written yet; see issue 6"
