@@ -1,46 +1,22 @@
 //! Basin figure: each cell of the initial-state grid coloured by the attractor
 //! it reached, with a legend of attractors.
 
-use super::{figure, plot_err, tick_label, COLOURS, FONT_FAMILY};
+use super::{edges, figure, grid_chart, plot_err, COLOURS, FONT_FAMILY};
 use crate::analysis::basin::Basin;
 use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
-fn half_step(v: &[f64]) -> f64 {
-    if v.len() > 1 {
-        0.5 * (v[1] - v[0])
-    } else {
-        0.5
-    }
-}
-
 pub fn plot_basin(path: &Path, basin: &Basin, axes: (&str, &str), title: &str) -> Result<()> {
     let (root, body) = figure(path, (1200, 950), title)?;
-    let (hx, hy) = (half_step(&basin.x), half_step(&basin.y));
-    let (x0, x1) = (basin.x[0] - hx, basin.x[basin.x.len() - 1] + hx);
-    let (y0, y1) = (basin.y[0] - hy, basin.y[basin.y.len() - 1] + hy);
-    let mut chart = ChartBuilder::on(&body)
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(plot_err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(axes.0)
-        .y_desc(axes.1)
-        .label_style((FONT_FAMILY, 14))
-        .x_label_formatter(&|v| tick_label(*v, x1 - x0))
-        .y_label_formatter(&|v| tick_label(*v, y1 - y0))
-        .draw()
-        .map_err(plot_err)?;
+    let (ex, ey) = (edges(&basin.x), edges(&basin.y));
+    let (x0, x1, y0, y1) = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
+    let mut chart = grid_chart(&body, "", (x0, x1), (y0, y1), axes)?;
     let nx = basin.x.len();
     let cells = basin.labels.iter().enumerate().map(|(k, id)| {
-        let (x, y) = (basin.x[k % nx], basin.y[k / nx]);
+        let (i, j) = (k % nx, k / nx);
         Rectangle::new(
-            [(x - hx, y - hy), (x + hx, y + hy)],
+            [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
             COLOURS[id % COLOURS.len()].filled(),
         )
     });

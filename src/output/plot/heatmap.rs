@@ -1,7 +1,7 @@
 //! Heat maps over two axes with a colour bar: sweeps over (frequency, KEY) and,
 //! with a diverging map centred on zero, Lyapunov chaos maps.
 
-use super::{figure, plot_err, tick_label, Area, FONT_FAMILY};
+use super::{edges, figure, grid_chart, plot_err, tick_label, Area, FONT_FAMILY};
 use anyhow::Result;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
@@ -15,17 +15,6 @@ pub struct Heatmap {
     pub y: Vec<f64>,
     /// `values[j * x.len() + i]` at (x[i], y[j]); None for failed members.
     pub values: Vec<Option<f64>>,
-}
-
-/// Cell edges from sorted centres: midpoints, extended by half a cell outside.
-fn edges(c: &[f64]) -> Vec<f64> {
-    if c.len() == 1 {
-        return vec![c[0] - 0.5, c[0] + 0.5];
-    }
-    let mut e = vec![c[0] - 0.5 * (c[1] - c[0])];
-    e.extend(c.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-    e.push(c[c.len() - 1] + 0.5 * (c[c.len() - 1] - c[c.len() - 2]));
-    e
 }
 
 /// Blue–white–red for values centred on zero.
@@ -107,23 +96,7 @@ pub fn plot_heatmap(
 fn draw_panel(area: &Area<'_>, p: &Heatmap, axes: (&str, &str), scale: Scale) -> Result<()> {
     let (ex, ey) = (edges(&p.x), edges(&p.y));
     let (x0, x1, y0, y1) = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
-    let mut chart = ChartBuilder::on(area)
-        .caption(&p.caption, (FONT_FAMILY, 18))
-        .margin(10)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(plot_err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(axes.0)
-        .y_desc(axes.1)
-        .label_style((FONT_FAMILY, 14))
-        .x_label_formatter(&|v| tick_label(*v, x1 - x0))
-        .y_label_formatter(&|v| tick_label(*v, y1 - y0))
-        .draw()
-        .map_err(plot_err)?;
+    let mut chart = grid_chart(area, &p.caption, (x0, x1), (y0, y1), axes)?;
     let nx = p.x.len();
     let cells = p.values.iter().enumerate().map(|(k, v)| {
         let (i, j) = (k % nx, k / nx);

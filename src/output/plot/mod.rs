@@ -134,3 +134,44 @@ pub fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<()> {
         .draw()
         .map_err(plot_err)
 }
+
+/// A chart for images on a grid of cells (heat maps, basins): f64 axes with
+/// ticks and descriptions but no mesh lines over the cells.
+pub fn grid_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    axes: (&str, &str),
+) -> Result<Chart<'a, 'b>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT_FAMILY, 18))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(plot_err)?;
+    let (xs, ys) = (x.1 - x.0, y.1 - y.0);
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(axes.0)
+        .y_desc(axes.1)
+        .label_style((FONT_FAMILY, 14))
+        .x_label_formatter(&|v| tick_label(*v, xs))
+        .y_label_formatter(&|v| tick_label(*v, ys))
+        .draw()
+        .map_err(plot_err)?;
+    Ok(chart)
+}
+
+/// Cell edges from sorted cell centres: midpoints, extended by half a cell outside.
+pub fn edges(c: &[f64]) -> Vec<f64> {
+    if c.len() == 1 {
+        return vec![c[0] - 0.5, c[0] + 0.5];
+    }
+    let mut e = vec![c[0] - 0.5 * (c[1] - c[0])];
+    e.extend(c.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+    e.push(c[c.len() - 1] + 0.5 * (c[c.len() - 1] - c[c.len() - 2]));
+    e
+}
