@@ -48,13 +48,7 @@ impl BifurcationRequest {
     }
 
     fn schedule(&self) -> Schedule {
-        Schedule {
-            transient: self.transient,
-            recorded: self.points,
-            dt_max: self.dt_max,
-            min_steps: self.min_steps,
-            ..Schedule::default()
-        }
+        Schedule::new(self.transient, self.points, self.dt_max, self.min_steps)
     }
 
     /// Values in visiting order.

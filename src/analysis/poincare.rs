@@ -27,13 +27,7 @@ impl PoincareRequest {
         Stage {
             params: vec![self.params],
             initial: Initial::Given(vec![self.initial]),
-            schedule: Schedule {
-                transient: self.transient,
-                recorded: self.points,
-                dt_max: self.dt_max,
-                min_steps: self.min_steps,
-                ..Schedule::default()
-            },
+            schedule: Schedule::new(self.transient, self.points, self.dt_max, self.min_steps),
             record: Record {
                 max_abs: false,
                 poincare: true,

@@ -107,13 +107,7 @@ impl SweepRequest {
     }
 
     fn schedule(&self) -> Schedule {
-        Schedule {
-            transient: self.transient,
-            recorded: self.record,
-            dt_max: self.dt_max,
-            min_steps: self.min_steps,
-            ..Schedule::default()
-        }
+        Schedule::new(self.transient, self.record, self.dt_max, self.min_steps)
     }
 
     fn frequency(&self, direction: Direction, stage: usize) -> f64 {

@@ -28,6 +28,18 @@ impl Default for Schedule {
 }
 
 impl Schedule {
+    /// Transient then recorded periods on the grid of `dt_max` and `min_steps`,
+    /// with the default runaway bound.
+    pub fn new(transient: u32, recorded: u32, dt_max: f64, min_steps: u32) -> Schedule {
+        Schedule {
+            transient,
+            recorded,
+            dt_max,
+            min_steps,
+            runaway: Schedule::DEFAULT_RUNAWAY,
+        }
+    }
+
     /// Ten metres (or radians): the paper's bilateral model reaches 2 m of heave
     /// near 3.8 Hz at A = 0.08 m (measured), so the bound must lie well above that.
     pub const DEFAULT_RUNAWAY: f64 = 10.0;
