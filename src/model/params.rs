@@ -202,6 +202,14 @@ pub fn nearest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> 
         .map(|(_, _, c)| c)
 }
 
+/// An axis label for a key: `frequency [Hz]`, or the bare key when unitless.
+pub fn axis_label(key: &str) -> String {
+    match spec(key) {
+        Some(s) if s.unit != "-" => format!("{key} [{}]", s.unit),
+        _ => key.to_string(),
+    }
+}
+
 /// Every key a config file or `--set` accepts.
 pub fn all_keys() -> impl Iterator<Item = &'static str> {
     TABLE

@@ -11,7 +11,7 @@ use crate::cli::settings::{
     stage_outputs, with_checkpoint,
 };
 use crate::ensemble::Status;
-use crate::model::params::Value;
+use crate::model::params::{axis_label, Value};
 use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::plot_bifurcation;
@@ -124,7 +124,7 @@ pub fn execute(
             "bifurcation over {}: f = {} Hz, A = {} m, {} points per value after {} periods",
             req.key, p.frequency, p.amplitude, req.points, req.transient
         );
-        plot_bifurcation(&png.temp, req.key, &drawn, &title)?;
+        plot_bifurcation(&png.temp, &axis_label(req.key), &drawn, &title)?;
     }
     commit_all(staged)?;
     chosen.backend.complete()?;

@@ -11,7 +11,7 @@ use crate::cli::settings::{
     with_checkpoint,
 };
 use crate::ensemble::Status;
-use crate::model::params::Value;
+use crate::model::params::{axis_label, Value};
 use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, Heatmap};
@@ -78,7 +78,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
             &png.temp,
             &title,
             &[panel],
-            (x.0, y.0),
+            (&axis_label(x.0), &axis_label(y.0)),
             "exponent [1/s]",
             true,
         )?;

@@ -11,6 +11,7 @@ use crate::cli::settings::{
     with_checkpoint,
 };
 use crate::ensemble::Status;
+use crate::model::params::axis_label;
 use crate::output::atomic::{commit_all, Staged};
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, plot_sweep, Heatmap};
@@ -133,7 +134,7 @@ fn draw(path: &Path, req: &SweepRequest, rows: &[SweepRow]) -> Result<()> {
         path,
         &title,
         &panels,
-        ("frequency [Hz]", key),
+        ("frequency [Hz]", &axis_label(key)),
         "max |z_s| [m]",
         false,
     )
