@@ -23,6 +23,31 @@ const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
 /// with plain additions, and leaves that integer in the low mantissa bits.
 const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
+/// Taylor coefficients of sin(r)/r and cos(r) in powers of r².
+const SIN_TAYLOR: [f64; 9] = [
+    1.0,
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362880.0,
+    -1.0 / 39916800.0,
+    1.0 / 6227020800.0,
+    -1.0 / 1307674368000.0,
+    1.0 / 355687428096000.0,
+];
+const COS_TAYLOR: [f64; 10] = [
+    1.0,
+    -0.5,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40320.0,
+    -1.0 / 3628800.0,
+    1.0 / 479001600.0,
+    -1.0 / 87178291200.0,
+    1.0 / 20922789888000.0,
+    -1.0 / 6402373705728000.0,
+];
+
 /// (sin x, cos x) by Cody–Waite reduction to [−π/4, π/4] and Taylor series to
 /// order 17/18 (truncation below 1e-19); branch-free and call-free so it
 /// vectorises on any x86-64 (no `round`, no float-to-integer conversion).
@@ -33,26 +58,16 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let k = shifted - ROUND_MAGIC;
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let r2 = r * r;
-    let s = r
-        * (1.0
-            + r2 * (-1.0 / 6.0
-                + r2 * (1.0 / 120.0
-                    + r2 * (-1.0 / 5040.0
-                        + r2 * (1.0 / 362880.0
-                            + r2 * (-1.0 / 39916800.0
-                                + r2 * (1.0 / 6227020800.0
-                                    + r2 * (-1.0 / 1307674368000.0
-                                        + r2 * (1.0 / 355687428096000.0)))))))));
-    let c = 1.0
-        + r2 * (-0.5
-            + r2 * (1.0 / 24.0
-                + r2 * (-1.0 / 720.0
-                    + r2 * (1.0 / 40320.0
-                        + r2 * (-1.0 / 3628800.0
-                            + r2 * (1.0 / 479001600.0
-                                + r2 * (-1.0 / 87178291200.0
-                                    + r2 * (1.0 / 20922789888000.0
-                                        + r2 * (-1.0 / 6402373705728000.0)))))))));
+    // Horner from the highest coefficient, as a flat loop the compiler unrolls.
+    let mut s = SIN_TAYLOR[SIN_TAYLOR.len() - 1];
+    for c in SIN_TAYLOR[..SIN_TAYLOR.len() - 1].iter().rev() {
+        s = c + r2 * s;
+    }
+    let s = r * s;
+    let mut c = COS_TAYLOR[COS_TAYLOR.len() - 1];
+    for k in COS_TAYLOR[..COS_TAYLOR.len() - 1].iter().rev() {
+        c = k + r2 * c;
+    }
     let (s1, c1) = if q & 1 == 1 { (c, s) } else { (s, c) };
     let sin = if q & 2 == 2 { -s1 } else { s1 };
     let cos = if (q + 1) & 2 == 2 { -c1 } else { c1 };
