@@ -69,7 +69,7 @@ pub fn tick_label(v: f64, span: f64) -> String {
     if v.abs() < 1e-9 * span.abs() {
         return "0".into();
     }
-    let decimals = (2.0 - span.abs().log10().floor()).clamp(0.0, 12.0) as usize;
+    let decimals = (1.0 - span.abs().log10().floor()).clamp(0.0, 12.0) as usize;
     format!("{v:.decimals$}")
 }
 
@@ -102,18 +102,33 @@ pub fn panel<'a, 'b>(
     x_desc: &str,
     y_desc: &str,
 ) -> Result<Chart<'a, 'b>> {
+    chart_on(area, caption, x, y, (x_desc, y_desc), true)
+}
+
+/// The one chart builder: f64 axes, readable tick labels, optional mesh.
+fn chart_on<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    axes: (&str, &str),
+    mesh: bool,
+) -> Result<Chart<'a, 'b>> {
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FONT_FAMILY, 18))
         .margin(10)
-        .x_label_area_size(40)
+        .x_label_area_size(45)
         .y_label_area_size(80)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(plot_err)?;
     let (xs, ys) = (x.1 - x.0, y.1 - y.0);
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
+    let mut m = chart.configure_mesh();
+    if !mesh {
+        m.disable_mesh();
+    }
+    m.x_desc(axes.0)
+        .y_desc(axes.1)
+        .x_labels(7)
         .label_style((FONT_FAMILY, 14))
         .x_label_formatter(&|v| tick_label(*v, xs))
         .y_label_formatter(&|v| tick_label(*v, ys))
@@ -144,25 +159,7 @@ pub fn grid_chart<'a, 'b>(
     y: (f64, f64),
     axes: (&str, &str),
 ) -> Result<Chart<'a, 'b>> {
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, (FONT_FAMILY, 18))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x.0..x.1, y.0..y.1)
-        .map_err(plot_err)?;
-    let (xs, ys) = (x.1 - x.0, y.1 - y.0);
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(axes.0)
-        .y_desc(axes.1)
-        .label_style((FONT_FAMILY, 14))
-        .x_label_formatter(&|v| tick_label(*v, xs))
-        .y_label_formatter(&|v| tick_label(*v, ys))
-        .draw()
-        .map_err(plot_err)?;
-    Ok(chart)
+    chart_on(area, caption, x, y, axes, false)
 }
 
 /// Cell edges from sorted cell centres: midpoints, extended by half a cell outside.
