@@ -88,12 +88,13 @@ pub struct VehicleLanes<const L: usize> {
     nt: [Lane<L>; 4],
     delta_t: [Lane<L>; 4],
     ct: [Lane<L>; 4],
-    mu: [Lane<L>; 4],
+    inv_mu: [Lane<L>; 4],
     road_cos: [Lane<L>; 4],
     road_sin: [Lane<L>; 4],
-    m_s: Lane<L>,
-    i_phi: Lane<L>,
-    i_theta: Lane<L>,
+    /// Reciprocals of the masses and inertias: multiplications in the loop.
+    inv_m_s: Lane<L>,
+    inv_i_phi: Lane<L>,
+    inv_i_theta: Lane<L>,
     g: Lane<L>,
     half_s: Lane<L>,
     a: Lane<L>,
@@ -128,12 +129,12 @@ impl<const L: usize> VehicleLanes<L> {
             nt: corners(v, |x| x.nt),
             delta_t: corners(v, |x| x.delta_t),
             ct: corners(v, |x| x.ct),
-            mu: corners(v, |x| x.mu),
+            inv_mu: corners(v, |x| x.mu.map(|m| 1.0 / m)),
             road_cos: corners(v, |x| x.road_cos),
             road_sin: corners(v, |x| x.road_sin),
-            m_s: lanes(v, |x| x.params.m_s),
-            i_phi: lanes(v, |x| x.params.i_phi),
-            i_theta: lanes(v, |x| x.params.i_theta),
+            inv_m_s: lanes(v, |x| 1.0 / x.params.m_s),
+            inv_i_phi: lanes(v, |x| 1.0 / x.params.i_phi),
+            inv_i_theta: lanes(v, |x| 1.0 / x.params.i_theta),
             g: lanes(v, |x| x.params.g),
             half_s: lanes(v, |x| 0.5 * x.params.s),
             a: lanes(v, |x| x.params.a),
@@ -201,12 +202,14 @@ impl<const L: usize> VehicleLanes<L> {
             for i in 0..DOF {
                 dy[i][l] = y[DOF + i][l];
             }
-            dy[7][l] = -(f[0] + f[1] + f[2] + f[3]) / self.m_s[l] - self.g[l];
-            dy[8][l] = self.half_s[l] * cos_phi * ((-f[0] + f[1]) + (-f[2] + f[3])) / self.i_phi[l];
-            dy[9][l] = cos_theta * (self.a[l] * (f[0] + f[1]) - self.b[l] * (f[2] + f[3]))
-                / self.i_theta[l];
+            dy[7][l] = -(f[0] + f[1] + f[2] + f[3]) * self.inv_m_s[l] - self.g[l];
+            dy[8][l] =
+                self.half_s[l] * cos_phi * ((-f[0] + f[1]) + (-f[2] + f[3])) * self.inv_i_phi[l];
+            dy[9][l] = cos_theta
+                * (self.a[l] * (f[0] + f[1]) - self.b[l] * (f[2] + f[3]))
+                * self.inv_i_theta[l];
             for c in 0..4 {
-                dy[10 + c][l] = (f[c] - tf[c]) / self.mu[c][l] - self.g[l];
+                dy[10 + c][l] = (f[c] - tf[c]) * self.inv_mu[c][l] - self.g[l];
             }
         }
     }

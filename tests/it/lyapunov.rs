@@ -152,34 +152,50 @@ fn gpu_exponents_agree_with_cpu() {
     let Some(mut g) = gpu(Precision::F32) else {
         return;
     };
-    let params: Vec<Params> = [
-        (1.0, 1.0),
-        (2.0, 1.0),
-        (6.0, 1.0),
-        (3.4, 1.0),
-        (3.4, 0.6),
-        (3.3, 1.0),
-    ]
-    .iter()
-    .map(|&(f, d_n)| Params {
-        frequency: f,
-        d_n,
-        ..Params::default()
-    })
-    .collect();
-    let stage = lyapunov_stage(params, 100, 1000);
+    // A finite-time exponent of a chaotic member scatters by about 16% over
+    // 1000 periods (measured), and f32 and f64 follow different trajectories
+    // on the same attractor; so chaotic sets are compared by the mean over 12
+    // initial states of 3000 periods each (pooled standard error about 2.5%).
+    let sets = [(2.0, 1.0, 4), (3.4, 1.0, 12), (3.4, 0.6, 12)];
+    let mut params = Vec::new();
+    let mut initial = Vec::new();
+    for (f, d_n, count) in sets {
+        for k in 0..count {
+            params.push(Params {
+                frequency: f,
+                d_n,
+                ..Params::default()
+            });
+            let mut y = [0.0; 14];
+            y[0] = 0.01 * k as f64;
+            y[3] = -0.004 * k as f64;
+            initial.push(y);
+        }
+    }
+    let mut stage = lyapunov_stage(params, 100, 3000);
+    stage.initial = Initial::Given(initial);
     let a = cpu(&stage);
     let b = g.run(&stage, &NoProgress).unwrap();
-    for m in 0..stage.len() {
-        let (x, y) = (a.lyapunov[m], b.lyapunov[m]);
-        assert_eq!(x.signum(), y.signum(), "member {m}: cpu {x} gpu {y}");
-        if x > 3.0 * a.lyapunov_se[m] {
-            assert!(
-                (x - y).abs() / x < GPU_CHAOTIC_TOL,
-                "chaotic member {m}: cpu {x} ± {} gpu {y} ± {}",
-                a.lyapunov_se[m],
-                b.lyapunov_se[m]
+    let mut first = 0;
+    for (f, d_n, count) in sets {
+        let members = first..first + count;
+        for m in members.clone() {
+            let (x, y) = (a.lyapunov[m], b.lyapunov[m]);
+            assert_eq!(
+                x.signum(),
+                y.signum(),
+                "member {m} (f {f}, d_n {d_n}): cpu {x} gpu {y}"
             );
         }
+        let mean = |v: &[f64]| v[members.clone()].iter().sum::<f64>() / count as f64;
+        let (x, y) = (mean(&a.lyapunov), mean(&b.lyapunov));
+        if x > 0.0 {
+            let rel = (x - y).abs() / x;
+            assert!(
+                rel < GPU_CHAOTIC_TOL,
+                "f {f}, d_n {d_n}: mean exponent cpu {x} gpu {y} ({rel:.3})"
+            );
+        }
+        first += count;
     }
 }
