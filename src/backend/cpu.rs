@@ -3,7 +3,7 @@
 //! Batches are fixed by member index, so results are bit-identical for any
 //! thread count.
 
-use super::lanes::{lane_of, phases, set_lane, LaneState, VehicleLanes, LANES};
+use super::lanes::{lane_of, phases_ahead, set_lane, LaneState, VehicleLanes, LANES, PHASE_ZERO};
 use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
     Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Record, Schedule, Stage,
@@ -249,8 +249,11 @@ fn batch_generic<const L: usize>(
     };
     let ppm = points.len() / m.max(1);
     let (transient, total) = (schedule.transient, schedule.total_periods());
+    let mut start = ([PHASE_ZERO.0; L], [PHASE_ZERO.1; L]);
     while cur.active.iter().any(|a| *a) {
-        let ph = phases(&cur.k, &n);
+        let [half, end] = phases_ahead(&cur.k, &n);
+        let ph = [start, half, end];
+        start = end;
         lanes.step(&ph, &dt, &mut y);
         if record.lyapunov {
             lanes.step(&ph, &dt, &mut ys);
@@ -290,6 +293,7 @@ fn batch_generic<const L: usize>(
                 points[l * ppm + (p - transient) as usize] = yl;
             }
             cur.k[l] = 0;
+            (start.0[l], start.1[l]) = PHASE_ZERO;
             cur.period[l] = p + 1;
             if p + 1 == transient {
                 s.max_abs = abs_q(&yl);

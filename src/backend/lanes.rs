@@ -251,20 +251,25 @@ impl<const L: usize> VehicleLanes<L> {
     }
 }
 
-/// Forcing phases (sin, cos) of each lane at half-step `2k + j` of `n` steps.
+/// Forcing phases (sin, cos) of each lane at the middle and the end of step
+/// `k` of `n` (half-steps 2k+1 and 2k+2); the start of a step is the end of
+/// the one before, so the caller carries it rather than computing it again.
 #[inline(always)]
-pub fn phases<const L: usize>(k: &[u32; L], n: &[u32; L]) -> [(Lane<L>, Lane<L>); 3] {
+pub fn phases_ahead<const L: usize>(k: &[u32; L], n: &[u32; L]) -> [(Lane<L>, Lane<L>); 2] {
     // Plain loops, not `array::from_fn`: everything here must inline into the
     // vector-compiled batch loop.
-    let mut out = [([0.0; L], [0.0; L]); 3];
+    let mut out = [([0.0; L], [0.0; L]); 2];
     for (j, (s, c)) in out.iter_mut().enumerate() {
         for l in 0..L {
-            let angle = PI * (2 * k[l] + j as u32) as f64 / n[l] as f64;
+            let angle = PI * (2 * k[l] + 1 + j as u32) as f64 / n[l] as f64;
             (s[l], c[l]) = sin_cos(angle);
         }
     }
     out
 }
+
+/// The forcing phase at the start of every period: (sin 0, cos 0).
+pub const PHASE_ZERO: (f64, f64) = (0.0, 1.0);
 
 /// Copies lane `l` out of a lane state.
 #[inline(always)]
