@@ -136,7 +136,7 @@ impl<const L: usize> VehicleLanes<L> {
             inv_i_phi: lanes(v, |x| 1.0 / x.params.i_phi),
             inv_i_theta: lanes(v, |x| 1.0 / x.params.i_theta),
             g: lanes(v, |x| x.params.g),
-            half_s: lanes(v, |x| 0.5 * x.params.s),
+            half_s: lanes(v, |x| x.half_s),
             a: lanes(v, |x| x.params.a),
             b: lanes(v, |x| x.params.b),
             amp: lanes(v, |x| x.amp),

@@ -29,7 +29,9 @@ pub fn signed_pow(d: f64, n: f64) -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vehicle {
     pub params: Params,
-    /// Lateral lever of each corner: +s/2 on the left, −s/2 on the right.
+    /// Half the track width s/2, and the lateral lever of each corner: +s/2
+    /// on the left, −s/2 on the right.
+    pub half_s: f64,
     pub lat: [f64; 4],
     /// Longitudinal lever: −a at the front, +b at the rear.
     pub lon: [f64; 4],
@@ -79,6 +81,7 @@ impl Vehicle {
         let fr = |f: f64, r: f64| [f, f, r, r];
         Vehicle {
             params: *p,
+            half_s: h,
             lat: [h, -h, h, -h],
             lon: [-p.a, -p.a, p.b, p.b],
             ks: fr(ksf, ksr),
@@ -171,10 +174,9 @@ impl Vehicle {
         let trig = BodyTrig::of(y);
         let f = self.suspension_forces(&trig, y);
         let tf = self.tire_forces(self.road_phase(t), y);
-        let half_s = 0.5 * p.s;
         dy[..DOF].copy_from_slice(&y[DOF..]);
         dy[7] = -(f[0] + f[1] + f[2] + f[3]) / p.m_s - p.g;
-        dy[8] = half_s * trig.cos_phi * ((-f[0] + f[1]) + (-f[2] + f[3])) / p.i_phi;
+        dy[8] = self.half_s * trig.cos_phi * ((-f[0] + f[1]) + (-f[2] + f[3])) / p.i_phi;
         dy[9] = trig.cos_theta * (p.a * (f[0] + f[1]) - p.b * (f[2] + f[3])) / p.i_theta;
         for c in 0..4 {
             dy[10 + c] = (f[c] - tf[c]) / self.mu[c] - p.g;

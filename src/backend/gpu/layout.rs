@@ -58,7 +58,7 @@ impl Member {
             road_cos: v.road_cos,
             road_sin: v.road_sin,
             body: [p.m_s, p.i_phi, p.i_theta, p.g],
-            geometry: [0.5 * p.s, p.a, p.b, if v.unilateral { 1.0 } else { 0.0 }],
+            geometry: [v.half_s, p.a, p.b, if v.unilateral { 1.0 } else { 0.0 }],
             drive: [v.amp, v.omega, dt, steps_per_period as f64],
         }
     }
