@@ -101,10 +101,17 @@ impl Backend for CpuBackend {
                 .map(|p| crate::ensemble::member_steps_of(p, &stage.schedule))
                 .sum();
             let (params, y0) = (&stage.params[members.clone()], &initial[members.clone()]);
+            let batch = Batch {
+                params,
+                y0,
+                schedule: &stage.schedule,
+                record: stage.record,
+                points,
+            };
             let s = if members.len() == LANES {
-                integrate_batch::<LANES>(params, y0, &stage.schedule, stage.record, points)
+                integrate_batch::<LANES>(batch)
             } else {
-                integrate_batch::<1>(params, y0, &stage.schedule, stage.record, points)
+                integrate_batch::<1>(batch)
             };
             progress.advance(steps);
             s
@@ -154,63 +161,59 @@ struct Cursor<const L: usize> {
     active: [bool; L],
 }
 
+/// One batch of work: members, their initial states, and where their
+/// Poincaré points go (`recorded` points per member).
+struct Batch<'a> {
+    params: &'a [Params],
+    y0: &'a [State],
+    schedule: &'a Schedule,
+    record: Record,
+    points: &'a mut [State],
+}
+
+type BatchResult = Result<Vec<Summary>, BackendError>;
+
 /// Integrates up to `LANES` members together, compiled for the widest vector
 /// instructions this processor has (checked at run time).
-fn integrate_batch<const L: usize>(
-    params: &[Params],
-    y0: &[State],
-    schedule: &Schedule,
-    record: Record,
-    points: &mut [State],
-) -> Result<Vec<Summary>, BackendError> {
+fn integrate_batch<const L: usize>(batch: Batch) -> BatchResult {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor supports AVX-512F, checked just above.
-            return unsafe { batch_avx512::<L>(params, y0, schedule, record, points) };
+            return unsafe { batch_avx512::<L>(batch) };
         }
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor supports AVX2, checked just above.
-            return unsafe { batch_avx2::<L>(params, y0, schedule, record, points) };
+            return unsafe { batch_avx2::<L>(batch) };
         }
     }
-    batch_generic::<L>(params, y0, schedule, record, points)
+    batch_generic::<L>(batch)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn batch_avx512<const L: usize>(
-    params: &[Params],
-    y0: &[State],
-    schedule: &Schedule,
-    record: Record,
-    points: &mut [State],
-) -> Result<Vec<Summary>, BackendError> {
-    batch_generic::<L>(params, y0, schedule, record, points)
+/// `batch_generic` compiled with more vector instructions enabled.
+macro_rules! with_features {
+    ($name:ident, $features:literal) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        fn $name<const L: usize>(batch: Batch) -> BatchResult {
+            batch_generic::<L>(batch)
+        }
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn batch_avx2<const L: usize>(
-    params: &[Params],
-    y0: &[State],
-    schedule: &Schedule,
-    record: Record,
-    points: &mut [State],
-) -> Result<Vec<Summary>, BackendError> {
-    batch_generic::<L>(params, y0, schedule, record, points)
-}
+with_features!(batch_avx512, "avx512f");
+with_features!(batch_avx2, "avx2");
 
-/// Integrates up to `LANES` members together through the schedule, writing
-/// their Poincaré points (`points` holds `recorded` points per member).
+/// Integrates up to `LANES` members together through the schedule.
 #[inline(always)]
-fn batch_generic<const L: usize>(
-    params: &[Params],
-    y0: &[State],
-    schedule: &Schedule,
-    record: Record,
-    points: &mut [State],
-) -> Result<Vec<Summary>, BackendError> {
+fn batch_generic<const L: usize>(batch: Batch) -> BatchResult {
+    let Batch {
+        params,
+        y0,
+        schedule,
+        record,
+        points,
+    } = batch;
     let m = params.len();
     let vehicles: Vec<Vehicle> = params.iter().map(Vehicle::new).collect();
     let grids = params
