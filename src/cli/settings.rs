@@ -182,19 +182,15 @@ pub fn with_checkpoint(chosen: &mut Chosen, args: &super::args::CheckpointArgs) 
     Ok(())
 }
 
-/// Checks `--out FILE.csv` and `--plot FILE.png` and reserves both: the CSV is
-/// element 0 of the result, the figure (if any) the last element.
-pub fn stage_outputs(
-    out: &Path,
-    plot: Option<&Path>,
-) -> Result<Vec<crate::output::atomic::Staged>> {
+/// Checks `--out FILE.csv` and `--plot FILE.png` and reserves both.
+pub fn stage_outputs(out: &Path, plot: Option<&Path>) -> Result<crate::output::atomic::Outputs> {
     require_extension(out, "--out", "csv")?;
     if let Some(p) = plot {
         require_extension(p, "--plot", "png")?;
     }
-    let mut staged = vec![crate::output::atomic::Staged::new(out)?];
-    if let Some(p) = plot {
-        staged.push(crate::output::atomic::Staged::new(p)?);
-    }
-    Ok(staged)
+    Ok(crate::output::atomic::Outputs {
+        csv: crate::output::atomic::Staged::new(out)?,
+        plot: plot.map(crate::output::atomic::Staged::new).transpose()?,
+        extra: Vec::new(),
+    })
 }

@@ -80,10 +80,25 @@ impl Drop for Staged {
     }
 }
 
-/// Commits several staged files together, after all of them were written.
-pub fn commit_all(files: Vec<Staged>) -> Result<()> {
-    for f in files {
-        f.commit()?;
+/// A command's outputs: its CSV, its figure if one was asked for, and any
+/// files that go with them (jumps, shard manifests), committed together once
+/// all are written.
+#[derive(Debug)]
+pub struct Outputs {
+    pub csv: Staged,
+    pub plot: Option<Staged>,
+    pub extra: Vec<Staged>,
+}
+
+impl Outputs {
+    pub fn commit(self) -> Result<()> {
+        self.csv.commit()?;
+        if let Some(p) = self.plot {
+            p.commit()?;
+        }
+        for f in self.extra {
+            f.commit()?;
+        }
+        Ok(())
     }
-    Ok(())
 }

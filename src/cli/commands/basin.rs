@@ -12,7 +12,6 @@ use crate::cli::settings::{
 };
 use crate::model::params::Value;
 use crate::model::state::{state_index, STATE_NAMES};
-use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::plot_basin;
 use anyhow::{anyhow, bail, Result};
@@ -67,8 +66,10 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         Ok(req.run(chosen.backend.as_mut(), bar)?)
     })?;
     let names = (STATE_NAMES[x.0], STATE_NAMES[y.0]);
-    staged[0].write_with(|w| csv::write_basin(w, names, &basin))?;
-    if let Some(png) = staged.get(1) {
+    staged
+        .csv
+        .write_with(|w| csv::write_basin(w, names, &basin))?;
+    if let Some(png) = &staged.plot {
         let title = format!(
             "basins of attraction: f = {} Hz, A = {} m, D_N = {}",
             params.frequency, params.amplitude, params.d_n
@@ -76,13 +77,15 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         plot_basin(&png.temp, &basin, names, &title)?;
     }
     if let Some(s) = &shard {
-        staged.extend(stage_basin_shard(&args.out, s, total, names, &basin, &raw)?);
+        staged
+            .extra
+            .extend(stage_basin_shard(&args.out, s, total, names, &basin, &raw)?);
         eprintln!(
             "shard {}/{}: attractor ids are local until `fullcar merge`",
             s.0.k, s.0.n
         );
     }
-    commit_all(staged)?;
+    staged.commit()?;
     chosen.backend.complete()?;
     println!(
         "{:>3}  {:<15} {:>6}  {:>14}  {:>11}  {:>8}",

@@ -12,7 +12,6 @@ use crate::cli::settings::{
 };
 use crate::ensemble::Status;
 use crate::model::params::{axis_label, Value};
-use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::plot_bifurcation;
 use anyhow::Result;
@@ -88,7 +87,7 @@ pub fn execute(
     };
     let mut failed = 0;
     let mut seen = 0usize;
-    staged[0].write_with(|w| {
+    staged.csv.write_with(|w| {
         let mut writer = ::csv::Writer::from_writer(w);
         csv::bifurcation_header(&mut writer, req.key)?;
         let mut write_err = None;
@@ -118,7 +117,7 @@ pub fn execute(
         writer.flush()?;
         Ok(())
     })?;
-    if let Some(png) = staged.get(1) {
+    if let Some(png) = &staged.plot {
         let p = &req.base;
         let title = format!(
             "bifurcation over {}: f = {} Hz, A = {} m, {} points per value after {} periods",
@@ -126,7 +125,7 @@ pub fn execute(
         );
         plot_bifurcation(&png.temp, &axis_label(req.key), &drawn, &title)?;
     }
-    commit_all(staged)?;
+    staged.commit()?;
     chosen.backend.complete()?;
     if failed > 0 {
         eprintln!(

@@ -12,7 +12,6 @@ use crate::cli::settings::{
 };
 use crate::ensemble::Status;
 use crate::model::params::{axis_label, Value};
-use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, Heatmap};
 use anyhow::{bail, Result};
@@ -58,8 +57,10 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     let map = with_bar(req.total_member_steps(), "chaos-map", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)
     })?;
-    staged[0].write_with(|w| csv::write_chaos_map(w, (x.0, y.0), &map))?;
-    if let Some(png) = staged.get(1) {
+    staged
+        .csv
+        .write_with(|w| csv::write_chaos_map(w, (x.0, y.0), &map))?;
+    if let Some(png) = &staged.plot {
         let panel = Heatmap {
             caption: format!(
                 "{} x {} cells, exponent over {} periods after {}",
@@ -83,8 +84,10 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
             true,
         )?;
     }
-    staged.extend(stage_manifest(&args.out, shard.as_ref(), total)?);
-    commit_all(staged)?;
+    staged
+        .extra
+        .extend(stage_manifest(&args.out, shard.as_ref(), total)?);
+    staged.commit()?;
     chosen.backend.complete()?;
     let chaotic = map.cells.iter().filter(|c| c.is_chaotic()).count();
     let failed = map.cells.iter().filter(|c| c.status != Status::Ok).count();

@@ -9,7 +9,6 @@ use crate::cli::settings::{
 };
 use crate::ensemble::{member_steps, Status};
 use crate::model::params::Value;
-use crate::output::atomic::commit_all;
 use crate::output::csv;
 use crate::output::plot::plot_poincare;
 use anyhow::{bail, Result};
@@ -56,8 +55,10 @@ pub fn execute(
             map.points.len()
         );
     }
-    staged[0].write_with(|w| csv::write_points(w, &map.points))?;
-    if let Some(png) = staged.get(1) {
+    staged
+        .csv
+        .write_with(|w| csv::write_points(w, &map.points))?;
+    if let Some(png) = &staged.plot {
         let p = &req.params;
         let title = format!(
             "Poincare map: f = {} Hz, A = {} m, D_N = {}, {} points after {} periods",
@@ -65,7 +66,7 @@ pub fn execute(
         );
         plot_poincare(&png.temp, &map.points, &title)?;
     }
-    commit_all(staged)?;
+    staged.commit()?;
     eprintln!(
         "wrote {} Poincare points to {}",
         map.points.len(),

@@ -6,7 +6,6 @@ use crate::cli::settings::{
     effective_params, initial_state, require_positive, stage_outputs, step_grid,
 };
 use crate::model::Vehicle;
-use crate::output::atomic::commit_all;
 use crate::output::{csv, plot};
 use anyhow::Result;
 
@@ -31,15 +30,17 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     };
     let staged = stage_outputs(&args.out, args.plot.as_deref())?;
     let traj = request.run()?;
-    staged[0].write_with(|w| csv::write_trajectory(w, &traj.t, &traj.states))?;
-    if let Some(png) = staged.get(1) {
+    staged
+        .csv
+        .write_with(|w| csv::write_trajectory(w, &traj.t, &traj.states))?;
+    if let Some(png) = &staged.plot {
         let title = format!(
             "fullcar simulate: f = {} Hz, A = {} m, D_N = {}",
             params.frequency, params.amplitude, params.d_n
         );
         plot::plot_trajectory(&png.temp, &traj.t, &traj.states, &title)?;
     }
-    commit_all(staged)?;
+    staged.commit()?;
     eprintln!(
         "wrote {} rows ({} steps per period, dt = {:.4e} s) to {}",
         traj.t.len(),

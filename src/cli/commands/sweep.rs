@@ -12,7 +12,7 @@ use crate::cli::settings::{
 };
 use crate::ensemble::Status;
 use crate::model::params::axis_label;
-use crate::output::atomic::{commit_all, Staged};
+use crate::output::atomic::Staged;
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, plot_sweep, Heatmap};
 use anyhow::{bail, Result};
@@ -66,7 +66,7 @@ pub fn execute(
     checkpoint: Option<&CheckpointArgs>,
 ) -> Result<(Vec<SweepRow>, Vec<Jump>)> {
     let mut staged = stage_outputs(out, plot)?;
-    staged.insert(1, Staged::new(&jumps_path(out))?);
+    let jumps_file = Staged::new(&jumps_path(out))?;
     let hint = "use a larger --step or fewer --vary values";
     let rows = (req.member_count() * req.frequencies.len()) as f64;
     guard::check_memory(
@@ -84,12 +84,13 @@ pub fn execute(
     })?;
     let jumps = detect_jumps(&rows);
     let key = req.vary.as_ref().map(|(k, _)| *k);
-    staged[0].write_with(|w| csv::write_sweep(w, key, &rows))?;
-    staged[1].write_with(|w| csv::write_jumps(w, key, &jumps))?;
-    if let Some(png) = staged.get(2) {
+    staged.csv.write_with(|w| csv::write_sweep(w, key, &rows))?;
+    jumps_file.write_with(|w| csv::write_jumps(w, key, &jumps))?;
+    staged.extra.push(jumps_file);
+    if let Some(png) = &staged.plot {
         draw(&png.temp, req, &rows)?;
     }
-    commit_all(staged)?;
+    staged.commit()?;
     chosen.backend.complete()?;
     report(&rows, &jumps, key);
     eprintln!(
