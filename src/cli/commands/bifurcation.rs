@@ -12,6 +12,7 @@ use crate::cli::settings::{
 };
 use crate::ensemble::Status;
 use crate::model::params::{axis_label, Value};
+use crate::output::atomic::Staged;
 use crate::output::csv;
 use crate::output::plot::plot_bifurcation;
 use anyhow::Result;
@@ -57,8 +58,9 @@ pub fn execute(
     out: &Path,
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
+    extra: Vec<Staged>,
 ) -> Result<Settled> {
-    let staged = stage_outputs(out, plot)?;
+    let mut staged = stage_outputs(out, plot)?;
     let chunk = chunk_values(req.points);
     let members = if req.continuation.is_some() {
         1
@@ -125,6 +127,7 @@ pub fn execute(
         );
         plot_bifurcation(&png.temp, &axis_label(req.key), &drawn, &title)?;
     }
+    staged.extra.extend(extra);
     staged.commit()?;
     chosen.backend.complete()?;
     if failed > 0 {
@@ -147,16 +150,9 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         }
         req.values = req.values[range.clone()].to_vec();
     }
-    let manifest = stage_manifest(&args.out, shard.as_ref(), total)?;
-    execute(
-        &req,
-        &args.engine,
-        &args.out,
-        args.plot.as_deref(),
-        Some(&args.checkpoint),
-    )?;
-    if let Some(m) = manifest {
-        m.commit()?;
-    }
-    Ok(())
+    let extra = stage_manifest(&args.out, shard.as_ref(), total)?
+        .into_iter()
+        .collect();
+    let (out, plot) = (&args.out, args.plot.as_deref());
+    execute(&req, &args.engine, out, plot, Some(&args.checkpoint), extra).map(|_| ())
 }

@@ -91,6 +91,7 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         &dir.join("fig2_sweep.csv"),
         Some(&dir.join("fig2_sweep.png")),
         None,
+        Vec::new(),
     )?;
     let _ = writeln!(
         summary,
@@ -148,6 +149,7 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         &dir.join("fig4_bifurcation.csv"),
         Some(&dir.join("fig4_bifurcation.png")),
         None,
+        Vec::new(),
     )?;
     let unsettled = b.unsettled_values();
     let _ = writeln!(

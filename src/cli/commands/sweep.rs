@@ -64,6 +64,7 @@ pub fn execute(
     out: &Path,
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
+    extra: Vec<Staged>,
 ) -> Result<(Vec<SweepRow>, Vec<Jump>)> {
     let mut staged = stage_outputs(out, plot)?;
     let jumps_file = Staged::new(&jumps_path(out))?;
@@ -90,6 +91,7 @@ pub fn execute(
     if let Some(png) = &staged.plot {
         draw(&png.temp, req, &rows)?;
     }
+    staged.extra.extend(extra);
     staged.commit()?;
     chosen.backend.complete()?;
     report(&rows, &jumps, key);
@@ -174,15 +176,7 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
         stage_manifest(&args.out, shard.as_ref(), total)?,
         stage_manifest(&jumps_path(&args.out), shard.as_ref(), total)?,
     ];
-    execute(
-        &req,
-        &args.engine,
-        &args.out,
-        args.plot.as_deref(),
-        Some(&args.checkpoint),
-    )?;
-    for m in manifests.into_iter().flatten() {
-        m.commit()?;
-    }
-    Ok(())
+    let (out, plot) = (&args.out, args.plot.as_deref());
+    let extra = manifests.into_iter().flatten().collect();
+    execute(&req, &args.engine, out, plot, Some(&args.checkpoint), extra).map(|_| ())
 }
