@@ -286,7 +286,7 @@ impl Params {
             .map(|s| {
                 (
                     s.key,
-                    fmt_value(self.get(s.key).unwrap()),
+                    self.get(s.key).unwrap().to_string(),
                     s.unit,
                     s.meaning,
                 )
@@ -300,10 +300,6 @@ impl Params {
         ));
         rows
     }
-}
-
-fn fmt_value(v: f64) -> String {
-    format!("{v}")
 }
 
 #[cfg(test)]
