@@ -110,13 +110,15 @@ fn vmax4(a: vec4<fp>, b: vec4<fp>) -> vec4<fp> {
 // Status of a state at a period end (twin of `Status::of_state`).
 fn status_of(y: State) -> u32 {
     let limit = vec4<fp>(FP_MAX);
-    let finite = all(fabs4(y.qb) <= limit) && all(fabs4(y.qw) <= limit)
+    let qb = fabs4(y.qb);
+    let qw = fabs4(y.qw);
+    let finite = all(qb <= limit) && all(qw <= limit)
         && all(fabs4(y.vb) <= limit) && all(fabs4(y.vw) <= limit);
     if !finite {
         return STATUS_NON_FINITE;
     }
     let bound = vec4<fp>(fp(job.runaway));
-    if any(fabs4(y.qb) > bound) || any(fabs4(y.qw) > bound) {
+    if any(qb > bound) || any(qw > bound) {
         return STATUS_RUNAWAY;
     }
     return STATUS_OK;

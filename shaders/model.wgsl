@@ -32,8 +32,10 @@ fn body_trig(y: State) -> vec4<fp> {
 
 // Suspension forces F (positive pulls body down, wheel up).
 fn suspension_forces(m: Member, trig: vec4<fp>, y: State) -> vec4<fp> {
-    let d = lat(m) * trig.x + lon(m) * trig.z + y.qb.x - y.qw;
-    let d_dot = lat(m) * trig.y * y.vb.y + lon(m) * trig.w * y.vb.z + y.vb.x - y.vw;
+    let la = lat(m);
+    let lo = lon(m);
+    let d = la * trig.x + lo * trig.z + y.qb.x - y.qw;
+    let d_dot = la * trig.y * y.vb.y + lo * trig.w * y.vb.z + y.vb.x - y.vw;
     let damping = select(m.c_comp, m.c_ext, d_dot >= vec4<fp>(0.0));
     return m.ks * signed_pow4(d - m.delta_s, m.ns) + damping * d_dot;
 }
