@@ -30,6 +30,19 @@ pub fn step_grid(common: &CommonArgs, frequency: f64) -> Result<StepGrid> {
     Ok(StepGrid::new(frequency, common.dt_max, common.min_steps)?)
 }
 
+/// The index of a state entry named on the command line by `flag`, or an
+/// error naming it and the nearest valid name.
+pub fn state_entry(flag: &str, name: &str) -> Result<usize> {
+    state_index(name).map_err(|near| {
+        let hint = near
+            .map(|n| format!(" (did you mean `{n}`?)"))
+            .unwrap_or_default();
+        anyhow::anyhow!(
+            "{flag}: unknown state name `{name}`{hint}; names are those of the CSV columns, e.g. z_s, phi_dot"
+        )
+    })
+}
+
 /// A state at rest with the entries named by `--initial NAME=VALUE` set.
 pub fn initial_state(assignments: &[String]) -> Result<State> {
     let mut y = [0.0; STATE_LEN];
@@ -38,12 +51,7 @@ pub fn initial_state(assignments: &[String]) -> Result<State> {
             .split_once('=')
             .with_context(|| format!("--initial `{text}` is not of the form NAME=VALUE"))?;
         let name = name.trim();
-        let index = state_index(name).map_err(|near| {
-            let hint = near
-                .map(|n| format!(" (did you mean `{n}`?)"))
-                .unwrap_or_default();
-            anyhow::anyhow!("--initial: unknown state name `{name}`{hint}; names are those of the CSV columns, e.g. z_s, phi_dot")
-        })?;
+        let index = state_entry("--initial", name)?;
         let v: f64 = value
             .trim()
             .parse()

@@ -8,23 +8,17 @@ use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, engine, initial_state, require_positive, shard_range, stage_outputs,
-    with_checkpoint,
+    state_entry, with_checkpoint,
 };
 use crate::model::params::Value;
-use crate::model::state::{state_index, STATE_NAMES};
+use crate::model::state::STATE_NAMES;
 use crate::output::csv;
 use crate::output::plot::plot_basin;
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 
 fn state_axis(flag: &str, text: &str) -> Result<(usize, crate::analysis::grid::Linspace)> {
     let (name, range) = parse_axis(flag, text)?;
-    let index = state_index(name).map_err(|near| {
-        let hint = near
-            .map(|n| format!(" (did you mean `{n}`?)"))
-            .unwrap_or_default();
-        anyhow!("{flag}: unknown state name `{name}`{hint}")
-    })?;
-    Ok((index, range))
+    Ok((state_entry(flag, name)?, range))
 }
 
 pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
