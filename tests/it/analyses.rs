@@ -65,15 +65,8 @@ fn sweeps_show_hysteresis_where_responses_coexist() {
 
 #[test]
 fn linear_sweeps_show_no_hysteresis() {
-    let linear = Params {
-        n_sf: 1.0,
-        n_sr: 1.0,
-        n_usf: 1.0,
-        n_usr: 1.0,
-        c_sdf: 1000.0,
-        c_sdr: 1000.0,
-        ..Params::default()
-    };
+    let linear = super::common::linear_params();
+    assert_eq!((linear.c_sdf, linear.c_sdr), (linear.c_suf, linear.c_sur));
     let rows = sweep(linear, 2.8, 4.0, 0.05, 30);
     let diff = up_down_difference(&rows);
     assert!(diff < LINEAR_MAX_REL, "largest up/down difference {diff}");

@@ -46,3 +46,17 @@ pub fn rk4_period_ends(p: &Params, grid: &StepGrid, y0: State, periods: u32) -> 
 pub fn max_displacement_diff(a: &State, b: &State) -> f64 {
     (0..7).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
 }
+
+/// The model's linear limit: every spring exponent 1 and one damping
+/// coefficient per axle (extension = compression), other parameters default.
+pub fn linear_params() -> Params {
+    Params {
+        n_sf: 1.0,
+        n_sr: 1.0,
+        n_usf: 1.0,
+        n_usr: 1.0,
+        c_sdf: 1000.0,
+        c_sdr: 1000.0,
+        ..Params::default()
+    }
+}

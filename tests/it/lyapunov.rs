@@ -101,15 +101,9 @@ fn slowest_decay(p: &Params) -> f64 {
 #[test]
 fn linear_damped_exponent_is_the_slowest_decay_rate() {
     let p = Params {
-        n_sf: 1.0,
-        n_sr: 1.0,
-        n_usf: 1.0,
-        n_usr: 1.0,
-        c_sdf: 1000.0,
-        c_sdr: 1000.0,
         amplitude: 0.0,
         frequency: 1.0,
-        ..Params::default()
+        ..super::common::linear_params()
     };
     let expected = slowest_decay(&p);
     assert!(expected < 0.0);

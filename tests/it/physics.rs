@@ -146,17 +146,12 @@ fn measured_frequency(v: &Vehicle, grid: &StepGrid, y0: State, j: usize, periods
 
 #[test]
 fn linear_limit_natural_frequencies_match_eigenvalues() {
-    let p = params_with(&[
-        ("n_sf", 1.0),
-        ("n_sr", 1.0),
-        ("n_usf", 1.0),
-        ("n_usr", 1.0),
-        ("c_sdf", 1000.0),
-        ("c_sdr", 1000.0),
-        ("d_n", 0.0),
-        ("amplitude", 0.0),
-        ("frequency", 1.0),
-    ]);
+    let p = fullcar::model::Params {
+        d_n: 0.0,
+        amplitude: 0.0,
+        frequency: 1.0,
+        ..linear_params()
+    };
     let (m, k) = linear_mass_stiffness(&p);
     let inv_sqrt_m = DMatrix::from_fn(7, 7, |i, j| if i == j { 1.0 / m[i].sqrt() } else { 0.0 });
     let eig = SymmetricEigen::new(&inv_sqrt_m * &k * &inv_sqrt_m);
