@@ -1,10 +1,13 @@
 //! The engines behind [`crate::ensemble::Backend`]: the f64 CPU reference and
 //! the wgpu GPU backend, and the `auto` choice between them.
 
+mod batch;
 pub mod checkpoint;
 pub mod cpu;
 pub mod gpu;
 pub mod lanes;
 pub mod select;
+mod units;
+pub mod vector;
 
-pub use cpu::CpuBackend;
+pub use cpu::{CpuBackend, VectorUnit};

@@ -88,6 +88,35 @@ fn cpu_results_do_not_depend_on_thread_count() {
     assert!(one.status.iter().all(|s| *s == Status::Ok));
 }
 
+/// Every vector unit the processor has computes the same bits (one FMA per
+/// `mul_add` everywhere; the portable build's software FMA is slow, so the
+/// ensemble is small).
+#[test]
+fn cpu_results_do_not_depend_on_the_vector_unit() {
+    use fullcar::backend::VectorUnit;
+    let mut stage = mixed_stage(9, 1, 2);
+    stage.record.lyapunov = true;
+    let run = |unit| {
+        CpuBackend::with_unit(1, unit)
+            .unwrap()
+            .run(&stage, &NoProgress)
+            .unwrap()
+    };
+    let portable = run(VectorUnit::Portable);
+    let mut compared = 0;
+    for unit in [VectorUnit::Avx512, VectorUnit::Avx2] {
+        if unit.available() {
+            assert_eq!(run(unit), portable, "{}", unit.name());
+            compared += 1;
+        }
+    }
+    if cfg!(target_arch = "x86_64") {
+        // Every x86-64 processor of the last decade has AVX2 and FMA.
+        assert!(compared > 0, "no vector unit was compared");
+    }
+    assert!(CpuBackend::with_unit(1, VectorUnit::Portable).is_ok());
+}
+
 #[test]
 fn cpu_failed_members_are_data_not_panics() {
     let clean_stage = mixed_stage(4, 2, 3);

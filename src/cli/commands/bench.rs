@@ -88,7 +88,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let mut rows = vec![row(
         "cpu1",
         "f64",
-        "1 thread".into(),
+        format!("1 thread, {}", cpu1.unit().name()),
         baseline,
         steps,
         wall,
@@ -101,7 +101,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             rows.push(row(
                 "cpu",
                 "f64",
-                format!("{} threads", cpu.threads()),
+                format!("{} threads, {}", cpu.threads(), cpu.unit().name()),
                 m,
                 steps,
                 wall,

@@ -1,0 +1,173 @@
+//! The vector units the CPU engine is compiled for, chosen at run time, and
+//! for each the batch loop and the right-hand side compiled with its
+//! instructions. The right-hand side stays out of line: inlined four times
+//! per step (eight with a Lyapunov shadow) into the batch loop, it made a
+//! function too large for the compiler to vectorise well.
+
+use super::batch::{batch_loop, Batch, BatchResult};
+use super::lanes::{LaneState, Road, VehicleLanes};
+use super::vector::signed_pow_1_25;
+
+/// The vector instructions the batch loop is compiled for. Every unit
+/// rounds alike (one FMA per `mul_add`; the portable build calls the C
+/// library's correctly rounded `fma`, which is slow), so the choice changes
+/// speed only, never a result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VectorUnit {
+    Avx512,
+    Avx2,
+    Portable,
+}
+
+impl VectorUnit {
+    /// The widest unit this processor has.
+    pub fn detect() -> VectorUnit {
+        [VectorUnit::Avx512, VectorUnit::Avx2]
+            .into_iter()
+            .find(|u| u.available())
+            .unwrap_or(VectorUnit::Portable)
+    }
+
+    pub fn available(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let fma = std::is_x86_feature_detected!("fma");
+            match self {
+                VectorUnit::Avx512 => fma && std::is_x86_feature_detected!("avx512f"),
+                VectorUnit::Avx2 => fma && std::is_x86_feature_detected!("avx2"),
+                VectorUnit::Portable => true,
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self == VectorUnit::Portable
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            VectorUnit::Avx512 => "AVX-512",
+            VectorUnit::Avx2 => "AVX2",
+            VectorUnit::Portable => "portable",
+        }
+    }
+}
+
+/// The right-hand side as compiled for one vector unit, and the tire power
+/// law on its own (inlined into the right-hand side, the compiler
+/// vectorised part of it lane by lane).
+pub trait Unit: Sized {
+    fn derivative<const L: usize, const D: bool>(
+        v: &VehicleLanes<L>,
+        road: &Road<L>,
+        y: &LaneState<L>,
+    ) -> LaneState<L>;
+
+    fn signed_pow_1_25(w: &mut [f64]);
+}
+
+/// [`signed_pow_1_25`] of every value, as one loop: the compiler vectorises
+/// it whole, where the same arithmetic written per corner was vectorised
+/// only in part.
+#[inline(always)]
+fn powers(w: &mut [f64]) {
+    for x in w.iter_mut() {
+        *x = signed_pow_1_25(*x);
+    }
+}
+
+/// A unit needing processor features: a private marker type (so its
+/// `derivative` is reached only through its batch function), the
+/// right-hand side and the batch loop compiled with `$features`.
+macro_rules! x86_unit {
+    ($unit:ident, $features:literal, $batch:ident, $kernel:ident, $pow:ident) => {
+        #[cfg(target_arch = "x86_64")]
+        struct $unit;
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        #[inline(never)]
+        fn $kernel<const L: usize, const D: bool>(
+            v: &VehicleLanes<L>,
+            road: &Road<L>,
+            y: &LaneState<L>,
+        ) -> LaneState<L> {
+            v.derivative::<$unit, D>(road, y)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        #[inline(never)]
+        fn $pow(w: &mut [f64]) {
+            powers(w)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        impl Unit for $unit {
+            #[inline(always)]
+            fn derivative<const L: usize, const D: bool>(
+                v: &VehicleLanes<L>,
+                road: &Road<L>,
+                y: &LaneState<L>,
+            ) -> LaneState<L> {
+                // SAFETY: reached only from the batch function below, which
+                // runs only where the processor has these features.
+                unsafe { $kernel::<L, D>(v, road, y) }
+            }
+
+            #[inline(always)]
+            fn signed_pow_1_25(w: &mut [f64]) {
+                // SAFETY: as above.
+                unsafe { $pow(w) }
+            }
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        fn $batch<const L: usize>(batch: Batch) -> BatchResult {
+            batch_loop::<L, $unit>(batch)
+        }
+    };
+}
+
+x86_unit!(
+    Avx512,
+    "avx512f,fma",
+    batch_avx512,
+    derivative_avx512,
+    pow_avx512
+);
+x86_unit!(Avx2, "avx2,fma", batch_avx2, derivative_avx2, pow_avx2);
+
+/// Whatever the compiler's baseline target has.
+struct Portable;
+
+impl Unit for Portable {
+    #[inline(never)]
+    fn derivative<const L: usize, const D: bool>(
+        v: &VehicleLanes<L>,
+        road: &Road<L>,
+        y: &LaneState<L>,
+    ) -> LaneState<L> {
+        v.derivative::<Portable, D>(road, y)
+    }
+
+    #[inline(never)]
+    fn signed_pow_1_25(w: &mut [f64]) {
+        powers(w)
+    }
+}
+
+/// Integrates up to `LANES` members together, compiled for `unit`.
+pub(super) fn integrate_batch<const L: usize>(batch: Batch, unit: VectorUnit) -> BatchResult {
+    #[cfg(target_arch = "x86_64")]
+    match unit {
+        // SAFETY: a `CpuBackend` holds only a unit this processor has
+        // (`VectorUnit::available`, checked in `with_unit`).
+        VectorUnit::Avx512 => return unsafe { batch_avx512::<L>(batch) },
+        // SAFETY: as above.
+        VectorUnit::Avx2 => return unsafe { batch_avx2::<L>(batch) },
+        VectorUnit::Portable => {}
+    }
+    batch_loop::<L, Portable>(batch)
+}
