@@ -12,7 +12,7 @@
 use super::units::Unit;
 use super::vector::{sin_cos_v, unrolled, Mask, V};
 use crate::model::rhs::signed_pow;
-use crate::model::{State, Vehicle, STATE_LEN};
+use crate::model::{State, Vehicle, DOF, STATE_LEN};
 
 /// Members per full batch: eight f64 lanes fill an AVX-512 register (two AVX2
 /// ones). Every function here is generic over the lane count `L`; a batch of
@@ -20,6 +20,19 @@ use crate::model::{State, Vehicle, STATE_LEN};
 /// depend on how members were grouped.
 pub const LANES: usize = 8;
 pub type LaneState<const L: usize> = [V<L>; STATE_LEN];
+/// The second half of a state's derivative; the first half is the state's
+/// own rates.
+pub type Accelerations<const L: usize> = [V<L>; DOF];
+
+/// Component `i` of the derivative at `y`, whose accelerations are `a`.
+#[inline(always)]
+fn slope<const L: usize>(y: &LaneState<L>, a: &Accelerations<L>, i: usize) -> V<L> {
+    if i < DOF {
+        y[DOF + i]
+    } else {
+        a[i - DOF]
+    }
+}
 
 /// A batch's parameter-only constants, lane by lane (padding lanes repeat the
 /// last member). Levers follow `Vehicle`: ±s/2 left/right, −a front, +b rear.
@@ -223,7 +236,7 @@ impl<const L: usize> VehicleLanes<L> {
         &self,
         road: &Road<L>,
         y: &LaneState<L>,
-    ) -> LaneState<L> {
+    ) -> Accelerations<L> {
         let (sin_phi, cos_phi) = sin_cos_v(y[1]);
         let (sin_theta, cos_theta) = sin_cos_v(y[2]);
         let trig = BodyTrig {
@@ -234,18 +247,17 @@ impl<const L: usize> VehicleLanes<L> {
         };
         let f = self.suspension::<D>(&trig, y);
         let tf = self.tires::<U, D>(road, y);
-        let mut dy = [V::ZERO; STATE_LEN];
-        dy[..7].copy_from_slice(&y[7..]);
+        let mut dv = [V::ZERO; DOF];
         let total = f[0] + f[1] + f[2] + f[3];
-        dy[7] = (-total).mul_add(self.inv_m_s, self.minus_g);
-        dy[8] = cos_phi * self.roll_gain * ((f[1] - f[0]) + (f[3] - f[2]));
+        dv[0] = (-total).mul_add(self.inv_m_s, self.minus_g);
+        dv[1] = cos_phi * self.roll_gain * ((f[1] - f[0]) + (f[3] - f[2]));
         let front = f[0] + f[1];
         let rear = f[2] + f[3];
-        dy[9] = cos_theta * front.mul_add(self.pitch_gain_f, -(self.pitch_gain_r * rear));
+        dv[2] = cos_theta * front.mul_add(self.pitch_gain_f, -(self.pitch_gain_r * rear));
         unrolled!(c in [0, 1, 2, 3] {
-            dy[10 + c] = (f[c] - tf[c]).mul_add(self.inv_mu[c], self.minus_g);
+            dv[3 + c] = (f[c] - tf[c]).mul_add(self.inv_mu[c], self.minus_g);
         });
-        dy
+        dv
     }
 
     #[inline(always)]
@@ -257,24 +269,29 @@ impl<const L: usize> VehicleLanes<L> {
     ) {
         let mut inc = [V::ZERO; STATE_LEN];
         let mut tmp = *y;
-        let k = U::derivative::<L, D>(self, &roads[0], y);
+        let a = U::derivative::<L, D>(self, &roads[0], y);
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
-            inc[i] = h.sixth * k[i];
-            tmp[i] = k[i].mul_add(h.half, y[i]);
+            let k = slope(y, &a, i);
+            inc[i] = h.sixth * k;
+            tmp[i] = k.mul_add(h.half, y[i]);
         });
-        let k = U::derivative::<L, D>(self, &roads[1], &tmp);
+        let a = U::derivative::<L, D>(self, &roads[1], &tmp);
+        let mut next = *y;
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
-            inc[i] = k[i].mul_add(h.third, inc[i]);
-            tmp[i] = k[i].mul_add(h.half, y[i]);
+            let k = slope(&tmp, &a, i);
+            inc[i] = k.mul_add(h.third, inc[i]);
+            next[i] = k.mul_add(h.half, y[i]);
         });
-        let k = U::derivative::<L, D>(self, &roads[1], &tmp);
+        let a = U::derivative::<L, D>(self, &roads[1], &next);
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
-            inc[i] = k[i].mul_add(h.third, inc[i]);
-            tmp[i] = k[i].mul_add(h.full, y[i]);
+            let k = slope(&next, &a, i);
+            inc[i] = k.mul_add(h.third, inc[i]);
+            tmp[i] = k.mul_add(h.full, y[i]);
         });
-        let k = U::derivative::<L, D>(self, &roads[2], &tmp);
+        let a = U::derivative::<L, D>(self, &roads[2], &tmp);
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
-            y[i] = y[i] + k[i].mul_add(h.sixth, inc[i]);
+            let k = slope(&tmp, &a, i);
+            y[i] = y[i] + k.mul_add(h.sixth, inc[i]);
         });
     }
 

@@ -5,7 +5,7 @@
 //! function too large for the compiler to vectorise well.
 
 use super::batch::{batch_loop, Batch, BatchResult};
-use super::lanes::{LaneState, Road, VehicleLanes};
+use super::lanes::{Accelerations, LaneState, Road, VehicleLanes};
 use super::vector::signed_pow_1_25;
 
 /// The vector instructions the batch loop is compiled for. Every unit
@@ -61,7 +61,7 @@ pub trait Unit: Sized {
         v: &VehicleLanes<L>,
         road: &Road<L>,
         y: &LaneState<L>,
-    ) -> LaneState<L>;
+    ) -> Accelerations<L>;
 
     fn signed_pow_1_25(w: &mut [f64]);
 }
@@ -91,7 +91,7 @@ macro_rules! x86_unit {
             v: &VehicleLanes<L>,
             road: &Road<L>,
             y: &LaneState<L>,
-        ) -> LaneState<L> {
+        ) -> Accelerations<L> {
             v.derivative::<$unit, D>(road, y)
         }
 
@@ -109,7 +109,7 @@ macro_rules! x86_unit {
                 v: &VehicleLanes<L>,
                 road: &Road<L>,
                 y: &LaneState<L>,
-            ) -> LaneState<L> {
+            ) -> Accelerations<L> {
                 // SAFETY: reached only from the batch function below, which
                 // runs only where the processor has these features.
                 unsafe { $kernel::<L, D>(v, road, y) }
@@ -148,7 +148,7 @@ impl Unit for Portable {
         v: &VehicleLanes<L>,
         road: &Road<L>,
         y: &LaneState<L>,
-    ) -> LaneState<L> {
+    ) -> Accelerations<L> {
         v.derivative::<Portable, D>(road, y)
     }
 
