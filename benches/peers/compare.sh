@@ -10,6 +10,8 @@ cd "$(dirname "$0")"
 MEMBERS=${1:-2000}
 PERIODS=${2:-2}
 FULLCAR=${FULLCAR:-../../target/release/fullcar}
+# Mesa's Vulkan loader complains without one; it changes nothing else.
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
 if [ ! -x "$FULLCAR" ]; then (cd ../.. && cargo build --release --quiet); fi
 json=$(mktemp --suffix .json)
 trap 'rm -f "$json"' EXIT

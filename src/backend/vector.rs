@@ -206,51 +206,78 @@ const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
 /// with plain additions, and leaves that integer in the low mantissa bits.
 const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
-/// Taylor coefficients of sin(r)/r and cos(r) in powers of r².
-const SIN_TAYLOR: [f64; 9] = [
-    1.0,
-    -1.0 / 6.0,
-    1.0 / 120.0,
-    -1.0 / 5040.0,
-    1.0 / 362880.0,
-    -1.0 / 39916800.0,
-    1.0 / 6227020800.0,
-    -1.0 / 1307674368000.0,
-    1.0 / 355687428096000.0,
+/// Minimax coefficients on [−π/4, π/4] (fdlibm's `__kernel_sin` and
+/// `__kernel_cos`): sin r = r + r³·S(r²), cos r = 1 − r²/2 + r⁴·C(r²), within
+/// one ulp of the exact values (measured). Fewer terms than the Taylor
+/// series the f64 shader uses, for the same accuracy.
+const SIN_MINIMAX: [f64; 6] = [
+    -0.16666666666666632,
+    0.00833333333332249,
+    -0.0001984126982985795,
+    2.7557313707070068e-06,
+    -2.5050760253406863e-08,
+    1.58969099521155e-10,
 ];
-const COS_TAYLOR: [f64; 10] = [
-    1.0,
-    -0.5,
-    1.0 / 24.0,
-    -1.0 / 720.0,
-    1.0 / 40320.0,
-    -1.0 / 3628800.0,
-    1.0 / 479001600.0,
-    -1.0 / 87178291200.0,
-    1.0 / 20922789888000.0,
-    -1.0 / 6402373705728000.0,
+const COS_MINIMAX: [f64; 6] = [
+    0.0416666666666666,
+    -0.001388888888887411,
+    2.480158728947673e-05,
+    -2.7557314351390663e-07,
+    2.087572321298175e-09,
+    -1.1359647557788195e-11,
 ];
 
+/// Horner's rule from the highest coefficient, as a flat loop the compiler
+/// unrolls.
+#[inline(always)]
+fn horner<const L: usize>(z: V<L>, coefficients: &[f64]) -> V<L> {
+    let (last, rest) = coefficients.split_last().expect("coefficients");
+    let mut p = V::splat(*last);
+    for c in rest.iter().rev() {
+        p = z.mul_add(p, V::splat(*c));
+    }
+    p
+}
+
 /// (sin x, cos x) in every lane, by Cody–Waite reduction to [−π/4, π/4] and
-/// Taylor series to order 17/18 (truncation below 1e-19); branch-free and
-/// call-free so it vectorises on any x86-64 (no `round`, no float-to-integer
-/// conversion).
+/// minimax polynomials; branch-free and call-free so it vectorises on any
+/// x86-64 (no `round`, no float-to-integer conversion). When every lane is
+/// already within the polynomials' range (a body's roll and pitch, nearly
+/// always) the reduction is skipped: it would leave x unchanged, so the
+/// result is the same bits either way.
 #[inline(always)]
 pub fn sin_cos_v<const L: usize>(x: V<L>) -> (V<L>, V<L>) {
+    let mut reduced = true;
+    for l in 0..L {
+        reduced &= x.0[l].abs() < SMALL_ANGLE;
+    }
+    if reduced {
+        kernel(x)
+    } else {
+        reduce_sin_cos(x)
+    }
+}
+
+/// Below this, rounding x·2/π to the nearest integer gives 0 (π/4 ≈ 0.785).
+const SMALL_ANGLE: f64 = 0.78;
+
+/// sin and cos of r in [−π/4, π/4].
+#[inline(always)]
+fn kernel<const L: usize>(r: V<L>) -> (V<L>, V<L>) {
+    let z = r * r;
+    let s = (r * z).mul_add(horner(z, &SIN_MINIMAX), r);
+    let one_minus_half_z = V::splat(-0.5).mul_add(z, V::splat(1.0));
+    let c = (z * z).mul_add(horner(z, &COS_MINIMAX), one_minus_half_z);
+    (s, c)
+}
+
+/// sin and cos of any finite x: the kernel at x − kπ/2, then the quadrant.
+#[inline(always)]
+fn reduce_sin_cos<const L: usize>(x: V<L>) -> (V<L>, V<L>) {
     let shifted = x * V::splat(std::f64::consts::FRAC_2_PI) + V::splat(ROUND_MAGIC);
     let k = shifted - V::splat(ROUND_MAGIC);
     let r = (-k).mul_add(V::splat(PIO2_LO), (-k).mul_add(V::splat(PIO2_HI), x));
-    let r2 = r * r;
-    // Horner from the highest coefficient, as a flat loop the compiler unrolls.
-    let mut s = V::splat(SIN_TAYLOR[SIN_TAYLOR.len() - 1]);
-    for c in SIN_TAYLOR[..SIN_TAYLOR.len() - 1].iter().rev() {
-        s = r2.mul_add(s, V::splat(*c));
-    }
-    let s = r * s;
-    let mut c = V::splat(COS_TAYLOR[COS_TAYLOR.len() - 1]);
-    for k in COS_TAYLOR[..COS_TAYLOR.len() - 1].iter().rev() {
-        c = r2.mul_add(c, V::splat(*k));
-    }
+    let (s, c) = kernel(r);
     // Quadrant q (the low bits of `shifted`): swap sine and cosine when q is
     // odd, negate the sine in quadrants 2 and 3 and the cosine in 1 and 2.
     let (mut sin, mut cos) = (s, c);
