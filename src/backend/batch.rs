@@ -11,7 +11,7 @@ use super::lanes::{
     lane_of, phases_ahead, set_lane, set_mask, LaneState, StepSizes, VehicleLanes, PHASE_ZERO,
 };
 use super::units::Unit;
-use super::vector::{unrolled, Mask, V};
+use super::vector::{sin_cos_v, unrolled, Mask, V};
 use crate::ensemble::{lyapunov_separation, BackendError, Precision, Record, Schedule, Status};
 use crate::integrate::lyapunov::{perturbed, renormalize, GrowthStats};
 use crate::model::{Params, State, Vehicle, DOF, STATE_LEN};
@@ -95,10 +95,11 @@ pub(super) fn batch_loop<const L: usize, U: Unit>(mut batch: Batch) -> BatchResu
         })
         .collect();
     let sizes = StepSizes::new(&dt);
+    let turn = sin_cos_v(half_step);
     let mut start = (V::splat(PHASE_ZERO.0), V::splat(PHASE_ZERO.1));
     let mut active = m;
     while active > 0 {
-        let [middle, end] = phases_ahead(&lane.k, &half_step);
+        let [middle, end] = phases_ahead(&lane.k, &half_step, &start, &turn);
         let roads = [lanes.road(&start), lanes.road(&middle), lanes.road(&end)];
         start = end;
         lanes.step::<U>(&roads, &sizes, &mut lane.y);

@@ -268,7 +268,7 @@ impl<const L: usize> VehicleLanes<L> {
         y: &mut LaneState<L>,
     ) {
         let mut inc = [V::ZERO; STATE_LEN];
-        let mut tmp = *y;
+        let mut tmp = [V::ZERO; STATE_LEN];
         let a = U::derivative::<L, D>(self, &roads[0], y);
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
             let k = slope(y, &a, i);
@@ -276,7 +276,7 @@ impl<const L: usize> VehicleLanes<L> {
             tmp[i] = k.mul_add(h.half, y[i]);
         });
         let a = U::derivative::<L, D>(self, &roads[1], &tmp);
-        let mut next = *y;
+        let mut next = [V::ZERO; STATE_LEN];
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
             let k = slope(&tmp, &a, i);
             inc[i] = k.mul_add(h.third, inc[i]);
@@ -307,18 +307,28 @@ impl<const L: usize> VehicleLanes<L> {
 }
 
 /// Forcing phases (sin, cos) of each lane at the middle and the end of step
-/// `k` (half-steps 2k+1 and 2k+2 of a period of `π/half_step` half-steps);
-/// the start of a step is the end of the one before, so the caller carries
-/// it rather than computing it again.
+/// `k` (half-steps 2k+1 and 2k+2 of a period of `π/half_step` half-steps).
+/// The start of a step is the end of the one before, so the caller carries
+/// it; the end comes from the step index; the middle is the start turned by
+/// one half-step (`turn`: its sine and cosine), which errs by an ulp or two
+/// and never accumulates, as each step starts from a phase computed from
+/// its index.
 #[inline(always)]
-pub fn phases_ahead<const L: usize>(k: &[u32; L], half_step: &V<L>) -> [(V<L>, V<L>); 2] {
+pub fn phases_ahead<const L: usize>(
+    k: &[u32; L],
+    half_step: &V<L>,
+    start: &(V<L>, V<L>),
+    turn: &(V<L>, V<L>),
+) -> [(V<L>, V<L>); 2] {
     let mut twice_k = V::ZERO;
     for l in 0..L {
         twice_k.0[l] = 2.0 * k[l] as f64;
     }
-    let middle = (twice_k + V::splat(1.0)) * *half_step;
+    let (s, c) = *start;
+    let (sd, cd) = *turn;
+    let middle = (s.mul_add(cd, c * sd), c.mul_add(cd, -(s * sd)));
     let end = (twice_k + V::splat(2.0)) * *half_step;
-    [sin_cos_v(middle), sin_cos_v(end)]
+    [middle, sin_cos_v(end)]
 }
 
 /// The forcing phase at the start of every period: (sin 0, cos 0).
