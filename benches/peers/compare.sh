@@ -2,7 +2,9 @@
 # Runs fullcar and each available peer on the same ensemble (the members of
 # `fullcar bench`: same parameters, step grid and periods) and prints the
 # ratios. Every peer first checks itself against tests/data's reference
-# trajectory. Peers whose Python packages are missing are skipped with a notice.
+# trajectory. Peers whose Python packages are missing are skipped with a notice
+# (the CuPy peer needs an NVIDIA GPU; `python3 cupy_peer.py --host-check` checks
+# its kernel source on the CPU). The CuPy ratio is against its f32 kernel.
 #
 #   benches/peers/compare.sh [MEMBERS] [PERIODS]      (default 2000 2)
 set -euo pipefail
@@ -22,10 +24,11 @@ rate() { python3 -c "import json,sys; r=[x for x in json.load(open('$json')) if 
 cpu=$(rate cpu)
 gpu=$(rate gpu)
 
-declare -A module=([numba]=numba [numpy]=numpy [scipy]=scipy [jax]=jax)
-for peer in numba numpy scipy jax; do
+declare -A module=([numba]=numba [numpy]=numpy [scipy]=scipy [jax]=jax [cupy]=cupy)
+declare -A package=([numba]=numba [numpy]=numpy [scipy]=scipy [jax]=jax [cupy]=cupy-cuda12x)
+for peer in numba numpy scipy jax cupy; do
   if ! python3 -c "import ${module[$peer]}" 2>/dev/null; then
-    echo "notice: skipping $peer peer (pip install ${module[$peer]})"
+    echo "notice: skipping $peer peer (pip install ${package[$peer]})"
     continue
   fi
   echo "== $peer"
@@ -41,4 +44,3 @@ if gpu:
 print(line)
 PY
 done
-echo "notice: the CuPy (hand-written CUDA kernel) peer is not written yet; see issue 6"

@@ -20,8 +20,10 @@ pub struct CpuBackend {
 
 impl CpuBackend {
     /// A backend on `threads` threads (0: one per core).
+    /// Uses the widest vector unit, or the one `FULLCAR_CPU_UNIT` names.
     pub fn new(threads: usize) -> Result<CpuBackend, BackendError> {
-        CpuBackend::with_unit(threads, VectorUnit::detect())
+        let unit = VectorUnit::from_env().map_err(BackendError::Unsupported)?;
+        CpuBackend::with_unit(threads, unit)
     }
 
     /// A backend restricted to the vector unit `unit` (for comparisons).

@@ -204,6 +204,27 @@ fn bad_input_is_refused_with_a_message_and_no_file() {
 }
 
 #[test]
+fn an_unknown_cpu_vector_unit_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep.csv");
+    let o = out.to_str().unwrap();
+    let args = ["sweep", "--from", "1", "--to", "1.2", "--step", "0.1"];
+    let output = fullcar()
+        .env("FULLCAR_CPU_UNIT", "avx1024")
+        .args(args)
+        .args(["--backend", "cpu", "--out", o])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("FULLCAR_CPU_UNIT") && stderr.contains("avx1024"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
 fn a_failed_run_does_not_replace_an_existing_output() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("keep.csv");
