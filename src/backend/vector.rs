@@ -1,9 +1,11 @@
 //! Lane vectors for the CPU engine: `L` f64 values that every operation
 //! treats alike, written as plain fixed-length loops so the compiler emits
-//! one vector instruction per operation (and one FMA per `mul_add`). Nothing
-//! here branches on a value or loads through a selected address: choices are
-//! bit masks, so each lane's arithmetic is the same whatever the others hold,
-//! and a batch of one lane computes exactly what a lane of eight does.
+//! one vector instruction per operation (and one FMA per `mul_add`), and the
+//! elementary functions the engine needs on them (sine and cosine, |w|^1.25).
+//! Nothing here loads through a selected address and choices are bit masks,
+//! so each lane's arithmetic is the same whatever the others hold, and a
+//! batch of one lane computes exactly what a lane of eight does (the one
+//! branch, skipping the sine's range reduction, leaves the bits unchanged).
 
 // Lane loops index several arrays by the same lane; iterator chains would
 // hide that and have, in this code, kept the compiler from vectorising.

@@ -191,21 +191,19 @@ fn malformed_stages_are_refused() {
 /// by member (11 members: one full batch of 8 and a partial one).
 const BATCH_VS_SCALAR_TOL: f64 = 1e-9;
 
-#[test]
-fn cpu_batches_match_the_scalar_integrator() {
+/// Runs `stage` on the CPU backend and compares every member's period ends
+/// with the scalar reference RK4.
+fn check_batches_against_scalar(stage: &Stage) {
     use super::common::rk4_period_ends;
     use fullcar::integrate::StepGrid;
-    let stage = mixed_stage(11, 0, 10);
-    let r = CpuBackend::new(0)
-        .unwrap()
-        .run(&stage, &NoProgress)
-        .unwrap();
+    let r = CpuBackend::new(0).unwrap().run(stage, &NoProgress).unwrap();
     let Initial::Given(initial) = &stage.initial else {
         unreachable!()
     };
+    let recorded = stage.schedule.recorded as usize;
     for (m, p) in stage.params.iter().enumerate() {
         let grid = StepGrid::new(p.frequency, 1e-3, 100).unwrap();
-        let ends = rk4_period_ends(p, &grid, initial[m], 10);
+        let ends = rk4_period_ends(p, &grid, initial[m], recorded as u32);
         for (j, point) in r.points(m).iter().enumerate() {
             let diff = super::common::max_displacement_diff(point, &ends[j + 1]);
             assert!(
@@ -213,8 +211,41 @@ fn cpu_batches_match_the_scalar_integrator() {
                 "member {m}, period {j}: {diff:e}"
             );
         }
-        assert_eq!(r.final_state[m], r.points(m)[9]);
+        assert_eq!(r.final_state[m], r.points(m)[recorded - 1]);
     }
+}
+
+#[test]
+fn cpu_batches_match_the_scalar_integrator() {
+    check_batches_against_scalar(&mixed_stage(11, 0, 10));
+}
+
+/// The lane engine's other paths: general exponents (`powf` lane by lane)
+/// and tires that cannot pull, in a full batch and a single member.
+#[test]
+fn cpu_batches_match_the_scalar_integrator_off_the_defaults() {
+    use fullcar::model::TireContact;
+    let mut stage = mixed_stage(9, 0, 6);
+    for (m, p) in stage.params.iter_mut().enumerate() {
+        p.n_sf = 1.2 + 0.05 * m as f64;
+        p.n_usr = 1.3;
+        p.tire_contact = TireContact::Unilateral;
+        p.amplitude = 0.12;
+    }
+    check_batches_against_scalar(&stage);
+    let mut lifted = mixed_stage(9, 0, 6);
+    for p in lifted.params.iter_mut() {
+        p.tire_contact = TireContact::Unilateral;
+        p.amplitude = 0.12;
+    }
+    check_batches_against_scalar(&lifted);
+    // The clamp was exercised: some wheel left the road.
+    let mut bilateral = lifted.clone();
+    for p in bilateral.params.iter_mut() {
+        p.tire_contact = TireContact::Bilateral;
+    }
+    let run = |s: &Stage| CpuBackend::new(0).unwrap().run(s, &NoProgress).unwrap();
+    assert_ne!(run(&lifted).final_state, run(&bilateral).final_state);
 }
 
 #[test]
