@@ -273,3 +273,39 @@ fn a_members_result_does_not_depend_on_its_batch() {
         assert_eq!(r.max_abs[0], all.max_abs[m], "member {m}");
     }
 }
+
+/// A left–right symmetric car on a symmetric road (β = 0) stays exactly
+/// symmetric on the CPU backend: the left and right corners go through the
+/// same arithmetic, so no rounding seeds a roll motion the physics does not
+/// have (users studying symmetry-breaking bifurcations perturb the roll
+/// themselves).
+#[test]
+fn cpu_keeps_a_symmetric_car_exactly_symmetric() {
+    let mut stage = mixed_stage(9, 0, 8);
+    for p in stage.params.iter_mut() {
+        p.beta = 0.0;
+    }
+    stage.initial = Initial::Given(
+        (0..9)
+            .map(|m| {
+                let mut y = [0.0; 14];
+                y[0] = 0.003 * m as f64;
+                y[2] = 0.002;
+                (y[3], y[4]) = (0.001, 0.001);
+                y
+            })
+            .collect(),
+    );
+    let r = CpuBackend::new(0)
+        .unwrap()
+        .run(&stage, &NoProgress)
+        .unwrap();
+    for m in 0..9 {
+        for y in r.points(m) {
+            assert_eq!((y[1], y[8]), (0.0, 0.0), "member {m} rolls");
+            assert_eq!((y[3], y[10]), (y[4], y[11]), "member {m}, front");
+            assert_eq!((y[5], y[12]), (y[6], y[13]), "member {m}, rear");
+        }
+        assert!(r.points(m)[7][0] != 0.0, "the car must move");
+    }
+}
