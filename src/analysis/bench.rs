@@ -98,3 +98,101 @@ pub fn time_backend(
     backend.run(&stage, &NoProgress)?;
     Ok((member_steps(&stage), started.elapsed().as_secs_f64()))
 }
+
+/// Where the GPU rows overtake the all-threads CPU rows, from the sizes
+/// measured for both.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Crossover {
+    /// The GPU was faster from `gpu_from` members on, slower at `cpu_until`.
+    Between {
+        cpu_until: usize,
+        gpu_from: usize,
+    },
+    GpuEverywhere {
+        smallest: usize,
+    },
+    CpuEverywhere {
+        largest: usize,
+    },
+    /// The GPU was faster at some size and slower at a larger one.
+    Mixed,
+}
+
+/// The crossover of the `cpu` and `gpu` rows, or `None` without sizes
+/// measured on both.
+pub fn crossover(rows: &[BenchRow]) -> Option<Crossover> {
+    let rate = |backend: &str, m: usize| {
+        rows.iter()
+            .find(|r| r.backend == backend && r.members == m)
+            .map(|r| r.member_steps_per_s)
+    };
+    let mut sizes: Vec<usize> = rows.iter().map(|r| r.members).collect();
+    sizes.sort_unstable();
+    sizes.dedup();
+    let gpu_wins: Vec<(usize, bool)> = sizes
+        .into_iter()
+        .filter_map(|m| Some((m, rate("gpu", m)? > rate("cpu", m)?)))
+        .collect();
+    let (first, last) = (gpu_wins.first()?, gpu_wins.last()?);
+    let flips = gpu_wins.windows(2).filter(|w| w[0].1 != w[1].1).count();
+    Some(match (flips, first.1) {
+        (0, true) => Crossover::GpuEverywhere { smallest: first.0 },
+        (0, false) => Crossover::CpuEverywhere { largest: last.0 },
+        (1, false) => {
+            let at = gpu_wins.iter().position(|w| w.1).expect("one flip");
+            Crossover::Between {
+                cpu_until: gpu_wins[at - 1].0,
+                gpu_from: gpu_wins[at].0,
+            }
+        }
+        _ => Crossover::Mixed,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(backend: &str, members: usize, rate: f64) -> BenchRow {
+        BenchRow {
+            backend: backend.into(),
+            precision: "f64".into(),
+            device: String::new(),
+            members,
+            steps: 1,
+            wall_s: 1.0,
+            member_steps_per_s: rate,
+            speedup_vs_cpu1: 1.0,
+            peak_fraction: None,
+        }
+    }
+
+    #[test]
+    fn crossover_is_read_from_the_sizes_measured_on_both() {
+        let mut rows = vec![row("cpu1", 1000, 5.0)];
+        for (m, cpu, gpu) in [(1000, 4.0, 1.0), (16000, 4.0, 3.0), (65536, 4.0, 9.0)] {
+            rows.push(row("cpu", m, cpu));
+            rows.push(row("gpu", m, gpu));
+        }
+        let between = Crossover::Between {
+            cpu_until: 16000,
+            gpu_from: 65536,
+        };
+        assert_eq!(crossover(&rows), Some(between));
+        rows.retain(|r| r.members != 65536);
+        assert_eq!(
+            crossover(&rows),
+            Some(Crossover::CpuEverywhere { largest: 16000 })
+        );
+        rows.push(row("gpu", 500, 9.0));
+        assert_eq!(crossover(&rows[..2]), None);
+        // rows: cpu1, cpu 1000, gpu 1000, cpu 16000, gpu 16000, gpu 500
+        for (i, rate) in [(1, 0.5), (2, 8.0), (3, 0.5), (4, 8.0)] {
+            rows[i].member_steps_per_s = rate;
+        }
+        assert_eq!(
+            crossover(&rows),
+            Some(Crossover::GpuEverywhere { smallest: 1000 })
+        );
+    }
+}

@@ -690,3 +690,64 @@ fn a_checkpoint_of_another_run_is_refused() {
         "{stderr}"
     );
 }
+
+/// `fullcar bench`: a row per engine and size with the fields issue 6 names,
+/// member-steps matching the ensemble, and the GPU/CPU crossover line when a
+/// GPU ran.
+#[test]
+fn bench_writes_its_rows_and_the_crossover() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    let out = fullcar()
+        .args(["bench", "--members", "16,64", "--periods", "1", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let fields = [
+        "backend",
+        "precision",
+        "device",
+        "members",
+        "steps",
+        "wall_s",
+        "member_steps_per_s",
+        "speedup_vs_cpu1",
+        "peak_fraction",
+    ];
+    for r in &rows {
+        for f in fields {
+            assert!(r.get(f).is_some(), "row lacks {f}: {r}");
+        }
+        let (steps, wall) = (r["steps"].as_f64().unwrap(), r["wall_s"].as_f64().unwrap());
+        let rate = r["member_steps_per_s"].as_f64().unwrap();
+        assert!(steps > 0.0 && wall > 0.0, "{r}");
+        assert!((rate - steps / wall).abs() <= 1e-9 * rate, "{r}");
+    }
+    let of = |backend: &'static str| rows.iter().filter(move |r| r["backend"] == backend);
+    assert_eq!(of("cpu1").count(), 1);
+    assert_eq!(of("cpu1").next().unwrap()["speedup_vs_cpu1"], 1.0);
+    assert_eq!(of("cpu").count(), 2);
+    // 16 members at 2-6 Hz on the 1e-3 s grid: 167-500 steps each, one period.
+    let cpu16 = of("cpu").find(|r| r["members"] == 16).unwrap();
+    let steps16 = cpu16["steps"].as_u64().unwrap();
+    assert!((16 * 167..=16 * 500).contains(&steps16), "{cpu16}");
+    for r in of("cpu") {
+        // The peak is estimated from /proc/cpuinfo, so on Linux only.
+        let peak = r["peak_fraction"].as_f64();
+        assert_eq!(peak.is_some(), cfg!(target_os = "linux"), "{r}");
+        assert!(peak.is_none_or(|p| p > 0.0 && p < 1.0), "{r}");
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    if super::gpu_common::require_gpu() {
+        assert_eq!(of("gpu").count(), 2, "{stdout}");
+        assert!(of("gpu").all(|r| r["peak_fraction"].is_null()));
+        assert!(stdout.contains("--backend auto uses"), "{stdout}");
+    }
+}

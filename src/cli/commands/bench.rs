@@ -1,7 +1,10 @@
 //! `fullcar bench`: a table (and JSON) of the same ensemble timed on each engine.
 
-use crate::analysis::bench::{cpu_peak_flops, time_backend, BenchRow, FLOPS_PER_RK4_STEP};
+use crate::analysis::bench::{
+    cpu_peak_flops, crossover, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
+};
 use crate::backend::gpu::{GpuBackend, GpuOptions};
+use crate::backend::select::AUTO_GPU_MIN_MEMBERS;
 use crate::backend::CpuBackend;
 use crate::cli::args::{BenchArgs, BenchBackendArg};
 use crate::cli::settings::{precision, require_extension, require_positive};
@@ -40,6 +43,25 @@ fn print_rows(rows: &[BenchRow]) {
                 .map_or("-".into(), |p| format!("{:.1}%", 100.0 * p))
         );
     }
+}
+
+/// Says where the GPU overtook the CPU, next to the size `auto` uses.
+fn print_crossover(rows: &[BenchRow]) {
+    let said = match crossover(rows) {
+        None => return,
+        Some(Crossover::Between {
+            cpu_until,
+            gpu_from,
+        }) => format!("the gpu overtakes the cpu between {cpu_until} and {gpu_from} members"),
+        Some(Crossover::GpuEverywhere { smallest }) => {
+            format!("the gpu is faster from the smallest size measured ({smallest} members)")
+        }
+        Some(Crossover::CpuEverywhere { largest }) => {
+            format!("the cpu is faster up to the largest size measured ({largest} members)")
+        }
+        Some(Crossover::Mixed) => "the gpu and cpu trade places more than once".into(),
+    };
+    println!("{said}; --backend auto uses a hardware gpu from {AUTO_GPU_MIN_MEMBERS} members");
 }
 
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -135,6 +157,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
     }
     print_rows(&rows);
+    print_crossover(&rows);
     if let Some(staged) = json {
         staged.write_with(|w| Ok(serde_json::to_writer_pretty(w, &rows)?))?;
         staged.commit()?;
