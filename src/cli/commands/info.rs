@@ -2,12 +2,17 @@
 
 use crate::backend::gpu::discover;
 use crate::backend::select::AUTO_GPU_MIN_MEMBERS;
+use crate::backend::VectorUnit;
 use anyhow::Result;
 
 pub fn run() -> Result<()> {
     let adapters = discover();
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    println!("cpu: f64 reference, {threads} threads");
+    let unit = VectorUnit::from_env().map_err(anyhow::Error::msg)?;
+    println!(
+        "cpu: f64 reference, {threads} threads, {} vector unit",
+        unit.name()
+    );
     if adapters.is_empty() {
         println!("no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers)");
     }
