@@ -197,13 +197,10 @@ impl Backend for Checkpointed {
         progress: &dyn Progress,
     ) -> Result<EnsembleResult, BackendError> {
         stage.check()?;
-        let initial: Vec<State> = match &stage.initial {
-            Initial::Given(s) => s.clone(),
-            Initial::Continue => self.previous.clone().ok_or(BackendError::NoPrevious {
-                had: 0,
-                want: stage.len(),
-            })?,
-        };
+        let initial = stage
+            .initial
+            .states(self.previous.as_deref(), stage.len())?
+            .to_vec();
         if self.saved.stages.len() <= self.stage {
             self.saved.stages.push(Vec::new());
         }

@@ -7,7 +7,7 @@ use super::batch::Batch;
 use super::lanes::LANES;
 use super::units::integrate_batch;
 pub use super::units::VectorUnit;
-use crate::ensemble::{Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage};
+use crate::ensemble::{Backend, BackendError, EnsembleResult, Precision, Progress, Stage};
 use crate::model::State;
 use rayon::prelude::*;
 
@@ -70,18 +70,7 @@ impl Backend for CpuBackend {
     ) -> Result<EnsembleResult, BackendError> {
         stage.check()?;
         let n = stage.len();
-        let initial: &[State] = match &stage.initial {
-            Initial::Given(states) => states,
-            Initial::Continue => match &self.previous {
-                Some(prev) if prev.len() == n => prev,
-                prev => {
-                    return Err(BackendError::NoPrevious {
-                        had: prev.as_ref().map_or(0, Vec::len),
-                        want: n,
-                    })
-                }
-            },
-        };
+        let initial = stage.initial.states(self.previous.as_deref(), n)?;
         let ppm = if stage.record.poincare {
             stage.schedule.recorded as usize
         } else {

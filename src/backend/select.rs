@@ -140,12 +140,10 @@ impl Backend for WithFallback {
                     let cpu = CpuBackend::new(self.threads)?;
                     self.cpu = Some(cpu);
                     if stage.initial == Initial::Continue {
-                        let states = self.last.take().ok_or(BackendError::NoPrevious {
-                            had: 0,
-                            want: stage.len(),
-                        })?;
+                        let last = self.last.take();
+                        let states = stage.initial.states(last.as_deref(), stage.len())?;
                         let restart = Stage {
-                            initial: Initial::Given(states),
+                            initial: Initial::Given(states.to_vec()),
                             ..stage.clone()
                         };
                         return self.cpu.as_mut().unwrap().run(&restart, progress);

@@ -20,6 +20,25 @@ pub enum Initial {
     Continue,
 }
 
+impl Initial {
+    /// The states a stage of `members` members starts from: the given ones,
+    /// or `previous` (the last stage's final states) if it has one per member.
+    pub fn states<'a>(
+        &'a self,
+        previous: Option<&'a [State]>,
+        members: usize,
+    ) -> Result<&'a [State], BackendError> {
+        match (self, previous) {
+            (Initial::Given(states), _) => Ok(states),
+            (Initial::Continue, Some(prev)) if prev.len() == members => Ok(prev),
+            (Initial::Continue, prev) => Err(BackendError::NoPrevious {
+                had: prev.map_or(0, <[State]>::len),
+                want: members,
+            }),
+        }
+    }
+}
+
 /// One stage of work: members, where they start, and how long they run.
 #[derive(Debug, Clone)]
 pub struct Stage {

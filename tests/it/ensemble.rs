@@ -309,3 +309,19 @@ fn cpu_keeps_a_symmetric_car_exactly_symmetric() {
         assert!(r.points(m)[7][0] != 0.0, "the car must move");
     }
 }
+
+/// Every backend resolves a stage's initial states through `Initial::states`:
+/// a continuation needs the previous stage to have had as many members.
+#[test]
+fn a_continuation_needs_one_previous_state_per_member() {
+    let prev = vec![[0.5; 14]; 3];
+    let given = Initial::Given(vec![[1.0; 14]; 2]);
+    assert_eq!(given.states(Some(&prev), 2).unwrap(), &[[1.0; 14]; 2][..]);
+    assert_eq!(Initial::Continue.states(Some(&prev), 3).unwrap(), &prev[..]);
+    for (previous, had) in [(Some(&prev[..]), 3), (None, 0)] {
+        match Initial::Continue.states(previous, 4) {
+            Err(BackendError::NoPrevious { had: h, want: 4 }) => assert_eq!(h, had),
+            other => panic!("{other:?}"),
+        }
+    }
+}
