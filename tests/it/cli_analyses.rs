@@ -9,6 +9,22 @@ fn fullcar() -> Command {
     Command::cargo_bin("fullcar").unwrap()
 }
 
+/// Runs each case expecting a refusal without a panic whose message holds
+/// every needle, and that nothing was written to `dir`.
+fn check_refused(dir: &Path, cases: &[(Vec<&str>, &[&str])]) {
+    for (args, needles) in cases {
+        let out = fullcar().args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        for n in needles.iter() {
+            assert!(stderr.contains(n), "{args:?}: `{n}` not in {stderr}");
+        }
+        let written = std::fs::read_dir(dir).unwrap().count();
+        assert_eq!(written, 0, "{args:?} wrote a file");
+    }
+}
+
 fn ok(args: &[&str]) -> String {
     let out = fullcar().args(args).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr).to_string();
@@ -286,20 +302,7 @@ fn bad_analysis_flags_are_refused() {
             &["frequency"],
         ),
     ];
-    for (args, needles) in cases {
-        let o = fullcar().args(&args).output().unwrap();
-        let stderr = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success(), "{args:?} succeeded");
-        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
-        for n in needles {
-            assert!(stderr.contains(n), "{args:?}: `{n}` not in {stderr}");
-        }
-        assert_eq!(
-            std::fs::read_dir(dir.path()).unwrap().count(),
-            0,
-            "{args:?} wrote a file"
-        );
-    }
+    check_refused(dir.path(), &cases);
 }
 
 #[test]
@@ -406,20 +409,7 @@ fn bad_grids_are_refused() {
             &["both"],
         ),
     ];
-    for (args, needles) in cases {
-        let out = fullcar().args(&args).output().unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{args:?} succeeded");
-        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
-        for n in needles {
-            assert!(stderr.contains(n), "{args:?}: `{n}` not in {stderr}");
-        }
-        assert_eq!(
-            std::fs::read_dir(dir.path()).unwrap().count(),
-            0,
-            "{args:?} wrote a file"
-        );
-    }
+    check_refused(dir.path(), &cases);
 }
 
 /// Runs `args` whole and in `n` shards; the merged shards equal the whole run
