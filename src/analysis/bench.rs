@@ -1,7 +1,9 @@
 //! `fullcar bench`: the same ensemble on each engine, timed side by side, with
 //! throughput, speed-up over one CPU thread and the share of the machine's
-//! estimated f64 peak.
+//! f64 peak (estimated and measured, the larger taken).
 
+use crate::backend::peak::measured_peak_flops;
+use crate::backend::VectorUnit;
 use crate::ensemble::{
     member_steps, Backend, BackendError, Initial, NoProgress, Record, Schedule, Stage,
 };
@@ -86,17 +88,56 @@ pub fn cpu_peak_flops() -> Option<(f64, String)> {
     Some((peak, how))
 }
 
-/// Runs one stage on `backend` once after a warm-up on a small copy, timed.
+/// The f64 peak that `fullcar bench` takes shares of, with how it was found:
+/// the larger of the estimate from /proc/cpuinfo and the FMA rate measured
+/// on every thread with `unit` (a nominal clock can be well below the one
+/// the cores hold under load, and the larger peak never flatters a share).
+pub fn machine_peak(unit: VectorUnit) -> Option<(f64, String)> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let measured = measured_peak_flops(unit, threads);
+    let estimate = cpu_peak_flops();
+    let said = |p: f64| format!("{:.1} GFLOP/s", p / 1e9);
+    let fma = |m: f64| format!("{} measured (FMA chains on {threads} threads)", said(m));
+    match (measured, estimate) {
+        (Some(m), Some((e, how))) => {
+            let both = format!("{}; estimate {} ({how})", fma(m), said(e));
+            Some((m.max(e), both))
+        }
+        (Some(m), None) => Some((m, fma(m))),
+        (None, Some((e, how))) => Some((e, format!("estimate {} ({how})", said(e)))),
+        (None, None) => None,
+    }
+}
+
+/// Times one stage on `backend` `repeat` times after a warm-up on a small
+/// copy; returns its member-steps and the median wall time (one slow run on
+/// a shared machine then moves no figure).
 pub fn time_backend(
     backend: &mut dyn Backend,
     members: usize,
     periods: u32,
+    repeat: usize,
 ) -> Result<(u64, f64), BackendError> {
     backend.run(&bench_stage(members.min(256), 1), &NoProgress)?;
     let stage = bench_stage(members, periods);
-    let started = Instant::now();
-    backend.run(&stage, &NoProgress)?;
-    Ok((member_steps(&stage), started.elapsed().as_secs_f64()))
+    let mut walls = Vec::with_capacity(repeat.max(1));
+    for _ in 0..repeat.max(1) {
+        let started = Instant::now();
+        backend.run(&stage, &NoProgress)?;
+        walls.push(started.elapsed().as_secs_f64());
+    }
+    Ok((member_steps(&stage), median(&mut walls)))
+}
+
+/// The middle value (the mean of the two middle ones for an even count).
+pub fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
 }
 
 /// Where the GPU rows overtake the all-threads CPU rows, from the sizes
@@ -165,6 +206,13 @@ mod tests {
             speedup_vs_cpu1: 1.0,
             peak_fraction: None,
         }
+    }
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&mut [7.0]), 7.0);
     }
 
     #[test]

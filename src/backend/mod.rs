@@ -6,6 +6,7 @@ pub mod checkpoint;
 pub mod cpu;
 pub mod gpu;
 pub mod lanes;
+pub mod peak;
 pub mod select;
 mod units;
 pub mod vector;

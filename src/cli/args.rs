@@ -109,6 +109,9 @@ pub struct BenchArgs {
     /// CPU threads for the multi-threaded run (0: one per core)
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Timed runs per row; each row reports the median run
+    #[arg(long, default_value_t = 3)]
+    pub repeat: u32,
     /// Also write the rows as JSON
     #[arg(long, value_name = "FILE.json")]
     pub json: Option<PathBuf>,

@@ -681,6 +681,20 @@ fn a_checkpoint_of_another_run_is_refused() {
     );
 }
 
+/// `fullcar bench` refuses sizes, periods and repeat counts it cannot time.
+#[test]
+fn bench_refuses_what_it_cannot_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("b.json");
+    let json = json.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (vec!["bench", "--repeat", "0", "--json", json], &["--repeat = 0"]),
+        (vec!["bench", "--periods", "0", "--json", json], &["--periods = 0"]),
+        (vec!["bench", "--members", "16,0", "--json", json], &["--members"]),
+    ];
+    check_refused(dir.path(), &cases);
+}
+
 /// `fullcar bench`: a row per engine and size with the fields issue 6 names,
 /// member-steps matching the ensemble, and the GPU/CPU crossover line when a
 /// GPU ran.
@@ -729,10 +743,16 @@ fn bench_writes_its_rows_and_the_crossover() {
     let steps16 = cpu16["steps"].as_u64().unwrap();
     assert!((16 * 167..=16 * 500).contains(&steps16), "{cpu16}");
     for r in of("cpu") {
-        // The peak is estimated from /proc/cpuinfo, so on Linux only.
+        // The peak is estimated from /proc/cpuinfo (Linux) and measured with
+        // FMA chains (x86-64); CI runs on Linux.
         let peak = r["peak_fraction"].as_f64();
         assert_eq!(peak.is_some(), cfg!(target_os = "linux"), "{r}");
         assert!(peak.is_none_or(|p| p > 0.0 && p < 1.0), "{r}");
+    }
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        assert!(stderr.contains("measured (FMA chains on"), "{stderr}");
+        assert!(stderr.contains("estimate"), "{stderr}");
     }
     let stdout = String::from_utf8_lossy(&out.stdout);
     if super::gpu_common::require_gpu() {

@@ -1,7 +1,7 @@
 //! `fullcar bench`: a table (and JSON) of the same ensemble timed on each engine.
 
 use crate::analysis::bench::{
-    cpu_peak_flops, crossover, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
+    crossover, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
 };
 use crate::backend::gpu::{GpuBackend, GpuOptions};
 use crate::backend::select::AUTO_GPU_MIN_MEMBERS;
@@ -64,8 +64,35 @@ fn print_crossover(rows: &[BenchRow]) {
     println!("{said}; --backend auto uses a hardware gpu from {AUTO_GPU_MIN_MEMBERS} members");
 }
 
+/// One row, its share of the peak filled in later (the peak is measured
+/// again after the timed runs).
+fn row(backend: &str, prec: &str, device: String, members: usize, timing: (u64, f64)) -> BenchRow {
+    let (steps, wall) = timing;
+    BenchRow {
+        backend: backend.into(),
+        precision: prec.into(),
+        device,
+        members,
+        steps,
+        wall_s: wall,
+        member_steps_per_s: steps as f64 / wall,
+        speedup_vs_cpu1: f64::NAN,
+        peak_fraction: None,
+    }
+}
+
+/// The larger of two peak readings (a disturbed measurement only reads low,
+/// and a low peak would flatter every share).
+fn larger(a: Option<(f64, String)>, b: Option<(f64, String)>) -> Option<(f64, String)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(if b.0 > a.0 { b } else { a }),
+        (a, b) => a.or(b),
+    }
+}
+
 pub fn run(args: &BenchArgs) -> Result<()> {
     require_positive("--periods", args.periods)?;
+    require_positive("--repeat", args.repeat)?;
     if args.members.is_empty() || args.members.contains(&0) {
         bail!("--members must list ensemble sizes of at least 1, e.g. --members 1000,16000");
     }
@@ -76,59 +103,19 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
         None => None,
     };
-    let peak = cpu_peak_flops();
-    if let Some((p, how)) = &peak {
-        eprintln!("cpu peak estimate: {:.1} GFLOP/s f64 ({how}); one RK4 step = {FLOPS_PER_RK4_STEP} flops", p / 1e9);
-    }
+    let repeat = args.repeat as usize;
     let mut cpu1 = CpuBackend::new(1)?;
+    let peak_before = machine_peak(cpu1.unit());
     let baseline = BASELINE_MEMBERS.min(*args.members.iter().max().unwrap());
-    let (steps, wall) = time_backend(&mut cpu1, baseline, args.periods)?;
-    let base_rate = steps as f64 / wall;
-    let row = |backend: &str,
-               prec: &str,
-               device: String,
-               members: usize,
-               steps: u64,
-               wall: f64,
-               cpu: bool| {
-        let rate = steps as f64 / wall;
-        BenchRow {
-            backend: backend.into(),
-            precision: prec.into(),
-            device,
-            members,
-            steps,
-            wall_s: wall,
-            member_steps_per_s: rate,
-            speedup_vs_cpu1: rate / base_rate,
-            peak_fraction: peak
-                .as_ref()
-                .filter(|_| cpu)
-                .map(|(p, _)| rate * FLOPS_PER_RK4_STEP / p),
-        }
-    };
-    let mut rows = vec![row(
-        "cpu1",
-        "f64",
-        format!("1 thread, {}", cpu1.unit().name()),
-        baseline,
-        steps,
-        wall,
-        true,
-    )];
+    let timing = time_backend(&mut cpu1, baseline, args.periods, repeat)?;
+    let device = format!("1 thread, {}", cpu1.unit().name());
+    let mut rows = vec![row("cpu1", "f64", device, baseline, timing)];
     if args.backend != BenchBackendArg::Gpu {
         let mut cpu = CpuBackend::new(args.threads)?;
+        let device = format!("{} threads, {}", cpu.threads(), cpu.unit().name());
         for &m in &args.members {
-            let (steps, wall) = time_backend(&mut cpu, m, args.periods)?;
-            rows.push(row(
-                "cpu",
-                "f64",
-                format!("{} threads, {}", cpu.threads(), cpu.unit().name()),
-                m,
-                steps,
-                wall,
-                true,
-            ));
+            let timing = time_backend(&mut cpu, m, args.periods, repeat)?;
+            rows.push(row("cpu", "f64", device.clone(), m, timing));
         }
     }
     if args.backend != BenchBackendArg::Cpu {
@@ -139,21 +126,30 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         match GpuBackend::new(options) {
             Ok(mut gpu) => {
                 let device = gpu.adapter().name.clone();
+                let prec = gpu.precision().name();
                 for &m in &args.members {
-                    let (steps, wall) = time_backend(&mut gpu, m, args.periods)?;
-                    rows.push(row(
-                        "gpu",
-                        gpu.precision().name(),
-                        device.clone(),
-                        m,
-                        steps,
-                        wall,
-                        false,
-                    ));
+                    let timing = time_backend(&mut gpu, m, args.periods, repeat)?;
+                    rows.push(row("gpu", prec, device.clone(), m, timing));
                 }
             }
             Err(e) if args.backend == BenchBackendArg::All => eprintln!("notice: no GPU run: {e}"),
             Err(e) => return Err(e.into()),
+        }
+    }
+    let peak = larger(peak_before, machine_peak(cpu1.unit()));
+    if let Some((p, how)) = &peak {
+        eprintln!(
+            "cpu f64 peak {:.1} GFLOP/s, the larger of: {how}; one RK4 step = {FLOPS_PER_RK4_STEP} flops",
+            p / 1e9
+        );
+    }
+    let base_rate = rows[0].member_steps_per_s;
+    for r in &mut rows {
+        r.speedup_vs_cpu1 = r.member_steps_per_s / base_rate;
+        if r.backend.starts_with("cpu") {
+            r.peak_fraction = peak
+                .as_ref()
+                .map(|(p, _)| r.member_steps_per_s * FLOPS_PER_RK4_STEP / p);
         }
     }
     print_rows(&rows);
