@@ -11,6 +11,9 @@ cd "$(dirname "$0")/.."
 OUT=${OUT:-gpu-session}
 SIZES=${SIZES:-1000,16000,262144,1048576}
 PEER_MEMBERS=${PEER_MEMBERS:-262144}
+# One timed run per row keeps the session within its device time (the
+# default of three is for shared machines).
+REPEAT=${REPEAT:-1}
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
@@ -23,10 +26,11 @@ for precision in f32 f64; do
   "$bin" validate --precision "$precision" > "$OUT/validate_$precision.txt" 2>&1 \
     || echo "validate $precision failed (see $OUT/validate_$precision.txt)"
 done
-"$bin" bench --members "$SIZES" --periods 2 --json "$OUT/bench_f32.json" \
+"$bin" bench --members "$SIZES" --periods 2 --repeat "$REPEAT" \
+  --json "$OUT/bench_f32.json" \
   > "$OUT/bench_f32.txt" 2>&1
 "$bin" bench --backend gpu --precision f64 --members "$SIZES" --periods 2 \
-  --json "$OUT/bench_f64.json" > "$OUT/bench_f64.txt" 2>&1 || true
+  --repeat "$REPEAT" --json "$OUT/bench_f64.json" > "$OUT/bench_f64.txt" 2>&1 || true
 cd benches/peers
 for peer in jax cupy; do
   if python3 -c "import $peer" 2>/dev/null; then
