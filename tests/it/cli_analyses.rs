@@ -688,9 +688,18 @@ fn bench_refuses_what_it_cannot_time() {
     let json = dir.path().join("b.json");
     let json = json.to_str().unwrap();
     let cases: Vec<(Vec<&str>, &[&str])> = vec![
-        (vec!["bench", "--repeat", "0", "--json", json], &["--repeat = 0"]),
-        (vec!["bench", "--periods", "0", "--json", json], &["--periods = 0"]),
-        (vec!["bench", "--members", "16,0", "--json", json], &["--members"]),
+        (
+            vec!["bench", "--repeat", "0", "--json", json],
+            &["--repeat = 0"],
+        ),
+        (
+            vec!["bench", "--periods", "0", "--json", json],
+            &["--periods = 0"],
+        ),
+        (
+            vec!["bench", "--members", "16,0", "--json", json],
+            &["--members"],
+        ),
     ];
     check_refused(dir.path(), &cases);
 }
