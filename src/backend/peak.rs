@@ -8,8 +8,8 @@ use super::units::VectorUnit;
 use super::vector::V;
 use std::time::Instant;
 
-/// FMA instructions per chain and thread in one timed run (about 30 ms at
-/// two AVX-512 FMAs a cycle and 3 GHz).
+/// FMA instructions per chain and thread in one timed run (about 15 ms for
+/// twelve AVX-512 chains at two FMAs a cycle and 3.3 GHz).
 const FMAS_PER_CHAIN: u64 = 8_000_000;
 /// Timed runs; the fastest is kept (a peak is what the machine can do, and
 /// interference only ever slows a run).
