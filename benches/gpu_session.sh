@@ -17,6 +17,8 @@ REPEAT=${REPEAT:-1}
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
+# The crossover `fullcar bench` measures for `--backend auto` lands here too.
+export FULLCAR_CACHE_DIR="$OUT/cache"
 { nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv || true; lscpu | head -20; } \
   > "$OUT/machine.txt" 2>&1
 cargo build --release --quiet

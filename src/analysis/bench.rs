@@ -190,6 +190,32 @@ pub fn crossover(rows: &[BenchRow]) -> Option<Crossover> {
     })
 }
 
+/// The size from which `--backend auto` should run the GPU, by a measured
+/// crossover, and what was measured, in words; `None` when the GPU and the
+/// CPU traded places more than once (no one size separates them).
+pub fn gpu_from(c: &Crossover) -> Option<(usize, String)> {
+    match *c {
+        Crossover::Between {
+            cpu_until,
+            gpu_from,
+        } => Some((
+            gpu_from,
+            format!("the cpu was faster at {cpu_until} members, the gpu at {gpu_from}"),
+        )),
+        Crossover::GpuEverywhere { smallest } => Some((
+            smallest,
+            format!("the gpu was faster at every size measured, from {smallest} members"),
+        )),
+        // Nothing measured says the GPU wins; it is left only the sizes
+        // beyond the largest one measured.
+        Crossover::CpuEverywhere { largest } => Some((
+            largest + 1,
+            format!("the cpu was faster at every size measured, up to {largest} members"),
+        )),
+        Crossover::Mixed => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -206,6 +232,22 @@ mod tests {
             speedup_vs_cpu1: 1.0,
             peak_fraction: None,
         }
+    }
+
+    #[test]
+    fn auto_gets_the_smallest_size_the_gpu_won_at() {
+        let between = Crossover::Between {
+            cpu_until: 16000,
+            gpu_from: 65536,
+        };
+        assert_eq!(gpu_from(&between).unwrap().0, 65536);
+        let gpu = Crossover::GpuEverywhere { smallest: 1000 };
+        assert_eq!(gpu_from(&gpu).unwrap().0, 1000);
+        let cpu = Crossover::CpuEverywhere { largest: 16000 };
+        let (from, said) = gpu_from(&cpu).unwrap();
+        assert_eq!(from, 16001);
+        assert!(said.contains("up to 16000"), "{said}");
+        assert_eq!(gpu_from(&Crossover::Mixed), None);
     }
 
     #[test]

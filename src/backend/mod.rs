@@ -4,6 +4,7 @@
 mod batch;
 pub mod checkpoint;
 pub mod cpu;
+pub mod crossover;
 pub mod gpu;
 pub mod lanes;
 pub mod peak;

@@ -1,6 +1,7 @@
 //! `--backend auto|cpu|gpu`: which engine runs an ensemble, and why.
 
 use super::cpu::CpuBackend;
+use super::crossover::auto_threshold;
 use super::gpu::{discover, GpuBackend, GpuOptions};
 use crate::ensemble::{Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage};
 use crate::model::State;
@@ -12,10 +13,6 @@ pub enum BackendChoice {
     Cpu,
     Gpu,
 }
-
-/// Ensembles smaller than this run on the CPU under `auto`: below it, a
-/// dispatch's fixed cost outweighs the parallel gain.
-pub const AUTO_GPU_MIN_MEMBERS: usize = 2048;
 
 /// A chosen engine and the reason, for stderr.
 pub struct Chosen {
@@ -66,9 +63,10 @@ pub fn choose(
                     best.name
                 ));
             }
-            if members < AUTO_GPU_MIN_MEMBERS {
+            let (from, how) = auto_threshold(&best.name, gpu_options.precision);
+            if members < from {
                 return cpu(format!(
-                    "auto: {members} members is below the {AUTO_GPU_MIN_MEMBERS} where {} gains",
+                    "auto: {members} members is below the {from} from which {} runs them ({how})",
                     best.name
                 ));
             }
@@ -77,7 +75,10 @@ pub fn choose(
                 Err(e) => return cpu(format!("auto: the GPU could not be opened ({e})")),
             };
             Ok(Chosen {
-                reason: format!("auto: {members} members on {}", best.name),
+                reason: format!(
+                    "auto: {members} members on {} (it runs ensembles from {from}; {how})",
+                    best.name
+                ),
                 backend: Box::new(WithFallback::new(Box::new(gpu), threads)),
             })
         }

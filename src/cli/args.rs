@@ -112,6 +112,9 @@ pub struct BenchArgs {
     /// Timed runs per row; each row reports the median run
     #[arg(long, default_value_t = 3)]
     pub repeat: u32,
+    /// Do not save the measured GPU/CPU crossover for `--backend auto`
+    #[arg(long)]
+    pub no_save: bool,
     /// Also write the rows as JSON
     #[arg(long, value_name = "FILE.json")]
     pub json: Option<PathBuf>,

@@ -711,9 +711,11 @@ fn bench_refuses_what_it_cannot_time() {
 fn bench_writes_its_rows_and_the_crossover() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("bench.json");
+    let cache = dir.path().join("cache");
     let out = fullcar()
         .args(["bench", "--members", "16,64", "--periods", "1", "--json"])
         .arg(&json)
+        .env("FULLCAR_CACHE_DIR", &cache)
         .output()
         .unwrap();
     assert!(
@@ -767,6 +769,16 @@ fn bench_writes_its_rows_and_the_crossover() {
     if super::gpu_common::require_gpu() {
         assert_eq!(of("gpu").count(), 2, "{stdout}");
         assert!(of("gpu").all(|r| r["peak_fraction"].is_null()));
-        assert!(stdout.contains("--backend auto uses"), "{stdout}");
+        // The software adapter's crossover is printed, and not saved for
+        // `auto`, which never uses one.
+        let said = [
+            "the gpu overtakes",
+            "the gpu is faster",
+            "the cpu is faster",
+            "trade places",
+        ];
+        assert!(said.iter().any(|s| stdout.contains(s)), "{stdout}");
+        assert!(stdout.contains("is a software adapter"), "{stdout}");
+        assert!(!cache.exists(), "a software crossover was saved");
     }
 }

@@ -1,14 +1,14 @@
 //! `fullcar bench`: a table (and JSON) of the same ensemble timed on each engine.
 
 use crate::analysis::bench::{
-    crossover, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
+    crossover, gpu_from, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
 };
+use crate::backend::crossover::{self, cache_dir, Measured};
 use crate::backend::gpu::{GpuBackend, GpuOptions};
-use crate::backend::select::AUTO_GPU_MIN_MEMBERS;
 use crate::backend::CpuBackend;
 use crate::cli::args::{BenchArgs, BenchBackendArg};
 use crate::cli::settings::{precision, require_extension, require_positive};
-use crate::ensemble::Backend;
+use crate::ensemble::{Backend, Precision};
 use crate::output::atomic::Staged;
 use anyhow::{bail, Result};
 
@@ -45,23 +45,80 @@ fn print_rows(rows: &[BenchRow]) {
     }
 }
 
-/// Says where the GPU overtook the CPU, next to the size `auto` uses.
-fn print_crossover(rows: &[BenchRow]) {
-    let said = match crossover(rows) {
-        None => return,
-        Some(Crossover::Between {
+/// Says where the GPU overtook the CPU; `None` without sizes measured on both.
+fn print_crossover(rows: &[BenchRow]) -> Option<Crossover> {
+    let c = crossover(rows)?;
+    let said = match &c {
+        Crossover::Between {
             cpu_until,
             gpu_from,
-        }) => format!("the gpu overtakes the cpu between {cpu_until} and {gpu_from} members"),
-        Some(Crossover::GpuEverywhere { smallest }) => {
+        } => format!("the gpu overtakes the cpu between {cpu_until} and {gpu_from} members"),
+        Crossover::GpuEverywhere { smallest } => {
             format!("the gpu is faster from the smallest size measured ({smallest} members)")
         }
-        Some(Crossover::CpuEverywhere { largest }) => {
+        Crossover::CpuEverywhere { largest } => {
             format!("the cpu is faster up to the largest size measured ({largest} members)")
         }
-        Some(Crossover::Mixed) => "the gpu and cpu trade places more than once".into(),
+        Crossover::Mixed => "the gpu and cpu trade places more than once".into(),
     };
-    println!("{said}; --backend auto uses a hardware gpu from {AUTO_GPU_MIN_MEMBERS} members");
+    println!("{said}");
+    Some(c)
+}
+
+/// The GPU a bench ran on.
+struct GpuRun {
+    adapter: String,
+    software: bool,
+    precision: Precision,
+}
+
+/// What to save for `--backend auto` from a measured crossover, or why
+/// nothing is: only a hardware adapter measured against the CPU on all
+/// threads, with one size separating the engines, and not under `--no-save`.
+fn to_save(args: &BenchArgs, gpu: &GpuRun, c: &Crossover, cpu: &str) -> Result<Measured, String> {
+    if gpu.software {
+        return Err(format!(
+            "{} is a software adapter, which auto never uses",
+            gpu.adapter
+        ));
+    }
+    if args.no_save {
+        return Err("--no-save".into());
+    }
+    if args.threads != 0 {
+        return Err(format!("--threads {} limits the cpu run", args.threads));
+    }
+    let (from, evidence) = gpu_from(c).ok_or("no one size separates the engines")?;
+    Ok(Measured {
+        adapter: gpu.adapter.clone(),
+        precision: gpu.precision.name().into(),
+        cpu: cpu.into(),
+        gpu_from: from,
+        evidence,
+    })
+}
+
+/// Saves the measured crossover where [`to_save`] says so, and says what
+/// `--backend auto` will do.
+fn save_crossover(args: &BenchArgs, gpu: &GpuRun, c: &Crossover, cpu: &str) -> Result<()> {
+    let saved = match (to_save(args, gpu, c, cpu), cache_dir()) {
+        (Ok(m), Some(dir)) => Ok((m.gpu_from, crossover::record(&dir, m)?)),
+        (Ok(_), None) => Err("no cache directory; set FULLCAR_CACHE_DIR".to_string()),
+        (Err(why), _) => Err(why),
+    };
+    let (adapter, prec) = (&gpu.adapter, gpu.precision.name());
+    match saved {
+        Ok((from, path)) => println!(
+            "--backend auto now runs {adapter} ({prec}) from {from} members (saved in {})",
+            path.display()
+        ),
+        Err(why) if gpu.software => println!("crossover not saved: {why}"),
+        Err(why) => {
+            let (from, how) = crossover::auto_threshold(adapter, gpu.precision);
+            println!("crossover not saved ({why}); --backend auto runs {adapter} from {from} members ({how})");
+        }
+    }
+    Ok(())
 }
 
 /// One row, its share of the peak filled in later (the peak is measured
@@ -118,6 +175,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             rows.push(row("cpu", "f64", device.clone(), m, timing));
         }
     }
+    let mut gpu_run = None;
     if args.backend != BenchBackendArg::Cpu {
         let options = GpuOptions {
             precision: precision(args.precision),
@@ -131,6 +189,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                     let timing = time_backend(&mut gpu, m, args.periods, repeat)?;
                     rows.push(row("gpu", prec, device.clone(), m, timing));
                 }
+                gpu_run = Some(GpuRun {
+                    adapter: device,
+                    software: gpu.adapter().is_software,
+                    precision: gpu.precision(),
+                });
             }
             Err(e) if args.backend == BenchBackendArg::All => eprintln!("notice: no GPU run: {e}"),
             Err(e) => return Err(e.into()),
@@ -153,10 +216,58 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
     }
     print_rows(&rows);
-    print_crossover(&rows);
+    let cpu_device = rows
+        .iter()
+        .find(|r| r.backend == "cpu")
+        .map(|r| r.device.clone());
+    if let (Some(c), Some(gpu), Some(cpu)) = (print_crossover(&rows), &gpu_run, cpu_device) {
+        save_crossover(args, gpu, &c, &cpu)?;
+    }
     if let Some(staged) = json {
         staged.write_with(|w| Ok(serde_json::to_writer_pretty(w, &rows)?))?;
         staged.commit()?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    fn args(extra: &[&str]) -> BenchArgs {
+        #[derive(Parser)]
+        struct Cli {
+            #[command(flatten)]
+            bench: BenchArgs,
+        }
+        let argv = std::iter::once("bench").chain(extra.iter().copied());
+        Cli::parse_from(argv).bench
+    }
+
+    fn gpu(software: bool) -> GpuRun {
+        GpuRun {
+            adapter: "NVIDIA H100".into(),
+            software,
+            precision: Precision::F32,
+        }
+    }
+
+    #[test]
+    fn only_a_hardware_crossover_on_all_threads_is_saved() {
+        let c = Crossover::Between {
+            cpu_until: 1000,
+            gpu_from: 16000,
+        };
+        let m = to_save(&args(&[]), &gpu(false), &c, "16 threads, AVX-512").unwrap();
+        assert_eq!((m.gpu_from, m.precision.as_str()), (16000, "f32"));
+        assert_eq!(m.adapter, "NVIDIA H100");
+        let refused = |a: &[&str], software: bool, c: &Crossover| {
+            to_save(&args(a), &gpu(software), c, "cpu").unwrap_err()
+        };
+        assert!(refused(&[], true, &c).contains("software"));
+        assert_eq!(refused(&["--no-save"], false, &c), "--no-save");
+        assert!(refused(&["--threads", "4"], false, &c).contains("--threads 4"));
+        assert!(refused(&[], false, &Crossover::Mixed).contains("no one size"));
+    }
 }

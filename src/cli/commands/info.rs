@@ -1,8 +1,9 @@
 //! `fullcar info`: every adapter found and what `--backend auto` would do.
 
+use crate::backend::crossover::auto_threshold;
 use crate::backend::gpu::discover;
-use crate::backend::select::AUTO_GPU_MIN_MEMBERS;
 use crate::backend::VectorUnit;
+use crate::ensemble::Precision;
 use anyhow::Result;
 
 pub fn run() -> Result<()> {
@@ -32,10 +33,16 @@ pub fn run() -> Result<()> {
         );
     }
     match adapters.first() {
-        Some(a) if !a.is_software => println!(
-            "auto: gpu on {} for ensembles of {AUTO_GPU_MIN_MEMBERS} members or more, cpu below",
-            a.name
-        ),
+        Some(a) if !a.is_software => {
+            for p in [Precision::F32, Precision::F64] {
+                let (from, how) = auto_threshold(&a.name, p);
+                println!(
+                    "auto ({}): gpu on {} for ensembles of {from} members or more, cpu below ({how})",
+                    p.name(),
+                    a.name
+                );
+            }
+        }
         Some(a) => println!(
             "auto: cpu ({} is a software renderer; --backend gpu uses it anyway)",
             a.name
