@@ -121,6 +121,21 @@ fn save_crossover(args: &BenchArgs, gpu: &GpuRun, c: &Crossover, cpu: &str) -> R
     Ok(())
 }
 
+/// Times `members` on `backend` as the row `label`, saying on stderr what
+/// runs and what it measured (large ensembles take a while per row).
+fn timed(
+    label: &str,
+    backend: &mut dyn Backend,
+    members: usize,
+    args: &BenchArgs,
+) -> Result<(u64, f64)> {
+    let runs = args.repeat;
+    eprint!("{label}, {members} members, {runs} timed runs ... ");
+    let (steps, wall) = time_backend(backend, members, args.periods, runs as usize)?;
+    eprintln!("{:.3e} member-steps/s (median)", steps as f64 / wall);
+    Ok((steps, wall))
+}
+
 /// One row, its share of the peak filled in later (the peak is measured
 /// again after the timed runs).
 fn row(backend: &str, prec: &str, device: String, members: usize, timing: (u64, f64)) -> BenchRow {
@@ -160,18 +175,17 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
         None => None,
     };
-    let repeat = args.repeat as usize;
     let mut cpu1 = CpuBackend::new(1)?;
     let peak_before = machine_peak(cpu1.unit());
     let baseline = BASELINE_MEMBERS.min(*args.members.iter().max().unwrap());
-    let timing = time_backend(&mut cpu1, baseline, args.periods, repeat)?;
+    let timing = timed("cpu1", &mut cpu1, baseline, args)?;
     let device = format!("1 thread, {}", cpu1.unit().name());
     let mut rows = vec![row("cpu1", "f64", device, baseline, timing)];
     if args.backend != BenchBackendArg::Gpu {
         let mut cpu = CpuBackend::new(args.threads)?;
         let device = format!("{} threads, {}", cpu.threads(), cpu.unit().name());
         for &m in &args.members {
-            let timing = time_backend(&mut cpu, m, args.periods, repeat)?;
+            let timing = timed("cpu", &mut cpu, m, args)?;
             rows.push(row("cpu", "f64", device.clone(), m, timing));
         }
     }
@@ -186,7 +200,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 let device = gpu.adapter().name.clone();
                 let prec = gpu.precision().name();
                 for &m in &args.members {
-                    let timing = time_backend(&mut gpu, m, args.periods, repeat)?;
+                    let timing = timed("gpu", &mut gpu, m, args)?;
                     rows.push(row("gpu", prec, device.clone(), m, timing));
                 }
                 gpu_run = Some(GpuRun {
