@@ -50,11 +50,12 @@ pub struct VehicleLanes<const L: usize> {
     delta_t: [V<L>; 4],
     ct: [V<L>; 4],
     inv_mu: [V<L>; 4],
-    /// A·cos and A·sin of each corner's phase offset, and the same times ω.
+    /// A·cos and A·sin of each corner's phase offset, and the same times
+    /// c_t·ω.
     amp_cos: [V<L>; 4],
     amp_sin: [V<L>; 4],
-    rate_cos: [V<L>; 4],
-    rate_sin: [V<L>; 4],
+    ct_rate_cos: [V<L>; 4],
+    ct_rate_sin: [V<L>; 4],
     inv_m_s: V<L>,
     minus_g: V<L>,
     /// (s/2)/I_φ, a/I_θ and b/I_θ.
@@ -67,10 +68,13 @@ pub struct VehicleLanes<const L: usize> {
     default_exponents: bool,
 }
 
-/// Road displacement and rate under each wheel at one forcing phase.
+/// What the road contributes under each wheel at one forcing phase: its
+/// displacement plus the tire's static deflection (r + δ_t), and minus the
+/// tire damping times its rate (−c_t·ṙ), so each right-hand side subtracts
+/// and multiplies neither.
 pub struct Road<const L: usize> {
-    r: [V<L>; 4],
-    r_dot: [V<L>; 4],
+    r_delta: [V<L>; 4],
+    minus_ct_r_dot: [V<L>; 4],
 }
 
 /// Sine and cosine of the body's roll and pitch in every lane.
@@ -137,8 +141,12 @@ impl<const L: usize> VehicleLanes<L> {
             inv_mu: corners(v, |x| x.mu.map(|m| 1.0 / m)),
             amp_cos: corners(v, |x| x.road_cos.map(|c| x.amp * c)),
             amp_sin: corners(v, |x| x.road_sin.map(|s| x.amp * s)),
-            rate_cos: corners(v, |x| x.road_cos.map(|c| x.amp * x.omega * c)),
-            rate_sin: corners(v, |x| x.road_sin.map(|s| x.amp * x.omega * s)),
+            ct_rate_cos: corners(v, |x| {
+                std::array::from_fn(|c| x.ct[c] * x.amp * x.omega * x.road_cos[c])
+            }),
+            ct_rate_sin: corners(v, |x| {
+                std::array::from_fn(|c| x.ct[c] * x.amp * x.omega * x.road_sin[c])
+            }),
             inv_m_s: lanes(v, |x| 1.0 / p(x).m_s),
             minus_g: lanes(v, |x| -p(x).g),
             roll_gain: lanes(v, |x| x.half_s / p(x).i_phi),
@@ -151,16 +159,17 @@ impl<const L: usize> VehicleLanes<L> {
         }
     }
 
-    /// The road under each wheel at forcing phase (sin ωt, cos ωt).
+    /// What the road contributes under each wheel at forcing phase (sin ωt,
+    /// cos ωt).
     #[inline(always)]
     pub fn road(&self, (s0, c0): &(V<L>, V<L>)) -> Road<L> {
         let mut road = Road {
-            r: [V::ZERO; 4],
-            r_dot: [V::ZERO; 4],
+            r_delta: [V::ZERO; 4],
+            minus_ct_r_dot: [V::ZERO; 4],
         };
         unrolled!(c in [0, 1, 2, 3] {
-            road.r[c] = s0.mul_add(self.amp_cos[c], *c0 * self.amp_sin[c]);
-            road.r_dot[c] = c0.mul_add(self.rate_cos[c], -(*s0 * self.rate_sin[c]));
+            road.r_delta[c] = s0.mul_add(self.amp_cos[c], c0.mul_add(self.amp_sin[c], self.delta_t[c]));
+            road.minus_ct_r_dot[c] = s0.mul_add(self.ct_rate_sin[c], -(*c0 * self.ct_rate_cos[c]));
         });
         road
     }
@@ -210,7 +219,7 @@ impl<const L: usize> VehicleLanes<L> {
     ) -> [V<L>; 4] {
         let mut spring = [[0.0; L]; 4];
         unrolled!(c in [0, 1, 2, 3] {
-            let w = y[3 + c] - road.r[c] - self.delta_t[c];
+            let w = y[3 + c] - road.r_delta[c];
             spring[c] = if DEFAULT_EXPONENTS {
                 w.0
             } else {
@@ -222,9 +231,9 @@ impl<const L: usize> VehicleLanes<L> {
         }
         let mut tf = [V::ZERO; 4];
         unrolled!(c in [0, 1, 2, 3] {
-            let rate = y[10 + c] - road.r_dot[c];
+            let damping = self.ct[c].mul_add(y[10 + c], road.minus_ct_r_dot[c]);
             tf[c] = self.kt[c]
-                .mul_add(V(spring[c]), self.ct[c] * rate)
+                .mul_add(V(spring[c]), damping)
                 .min_with(self.tire_cap);
         });
         tf
