@@ -10,7 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::units::Unit;
-use super::vector::{sin_cos_v, unrolled, Mask, V};
+use super::vector::{signed_pow_1_25_each, sin_cos_v, unrolled, Mask, V};
 use crate::model::rhs::signed_pow;
 use crate::model::{State, Vehicle, DOF, STATE_LEN};
 
@@ -212,11 +212,7 @@ impl<const L: usize> VehicleLanes<L> {
 
     /// Tire forces T of every corner (the twin of `Vehicle::tire_forces`).
     #[inline(always)]
-    fn tires<U: Unit, const DEFAULT_EXPONENTS: bool>(
-        &self,
-        road: &Road<L>,
-        y: &LaneState<L>,
-    ) -> [V<L>; 4] {
+    fn tires<const DEFAULT_EXPONENTS: bool>(&self, road: &Road<L>, y: &LaneState<L>) -> [V<L>; 4] {
         let mut spring = [[0.0; L]; 4];
         unrolled!(c in [0, 1, 2, 3] {
             let w = y[3 + c] - road.r_delta[c];
@@ -227,7 +223,7 @@ impl<const L: usize> VehicleLanes<L> {
             };
         });
         if DEFAULT_EXPONENTS {
-            U::signed_pow_1_25(spring.as_flattened_mut());
+            signed_pow_1_25_each(spring.as_flattened_mut());
         }
         let mut tf = [V::ZERO; 4];
         unrolled!(c in [0, 1, 2, 3] {
@@ -241,11 +237,7 @@ impl<const L: usize> VehicleLanes<L> {
 
     /// The derivative in every lane (the twin of `Vehicle::derivative`).
     #[inline(always)]
-    pub fn derivative<U: Unit, const D: bool>(
-        &self,
-        road: &Road<L>,
-        y: &LaneState<L>,
-    ) -> Accelerations<L> {
+    pub fn derivative<const D: bool>(&self, road: &Road<L>, y: &LaneState<L>) -> Accelerations<L> {
         let (sin_phi, cos_phi) = sin_cos_v(y[1]);
         let (sin_theta, cos_theta) = sin_cos_v(y[2]);
         let trig = BodyTrig {
@@ -255,7 +247,7 @@ impl<const L: usize> VehicleLanes<L> {
             cos_theta,
         };
         let f = self.suspension::<D>(&trig, y);
-        let tf = self.tires::<U, D>(road, y);
+        let tf = self.tires::<D>(road, y);
         let mut dv = [V::ZERO; DOF];
         let total = f[0] + f[1] + f[2] + f[3];
         dv[0] = (-total).mul_add(self.inv_m_s, self.minus_g);

@@ -6,7 +6,6 @@
 
 use super::batch::{batch_loop, Batch, BatchResult};
 use super::lanes::{Accelerations, LaneState, Road, VehicleLanes};
-use super::vector::signed_pow_1_25;
 
 /// The vector instructions the batch loop is compiled for. Every unit
 /// rounds alike (one FMA per `mul_add`; the portable build calls the C
@@ -73,34 +72,20 @@ impl VectorUnit {
     }
 }
 
-/// The right-hand side as compiled for one vector unit, and the tire power
-/// law on its own (inlined into the right-hand side, the compiler
-/// vectorised part of it lane by lane).
+/// The right-hand side as compiled for one vector unit.
 pub trait Unit: Sized {
     fn derivative<const L: usize, const D: bool>(
         v: &VehicleLanes<L>,
         road: &Road<L>,
         y: &LaneState<L>,
     ) -> Accelerations<L>;
-
-    fn signed_pow_1_25(w: &mut [f64]);
-}
-
-/// [`signed_pow_1_25`] of every value, as one loop: the compiler vectorises
-/// it whole, where the same arithmetic written per corner was vectorised
-/// only in part.
-#[inline(always)]
-fn powers(w: &mut [f64]) {
-    for x in w.iter_mut() {
-        *x = signed_pow_1_25(*x);
-    }
 }
 
 /// A unit needing processor features: a private marker type (so its
 /// `derivative` is reached only through its batch function), the
 /// right-hand side and the batch loop compiled with `$features`.
 macro_rules! x86_unit {
-    ($unit:ident, $features:literal, $batch:ident, $kernel:ident, $pow:ident) => {
+    ($unit:ident, $features:literal, $batch:ident, $kernel:ident) => {
         #[cfg(target_arch = "x86_64")]
         struct $unit;
 
@@ -112,14 +97,7 @@ macro_rules! x86_unit {
             road: &Road<L>,
             y: &LaneState<L>,
         ) -> Accelerations<L> {
-            v.derivative::<$unit, D>(road, y)
-        }
-
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = $features)]
-        #[inline(never)]
-        fn $pow(w: &mut [f64]) {
-            powers(w)
+            v.derivative::<D>(road, y)
         }
 
         #[cfg(target_arch = "x86_64")]
@@ -134,12 +112,6 @@ macro_rules! x86_unit {
                 // runs only where the processor has these features.
                 unsafe { $kernel::<L, D>(v, road, y) }
             }
-
-            #[inline(always)]
-            fn signed_pow_1_25(w: &mut [f64]) {
-                // SAFETY: as above.
-                unsafe { $pow(w) }
-            }
         }
 
         #[cfg(target_arch = "x86_64")]
@@ -150,14 +122,8 @@ macro_rules! x86_unit {
     };
 }
 
-x86_unit!(
-    Avx512,
-    "avx512f,fma",
-    batch_avx512,
-    derivative_avx512,
-    pow_avx512
-);
-x86_unit!(Avx2, "avx2,fma", batch_avx2, derivative_avx2, pow_avx2);
+x86_unit!(Avx512, "avx512f,fma", batch_avx512, derivative_avx512);
+x86_unit!(Avx2, "avx2,fma", batch_avx2, derivative_avx2);
 
 /// Whatever the compiler's baseline target has.
 struct Portable;
@@ -169,12 +135,7 @@ impl Unit for Portable {
         road: &Road<L>,
         y: &LaneState<L>,
     ) -> Accelerations<L> {
-        v.derivative::<Portable, D>(road, y)
-    }
-
-    #[inline(never)]
-    fn signed_pow_1_25(w: &mut [f64]) {
-        powers(w)
+        v.derivative::<D>(road, y)
     }
 }
 

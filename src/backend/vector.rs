@@ -201,6 +201,16 @@ pub fn signed_pow_1_25(w: f64) -> f64 {
     w * (a * (u * u * u))
 }
 
+/// [`signed_pow_1_25`] of every value in place, as one loop: the compiler
+/// vectorises it whole, where the same arithmetic written per corner was
+/// vectorised only in part.
+#[inline(always)]
+pub fn signed_pow_1_25_each(w: &mut [f64]) {
+    for x in w.iter_mut() {
+        *x = signed_pow_1_25(*x);
+    }
+}
+
 const PIO2_HI: f64 = 1.570_796_326_734_125_6;
 const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
 
