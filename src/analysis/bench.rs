@@ -2,8 +2,6 @@
 //! throughput, speed-up over one CPU thread and the share of the machine's
 //! f64 peak (estimated and measured, the larger taken).
 
-use crate::backend::peak::measured_peak_flops;
-use crate::backend::VectorUnit;
 use crate::ensemble::{
     member_steps, Backend, BackendError, Initial, NoProgress, Record, Schedule, Stage,
 };
@@ -89,12 +87,12 @@ pub fn cpu_peak_flops() -> Option<(f64, String)> {
 }
 
 /// The f64 peak that `fullcar bench` takes shares of, with how it was found:
-/// the larger of the estimate from /proc/cpuinfo and the FMA rate measured
-/// on every thread with `unit` (a nominal clock can be well below the one
-/// the cores hold under load, and the larger peak never flatters a share).
-pub fn machine_peak(unit: VectorUnit) -> Option<(f64, String)> {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let measured = measured_peak_flops(unit, threads);
+/// the larger of the estimate from /proc/cpuinfo and the fastest of the FMA
+/// `readings` taken on `threads` threads (a disturbed reading only reads
+/// low, a nominal clock can be well below the one the cores hold under
+/// load, and the larger peak never flatters a share).
+pub fn machine_peak(readings: &[f64], threads: usize) -> Option<(f64, String)> {
+    let measured = readings.iter().copied().reduce(f64::max);
     let estimate = cpu_peak_flops();
     let said = |p: f64| format!("{:.1} GFLOP/s", p / 1e9);
     let fma = |m: f64| format!("{} measured (FMA chains on {threads} threads)", said(m));

@@ -5,6 +5,7 @@ use crate::analysis::bench::{
 };
 use crate::backend::crossover::{self, cache_dir, Measured};
 use crate::backend::gpu::{GpuBackend, GpuOptions};
+use crate::backend::peak::measured_peak_flops;
 use crate::backend::CpuBackend;
 use crate::cli::args::{BenchArgs, BenchBackendArg};
 use crate::cli::settings::{precision, require_extension, require_positive};
@@ -121,44 +122,61 @@ fn save_crossover(args: &BenchArgs, gpu: &GpuRun, c: &Crossover, cpu: &str) -> R
     Ok(())
 }
 
-/// Times `members` on `backend` as the row `label`, saying on stderr what
-/// runs and what it measured (large ensembles take a while per row).
+/// Times `members` on `backend` as the row `backend` of `precision` on
+/// `device`, saying on stderr what runs and what it measured (large
+/// ensembles take a while per row).
 fn timed(
-    label: &str,
-    backend: &mut dyn Backend,
+    (backend, precision, device): (&'static str, &'static str, &str),
+    engine: &mut dyn Backend,
     members: usize,
     args: &BenchArgs,
-) -> Result<(u64, f64)> {
+) -> Result<Timing> {
     let runs = args.repeat;
-    eprint!("{label}, {members} members, {runs} timed runs ... ");
-    let (steps, wall) = time_backend(backend, members, args.periods, runs as usize)?;
+    eprint!("{backend}, {members} members, {runs} timed runs ... ");
+    let (steps, wall) = time_backend(engine, members, args.periods, runs as usize)?;
     eprintln!("{:.3e} member-steps/s (median)", steps as f64 / wall);
-    Ok((steps, wall))
-}
-
-/// One row, its share of the peak filled in later (the peak is measured
-/// again after the timed runs).
-fn row(backend: &str, prec: &str, device: String, members: usize, timing: (u64, f64)) -> BenchRow {
-    let (steps, wall) = timing;
-    BenchRow {
-        backend: backend.into(),
-        precision: prec.into(),
-        device,
+    Ok(Timing {
+        backend,
+        precision,
+        device: device.into(),
         members,
         steps,
-        wall_s: wall,
-        member_steps_per_s: steps as f64 / wall,
-        speedup_vs_cpu1: f64::NAN,
-        peak_fraction: None,
-    }
+        wall,
+    })
 }
 
-/// The larger of two peak readings (a disturbed measurement only reads low,
-/// and a low peak would flatter every share).
-fn larger(a: Option<(f64, String)>, b: Option<(f64, String)>) -> Option<(f64, String)> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some(if b.0 > a.0 { b } else { a }),
-        (a, b) => a.or(b),
+/// One timed engine and size, before the shares are known.
+struct Timing {
+    backend: &'static str,
+    precision: &'static str,
+    device: String,
+    members: usize,
+    steps: u64,
+    wall: f64,
+}
+
+impl Timing {
+    fn rate(&self) -> f64 {
+        self.steps as f64 / self.wall
+    }
+
+    /// The row, with its speed-up over `base_rate` and, for CPU rows, its
+    /// share of `peak`.
+    fn row(self, base_rate: f64, peak: Option<f64>) -> BenchRow {
+        let rate = self.rate();
+        BenchRow {
+            backend: self.backend.into(),
+            precision: self.precision.into(),
+            peak_fraction: peak
+                .filter(|_| self.backend.starts_with("cpu"))
+                .map(|p| rate * FLOPS_PER_RK4_STEP / p),
+            device: self.device,
+            members: self.members,
+            steps: self.steps,
+            wall_s: self.wall,
+            member_steps_per_s: rate,
+            speedup_vs_cpu1: rate / base_rate,
+        }
     }
 }
 
@@ -176,17 +194,18 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         None => None,
     };
     let mut cpu1 = CpuBackend::new(1)?;
-    let peak_before = machine_peak(cpu1.unit());
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut readings: Vec<f64> = measured_peak_flops(cpu1.unit(), threads)
+        .into_iter()
+        .collect();
     let baseline = BASELINE_MEMBERS.min(*args.members.iter().max().unwrap());
-    let timing = timed("cpu1", &mut cpu1, baseline, args)?;
     let device = format!("1 thread, {}", cpu1.unit().name());
-    let mut rows = vec![row("cpu1", "f64", device, baseline, timing)];
+    let mut timings = vec![timed(("cpu1", "f64", &device), &mut cpu1, baseline, args)?];
     if args.backend != BenchBackendArg::Gpu {
         let mut cpu = CpuBackend::new(args.threads)?;
         let device = format!("{} threads, {}", cpu.threads(), cpu.unit().name());
         for &m in &args.members {
-            let timing = timed("cpu", &mut cpu, m, args)?;
-            rows.push(row("cpu", "f64", device.clone(), m, timing));
+            timings.push(timed(("cpu", "f64", &device), &mut cpu, m, args)?);
         }
     }
     let mut gpu_run = None;
@@ -200,8 +219,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 let device = gpu.adapter().name.clone();
                 let prec = gpu.precision().name();
                 for &m in &args.members {
-                    let timing = timed("gpu", &mut gpu, m, args)?;
-                    rows.push(row("gpu", prec, device.clone(), m, timing));
+                    timings.push(timed(("gpu", prec, &device), &mut gpu, m, args)?);
                 }
                 gpu_run = Some(GpuRun {
                     adapter: device,
@@ -213,22 +231,20 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             Err(e) => return Err(e.into()),
         }
     }
-    let peak = larger(peak_before, machine_peak(cpu1.unit()));
+    readings.extend(measured_peak_flops(cpu1.unit(), threads));
+    let peak = machine_peak(&readings, threads);
     if let Some((p, how)) = &peak {
         eprintln!(
             "cpu f64 peak {:.1} GFLOP/s, the larger of: {how}; one RK4 step = {FLOPS_PER_RK4_STEP} flops",
             p / 1e9
         );
     }
-    let base_rate = rows[0].member_steps_per_s;
-    for r in &mut rows {
-        r.speedup_vs_cpu1 = r.member_steps_per_s / base_rate;
-        if r.backend.starts_with("cpu") {
-            r.peak_fraction = peak
-                .as_ref()
-                .map(|(p, _)| r.member_steps_per_s * FLOPS_PER_RK4_STEP / p);
-        }
-    }
+    let base_rate = timings[0].rate();
+    let peak = peak.map(|(p, _)| p);
+    let rows: Vec<BenchRow> = timings
+        .into_iter()
+        .map(|t| t.row(base_rate, peak))
+        .collect();
     print_rows(&rows);
     let cpu_device = rows
         .iter()
