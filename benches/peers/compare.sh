@@ -4,7 +4,9 @@
 # ratios. Every peer first checks itself against tests/data's reference
 # trajectory. Peers whose Python packages are missing are skipped with a notice
 # (the CuPy peer needs an NVIDIA GPU; `python3 cupy_peer.py --host-check` checks
-# its kernel source on the CPU). The CuPy ratio is against its f32 kernel.
+# its kernel source on the CPU). The JAX and CuPy peers time f64 and f32; the
+# CPU engine (f64) is compared with their f64 rate, the GPU engine with the
+# rate in its own precision.
 #
 #   benches/peers/compare.sh [MEMBERS] [PERIODS]      (default 2000 2)
 set -euo pipefail
@@ -20,12 +22,19 @@ trap 'rm -f "$json"' EXIT
 
 echo "== fullcar bench --members $MEMBERS --periods $PERIODS"
 "$FULLCAR" bench --backend all --members "$MEMBERS" --periods "$PERIODS" --json "$json"
-rate() { python3 -c "import json,sys; r=[x for x in json.load(open('$json')) if x['backend']=='$1']; print(r[0]['member_steps_per_s'] if r else '')"; }
-cpu=$(rate cpu)
-gpu=$(rate gpu)
+rate() { python3 -c "import json,sys; r=[x for x in json.load(open('$json')) if x['backend']=='$1']; print(r[0]['$2'] if r else '')"; }
+cpu=$(rate cpu member_steps_per_s)
+gpu=$(rate gpu member_steps_per_s)
+gpu_precision=$(rate gpu precision)
+
+# A peer's rate in the precision named (lines without one are f64).
+peer_rate() {
+  if [ "$1" = f32 ]; then grep '(f32' || true; else grep -v '(f32' || true; fi \
+    | sed -n 's/.*: \([0-9.e+-]*\) member-steps\/s.*/\1/p' | tail -1
+}
 
 declare -A module=([numba]=numba [numpy]=numpy [scipy]=scipy [jax]=jax [cupy]=cupy)
-declare -A package=([numba]=numba [numpy]=numpy [scipy]=scipy [jax]=jax [cupy]=cupy-cuda12x)
+declare -A package=([numba]=numba [numpy]=numpy [scipy]=scipy [jax]=jax [cupy]=cupy-cuda13x)
 for peer in numba numpy scipy jax cupy; do
   if ! python3 -c "import ${module[$peer]}" 2>/dev/null; then
     echo "notice: skipping $peer peer (pip install ${package[$peer]})"
@@ -34,13 +43,17 @@ for peer in numba numpy scipy jax cupy; do
   echo "== $peer"
   out=$(python3 "${peer}_peer.py" "$MEMBERS" "$PERIODS")
   echo "$out"
-  peer_rate=$(echo "$out" | sed -n 's/.*: \([0-9.e+-]*\) member-steps\/s.*/\1/p' | tail -1)
-  python3 - "$peer" "$cpu" "$gpu" "$peer_rate" <<'PY'
+  f64=$(echo "$out" | peer_rate f64)
+  f32=$(echo "$out" | peer_rate f32)
+  python3 - "$peer" "$cpu" "$gpu" "$gpu_precision" "$f64" "$f32" <<'PY'
 import sys
-peer, cpu, gpu, rate = sys.argv[1], float(sys.argv[2]), sys.argv[3], float(sys.argv[4])
-line = f"ratio: fullcar cpu / {peer} = {cpu / rate:.1f}x"
+peer, cpu, gpu, gpu_precision, f64, f32 = sys.argv[1:]
+# Each engine against the peer in its own precision where the peer has it.
+line = f"ratio: fullcar cpu (f64) / {peer} f64 = {float(cpu) / float(f64):.1f}x"
 if gpu:
-    line += f", fullcar gpu / {peer} = {float(gpu) / rate:.1f}x"
+    theirs = f32 if gpu_precision == "f32" and f32 else f64
+    name = "f32" if theirs == f32 else "f64"
+    line += f", fullcar gpu ({gpu_precision}) / {peer} {name} = {float(gpu) / float(theirs):.1f}x"
 print(line)
 PY
 done

@@ -2,7 +2,9 @@
 over members, the whole integration one `jax.lax.fori_loop` under `jax.jit`;
 each member keeps its own whole-steps-per-period grid and the phase comes from
 the step index. f64 (jax_enable_x64) so it can be checked against the
-reference; runs on a GPU when jax finds one.
+reference, then timed in f64 and in f32 (f32 is the precision of fullcar's
+default GPU backend, so the GPU ratio is taken against it); runs on a GPU
+when jax finds one.
 Usage: python jax_peer.py MEMBERS PERIODS"""
 import sys
 import time
@@ -17,10 +19,10 @@ CORNERS = ["lat", "lon", "ks", "ns", "delta_s", "c_ext", "c_comp", "kt", "nt", "
            "road_cos", "road_sin"]
 
 
-def member(P):
+def member(P, dtype=jnp.float64):
     """Per-member parameters as a dict of arrays with a leading member axis."""
-    d = {k: jnp.asarray(P[:, IDX[k]]) for k in SCALARS}
-    d.update({k: jnp.asarray(P[:, IDX[k]:IDX[k] + 4]) for k in CORNERS})
+    d = {k: jnp.asarray(P[:, IDX[k]], dtype=dtype) for k in SCALARS}
+    d.update({k: jnp.asarray(P[:, IDX[k]:IDX[k] + 4], dtype=dtype) for k in CORNERS})
     return d
 
 
@@ -60,13 +62,13 @@ def step(p, y, g, total):
 @jax.jit
 def integrate(p, Y, totals, steps):
     vstep = jax.vmap(step, in_axes=(0, 0, None, 0))
-    return jax.lax.fori_loop(0, steps, lambda g, Y: vstep(p, Y, g.astype(jnp.float64), totals), Y)
+    return jax.lax.fori_loop(0, steps, lambda g, Y: vstep(p, Y, g.astype(Y.dtype), totals), Y)
 
 
-def run(P, periods):
-    p = member(P)
-    totals = jnp.asarray(P[:, IDX["n"]] * periods)
-    Y = jnp.zeros((P.shape[0], 14))
+def run(P, periods, dtype=jnp.float64):
+    p = member(P, dtype)
+    totals = jnp.asarray(P[:, IDX["n"]] * periods, dtype=dtype)
+    Y = jnp.zeros((P.shape[0], 14), dtype=dtype)
     return integrate(p, Y, totals, int(totals.max()))
 
 
@@ -82,10 +84,17 @@ if __name__ == "__main__":
         ends.append(np.asarray(Y0[0]))
     check(np.array(ends), "jax")
     P = np.array([derived(q) for q in bench_params(members)])
-    run(P, 1).block_until_ready()  # compile for this ensemble shape
-    t0 = time.perf_counter()
-    run(P, periods).block_until_ready()
-    wall = time.perf_counter() - t0
     steps = int(P[:, IDX["n"]].sum()) * periods
-    print(f"jax: {members} members, {steps} member-steps in {wall:.3f} s: {steps / wall:.3e} member-steps/s "
-          f"({jax.devices()[0].platform})")
+    finals = {}
+    for name, dtype in [("f64", jnp.float64), ("f32", jnp.float32)]:
+        run(P, 1, dtype).block_until_ready()  # compile for this ensemble shape
+        t0 = time.perf_counter()
+        Y = run(P, periods, dtype).block_until_ready()
+        wall = time.perf_counter() - t0
+        finals[name] = np.asarray(Y, dtype=np.float64)
+        if not np.isfinite(finals[name]).all():
+            sys.exit(f"jax {name}: non-finite states")
+        print(f"jax: {members} members, {steps} member-steps in {wall:.3f} s: {steps / wall:.3e} member-steps/s "
+              f"({name}, {jax.devices()[0].platform})")
+    dev = np.abs(finals["f32"][:, :7] - finals["f64"][:, :7]).max()
+    print(f"jax: f32 final displacements within {dev:.1e} of f64 (m or rad)")
