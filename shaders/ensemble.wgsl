@@ -33,11 +33,10 @@ fn rk4_step(m: Member, p0: vec2<fp>, p_half: vec2<fp>, p1: vec2<fp>, dt: fp, y: 
     );
 }
 
-// Forcing phase (sin, cos) at half-step j of a period of n steps: the angle
+// Forcing phase (sin, cos) at half-step j of the period: the angle j·(π/n)
 // comes from the integer step index, never from an accumulated time.
-fn phase_at(j: u32, n: u32) -> vec2<fp> {
-    let pi = fp(3.14159265358979323846);
-    return sin_cos(pi * fp(j) / fp(n));
+fn phase_at(j: u32, half_step: fp) -> vec2<fp> {
+    return sin_cos(fp(j) * half_step);
 }
 
 // Where a state is loaded from or stored to.
@@ -137,8 +136,9 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let c = job.count;
     let m = members[i];
-    let dt = m.drive.z;
-    let n = u32(m.drive.w);
+    let half_step = m.drive.x;
+    let dt = m.drive.y;
+    let n = u32(m.drive.z);
     let total = (job.transient + job.recorded) * n;
     var g = status[2u * c + i];
     let g_end = min(g + job.steps, total);
@@ -157,14 +157,14 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     var p = g / n;
     var k = g % n;
-    var p0 = phase_at(2u * k, n);
+    var p0 = phase_at(2u * k, half_step);
     for (; g < g_end; g++) {
         if k == 0u && p == job.transient {
             mb = fabs4(y.qb);
             mw = fabs4(y.qw);
         }
-        let p_half = phase_at(2u * k + 1u, n);
-        let p1 = phase_at(2u * k + 2u, n);
+        let p_half = phase_at(2u * k + 1u, half_step);
+        let p1 = phase_at(2u * k + 2u, half_step);
         y = rk4_step(m, p0, p_half, p1, dt, y);
         if lyap {
             ys = rk4_step(m, p0, p_half, p1, dt, ys);

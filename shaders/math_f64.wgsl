@@ -1,4 +1,4 @@
-// Elementary functions for fp = f64, written with add, mul, div and sqrt only:
+// Elementary functions for fp = f64, written with add, mul, div, sqrt and fma only:
 // WGSL's f64 sin, cos, exp, log and pow compile but return garbage on some
 // drivers (naga emits invalid SPIR-V for them), and abs/min/max are avoided
 // for the same reason.
@@ -11,35 +11,29 @@ fn fabs4(v: vec4<fp>) -> vec4<fp> {
     return select(v, -v, v < vec4<fp>(0.0));
 }
 
-// π/2 split in two (fdlibm's pio2_1, pio2_1t) for an exact range reduction.
-const PIO2_HI: fp = 1.57079632673412561417e+00;
-const PIO2_LO: fp = 6.07710050650619224932e-11;
 const TWO_OVER_PI: fp = 6.36619772367581382433e-01;
 
-// Taylor series on [-π/4, π/4]; the truncation error is below 1e-19.
-fn sin_poly(r: fp) -> fp {
-    let r2 = r * r;
-    return r * (fp(1.0) + r2 * (fp(-1.0 / 6.0) + r2 * (fp(1.0 / 120.0) + r2 * (fp(-1.0 / 5040.0)
-        + r2 * (fp(1.0 / 362880.0) + r2 * (fp(-1.0 / 39916800.0) + r2 * (fp(1.0 / 6227020800.0)
-        + r2 * (fp(-1.0 / 1307674368000.0) + r2 * fp(1.0 / 355687428096000.0)))))))));
+// sin and cos of r in [−π/4, π/4]: sin r = r + r³·S(r²), cos r = 1 − r²/2 +
+// r⁴·C(r²), with the CPU engine's minimax polynomials S and C (`sin_minimax`,
+// `cos_minimax` and the two halves of π/2 are emitted into the prelude from
+// src/backend/vector.rs), within one ulp.
+fn sin_cos_kernel(r: fp) -> vec2<fp> {
+    let z = r * r;
+    let s = fma(r * z, sin_minimax(z), r);
+    let c = fma(z * z, cos_minimax(z), fma(fp(-0.5), z, fp(1.0)));
+    return vec2<fp>(s, c);
 }
 
-fn cos_poly(r: fp) -> fp {
-    let r2 = r * r;
-    return fp(1.0) + r2 * (fp(-0.5) + r2 * (fp(1.0 / 24.0) + r2 * (fp(-1.0 / 720.0)
-        + r2 * (fp(1.0 / 40320.0) + r2 * (fp(-1.0 / 3628800.0) + r2 * (fp(1.0 / 479001600.0)
-        + r2 * (fp(-1.0 / 87178291200.0) + r2 * (fp(1.0 / 20922789888000.0)
-        + r2 * fp(-1.0 / 6402373705728000.0)))))))));
-}
-
-// (sin x, cos x) for |x| up to about 1e9.
+// (sin x, cos x) for |x| up to about 1e9: x − kπ/2 in two FMAs (π/2 split
+// in two, as the CPU engine reduces), then the quadrant.
 fn sin_cos(x: fp) -> vec2<fp> {
     let t = x * TWO_OVER_PI;
     let k = i32(t + select(fp(-0.5), fp(0.5), t >= fp(0.0)));
     let kf = fp(k);
-    let r = (x - kf * PIO2_HI) - kf * PIO2_LO;
-    let s = sin_poly(r);
-    let c = cos_poly(r);
+    let r = fma(-kf, PIO2_LO, fma(-kf, PIO2_HI, x));
+    let sc = sin_cos_kernel(r);
+    let s = sc.x;
+    let c = sc.y;
     let quadrant = k & 3;
     if quadrant == 0 {
         return vec2<fp>(s, c);

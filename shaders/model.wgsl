@@ -1,5 +1,7 @@
-// The vehicle model: line-by-line twin of src/model/rhs.rs, same names. The four
-// corners (fl, fr, rl, rr) are the lanes of a vec4, where Rust loops `for c in 0..4`.
+// The vehicle model: twin of src/model/rhs.rs, same names, with the products
+// and reciprocals of parameters that src/backend/lanes.rs hoists formed on the
+// host (the `Member` record). The four corners (fl, fr, rl, rr) are the lanes
+// of a vec4, where Rust loops `for c in 0..4`.
 // The state is four vec4: body displacements (z_s, phi, theta, 0), wheel
 // displacements, and their rates.
 
@@ -9,6 +11,11 @@ struct State {
     vb: vec4<fp>,
     vw: vec4<fp>,
 }
+
+// Set by the host for dispatches whose members all have the default
+// exponents (1.5 suspension, 1.25 tire): the powers then take no branch on n.
+// Both forms compute the same bits for those exponents.
+override DEFAULT_EXPONENTS: bool = false;
 
 fn signed_pow4(d: vec4<fp>, n: vec4<fp>) -> vec4<fp> {
     return vec4<fp>(signed_pow(d.x, n.x), signed_pow(d.y, n.y), signed_pow(d.z, n.z), signed_pow(d.w, n.w));
@@ -37,31 +44,37 @@ fn suspension_forces(m: Member, trig: vec4<fp>, y: State) -> vec4<fp> {
     let d = la * trig.x + lo * trig.z + y.qb.x - y.qw;
     let d_dot = la * trig.y * y.vb.y + lo * trig.w * y.vb.z + y.vb.x - y.vw;
     let damping = select(m.c_comp, m.c_ext, d_dot >= vec4<fp>(0.0));
-    return m.ks * signed_pow4(d - m.delta_s, m.ns) + damping * d_dot;
+    let x = d - m.delta_s;
+    var spring: vec4<fp>;
+    if DEFAULT_EXPONENTS {
+        spring = x * sqrt(fabs4(x));
+    } else {
+        spring = signed_pow4(x, m.ns);
+    }
+    return m.ks * spring + damping * d_dot;
 }
 
 // Tire forces T (positive pulls the wheel down) at forcing phase
-// phase = (sin ωt, cos ωt).
+// phase = (sin ωt, cos ωt): the road r = A·sin(ωt + ψ) and its rate.
 fn tire_forces(m: Member, phase: vec2<fp>, y: State) -> vec4<fp> {
-    let amp = m.drive.x;
-    let omega = m.drive.y;
-    let r = amp * (phase.x * m.road_cos + phase.y * m.road_sin);
-    let r_dot = amp * omega * (phase.y * m.road_cos - phase.x * m.road_sin);
-    let spring = m.kt * signed_pow4(y.qw - r - m.delta_t, m.nt);
-    let force = spring + m.ct * (y.vw - r_dot);
+    let r = phase.x * m.amp_cos + phase.y * m.amp_sin;
+    let r_dot = phase.y * m.rate_cos - phase.x * m.rate_sin;
+    let w = y.qw - r - m.delta_t;
+    var spring: vec4<fp>;
+    if DEFAULT_EXPONENTS {
+        spring = w * sqrt(sqrt(fabs4(w)));
+    } else {
+        spring = signed_pow4(w, m.nt);
+    }
+    let force = m.kt * spring + m.ct * (y.vw - r_dot);
     let pull = (force > vec4<fp>(0.0)) & vec4<bool>(m.geometry.w > fp(0.5));
     return select(force, vec4<fp>(0.0), pull);
 }
 
-// The state derivative: MODEL.md's equations of motion.
+// The state derivative: MODEL.md's equations of motion, divisions by masses
+// and inertias as products with the `gains` and `inv_mu` the host formed.
 fn derivative(m: Member, phase: vec2<fp>, y: State) -> State {
-    let m_s = m.body.x;
-    let i_phi = m.body.y;
-    let i_theta = m.body.z;
-    let g = m.body.w;
-    let half_s = m.geometry.x;
-    let a = m.geometry.y;
-    let b = m.geometry.z;
+    let g = m.drive.w;
     let trig = body_trig(y);
     let f = suspension_forces(m, trig, y);
     let tf = tire_forces(m, phase, y);
@@ -69,11 +82,11 @@ fn derivative(m: Member, phase: vec2<fp>, y: State) -> State {
     dy.qb = y.vb;
     dy.qw = y.vw;
     dy.vb = vec4<fp>(
-        -(f.x + f.y + f.z + f.w) / m_s - g,
-        half_s * trig.y * ((-f.x + f.y) + (-f.z + f.w)) / i_phi,
-        trig.w * (a * (f.x + f.y) - b * (f.z + f.w)) / i_theta,
+        -(f.x + f.y + f.z + f.w) * m.gains.x - g,
+        trig.y * m.gains.y * ((-f.x + f.y) + (-f.z + f.w)),
+        trig.w * (m.gains.z * (f.x + f.y) - m.gains.w * (f.z + f.w)),
         fp(0.0),
     );
-    dy.vw = (f - tf) / m.mu - g;
+    dy.vw = (f - tf) * m.inv_mu - g;
     return dy;
 }

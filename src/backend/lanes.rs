@@ -153,9 +153,7 @@ impl<const L: usize> VehicleLanes<L> {
             pitch_gain_f: lanes(v, |x| p(x).a / p(x).i_theta),
             pitch_gain_r: lanes(v, |x| p(x).b / p(x).i_theta),
             tire_cap: lanes(v, |x| if x.unilateral { 0.0 } else { f64::INFINITY }),
-            default_exponents: v
-                .iter()
-                .all(|x| x.ns.iter().all(|n| *n == 1.5) && x.nt.iter().all(|n| *n == 1.25)),
+            default_exponents: v.iter().all(Vehicle::default_exponents),
         }
     }
 

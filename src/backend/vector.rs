@@ -211,8 +211,8 @@ pub fn signed_pow_1_25_each(w: &mut [f64]) {
     }
 }
 
-const PIO2_HI: f64 = 1.570_796_326_734_125_6;
-const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
+pub(crate) const PIO2_HI: f64 = 1.570_796_326_734_125_6;
+pub(crate) const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
 
 /// Adding and subtracting 1.5·2^52 rounds to the nearest integer (|t| < 2^51)
 /// with plain additions, and leaves that integer in the low mantissa bits.
@@ -220,9 +220,9 @@ const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 /// Minimax coefficients on [−π/4, π/4] (fdlibm's `__kernel_sin` and
 /// `__kernel_cos`): sin r = r + r³·S(r²), cos r = 1 − r²/2 + r⁴·C(r²), within
-/// one ulp of the exact values (measured). Fewer terms than the Taylor
-/// series the f64 shader uses, for the same accuracy.
-const SIN_MINIMAX: [f64; 6] = [
+/// one ulp of the exact values (measured). The f64 shader evaluates the same
+/// polynomials (emitted into its prelude by `backend::gpu::layout`).
+pub(crate) const SIN_MINIMAX: [f64; 6] = [
     -0.16666666666666632,
     0.00833333333332249,
     -0.0001984126982985795,
@@ -230,7 +230,7 @@ const SIN_MINIMAX: [f64; 6] = [
     -2.5050760253406863e-08,
     1.58969099521155e-10,
 ];
-const COS_MINIMAX: [f64; 6] = [
+pub(crate) const COS_MINIMAX: [f64; 6] = [
     0.0416666666666666,
     -0.001388888888887411,
     2.480158728947673e-05,

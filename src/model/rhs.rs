@@ -102,6 +102,12 @@ impl Vehicle {
         }
     }
 
+    /// Whether every corner has the model's default exponents (1.5 for the
+    /// suspension, 1.25 for the tire), the ones the engines specialise for.
+    pub fn default_exponents(&self) -> bool {
+        self.ns.iter().all(|n| *n == 1.5) && self.nt.iter().all(|n| *n == 1.25)
+    }
+
     /// Suspension deflection Δ and its rate for every corner.
     #[inline(always)]
     pub fn deflections(&self, trig: &BodyTrig, y: &State) -> ([f64; 4], [f64; 4]) {

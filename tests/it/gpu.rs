@@ -9,7 +9,7 @@ use fullcar::analysis::validate::{
 };
 use fullcar::backend::gpu::GpuOptions;
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::{Backend, BackendError, NoProgress, Precision};
+use fullcar::ensemble::{Backend, BackendError, Initial, NoProgress, Precision};
 use fullcar::model::Params;
 
 fn check_against_cpu(precision: Precision) {
@@ -34,6 +34,38 @@ fn gpu_f32_matches_cpu_on_periodic_and_aperiodic_members() {
 #[test]
 fn gpu_f64_matches_cpu_on_periodic_and_aperiodic_members() {
     check_against_cpu(Precision::F64);
+}
+
+/// Members with the default exponents get the same bits from the kernel
+/// specialised for them as from the general one, which a dispatch uses once
+/// one member has another exponent.
+#[test]
+fn gpu_default_exponent_kernel_computes_what_the_general_one_does() {
+    for precision in [Precision::F32, Precision::F64] {
+        let Some(mut g) = gpu(precision) else { return };
+        let cases = builtin_cases(2);
+        let default = stage(&cases, 2, 3);
+        let mut general = default.clone();
+        general.params.push(Params {
+            n_sf: 2.0,
+            ..Params::default()
+        });
+        if let Initial::Given(states) = &mut general.initial {
+            states.push([0.0; 14]);
+        }
+        let a = g.run(&default, &NoProgress).unwrap();
+        let b = g.run(&general, &NoProgress).unwrap();
+        let n = default.len();
+        assert_eq!(
+            a.final_state[..],
+            b.final_state[..n],
+            "{}",
+            precision.name()
+        );
+        assert_eq!(a.max_abs[..], b.max_abs[..n], "{}", precision.name());
+        assert_eq!(a.poincare[..], b.poincare[..n * 3], "{}", precision.name());
+        assert_ne!(b.final_state[n], b.final_state[n - 1]);
+    }
 }
 
 #[test]

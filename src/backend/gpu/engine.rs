@@ -273,13 +273,21 @@ impl GpuBackend {
     }
 
     /// Uploads members and resets statuses and cursors; returns each member's
-    /// total steps through the stage.
-    fn upload_members(&self, chunk: &Chunk, stage: &Stage) -> Result<Vec<u64>, BackendError> {
+    /// total steps through the stage, and whether all members have the
+    /// default exponents.
+    fn upload_members(
+        &self,
+        chunk: &Chunk,
+        stage: &Stage,
+    ) -> Result<(Vec<u64>, bool), BackendError> {
         let mut packed = Vec::with_capacity(chunk.count * Member::LEN);
         let mut totals = Vec::with_capacity(chunk.count);
+        let mut default_exponents = true;
         for p in &stage.params[chunk.begin..chunk.begin + chunk.count] {
             let grid = stage.schedule.grid(p.frequency)?;
-            Member::pack(&Vehicle::new(p), grid.dt, grid.steps_per_period).append_to(&mut packed);
+            let vehicle = Vehicle::new(p);
+            default_exponents &= vehicle.default_exponents();
+            Member::pack(&vehicle, grid.dt, grid.steps_per_period).append_to(&mut packed);
             totals.push(member_steps_of(p, &stage.schedule));
         }
         if totals.iter().any(|&t| t > u32::MAX as u64) {
@@ -294,7 +302,7 @@ impl GpuBackend {
         status.extend(std::iter::repeat_n(u32::MAX, chunk.count));
         status.extend(std::iter::repeat_n(0u32, chunk.count));
         q.write_buffer(&chunk.status, 0, bytemuck::cast_slice(&status));
-        Ok(totals)
+        Ok((totals, default_exponents))
     }
 
     fn dispatch_size(&self, count: usize) -> (u32, u32) {
@@ -313,9 +321,10 @@ impl GpuBackend {
         &self,
         chunk: &Chunk,
         stage: &Stage,
-        totals: &[u64],
+        (totals, default_exponents): (&[u64], bool),
         progress: &dyn Progress,
     ) -> Result<(), BackendError> {
+        let pipeline = self.kernel.pipeline(&self.ctx, default_exponents)?;
         let longest = totals.iter().copied().max().unwrap_or(0);
         let (gx, gy) = self.dispatch_size(chunk.count);
         let mut done = 0u64;
@@ -342,7 +351,7 @@ impl GpuBackend {
             let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
             {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
-                pass.set_pipeline(&self.kernel.pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &chunk.bind_group, &[]);
                 pass.dispatch_workgroups(gx, gy, 1);
             }
@@ -493,8 +502,8 @@ impl Backend for GpuBackend {
             lyapunov_se: Vec::new(),
         };
         for chunk in &self.chunks {
-            let totals = self.upload_members(chunk, stage)?;
-            self.integrate_chunk(chunk, stage, &totals, progress)?;
+            let (totals, default_exponents) = self.upload_members(chunk, stage)?;
+            self.integrate_chunk(chunk, stage, (&totals, default_exponents), progress)?;
             let [states, max_abs, poincare, status, growth] = self.read_chunk(chunk)?;
             self.collect(
                 chunk,

@@ -2,6 +2,7 @@
 //! here and emitted into the shader prelude: the per-member record, the job
 //! uniform, state and record layouts, status codes and the workgroup size.
 
+use crate::backend::vector::{COS_MINIMAX, PIO2_HI, PIO2_LO, SIN_MINIMAX};
 use crate::ensemble::{Precision, Status};
 use crate::model::{Vehicle, DOF, STATE_LEN};
 
@@ -29,13 +30,22 @@ macro_rules! vec4_record {
 vec4_record! {
     /// One member's parameter-only quantities, as the kernels read them. Corner
     /// vectors are (fl, fr, rl, rr), as the `[f64; 4]` arrays of [`Vehicle`].
+    /// Products and reciprocals of parameters are formed here, in f64, once
+    /// per member (as `backend::lanes` does for the CPU), so the kernel
+    /// divides by no parameter and rounds each of them once.
     Member {
-        ks, ns, delta_s, c_ext, c_comp, kt, nt, delta_t, ct, mu, road_cos, road_sin,
-        /// (m_s, i_phi, i_theta, g)
-        body,
+        ks, ns, delta_s, c_ext, c_comp, kt, nt, delta_t, ct,
+        /// 1/μ of each wheel
+        inv_mu,
+        /// A·cos and A·sin of each corner's road phase offset
+        amp_cos, amp_sin,
+        /// the same times ω (the road rate's terms)
+        rate_cos, rate_sin,
+        /// (1/m_s, (s/2)/I_φ, a/I_θ, b/I_θ)
+        gains,
         /// (s/2, a, b, 1 if unilateral tire contact else 0)
         geometry,
-        /// (A, ω, dt, steps per period)
+        /// (π / steps per period (one half-step of phase), dt, steps per period, g)
         drive,
     }
 }
@@ -54,12 +64,24 @@ impl Member {
             nt: v.nt,
             delta_t: v.delta_t,
             ct: v.ct,
-            mu: v.mu,
-            road_cos: v.road_cos,
-            road_sin: v.road_sin,
-            body: [p.m_s, p.i_phi, p.i_theta, p.g],
+            inv_mu: v.mu.map(|m| 1.0 / m),
+            amp_cos: std::array::from_fn(|c| v.amp * v.road_cos[c]),
+            amp_sin: std::array::from_fn(|c| v.amp * v.road_sin[c]),
+            rate_cos: std::array::from_fn(|c| v.amp * v.omega * v.road_cos[c]),
+            rate_sin: std::array::from_fn(|c| v.amp * v.omega * v.road_sin[c]),
+            gains: [
+                1.0 / p.m_s,
+                v.half_s / p.i_phi,
+                p.a / p.i_theta,
+                p.b / p.i_theta,
+            ],
             geometry: [v.half_s, p.a, p.b, if v.unilateral { 1.0 } else { 0.0 }],
-            drive: [v.amp, v.omega, dt, steps_per_period as f64],
+            drive: [
+                std::f64::consts::PI / steps_per_period as f64,
+                dt,
+                steps_per_period as f64,
+                p.g,
+            ],
         }
     }
 
@@ -164,7 +186,26 @@ pub fn prelude(precision: Precision) -> String {
     }
     s += "}\n";
     s += JOB_WGSL;
+    if precision == Precision::F64 {
+        s += &f64_constants();
+    }
     s += math;
+    s
+}
+
+/// The f64 shader's range-reduction constants and sine and cosine
+/// polynomials: those of the CPU engine (`backend::vector`), as WGSL, so both
+/// engines evaluate the same minimax polynomials by Horner's rule with FMAs.
+fn f64_constants() -> String {
+    let mut s = format!("const PIO2_HI: fp = {PIO2_HI:e};\nconst PIO2_LO: fp = {PIO2_LO:e};\n");
+    for (name, coefficients) in [("sin_minimax", SIN_MINIMAX), ("cos_minimax", COS_MINIMAX)] {
+        let (last, rest) = coefficients.split_last().expect("coefficients");
+        let mut p = format!("fp({last:e})");
+        for c in rest.iter().rev() {
+            p = format!("fma(z, {p}, fp({c:e}))");
+        }
+        s += &format!("fn {name}(z: fp) -> fp {{\n    return {p};\n}}\n");
+    }
     s
 }
 

@@ -4,6 +4,7 @@
 use super::device::GpuContext;
 use super::layout::kernel_source;
 use crate::ensemble::{BackendError, Precision};
+use std::cell::OnceCell;
 
 /// The kernel's bindings in order: (name, kind). Binding i is `@binding(i)`.
 pub const BINDINGS: [(&str, BindingKind); 8] = [
@@ -42,10 +43,16 @@ fn layout_entry(binding: u32, kind: BindingKind) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-/// The ensemble pipeline for one precision.
+/// The ensemble kernel for one precision: its module and bind-group layout,
+/// and its two pipelines, each built when first used: the general one and
+/// one specialised for members that all have the default exponents (the
+/// WGSL override `DEFAULT_EXPONENTS`; same bits, no branches on exponents).
 pub struct Kernel {
-    pub pipeline: wgpu::ComputePipeline,
+    precision: Precision,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
     pub layout: wgpu::BindGroupLayout,
+    pipelines: [OnceCell<wgpu::ComputePipeline>; 2],
 }
 
 impl Kernel {
@@ -70,20 +77,53 @@ impl Kernel {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        compile_check(scope, precision)?;
+        Ok(Kernel {
+            precision,
+            module,
+            pipeline_layout,
+            layout,
+            pipelines: [OnceCell::new(), OnceCell::new()],
+        })
+    }
+
+    /// The pipeline for members that all have the default exponents
+    /// (`default_exponents`) or for any members.
+    pub fn pipeline(
+        &self,
+        ctx: &GpuContext,
+        default_exponents: bool,
+    ) -> Result<&wgpu::ComputePipeline, BackendError> {
+        let cell = &self.pipelines[default_exponents as usize];
+        if let Some(p) = cell.get() {
+            return Ok(p);
+        }
+        let device = &ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let constants = [("DEFAULT_EXPONENTS", f64::from(u8::from(default_exponents)))];
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("ensemble"),
-            layout: Some(&pipeline_layout),
-            module: &module,
+            layout: Some(&self.pipeline_layout),
+            module: &self.module,
             entry_point: Some("integrate"),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
             cache: None,
         });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(BackendError::Gpu(format!(
-                "the {} kernel does not compile: {e}",
-                precision.name()
-            )));
-        }
-        Ok(Kernel { pipeline, layout })
+        compile_check(scope, self.precision)?;
+        Ok(cell.get_or_init(|| pipeline))
+    }
+}
+
+/// The validation error a shader or pipeline raised inside `scope`, if any.
+fn compile_check(scope: wgpu::ErrorScopeGuard, precision: Precision) -> Result<(), BackendError> {
+    match pollster::block_on(scope.pop()) {
+        Some(e) => Err(BackendError::Gpu(format!(
+            "the {} kernel does not compile: {e}",
+            precision.name()
+        ))),
+        None => Ok(()),
     }
 }
