@@ -2,9 +2,10 @@
 # One call on a GPU machine: validate the GPU against the f64 CPU reference,
 # benchmark both engines at the sizes issue 6 names (and enough smaller ones
 # to place the crossover), and run the peers that are installed. Everything
-# it measures lands in $OUT (or ./gpu-session) as four files, ready for
+# it measures lands in $OUT (or ./gpu-session) as five files, ready for
 # BENCHMARKS.md: session.txt (every log, in order), bench_f32.json,
-# bench_f64.json and crossover.toml (what `--backend auto` would use there).
+# bench_f64.json, bench_f32_long.json (the largest sizes over more periods)
+# and crossover.toml (what `--backend auto` would use there).
 #
 # The GPU machine may have neither cargo nor a Vulkan loader. Prepare on the
 # build machine with benches/device_prepare.sh, which puts a release binary
@@ -16,13 +17,15 @@
 #
 # Each step has its own time limit, so one that hangs costs its limit and
 # the others still run. A quick trial (on llvmpipe, say):
-#   SIZES=1000,4000 PEER_MEMBERS=2000 benches/gpu_session.sh
+#   SIZES=1000,4000 PEER_MEMBERS=2000 LONG_SIZES=4000 LONG_PERIODS=4 benches/gpu_session.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 OUT=${OUT:-gpu-session}
 SIZES=${SIZES:-256,1000,4096,16000,65536,262144,1048576}
 PEER_MEMBERS=${PEER_MEMBERS:-262144}
+LONG_SIZES=${LONG_SIZES:-262144,1048576}
+LONG_PERIODS=${LONG_PERIODS:-20}
 # One timed run per row keeps the session within its device time (the
 # default of three is for shared machines).
 REPEAT=${REPEAT:-1}
@@ -85,6 +88,12 @@ step 180 "bench f32 (cpu and gpu)" "$bin" bench --members "$SIZES" --periods 2 \
   --repeat "$REPEAT" --json "$OUT/bench_f32.json"
 step 90 "bench f64 (gpu)" "$bin" bench --backend gpu --precision f64 --members "$SIZES" \
   --periods 2 --repeat "$REPEAT" --json "$OUT/bench_f64.json"
+# Throughput at the largest sizes over more periods: uploading a million
+# members' records and reading their results back is a fixed cost of about
+# 0.1 s on the host, which two periods of a fast kernel do not amortise.
+step 180 "bench f32 (gpu, $LONG_PERIODS periods)" "$bin" bench --backend gpu \
+  --members "$LONG_SIZES" --periods "$LONG_PERIODS" --repeat "$REPEAT" \
+  --json "$OUT/bench_f32_long.json"
 cp "$cache/crossover.toml" "$OUT/" 2>/dev/null || echo "(no crossover saved)" >> "$log"
 cd benches/peers
 for peer in jax cupy; do

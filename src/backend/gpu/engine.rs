@@ -3,15 +3,16 @@
 //! watchdogs, and reading back only the records.
 
 use super::device::GpuContext;
+use super::host::{self, Floats};
 use super::layout::{float_bytes, soa, Job, Member, WORKGROUP_SIZE};
 use super::pipeline::{Kernel, BINDINGS};
 use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
-    member_steps_of, Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Schedule,
-    Stage, Status,
+    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Schedule, Stage, Status,
 };
 use crate::integrate::lyapunov::{perturbed, GrowthStats};
-use crate::model::{State, Vehicle, DOF, STATE_LEN};
+use crate::model::{State, DOF, STATE_LEN};
+use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 /// How the GPU backend runs.
@@ -79,18 +80,6 @@ const READBACK_ALIGN: u64 = 256;
 /// Mesa's llvmpipe stops any shader loop after 65535 iterations without an
 /// error; no dispatch asks for more steps than this.
 pub const MAX_STEPS_PER_DISPATCH: u32 = 60_000;
-
-/// States laid out structure-of-arrays.
-fn soa_states(states: &[State]) -> Vec<f64> {
-    let count = states.len();
-    let mut out = vec![0.0; count * STATE_LEN];
-    for (i, y) in states.iter().enumerate() {
-        for (s, v) in y.iter().enumerate() {
-            out[soa::state(s, i, count)] = *v;
-        }
-    }
-    out
-}
 
 fn align_up(v: u64, a: u64) -> u64 {
     v.div_ceil(a) * a
@@ -241,34 +230,15 @@ impl GpuBackend {
         }
     }
 
-    fn to_bytes(&self, values: &[f64]) -> Vec<u8> {
-        match self.options.precision {
-            Precision::F32 => {
-                let v: Vec<f32> = values.iter().map(|x| *x as f32).collect();
-                bytemuck::cast_slice(&v).to_vec()
-            }
-            Precision::F64 => bytemuck::cast_slice(values).to_vec(),
-        }
-    }
-
-    fn decode(&self, bytes: &[u8]) -> Vec<f64> {
-        match self.options.precision {
-            Precision::F32 => bytemuck::pod_collect_to_vec::<u8, f32>(bytes)
-                .into_iter()
-                .map(f64::from)
-                .collect(),
-            Precision::F64 => bytemuck::pod_collect_to_vec::<u8, f64>(bytes),
-        }
-    }
-
     fn upload_states(&self, chunk: &Chunk, states: &[State], with_shadow: bool) {
         let mine = &states[chunk.begin..chunk.begin + chunk.count];
         let q = &self.ctx.queue;
-        q.write_buffer(&chunk.states, 0, &self.to_bytes(&soa_states(mine)));
+        let precision = self.options.precision;
+        q.write_buffer(&chunk.states, 0, &host::soa_states(mine, precision));
         if with_shadow {
-            let d0 = lyapunov_separation(self.options.precision);
+            let d0 = lyapunov_separation(precision);
             let shadows: Vec<State> = mine.iter().map(|y| perturbed(y, d0)).collect();
-            q.write_buffer(&chunk.shadow, 0, &self.to_bytes(&soa_states(&shadows)));
+            q.write_buffer(&chunk.shadow, 0, &host::soa_states(&shadows, precision));
         }
     }
 
@@ -280,29 +250,21 @@ impl GpuBackend {
         chunk: &Chunk,
         stage: &Stage,
     ) -> Result<(Vec<u64>, bool), BackendError> {
-        let mut packed = Vec::with_capacity(chunk.count * Member::LEN);
-        let mut totals = Vec::with_capacity(chunk.count);
-        let mut default_exponents = true;
-        for p in &stage.params[chunk.begin..chunk.begin + chunk.count] {
-            let grid = stage.schedule.grid(p.frequency)?;
-            let vehicle = Vehicle::new(p);
-            default_exponents &= vehicle.default_exponents();
-            Member::pack(&vehicle, grid.dt, grid.steps_per_period).append_to(&mut packed);
-            totals.push(member_steps_of(p, &stage.schedule));
-        }
-        if totals.iter().any(|&t| t > u32::MAX as u64) {
+        let params = &stage.params[chunk.begin..chunk.begin + chunk.count];
+        let packed = host::pack_members(params, &stage.schedule, self.options.precision)?;
+        if packed.totals.iter().any(|&t| t > u32::MAX as u64) {
             return Err(BackendError::Unsupported(format!(
                 "a member needs more than {} steps in one stage; split the run into stages",
                 u32::MAX
             )));
         }
         let q = &self.ctx.queue;
-        q.write_buffer(&chunk.members, 0, &self.to_bytes(&packed));
+        q.write_buffer(&chunk.members, 0, &packed.bytes);
         let mut status = vec![Status::OK; chunk.count];
         status.extend(std::iter::repeat_n(u32::MAX, chunk.count));
         status.extend(std::iter::repeat_n(0u32, chunk.count));
         q.write_buffer(&chunk.status, 0, bytemuck::cast_slice(&status));
-        Ok((totals, default_exponents))
+        Ok((packed.totals, packed.default_exponents))
     }
 
     fn dispatch_size(&self, count: usize) -> (u32, u32) {
@@ -519,7 +481,8 @@ impl Backend for GpuBackend {
 }
 
 impl GpuBackend {
-    /// Converts one chunk's structure-of-arrays records into the result.
+    /// Converts one chunk's structure-of-arrays records into the result, in
+    /// parallel over members.
     fn collect(
         &self,
         chunk: &Chunk,
@@ -529,33 +492,41 @@ impl GpuBackend {
         status: &[u8],
     ) {
         let c = chunk.count;
-        let states = self.decode(floats[0]);
-        let max_abs = self.decode(floats[1]);
-        let poincare = self.decode(floats[2]);
-        let growth = self.decode(floats[3]);
+        let precision = self.options.precision;
+        let [states, max_abs, poincare, growth] = floats.map(|b| Floats::new(b, precision));
         let words: Vec<u32> = bytemuck::pod_collect_to_vec(status);
+        out.status
+            .extend(words[..c].iter().map(|&w| Status::from_code(w)));
+        out.failed_at.extend_from_slice(&words[c..2 * c]);
+        let members = (0..c).into_par_iter().with_min_len(4096);
+        out.final_state
+            .par_extend(members.clone().map(|i| states.member(0, i, c)));
+        if stage.record.max_abs {
+            out.max_abs
+                .par_extend(members.clone().map(|i| max_abs.member(0, i, c)));
+        }
+        if stage.record.lyapunov {
+            let rates: Vec<(f64, f64)> = members
+                .clone()
+                .map(|i| {
+                    let period = 1.0 / stage.params[chunk.begin + i].frequency;
+                    lyapunov_of(&growth, i, c, words[c + i], &stage.schedule, period)
+                })
+                .collect();
+            out.lyapunov.extend(rates.iter().map(|r| r.0));
+            out.lyapunov_se.extend(rates.iter().map(|r| r.1));
+        }
         let points = out.points_per_member;
-        for i in 0..c {
-            let code = words[i];
-            out.status.push(Status::from_code(code));
-            out.failed_at.push(words[c + i]);
-            out.final_state
-                .push(std::array::from_fn(|s| states[soa::state(s, i, c)]));
-            if stage.record.max_abs {
-                out.max_abs
-                    .push(std::array::from_fn(|s| max_abs[soa::state(s, i, c)]));
-            }
-            if stage.record.lyapunov {
-                let period = 1.0 / stage.params[chunk.begin + i].frequency;
-                let (l, se) = lyapunov_of(&growth, i, c, words[c + i], &stage.schedule, period);
-                out.lyapunov.push(l);
-                out.lyapunov_se.push(se);
-            }
-            let m = chunk.begin + i;
-            for j in 0..points {
-                out.poincare[m * points + j] =
-                    std::array::from_fn(|s| poincare[soa::point(j, s, i, c)]);
-            }
+        if points > 0 {
+            let mine = &mut out.poincare[chunk.begin * points..(chunk.begin + c) * points];
+            mine.par_chunks_mut(points)
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(|(i, member)| {
+                    for (j, point) in member.iter_mut().enumerate() {
+                        *point = poincare.member(soa::point(j, 0, 0, c), i, c);
+                    }
+                });
         }
     }
 }
@@ -563,7 +534,7 @@ impl GpuBackend {
 /// The exponent of member `i` from its per-period growth factors, up to the
 /// period it failed at.
 fn lyapunov_of(
-    growth: &[f64],
+    growth: &Floats,
     i: usize,
     count: usize,
     failed_at: u32,
@@ -580,7 +551,7 @@ fn lyapunov_of(
     };
     let mut stats = GrowthStats::default();
     for j in 0..valid {
-        stats.add(growth[j * count + i]);
+        stats.add(growth.get(j * count + i));
     }
     stats.rate(period)
 }

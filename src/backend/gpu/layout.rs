@@ -19,9 +19,24 @@ macro_rules! vec4_record {
             /// Field names in memory order (each a vec4 of the shader's float type).
             pub const FIELDS: &'static [&'static str] = &[$(stringify!($field)),*];
 
+            /// Floats per record.
+            pub const LEN: usize = 4 * Self::FIELDS.len();
+
             /// Appends the fields, in memory order, to `out`.
             pub fn append_to(&self, out: &mut Vec<f64>) {
                 $(out.extend_from_slice(&self.$field);)*
+            }
+
+            /// The fields in memory order.
+            pub fn values(&self) -> [f64; Self::LEN] {
+                let mut out = [0.0; Self::LEN];
+                let mut k = 0;
+                $(
+                    out[k..k + 4].copy_from_slice(&self.$field);
+                    k += 4;
+                )*
+                debug_assert_eq!(k, Self::LEN);
+                out
             }
         }
     };
@@ -84,9 +99,6 @@ impl Member {
             ],
         }
     }
-
-    /// Floats per member.
-    pub const LEN: usize = 4 * Member::FIELDS.len();
 }
 
 /// The uniform each dispatch reads: which members and periods to integrate.

@@ -5,6 +5,7 @@
 
 pub mod device;
 mod engine;
+mod host;
 pub mod layout;
 pub mod pipeline;
 
