@@ -97,10 +97,13 @@ pub(super) fn batch_loop<const L: usize, U: Unit>(mut batch: Batch) -> BatchResu
     let sizes = StepSizes::new(&dt);
     let turn = sin_cos_v(half_step);
     let mut start = (V::splat(PHASE_ZERO.0), V::splat(PHASE_ZERO.1));
+    // The road at a step's start is the one at the previous step's end,
+    // except in lanes that began a new period (recomputed below).
+    let mut start_road = lanes.road(&start);
     let mut active = m;
     while active > 0 {
         let [middle, end] = phases_ahead(&lane.k, &half_step, &start, &turn);
-        let roads = [lanes.road(&start), lanes.road(&middle), lanes.road(&end)];
+        let roads = [start_road, lanes.road(&middle), lanes.road(&end)];
         start = end;
         lanes.step::<U>(&roads, &sizes, &mut lane.y);
         if batch.record.lyapunov {
@@ -117,6 +120,8 @@ pub(super) fn batch_loop<const L: usize, U: Unit>(mut batch: Batch) -> BatchResu
             lane.k[l] = lane.k[l].wrapping_add(1);
             period_end |= lane.k[l] == lane.n[l];
         }
+        let [_, _, end_road] = roads;
+        start_road = end_road;
         if period_end {
             for l in 0..m {
                 if lane.k[l] == lane.n[l] && !end_period(&mut batch, &mut lane, &mut out[l], l, d0)
@@ -127,6 +132,7 @@ pub(super) fn batch_loop<const L: usize, U: Unit>(mut batch: Batch) -> BatchResu
                     (start.0 .0[l], start.1 .0[l]) = PHASE_ZERO;
                 }
             }
+            start_road = lanes.road(&start);
         }
     }
     for (l, s) in out.iter_mut().enumerate() {
