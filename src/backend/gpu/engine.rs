@@ -283,7 +283,8 @@ impl GpuBackend {
         &self,
         chunk: &Chunk,
         stage: &Stage,
-        (totals, default_exponents): (&[u64], bool),
+        totals: &[u64],
+        default_exponents: bool,
         progress: &dyn Progress,
     ) -> Result<(), BackendError> {
         let pipeline = self.kernel.pipeline(&self.ctx, default_exponents)?;
@@ -465,7 +466,7 @@ impl Backend for GpuBackend {
         };
         for chunk in &self.chunks {
             let (totals, default_exponents) = self.upload_members(chunk, stage)?;
-            self.integrate_chunk(chunk, stage, (&totals, default_exponents), progress)?;
+            self.integrate_chunk(chunk, stage, &totals, default_exponents, progress)?;
             let [states, max_abs, poincare, status, growth] = self.read_chunk(chunk)?;
             self.collect(
                 chunk,

@@ -4,7 +4,7 @@
 //! took longer than the integration itself when done one member at a time
 //! through intermediate f64 vectors.
 
-use super::layout::{soa, Member};
+use super::layout::{float_bytes, soa, Member};
 use crate::ensemble::{member_steps_of, BackendError, Precision, Schedule};
 use crate::model::{Params, State, Vehicle, STATE_LEN};
 use rayon::prelude::*;
@@ -29,12 +29,8 @@ fn put(out: &mut [u8], values: &[f64], precision: Precision) {
     }
 }
 
-/// Bytes of one float of `precision`.
 fn width(precision: Precision) -> usize {
-    match precision {
-        Precision::F32 => 4,
-        Precision::F64 => 8,
-    }
+    float_bytes(precision) as usize
 }
 
 /// The member records of `params` as the kernel reads them, with each
