@@ -68,6 +68,26 @@ fn gpu_default_exponent_kernel_computes_what_the_general_one_does() {
     }
 }
 
+/// The phases a run reports lie within its wall time, and the kernel's is
+/// among them.
+#[test]
+fn gpu_run_phases_add_up_within_the_run() {
+    let Some(mut g) = gpu(Precision::F32) else {
+        return;
+    };
+    let st = stage(&builtin_cases(2), 1, 2);
+    let started = std::time::Instant::now();
+    g.run(&st, &NoProgress).unwrap();
+    let wall = started.elapsed();
+    let p = g.last_phases();
+    assert!(p.kernel > std::time::Duration::ZERO, "{p:?}");
+    assert!(p.host > std::time::Duration::ZERO, "{p:?}");
+    assert!(
+        p.host + p.upload + p.kernel + p.readback <= wall,
+        "{p:?} in {wall:?}"
+    );
+}
+
 #[test]
 fn gpu_failed_members_are_data() {
     let Some(mut g) = gpu(Precision::F32) else {

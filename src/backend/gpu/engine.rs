@@ -36,6 +36,29 @@ impl Default for GpuOptions {
     }
 }
 
+/// Where the wall time of the last run went, for `fullcar bench` to report
+/// beside its rates (so one run on a GPU machine says whether the kernel or
+/// the host bounds it).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunPhases {
+    /// Building member records and states, converting results (host CPU).
+    pub host: Duration,
+    /// Uploads reaching the device, waited for before the first dispatch.
+    pub upload: Duration,
+    /// Dispatches of the kernel, submitted and waited for.
+    pub kernel: Duration,
+    /// Copying records to the readback buffer and mapping it.
+    pub readback: Duration,
+}
+
+/// Runs `f`, adding its wall time to `slot`.
+fn timed<T>(slot: &mut Duration, f: impl FnOnce() -> T) -> T {
+    let started = Instant::now();
+    let out = f();
+    *slot += started.elapsed();
+    out
+}
+
 /// How a stage's members are split into chunks that fit the buffer limits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Plan {
@@ -73,6 +96,7 @@ pub struct GpuBackend {
     plan: Option<Plan>,
     chunks: Vec<Chunk>,
     previous: Option<Vec<State>>,
+    phases: RunPhases,
 }
 
 const READBACK_ALIGN: u64 = 256;
@@ -96,11 +120,23 @@ impl GpuBackend {
             plan: None,
             chunks: Vec::new(),
             previous: None,
+            phases: RunPhases::default(),
         })
     }
 
     pub fn adapter(&self) -> &super::AdapterReport {
         &self.ctx.report
+    }
+
+    /// Where the last run's wall time went.
+    pub fn last_phases(&self) -> RunPhases {
+        self.phases
+    }
+
+    /// Waits until every upload written so far has reached the device.
+    fn flush(&self) -> Result<(), BackendError> {
+        self.ctx.queue.submit([]);
+        self.ctx.wait()
     }
 
     fn fb(&self) -> u64 {
@@ -432,6 +468,8 @@ impl Backend for GpuBackend {
             self.chunks = self.allocate(plan);
             self.plan = Some(plan);
         }
+        let mut phases = RunPhases::default();
+        let started = Instant::now();
         match &stage.initial {
             Initial::Given(states) => {
                 for chunk in &self.chunks {
@@ -454,6 +492,7 @@ impl Backend for GpuBackend {
                 }
             },
         }
+        phases.host += started.elapsed();
         let mut result = EnsembleResult {
             status: Vec::with_capacity(n),
             failed_at: Vec::with_capacity(n),
@@ -465,18 +504,29 @@ impl Backend for GpuBackend {
             lyapunov_se: Vec::new(),
         };
         for chunk in &self.chunks {
-            let (totals, default_exponents) = self.upload_members(chunk, stage)?;
-            self.integrate_chunk(chunk, stage, &totals, default_exponents, progress)?;
-            let [states, max_abs, poincare, status, growth] = self.read_chunk(chunk)?;
-            self.collect(
-                chunk,
-                stage,
-                &mut result,
-                [&states, &max_abs, &poincare, &growth],
-                &status,
-            );
+            let p = &mut phases;
+            let (totals, default_exponents) =
+                timed(&mut p.host, || self.upload_members(chunk, stage))?;
+            timed(&mut p.upload, || self.flush())?;
+            timed(&mut p.kernel, || {
+                self.integrate_chunk(chunk, stage, &totals, default_exponents, progress)
+            })?;
+            let [states, max_abs, poincare, status, growth] =
+                timed(&mut p.readback, || self.read_chunk(chunk))?;
+            timed(&mut p.host, || {
+                self.collect(
+                    chunk,
+                    stage,
+                    &mut result,
+                    [&states, &max_abs, &poincare, &growth],
+                    &status,
+                )
+            });
         }
-        self.previous = Some(result.final_state.clone());
+        timed(&mut phases.host, || {
+            self.previous = Some(result.final_state.clone())
+        });
+        self.phases = phases;
         Ok(result)
     }
 }

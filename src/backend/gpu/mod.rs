@@ -10,4 +10,4 @@ pub mod layout;
 pub mod pipeline;
 
 pub use device::{discover, AdapterReport, GpuContext};
-pub use engine::{GpuBackend, GpuOptions};
+pub use engine::{GpuBackend, GpuOptions, RunPhases};

@@ -4,7 +4,7 @@ use crate::analysis::bench::{
     crossover, gpu_from, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
 };
 use crate::backend::crossover::{self, cache_dir, Measured};
-use crate::backend::gpu::{GpuBackend, GpuOptions};
+use crate::backend::gpu::{GpuBackend, GpuOptions, RunPhases};
 use crate::backend::peak::measured_peak_flops;
 use crate::backend::CpuBackend;
 use crate::cli::args::{BenchArgs, BenchBackendArg};
@@ -132,7 +132,8 @@ fn timed(
     args: &BenchArgs,
 ) -> Result<Timing> {
     let runs = args.repeat;
-    eprint!("{backend}, {members} members, {runs} timed runs ... ");
+    let plural = if runs == 1 { "" } else { "s" };
+    eprint!("{backend}, {members} members, {runs} timed run{plural} ... ");
     let (steps, wall) = time_backend(engine, members, args.periods, runs as usize)?;
     eprintln!("{:.3e} member-steps/s (median)", steps as f64 / wall);
     Ok(Timing {
@@ -143,6 +144,19 @@ fn timed(
         steps,
         wall,
     })
+}
+
+/// Where the last GPU run's time went, on stderr beside its rate.
+fn print_phases(p: &RunPhases) {
+    let total = (p.host + p.upload + p.kernel + p.readback).as_secs_f64();
+    let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() / total.max(1e-12);
+    eprintln!(
+        "  last run {total:.3} s: kernel {:.0}%, host {:.0}%, upload {:.0}%, readback {:.0}%",
+        share(p.kernel),
+        share(p.host),
+        share(p.upload),
+        share(p.readback)
+    );
 }
 
 /// One timed engine and size, before the shares are known.
@@ -220,6 +234,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 let prec = gpu.precision().name();
                 for &m in &args.members {
                     timings.push(timed(("gpu", prec, &device), &mut gpu, m, args)?);
+                    print_phases(&gpu.last_phases());
                 }
                 gpu_run = Some(GpuRun {
                     adapter: device,
