@@ -3,6 +3,7 @@
 
 use fullcar::backend::gpu::layout::{float_bytes, kernel_source, Job, Member};
 use fullcar::ensemble::Precision;
+use fullcar::model::{Params, Vehicle};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::mem::offset_of;
 
@@ -62,9 +63,11 @@ fn member_record_layout_matches_rust() {
                 p.name()
             );
         }
-        let mut flat = Vec::new();
-        Member::default().append_to(&mut flat);
-        assert_eq!(flat.len(), Member::LEN);
+        let m = Member::pack(&Vehicle::new(&Params::default()), 1e-3, 300);
+        let flat = m.values();
+        assert_eq!(flat[..4], m.ks, "{}", p.name());
+        assert_eq!(flat[4..8], m.ns, "{}", p.name());
+        assert_eq!(flat[Member::LEN - 4..], m.drive, "{}", p.name());
     }
 }
 

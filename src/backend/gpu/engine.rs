@@ -266,6 +266,32 @@ impl GpuBackend {
         }
     }
 
+    /// Uploads the stage's initial states, unless it continues the previous
+    /// stage in the same layout (its final states are still on the device).
+    fn upload_initial(
+        &self,
+        stage: &Stage,
+        same_layout: bool,
+        with_shadow: bool,
+    ) -> Result<(), BackendError> {
+        let n = stage.len();
+        let states = match (&stage.initial, &self.previous) {
+            (Initial::Given(states), _) => states,
+            (Initial::Continue, Some(prev)) if prev.len() == n && same_layout => return Ok(()),
+            (Initial::Continue, Some(prev)) if prev.len() == n => prev,
+            (Initial::Continue, prev) => {
+                return Err(BackendError::NoPrevious {
+                    had: prev.as_ref().map_or(0, Vec::len),
+                    want: n,
+                })
+            }
+        };
+        for chunk in &self.chunks {
+            self.upload_states(chunk, states, with_shadow);
+        }
+        Ok(())
+    }
+
     fn upload_states(&self, chunk: &Chunk, states: &[State], with_shadow: bool) {
         let mine = &states[chunk.begin..chunk.begin + chunk.count];
         let q = &self.ctx.queue;
@@ -469,30 +495,9 @@ impl Backend for GpuBackend {
             self.plan = Some(plan);
         }
         let mut phases = RunPhases::default();
-        let started = Instant::now();
-        match &stage.initial {
-            Initial::Given(states) => {
-                for chunk in &self.chunks {
-                    self.upload_states(chunk, states, growth > 0);
-                }
-            }
-            Initial::Continue => match &self.previous {
-                // Same layout: the final states are still in the device buffers.
-                Some(prev) if prev.len() == n && same_layout => {}
-                Some(prev) if prev.len() == n => {
-                    for chunk in &self.chunks {
-                        self.upload_states(chunk, prev, growth > 0);
-                    }
-                }
-                prev => {
-                    return Err(BackendError::NoPrevious {
-                        had: prev.as_ref().map_or(0, Vec::len),
-                        want: n,
-                    })
-                }
-            },
-        }
-        phases.host += started.elapsed();
+        timed(&mut phases.host, || {
+            self.upload_initial(stage, same_layout, growth > 0)
+        })?;
         let mut result = EnsembleResult {
             status: Vec::with_capacity(n),
             failed_at: Vec::with_capacity(n),

@@ -22,11 +22,6 @@ macro_rules! vec4_record {
             /// Floats per record.
             pub const LEN: usize = 4 * Self::FIELDS.len();
 
-            /// Appends the fields, in memory order, to `out`.
-            pub fn append_to(&self, out: &mut Vec<f64>) {
-                $(out.extend_from_slice(&self.$field);)*
-            }
-
             /// The fields in memory order.
             pub fn values(&self) -> [f64; Self::LEN] {
                 let mut out = [0.0; Self::LEN];
