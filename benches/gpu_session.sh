@@ -89,8 +89,9 @@ step 180 "bench f32 (cpu and gpu)" "$bin" bench --members "$SIZES" --periods 2 \
 step 90 "bench f64 (gpu)" "$bin" bench --backend gpu --precision f64 --members "$SIZES" \
   --periods 2 --repeat "$REPEAT" --json "$OUT/bench_f64.json"
 # Throughput at the largest sizes over more periods: uploading a million
-# members' records and reading their results back is a fixed cost of about
-# 0.1 s on the host, which two periods of a fast kernel do not amortise.
+# members' records and reading their results back is a fixed cost per run
+# (estimated at about 0.1 s on a 16-core host from the parts timed on 2 cores,
+# see BENCHMARKS.md), which two periods of a fast kernel do not amortise.
 step 180 "bench f32 (gpu, $LONG_PERIODS periods)" "$bin" bench --backend gpu \
   --members "$LONG_SIZES" --periods "$LONG_PERIODS" --repeat "$REPEAT" \
   --json "$OUT/bench_f32_long.json"
