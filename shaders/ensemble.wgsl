@@ -123,10 +123,32 @@ fn status_of(y: State) -> u32 {
     return STATUS_OK;
 }
 
+// Index of max |q| entry `s` of recorded period `j` (twin of `soa::period_max`).
+fn max_slot(j: u32, s: u32, i: u32) -> u32 {
+    return (j * DOF + s) * job.count + i;
+}
+
+fn load_max(j: u32, i: u32, mb: ptr<function, vec4<fp>>, mw: ptr<function, vec4<fp>>) {
+    *mb = vec4<fp>(max_abs[max_slot(j, 0u, i)], max_abs[max_slot(j, 1u, i)],
+                   max_abs[max_slot(j, 2u, i)], fp(0.0));
+    *mw = vec4<fp>(max_abs[max_slot(j, 3u, i)], max_abs[max_slot(j, 4u, i)],
+                   max_abs[max_slot(j, 5u, i)], max_abs[max_slot(j, 6u, i)]);
+}
+
+fn store_max(j: u32, i: u32, mb: vec4<fp>, mw: vec4<fp>) {
+    let mv = array<fp, 7>(mb.x, mb.y, mb.z, mw.x, mw.y, mw.z, mw.w);
+    for (var s = 0u; s < DOF; s++) {
+        max_abs[max_slot(j, s, i)] = mv[s];
+    }
+}
+
 // Each dispatch advances every member by up to `job.steps` RK4 steps from its
-// own cursor (status word 2): members with different steps per period finish
-// their periods at different dispatches, and no invocation loops more than
-// `job.steps` times (Mesa's llvmpipe silently stops a loop after 65535 iterations).
+// own cursor (status word 2) towards its own total (status word 3): members
+// with different steps per period or periods finish at different dispatches,
+// and no invocation loops more than `job.steps` times (Mesa's llvmpipe
+// silently stops a loop after 65535 iterations). max |q| is kept per recorded
+// period; a period cut by a dispatch boundary keeps its running value in its
+// own slot.
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
              @builtin(num_workgroups) groups: vec3<u32>) {
@@ -139,27 +161,28 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
     let half_step = m.drive.x;
     let dt = m.drive.y;
     let n = u32(m.drive.z);
-    let total = (job.transient + job.recorded) * n;
+    let total = status[3u * c + i];
     var g = status[2u * c + i];
     let g_end = min(g + job.steps, total);
     var y = load_state(TO_STATES, i);
     let lyap = job.record_lyap != 0u;
+    let record_max = job.record_max != 0u;
     let d0 = fp(job.separation);
     var ys = y;
     if lyap {
         ys = load_state(TO_SHADOW, i);
     }
-    var mb = vec4<fp>(0.0);
-    var mw = vec4<fp>(0.0);
-    if job.record_max != 0u && g > job.transient * n {
-        mb = vec4<fp>(max_abs[i], max_abs[c + i], max_abs[2u * c + i], fp(0.0));
-        mw = vec4<fp>(max_abs[3u * c + i], max_abs[4u * c + i], max_abs[5u * c + i], max_abs[6u * c + i]);
-    }
     var p = g / n;
     var k = g % n;
+    var mb = vec4<fp>(0.0);
+    var mw = vec4<fp>(0.0);
+    if record_max && k > 0u && p >= job.transient {
+        load_max(p - job.transient, i, &mb, &mw);
+    }
     var p0 = phase_at(2u * k, half_step);
     for (; g < g_end; g++) {
-        if k == 0u && p == job.transient {
+        let recording = p >= job.transient;
+        if k == 0u && recording {
             mb = fabs4(y.qb);
             mw = fabs4(y.qw);
         }
@@ -170,17 +193,16 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
             ys = rk4_step(m, p0, p_half, p1, dt, ys);
         }
         p0 = p1;
-        let recording = p >= job.transient;
-        if recording && job.record_max != 0u {
+        if recording && record_max {
             mb = vmax4(mb, fabs4(y.qb));
             mw = vmax4(mw, fabs4(y.qw));
         }
         k += 1u;
         if k == n {
             if lyap {
-                let g = renormalize(y, &ys, d0);
+                let gr = renormalize(y, &ys, d0);
                 if recording {
-                    growth[(p - job.transient) * c + i] = g;
+                    growth[(p - job.transient) * c + i] = gr;
                 }
             }
             let s = status_of(y);
@@ -192,6 +214,9 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
             if recording && job.record_points != 0u {
                 store_state(TO_POINTS, (p - job.transient) * STATE_LEN * c, i, y);
             }
+            if recording && record_max {
+                store_max(p - job.transient, i, mb, mw);
+            }
             k = 0u;
             p += 1u;
             p0 = vec2<fp>(fp(0.0), fp(1.0));
@@ -202,10 +227,7 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
     if lyap {
         store_state(TO_SHADOW, 0u, i, ys);
     }
-    if job.record_max != 0u {
-        let mv = array<fp, 7>(mb.x, mb.y, mb.z, mw.x, mw.y, mw.z, mw.w);
-        for (var s = 0u; s < DOF; s++) {
-            max_abs[s * c + i] = mv[s];
-        }
+    if record_max && k > 0u && p >= job.transient && g < total {
+        store_max(p - job.transient, i, mb, mw);
     }
 }

@@ -1,10 +1,12 @@
 //! Basins of attraction: a grid of initial states in two state entries, every
-//! member classified, attractors deduplicated, fractions counted.
+//! member settled and classified, attractors deduplicated, fractions counted.
 
-use super::attractor::{classify, deduplicate, Attractor, Class, MemberView};
-use super::chaos::exponent_stage;
+use super::attractor::{deduplicate, Attractor};
 use super::grid::Linspace;
-use crate::ensemble::{member_steps, Backend, BackendError, EnsembleResult, Progress, Stage};
+use super::journal::{Journal, Resume};
+use super::settle::{settle_with, Policy, Track, Verdict};
+use super::verdict::Class;
+use crate::ensemble::{Backend, BackendError, Progress};
 use crate::model::{Params, State};
 
 /// A validated basin run.
@@ -16,10 +18,7 @@ pub struct BasinRequest {
     pub y: (usize, Linspace),
     /// The other state entries.
     pub initial: State,
-    pub transient: u32,
-    pub points: u32,
-    pub dt_max: f64,
-    pub min_steps: u32,
+    pub policy: Policy,
     /// Only these cells (a shard); all when None.
     pub slice: Option<std::ops::Range<usize>>,
 }
@@ -37,7 +36,8 @@ pub struct Basin {
 }
 
 impl BasinRequest {
-    pub fn stage(&self) -> Stage {
+    /// The cells' initial states (a shard's slice, or all).
+    pub fn initial_states(&self) -> Vec<State> {
         let (xs, ys) = (self.x.1.values(), self.y.1.values());
         let mut initial = Vec::with_capacity(xs.len() * ys.len());
         for &yv in &ys {
@@ -48,61 +48,52 @@ impl BasinRequest {
                 initial.push(s);
             }
         }
-        if let Some(r) = &self.slice {
-            initial = initial[r.clone()].to_vec();
+        match &self.slice {
+            Some(r) => initial[r.clone()].to_vec(),
+            None => initial,
         }
-        let mut stage = exponent_stage(
-            vec![self.params; initial.len()],
-            initial,
-            self.transient,
-            self.points,
-            self.dt_max,
-            self.min_steps,
-        );
-        stage.record.poincare = true;
-        stage
     }
 
-    pub fn total_member_steps(&self) -> u64 {
-        member_steps(&self.stage())
-    }
-
-    /// Runs the cells and classifies them; also returns the raw results.
+    /// Settles the cells and classifies them; also returns the verdicts.
     pub fn run(
         &self,
         backend: &mut dyn Backend,
         progress: &dyn Progress,
-    ) -> Result<(Basin, EnsembleResult), BackendError> {
-        let r = backend.run(&self.stage(), progress)?;
-        let mut basin = Basin::classify(self.x.1.values(), self.y.1.values(), &r);
+        journal: Option<&Journal>,
+    ) -> Result<(Basin, Vec<Verdict>), BackendError> {
+        let tracks: Vec<Track> = self
+            .initial_states()
+            .into_iter()
+            .map(|initial| Track {
+                points: vec![self.params],
+                initial,
+            })
+            .collect();
+        let resume = journal.map(|journal| Resume {
+            journal,
+            first_track: 0,
+            first_point: 0,
+        });
+        let verdicts: Vec<Verdict> = settle_with(backend, &tracks, &self.policy, progress, resume)?
+            .into_iter()
+            .flatten()
+            .collect();
+        let mut basin = Basin::classify(self.x.1.values(), self.y.1.values(), &verdicts);
         basin.first = self.slice.as_ref().map_or(0, |s| s.start);
-        Ok((basin, r))
+        Ok((basin, verdicts))
     }
 }
 
 impl Basin {
-    /// Classifies every member of `r` (cells row-major in y) and deduplicates
-    /// the attractors in member order.
-    pub fn classify(x: Vec<f64>, y: Vec<f64>, r: &EnsembleResult) -> Basin {
-        let classes: Vec<Class> = (0..r.len())
-            .map(|m| classify(r.status[m], r.points(m), r.lyapunov[m], r.lyapunov_se[m]))
-            .collect();
-        let views: Vec<MemberView> = (0..r.len())
-            .map(|m| MemberView {
-                class: classes[m],
-                points: r.points(m),
-                exponent: r.lyapunov[m],
-                se: r.lyapunov_se[m],
-                max_z_s: r.max_abs[m][0],
-            })
-            .collect();
-        let (attractors, labels) = deduplicate(&views);
+    /// Deduplicates the attractors of the members' verdicts (cells row-major in y).
+    pub fn classify(x: Vec<f64>, y: Vec<f64>, verdicts: &[Verdict]) -> Basin {
+        let (attractors, labels) = deduplicate(verdicts);
         Basin {
             x,
             y,
             first: 0,
             labels,
-            classes,
+            classes: verdicts.iter().map(|v| v.class).collect(),
             attractors,
         }
     }

@@ -31,7 +31,9 @@ pub struct BenchRow {
 }
 
 /// The benchmark ensemble: frequencies 2–6 Hz and D_N 0.5–1.5 spread over the
-/// members, from rest, max |q| recorded (the records of a sweep stage).
+/// members, from rest, max |q| of the last period recorded (per-period
+/// records of every period would make the readback, not the integration,
+/// the measured quantity at a million members).
 pub fn bench_stage(members: usize, periods: u32) -> Stage {
     let params = (0..members)
         .map(|m| {
@@ -43,19 +45,19 @@ pub fn bench_stage(members: usize, periods: u32) -> Stage {
             }
         })
         .collect();
-    Stage {
+    Stage::new(
         params,
-        initial: Initial::Given(vec![[0.0; 14]; members]),
-        schedule: Schedule {
-            transient: 0,
-            recorded: periods,
+        Initial::Given(vec![[0.0; 14]; members]),
+        Schedule {
+            transient: periods.saturating_sub(1),
+            recorded: periods.min(1),
             ..Schedule::default()
         },
-        record: Record {
+        Record {
             max_abs: true,
             ..Default::default()
         },
-    }
+    )
 }
 
 /// Estimated f64 peak of this machine in FLOP/s: cores × clock × SIMD lanes ×

@@ -1,13 +1,14 @@
-//! Bifurcation diagrams (MODEL.md): a parameter on a grid; for each value the
-//! Poincaré points after transients. Without continuation every value starts
-//! from the same state in one ensemble; with it, each value starts where the
-//! previous one ended.
+//! Bifurcation diagrams (docs/MODEL.md): a parameter on a grid; for each value
+//! the Poincaré points once the member has settled, and its verdict. Without
+//! continuation every value starts from the same state and all values settle
+//! as one ensemble; with it, the values form one track, each starting where
+//! the previous one ended.
 
-use super::classify::period_of;
+use super::journal::{Journal, Resume};
+use super::settle::{settle_with, Exponents, Policy, Track, Verdict};
 use super::sweep::Direction;
-use crate::ensemble::{
-    member_steps_of, Backend, BackendError, Initial, Progress, Record, Schedule, Stage, Status,
-};
+use super::verdict::Class;
+use crate::ensemble::{Backend, BackendError, Progress};
 use crate::model::params::Value;
 use crate::model::{Params, State};
 
@@ -17,27 +18,50 @@ pub struct BifurcationRequest {
     pub base: Params,
     pub key: &'static str,
     pub values: Vec<f64>,
-    pub transient: u32,
+    /// Points written per value (the settled window's last ones).
     pub points: u32,
     pub continuation: Option<Direction>,
     pub initial: State,
-    pub dt_max: f64,
-    pub min_steps: u32,
+    pub policy: Policy,
 }
 
-/// Points per value, in the order the values were visited.
+/// Verdicts per value, in the order the values were visited.
 #[derive(Debug, Clone)]
 pub struct Bifurcation {
     pub key: &'static str,
     pub values: Vec<f64>,
-    pub status: Vec<Status>,
-    pub points: Vec<Vec<State>>,
+    pub verdicts: Vec<Verdict>,
 }
 
-/// A value whose points repeat within this (m or rad) has settled.
-pub const SETTLE_TOL: f64 = 1e-6;
-/// Longest period still counted as settled.
-pub const SETTLE_MAX_PERIOD: usize = 16;
+/// Periods a bifurcation member may run per value before it is unsettled:
+/// D_N 0.3 at 3.4 Hz needs about 600 (its orbit contracts by 3.5 % a
+/// period, measured); a chaotic verdict needs 4096 (transient chaos), with
+/// room after it.
+pub const MAX_PERIODS: u32 = 8192;
+/// Transient before the first test.
+pub const TRANSIENT: u32 = 100;
+
+/// The settling policy of bifurcation diagrams: exponents only where a
+/// member shows no period, a window of at least `points` points.
+pub fn policy(
+    dt_max: f64,
+    min_steps: u32,
+    transient: u32,
+    max_periods: u32,
+    points: u32,
+) -> Policy {
+    let mut p = Policy::new(
+        dt_max,
+        min_steps,
+        transient,
+        max_periods,
+        Exponents::WhenAperiodic,
+    );
+    p.window = p.window.max(points);
+    p.keep = points as usize;
+    p.chaos_min_periods = p.chaos_min_periods.min(max_periods);
+    p
+}
 
 impl BifurcationRequest {
     fn params_at(&self, v: f64) -> Result<Params, BackendError> {
@@ -45,10 +69,6 @@ impl BifurcationRequest {
         p.set(self.key, &Value::Number(v))
             .map_err(|e| BackendError::Shape(e.to_string()))?;
         Ok(p)
-    }
-
-    fn schedule(&self) -> Schedule {
-        Schedule::new(self.transient, self.points, self.dt_max, self.min_steps)
     }
 
     /// Values in visiting order.
@@ -60,28 +80,7 @@ impl BifurcationRequest {
         v
     }
 
-    pub fn total_member_steps(&self) -> u64 {
-        let s = self.schedule();
-        self.values
-            .iter()
-            .map(|&v| self.params_at(v).map_or(0, |p| member_steps_of(&p, &s)))
-            .sum()
-    }
-
-    fn stage(&self, params: Vec<Params>, initial: Initial) -> Stage {
-        Stage {
-            params,
-            initial,
-            schedule: self.schedule(),
-            record: Record {
-                max_abs: false,
-                poincare: true,
-                ..Default::default()
-            },
-        }
-    }
-
-    /// Runs all values and keeps every point.
+    /// Runs all values and keeps every verdict.
     pub fn run(
         &self,
         backend: &mut dyn Backend,
@@ -90,13 +89,11 @@ impl BifurcationRequest {
         let mut all = Bifurcation {
             key: self.key,
             values: Vec::new(),
-            status: Vec::new(),
-            points: Vec::new(),
+            verdicts: Vec::new(),
         };
-        self.run_chunked(backend, progress, usize::MAX, |b| {
+        self.run_chunked(backend, progress, usize::MAX, None, |b| {
             all.values.extend(&b.values);
-            all.status.extend(&b.status);
-            all.points.extend(b.points.iter().cloned());
+            all.verdicts.extend(b.verdicts.iter().cloned());
             Ok(())
         })?;
         Ok(all)
@@ -104,100 +101,103 @@ impl BifurcationRequest {
 
     /// Runs the values in visiting order, `chunk` values at a time, handing
     /// each finished chunk to `sink`: a diagram larger than memory streams to
-    /// disk. Without continuation a chunk is one ensemble.
+    /// disk. A continuation carries its state from chunk to chunk. With a
+    /// journal, decided values are taken from it and new ones written down.
     pub fn run_chunked(
         &self,
         backend: &mut dyn Backend,
         progress: &dyn Progress,
         chunk: usize,
+        journal: Option<&Journal>,
         mut sink: impl FnMut(&Bifurcation) -> Result<(), BackendError>,
     ) -> Result<(), BackendError> {
         let values = self.order();
-        let mut first = true;
-        for part in values.chunks(chunk.max(1)) {
-            let mut out = Bifurcation {
+        let mut state = self.initial;
+        let chunk = chunk.max(1);
+        for (c, part) in values.chunks(chunk).enumerate() {
+            // Without continuation each value is a track; with it the values
+            // are the points of one track.
+            let resume = journal.map(|journal| match self.continuation {
+                None => Resume {
+                    journal,
+                    first_track: c * chunk,
+                    first_point: 0,
+                },
+                Some(_) => Resume {
+                    journal,
+                    first_track: 0,
+                    first_point: c * chunk,
+                },
+            });
+            let params = part
+                .iter()
+                .map(|&v| self.params_at(v))
+                .collect::<Result<Vec<_>, _>>()?;
+            let tracks: Vec<Track> = if self.continuation.is_some() {
+                vec![Track {
+                    points: params,
+                    initial: state,
+                }]
+            } else {
+                params
+                    .into_iter()
+                    .map(|p| Track {
+                        points: vec![p],
+                        initial: self.initial,
+                    })
+                    .collect()
+            };
+            let verdicts: Vec<Verdict> =
+                settle_with(backend, &tracks, &self.policy, progress, resume)?
+                    .into_iter()
+                    .flatten()
+                    .collect();
+            if let Some(last) = verdicts.last() {
+                state = last.final_state;
+            }
+            sink(&Bifurcation {
                 key: self.key,
                 values: part.to_vec(),
-                status: Vec::with_capacity(part.len()),
-                points: Vec::with_capacity(part.len()),
-            };
-            let mut collect = |r: &crate::ensemble::EnsembleResult| {
-                for m in 0..r.len() {
-                    out.status.push(r.status[m]);
-                    let ok = r.status[m] == Status::Ok;
-                    out.points
-                        .push(if ok { r.points(m).to_vec() } else { Vec::new() });
-                }
-            };
-            if self.continuation.is_none() {
-                let params = part
-                    .iter()
-                    .map(|&v| self.params_at(v))
-                    .collect::<Result<_, _>>()?;
-                let initial = Initial::Given(vec![self.initial; part.len()]);
-                collect(&backend.run(&self.stage(params, initial), progress)?);
-            } else {
-                for &v in part {
-                    let initial = if first {
-                        Initial::Given(vec![self.initial])
-                    } else {
-                        Initial::Continue
-                    };
-                    first = false;
-                    collect(
-                        &backend.run(&self.stage(vec![self.params_at(v)?], initial), progress)?,
-                    );
-                }
-            }
-            sink(&out)?;
+                verdicts,
+            })?;
         }
         Ok(())
     }
 }
 
-impl Bifurcation {
-    /// Period of each value's points (None: not settled to a period ≤ 16, or failed).
-    pub fn periods(&self) -> Vec<Option<usize>> {
-        self.points
-            .iter()
-            .map(|p| {
-                if p.is_empty() {
-                    None
-                } else {
-                    period_of(p, SETTLE_MAX_PERIOD, SETTLE_TOL)
-                }
-            })
-            .collect()
-    }
-
-    /// The values and their periods.
-    pub fn settled(&self) -> Settled {
-        Settled {
-            values: self.values.clone(),
-            periods: self.periods(),
-        }
-    }
-}
-
-/// What a bifurcation run leaves when its points were streamed away: each
-/// value's period.
+/// Each value's class, for summaries of diagrams whose points were streamed away.
 #[derive(Debug, Clone, Default)]
-pub struct Settled {
+pub struct Classes {
     pub values: Vec<f64>,
-    pub periods: Vec<Option<usize>>,
+    pub classes: Vec<Class>,
 }
 
-impl Settled {
-    /// The values (sorted) whose points do not settle to a period ≤ 16.
-    pub fn unsettled_values(&self) -> Vec<f64> {
-        let mut v: Vec<f64> = self
+impl Classes {
+    pub fn extend(&mut self, b: &Bifurcation) {
+        self.values.extend(&b.values);
+        self.classes.extend(b.verdicts.iter().map(|v| v.class));
+    }
+
+    /// Contiguous runs of (sorted) values with the same class:
+    /// (first, last, count, class).
+    pub fn runs(&self) -> Vec<(f64, f64, usize, Class)> {
+        let mut pairs: Vec<(f64, Class)> = self
             .values
             .iter()
-            .zip(&self.periods)
-            .filter(|(_, p)| p.is_none())
-            .map(|(v, _)| *v)
+            .copied()
+            .zip(self.classes.iter().copied())
             .collect();
-        v.sort_by(f64::total_cmp);
-        v
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut out: Vec<(f64, f64, usize, Class)> = Vec::new();
+        for (v, c) in pairs {
+            match out.last_mut() {
+                Some(last) if last.3 == c => {
+                    last.1 = v;
+                    last.2 += 1;
+                }
+                _ => out.push((v, v, 1, c)),
+            }
+        }
+        out
     }
 }

@@ -1,80 +1,102 @@
-//! Lyapunov analyses: one member's exponent with a verdict, and two-parameter
-//! chaos maps (the exponent in every cell of a grid, as one ensemble).
+//! Lyapunov analyses: one member's exponent with its verdict, and
+//! two-parameter chaos maps (every cell of a grid settled with its exponent,
+//! as one ensemble). Runs last until the class and the exponent's sign are
+//! decided, or the period budget ends.
 
-use super::attractor::{CHAOS_MIN_RATE, CHAOS_SIGMAS};
 use super::grid::Linspace;
-use crate::ensemble::{
-    member_steps, Backend, BackendError, Initial, Progress, Record, Schedule, Stage, Status,
-};
+use super::journal::{Journal, Resume};
+use super::settle::{settle, settle_with, Exponents, Policy, Track, Verdict};
+use super::verdict::{Class, Sign};
+use crate::ensemble::{Backend, BackendError, Progress};
+use crate::integrate::lyapunov::Estimate;
 use crate::model::params::Value;
 use crate::model::{Params, State};
 
-/// A member's exponent, its standard error, and the verdict.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Exponent {
-    pub value: f64,
-    pub se: f64,
-    pub status: Status,
+/// Periods an exponent run may take before its verdict is undecided: tori
+/// need about 2000 for a zero exponent to be resolved (D_N 1.3 at 3.4 Hz,
+/// measured), a chaotic verdict 4096 (transient chaos).
+pub const MAX_PERIODS: u32 = 8192;
+/// Chaos maps: the same.
+pub const MAP_MAX_PERIODS: u32 = 8192;
+
+/// The settling policy of exponent runs: the exponent from the start, and
+/// decided even where a period settles first.
+pub fn policy(dt_max: f64, min_steps: u32, transient: u32, max_periods: u32) -> Policy {
+    let mut p = Policy::new(dt_max, min_steps, transient, max_periods, Exponents::Always);
+    p.decide_exponent = true;
+    p.chaos_min_periods = p.chaos_min_periods.min(max_periods);
+    p
 }
 
-impl Exponent {
-    /// Chaotic when clearly positive: above 3 standard errors and 0.01/s.
-    pub fn is_chaotic(&self) -> bool {
-        self.status == Status::Ok
-            && self.value > CHAOS_SIGMAS * self.se
-            && self.value > CHAOS_MIN_RATE
+/// One member's class and exponent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    pub class: Class,
+    pub exponent: Option<Estimate>,
+    /// Periods run.
+    pub periods: u32,
+}
+
+impl Cell {
+    pub fn of(v: &Verdict) -> Cell {
+        Cell {
+            class: v.class,
+            exponent: v.exponent,
+            periods: v.periods,
+        }
     }
 
-    pub fn verdict(&self) -> &'static str {
-        if self.status != Status::Ok {
-            "divergent"
-        } else if self.is_chaotic() {
-            "chaotic"
-        } else if self.value < -CHAOS_SIGMAS * self.se {
-            "regular (negative exponent)"
-        } else {
-            "not clearly chaotic (exponent near zero)"
+    pub fn sign(&self) -> Sign {
+        self.exponent.as_ref().map_or(Sign::Undecided, Sign::of)
+    }
+
+    /// The exponent's value where it is finite and the member did not fail.
+    pub fn value(&self) -> Option<f64> {
+        match self.class {
+            Class::Failed(_) => None,
+            _ => self.exponent.map(|e| e.value).filter(|v| v.is_finite()),
         }
     }
 }
 
-/// The schedule and record of exponent runs.
-pub fn exponent_stage(
-    params: Vec<Params>,
-    initial: Vec<State>,
-    transient: u32,
-    periods: u32,
-    dt_max: f64,
-    min_steps: u32,
-) -> Stage {
-    Stage {
-        params,
-        initial: Initial::Given(initial),
-        schedule: Schedule {
-            transient,
-            recorded: periods,
-            dt_max,
-            min_steps,
-            ..Schedule::default()
-        },
-        record: Record {
-            max_abs: true,
-            lyapunov: true,
-            ..Default::default()
-        },
-    }
+/// Settles one member with its exponent.
+pub fn exponent_of(
+    backend: &mut dyn Backend,
+    params: Params,
+    initial: State,
+    policy: &Policy,
+    progress: &dyn Progress,
+) -> Result<Cell, BackendError> {
+    Ok(exponents_of(backend, &[params], initial, policy, progress)?[0])
 }
 
-/// A validated chaos map: the exponent over a grid of two parameter keys.
+/// Settles members of the given parameters, all from `initial`, with their
+/// exponents, as one ensemble.
+pub fn exponents_of(
+    backend: &mut dyn Backend,
+    params: &[Params],
+    initial: State,
+    policy: &Policy,
+    progress: &dyn Progress,
+) -> Result<Vec<Cell>, BackendError> {
+    let tracks: Vec<Track> = params
+        .iter()
+        .map(|p| Track {
+            points: vec![*p],
+            initial,
+        })
+        .collect();
+    let v = settle(backend, &tracks, policy, progress)?;
+    Ok(v.iter().map(|v| Cell::of(&v[0])).collect())
+}
+
+/// A validated chaos map: classes and exponents over a grid of two keys.
 #[derive(Debug, Clone)]
 pub struct ChaosMapRequest {
     pub base: Params,
     pub x: (&'static str, Linspace),
     pub y: (&'static str, Linspace),
-    pub transient: u32,
-    pub periods: u32,
-    pub dt_max: f64,
-    pub min_steps: u32,
+    pub policy: Policy,
     /// Only these cells (a shard); all when None.
     pub slice: Option<std::ops::Range<usize>>,
 }
@@ -85,60 +107,55 @@ pub struct ChaosMap {
     pub x: Vec<f64>,
     pub y: Vec<f64>,
     pub first: usize,
-    pub cells: Vec<Exponent>,
+    pub cells: Vec<Cell>,
 }
 
 impl ChaosMapRequest {
-    pub fn stage(&self) -> Result<Stage, BackendError> {
-        let (xs, ys) = (self.x.1.values(), self.y.1.values());
-        let mut params = Vec::with_capacity(xs.len() * ys.len());
-        for &yv in &ys {
-            for &xv in &xs {
-                let mut p = self.base;
-                for (key, v) in [(self.x.0, xv), (self.y.0, yv)] {
-                    p.set(key, &Value::Number(v))
-                        .map_err(|e| BackendError::Shape(e.to_string()))?;
-                }
-                params.push(p);
-            }
-        }
-        let params = match &self.slice {
-            Some(r) => params[r.clone()].to_vec(),
-            None => params,
-        };
-        let n = params.len();
-        Ok(exponent_stage(
-            params,
-            vec![[0.0; 14]; n],
-            self.transient,
-            self.periods,
-            self.dt_max,
-            self.min_steps,
-        ))
+    /// Cells this run settles (a shard's slice, or all).
+    pub fn cells(&self) -> std::ops::Range<usize> {
+        self.slice
+            .clone()
+            .unwrap_or(0..self.x.1.count * self.y.1.count)
     }
 
-    pub fn total_member_steps(&self) -> u64 {
-        self.stage().map_or(0, |s| member_steps(&s))
+    /// The parameters of cell `c`.
+    pub fn params_of(&self, c: usize) -> Result<Params, BackendError> {
+        let nx = self.x.1.count;
+        let (xv, yv) = (self.x.1.value(c % nx), self.y.1.value(c / nx));
+        let mut p = self.base;
+        for (key, v) in [(self.x.0, xv), (self.y.0, yv)] {
+            p.set(key, &Value::Number(v))
+                .map_err(|e| BackendError::Shape(e.to_string()))?;
+        }
+        Ok(p)
     }
 
     pub fn run(
         &self,
         backend: &mut dyn Backend,
         progress: &dyn Progress,
+        journal: Option<&Journal>,
     ) -> Result<ChaosMap, BackendError> {
-        let stage = self.stage()?;
-        let r = backend.run(&stage, progress)?;
+        let tracks = self
+            .cells()
+            .map(|c| {
+                Ok(Track {
+                    points: vec![self.params_of(c)?],
+                    initial: [0.0; 14],
+                })
+            })
+            .collect::<Result<Vec<_>, BackendError>>()?;
+        let resume = journal.map(|journal| Resume {
+            journal,
+            first_track: 0,
+            first_point: 0,
+        });
+        let verdicts = settle_with(backend, &tracks, &self.policy, progress, resume)?;
         Ok(ChaosMap {
             x: self.x.1.values(),
             y: self.y.1.values(),
-            first: self.slice.as_ref().map_or(0, |r| r.start),
-            cells: (0..r.len())
-                .map(|m| Exponent {
-                    value: r.lyapunov[m],
-                    se: r.lyapunov_se[m],
-                    status: r.status[m],
-                })
-                .collect(),
+            first: self.cells().start,
+            cells: verdicts.iter().map(|v| Cell::of(&v[0])).collect(),
         })
     }
 }

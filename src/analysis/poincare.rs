@@ -24,16 +24,15 @@ pub struct PoincareMap {
 
 impl PoincareRequest {
     pub fn stage(&self) -> Stage {
-        Stage {
-            params: vec![self.params],
-            initial: Initial::Given(vec![self.initial]),
-            schedule: Schedule::new(self.transient, self.points, self.dt_max, self.min_steps),
-            record: Record {
-                max_abs: false,
+        Stage::new(
+            vec![self.params],
+            Initial::Given(vec![self.initial]),
+            Schedule::new(self.transient, self.points, self.dt_max, self.min_steps),
+            Record {
                 poincare: true,
                 ..Default::default()
             },
-        }
+        )
     }
 
     pub fn run(
@@ -42,15 +41,9 @@ impl PoincareRequest {
         progress: &dyn Progress,
     ) -> Result<PoincareMap, BackendError> {
         let r = backend.run(&self.stage(), progress)?;
-        let status = r.status[0];
-        let valid = if status == Status::Ok {
-            self.points as usize
-        } else {
-            (r.failed_at[0] as usize).saturating_sub(self.transient as usize)
-        };
         Ok(PoincareMap {
-            points: r.points(0)[..valid.min(r.points_per_member)].to_vec(),
-            status,
+            points: r.points(0).to_vec(),
+            status: r.status[0],
         })
     }
 }

@@ -1,11 +1,16 @@
-//! Frequency-response sweeps as continuations (MODEL.md): each frequency starts
-//! from the state where the previous one ended, at phase zero; up and down
-//! sweeps and any number of `--vary` values run side by side as ensemble
-//! members, one stage per frequency.
+//! Frequency-response sweeps as continuations (docs/MODEL.md): each frequency
+//! starts from the state where the previous one ended, at phase zero, and
+//! runs until its verdict is decided. Up and down sweeps and any number of
+//! `--vary` values are tracks settled side by side. Jumps (between settled
+//! periodic states of adjacent frequencies) and bands (stretches that are not
+//! period-1) are read from the verdicts.
 
-use crate::ensemble::{
-    member_steps_of, Backend, BackendError, Initial, Progress, Record, Schedule, Stage, Status,
-};
+use super::journal::{Journal, Resume};
+use super::settle::{settle_parallel, settle_with, Exponents, Policy, Start, Track, Verdict};
+use super::verdict::Class;
+use crate::ensemble::{Backend, BackendError, Progress};
+use crate::integrate::lyapunov::Estimate;
+use crate::model::params::Value;
 use crate::model::{Params, DOF};
 
 /// Sweep direction.
@@ -31,46 +36,119 @@ pub struct SweepRequest {
     /// Increasing frequencies; a down sweep visits them in reverse.
     pub frequencies: Vec<f64>,
     pub directions: Vec<Direction>,
-    /// A parameter key and its values: one member per value and direction.
+    /// A parameter key and its values: one track per value and direction.
     pub vary: Option<(&'static str, Vec<f64>)>,
-    pub transient: u32,
-    pub record: u32,
-    pub dt_max: f64,
-    pub min_steps: u32,
-    /// Only these members (a shard) of directions × values; all when None.
+    pub policy: Policy,
+    /// Only these tracks (a shard) of directions × values; all when None.
     pub slice: Option<std::ops::Range<usize>>,
 }
 
-/// One output row: a member at one frequency.
+/// Periods one sweep frequency may run before it is unsettled.
+pub const MAX_PERIODS: u32 = 2048;
+/// A sweep row is chaotic after at least this many periods of chaos at its
+/// frequency: shorter than the single-point analyses' 4096, since a sweep
+/// visits thousands of frequencies; a chaotic transient longer than this
+/// reads as chaos at that step of the sweep.
+pub const CHAOS_MIN_PERIODS: u32 = 1024;
+/// The first test comes this many periods after a frequency step: a settled
+/// neighbour is often within the integration error after a few periods, and
+/// the period-1 test needs nine points (two blocks of four returns).
+pub const FIRST_TEST: u32 = 9;
+
+/// The settling policy of sweeps: no transient beyond the settling itself,
+/// an early first test, exponents only where no period shows.
+pub fn policy(dt_max: f64, min_steps: u32, transient: u32, max_periods: u32) -> Policy {
+    let mut p = Policy::new(
+        dt_max,
+        min_steps,
+        transient,
+        max_periods,
+        Exponents::WhenAperiodic,
+    );
+    p.first = FIRST_TEST;
+    p.predictor = true;
+    p.chaos_min_periods = CHAOS_MIN_PERIODS.min(max_periods);
+    p
+}
+
+/// One output row: a track at one frequency.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepRow {
     pub direction: Direction,
     pub vary: Option<f64>,
     pub frequency: f64,
+    pub class: Class,
+    /// Periods run at this frequency.
+    pub periods: u32,
+    /// max |q| per displacement: over the orbit for periodic rows, over the
+    /// window for the others.
     pub max_abs: [f64; DOF],
-    pub status: Status,
+    pub exponent: Option<Estimate>,
+    /// Where this frequency's integration started.
+    pub start: Start,
 }
 
-/// A jump in max |z_s| between two neighbouring frequencies of one sweep.
+/// A jump: adjacent frequencies of one sweep whose settled periodic states
+/// differ by more than the branch's own change nearby.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Jump {
     pub direction: Direction,
     pub vary: Option<f64>,
     pub f_before: f64,
     pub f_after: f64,
+    /// Settled max |z_s| before and after (m), and the classes.
     pub before: f64,
     pub after: f64,
+    pub class_before: Class,
+    pub class_after: Class,
 }
 
-/// A jump step changes max |z_s| by more than this fraction of the larger value …
-pub const JUMP_REL: f64 = 0.25;
-/// … and by more than this many times either neighbouring change: a jump joins
-/// two plateaus (a steep flank, or a chaotic band whose max |z_s| scatters
-/// from frequency to frequency, changes as much beside it). Consecutive jump
-/// steps are merged into one jump.
-pub const JUMP_CONTRAST: f64 = 2.0;
+/// A band: a maximal stretch of adjacent frequencies none of which settled
+/// to period-1, with its composition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    pub direction: Direction,
+    pub vary: Option<f64>,
+    /// First and last frequency in sweep order.
+    pub from: f64,
+    pub to: f64,
+    /// Rows per class, most frequent first.
+    pub classes: Vec<(Class, usize)>,
+}
 
-/// A member of the sweep ensemble.
+impl Band {
+    /// The band's dominant class, or "mixed" when none holds most of its rows.
+    pub fn label(&self) -> String {
+        let total: usize = self.classes.iter().map(|c| c.1).sum();
+        match self.classes.first() {
+            Some((c, n)) if 2 * n > total => c.to_string(),
+            _ => "mixed".into(),
+        }
+    }
+
+    /// "chaotic 120, quasi-periodic 30".
+    pub fn composition(&self) -> String {
+        self.classes
+            .iter()
+            .map(|(c, n)| format!("{c} {n}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    pub fn rows(&self) -> usize {
+        self.classes.iter().map(|c| c.1).sum()
+    }
+}
+
+/// A jump step changes settled max |z_s| by more than this fraction of the
+/// larger value …
+pub const JUMP_REL: f64 = 0.1;
+/// … and by more than this many times either neighbouring step's change (a
+/// settled branch changes by about 0.1% a 0.001 Hz step, more on a fold's
+/// flank, never by a step this much larger than its neighbours').
+pub const JUMP_CONTRAST: f64 = 3.0;
+
+/// A track of the sweep ensemble.
 #[derive(Debug, Clone, Copy)]
 struct Member {
     direction: Direction,
@@ -90,7 +168,7 @@ impl SweepRequest {
                 let mut params = self.base;
                 if let (Some((key, _)), Some(v)) = (&self.vary, vary) {
                     params
-                        .set(key, &crate::model::params::Value::Number(v))
+                        .set(key, &Value::Number(v))
                         .map_err(|e| BackendError::Shape(e.to_string()))?;
                 }
                 out.push(Member {
@@ -106,131 +184,276 @@ impl SweepRequest {
         })
     }
 
-    fn schedule(&self) -> Schedule {
-        Schedule::new(self.transient, self.record, self.dt_max, self.min_steps)
-    }
-
-    fn frequency(&self, direction: Direction, stage: usize) -> f64 {
-        match direction {
-            Direction::Up => self.frequencies[stage],
-            Direction::Down => self.frequencies[self.frequencies.len() - 1 - stage],
+    fn order(&self, direction: Direction) -> Vec<f64> {
+        let mut f = self.frequencies.clone();
+        if direction == Direction::Down {
+            f.reverse();
         }
+        f
     }
 
-    /// Ensemble members of the whole run (values × directions).
+    /// Tracks of the whole run (values × directions).
     pub fn total_members(&self) -> usize {
         self.directions.len() * self.vary.as_ref().map_or(1, |(_, v)| v.len())
     }
 
-    /// Members this run integrates (a shard's slice, or all).
+    /// Tracks this run settles (a shard's slice, or all).
     pub fn member_count(&self) -> usize {
         self.slice
             .as_ref()
             .map_or(self.total_members(), |r| r.len())
     }
 
-    /// Member-steps of the whole sweep, for progress.
-    pub fn total_member_steps(&self) -> u64 {
-        let schedule = self.schedule();
-        let per_frequency: u64 = self
-            .frequencies
-            .iter()
-            .map(|&f| {
-                member_steps_of(
-                    &Params {
-                        frequency: f,
-                        ..self.base
-                    },
-                    &schedule,
-                )
-            })
-            .sum();
-        per_frequency * self.member_count() as u64
+    /// Rows this run produces (for progress).
+    pub fn total_points(&self) -> u64 {
+        (self.member_count() * self.frequencies.len()) as u64
     }
 
-    /// Runs every frequency as one stage; rows by member, then in sweep order.
+    fn tracks(&self) -> Result<(Vec<Member>, Vec<Track>), BackendError> {
+        let members = self.members()?;
+        let tracks = members
+            .iter()
+            .map(|m| Track {
+                points: self
+                    .order(m.direction)
+                    .into_iter()
+                    .map(|f| Params {
+                        frequency: f,
+                        ..m.params
+                    })
+                    .collect(),
+                initial: [0.0; 14],
+            })
+            .collect();
+        Ok((members, tracks))
+    }
+
+    fn rows(&self, members: &[Member], verdicts: Vec<Vec<Verdict>>) -> Vec<SweepRow> {
+        let mut rows = Vec::new();
+        for (m, vs) in members.iter().zip(verdicts) {
+            for (f, v) in self.order(m.direction).into_iter().zip(vs) {
+                rows.push(SweepRow {
+                    direction: m.direction,
+                    vary: m.vary,
+                    frequency: f,
+                    class: v.class,
+                    periods: v.periods,
+                    max_abs: v.max_abs,
+                    exponent: v.exponent,
+                    start: v.start,
+                });
+            }
+        }
+        rows
+    }
+
+    /// Settles every track on one engine; rows by track, then in sweep order.
     pub fn run(
         &self,
         backend: &mut dyn Backend,
         progress: &dyn Progress,
     ) -> Result<Vec<SweepRow>, BackendError> {
-        let members = self.members()?;
-        let n = members.len();
-        let mut per_member: Vec<Vec<SweepRow>> =
-            vec![Vec::with_capacity(self.frequencies.len()); n];
-        for s in 0..self.frequencies.len() {
-            let params = members
-                .iter()
-                .map(|m| Params {
-                    frequency: self.frequency(m.direction, s),
-                    ..m.params
-                })
-                .collect::<Vec<_>>();
-            let stage = Stage {
-                params,
-                initial: if s == 0 {
-                    Initial::Given(vec![[0.0; 14]; n])
-                } else {
-                    Initial::Continue
-                },
-                schedule: self.schedule(),
-                record: Record {
-                    max_abs: true,
-                    poincare: false,
-                    ..Default::default()
-                },
-            };
-            let result = backend.run(&stage, progress)?;
-            for (i, m) in members.iter().enumerate() {
-                per_member[i].push(SweepRow {
-                    direction: m.direction,
-                    vary: m.vary,
-                    frequency: stage.params[i].frequency,
-                    max_abs: result.max_abs[i],
-                    status: result.status[i],
-                });
-            }
-        }
-        Ok(per_member.into_iter().flatten().collect())
+        self.run_with(backend, progress, None)
+    }
+
+    /// [`SweepRequest::run`], resuming from and recording to `journal`.
+    pub fn run_with(
+        &self,
+        backend: &mut dyn Backend,
+        progress: &dyn Progress,
+        journal: Option<&Journal>,
+    ) -> Result<Vec<SweepRow>, BackendError> {
+        let (members, tracks) = self.tracks()?;
+        let verdicts = settle_with(backend, &tracks, &self.policy, progress, resume(journal))?;
+        Ok(self.rows(&members, verdicts))
+    }
+
+    /// Settles the tracks split over several engines at once, one thread
+    /// each (tracks `i`, `i + n`, … on engine `i`): an up and a down sweep
+    /// visit their frequencies in opposite orders, so on one engine the
+    /// cheap high-frequency steps of one would wait for the costly
+    /// low-frequency ones of the other.
+    pub fn run_parallel(
+        &self,
+        backends: Vec<Box<dyn Backend + Send>>,
+        progress: &dyn Progress,
+        journal: Option<&Journal>,
+    ) -> Result<Vec<SweepRow>, BackendError> {
+        let (members, tracks) = self.tracks()?;
+        let verdicts = settle_parallel(backends, &tracks, &self.policy, progress, resume(journal))?;
+        Ok(self.rows(&members, verdicts))
     }
 }
 
-/// Jumps of max |z_s| within each member's sweep (rows as [`SweepRequest::run`] orders them).
+/// A journal's tracks in run order.
+fn resume(journal: Option<&Journal>) -> Option<Resume<'_>> {
+    journal.map(|journal| Resume {
+        journal,
+        first_track: 0,
+        first_point: 0,
+    })
+}
+
+/// Rows of one track (sweep order), grouped as [`SweepRequest::run`] orders them.
+fn tracks_of(rows: &[SweepRow]) -> impl Iterator<Item = &[SweepRow]> {
+    rows.chunk_by(|a, b| a.direction == b.direction && a.vary == b.vary)
+}
+
+/// Bands: maximal stretches of rows that did not settle to period-1.
+pub fn detect_bands(rows: &[SweepRow]) -> Vec<Band> {
+    let mut bands = Vec::new();
+    for run in tracks_of(rows) {
+        for stretch in
+            run.chunk_by(|a, b| (a.class == Class::Periodic(1)) == (b.class == Class::Periodic(1)))
+        {
+            if stretch[0].class == Class::Periodic(1) {
+                continue;
+            }
+            let mut classes: Vec<(Class, usize)> = Vec::new();
+            for r in stretch {
+                match classes.iter_mut().find(|c| c.0 == r.class) {
+                    Some(c) => c.1 += 1,
+                    None => classes.push((r.class, 1)),
+                }
+            }
+            classes.sort_by_key(|c| std::cmp::Reverse(c.1));
+            bands.push(Band {
+                direction: stretch[0].direction,
+                vary: stretch[0].vary,
+                from: stretch[0].frequency,
+                to: stretch[stretch.len() - 1].frequency,
+                classes,
+            });
+        }
+    }
+    bands
+}
+
+/// Most unsettled rows a jump may span: a jump's landing can take longer to
+/// settle than the budget allows, on a step or two.
+pub const JUMP_MAX_GAP: usize = 3;
+
+/// Jumps of settled max |z_s| between periodic rows of each track that are
+/// adjacent, or separated only by up to [`JUMP_MAX_GAP`] unsettled rows;
+/// never inside a band (where both rows are periodic but not period-1, a
+/// change is the band's own structure) or across quasi-periodic or chaotic rows.
 pub fn detect_jumps(rows: &[SweepRow]) -> Vec<Jump> {
     let mut jumps = Vec::new();
-    for run in rows.chunk_by(|a, b| a.direction == b.direction && a.vary == b.vary) {
-        let ok: Vec<&SweepRow> = run.iter().filter(|r| r.status == Status::Ok).collect();
-        let d: Vec<f64> = ok
-            .windows(2)
-            .map(|w| (w[1].max_abs[0] - w[0].max_abs[0]).abs())
-            .collect();
-        let mut last: Option<usize> = None;
-        for i in 0..d.len() {
-            let (a, b) = (ok[i].max_abs[0], ok[i + 1].max_abs[0]);
-            let neighbour = [i.checked_sub(1).map(|j| d[j]), d.get(i + 1).copied()]
+    for run in tracks_of(rows) {
+        // The periodic row after `i` reachable over unsettled rows only.
+        let next = |i: usize| -> Option<usize> {
+            let j = (i + 1..run.len()).find(|&j| run[j].class != Class::Unsettled)?;
+            (run[j].class.is_periodic() && j - i - 1 <= JUMP_MAX_GAP).then_some(j)
+        };
+        let change = |i: usize, j: usize| (run[j].max_abs[0] - run[i].max_abs[0]).abs();
+        let adjacent_step = |i: usize| -> Option<f64> {
+            let (a, b) = (run.get(i)?, run.get(i + 1)?);
+            (a.class.is_periodic() && b.class.is_periodic()).then(|| change(i, i + 1))
+        };
+        for i in 0..run.len() {
+            if !run[i].class.is_periodic() {
+                continue;
+            }
+            let Some(j) = next(i) else { continue };
+            let (a, b) = (&run[i], &run[j]);
+            let d = change(i, j);
+            let inside_band = a.class != Class::Periodic(1) && b.class != Class::Periodic(1);
+            let neighbour = [i.checked_sub(1).and_then(adjacent_step), adjacent_step(j)]
                 .into_iter()
                 .flatten()
                 .fold(0.0, f64::max);
-            if !(d[i] > JUMP_REL * a.max(b) && d[i] > JUMP_CONTRAST * neighbour) {
+            if inside_band
+                || d <= JUMP_REL * a.max_abs[0].max(b.max_abs[0])
+                || d <= JUMP_CONTRAST * neighbour
+            {
                 continue;
             }
-            match (last, jumps.last_mut()) {
-                (Some(j), Some(prev)) if j + 1 == i => {
-                    let prev: &mut Jump = prev;
-                    prev.f_after = ok[i + 1].frequency;
-                    prev.after = b;
-                }
-                _ => jumps.push(Jump {
-                    direction: ok[i].direction,
-                    vary: ok[i].vary,
-                    f_before: ok[i].frequency,
-                    f_after: ok[i + 1].frequency,
-                    before: a,
-                    after: b,
-                }),
-            }
-            last = Some(i);
+            jumps.push(Jump {
+                direction: a.direction,
+                vary: a.vary,
+                f_before: a.frequency,
+                f_after: b.frequency,
+                before: a.max_abs[0],
+                after: b.max_abs[0],
+                class_before: a.class,
+                class_after: b.class,
+            });
         }
     }
     jumps
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(f: f64, class: Class, z: f64) -> SweepRow {
+        SweepRow {
+            direction: Direction::Down,
+            vary: None,
+            frequency: f,
+            class,
+            periods: 10,
+            max_abs: [z; DOF],
+            exponent: None,
+            start: Start::Continued,
+        }
+    }
+
+    #[test]
+    fn a_settled_jump_is_found_once_and_band_edges_are_not_jumps() {
+        let p1 = Class::Periodic(1);
+        let rows = vec![
+            row(5.0, p1, 0.100),
+            row(4.999, p1, 0.101),
+            row(4.998, p1, 0.102),
+            row(4.997, p1, 0.300),
+            row(4.996, p1, 0.301),
+            row(4.995, Class::Chaotic, 0.9),
+            row(4.994, Class::Periodic(3), 0.5),
+            row(4.993, Class::Periodic(5), 0.2),
+            row(4.992, Class::QuasiPeriodic, 0.4),
+            row(4.991, p1, 0.31),
+            row(4.990, p1, 0.311),
+        ];
+        let jumps = detect_jumps(&rows);
+        assert_eq!(jumps.len(), 1, "{jumps:?}");
+        assert_eq!((jumps[0].f_before, jumps[0].f_after), (4.998, 4.997));
+        assert_eq!((jumps[0].before, jumps[0].after), (0.102, 0.300));
+        let bands = detect_bands(&rows);
+        assert_eq!(bands.len(), 1);
+        assert_eq!(
+            (bands[0].from, bands[0].to, bands[0].rows()),
+            (4.995, 4.992, 4)
+        );
+        assert_eq!(bands[0].label(), "mixed");
+    }
+
+    #[test]
+    fn a_jump_over_unsettled_steps_is_reported_once_but_not_over_a_band() {
+        let p1 = Class::Periodic(1);
+        let rows = vec![
+            row(4.940, p1, 0.0395),
+            row(4.939, p1, 0.0396),
+            row(4.938, Class::Unsettled, 0.05),
+            row(4.937, Class::Unsettled, 0.06),
+            row(4.936, Class::Periodic(2), 0.0658),
+            row(4.935, Class::Periodic(2), 0.0690),
+            row(4.934, Class::Chaotic, 0.3),
+            row(4.933, p1, 0.5),
+        ];
+        let jumps = detect_jumps(&rows);
+        assert_eq!(jumps.len(), 1, "{jumps:?}");
+        assert_eq!((jumps[0].f_before, jumps[0].f_after), (4.939, 4.936));
+        assert_eq!(jumps[0].class_after, Class::Periodic(2));
+    }
+
+    #[test]
+    fn a_steep_but_smooth_flank_is_not_a_jump() {
+        let p1 = Class::Periodic(1);
+        let rows: Vec<SweepRow> = (0..20)
+            .map(|i| row(4.0 + 0.001 * i as f64, p1, 0.1 * 1.15f64.powi(i)))
+            .collect();
+        assert!(detect_jumps(&rows).is_empty());
+    }
 }

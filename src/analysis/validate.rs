@@ -1,30 +1,36 @@
-//! `fullcar validate`: a built-in ensemble of periodic and chaotic members run
-//! on two backends and compared class by class against named tolerances.
+//! `fullcar validate`: a built-in ensemble of periodic and chaotic members
+//! settled on two backends and compared class by class: periodic members
+//! orbit point by orbit point, aperiodic ones by statistics that are stable
+//! for chaos (the exponent within combined errors, the distribution of the
+//! Poincaré points), each against a named tolerance with its margin.
 
-use super::classify::{bounding_box, period_of};
-use crate::ensemble::{EnsembleResult, Initial, Record, Schedule, Stage, Status};
+use super::settle::{settle, Exponents, Policy, Track, Verdict};
+use super::verdict::Class;
+use crate::ensemble::{Backend, BackendError, Precision, Progress};
+use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
 use crate::model::{Params, State, DOF};
 
-/// Periodic members: largest relative deviation in max |q| (f32 GPU vs f64).
-pub const PERIODIC_MAX_ABS_REL_TOL: f64 = 1e-3;
-/// Periodic members: largest deviation of Poincaré points (m or rad).
-pub const PERIODIC_POINT_TOL: f64 = 1e-4;
-/// Chaotic members: largest relative deviation of the Poincaré cloud's bounding box.
-pub const CHAOTIC_BOX_REL_TOL: f64 = 0.05;
-/// A reference member is periodic if its points repeat within this (m or rad).
-pub const PERIOD_DETECT_TOL: f64 = 1e-7;
-pub const MAX_PERIOD: usize = 16;
-/// Initial states per parameter set, transient and recorded periods of the
-/// built-in run: aperiodic clouds are pooled over the members of a set, and
-/// 8 × 400 points pin their bounding boxes to about 2% (measured).
+/// Periodic members: largest distance between the two orbits' points (m or
+/// rad), per precision. Each backend's settled orbit lies within twice its
+/// integration error of the grid's fixed point (up to about 1e-6 m at dt =
+/// 1e-3 s), and f32 adds its rounding (measured on llvmpipe: GPU f64 within
+/// 7e-16 m of the CPU, f32 within 1.2e-7 m).
+pub const POINT_TOL_F64: f64 = 5e-6;
+pub const POINT_TOL_F32: f64 = 2e-5;
+/// Aperiodic groups: the largest Kolmogorov–Smirnov distance between the two
+/// backends' pooled Poincaré values of any displacement. Two CPU runs of the
+/// chaotic sets from other initial states differ by 0.02–0.04 (measured, 8
+/// members × 256 points), and chaos makes every backend's run another one.
+pub const KS_TOL: f64 = 0.12;
+/// Initial states per parameter set, and the periods each member may settle for.
 pub const DEFAULT_PER_GROUP: usize = 8;
 pub const DEFAULT_TRANSIENT: u32 = 100;
-pub const DEFAULT_RECORDED: u32 = 400;
+pub const DEFAULT_MAX_PERIODS: u32 = 8192;
 
 /// One member of the built-in ensemble.
 #[derive(Debug, Clone)]
 pub struct Case {
-    /// Members with the same group share parameters (chaotic clouds are pooled by group).
+    /// Members with the same group share parameters (aperiodic ones are pooled by group).
     pub group: String,
     pub params: Params,
     pub initial: State,
@@ -63,141 +69,261 @@ pub fn builtin_cases(per_group: usize) -> Vec<Case> {
     cases
 }
 
-/// The stage that runs the cases.
-pub fn stage(cases: &[Case], transient: u32, recorded: u32) -> Stage {
-    Stage {
-        params: cases.iter().map(|c| c.params).collect(),
-        initial: Initial::Given(cases.iter().map(|c| c.initial).collect()),
-        schedule: Schedule {
-            transient,
-            recorded,
-            ..Schedule::default()
-        },
-        record: Record {
-            max_abs: true,
-            poincare: true,
-            ..Default::default()
-        },
-    }
+/// The settling policy of validation: exponents where no period shows, the
+/// whole window kept for the distributions.
+pub fn policy(dt_max: f64, min_steps: u32, transient: u32, max_periods: u32) -> Policy {
+    let mut p = Policy::new(
+        dt_max,
+        min_steps,
+        transient,
+        max_periods,
+        Exponents::WhenAperiodic,
+    );
+    p.keep = p.window as usize;
+    p.chaos_min_periods = p.chaos_min_periods.min(max_periods);
+    p
 }
 
-/// The comparison of one class of members.
+/// Settles the cases on `backend`.
+pub fn settle_cases(
+    backend: &mut dyn Backend,
+    cases: &[Case],
+    policy: &Policy,
+    progress: &dyn Progress,
+) -> Result<Vec<Verdict>, BackendError> {
+    let tracks: Vec<Track> = cases
+        .iter()
+        .map(|c| Track {
+            points: vec![c.params],
+            initial: c.initial,
+        })
+        .collect();
+    Ok(settle(backend, &tracks, policy, progress)?
+        .into_iter()
+        .flatten()
+        .collect())
+}
+
+/// The comparison of one class of the reference's members.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClassRow {
     pub class: String,
     pub members: usize,
-    /// Largest relative deviation in max |q| (periodic only).
-    pub max_abs_dev: Option<f64>,
-    /// Largest Poincaré point deviation, m or rad (periodic only).
+    /// Members whose class the tested backend reproduced.
+    pub same_class: usize,
+    /// Largest orbit-point distance (periodic rows) and its tolerance.
     pub point_dev: Option<f64>,
-    /// Largest relative bounding-box deviation (chaotic only).
-    pub box_dev: Option<f64>,
+    pub point_tol: Option<f64>,
+    /// Largest exponent difference over the combined standard error, and the
+    /// largest KS distance of any displacement (aperiodic rows).
+    pub exponent_sigmas: Option<f64>,
+    pub ks: Option<f64>,
     pub pass: bool,
+    /// Why the row is not compared (e.g. unsettled on the reference).
+    pub note: Option<&'static str>,
 }
 
-fn relative(a: f64, b: f64) -> f64 {
-    (a - b).abs() / a.abs().max(1e-6)
+impl ClassRow {
+    fn new(class: String, members: usize) -> ClassRow {
+        ClassRow {
+            class,
+            members,
+            same_class: 0,
+            point_dev: None,
+            point_tol: None,
+            exponent_sigmas: None,
+            ks: None,
+            pass: false,
+            note: None,
+        }
+    }
+}
+
+/// The orbit of a period-k verdict: its last k points.
+fn orbit(v: &Verdict) -> &[State] {
+    let k = v.class.period().unwrap_or(1).min(v.points.len());
+    &v.points[v.points.len() - k..]
+}
+
+/// Largest distance from a point of `a` to the nearest point of `b`, both ways.
+fn orbit_distance(a: &[State], b: &[State]) -> f64 {
+    let one_way = |a: &[State], b: &[State]| {
+        a.iter()
+            .map(|p| {
+                b.iter()
+                    .map(|q| (0..DOF).fold(0.0f64, |m, i| m.max((p[i] - q[i]).abs())))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0f64, f64::max)
+    };
+    one_way(a, b).max(one_way(b, a))
+}
+
+/// The two-sample Kolmogorov–Smirnov distance.
+pub fn ks_distance(a: &[f64], b: &[f64]) -> f64 {
+    let mut a = a.to_vec();
+    let mut b = b.to_vec();
+    if a.is_empty() || b.is_empty() {
+        return 1.0;
+    }
+    a.sort_by(f64::total_cmp);
+    b.sort_by(f64::total_cmp);
+    let (mut i, mut j, mut d) = (0, 0, 0.0f64);
+    while i < a.len() && j < b.len() {
+        let x = a[i].min(b[j]);
+        while i < a.len() && a[i] <= x {
+            i += 1;
+        }
+        while j < b.len() && b[j] <= x {
+            j += 1;
+        }
+        d = d.max((i as f64 / a.len() as f64 - j as f64 / b.len() as f64).abs());
+    }
+    d
 }
 
 fn periodic_row(
     k: usize,
     members: &[usize],
-    reference: &EnsembleResult,
-    test: &EnsembleResult,
+    reference: &[Verdict],
+    test: &[Verdict],
+    tol: f64,
 ) -> ClassRow {
-    let mut max_abs_dev: f64 = 0.0;
-    let mut point_dev: f64 = 0.0;
-    let mut ok = true;
+    let mut row = ClassRow::new(format!("period-{k}"), members.len());
+    let mut dev = 0.0f64;
     for &m in members {
-        ok &= test.status[m] == Status::Ok;
-        for i in 0..DOF {
-            max_abs_dev = max_abs_dev.max(relative(reference.max_abs[m][i], test.max_abs[m][i]));
-        }
-        for (a, b) in reference.points(m).iter().zip(test.points(m)) {
-            for i in 0..DOF {
-                point_dev = point_dev.max((a[i] - b[i]).abs());
-            }
+        if test[m].class == reference[m].class {
+            row.same_class += 1;
+            dev = dev.max(orbit_distance(orbit(&reference[m]), orbit(&test[m])));
+        } else {
+            dev = f64::INFINITY;
         }
     }
-    let max_abs_dev = if ok { max_abs_dev } else { f64::INFINITY };
-    ClassRow {
-        class: format!("period-{k}"),
-        members: members.len(),
-        max_abs_dev: Some(max_abs_dev),
-        point_dev: Some(point_dev),
-        box_dev: None,
-        pass: ok && max_abs_dev <= PERIODIC_MAX_ABS_REL_TOL && point_dev <= PERIODIC_POINT_TOL,
-    }
+    row.point_dev = Some(dev);
+    row.point_tol = Some(tol);
+    row.pass = row.same_class == members.len() && dev <= tol;
+    row
 }
 
-fn chaotic_row(
+/// A parameter set's members: its name and member indices.
+type Group = (String, Vec<usize>);
+
+/// Mean exponent and its pooled standard error over members (None if any lacks one).
+fn pooled(verdicts: &[&Verdict]) -> Option<(f64, f64)> {
+    let n = verdicts.len() as f64;
+    let mut sum = 0.0;
+    let mut se_sq = 0.0;
+    for v in verdicts {
+        let e = v.exponent?;
+        sum += e.value;
+        se_sq += e.se * e.se;
+    }
+    Some((sum / n, se_sq.sqrt() / n))
+}
+
+fn aperiodic_row(
+    class: Class,
     groups: &[(String, Vec<usize>)],
-    reference: &EnsembleResult,
-    test: &EnsembleResult,
+    reference: &[Verdict],
+    test: &[Verdict],
 ) -> ClassRow {
-    let mut box_dev: f64 = 0.0;
-    let mut ok = true;
-    let mut count = 0;
+    let count = groups.iter().map(|g| g.1.len()).sum();
+    let mut row = ClassRow::new(class.to_string(), count);
+    let (mut sigmas, mut ks) = (0.0f64, 0.0f64);
     for (_, members) in groups {
-        count += members.len();
-        ok &= members.iter().all(|&m| test.status[m] == Status::Ok);
-        let a = bounding_box(members.iter().flat_map(|&m| reference.points(m)));
-        let b = bounding_box(members.iter().flat_map(|&m| test.points(m)));
+        row.same_class += members.iter().filter(|&&m| test[m].class == class).count();
+        let r: Vec<&Verdict> = members.iter().map(|&m| &reference[m]).collect();
+        let t: Vec<&Verdict> = members.iter().map(|&m| &test[m]).collect();
+        sigmas = sigmas.max(match (pooled(&r), pooled(&t)) {
+            (Some(a), Some(b)) => (a.0 - b.0).abs() / (a.1 * a.1 + b.1 * b.1).sqrt(),
+            _ => f64::INFINITY,
+        });
         for i in 0..DOF {
-            let span = (a[i].1 - a[i].0).max(1e-12);
-            box_dev = box_dev.max((a[i].0 - b[i].0).abs() / span);
-            box_dev = box_dev.max((a[i].1 - b[i].1).abs() / span);
+            let values = |vs: &[&Verdict]| -> Vec<f64> {
+                vs.iter()
+                    .flat_map(|v| v.points.iter().map(move |p| p[i]))
+                    .collect()
+            };
+            ks = ks.max(ks_distance(&values(&r), &values(&t)));
         }
     }
-    ClassRow {
-        class: "aperiodic".into(),
-        members: count,
-        max_abs_dev: None,
-        point_dev: None,
-        box_dev: Some(box_dev),
-        pass: ok && box_dev <= CHAOTIC_BOX_REL_TOL,
-    }
+    row.exponent_sigmas = Some(sigmas);
+    row.ks = Some(ks);
+    row.pass = row.same_class == count && sigmas <= CONFIDENCE_SIGMAS && ks <= KS_TOL;
+    row
 }
 
-/// Classifies members by the reference's Poincaré points and compares the test
-/// backend class by class. Members the reference itself lost are a failure.
-pub fn compare(cases: &[Case], reference: &EnsembleResult, test: &EnsembleResult) -> Vec<ClassRow> {
+/// Compares the tested verdicts with the reference's, class by class of the
+/// reference. Members the reference lost are a failure; members it left
+/// unsettled are listed but not compared.
+pub fn compare(
+    cases: &[Case],
+    reference: &[Verdict],
+    test: &[Verdict],
+    precision: Precision,
+) -> Vec<ClassRow> {
+    let tol = match precision {
+        Precision::F64 => POINT_TOL_F64,
+        Precision::F32 => POINT_TOL_F32,
+    };
     let mut periodic: Vec<(usize, Vec<usize>)> = Vec::new();
-    let mut chaotic: Vec<(String, Vec<usize>)> = Vec::new();
-    let mut lost = Vec::new();
+    let mut aperiodic: Vec<(Class, Vec<Group>)> = Vec::new();
+    let (mut unsettled, mut lost) = (0, 0);
     for (m, case) in cases.iter().enumerate() {
-        if reference.status[m] != Status::Ok {
-            lost.push(m);
-            continue;
-        }
-        match period_of(reference.points(m), MAX_PERIOD, PERIOD_DETECT_TOL) {
-            Some(k) => match periodic.iter_mut().find(|(p, _)| *p == k) {
+        match reference[m].class {
+            Class::Periodic(k) => match periodic.iter_mut().find(|(p, _)| *p == k) {
                 Some((_, v)) => v.push(m),
                 None => periodic.push((k, vec![m])),
             },
-            None => match chaotic.iter_mut().find(|(g, _)| *g == case.group) {
-                Some((_, v)) => v.push(m),
-                None => chaotic.push((case.group.clone(), vec![m])),
-            },
+            c @ (Class::Chaotic | Class::QuasiPeriodic) => {
+                let groups = match aperiodic.iter_mut().find(|(k, _)| *k == c) {
+                    Some((_, g)) => g,
+                    None => {
+                        aperiodic.push((c, Vec::new()));
+                        &mut aperiodic.last_mut().expect("just pushed").1
+                    }
+                };
+                match groups.iter_mut().find(|(g, _)| *g == case.group) {
+                    Some((_, v)) => v.push(m),
+                    None => groups.push((case.group.clone(), vec![m])),
+                }
+            }
+            Class::Unsettled => unsettled += 1,
+            Class::Failed(_) => lost += 1,
         }
     }
     periodic.sort_by_key(|(k, _)| *k);
     let mut rows: Vec<ClassRow> = periodic
         .iter()
-        .map(|(k, members)| periodic_row(*k, members, reference, test))
+        .map(|(k, members)| periodic_row(*k, members, reference, test, tol))
         .collect();
-    if !chaotic.is_empty() {
-        rows.push(chaotic_row(&chaotic, reference, test));
+    rows.extend(
+        aperiodic
+            .iter()
+            .map(|(c, g)| aperiodic_row(*c, g, reference, test)),
+    );
+    if unsettled > 0 {
+        let mut row = ClassRow::new("unsettled on the reference".into(), unsettled);
+        row.pass = true;
+        row.note = Some("not compared: the reference did not decide them");
+        rows.push(row);
     }
-    if !lost.is_empty() {
-        rows.push(ClassRow {
-            class: "failed on the reference".into(),
-            members: lost.len(),
-            max_abs_dev: None,
-            point_dev: None,
-            box_dev: None,
-            pass: false,
-        });
+    if lost > 0 {
+        rows.push(ClassRow::new("failed on the reference".into(), lost));
     }
     rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ks_distance_of_known_samples() {
+        assert_eq!(ks_distance(&[1.0, 2.0, 3.0], &[1.0, 2.0, 3.0]), 0.0);
+        assert_eq!(ks_distance(&[1.0, 2.0], &[3.0, 4.0]), 1.0);
+        let a: Vec<f64> = (0..100).map(|i| i as f64).collect();
+        let b: Vec<f64> = (0..100).map(|i| i as f64 + 10.0).collect();
+        assert!((ks_distance(&a, &b) - 0.1).abs() < 1e-12);
+    }
 }

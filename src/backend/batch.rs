@@ -13,32 +13,43 @@ use super::lanes::{
 use super::units::Unit;
 use super::vector::{sin_cos_v, unrolled, Mask, V};
 use crate::ensemble::{lyapunov_separation, BackendError, Precision, Record, Schedule, Status};
-use crate::integrate::lyapunov::{perturbed, renormalize, GrowthStats};
+use crate::integrate::lyapunov::{direction, log_growth, renormalize, shadow_along};
 use crate::model::{Params, State, Vehicle, DOF, STATE_LEN};
 
-/// One member's summary (its Poincaré points are written in place).
+/// One member's summary (its per-period records are written in place).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Summary {
     pub status: Status,
     pub failed_at: u32,
     pub final_state: State,
-    pub max_abs: [f64; DOF],
-    pub growth: GrowthStats,
-    pub period: f64,
+    /// Recorded periods completed.
+    pub recorded: u32,
+    /// Unit direction of the Lyapunov separation at the end.
+    pub separation: State,
 }
 
 fn abs_q(y: &State) -> [f64; DOF] {
     std::array::from_fn(|i| y[i].abs())
 }
 
-/// One batch of work: members, their initial states, and where their
-/// Poincaré points go (`recorded` points per member).
+/// Where a batch's per-period records go: `periods` slots per member.
+pub(super) struct Records<'a> {
+    pub periods: usize,
+    pub points: &'a mut [State],
+    pub max_abs: &'a mut [[f64; DOF]],
+    pub growth: &'a mut [f64],
+}
+
+/// One batch of work: members, their initial states and separations, their
+/// recorded periods, and where their records go.
 pub(super) struct Batch<'a> {
     pub params: &'a [Params],
     pub y0: &'a [State],
+    pub separation: Option<&'a [State]>,
+    pub lengths: &'a [u32],
     pub schedule: &'a Schedule,
     pub record: Record,
-    pub points: &'a mut [State],
+    pub out: Records<'a>,
 }
 
 pub(super) type BatchResult = Result<Vec<Summary>, BackendError>;
@@ -73,13 +84,17 @@ pub(super) fn batch_loop<const L: usize, U: Unit>(mut batch: Batch) -> BatchResu
         let g = &grids[pad(l)];
         dt[l] = g.dt;
         half_step.0[l] = std::f64::consts::PI / g.steps_per_period as f64;
-        set_lane(&mut lane.y, l, &batch.y0[pad(l)]);
-        set_lane(&mut lane.shadow, l, &perturbed(&batch.y0[pad(l)], d0));
+        let y0 = &batch.y0[pad(l)];
+        set_lane(&mut lane.y, l, y0);
+        let along = batch.separation.map(|s| &s[pad(l)]);
+        set_lane(&mut lane.shadow, l, &shadow_along(y0, along, d0));
     }
     let starts_recording = batch.schedule.transient == 0 && batch.record.max_abs;
     for l in 0..m {
         lane.n[l] = grids[l].steps_per_period;
-        if starts_recording {
+        if batch.lengths[l] == 0 && batch.schedule.transient == 0 {
+            lane.n[l] = u32::MAX;
+        } else if starts_recording {
             set_mask(&mut lane.recording, l, true);
             set_max_abs(&mut lane.max_abs, l, &batch.y0[l]);
         }
@@ -89,18 +104,22 @@ pub(super) fn batch_loop<const L: usize, U: Unit>(mut batch: Batch) -> BatchResu
             status: Status::Ok,
             failed_at: u32::MAX,
             final_state: batch.y0[l],
-            max_abs: [0.0; DOF],
-            growth: GrowthStats::default(),
-            period: grids[l].period,
+            recorded: 0,
+            separation: [0.0; STATE_LEN],
         })
         .collect();
+    if batch.record.lyapunov {
+        for (l, s) in out.iter_mut().enumerate() {
+            s.separation = direction(&lane_of(&lane.y, l), &lane_of(&lane.shadow, l));
+        }
+    }
+    let mut active = (0..m).filter(|&l| lane.n[l] != u32::MAX).count();
     let sizes = StepSizes::new(&dt);
     let turn = sin_cos_v(half_step);
     let mut start = (V::splat(PHASE_ZERO.0), V::splat(PHASE_ZERO.1));
     // The road at a step's start is the one at the previous step's end,
     // except in lanes that began a new period (recomputed below).
     let mut start_road = lanes.road(&start);
-    let mut active = m;
     while active > 0 {
         let [middle, end] = phases_ahead(&lane.k, &half_step, &start, &turn);
         let roads = [start_road, lanes.road(&middle), lanes.road(&end)];
@@ -135,11 +154,6 @@ pub(super) fn batch_loop<const L: usize, U: Unit>(mut batch: Batch) -> BatchResu
             start_road = lanes.road(&start);
         }
     }
-    for (l, s) in out.iter_mut().enumerate() {
-        for (i, q) in s.max_abs.iter_mut().enumerate() {
-            *q = lane.max_abs[i].0[l];
-        }
-    }
     Ok(out)
 }
 
@@ -163,7 +177,7 @@ fn set_max_abs<const L: usize>(max_abs: &mut [V<L>; DOF], l: usize, y: &State) {
 }
 
 /// Lane `l` has completed a period: renormalise its shadow, check its status,
-/// record its Poincaré point. Returns whether the lane goes on.
+/// write its records. Returns whether the lane goes on.
 fn end_period<const L: usize>(
     batch: &mut Batch,
     lane: &mut Lanes<L>,
@@ -171,38 +185,47 @@ fn end_period<const L: usize>(
     l: usize,
     d0: f64,
 ) -> bool {
-    let schedule = batch.schedule;
-    let (transient, total) = (schedule.transient, schedule.total_periods());
-    let ppm = batch.points.len() / batch.params.len().max(1);
+    let transient = batch.schedule.transient;
+    let total = transient + batch.lengths[l];
     let p = lane.period[l];
     let yl = lane_of(&lane.y, l);
+    let slot = l * batch.out.periods + p.saturating_sub(transient) as usize;
+    let recording = p >= transient;
     if batch.record.lyapunov {
         let mut shadow = lane_of(&lane.shadow, l);
         let g = renormalize(&yl, &mut shadow, d0);
         set_lane(&mut lane.shadow, l, &shadow);
-        if p >= transient {
-            s.growth.add(g);
+        if recording {
+            batch.out.growth[slot] = log_growth(g);
         }
     }
-    let status = Status::of_state(&yl, schedule.runaway);
-    let done = status != Status::Ok || p + 1 == total;
+    let status = Status::of_state(&yl, batch.schedule.runaway);
     if status != Status::Ok {
-        (s.status, s.failed_at) = (status, p);
-    }
-    if done {
-        s.final_state = yl;
+        (s.status, s.failed_at, s.final_state) = (status, p, yl);
         lane.n[l] = u32::MAX;
         set_mask(&mut lane.recording, l, false);
-        if status != Status::Ok {
-            return false;
-        }
+        return false;
     }
-    if p >= transient && ppm > 0 {
-        batch.points[l * ppm + (p - transient) as usize] = yl;
+    if recording {
+        if batch.record.poincare {
+            batch.out.points[slot] = yl;
+        }
+        if batch.record.max_abs {
+            batch.out.max_abs[slot] = std::array::from_fn(|i| lane.max_abs[i].0[l]);
+        }
+        s.recorded += 1;
     }
     lane.k[l] = 0;
     lane.period[l] = p + 1;
-    if p + 1 == transient && batch.record.max_abs && !done {
+    let done = p + 1 == total;
+    if done {
+        s.final_state = yl;
+        if batch.record.lyapunov {
+            s.separation = direction(&yl, &lane_of(&lane.shadow, l));
+        }
+        lane.n[l] = u32::MAX;
+        set_mask(&mut lane.recording, l, false);
+    } else if p + 1 >= transient && batch.record.max_abs {
         set_max_abs(&mut lane.max_abs, l, &yl);
         set_mask(&mut lane.recording, l, true);
     }

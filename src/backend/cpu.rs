@@ -3,12 +3,14 @@
 //! Batches are fixed by member index, so results are bit-identical for any
 //! thread count, and every vector unit rounds alike (see [`super::units`]).
 
-use super::batch::Batch;
+use super::batch::{Batch, Records};
 use super::lanes::LANES;
 use super::units::integrate_batch;
 pub use super::units::VectorUnit;
-use crate::ensemble::{Backend, BackendError, EnsembleResult, Precision, Progress, Stage};
-use crate::model::State;
+use crate::ensemble::{
+    member_steps_of, Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage,
+};
+use crate::model::{State, DOF};
 use rayon::prelude::*;
 
 /// f64 reference engine; keeps the last stage's final states for continuations.
@@ -16,6 +18,7 @@ pub struct CpuBackend {
     pool: rayon::ThreadPool,
     unit: VectorUnit,
     previous: Option<Vec<State>>,
+    previous_separation: Option<Vec<State>>,
 }
 
 impl CpuBackend {
@@ -42,6 +45,7 @@ impl CpuBackend {
             pool,
             unit,
             previous: None,
+            previous_separation: None,
         })
     }
 
@@ -71,43 +75,59 @@ impl Backend for CpuBackend {
         stage.check()?;
         let n = stage.len();
         let initial = stage.initial.states(self.previous.as_deref(), n)?;
-        let ppm = if stage.record.poincare {
-            stage.schedule.recorded as usize
-        } else {
-            0
+        // A continuation also continues the exponents, as on the GPU (whose
+        // shadows stay on the device).
+        let separation = match (&stage.separation, &stage.initial) {
+            (Some(s), _) => Some(s.as_slice()),
+            (None, Initial::Continue) => self.previous_separation.as_deref(),
+            (None, Initial::Given(_)) => None,
         };
-        let mut poincare = vec![[0.0; 14]; n * ppm];
+        let lengths: Vec<u32> = (0..n).map(|m| stage.length(m)).collect();
+        let periods = stage.schedule.recorded as usize;
+        let slots = |on: bool| if on { n * periods } else { 0 };
+        let mut points = vec![[0.0; 14]; slots(stage.record.poincare)];
+        let mut max_abs = vec![[0.0; DOF]; slots(stage.record.max_abs)];
+        let mut growth = vec![0.0; slots(stage.record.lyapunov)];
         // Full batches of LANES members run vectorised; the remainder one lane
         // per member (the same arithmetic, so grouping never changes a result).
-        let mut units: Vec<(std::ops::Range<usize>, &mut [State])> = Vec::new();
-        let mut rest: &mut [State] = &mut poincare;
+        let mut units: Vec<(std::ops::Range<usize>, Records)> = Vec::new();
+        let (mut p, mut q, mut g) = (&mut points[..], &mut max_abs[..], &mut growth[..]);
         let mut begin = 0;
         while begin < n {
             let size = if n - begin >= LANES { LANES } else { 1 };
-            let (mine, tail) = std::mem::take(&mut rest).split_at_mut(size * ppm);
-            units.push((begin..begin + size, mine));
-            rest = tail;
+            let take = |on: bool| if on { size * periods } else { 0 };
+            let (p1, p2) = std::mem::take(&mut p).split_at_mut(take(stage.record.poincare));
+            let (q1, q2) = std::mem::take(&mut q).split_at_mut(take(stage.record.max_abs));
+            let (g1, g2) = std::mem::take(&mut g).split_at_mut(take(stage.record.lyapunov));
+            let records = Records {
+                periods,
+                points: p1,
+                max_abs: q1,
+                growth: g1,
+            };
+            units.push((begin..begin + size, records));
+            (p, q, g) = (p2, q2, g2);
             begin += size;
         }
         let mut batches = Vec::with_capacity(units.len());
-        let work = |(members, points): (std::ops::Range<usize>, &mut [State])| {
-            let steps: u64 = stage.params[members.clone()]
-                .iter()
-                .map(|p| crate::ensemble::member_steps_of(p, &stage.schedule))
-                .sum();
-            let (params, y0) = (&stage.params[members.clone()], &initial[members.clone()]);
+        let work = |(members, out): (std::ops::Range<usize>, Records)| {
             let batch = Batch {
-                params,
-                y0,
+                params: &stage.params[members.clone()],
+                y0: &initial[members.clone()],
+                separation: separation.map(|s| &s[members.clone()]),
+                lengths: &lengths[members.clone()],
                 schedule: &stage.schedule,
                 record: stage.record,
-                points,
+                out,
             };
             let s = if members.len() == LANES {
                 integrate_batch::<LANES>(batch, self.unit)
             } else {
                 integrate_batch::<1>(batch, self.unit)
             };
+            let steps: u64 = members
+                .map(|m| member_steps_of(&stage.params[m], &stage.schedule, lengths[m]))
+                .sum();
             progress.advance(steps);
             s
         };
@@ -122,25 +142,23 @@ impl Backend for CpuBackend {
             summaries.extend(b?);
         }
         let final_state: Vec<State> = summaries.iter().map(|s| s.final_state).collect();
-        let lyap: Vec<(f64, f64)> = if stage.record.lyapunov {
-            summaries.iter().map(|s| s.growth.rate(s.period)).collect()
+        let final_separation: Vec<State> = if stage.record.lyapunov {
+            summaries.iter().map(|s| s.separation).collect()
         } else {
             Vec::new()
         };
         self.previous = Some(final_state.clone());
+        self.previous_separation = stage.record.lyapunov.then(|| final_separation.clone());
         Ok(EnsembleResult {
             status: summaries.iter().map(|s| s.status).collect(),
             failed_at: summaries.iter().map(|s| s.failed_at).collect(),
             final_state,
-            max_abs: if stage.record.max_abs {
-                summaries.iter().map(|s| s.max_abs).collect()
-            } else {
-                Vec::new()
-            },
-            points_per_member: ppm,
-            poincare,
-            lyapunov: lyap.iter().map(|l| l.0).collect(),
-            lyapunov_se: lyap.iter().map(|l| l.1).collect(),
+            periods,
+            recorded: summaries.iter().map(|s| s.recorded).collect(),
+            max_abs,
+            poincare: points,
+            growth,
+            final_separation,
         })
     }
 }

@@ -2,7 +2,6 @@
 //! the wgpu GPU backend, and the `auto` choice between them.
 
 mod batch;
-pub mod checkpoint;
 pub mod cpu;
 pub mod crossover;
 pub mod gpu;

@@ -18,6 +18,8 @@ pub enum BackendChoice {
 pub struct Chosen {
     pub backend: Box<dyn Backend>,
     pub reason: String,
+    /// The engine is the CPU (so independent work may run on several CPU engines at once).
+    pub on_cpu: bool,
 }
 
 /// Opens the engine for an ensemble of `members` members.
@@ -41,6 +43,7 @@ pub fn choose(
         Ok(Chosen {
             backend: Box::new(CpuBackend::new(threads)?),
             reason,
+            on_cpu: true,
         })
     };
     match choice {
@@ -50,6 +53,7 @@ pub fn choose(
             Ok(Chosen {
                 reason: "--backend gpu".into(),
                 backend: Box::new(gpu),
+                on_cpu: false,
             })
         }
         BackendChoice::Auto => {
@@ -80,6 +84,7 @@ pub fn choose(
                     best.name
                 ),
                 backend: Box::new(WithFallback::new(Box::new(gpu), threads)),
+                on_cpu: false,
             })
         }
     }

@@ -74,6 +74,41 @@ pub enum Command {
     Bench(BenchArgs),
     /// Join the CSVs of --shard runs into the file one run would have written
     Merge(MergeArgs),
+    /// Which parameter removes the chaos: every parameter scaled, each member classified
+    Sensitivity(SensitivityArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// Road frequency in Hz whose response is studied (the paper's chaotic 3.4 Hz)
+    #[arg(long, default_value_t = 3.4, allow_negative_numbers = true)]
+    pub frequency: f64,
+    /// Smallest scale factor of each parameter
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub scale_from: f64,
+    /// Largest scale factor of each parameter
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub scale_to: f64,
+    /// Scale factors per parameter, evenly spaced in ln (an odd count around 1 includes 1)
+    #[arg(long, default_value_t = 101)]
+    pub count: usize,
+    /// Parameters to scale, comma separated (default: every numeric key but frequency)
+    #[arg(long, value_delimiter = ',', value_name = "KEY,KEY,...")]
+    pub params: Vec<String>,
+    /// Periods each member runs before the first test
+    #[arg(long, default_value_t = crate::analysis::bifurcation::TRANSIENT)]
+    pub transient: u32,
+    /// Most periods a member may take before it is "unsettled"
+    #[arg(long, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    pub max_periods: u32,
+    /// CSV of every member's verdict; the ranking goes beside it (.ranking.csv)
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Class map: one row per parameter, the scale across
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
 }
 
 #[derive(Debug, Args)]
@@ -125,11 +160,13 @@ pub struct LyapunovArgs {
     /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
     #[arg(long, allow_negative_numbers = true)]
     pub frequency: Option<f64>,
+    /// Periods run before the first test
     #[arg(long, default_value_t = 100)]
     pub transient: u32,
-    /// Periods averaged over
-    #[arg(long, default_value_t = 3000)]
-    pub periods: u32,
+    /// Most periods the run may take: it stops once the class and the
+    /// exponent's sign are decided, and says "undecided" if they are not by then
+    #[arg(long = "max-periods", visible_alias = "periods", default_value_t = crate::analysis::chaos::MAX_PERIODS)]
+    pub max_periods: u32,
     /// Initial state entry by column name (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
@@ -149,11 +186,12 @@ pub struct ChaosMapArgs {
     /// Vertical axis: a parameter key and its grid
     #[arg(long, value_name = "KEY:FROM:TO:N", default_value = "d_n:0.3:2:32")]
     pub y: String,
+    /// Periods each cell runs before the first test
     #[arg(long, default_value_t = 50)]
     pub transient: u32,
-    /// Periods the exponent is averaged over
-    #[arg(long, default_value_t = 200)]
-    pub periods: u32,
+    /// Most periods a cell may take before its verdict is "undecided"
+    #[arg(long = "max-periods", visible_alias = "periods", default_value_t = crate::analysis::chaos::MAP_MAX_PERIODS)]
+    pub max_periods: u32,
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     #[arg(long, value_name = "FILE.png")]
@@ -190,11 +228,15 @@ pub struct BasinArgs {
     /// The other initial-state entries (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
-    #[arg(long, default_value_t = 300)]
+    /// Periods each cell runs before the first test
+    #[arg(long, default_value_t = 100)]
     pub transient: u32,
-    /// Poincaré points per member used to classify it
-    #[arg(long, default_value_t = 200)]
+    /// Poincaré points per cell kept to tell attractors apart
+    #[arg(long, default_value_t = 256)]
     pub points: u32,
+    /// Most periods a cell may take before it is "unsettled"
+    #[arg(long, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    pub max_periods: u32,
     /// CSV of each cell's attractor label and class
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
@@ -234,12 +276,18 @@ pub struct SweepArgs {
     pub step: f64,
     #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
     pub direction: DirectionArg,
-    /// Periods integrated at each frequency before recording
-    #[arg(long, default_value_t = 10)]
+    /// Periods run at each frequency before the first test (each frequency
+    /// then runs until its verdict is decided)
+    #[arg(long, default_value_t = 0)]
     pub transient: u32,
-    /// Periods over which max |q| is recorded at each frequency
-    #[arg(long, default_value_t = 5)]
-    pub record: u32,
+    /// Most periods one frequency may take before it is "unsettled"
+    #[arg(long, default_value_t = crate::analysis::sweep::MAX_PERIODS)]
+    pub max_periods: u32,
+    /// Start every frequency where the previous one ended (the paper's
+    /// procedure), never from the secant through the two previous settled
+    /// period-1 states
+    #[arg(long)]
+    pub no_predictor: bool,
     /// Run COUNT sweeps at once, one per value of KEY: KEY=FROM:TO:COUNT
     #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
     pub vary: Option<String>,
@@ -289,11 +337,15 @@ pub struct BifurcationArgs {
     /// Number of parameter values
     #[arg(long, default_value_t = 341)]
     pub count: usize,
-    #[arg(long, default_value_t = 200)]
+    /// Periods each value runs before the first test
+    #[arg(long, default_value_t = crate::analysis::bifurcation::TRANSIENT)]
     pub transient: u32,
-    /// Poincaré points per value
+    /// Poincaré points written per value (the last of its settled window)
     #[arg(long, default_value_t = 100)]
     pub points: u32,
+    /// Most periods a value may take before it is "unsettled"
+    #[arg(long, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    pub max_periods: u32,
     /// Start each value from where the previous one ended, in this order
     #[arg(long, value_enum)]
     pub continuation: Option<ContinuationArg>,
@@ -326,6 +378,9 @@ pub struct ReproduceArgs {
     /// Poincaré points (Fig. 3) and per D_N value (Fig. 4 uses 100 unless fewer)
     #[arg(long, default_value_t = 500)]
     pub points: u32,
+    /// Scale factors per parameter in Fig. 5 (the sensitivity study)
+    #[arg(long, default_value_t = crate::cli::commands::SENSITIVITY_COUNT)]
+    pub sensitivity_count: usize,
     #[command(flatten)]
     pub engine: EngineArgs,
 }
@@ -349,12 +404,10 @@ pub enum PrecisionArg {
 /// Resumable runs.
 #[derive(Debug, Args, Clone)]
 pub struct CheckpointArgs {
-    /// Save finished chunks here; the same command started again resumes from it
+    /// Write each verdict here as it is decided; the same command started
+    /// again after a kill takes them up and ends with the same output
     #[arg(long, value_name = "FILE")]
     pub checkpoint: Option<PathBuf>,
-    /// Members per checkpointed chunk
-    #[arg(long, value_name = "MEMBERS", default_value_t = crate::backend::checkpoint::CHUNK_MEMBERS)]
-    pub checkpoint_every: usize,
 }
 
 /// Running one slice of an ensemble (merge the slices with `fullcar merge`).
@@ -387,19 +440,19 @@ pub struct ValidateArgs {
     /// Initial states per parameter set
     #[arg(long, default_value_t = fullcar_defaults::PER_GROUP)]
     pub per_set: usize,
-    /// Transient periods before recording
+    /// Periods each member runs before the first test
     #[arg(long, default_value_t = fullcar_defaults::TRANSIENT)]
     pub transient: u32,
-    /// Recorded periods (Poincaré points per member)
-    #[arg(long, default_value_t = fullcar_defaults::RECORDED)]
-    pub recorded: u32,
+    /// Most periods a member may take before it is "unsettled"
+    #[arg(long, default_value_t = fullcar_defaults::MAX_PERIODS)]
+    pub max_periods: u32,
 }
 
 mod fullcar_defaults {
     use crate::analysis::validate as v;
     pub const PER_GROUP: usize = v::DEFAULT_PER_GROUP;
     pub const TRANSIENT: u32 = v::DEFAULT_TRANSIENT;
-    pub const RECORDED: u32 = v::DEFAULT_RECORDED;
+    pub const MAX_PERIODS: u32 = v::DEFAULT_MAX_PERIODS;
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

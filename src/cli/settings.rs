@@ -103,6 +103,28 @@ pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
     Ok(chosen)
 }
 
+/// Independent CPU engines for `tracks` tracks settled side by side: as many
+/// as there are tracks and threads (`threads`, or one per core), the threads
+/// shared out among them.
+pub fn cpu_engines(
+    threads: usize,
+    tracks: usize,
+) -> Result<Vec<Box<dyn crate::ensemble::Backend + Send>>> {
+    let total = if threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        threads
+    };
+    let n = tracks.min(total).max(1);
+    (0..n)
+        .map(|i| {
+            let mine = total / n + usize::from(i < total % n);
+            Ok(Box::new(crate::backend::CpuBackend::new(mine)?)
+                as Box<dyn crate::ensemble::Backend + Send>)
+        })
+        .collect()
+}
+
 /// The member range of `--shard K/N` for `total` members (all of them without
 /// the flag); a sharded run draws no figure, since the figure needs all shards.
 pub fn shard_range(
@@ -167,26 +189,32 @@ pub fn stage_manifest(
     Ok(Some(staged))
 }
 
-/// Wraps the engine in a checkpointing one when `--checkpoint FILE` is given;
-/// the checkpoint matches the command line less --checkpoint and --plot.
-pub fn with_checkpoint(chosen: &mut Chosen, args: &super::args::CheckpointArgs) -> Result<()> {
+/// The journal of `--checkpoint FILE`, if given: the verdicts of an earlier
+/// run of the same command line (less --checkpoint and --plot) are taken up,
+/// new ones written down as they come.
+pub fn journal(
+    args: &super::args::CheckpointArgs,
+) -> Result<Option<crate::analysis::journal::Journal>> {
     let Some(path) = &args.checkpoint else {
-        return Ok(());
+        return Ok(None);
     };
-    if args.checkpoint_every == 0 {
-        bail!("--checkpoint-every = 0 must be at least 1");
-    }
-    let placeholder: Box<dyn crate::ensemble::Backend> =
-        Box::new(crate::backend::CpuBackend::new(1)?);
-    let inner = std::mem::replace(&mut chosen.backend, placeholder);
     let run = signature_without(&["--checkpoint", "--plot"]);
-    let wrapped = crate::backend::checkpoint::Checkpointed::open(
-        inner,
-        path.clone(),
-        run,
-        args.checkpoint_every,
-    )?;
-    chosen.backend = Box::new(wrapped);
+    let j = crate::analysis::journal::Journal::open(path.clone(), run)?;
+    if j.resumed() > 0 {
+        eprintln!(
+            "resuming from {}: {} verdicts already decided",
+            path.display(),
+            j.resumed()
+        );
+    }
+    Ok(Some(j))
+}
+
+/// Removes a finished run's journal.
+pub fn finish_journal(journal: Option<crate::analysis::journal::Journal>) -> Result<()> {
+    if let Some(j) = journal {
+        j.complete()?;
+    }
     Ok(())
 }
 

@@ -46,12 +46,52 @@ pub struct Stage {
     pub initial: Initial,
     pub schedule: Schedule,
     pub record: Record,
+    /// Recorded periods per member, each at most `schedule.recorded` (None:
+    /// every member runs `schedule.recorded`). Lets one stage give members at
+    /// very different frequencies about equal work.
+    pub lengths: Option<Vec<u32>>,
+    /// Direction of each member's Lyapunov separation at the start, to
+    /// continue an exponent from an earlier stage's `final_separation` (None,
+    /// or a zero vector: the default direction).
+    pub separation: Option<Vec<State>>,
 }
 
 impl Stage {
+    /// A stage in which every member runs the whole schedule from the
+    /// default Lyapunov direction.
+    pub fn new(params: Vec<Params>, initial: Initial, schedule: Schedule, record: Record) -> Stage {
+        Stage {
+            params,
+            initial,
+            schedule,
+            record,
+            lengths: None,
+            separation: None,
+        }
+    }
+
     /// Number of members.
     pub fn len(&self) -> usize {
         self.params.len()
+    }
+
+    /// Recorded periods of member `m`.
+    pub fn length(&self, m: usize) -> u32 {
+        self.lengths
+            .as_ref()
+            .map_or(self.schedule.recorded, |l| l[m])
+    }
+
+    /// Members `range` of this stage, as a stage of their own.
+    pub fn slice(&self, range: std::ops::Range<usize>, initial: Initial) -> Stage {
+        Stage {
+            params: self.params[range.clone()].to_vec(),
+            initial,
+            schedule: self.schedule,
+            record: self.record,
+            lengths: self.lengths.as_ref().map(|l| l[range.clone()].to_vec()),
+            separation: self.separation.as_ref().map(|s| s[range].to_vec()),
+        }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -72,6 +112,33 @@ impl Stage {
         for (i, p) in self.params.iter().enumerate() {
             p.validate()
                 .map_err(|e| BackendError::Shape(format!("member {i}: {e}")))?;
+        }
+        let n = self.params.len();
+        if let Some(lengths) = &self.lengths {
+            if lengths.len() != n {
+                return Err(BackendError::Shape(format!(
+                    "{} lengths for {n} members",
+                    lengths.len()
+                )));
+            }
+            if let Some((m, l)) = lengths
+                .iter()
+                .enumerate()
+                .find(|(_, &l)| l > self.schedule.recorded)
+            {
+                return Err(BackendError::Shape(format!(
+                    "member {m}: length {l} exceeds the schedule's {} recorded periods",
+                    self.schedule.recorded
+                )));
+            }
+        }
+        if let Some(sep) = &self.separation {
+            if sep.len() != n {
+                return Err(BackendError::Shape(format!(
+                    "{} separations for {n} members",
+                    sep.len()
+                )));
+            }
         }
         self.schedule.check()
     }
@@ -109,9 +176,12 @@ pub enum BackendError {
     Checkpoint(String),
 }
 
-/// Progress of a long run, reported in member-steps done out of a total.
+/// Progress of a long run: member-steps done (engines report these), and
+/// points whose verdict is decided (settling reports these; its work per
+/// point is not known in advance).
 pub trait Progress: Sync {
     fn advance(&self, member_steps: u64);
+    fn decided(&self, _points: u64) {}
 }
 
 /// A progress sink that ignores everything.
@@ -132,19 +202,14 @@ pub trait Backend {
         stage: &Stage,
         progress: &dyn Progress,
     ) -> Result<EnsembleResult, BackendError>;
-    /// Called once the whole run and its outputs are done (a checkpointing
-    /// backend removes its checkpoint then).
-    fn complete(&mut self) -> Result<(), BackendError> {
-        Ok(())
-    }
 }
 
-/// Member-steps one member takes through a schedule.
-pub fn member_steps_of(params: &Params, schedule: &Schedule) -> u64 {
+/// Member-steps one member takes through a schedule, recording `recorded` periods.
+pub fn member_steps_of(params: &Params, schedule: &Schedule, recorded: u32) -> u64 {
     schedule
         .grid(params.frequency)
         .map_or(0, |g| g.steps_per_period as u64)
-        * schedule.total_periods() as u64
+        * (schedule.transient as u64 + recorded as u64)
 }
 
 /// Total member-steps of a stage (for progress bars and throughput).
@@ -152,6 +217,7 @@ pub fn member_steps(stage: &Stage) -> u64 {
     stage
         .params
         .iter()
-        .map(|p| member_steps_of(p, &stage.schedule))
+        .enumerate()
+        .map(|(m, p)| member_steps_of(p, &stage.schedule, stage.length(m)))
         .sum()
 }

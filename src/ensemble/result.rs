@@ -1,5 +1,7 @@
-//! Per-member results: status, final state, max |q|, Poincaré points.
+//! Per-member results: status, final state, and per-period records (max |q|,
+//! Poincaré points, Lyapunov growth).
 
+use crate::integrate::lyapunov::GrowthSeries;
 use crate::model::{State, DOF};
 
 /// How a member ended. Numeric codes are shared with the shaders.
@@ -53,23 +55,30 @@ impl Status {
     }
 }
 
-/// What a stage produced, member by member (vectors indexed by member).
-#[derive(Debug, Clone, PartialEq)]
+/// What a stage produced, member by member. The per-period records are
+/// member-major with `periods` slots per member (the schedule's recorded
+/// periods): member m's record of recorded period j is at `m * periods + j`,
+/// valid for j < `recorded[m]`.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct EnsembleResult {
     pub status: Vec<Status>,
     /// The period (0-based, counted from the stage start) at whose end a failed
     /// member was caught; `u32::MAX` for members that ran to the end.
     pub failed_at: Vec<u32>,
     pub final_state: Vec<State>,
-    /// max |q| per displacement over the recorded periods (empty if not recorded).
+    /// Slots per member in the per-period records.
+    pub periods: usize,
+    /// Recorded periods each member completed (its length, or fewer if it failed).
+    pub recorded: Vec<u32>,
+    /// max |q| per displacement within each recorded period (empty if not recorded).
     pub max_abs: Vec<[f64; DOF]>,
-    /// Recorded periods per member in `poincare`.
-    pub points_per_member: usize,
-    /// Member-major: member m's point j is `poincare[m * points_per_member + j]`.
+    /// The state at each recorded period's end, phase zero (empty if not recorded).
     pub poincare: Vec<State>,
-    /// Largest Lyapunov exponent (1/s) and its standard error (empty if not recorded).
-    pub lyapunov: Vec<f64>,
-    pub lyapunov_se: Vec<f64>,
+    /// ln(d/d0) of the Lyapunov separation over each recorded period (empty if not recorded).
+    pub growth: Vec<f64>,
+    /// Unit direction of each member's Lyapunov separation at the end, to
+    /// continue the exponent in a later stage (empty if not recorded).
+    pub final_separation: Vec<State>,
 }
 
 impl EnsembleResult {
@@ -81,9 +90,49 @@ impl EnsembleResult {
         self.status.is_empty()
     }
 
-    /// Poincaré points of member `m`.
+    fn slots(&self, m: usize) -> std::ops::Range<usize> {
+        m * self.periods..m * self.periods + self.recorded[m] as usize
+    }
+
+    /// Poincaré points of member `m` (its completed recorded periods).
     pub fn points(&self, m: usize) -> &[State] {
-        let n = self.points_per_member;
-        &self.poincare[m * n..(m + 1) * n]
+        if self.poincare.is_empty() {
+            return &[];
+        }
+        &self.poincare[self.slots(m)]
+    }
+
+    /// max |q| of member `m` in each completed recorded period.
+    pub fn period_max(&self, m: usize) -> &[[f64; DOF]] {
+        if self.max_abs.is_empty() {
+            return &[];
+        }
+        &self.max_abs[self.slots(m)]
+    }
+
+    /// max |q| of member `m` over all its completed recorded periods.
+    pub fn max_abs_of(&self, m: usize) -> [f64; DOF] {
+        let mut out = [0.0f64; DOF];
+        for q in self.period_max(m) {
+            for (o, v) in out.iter_mut().zip(q) {
+                *o = o.max(*v);
+            }
+        }
+        out
+    }
+
+    /// ln growth of member `m`'s Lyapunov separation in each completed recorded period.
+    pub fn growth_of(&self, m: usize) -> &[f64] {
+        if self.growth.is_empty() {
+            return &[];
+        }
+        &self.growth[self.slots(m)]
+    }
+
+    /// Member `m`'s growth record as a series for its exponent.
+    pub fn growth_series(&self, m: usize) -> GrowthSeries {
+        let mut s = GrowthSeries::default();
+        s.extend(self.growth_of(m));
+        s
     }
 }

@@ -35,8 +35,9 @@ pub fn fmt_f64(v: f64) -> String {
 }
 
 use crate::analysis::bifurcation::Bifurcation;
-use crate::analysis::sweep::{Jump, SweepRow};
-use crate::ensemble::Status;
+use crate::analysis::sweep::{Band, Jump, SweepRow};
+use crate::analysis::verdict::{Class, Sign};
+use crate::integrate::lyapunov::Estimate;
 use crate::model::DOF;
 
 /// Column names `max_z_s … max_z_urr`.
@@ -47,34 +48,75 @@ pub fn max_columns() -> Vec<String> {
         .collect()
 }
 
-/// Sweep rows: `direction,[KEY,]frequency,max_z_s,…,max_z_urr,status`;
-/// the max columns are empty for members that failed.
+/// A number, or an empty field where there is none.
+fn opt(v: Option<f64>) -> String {
+    v.filter(|x| x.is_finite()).map_or(String::new(), fmt_f64)
+}
+
+/// The exponent's fields: value, standard error, sign (empty where none).
+fn exponent_fields(e: Option<&Estimate>) -> [String; 3] {
+    [
+        opt(e.map(|e| e.value)),
+        opt(e.map(|e| e.se)),
+        e.map_or(String::new(), |e| Sign::of(e).name().to_string()),
+    ]
+}
+
+/// `ok`, or the failure's status name.
+fn status_of(class: Class) -> &'static str {
+    match class {
+        Class::Failed(s) => s.name(),
+        _ => "ok",
+    }
+}
+
+/// Sweep rows: `direction,[KEY,]frequency,class,periods,max_z_s,…,max_z_urr,
+/// lyapunov,lyapunov_se,exponent_sign,start,status`; the max columns are
+/// empty for members that failed, the exponent's where none was computed;
+/// `start` says where the frequency's integration began (initial,
+/// continued, predicted, restarted).
 pub fn write_sweep(w: &mut dyn Write, key: Option<&str>, rows: &[SweepRow]) -> Result<()> {
     let mut out = csv::Writer::from_writer(w);
     let mut header = vec!["direction".to_string()];
     header.extend(key.map(String::from));
-    header.push("frequency".into());
+    header.extend(["frequency", "class", "periods"].map(String::from));
     header.extend(max_columns());
-    header.push("status".into());
+    header.extend(
+        [
+            "lyapunov",
+            "lyapunov_se",
+            "exponent_sign",
+            "start",
+            "status",
+        ]
+        .map(String::from),
+    );
     out.write_record(&header)?;
     for r in rows {
         let mut rec = vec![r.direction.name().to_string()];
         rec.extend(r.vary.map(fmt_f64));
-        rec.push(fmt_f64(r.frequency));
-        let ok = r.status == Status::Ok;
+        rec.extend([
+            fmt_f64(r.frequency),
+            r.class.to_string(),
+            r.periods.to_string(),
+        ]);
+        let ok = !matches!(r.class, Class::Failed(_));
         rec.extend(
             r.max_abs
                 .iter()
                 .map(|v| if ok { fmt_f64(*v) } else { String::new() }),
         );
-        rec.push(r.status.name().into());
+        rec.extend(exponent_fields(r.exponent.as_ref()));
+        rec.push(r.start.name().into());
+        rec.push(status_of(r.class).into());
         out.write_record(&rec)?;
     }
     out.flush()?;
     Ok(())
 }
 
-/// Jumps: `direction,[KEY,]frequency_before,frequency_after,max_z_s_before,max_z_s_after`.
+/// Jumps: `direction,[KEY,]frequency_before,frequency_after,max_z_s_before,
+/// max_z_s_after,class_before,class_after`.
 pub fn write_jumps(w: &mut dyn Write, key: Option<&str>, jumps: &[Jump]) -> Result<()> {
     let mut out = csv::Writer::from_writer(w);
     let mut header = vec!["direction".to_string()];
@@ -85,6 +127,8 @@ pub fn write_jumps(w: &mut dyn Write, key: Option<&str>, jumps: &[Jump]) -> Resu
             "frequency_after",
             "max_z_s_before",
             "max_z_s_after",
+            "class_before",
+            "class_after",
         ]
         .map(String::from),
     );
@@ -93,6 +137,39 @@ pub fn write_jumps(w: &mut dyn Write, key: Option<&str>, jumps: &[Jump]) -> Resu
         let mut rec = vec![j.direction.name().to_string()];
         rec.extend(j.vary.map(fmt_f64));
         rec.extend([j.f_before, j.f_after, j.before, j.after].map(fmt_f64));
+        rec.extend([j.class_before.to_string(), j.class_after.to_string()]);
+        out.write_record(&rec)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// Bands: `direction,[KEY,]frequency_from,frequency_to,rows,class,composition`.
+pub fn write_bands(w: &mut dyn Write, key: Option<&str>, bands: &[Band]) -> Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    let mut header = vec!["direction".to_string()];
+    header.extend(key.map(String::from));
+    header.extend(
+        [
+            "frequency_from",
+            "frequency_to",
+            "rows",
+            "class",
+            "composition",
+        ]
+        .map(String::from),
+    );
+    out.write_record(&header)?;
+    for b in bands {
+        let mut rec = vec![b.direction.name().to_string()];
+        rec.extend(b.vary.map(fmt_f64));
+        rec.extend([
+            fmt_f64(b.from),
+            fmt_f64(b.to),
+            b.rows().to_string(),
+            b.label(),
+            b.composition(),
+        ]);
         out.write_record(&rec)?;
     }
     out.flush()?;
@@ -110,30 +187,39 @@ pub fn write_points(w: &mut dyn Write, points: &[State]) -> Result<()> {
     Ok(())
 }
 
-/// Header of the bifurcation CSV: `KEY,k,z_s,…,z_urr,status`.
+/// Header of the bifurcation CSV: `KEY,k,z_s,…,z_urr,class,periods,lyapunov,
+/// lyapunov_se,status`.
 pub fn bifurcation_header<W: Write>(out: &mut csv::Writer<W>, key: &str) -> Result<()> {
     let mut header = vec![key, "k"];
     header.extend(&STATE_NAMES[..DOF]);
-    header.push("status");
+    header.extend(["class", "periods", "lyapunov", "lyapunov_se", "status"]);
     out.write_record(&header)?;
     Ok(())
 }
 
-/// Bifurcation points, long format, one row per point. A failed value has one
-/// row with empty k and displacements.
+/// Bifurcation points, long format, one row per point with the value's
+/// verdict. A failed value has one row with empty k and displacements.
 pub fn bifurcation_rows<W: Write>(out: &mut csv::Writer<W>, b: &Bifurcation) -> Result<()> {
-    for ((v, status), points) in b.values.iter().zip(&b.status).zip(&b.points) {
-        if *status != Status::Ok {
+    for (v, verdict) in b.values.iter().zip(&b.verdicts) {
+        let e = verdict.exponent.as_ref();
+        let tail = [
+            verdict.class.to_string(),
+            verdict.periods.to_string(),
+            opt(e.map(|e| e.value)),
+            opt(e.map(|e| e.se)),
+            status_of(verdict.class).to_string(),
+        ];
+        if matches!(verdict.class, Class::Failed(_)) || verdict.points.is_empty() {
             let mut rec = vec![fmt_f64(*v), String::new()];
             rec.extend(std::iter::repeat_n(String::new(), DOF));
-            rec.push(status.name().into());
+            rec.extend(tail.iter().cloned());
             out.write_record(&rec)?;
             continue;
         }
-        for (k, p) in points.iter().enumerate() {
+        for (k, p) in verdict.points.iter().enumerate() {
             let mut rec = vec![fmt_f64(*v), k.to_string()];
             rec.extend(p[..DOF].iter().map(|x| fmt_f64(*x)));
-            rec.push(status.name().into());
+            rec.extend(tail.iter().cloned());
             out.write_record(&rec)?;
         }
     }
@@ -143,20 +229,34 @@ pub fn bifurcation_rows<W: Write>(out: &mut csv::Writer<W>, b: &Bifurcation) -> 
 use crate::analysis::basin::Basin;
 use crate::analysis::chaos::ChaosMap;
 
-/// Chaos map cells: `X,Y,lyapunov,lyapunov_se,status` (exponent empty on failure).
+/// Chaos map cells: `X,Y,class,periods,lyapunov,lyapunov_se,exponent_sign,status`
+/// (the exponent empty on failure).
 pub fn write_chaos_map(w: &mut dyn Write, keys: (&str, &str), map: &ChaosMap) -> Result<()> {
     let mut out = csv::Writer::from_writer(w);
-    out.write_record([keys.0, keys.1, "lyapunov", "lyapunov_se", "status"])?;
+    out.write_record([
+        keys.0,
+        keys.1,
+        "class",
+        "periods",
+        "lyapunov",
+        "lyapunov_se",
+        "exponent_sign",
+        "status",
+    ])?;
     let nx = map.x.len();
     for (c, k) in map.cells.iter().zip(map.first..) {
-        let ok = c.status == Status::Ok;
-        let num = |v: f64| if ok { fmt_f64(v) } else { String::new() };
+        let failed = matches!(c.class, Class::Failed(_));
+        let e = if failed { None } else { c.exponent.as_ref() };
+        let [value, se, sign] = exponent_fields(e);
         out.write_record([
             fmt_f64(map.x[k % nx]),
             fmt_f64(map.y[k / nx]),
-            num(c.value),
-            num(c.se),
-            c.status.name().into(),
+            c.class.to_string(),
+            c.periods.to_string(),
+            value,
+            se,
+            sign,
+            status_of(c.class).to_string(),
         ])?;
     }
     out.flush()?;
@@ -174,6 +274,102 @@ pub fn write_basin(w: &mut dyn Write, names: (&str, &str), basin: &Basin) -> Res
             fmt_f64(basin.y[k / nx]),
             id.to_string(),
             basin.attractors[*id].class.to_string(),
+        ])?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// The basin's attractor table: `id,class,period,members,fraction,lyapunov,
+/// max_z_s, and the representative state's 14 entries`.
+pub fn write_attractors(w: &mut dyn Write, basin: &Basin) -> Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    let mut header: Vec<String> = [
+        "id", "class", "period", "members", "fraction", "lyapunov", "max_z_s",
+    ]
+    .map(String::from)
+    .to_vec();
+    header.extend(STATE_NAMES.iter().map(|n| n.to_string()));
+    out.write_record(&header)?;
+    let total = basin.labels.len();
+    for a in &basin.attractors {
+        let mut rec = vec![
+            a.id.to_string(),
+            a.class.to_string(),
+            a.class.period().map_or(String::new(), |k| k.to_string()),
+            a.members.to_string(),
+            fmt_f64(a.fraction(total)),
+            opt(Some(a.exponent)),
+            fmt_f64(a.max_z_s),
+        ];
+        rec.extend(a.representative.iter().map(|v| fmt_f64(*v)));
+        out.write_record(&rec)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+use crate::analysis::sensitivity::{Change, Sensitivity};
+
+/// Sensitivity members: `key,scale,value,class,periods,lyapunov,lyapunov_se,
+/// exponent_sign,max_z_s,status`, key-major, then the unscaled baseline with
+/// key `baseline`.
+pub fn write_sensitivity(
+    w: &mut dyn Write,
+    s: &Sensitivity,
+    base: &crate::model::Params,
+) -> Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record([
+        "key",
+        "scale",
+        "value",
+        "class",
+        "periods",
+        "lyapunov",
+        "lyapunov_se",
+        "exponent_sign",
+        "max_z_s",
+        "status",
+    ])?;
+    let mut row = |key: &str, scale: f64, value: String, v: &crate::analysis::settle::Verdict| {
+        let [l, se, sign] = exponent_fields(v.exponent.as_ref());
+        out.write_record([
+            key.to_string(),
+            fmt_f64(scale),
+            value,
+            v.class.to_string(),
+            v.periods.to_string(),
+            l,
+            se,
+            sign,
+            fmt_f64(v.max_abs[0]),
+            status_of(v.class).to_string(),
+        ])
+    };
+    for (r, key) in s.keys.iter().enumerate() {
+        let unscaled = base.get(key).unwrap_or(f64::NAN);
+        for (scale, v) in s.scales.iter().zip(s.row(r)) {
+            row(key, *scale, fmt_f64(unscaled * scale), v)?;
+        }
+    }
+    row("baseline", 1.0, String::new(), &s.baseline)?;
+    out.flush()?;
+    Ok(())
+}
+
+/// The ranking: `rank,key,scale,change_percent,class` (empty where no scale
+/// in the range is non-chaotic).
+pub fn write_ranking(w: &mut dyn Write, ranking: &[Change]) -> Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    out.write_record(["rank", "key", "scale", "change_percent", "class"])?;
+    for (i, c) in ranking.iter().enumerate() {
+        out.write_record([
+            (i + 1).to_string(),
+            c.key.to_string(),
+            opt(c.nearest.map(|n| n.0)),
+            opt(c.percent()),
+            c.nearest.map_or(String::new(), |n| n.1.to_string()),
         ])?;
     }
     out.flush()?;

@@ -112,23 +112,27 @@ pub fn merge(shards: &[PathBuf]) -> Result<Vec<u8>> {
     Ok(out)
 }
 
-/// Basin shards: the raw member results concatenated in shard order, then
-/// classified and deduplicated exactly as a single run does.
+/// Basin shards: the members' verdicts concatenated in shard order, then
+/// deduplicated exactly as a single run does.
 fn merge_basin(ordered: &[&Path], meta: &BasinShard) -> Result<Vec<u8>> {
-    use crate::backend::checkpoint::{extend, Packed};
-    let mut all: Option<crate::ensemble::EnsembleResult> = None;
+    use crate::analysis::journal::VerdictRecord;
+    let mut all = Vec::new();
     for path in ordered {
         let raw = raw_path(path);
         let text = std::fs::read_to_string(&raw)
             .with_context(|| format!("cannot read {}", raw.display()))?;
-        let packed: Packed = serde_json::from_str(&text)
+        let packed: Vec<VerdictRecord> = serde_json::from_str(&text)
             .with_context(|| format!("{} is not a basin shard's raw file", raw.display()))?;
-        match &mut all {
-            Some(a) => extend(a, packed.unpack()),
-            None => all = Some(packed.unpack()),
+        for (i, p) in packed.iter().enumerate() {
+            all.push(
+                p.unpack()
+                    .map_err(|e| anyhow::anyhow!("{}: member {i}: {e}", raw.display()))?,
+            );
         }
     }
-    let all = all.context("merge needs at least one shard")?;
+    if all.is_empty() {
+        anyhow::bail!("merge needs at least one shard with members");
+    }
     let floats = |v: &[u64]| v.iter().map(|b| f64::from_bits(*b)).collect::<Vec<_>>();
     let basin = crate::analysis::basin::Basin::classify(floats(&meta.x), floats(&meta.y), &all);
     let mut out = Vec::new();

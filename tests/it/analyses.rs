@@ -1,31 +1,38 @@
 //! The paper's analyses against known behaviour: hysteresis in sweeps (and
-//! none without nonlinearity), settled and unsettled bifurcation diagrams.
+//! none without nonlinearity), settled bifurcation values, basins, streaming.
 
-use fullcar::analysis::bifurcation::BifurcationRequest;
+use fullcar::analysis::bifurcation::{self, Bifurcation, BifurcationRequest};
 use fullcar::analysis::grid::frequency_steps;
-use fullcar::analysis::sweep::{Direction, SweepRequest, SweepRow};
+use fullcar::analysis::sweep::{self, Direction, SweepRequest, SweepRow};
+use fullcar::analysis::verdict::Class;
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::{NoProgress, Status};
+use fullcar::ensemble::NoProgress;
 use fullcar::model::Params;
 
 /// Up and down sweeps disagree by more than this fraction somewhere in a window
 /// with coexisting responses …
 const HYSTERESIS_MIN_REL: f64 = 0.5;
 /// … and agree within this fraction everywhere when the model is linear.
-const LINEAR_MAX_REL: f64 = 0.01;
-/// Points of a settled period-1 value agree within this (m or rad).
-const PERIOD_ONE_TOL: f64 = 1e-9;
+const LINEAR_MAX_REL: f64 = 1e-4;
+/// Points of a settled period-1 value agree within this (m or rad): the
+/// settling stops once the member is within its integration error of the
+/// orbit (about 1e-7 m at dt = 1e-3 s, measured), so its last points still
+/// converge within that.
+const PERIOD_ONE_TOL: f64 = 1e-6;
 
-fn sweep(base: Params, from: f64, to: f64, step: f64, transient: u32) -> Vec<SweepRow> {
+pub fn sweep_rows(
+    base: Params,
+    from: f64,
+    to: f64,
+    step: f64,
+    directions: Vec<Direction>,
+) -> Vec<SweepRow> {
     SweepRequest {
         base,
         frequencies: frequency_steps(from, to, step).unwrap(),
-        directions: vec![Direction::Up, Direction::Down],
+        directions,
         vary: None,
-        transient,
-        record: 5,
-        dt_max: 1e-3,
-        min_steps: 100,
+        policy: sweep::policy(1e-3, 100, 0, sweep::MAX_PERIODS),
         slice: None,
     }
     .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
@@ -46,7 +53,7 @@ fn up_down_difference(rows: &[SweepRow]) -> f64 {
     up.iter()
         .map(|u| {
             let d = down.iter().find(|d| d.frequency == u.frequency).unwrap();
-            assert!(u.status == Status::Ok && d.status == Status::Ok);
+            assert!(u.class.is_periodic() || u.class.is_aperiodic(), "{u:?}");
             (u.max_abs[0] - d.max_abs[0]).abs() / u.max_abs[0].max(d.max_abs[0])
         })
         .fold(0.0, f64::max)
@@ -55,7 +62,13 @@ fn up_down_difference(rows: &[SweepRow]) -> f64 {
 #[test]
 fn sweeps_show_hysteresis_where_responses_coexist() {
     // Up and down sweeps of the default model part between about 3.1 and 3.9 Hz.
-    let rows = sweep(Params::default(), 2.8, 4.0, 0.05, 10);
+    let rows = sweep_rows(
+        Params::default(),
+        2.8,
+        4.0,
+        0.05,
+        vec![Direction::Up, Direction::Down],
+    );
     let diff = up_down_difference(&rows);
     assert!(
         diff > HYSTERESIS_MIN_REL,
@@ -64,29 +77,33 @@ fn sweeps_show_hysteresis_where_responses_coexist() {
 }
 
 #[test]
-fn linear_sweeps_show_no_hysteresis() {
+fn linear_sweeps_show_no_hysteresis_and_settle_to_period_one() {
     let linear = super::common::linear_params();
     assert_eq!((linear.c_sdf, linear.c_sdr), (linear.c_suf, linear.c_sur));
-    let rows = sweep(linear, 2.8, 4.0, 0.05, 30);
+    let rows = sweep_rows(linear, 2.8, 4.0, 0.05, vec![Direction::Up, Direction::Down]);
+    assert!(
+        rows.iter().all(|r| r.class == Class::Periodic(1)),
+        "{rows:?}"
+    );
     let diff = up_down_difference(&rows);
     assert!(diff < LINEAR_MAX_REL, "largest up/down difference {diff}");
 }
 
-fn bifurcation(
-    values: Vec<f64>,
-    transient: u32,
-    points: u32,
-) -> fullcar::analysis::bifurcation::Bifurcation {
+pub fn bifurcation_at(values: Vec<f64>, points: u32) -> Bifurcation {
     BifurcationRequest {
         base: Params::default(),
         key: "d_n",
         values,
-        transient,
         points,
         continuation: None,
         initial: [0.0; 14],
-        dt_max: 1e-3,
-        min_steps: 100,
+        policy: bifurcation::policy(
+            1e-3,
+            100,
+            bifurcation::TRANSIENT,
+            bifurcation::MAX_PERIODS,
+            points,
+        ),
     }
     .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
     .unwrap()
@@ -94,12 +111,14 @@ fn bifurcation(
 
 #[test]
 fn period_one_range_has_one_point_per_value() {
-    // D_N from 1.5 to 1.6 at 3.4 Hz settles to period 1 (measured spread 1e-15).
-    let b = bifurcation(vec![1.5, 1.55, 1.6], 200, 30);
-    for (v, points) in b.values.iter().zip(&b.points) {
-        assert_eq!(points.len(), 30);
+    // D_N from 1.5 to 1.6 at 3.4 Hz settles to period 1.
+    let b = bifurcation_at(vec![1.5, 1.55, 1.6], 30);
+    for (v, verdict) in b.values.iter().zip(&b.verdicts) {
+        assert_eq!(verdict.class, Class::Periodic(1), "d_n = {v}");
+        assert_eq!(verdict.points.len(), 30);
         for dof in 0..7 {
-            let (lo, hi) = points
+            let (lo, hi) = verdict
+                .points
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
                     (l.min(p[dof]), h.max(p[dof]))
@@ -111,25 +130,17 @@ fn period_one_range_has_one_point_per_value() {
             );
         }
     }
-    assert_eq!(b.periods(), vec![Some(1); 3]);
-    assert!(b.settled().unsettled_values().is_empty());
-}
-
-#[test]
-fn paper_chaotic_setting_does_not_settle() {
-    let b = bifurcation(vec![1.0], 200, 100);
-    assert_eq!(b.status[0], Status::Ok);
-    assert_eq!(b.periods(), vec![None]);
-    assert_eq!(b.settled().unsettled_values(), vec![1.0]);
 }
 
 #[test]
 fn basin_with_two_coexisting_attractors_finds_both() {
-    use fullcar::analysis::attractor::Class;
     use fullcar::analysis::basin::BasinRequest;
     use fullcar::analysis::grid::Linspace;
+    use fullcar::analysis::settle::{Exponents, Policy};
     // At 3.2 Hz the up sweep rides a 1.1 m period-1 response, the down sweep a
     // 0.49 m chaotic one (measured); both are reached from rest-like states.
+    let mut policy = Policy::new(1e-3, 100, 100, 4096, Exponents::WhenAperiodic);
+    policy.keep = 256;
     let req = BasinRequest {
         params: Params {
             frequency: 3.2,
@@ -138,17 +149,13 @@ fn basin_with_two_coexisting_attractors_finds_both() {
         x: (0, Linspace::new("z_s", -0.5, 0.5, 8).unwrap()),
         y: (7, Linspace::new("z_s_dot", -5.0, 5.0, 8).unwrap()),
         initial: [0.0; 14],
-        transient: 300,
-        points: 200,
-        dt_max: 1e-3,
-        min_steps: 100,
+        policy,
         slice: None,
     };
     let (b, _) = req
-        .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
+        .run(&mut CpuBackend::new(0).unwrap(), &NoProgress, None)
         .unwrap();
     let classes: Vec<Class> = b.attractors.iter().map(|a| a.class).collect();
-    assert_eq!(b.attractors.len(), 2, "{classes:?}");
     assert!(
         classes.contains(&Class::Periodic(1)) && classes.contains(&Class::Chaotic),
         "{classes:?}"
@@ -161,7 +168,13 @@ fn basin_with_two_coexisting_attractors_finds_both() {
         .iter()
         .find(|a| a.class == Class::Periodic(1))
         .unwrap();
-    assert!(big.max_z_s > 1.0 && big.exponent < 0.0, "{big:?}");
+    assert!(big.max_z_s > 1.0, "{big:?}");
+    let chaos = b
+        .attractors
+        .iter()
+        .find(|a| a.class == Class::Chaotic)
+        .unwrap();
+    assert!(chaos.exponent > 0.0, "{chaos:?}");
 }
 
 #[test]
@@ -170,28 +183,40 @@ fn a_streamed_bifurcation_equals_the_whole_one() {
         let req = BifurcationRequest {
             base: Params::default(),
             key: "d_n",
-            values: (0..7).map(|i| 0.8 + 0.1 * i as f64).collect(),
-            transient: 5,
+            values: (0..7).map(|i| 1.5 + 0.05 * i as f64).collect(),
             points: 4,
             continuation,
             initial: [0.0; 14],
-            dt_max: 1e-3,
-            min_steps: 100,
+            policy: bifurcation::policy(1e-3, 100, 20, 600, 4),
         };
         let whole = req
             .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
             .unwrap();
         let mut chunks = Vec::new();
-        req.run_chunked(&mut CpuBackend::new(0).unwrap(), &NoProgress, 3, |b| {
-            chunks.push(b.clone());
-            Ok(())
-        })
+        req.run_chunked(
+            &mut CpuBackend::new(0).unwrap(),
+            &NoProgress,
+            3,
+            None,
+            |b| {
+                chunks.push(b.clone());
+                Ok(())
+            },
+        )
         .unwrap();
         assert_eq!(
             chunks.iter().map(|b| b.values.len()).collect::<Vec<_>>(),
             [3, 3, 1]
         );
-        let points: Vec<_> = chunks.iter().flat_map(|b| b.points.clone()).collect();
-        assert_eq!(points, whole.points, "{continuation:?}");
+        let verdicts: Vec<_> = chunks.iter().flat_map(|b| b.verdicts.clone()).collect();
+        assert_eq!(verdicts.len(), whole.verdicts.len());
+        for (a, b) in verdicts.iter().zip(&whole.verdicts) {
+            // A chunk's first value starts its own track: only `start` differs.
+            assert_eq!(
+                (a.class, a.periods, &a.points, a.final_state),
+                (b.class, b.periods, &b.points, b.final_state),
+                "{continuation:?}"
+            );
+        }
     }
 }

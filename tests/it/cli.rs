@@ -257,7 +257,7 @@ fn info_lists_adapters_and_the_auto_choice() {
 #[test]
 fn validate_passes_on_the_available_gpu() {
     let out = fullcar()
-        .args(["validate", "--per-set", "8", "--recorded", "400"])
+        .args(["validate", "--per-set", "8"])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);

@@ -80,7 +80,7 @@ fn sweep_csv_jumps_and_figure() {
     let (header, rows) = read_csv(Path::new(&csv_path));
     assert_eq!(
         header,
-        "direction,frequency,max_z_s,max_phi,max_theta,max_z_ufl,max_z_ufr,max_z_url,max_z_urr,status"
+        "direction,frequency,class,periods,max_z_s,max_phi,max_theta,max_z_ufl,max_z_ufr,max_z_url,max_z_urr,lyapunov,lyapunov_se,exponent_sign,start,status"
             .split(',')
             .collect::<Vec<_>>()
     );
@@ -90,9 +90,29 @@ fn sweep_csv_jumps_and_figure() {
     assert_eq!(rows[13][1], "4");
     assert!(rows
         .iter()
-        .all(|r| r[9] == "ok" && r[2].parse::<f64>().unwrap() > 0.0));
+        .all(|r| r[15] == "ok" && r[4].parse::<f64>().unwrap() > 0.0));
+    assert!(rows
+        .iter()
+        .all(|r| fullcar::analysis::verdict::Class::parse(&r[2]).is_some()));
+    assert!(rows.iter().all(|r| r[3].parse::<u32>().unwrap() >= 9));
+    assert_eq!(
+        (rows[0][14].as_str(), rows[1][14].as_str()),
+        ("initial", "continued")
+    );
     let (jh, _) = read_csv(&dir.path().join("s.jumps.csv"));
     assert_eq!(jh[0], "direction");
+    let (bh, _) = read_csv(&dir.path().join("s.bands.csv"));
+    assert_eq!(
+        bh,
+        [
+            "direction",
+            "frequency_from",
+            "frequency_to",
+            "rows",
+            "class",
+            "composition"
+        ]
+    );
     check_figure(Path::new(&png), (1400, 1000));
 }
 
@@ -170,11 +190,14 @@ fn poincare_and_bifurcation_outputs() {
     let (header, rows) = read_csv(Path::new(&bc));
     assert_eq!(
         header,
-        "d_n,k,z_s,phi,theta,z_ufl,z_ufr,z_url,z_urr,status"
+        "d_n,k,z_s,phi,theta,z_ufl,z_ufr,z_url,z_urr,class,periods,lyapunov,lyapunov_se,status"
             .split(',')
             .collect::<Vec<_>>()
     );
-    assert_eq!(rows.len(), 50);
+    assert_eq!(rows.len(), 50, "ten settled points per value");
+    assert!(rows
+        .iter()
+        .all(|r| fullcar::analysis::verdict::Class::parse(&r[9]).is_some()));
     check_figure(Path::new(&bp), (1600, 1100));
 
     let cont = p(dir.path(), "c.csv");
@@ -219,23 +242,58 @@ fn reproduce_writes_every_figure_and_a_summary() {
         "6",
         "--points",
         "20",
+        "--sensitivity-count",
+        "3",
     ]);
     for f in [
         "fig2_sweep.csv",
         "fig2_sweep.jumps.csv",
+        "fig2_sweep.bands.csv",
         "fig2_sweep.png",
         "fig3_poincare.csv",
         "fig3_poincare.png",
         "fig4_bifurcation.csv",
         "fig4_bifurcation.png",
+        "fig5_sensitivity.csv",
+        "fig5_sensitivity.ranking.csv",
+        "fig5_sensitivity.png",
         "summary.txt",
+        "summary.json",
     ] {
         assert!(Path::new(&out).join(f).exists(), "{f} missing");
     }
     let summary = std::fs::read_to_string(Path::new(&out).join("summary.txt")).unwrap();
-    assert!(
-        summary.contains("jumps") && summary.contains("do not settle"),
-        "{summary}"
+    for needle in [
+        "jumps up",
+        "paper 4.00 Hz",
+        "unstable region",
+        "beats",
+        "Fig. 3",
+        "D_N",
+        "Why fullcar",
+        "Fig. 5",
+        "Run time",
+    ] {
+        assert!(summary.contains(needle), "`{needle}` not in {summary}");
+    }
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(&out).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    for key in [
+        "settings",
+        "sweep",
+        "at_3_4_hz",
+        "bifurcation_d_n",
+        "stiffness_check",
+        "sensitivity_3_4_hz",
+        "timing_s",
+    ] {
+        assert!(json.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(
+        json["sweep"]["paper_comparison"].as_array().unwrap().len(),
+        4
     );
     assert!(text.contains("Fig. 4"));
 }
@@ -267,7 +325,12 @@ fn bad_analysis_flags_are_refused() {
         (sweep(&["--vary", "d_n=0:1:0"]), &["count 0"]),
         (sweep(&["--vary", "d_n=0:1"]), &["FROM:TO:COUNT"]),
         (sweep(&["--vary", "frequency=1:2:3"]), &["sweep's own axis"]),
-        (sweep(&["--record", "0"]), &["--record"]),
+        (sweep(&["--max-periods", "0"]), &["--max-periods"]),
+        (
+            sweep(&["--max-periods", "5"]),
+            &["--max-periods 5", "first test"],
+        ),
+        (bif(&["--max-periods", "50"]), &["--max-periods 50"]),
         (
             sweep(&["--from", "1", "--to", "2", "--step", "1e-9"]),
             &["more than"],
@@ -307,11 +370,15 @@ fn bad_analysis_flags_are_refused() {
 
 #[test]
 fn lyapunov_chaos_map_and_basin_outputs() {
-    let text = ok(&["lyapunov", "--frequency", "1", "--periods", "200"]);
+    let text = ok(&["lyapunov", "--frequency", "1"]);
     assert!(
-        text.contains("largest Lyapunov exponent") && text.contains("verdict: regular"),
+        text.contains("largest Lyapunov exponent")
+            && text.contains("exponent: negative")
+            && text.contains("verdict: period-1"),
         "{text}"
     );
+    let short = ok(&["lyapunov", "--frequency", "3.4", "--max-periods", "200"]);
+    assert!(short.contains("verdict: undecided"), "{short}");
 
     let dir = tempfile::tempdir().unwrap();
     let (cm, cp) = (p(dir.path(), "cm.csv"), p(dir.path(), "cm.png"));
@@ -323,8 +390,8 @@ fn lyapunov_chaos_map_and_basin_outputs() {
         "d_n:0.5:1.5:3",
         "--transient",
         "10",
-        "--periods",
-        "30",
+        "--max-periods",
+        "300",
         "--out",
         &cm,
         "--plot",
@@ -333,12 +400,24 @@ fn lyapunov_chaos_map_and_basin_outputs() {
     let (header, rows) = read_csv(Path::new(&cm));
     assert_eq!(
         header,
-        ["frequency", "d_n", "lyapunov", "lyapunov_se", "status"]
+        [
+            "frequency",
+            "d_n",
+            "class",
+            "periods",
+            "lyapunov",
+            "lyapunov_se",
+            "exponent_sign",
+            "status"
+        ]
     );
     assert_eq!(rows.len(), 12);
     assert!(rows
         .iter()
-        .all(|r| r[2].parse::<f64>().unwrap().is_finite()));
+        .all(|r| r[4].parse::<f64>().unwrap().is_finite()));
+    assert!(rows
+        .iter()
+        .all(|r| ["positive", "negative", "zero", "undecided"].contains(&r[6].as_str())));
     check_figure(Path::new(&cp), (900, 800));
 
     let (bc, bp) = (p(dir.path(), "b.csv"), p(dir.path(), "b.png"));
@@ -361,6 +440,14 @@ fn lyapunov_chaos_map_and_basin_outputs() {
     let (header, rows) = read_csv(Path::new(&bc));
     assert_eq!(header, ["z_s", "theta", "attractor", "class"]);
     assert_eq!(rows.len(), 12);
+    let (ah, arows) = read_csv(&dir.path().join("b.attractors.csv"));
+    assert_eq!(
+        &ah[..7],
+        ["id", "class", "period", "members", "fraction", "lyapunov", "max_z_s"]
+    );
+    assert_eq!(ah.len(), 7 + 14);
+    let members: usize = arows.iter().map(|r| r[3].parse::<usize>().unwrap()).sum();
+    assert_eq!(members, 12);
     check_figure(Path::new(&bp), (1200, 950));
 }
 
@@ -458,8 +545,8 @@ fn shards_merge_into_the_whole_run_byte_for_byte() {
             "d_n:0.6:1.2:2",
             "--transient",
             "5",
-            "--periods",
-            "10",
+            "--max-periods",
+            "64",
         ],
         3,
         &[".csv"],
@@ -492,13 +579,11 @@ fn shards_merge_into_the_whole_run_byte_for_byte() {
             "0.2",
             "--vary",
             "d_n=0.8:1.2:3",
-            "--transient",
-            "3",
-            "--record",
-            "2",
+            "--max-periods",
+            "64",
         ],
         4,
-        &[".csv", ".jumps.csv"],
+        &[".csv", ".jumps.csv", ".bands.csv"],
     );
     // Basin shards carry raw results; merge classifies all members again.
     check_shards(
@@ -627,10 +712,8 @@ fn killed_runs_resume_to_the_same_output() {
         "d_n:0.6:1.2:8",
         "--transient",
         "5",
-        "--periods",
+        "--max-periods",
         "400",
-        "--checkpoint-every",
-        "4",
     ]);
     check_resume(&[
         "bifurcation",
@@ -644,8 +727,6 @@ fn killed_runs_resume_to_the_same_output() {
         "300",
         "--points",
         "100",
-        "--checkpoint-every",
-        "4",
     ]);
 }
 

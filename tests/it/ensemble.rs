@@ -24,20 +24,20 @@ pub fn mixed_stage(members: usize, transient: u32, recorded: u32) -> Stage {
             y
         })
         .collect();
-    Stage {
+    Stage::new(
         params,
-        initial: Initial::Given(initial),
-        schedule: Schedule {
+        Initial::Given(initial),
+        Schedule {
             transient,
             recorded,
             ..Schedule::default()
         },
-        record: Record {
+        Record {
             max_abs: true,
             poincare: true,
             lyapunov: false,
         },
-    }
+    )
 }
 
 /// Adds a member that becomes non-finite (NaN start) and one that runs away
@@ -68,7 +68,7 @@ pub fn check_failures(result: &EnsembleResult, clean: &EnsembleResult, nan: usiz
         assert_eq!(result.status[m], Status::Ok, "member {m}");
         assert_eq!(result.final_state[m], clean.final_state[m], "member {m}");
         assert_eq!(result.points(m), clean.points(m), "member {m}");
-        assert_eq!(result.max_abs[m], clean.max_abs[m], "member {m}");
+        assert_eq!(result.period_max(m), clean.period_max(m), "member {m}");
     }
 }
 
@@ -84,7 +84,8 @@ fn cpu_results_do_not_depend_on_thread_count() {
         .run(&stage, &NoProgress)
         .unwrap();
     assert_eq!(one, two);
-    assert_eq!(one.points_per_member, 6);
+    assert_eq!(one.periods, 6);
+    assert!(one.recorded.iter().all(|&r| r == 6));
     assert!(one.status.iter().all(|s| *s == Status::Ok));
 }
 
@@ -157,6 +158,113 @@ pub fn check_continuation(backend: &mut dyn Backend, fresh: &mut dyn Backend) {
     restart.initial = Initial::Given(b.final_state.clone());
     let d = fresh.run(&restart, &NoProgress).unwrap();
     assert_eq!(c.final_state, d.final_state);
+}
+
+/// Per-member lengths run each member exactly its own periods, and a run
+/// split in two with the first part's final separations carried into the
+/// second gives the same states, records and exponent logs as one run.
+pub fn check_lengths_and_separation(backend: &mut dyn Backend, tol: f64) {
+    let mut whole = mixed_stage(5, 0, 8);
+    whole.record.lyapunov = true;
+    let one = backend.run(&whole, &NoProgress).unwrap();
+    let mut first = mixed_stage(5, 0, 5);
+    first.record.lyapunov = true;
+    first.lengths = Some(vec![5, 3, 5, 1, 5]);
+    let a = backend.run(&first, &NoProgress).unwrap();
+    assert_eq!(a.recorded, vec![5, 3, 5, 1, 5]);
+    let mut second = first.clone();
+    second.schedule.recorded = 7;
+    second.lengths = Some(vec![3, 5, 3, 7, 3]);
+    second.initial = Initial::Given(a.final_state.clone());
+    second.separation = Some(a.final_separation.clone());
+    let b = backend.run(&second, &NoProgress).unwrap();
+    let close = |x: &[f64], y: &[f64], what: &str, m: usize| {
+        for (u, v) in x.iter().zip(y) {
+            assert!(
+                (u - v).abs() <= tol * (1.0 + v.abs()),
+                "member {m} {what}: {u} vs {v}"
+            );
+        }
+    };
+    for m in 0..5 {
+        let points: Vec<State> = a.points(m).iter().chain(b.points(m)).copied().collect();
+        assert_eq!(points.len(), 8, "member {m}");
+        close(
+            points.concat().as_slice(),
+            one.points(m).concat().as_slice(),
+            "points",
+            m,
+        );
+        let maxes: Vec<f64> = a
+            .period_max(m)
+            .iter()
+            .chain(b.period_max(m))
+            .flatten()
+            .copied()
+            .collect();
+        close(&maxes, &one.period_max(m).concat(), "max |q|", m);
+        let logs: Vec<f64> = a
+            .growth_of(m)
+            .iter()
+            .chain(b.growth_of(m))
+            .copied()
+            .collect();
+        // The second part's shadow is placed at d0 along the carried
+        // direction, the whole run's renormalised there: the same up to the
+        // rounding of a 1e-8 separation on 0.1 m states (about 1e-9 of it),
+        // which the dynamics amplifies a little.
+        for (j, (u, v)) in logs.iter().zip(one.growth_of(m)).enumerate() {
+            assert!(
+                (u - v).abs() <= 1e-5,
+                "member {m} growth log {j}: {u} vs {v}"
+            );
+        }
+        close(&b.final_state[m], &one.final_state[m], "final state", m);
+    }
+}
+
+#[test]
+fn cpu_member_lengths_and_carried_separations() {
+    check_lengths_and_separation(&mut CpuBackend::new(0).unwrap(), 1e-9);
+}
+
+#[test]
+fn cpu_per_period_maxima_match_the_scalar_integrator() {
+    use fullcar::integrate::{rk4_period, StepGrid};
+    use fullcar::model::Vehicle;
+    let stage = mixed_stage(3, 2, 4);
+    let r = CpuBackend::new(0)
+        .unwrap()
+        .run(&stage, &NoProgress)
+        .unwrap();
+    let Initial::Given(initial) = &stage.initial else {
+        unreachable!()
+    };
+    for (m, p) in stage.params.iter().enumerate() {
+        let grid = StepGrid::new(p.frequency, 1e-3, 100).unwrap();
+        let v = Vehicle::new(p);
+        let mut y = initial[m];
+        for _ in 0..2 {
+            rk4_period(&v, &grid, &mut y, |_, _| {});
+        }
+        for (j, recorded) in r.period_max(m).iter().enumerate() {
+            let mut max = [0.0f64; 7];
+            for (i, q) in max.iter_mut().enumerate() {
+                *q = y[i].abs();
+            }
+            rk4_period(&v, &grid, &mut y, |_, s| {
+                for (i, q) in max.iter_mut().enumerate() {
+                    *q = q.max(s[i].abs());
+                }
+            });
+            for i in 0..7 {
+                assert!(
+                    (recorded[i] - max[i]).abs() < 1e-9,
+                    "member {m} period {j} dof {i}"
+                );
+            }
+        }
+    }
 }
 
 #[test]
@@ -259,18 +367,14 @@ fn a_members_result_does_not_depend_on_its_batch() {
         unreachable!()
     };
     for m in [0, 5, 9, 10] {
-        let alone = Stage {
-            params: vec![stage.params[m]],
-            initial: Initial::Given(vec![initial[m]]),
-            ..stage.clone()
-        };
+        let alone = stage.slice(m..m + 1, Initial::Given(vec![initial[m]]));
         let r = CpuBackend::new(1)
             .unwrap()
             .run(&alone, &NoProgress)
             .unwrap();
         assert_eq!(r.final_state[0], all.final_state[m], "member {m}");
         assert_eq!(r.points(0), all.points(m), "member {m}");
-        assert_eq!(r.max_abs[0], all.max_abs[m], "member {m}");
+        assert_eq!(r.period_max(0), all.period_max(m), "member {m}");
     }
 }
 

@@ -2,27 +2,111 @@
 //! periodic and aperiodic members within the validation tolerances, failed
 //! members, chunking under a forced small buffer limit, continuation.
 
-use super::ensemble::{check_continuation, check_failures, mixed_stage, with_failing_members};
+use super::ensemble::{
+    check_continuation, check_failures, check_lengths_and_separation, mixed_stage,
+    with_failing_members,
+};
 use super::gpu_common::{gpu, gpu_with};
 use fullcar::analysis::validate::{
-    builtin_cases, compare, stage, DEFAULT_PER_GROUP, DEFAULT_RECORDED, DEFAULT_TRANSIENT,
+    builtin_cases, compare, policy, settle_cases, DEFAULT_MAX_PERIODS, DEFAULT_PER_GROUP,
+    DEFAULT_TRANSIENT,
 };
 use fullcar::backend::gpu::GpuOptions;
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::{Backend, BackendError, Initial, NoProgress, Precision};
+use fullcar::ensemble::{
+    Backend, BackendError, Initial, NoProgress, Precision, Record, Schedule, Stage,
+};
 use fullcar::model::Params;
+
+/// The built-in cases as one plain stage (no settling).
+fn cases_stage(per_group: usize, transient: u32, recorded: u32) -> Stage {
+    let cases = builtin_cases(per_group);
+    Stage::new(
+        cases.iter().map(|c| c.params).collect(),
+        Initial::Given(cases.iter().map(|c| c.initial).collect()),
+        Schedule {
+            transient,
+            recorded,
+            ..Schedule::default()
+        },
+        Record {
+            max_abs: true,
+            poincare: true,
+            ..Default::default()
+        },
+    )
+}
 
 fn check_against_cpu(precision: Precision) {
     let Some(mut g) = gpu(precision) else { return };
     let cases = builtin_cases(DEFAULT_PER_GROUP);
-    let st = stage(&cases, DEFAULT_TRANSIENT, DEFAULT_RECORDED);
-    let cpu = CpuBackend::new(0).unwrap().run(&st, &NoProgress).unwrap();
-    let result = g.run(&st, &NoProgress).unwrap();
-    let rows = compare(&cases, &cpu, &result);
+    let p = policy(1e-3, 100, DEFAULT_TRANSIENT, DEFAULT_MAX_PERIODS);
+    let mut cpu = CpuBackend::new(0).unwrap();
+    let reference = settle_cases(&mut cpu, &cases, &p, &NoProgress).unwrap();
+    let tested = settle_cases(&mut g, &cases, &p, &NoProgress).unwrap();
+    let rows = compare(&cases, &reference, &tested, precision);
     assert!(rows.iter().any(|r| r.class == "period-1"), "{rows:?}");
-    assert!(rows.iter().any(|r| r.class == "aperiodic"), "{rows:?}");
+    assert!(rows.iter().any(|r| r.class == "chaotic"), "{rows:?}");
     for row in rows {
         assert!(row.pass, "{} GPU vs CPU: {row:?}", precision.name());
+    }
+}
+
+#[test]
+fn gpu_member_lengths_and_carried_separations() {
+    // f64 on the GPU: its sine and cosine are the CPU's polynomials, so the
+    // split run and the whole run agree to rounding.
+    let Some(mut g) = gpu(Precision::F64) else {
+        return;
+    };
+    check_lengths_and_separation(&mut g, 1e-9);
+}
+
+#[test]
+fn gpu_per_period_records_match_the_cpus() {
+    for precision in [Precision::F32, Precision::F64] {
+        let Some(mut g) = gpu(precision) else { return };
+        let mut stage = mixed_stage(6, 2, 5);
+        stage.record.lyapunov = true;
+        stage.lengths = Some(vec![5, 2, 5, 0, 4, 5]);
+        let a = CpuBackend::new(0)
+            .unwrap()
+            .run(&stage, &NoProgress)
+            .unwrap();
+        let b = g.run(&stage, &NoProgress).unwrap();
+        let tol = if precision == Precision::F64 {
+            1e-9
+        } else {
+            1e-4
+        };
+        assert_eq!(a.recorded, b.recorded, "{}", precision.name());
+        for m in 0..6 {
+            for (x, y) in a
+                .period_max(m)
+                .iter()
+                .flatten()
+                .zip(b.period_max(m).iter().flatten())
+            {
+                assert!(
+                    (x - y).abs() <= tol,
+                    "{} member {m}: max {x} vs {y}",
+                    precision.name()
+                );
+            }
+            for (x, y) in a
+                .points(m)
+                .iter()
+                .flatten()
+                .zip(b.points(m).iter().flatten())
+            {
+                assert!(
+                    (x - y).abs() <= tol * 10.0,
+                    "{} member {m}: point {x} vs {y}",
+                    precision.name()
+                );
+            }
+            assert_eq!(a.growth_of(m).len(), b.growth_of(m).len());
+        }
     }
 }
 
@@ -43,8 +127,7 @@ fn gpu_f64_matches_cpu_on_periodic_and_aperiodic_members() {
 fn gpu_default_exponent_kernel_computes_what_the_general_one_does() {
     for precision in [Precision::F32, Precision::F64] {
         let Some(mut g) = gpu(precision) else { return };
-        let cases = builtin_cases(2);
-        let default = stage(&cases, 2, 3);
+        let default = cases_stage(2, 2, 3);
         let mut general = default.clone();
         general.params.push(Params {
             n_sf: 2.0,
@@ -62,7 +145,7 @@ fn gpu_default_exponent_kernel_computes_what_the_general_one_does() {
             "{}",
             precision.name()
         );
-        assert_eq!(a.max_abs[..], b.max_abs[..n], "{}", precision.name());
+        assert_eq!(a.max_abs[..], b.max_abs[..n * 3], "{}", precision.name());
         assert_eq!(a.poincare[..], b.poincare[..n * 3], "{}", precision.name());
         assert_ne!(b.final_state[n], b.final_state[n - 1]);
     }
@@ -75,7 +158,7 @@ fn gpu_run_phases_add_up_within_the_run() {
     let Some(mut g) = gpu(Precision::F32) else {
         return;
     };
-    let st = stage(&builtin_cases(2), 1, 2);
+    let st = cases_stage(2, 1, 2);
     let started = std::time::Instant::now();
     g.run(&st, &NoProgress).unwrap();
     let wall = started.elapsed();
@@ -116,6 +199,11 @@ fn gpu_splits_an_ensemble_larger_than_the_buffer_limit() {
     let stage = mixed_stage(150, 1, 2);
     let a = whole.run(&stage, &NoProgress).unwrap();
     let b = split.run(&stage, &NoProgress).unwrap();
+    assert_eq!(a.status, b.status);
+    assert_eq!(a.recorded, b.recorded);
+    assert_eq!(a.final_state, b.final_state);
+    assert_eq!(a.poincare, b.poincare);
+    assert_eq!(a.max_abs, b.max_abs);
     assert_eq!(a, b);
     let too_many_points = mixed_stage(2, 0, 10);
     let tiny = GpuOptions {

@@ -7,7 +7,7 @@ use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{
     Backend, EnsembleResult, Initial, NoProgress, Precision, Record, Schedule, Stage,
 };
-use fullcar::integrate::lyapunov::largest_lyapunov;
+use fullcar::integrate::lyapunov::{largest_lyapunov, Estimate};
 use fullcar::integrate::Ode;
 use fullcar::model::{Params, State};
 use nalgebra::DMatrix;
@@ -32,30 +32,36 @@ impl Ode<3> for Lorenz {
 
 #[test]
 fn lorenz_largest_exponent() {
-    let (l, se) = largest_lyapunov(&Lorenz, [1.0, 1.0, 1.0], 0.005, 20, 100, 20_000, 1e-8);
-    let rel = (l - LORENZ_EXPONENT).abs() / LORENZ_EXPONENT;
-    assert!(rel < LORENZ_TOL, "Lorenz exponent {l} (se {se})");
+    let e = largest_lyapunov(&Lorenz, [1.0, 1.0, 1.0], 0.005, 20, 100, 20_000, 1e-8);
+    let rel = (e.value - LORENZ_EXPONENT).abs() / LORENZ_EXPONENT;
+    assert!(rel < LORENZ_TOL, "Lorenz exponent {e:?}");
+    assert!(e.converged() && e.se < 0.02, "{e:?}");
 }
 
 fn lyapunov_stage(params: Vec<Params>, transient: u32, recorded: u32) -> Stage {
     let n = params.len();
-    Stage {
+    Stage::new(
         params,
-        initial: Initial::Given(vec![[0.0; 14] as State; n]),
-        schedule: Schedule {
+        Initial::Given(vec![[0.0; 14] as State; n]),
+        Schedule {
             transient,
             recorded,
             ..Schedule::default()
         },
-        record: Record {
+        Record {
             lyapunov: true,
             ..Default::default()
         },
-    }
+    )
 }
 
 fn cpu(stage: &Stage) -> EnsembleResult {
     CpuBackend::new(0).unwrap().run(stage, &NoProgress).unwrap()
+}
+
+/// Member `m`'s exponent (1/s) from a result's growth record.
+fn exponent(r: &EnsembleResult, stage: &Stage, m: usize) -> Estimate {
+    r.growth_series(m).estimate(stage.params[m].period())
 }
 
 /// Slowest decay rate max Re(λ) of the linearised first-order system.
@@ -107,12 +113,12 @@ fn linear_damped_exponent_is_the_slowest_decay_rate() {
     };
     let expected = slowest_decay(&p);
     assert!(expected < 0.0);
-    let r = cpu(&lyapunov_stage(vec![p], 20, 200));
-    let rel = (r.lyapunov[0] - expected).abs() / expected.abs();
+    let stage = lyapunov_stage(vec![p], 20, 200);
+    let e = exponent(&cpu(&stage), &stage, 0);
+    let rel = (e.value - expected).abs() / expected.abs();
     assert!(
         rel < LINEAR_TOL,
-        "exponent {} vs max Re(eigenvalue) {expected}",
-        r.lyapunov[0]
+        "exponent {e:?} vs max Re(eigenvalue) {expected}"
     );
 }
 
@@ -126,19 +132,46 @@ fn periodic_case_is_negative_and_the_papers_chaos_positive() {
         frequency: 3.4,
         ..Params::default()
     };
-    let r = cpu(&lyapunov_stage(vec![periodic, chaotic], 100, 3000));
-    assert!(
-        r.lyapunov[0] < -3.0 * r.lyapunov_se[0] && r.lyapunov[0] < 0.0,
-        "1 Hz: {} ± {}",
-        r.lyapunov[0],
-        r.lyapunov_se[0]
+    let stage = lyapunov_stage(vec![periodic, chaotic], 100, 3000);
+    let r = cpu(&stage);
+    let (p, c) = (exponent(&r, &stage, 0), exponent(&r, &stage, 1));
+    assert!(p.value < -3.0 * p.se && p.value < 0.0, "1 Hz: {p:?}");
+    assert!(c.value > 3.0 * c.se && c.value > 0.0, "3.4 Hz: {c:?}");
+}
+
+/// The batch-means standard error is honest: over independent initial
+/// states on the 3.4 Hz attractor, the spread of the exponents is about the
+/// error each run reports (the per-period error overstated it three- to
+/// fourfold, measured), within a factor of two.
+#[test]
+fn the_exponents_error_matches_the_spread_of_independent_runs() {
+    const RUNS: usize = 10;
+    let chaotic = Params {
+        frequency: 3.4,
+        ..Params::default()
+    };
+    let mut stage = lyapunov_stage(vec![chaotic; RUNS], 200, 2000);
+    stage.initial = Initial::Given(
+        (0..RUNS)
+            .map(|k| {
+                let mut y = [0.0; 14];
+                y[0] = 0.013 * k as f64;
+                y[9] = 0.05 * k as f64;
+                y
+            })
+            .collect(),
     );
+    let r = cpu(&stage);
+    let e: Vec<Estimate> = (0..RUNS).map(|m| exponent(&r, &stage, m)).collect();
+    let mean = e.iter().map(|x| x.value).sum::<f64>() / RUNS as f64;
+    let spread =
+        (e.iter().map(|x| (x.value - mean).powi(2)).sum::<f64>() / (RUNS - 1) as f64).sqrt();
+    let reported = e.iter().map(|x| x.se).sum::<f64>() / RUNS as f64;
     assert!(
-        r.lyapunov[1] > 3.0 * r.lyapunov_se[1] && r.lyapunov[1] > 0.0,
-        "3.4 Hz: {} ± {}",
-        r.lyapunov[1],
-        r.lyapunov_se[1]
+        reported > spread / 2.0 && reported < spread * 2.0,
+        "reported {reported:.4} vs spread {spread:.4} of {e:?}"
     );
+    assert!(mean > 0.1, "3.4 Hz is chaotic: {mean}");
 }
 
 #[test]
@@ -170,11 +203,15 @@ fn gpu_exponents_agree_with_cpu() {
     stage.initial = Initial::Given(initial);
     let a = cpu(&stage);
     let b = g.run(&stage, &NoProgress).unwrap();
+    let values = |r: &EnsembleResult| -> Vec<f64> {
+        (0..r.len()).map(|m| exponent(r, &stage, m).value).collect()
+    };
+    let (la, lb) = (values(&a), values(&b));
     let mut first = 0;
     for (f, d_n, count) in sets {
         let members = first..first + count;
         for m in members.clone() {
-            let (x, y) = (a.lyapunov[m], b.lyapunov[m]);
+            let (x, y) = (la[m], lb[m]);
             assert_eq!(
                 x.signum(),
                 y.signum(),
@@ -182,7 +219,7 @@ fn gpu_exponents_agree_with_cpu() {
             );
         }
         let mean = |v: &[f64]| v[members.clone()].iter().sum::<f64>() / count as f64;
-        let (x, y) = (mean(&a.lyapunov), mean(&b.lyapunov));
+        let (x, y) = (mean(&la), mean(&lb));
         if x > 0.0 {
             let rel = (x - y).abs() / x;
             assert!(

@@ -15,3 +15,4 @@ mod physics;
 mod reference;
 mod robustness;
 mod shaders;
+mod verdicts;

@@ -49,10 +49,7 @@ fn a_gpu_fault_mid_sweep_continues_on_the_cpu_with_the_same_result() {
         frequencies: frequency_steps(3.0, 3.6, 0.1).unwrap(),
         directions: vec![Direction::Up, Direction::Down],
         vary: None,
-        transient: 5,
-        record: 3,
-        dt_max: 1e-3,
-        min_steps: 100,
+        policy: fullcar::analysis::sweep::policy(1e-3, 100, 0, 200),
         slice: None,
     };
     let reference = req

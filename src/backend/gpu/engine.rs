@@ -8,9 +8,9 @@ use super::layout::{float_bytes, soa, Job, Member, WORKGROUP_SIZE};
 use super::pipeline::{Kernel, BINDINGS};
 use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
-    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Schedule, Stage, Status,
+    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage, Status,
 };
-use crate::integrate::lyapunov::{perturbed, GrowthStats};
+use crate::integrate::lyapunov::{direction, log_growth, shadow_along};
 use crate::model::{State, DOF, STATE_LEN};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -59,15 +59,20 @@ fn timed<T>(slot: &mut Duration, f: impl FnOnce() -> T) -> T {
     out
 }
 
-/// How a stage's members are split into chunks that fit the buffer limits.
+/// How a stage's members are split into chunks that fit the buffer limits,
+/// and the per-period record slots per member (0 where not recorded).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Plan {
     members: usize,
     chunk: usize,
     points: usize,
-    /// Recorded periods with a Lyapunov growth factor each (0 if not recorded).
+    maxes: usize,
     growth: usize,
 }
+
+/// One chunk's records as read back: states, max_abs, poincare, status,
+/// growth, shadow (the order of `Chunk::offsets`).
+type ReadBack = [Vec<u8>; 6];
 
 /// Device buffers of one chunk of members.
 struct Chunk {
@@ -82,9 +87,9 @@ struct Chunk {
     shadow: wgpu::Buffer,
     growth: wgpu::Buffer,
     readback: wgpu::Buffer,
-    /// Byte offsets in `readback` of states, max_abs, poincare, status, growth.
-    offsets: [u64; 5],
-    sizes: [u64; 5],
+    /// Byte offsets and sizes in `readback` of the buffers of [`READ`].
+    offsets: [u64; 6],
+    sizes: [u64; 6],
     bind_group: wgpu::BindGroup,
 }
 
@@ -152,12 +157,17 @@ impl GpuBackend {
             .map_or(device, |m| m.min(device))
     }
 
-    fn plan(&self, members: usize, points: usize, growth: usize) -> Result<Plan, BackendError> {
+    fn plan(
+        &self,
+        members: usize,
+        [points, maxes, growth]: [usize; 3],
+    ) -> Result<Plan, BackendError> {
         let fb = self.fb();
         let per_member = [
             Member::LEN as u64 * fb,
             STATE_LEN as u64 * fb,
             (points * STATE_LEN) as u64 * fb,
+            (maxes * DOF) as u64 * fb,
             growth as u64 * fb,
         ]
         .into_iter()
@@ -174,6 +184,7 @@ impl GpuBackend {
             members,
             chunk: chunk.min(members.max(1)),
             points,
+            maxes,
             growth,
         })
     }
@@ -200,14 +211,16 @@ impl GpuBackend {
                 mapped_at_creation: false,
             })
         };
+        let lyap = plan.growth > 0;
         let sizes = [
             c * STATE_LEN as u64 * fb,
-            c * DOF as u64 * fb,
+            c * (plan.maxes * DOF) as u64 * fb,
             c * (points * STATE_LEN) as u64 * fb,
             c * soa::STATUS_WORDS as u64 * 4,
             c * plan.growth as u64 * fb,
+            if lyap { c * STATE_LEN as u64 * fb } else { 0 },
         ];
-        let mut offsets = [0u64; 5];
+        let mut offsets = [0u64; 6];
         let mut end = 0;
         for (o, s) in offsets.iter_mut().zip(sizes) {
             *o = end;
@@ -224,7 +237,7 @@ impl GpuBackend {
         let max_abs = storage("max_abs", sizes[1]);
         let poincare = storage("poincare", sizes[2]);
         let status = storage("status", sizes[3]);
-        let shadow = storage("shadow", if plan.growth > 0 { sizes[0] } else { 0 });
+        let shadow = storage("shadow", sizes[5]);
         let growth = storage("growth", sizes[4]);
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -266,8 +279,9 @@ impl GpuBackend {
         }
     }
 
-    /// Uploads the stage's initial states, unless it continues the previous
-    /// stage in the same layout (its final states are still on the device).
+    /// Uploads the stage's initial states and Lyapunov shadows, unless it
+    /// continues the previous stage in the same layout from its own final
+    /// separations (both are still on the device).
     fn upload_initial(
         &self,
         stage: &Stage,
@@ -277,7 +291,11 @@ impl GpuBackend {
         let n = stage.len();
         let states = match (&stage.initial, &self.previous) {
             (Initial::Given(states), _) => states,
-            (Initial::Continue, Some(prev)) if prev.len() == n && same_layout => return Ok(()),
+            (Initial::Continue, Some(prev))
+                if prev.len() == n && same_layout && stage.separation.is_none() =>
+            {
+                return Ok(())
+            }
             (Initial::Continue, Some(prev)) if prev.len() == n => prev,
             (Initial::Continue, prev) => {
                 return Err(BackendError::NoPrevious {
@@ -286,20 +304,28 @@ impl GpuBackend {
                 })
             }
         };
+        let separation = stage.separation.as_deref();
         for chunk in &self.chunks {
-            self.upload_states(chunk, states, with_shadow);
+            self.upload_states(chunk, states, with_shadow.then_some(separation));
         }
         Ok(())
     }
 
-    fn upload_states(&self, chunk: &Chunk, states: &[State], with_shadow: bool) {
-        let mine = &states[chunk.begin..chunk.begin + chunk.count];
+    /// Uploads a chunk's states and, where `shadow` is given, shadows along
+    /// its separations (or the default direction).
+    fn upload_states(&self, chunk: &Chunk, states: &[State], shadow: Option<Option<&[State]>>) {
+        let range = chunk.begin..chunk.begin + chunk.count;
+        let mine = &states[range.clone()];
         let q = &self.ctx.queue;
         let precision = self.options.precision;
         q.write_buffer(&chunk.states, 0, &host::soa_states(mine, precision));
-        if with_shadow {
+        if let Some(separation) = shadow {
             let d0 = lyapunov_separation(precision);
-            let shadows: Vec<State> = mine.iter().map(|y| perturbed(y, d0)).collect();
+            let shadows: Vec<State> = mine
+                .par_iter()
+                .enumerate()
+                .map(|(i, y)| shadow_along(y, separation.map(|s| &s[chunk.begin + i]), d0))
+                .collect();
             q.write_buffer(&chunk.shadow, 0, &host::soa_states(&shadows, precision));
         }
     }
@@ -312,8 +338,14 @@ impl GpuBackend {
         chunk: &Chunk,
         stage: &Stage,
     ) -> Result<(Vec<u64>, bool), BackendError> {
-        let params = &stage.params[chunk.begin..chunk.begin + chunk.count];
-        let packed = host::pack_members(params, &stage.schedule, self.options.precision)?;
+        let range = chunk.begin..chunk.begin + chunk.count;
+        let lengths: Vec<u32> = range.clone().map(|m| stage.length(m)).collect();
+        let packed = host::pack_members(
+            &stage.params[range],
+            &stage.schedule,
+            &lengths,
+            self.options.precision,
+        )?;
         if packed.totals.iter().any(|&t| t > u32::MAX as u64) {
             return Err(BackendError::Unsupported(format!(
                 "a member needs more than {} steps in one stage; split the run into stages",
@@ -325,6 +357,7 @@ impl GpuBackend {
         let mut status = vec![Status::OK; chunk.count];
         status.extend(std::iter::repeat_n(u32::MAX, chunk.count));
         status.extend(std::iter::repeat_n(0u32, chunk.count));
+        status.extend(packed.totals.iter().map(|&t| t as u32));
         q.write_buffer(&chunk.status, 0, bytemuck::cast_slice(&status));
         Ok((packed.totals, packed.default_exponents))
     }
@@ -396,7 +429,7 @@ impl GpuBackend {
     }
 
     /// Copies a chunk's records to its readback buffer and reads them.
-    fn read_chunk(&self, chunk: &Chunk) -> Result<[Vec<u8>; 5], BackendError> {
+    fn read_chunk(&self, chunk: &Chunk) -> Result<ReadBack, BackendError> {
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         let sources = [
             &chunk.states,
@@ -404,6 +437,7 @@ impl GpuBackend {
             &chunk.poincare,
             &chunk.status,
             &chunk.growth,
+            &chunk.shadow,
         ];
         for ((src, off), size) in sources.iter().zip(chunk.offsets).zip(chunk.sizes) {
             if size > 0 {
@@ -426,7 +460,7 @@ impl GpuBackend {
         let part = |k: usize| {
             view[chunk.offsets[k] as usize..(chunk.offsets[k] + chunk.sizes[k]) as usize].to_vec()
         };
-        let out = [part(0), part(1), part(2), part(3), part(4)];
+        let out = std::array::from_fn(part);
         drop(view);
         chunk.readback.unmap();
         Ok(out)
@@ -478,17 +512,10 @@ impl Backend for GpuBackend {
         stage.check()?;
         self.check_supported(stage)?;
         let n = stage.len();
-        let points = if stage.record.poincare {
-            stage.schedule.recorded as usize
-        } else {
-            0
-        };
-        let growth = if stage.record.lyapunov {
-            stage.schedule.recorded as usize
-        } else {
-            0
-        };
-        let plan = self.plan(n, points, growth)?;
+        let periods = stage.schedule.recorded as usize;
+        let r = stage.record;
+        let slots = [r.poincare, r.max_abs, r.lyapunov].map(|on| if on { periods } else { 0 });
+        let plan = self.plan(n, slots)?;
         let same_layout = self.plan == Some(plan);
         if !same_layout {
             self.chunks = self.allocate(plan);
@@ -496,17 +523,11 @@ impl Backend for GpuBackend {
         }
         let mut phases = RunPhases::default();
         timed(&mut phases.host, || {
-            self.upload_initial(stage, same_layout, growth > 0)
+            self.upload_initial(stage, same_layout, r.lyapunov)
         })?;
         let mut result = EnsembleResult {
-            status: Vec::with_capacity(n),
-            failed_at: Vec::with_capacity(n),
-            final_state: Vec::with_capacity(n),
-            max_abs: Vec::new(),
-            points_per_member: points,
-            poincare: vec![[0.0; STATE_LEN]; n * points],
-            lyapunov: Vec::new(),
-            lyapunov_se: Vec::new(),
+            periods,
+            ..EnsembleResult::default()
         };
         for chunk in &self.chunks {
             let p = &mut phases;
@@ -516,16 +537,9 @@ impl Backend for GpuBackend {
             timed(&mut p.kernel, || {
                 self.integrate_chunk(chunk, stage, &totals, default_exponents, progress)
             })?;
-            let [states, max_abs, poincare, status, growth] =
-                timed(&mut p.readback, || self.read_chunk(chunk))?;
+            let read = timed(&mut p.readback, || self.read_chunk(chunk))?;
             timed(&mut p.host, || {
-                self.collect(
-                    chunk,
-                    stage,
-                    &mut result,
-                    [&states, &max_abs, &poincare, &growth],
-                    &status,
-                )
+                self.collect(chunk, stage, &mut result, &read)
             });
         }
         timed(&mut phases.host, || {
@@ -539,75 +553,72 @@ impl Backend for GpuBackend {
 impl GpuBackend {
     /// Converts one chunk's structure-of-arrays records into the result, in
     /// parallel over members.
-    fn collect(
-        &self,
-        chunk: &Chunk,
-        stage: &Stage,
-        out: &mut EnsembleResult,
-        floats: [&[u8]; 4],
-        status: &[u8],
-    ) {
+    fn collect(&self, chunk: &Chunk, stage: &Stage, out: &mut EnsembleResult, read: &ReadBack) {
         let c = chunk.count;
         let precision = self.options.precision;
-        let [states, max_abs, poincare, growth] = floats.map(|b| Floats::new(b, precision));
+        let [states, max_abs, poincare, status, growth, shadow] = read;
+        let [states, max_abs, poincare, growth, shadow] =
+            [states, max_abs, poincare, growth, shadow].map(|b| Floats::new(b, precision));
         let words: Vec<u32> = bytemuck::pod_collect_to_vec(status);
+        let transient = stage.schedule.transient;
         out.status
             .extend(words[..c].iter().map(|&w| Status::from_code(w)));
         out.failed_at.extend_from_slice(&words[c..2 * c]);
+        out.recorded.extend((0..c).map(|i| {
+            let length = stage.length(chunk.begin + i);
+            match words[c + i] {
+                u32::MAX => length,
+                failed => failed.saturating_sub(transient).min(length),
+            }
+        }));
         let members = (0..c).into_par_iter().with_min_len(4096);
+        let first = out.final_state.len();
         out.final_state
             .par_extend(members.clone().map(|i| states.member(0, i, c)));
-        if stage.record.max_abs {
-            out.max_abs
-                .par_extend(members.clone().map(|i| max_abs.member(0, i, c)));
-        }
         if stage.record.lyapunov {
-            let rates: Vec<(f64, f64)> = members
-                .clone()
-                .map(|i| {
-                    let period = 1.0 / stage.params[chunk.begin + i].frequency;
-                    lyapunov_of(&growth, i, c, words[c + i], &stage.schedule, period)
-                })
-                .collect();
-            out.lyapunov.extend(rates.iter().map(|r| r.0));
-            out.lyapunov_se.extend(rates.iter().map(|r| r.1));
+            let finals = &out.final_state[first..];
+            out.final_separation.par_extend(
+                members
+                    .clone()
+                    .map(|i| direction(&finals[i], &shadow.member(0, i, c))),
+            );
         }
-        let points = out.points_per_member;
-        if points > 0 {
-            let mine = &mut out.poincare[chunk.begin * points..(chunk.begin + c) * points];
-            mine.par_chunks_mut(points)
-                .enumerate()
-                .with_min_len(1024)
-                .for_each(|(i, member)| {
-                    for (j, point) in member.iter_mut().enumerate() {
-                        *point = poincare.member(soa::point(j, 0, 0, c), i, c);
-                    }
-                });
+        let periods = out.periods;
+        let r = stage.record;
+        let (base, end) = (chunk.begin * periods, (chunk.begin + c) * periods);
+        if r.max_abs {
+            out.max_abs.resize(end, [0.0; DOF]);
+            fill(&mut out.max_abs[base..], periods, |i, j| {
+                max_abs.member(soa::period_max(j, 0, 0, c), i, c)
+            });
+        }
+        if r.poincare {
+            out.poincare.resize(end, [0.0; STATE_LEN]);
+            fill(&mut out.poincare[base..], periods, |i, j| {
+                poincare.member(soa::point(j, 0, 0, c), i, c)
+            });
+        }
+        if r.lyapunov {
+            out.growth.resize(end, 0.0);
+            fill(&mut out.growth[base..], periods, |i, j| {
+                log_growth(growth.get(soa::growth(j, i, c)))
+            });
         }
     }
 }
 
-/// The exponent of member `i` from its per-period growth factors, up to the
-/// period it failed at.
-fn lyapunov_of(
-    growth: &Floats,
-    i: usize,
-    count: usize,
-    failed_at: u32,
-    schedule: &Schedule,
-    period: f64,
-) -> (f64, f64) {
-    let recorded = schedule.recorded as usize;
-    let valid = if failed_at == u32::MAX {
-        recorded
-    } else {
-        (failed_at as usize)
-            .saturating_sub(schedule.transient as usize)
-            .min(recorded)
-    };
-    let mut stats = GrowthStats::default();
-    for j in 0..valid {
-        stats.add(growth.get(j * count + i));
+/// Writes `value(member, period)` into member-major records of `periods`
+/// slots per member, in parallel over members.
+fn fill<T: Send>(out: &mut [T], periods: usize, value: impl Fn(usize, usize) -> T + Sync) {
+    if periods == 0 {
+        return;
     }
-    stats.rate(period)
+    out.par_chunks_mut(periods)
+        .enumerate()
+        .with_min_len(1024)
+        .for_each(|(i, member)| {
+            for (j, slot) in member.iter_mut().enumerate() {
+                *slot = value(i, j);
+            }
+        });
 }

@@ -34,8 +34,8 @@ fn width(precision: Precision) -> usize {
 }
 
 /// The member records of `params` as the kernel reads them, with each
-/// member's total steps through `schedule` and whether every member has the
-/// default exponents.
+/// member's total steps through `schedule` (recording `lengths[m]` periods)
+/// and whether every member has the default exponents.
 pub struct Packed {
     pub bytes: Vec<u8>,
     pub totals: Vec<u64>,
@@ -45,6 +45,7 @@ pub struct Packed {
 pub fn pack_members(
     params: &[Params],
     schedule: &Schedule,
+    lengths: &[u32],
     precision: Precision,
 ) -> Result<Packed, BackendError> {
     let per = Member::LEN * width(precision);
@@ -53,14 +54,14 @@ pub fn pack_members(
     let default_exponents = bytes
         .par_chunks_mut(per)
         .zip(totals.par_iter_mut())
-        .zip(params.par_iter())
+        .zip(params.par_iter().zip(lengths.par_iter()))
         .with_min_len(PER_TASK)
-        .map(|((out, total), p)| {
+        .map(|((out, total), (p, &length))| {
             let grid = schedule.grid(p.frequency)?;
             let vehicle = Vehicle::new(p);
             let member = Member::pack(&vehicle, grid.dt, grid.steps_per_period);
             put(out, &member.values(), precision);
-            *total = member_steps_of(p, schedule);
+            *total = member_steps_of(p, schedule, length);
             Ok(vehicle.default_exponents())
         })
         .try_reduce(|| true, |a, b| Ok(a && b))?;
@@ -153,7 +154,8 @@ mod tests {
             })
             .collect();
         let schedule = Schedule::default();
-        let packed = pack_members(&params, &schedule, Precision::F64).unwrap();
+        let lengths: Vec<u32> = (0..params.len() as u32).map(|i| i % 2).collect();
+        let packed = pack_members(&params, &schedule, &lengths, Precision::F64).unwrap();
         assert!(packed.default_exponents);
         let floats = Floats::new(&packed.bytes, Precision::F64);
         for (i, p) in params.iter().enumerate().step_by(997) {
@@ -163,12 +165,12 @@ mod tests {
                 .map(|k| floats.get(i * Member::LEN + k))
                 .collect();
             assert_eq!(got, expect);
-            assert_eq!(packed.totals[i], member_steps_of(p, &schedule));
+            assert_eq!(packed.totals[i], member_steps_of(p, &schedule, lengths[i]));
         }
         let mut other = params.clone();
         other[4321].n_usr = 1.5;
         assert!(
-            !pack_members(&other, &schedule, Precision::F32)
+            !pack_members(&other, &schedule, &lengths, Precision::F32)
                 .unwrap()
                 .default_exponents
         );

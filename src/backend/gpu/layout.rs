@@ -145,19 +145,25 @@ pub fn float_bytes(precision: Precision) -> u64 {
 }
 
 /// Structure-of-arrays layouts in global memory, for `count` members:
-/// state entry `s` of member `i` at `s * count + i`; max |q| likewise with
-/// `DOF` entries; Poincaré point `j` at `(j * STATE_LEN + s) * count + i`;
-/// status words (status, failed_at, steps done) at `w * count + i`; the
-/// Lyapunov shadow state like the state; growth factor of recorded period `j`
-/// at `j * count + i`.
+/// state entry `s` of member `i` at `s * count + i`; max |q| entry `s` of
+/// recorded period `j` at `(j * DOF + s) * count + i`; Poincaré point `j` at
+/// `(j * STATE_LEN + s) * count + i`; status words (status, failed_at, steps
+/// done, total steps) at `w * count + i`; the Lyapunov shadow state like the
+/// state; growth factor of recorded period `j` at `j * count + i`.
 pub mod soa {
-    /// Status words per member: status code, failed period, steps done.
-    pub const STATUS_WORDS: usize = 3;
+    /// Status words per member: status code, failed period, steps done, total steps.
+    pub const STATUS_WORDS: usize = 4;
     pub fn state(s: usize, i: usize, count: usize) -> usize {
         s * count + i
     }
+    pub fn period_max(j: usize, s: usize, i: usize, count: usize) -> usize {
+        (j * super::DOF + s) * count + i
+    }
     pub fn point(j: usize, s: usize, i: usize, count: usize) -> usize {
         (j * super::STATE_LEN + s) * count + i
+    }
+    pub fn growth(j: usize, i: usize, count: usize) -> usize {
+        j * count + i
     }
 }
 

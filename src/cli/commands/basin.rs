@@ -1,14 +1,17 @@
-//! `fullcar basin`: a grid of initial states, each member classified, the
-//! attractors deduplicated; a table, CSV labels and a basin image.
+//! `fullcar basin`: a grid of initial states, each member settled and
+//! classified, the attractors deduplicated; a table (also as CSV), CSV
+//! labels and a basin image.
 
-use super::with_bar;
+use super::with_points_bar;
 use crate::analysis::basin::BasinRequest;
 use crate::analysis::grid::parse_axis;
+use crate::analysis::journal::VerdictRecord;
+use crate::analysis::settle::{Exponents, Policy, Verdict};
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_positive, shard_range, stage_outputs,
-    state_entry, with_checkpoint,
+    effective_params, engine, finish_journal, initial_state, journal, require_positive,
+    shard_range, stage_outputs, state_entry,
 };
 use crate::model::params::Value;
 use crate::model::state::STATE_NAMES;
@@ -32,7 +35,26 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         );
     }
     require_positive("--points", args.points)?;
+    require_positive("--max-periods", args.max_periods)?;
+    let mut policy = Policy::new(
+        common.dt_max,
+        common.min_steps,
+        args.transient,
+        args.max_periods,
+        Exponents::WhenAperiodic,
+    );
+    policy.window = policy.window.max(args.points);
+    policy.keep = args.points as usize;
+    policy.chaos_min_periods = policy.chaos_min_periods.min(args.max_periods);
+    if args.max_periods < policy.transient.saturating_add(policy.first) {
+        bail!(
+            "--max-periods {} leaves no room for the first test after --transient {}",
+            args.max_periods,
+            args.transient
+        );
+    }
     let mut staged = stage_outputs(&args.out, args.plot.as_deref())?;
+    let attractors_file = crate::output::atomic::Staged::new(&attractors_path(&args.out))?;
     let total = x.1.count * y.1.count;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
     let req = BasinRequest {
@@ -40,29 +62,28 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         x,
         y,
         initial: initial_state(&args.initial)?,
-        transient: args.transient,
-        points: args.points,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
+        policy,
         slice: shard.as_ref().map(|s| s.1.clone()),
     };
     let members = shard.as_ref().map_or(total, |s| s.1.len());
     let hint = "use fewer --points or a coarser grid";
     guard::check_memory(
-        guard::ensemble_bytes(members, args.points as usize, args.points as usize),
+        guard::ensemble_bytes(members, 2 * policy.window as usize, 0),
         "this basin",
         hint,
     )?;
     guard::check_disk(&args.out, members as f64 * 60.0, hint)?;
     let mut chosen = engine(&args.engine, members)?;
-    with_checkpoint(&mut chosen, &args.checkpoint)?;
-    let (basin, raw) = with_bar(req.total_member_steps(), "basin", |bar| {
-        Ok(req.run(chosen.backend.as_mut(), bar)?)
+    let journal = journal(&args.checkpoint)?;
+    let (basin, raw) = with_points_bar(members as u64, "basin", |bar| {
+        Ok(req.run(chosen.backend.as_mut(), bar, journal.as_ref())?)
     })?;
     let names = (STATE_NAMES[x.0], STATE_NAMES[y.0]);
     staged
         .csv
         .write_with(|w| csv::write_basin(w, names, &basin))?;
+    attractors_file.write_with(|w| csv::write_attractors(w, &basin))?;
+    staged.extra.push(attractors_file);
     if let Some(png) = &staged.plot {
         let title = format!(
             "basins of attraction: f = {} Hz, A = {} m, D_N = {}",
@@ -80,24 +101,40 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         );
     }
     staged.commit()?;
-    chosen.backend.complete()?;
+    finish_journal(journal)?;
     println!(
         "{:>3}  {:<15} {:>6}  {:>14}  {:>11}  {:>8}",
         "id", "class", "period", "exponent [1/s]", "max|z_s| [m]", "fraction"
     );
     for a in &basin.attractors {
         println!(
-            "{:>3}  {:<15} {:>6}  {:>14.4}  {:>11.4}  {:>8.3}",
+            "{:>3}  {:<15} {:>6}  {:>14}  {:>11.4}  {:>8.3}",
             a.id,
             a.class.to_string(),
             a.class.period().map_or("-".into(), |k| k.to_string()),
-            a.exponent,
+            if a.exponent.is_finite() {
+                format!("{:.4}", a.exponent)
+            } else {
+                "-".into()
+            },
             a.max_z_s,
             a.fraction(members)
         );
     }
-    eprintln!("wrote {}", args.out.display());
+    eprintln!(
+        "wrote {} and the attractor table {}",
+        args.out.display(),
+        attractors_path(&args.out).display()
+    );
     Ok(())
+}
+
+/// `basin.csv` → `basin.attractors.csv`.
+pub fn attractors_path(out: &std::path::Path) -> std::path::PathBuf {
+    let stem = out
+        .file_stem()
+        .map_or("basin".into(), |s| s.to_string_lossy().to_string());
+    out.with_file_name(format!("{stem}.attractors.csv"))
 }
 
 /// A basin shard's manifest and raw member results, for `fullcar merge`.
@@ -107,7 +144,7 @@ fn stage_basin_shard(
     total: usize,
     names: (&str, &str),
     basin: &crate::analysis::basin::Basin,
-    raw: &crate::ensemble::EnsembleResult,
+    raw: &[Verdict],
 ) -> Result<Vec<crate::output::atomic::Staged>> {
     use crate::output::manifest::{manifest_path, raw_path, BasinShard, Manifest};
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect();
@@ -126,7 +163,7 @@ fn stage_basin_shard(
     let m = crate::output::atomic::Staged::new(&manifest_path(out))?;
     m.write_with(|w| Ok(serde_json::to_writer_pretty(w, &manifest)?))?;
     let r = crate::output::atomic::Staged::new(&raw_path(out))?;
-    let packed = crate::backend::checkpoint::Packed::pack(raw);
+    let packed: Vec<VerdictRecord> = raw.iter().map(VerdictRecord::pack).collect();
     r.write_with(|w| Ok(serde_json::to_writer(w, &packed)?))?;
     Ok(vec![m, r])
 }

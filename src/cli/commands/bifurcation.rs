@@ -1,16 +1,17 @@
-//! `fullcar bifurcation`: Poincaré points against any parameter key.
+//! `fullcar bifurcation`: settled Poincaré points and verdicts against any
+//! parameter key.
 
-use super::with_bar;
-use crate::analysis::bifurcation::{BifurcationRequest, Settled};
+use super::with_points_bar;
+use crate::analysis::bifurcation::{policy, BifurcationRequest, Classes};
 use crate::analysis::grid::{param_key, Linspace};
 use crate::analysis::sweep::Direction;
+use crate::analysis::verdict::Class;
 use crate::cli::args::{BifurcationArgs, CheckpointArgs, CommonArgs, ContinuationArg, EngineArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_positive, shard_range, stage_manifest,
-    stage_outputs, with_checkpoint,
+    effective_params, engine, finish_journal, initial_state, journal, require_positive,
+    shard_range, stage_manifest, stage_outputs,
 };
-use crate::ensemble::Status;
 use crate::model::params::{axis_label, Value};
 use crate::output::atomic::Staged;
 use crate::output::csv;
@@ -23,6 +24,7 @@ pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<Bifurcatio
     let key = param_key(&args.param)?;
     let grid = Linspace::new(&format!("--param {key}"), args.from, args.to, args.count)?;
     require_positive("--points", args.points)?;
+    require_positive("--max-periods", args.max_periods)?;
     let values = grid.values();
     for v in [grid.from, grid.to] {
         base.clone().set(key, &Value::Number(v))?;
@@ -31,21 +33,43 @@ pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<Bifurcatio
         base,
         key,
         values,
-        transient: args.transient,
         points: args.points,
         continuation: args.continuation.map(|c| match c {
             ContinuationArg::Up => Direction::Up,
             ContinuationArg::Down => Direction::Down,
         }),
         initial: initial_state(&args.initial)?,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
+        policy: settle_policy(common, args.transient, args.max_periods, args.points)?,
     })
 }
 
-/// Values per streamed chunk: about 256 MiB of Poincaré points at a time.
-fn chunk_values(points: u32) -> usize {
-    let per_value = points.max(1) as usize * std::mem::size_of::<crate::model::State>();
+/// The bifurcation's settling policy, refused with the flags' names where
+/// they do not fit.
+pub fn settle_policy(
+    common: &CommonArgs,
+    transient: u32,
+    max_periods: u32,
+    points: u32,
+) -> Result<crate::analysis::settle::Policy> {
+    let p = policy(
+        common.dt_max,
+        common.min_steps,
+        transient,
+        max_periods,
+        points,
+    );
+    if max_periods < p.transient.saturating_add(p.first) {
+        anyhow::bail!(
+            "--max-periods {max_periods} leaves no room for the first test after --transient {transient} and {} periods",
+            p.first
+        );
+    }
+    Ok(p)
+}
+
+/// Values per streamed chunk: about 256 MiB of settling windows at a time.
+fn chunk_values(window: u32) -> usize {
+    let per_value = window.max(1) as usize * std::mem::size_of::<crate::model::State>() * 2;
     ((256usize << 20) / per_value).clamp(1, 65_536)
 }
 
@@ -59,9 +83,9 @@ pub fn execute(
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
     extra: Vec<Staged>,
-) -> Result<Settled> {
+) -> Result<Classes> {
     let mut staged = stage_outputs(out, plot)?;
-    let chunk = chunk_values(req.points);
+    let chunk = chunk_values(req.policy.window);
     let members = if req.continuation.is_some() {
         1
     } else {
@@ -71,49 +95,52 @@ pub fn execute(
     let rows = (req.values.len() * req.points as usize) as f64;
     let total_points = rows as usize;
     guard::check_memory(
-        guard::ensemble_bytes(members, req.points as usize, 0)
+        guard::ensemble_bytes(members, 2 * req.policy.window as usize, 0)
             + total_points.min(PLOT_MAX_POINTS) as f64 * 64.0,
         "this bifurcation diagram",
         hint,
     )?;
     guard::check_disk(out, rows * 200.0, hint)?;
     let mut chosen = engine(engine_args, members)?;
-    if let Some(c) = checkpoint {
-        with_checkpoint(&mut chosen, c)?;
-    }
+    let journal = match checkpoint {
+        Some(c) => journal(c)?,
+        None => None,
+    };
     let stride = total_points.div_ceil(PLOT_MAX_POINTS).max(1);
     let mut drawn: Vec<(f64, [f64; 7])> = Vec::new();
-    let mut settled = Settled {
-        values: Vec::new(),
-        periods: Vec::new(),
-    };
+    let mut classes = Classes::default();
     let mut failed = 0;
     let mut seen = 0usize;
     staged.csv.write_with(|w| {
         let mut writer = ::csv::Writer::from_writer(w);
         csv::bifurcation_header(&mut writer, req.key)?;
         let mut write_err = None;
-        with_bar(req.total_member_steps(), "bifurcation", |bar| {
-            Ok(req.run_chunked(chosen.backend.as_mut(), bar, chunk, |b| {
-                if let Err(e) = csv::bifurcation_rows(&mut writer, b) {
-                    write_err = Some(e);
-                    return Err(crate::ensemble::BackendError::Shape(
-                        "cannot write the CSV".into(),
-                    ));
-                }
-                failed += b.status.iter().filter(|s| **s != Status::Ok).count();
-                settled.values.extend(&b.values);
-                settled.periods.extend(b.periods());
-                for (v, ps) in b.values.iter().zip(&b.points) {
-                    for p in ps {
-                        if seen.is_multiple_of(stride) {
-                            drawn.push((*v, std::array::from_fn(|i| p[i])));
-                        }
-                        seen += 1;
+        with_points_bar(req.values.len() as u64, "bifurcation", |bar| {
+            Ok(
+                req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal.as_ref(), |b| {
+                    if let Err(e) = csv::bifurcation_rows(&mut writer, b) {
+                        write_err = Some(e);
+                        return Err(crate::ensemble::BackendError::Shape(
+                            "cannot write the CSV".into(),
+                        ));
                     }
-                }
-                Ok(())
-            })?)
+                    failed += b
+                        .verdicts
+                        .iter()
+                        .filter(|v| matches!(v.class, Class::Failed(_)))
+                        .count();
+                    classes.extend(b);
+                    for (v, verdict) in b.values.iter().zip(&b.verdicts) {
+                        for p in &verdict.points {
+                            if seen.is_multiple_of(stride) {
+                                drawn.push((*v, std::array::from_fn(|i| p[i])));
+                            }
+                            seen += 1;
+                        }
+                    }
+                    Ok(())
+                })?,
+            )
         })
         .map_err(|e| write_err.take().unwrap_or(e))?;
         writer.flush()?;
@@ -122,22 +149,25 @@ pub fn execute(
     if let Some(png) = &staged.plot {
         let p = &req.base;
         let title = format!(
-            "bifurcation over {}: f = {} Hz, A = {} m, {} points per value after {} periods",
-            req.key, p.frequency, p.amplitude, req.points, req.transient
+            "bifurcation over {}: f = {} Hz, A = {} m, the last {} settled points per value",
+            req.key, p.frequency, p.amplitude, req.points
         );
         plot_bifurcation(&png.temp, &axis_label(req.key), &drawn, &title)?;
     }
     staged.extra.extend(extra);
     staged.commit()?;
-    chosen.backend.complete()?;
+    finish_journal(journal)?;
     if failed > 0 {
         eprintln!(
             "warning: {failed} of {} values failed (status column)",
-            settled.values.len()
+            classes.values.len()
         );
     }
-    eprintln!("wrote {} values to {}", settled.values.len(), out.display());
-    Ok(settled)
+    for (from, to, n, class) in classes.runs() {
+        println!("{} {from} .. {to} ({n} values): {class}", req.key);
+    }
+    eprintln!("wrote {} values to {}", classes.values.len(), out.display());
+    Ok(classes)
 }
 
 pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {

@@ -1,16 +1,17 @@
-//! `fullcar chaos-map`: the exponent over a grid of two parameters, as one
-//! ensemble; CSV and a diverging heat map centred on zero.
+//! `fullcar chaos-map`: every cell of a two-parameter grid settled with its
+//! exponent, as one ensemble; CSV with class and exponent verdict per cell,
+//! and a diverging heat map centred on zero.
 
-use super::with_bar;
-use crate::analysis::chaos::ChaosMapRequest;
+use super::with_points_bar;
+use crate::analysis::chaos::{policy, ChaosMapRequest};
 use crate::analysis::grid::{param_key, parse_axis};
+use crate::analysis::verdict::{Class, Sign};
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, require_positive, shard_range, stage_manifest, stage_outputs,
-    with_checkpoint,
+    effective_params, engine, finish_journal, journal, require_positive, shard_range,
+    stage_manifest, stage_outputs,
 };
-use crate::ensemble::Status;
 use crate::model::params::{axis_label, Value};
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, Heatmap};
@@ -30,7 +31,20 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     if x.0 == y.0 {
         bail!("--x and --y both vary `{}`; choose two different keys", x.0);
     }
-    require_positive("--periods", args.periods)?;
+    require_positive("--max-periods", args.max_periods)?;
+    let p = policy(
+        common.dt_max,
+        common.min_steps,
+        args.transient,
+        args.max_periods,
+    );
+    if args.max_periods < p.transient.saturating_add(p.first) {
+        bail!(
+            "--max-periods {} leaves no room for the first test after --transient {}",
+            args.max_periods,
+            args.transient
+        );
+    }
     let mut staged = stage_outputs(&args.out, args.plot.as_deref())?;
     let total = x.1.count * y.1.count;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
@@ -38,24 +52,21 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         base,
         x,
         y,
-        transient: args.transient,
-        periods: args.periods,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
+        policy: p,
         slice: shard.as_ref().map(|s| s.1.clone()),
     };
-    let members = shard.as_ref().map_or(total, |s| s.1.len());
+    let members = req.cells().len();
     let hint = "use a coarser grid";
     guard::check_memory(
-        guard::ensemble_bytes(members, 0, args.periods as usize),
+        guard::ensemble_bytes(members.min(1 << 16), p.window as usize * 2, 0),
         "this chaos map",
         hint,
     )?;
-    guard::check_disk(&args.out, members as f64 * 70.0, hint)?;
+    guard::check_disk(&args.out, members as f64 * 120.0, hint)?;
     let mut chosen = engine(&args.engine, members)?;
-    with_checkpoint(&mut chosen, &args.checkpoint)?;
-    let map = with_bar(req.total_member_steps(), "chaos-map", |bar| {
-        Ok(req.run(chosen.backend.as_mut(), bar)?)
+    let journal = journal(&args.checkpoint)?;
+    let map = with_points_bar(members as u64, "chaos-map", |bar| {
+        Ok(req.run(chosen.backend.as_mut(), bar, journal.as_ref())?)
     })?;
     staged
         .csv
@@ -63,16 +74,12 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     if let Some(png) = &staged.plot {
         let panel = Heatmap {
             caption: format!(
-                "{} x {} cells, exponent over {} periods after {}",
-                x.1.count, y.1.count, args.periods, args.transient
+                "{} x {} cells, each settled (at most {} periods)",
+                x.1.count, y.1.count, args.max_periods
             ),
             x: map.x.clone(),
             y: map.y.clone(),
-            values: map
-                .cells
-                .iter()
-                .map(|c| (c.status == Status::Ok).then_some(c.value))
-                .collect(),
+            values: map.cells.iter().map(|c| c.value()).collect(),
         };
         let title = format!("largest Lyapunov exponent: A = {} m", req.base.amplitude);
         plot_heatmap(
@@ -88,10 +95,19 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         .extra
         .extend(stage_manifest(&args.out, shard.as_ref(), total)?);
     staged.commit()?;
-    chosen.backend.complete()?;
-    let chaotic = map.cells.iter().filter(|c| c.is_chaotic()).count();
-    let failed = map.cells.iter().filter(|c| c.status != Status::Ok).count();
-    println!("{members} cells: {chaotic} chaotic (exponent clearly > 0), {failed} failed");
+    finish_journal(journal)?;
+    let count = |f: &dyn Fn(&crate::analysis::chaos::Cell) -> bool| {
+        map.cells.iter().filter(|c| f(c)).count()
+    };
+    println!(
+        "{members} cells: {} chaotic, {} quasi-periodic, {} periodic, {} unsettled, {} failed; exponent undecided in {}",
+        count(&|c| c.class == Class::Chaotic),
+        count(&|c| c.class == Class::QuasiPeriodic),
+        count(&|c| c.class.is_periodic()),
+        count(&|c| c.class == Class::Unsettled),
+        count(&|c| matches!(c.class, Class::Failed(_))),
+        count(&|c| c.sign() == Sign::Undecided),
+    );
     eprintln!("wrote {}", args.out.display());
     Ok(())
 }

@@ -1,40 +1,82 @@
-//! `fullcar lyapunov`: one member's largest exponent and the verdict.
+//! `fullcar lyapunov`: one member settled with its largest exponent, the
+//! exponent's standard error (batch means), its convergence, and the verdict.
 
-use super::with_bar;
-use crate::analysis::chaos::{exponent_stage, Exponent};
+use super::with_points_bar;
+use crate::analysis::chaos::{exponent_of, policy};
+use crate::analysis::verdict::{Sign, EXPONENT_RESOLUTION};
 use crate::cli::args::{CommonArgs, LyapunovArgs};
 use crate::cli::settings::{effective_params, engine, initial_state, require_positive};
-use crate::ensemble::member_steps;
+use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
 use crate::model::params::Value;
-use anyhow::Result;
+use anyhow::{bail, Result};
 
 pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     let mut params = effective_params(common)?;
     if let Some(f) = args.frequency {
         params.set("frequency", &Value::Number(f))?;
     }
-    require_positive("--periods", args.periods)?;
-    let stage = exponent_stage(
-        vec![params],
-        vec![initial_state(&args.initial)?],
-        args.transient,
-        args.periods,
+    require_positive("--max-periods", args.max_periods)?;
+    let p = policy(
         common.dt_max,
         common.min_steps,
+        args.transient,
+        args.max_periods,
     );
+    if args.max_periods < p.transient.saturating_add(p.first) {
+        bail!(
+            "--max-periods {} leaves no room for the first test after --transient {}",
+            args.max_periods,
+            args.transient
+        );
+    }
     let mut chosen = engine(&args.engine, 1)?;
-    let r = with_bar(member_steps(&stage), "lyapunov", |bar| {
-        Ok(chosen.backend.run(&stage, bar)?)
+    let cell = with_points_bar(1, "lyapunov", |bar| {
+        Ok(exponent_of(
+            chosen.backend.as_mut(),
+            params,
+            initial_state(&args.initial)?,
+            &p,
+            bar,
+        )?)
     })?;
-    let e = Exponent {
-        value: r.lyapunov[0],
-        se: r.lyapunov_se[0],
-        status: r.status[0],
-    };
-    println!(
-        "f = {} Hz, D_N = {}, A = {} m: largest Lyapunov exponent {:.4} ± {:.4} 1/s over {} periods after {}",
-        params.frequency, params.d_n, params.amplitude, e.value, e.se, args.periods, args.transient
+    print!(
+        "f = {} Hz, D_N = {}, A = {} m: ",
+        params.frequency, params.d_n, params.amplitude
     );
-    println!("verdict: {}", e.verdict());
+    match cell.exponent {
+        Some(e) if e.value.is_finite() => {
+            println!(
+                "largest Lyapunov exponent {:.4} ± {:.4} 1/s (batch means) over {} periods of {}",
+                e.value, e.se, e.intervals, cell.periods
+            );
+            println!(
+                "convergence: second half minus first half {:+.4} ± {:.4} 1/s ({})",
+                e.drift,
+                e.drift_se,
+                if e.converged() {
+                    "converged"
+                } else {
+                    "not converged"
+                }
+            );
+        }
+        _ => println!(
+            "no exponent (the member failed after {} periods)",
+            cell.periods
+        ),
+    }
+    println!(
+        "exponent: {} (decided at {CONFIDENCE_SIGMAS} standard errors, resolution {EXPONENT_RESOLUTION} 1/s)",
+        cell.sign().name()
+    );
+    println!("class: {}", cell.class);
+    if cell.sign() == Sign::Undecided {
+        println!(
+            "verdict: undecided within --max-periods {}",
+            args.max_periods
+        );
+    } else {
+        println!("verdict: {}", cell.class);
+    }
     Ok(())
 }

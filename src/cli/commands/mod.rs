@@ -11,9 +11,13 @@ mod merge;
 mod params;
 mod poincare;
 mod reproduce;
+mod sensitivity;
 mod simulate;
+mod summary;
 mod sweep;
 mod validate;
+
+pub use reproduce::SENSITIVITY_COUNT;
 
 use super::args::{Cli, Command};
 use crate::output::progress::Bar;
@@ -35,12 +39,21 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Basin(args) => basin::run(&cli.common, &args),
         Command::Bench(args) => bench::run(&args),
         Command::Merge(args) => merge::run(&args),
+        Command::Sensitivity(args) => sensitivity::run(&cli.common, &args),
     }
 }
 
 /// Runs `work` with a progress bar of `total` member-steps on stderr.
 fn with_bar<T>(total: u64, label: &str, work: impl FnOnce(&Bar) -> Result<T>) -> Result<T> {
     let bar = Bar::new(total, label);
+    let out = work(&bar);
+    bar.finish();
+    out
+}
+
+/// Runs `work` with a progress bar of `total` points to settle on stderr.
+fn with_points_bar<T>(total: u64, label: &str, work: impl FnOnce(&Bar) -> Result<T>) -> Result<T> {
+    let bar = Bar::points(total, label);
     let out = work(&bar);
     bar.finish();
     out

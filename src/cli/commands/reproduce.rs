@@ -1,18 +1,23 @@
 //! `fullcar reproduce`: the paper's Figs. 2–4 at its settings — sweeps up and
 //! down over 0.01–15 Hz, the Poincaré map at 3.4 Hz, the bifurcation diagram
-//! over D_N — as CSV and PNG, and a summary of jumps and unsettled D_N ranges.
+//! over D_N — every point settled, as CSV and PNG; a check of how far ±10 %
+//! suspension stiffness moves the jumps; which parameter removes the chaos
+//! at 3.4 Hz (Fig. 5, beyond the paper); and a summary (text and JSON) that
+//! states the science beside the paper's own figures.
 
-use super::{bifurcation, poincare, sweep};
+use super::summary::{self, Findings, StiffnessRun};
+use super::{bifurcation, poincare, sensitivity, sweep, with_points_bar};
 use crate::analysis::bifurcation::BifurcationRequest;
+use crate::analysis::chaos::{exponent_of, exponents_of, MAX_PERIODS};
 use crate::analysis::grid::{frequency_steps, Linspace};
 use crate::analysis::poincare::PoincareRequest;
-use crate::analysis::sweep::{Direction, Jump, SweepRequest};
+use crate::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
+use crate::analysis::sweep::{Direction, SweepRequest};
 use crate::cli::args::{CommonArgs, ReproduceArgs};
-use crate::cli::settings::{effective_params, require_positive};
+use crate::cli::settings::{effective_params, engine, require_positive};
 use crate::model::Params;
 use crate::output::atomic::Staged;
-use anyhow::{Context, Result};
-use std::fmt::Write as _;
+use anyhow::{bail, Context, Result};
 use std::time::Instant;
 
 /// The paper's sweep range, Poincaré frequency and D_N range.
@@ -20,72 +25,120 @@ pub const SWEEP_FROM: f64 = 0.01;
 pub const SWEEP_TO: f64 = 15.0;
 pub const POINCARE_FREQUENCY: f64 = 3.4;
 pub const D_N_RANGE: (f64, f64) = (0.3, 2.0);
+/// The stiffness check: suspension springs scaled together, swept over the
+/// range of the paper's jumps and unstable region at a coarser step (the
+/// unscaled springs too, so every scale is read at the same step).
+pub const STIFFNESS_SCALES: [f64; 3] = [0.9, 1.0, 1.1];
+pub const STIFFNESS_RANGE: (f64, f64) = (3.0, 5.2);
+pub const STIFFNESS_STEP: f64 = 0.005;
+/// Frequencies inside the paper's beat ranges whose exponents are measured
+/// (a weakly damped period-1 response beats for a while before it settles).
+pub const BEAT_CHECK: [f64; 3] = [7.6, 7.8, 8.0];
+/// Scale factors per parameter in reproduce's sensitivity figure (the
+/// `sensitivity` command's default is 101).
+pub const SENSITIVITY_COUNT: usize = 21;
 
-/// Contiguous runs of grid values that are in `subset`, as (first, last, count).
-fn runs(grid: &[f64], subset: &[f64]) -> Vec<(f64, f64, usize)> {
-    let mut out: Vec<(f64, f64, usize)> = Vec::new();
-    let mut open = false;
-    for v in grid {
-        if subset.contains(v) {
-            match (open, out.last_mut()) {
-                (true, Some(last)) => {
-                    last.1 = *v;
-                    last.2 += 1;
-                }
-                _ => out.push((*v, *v, 1)),
-            }
-            open = true;
-        } else {
-            open = false;
-        }
-    }
-    out
+fn sweep_request(
+    base: Params,
+    common: &CommonArgs,
+    from: f64,
+    to: f64,
+    step: f64,
+) -> Result<SweepRequest> {
+    Ok(SweepRequest {
+        base,
+        frequencies: frequency_steps(from, to, step)?,
+        directions: vec![Direction::Up, Direction::Down],
+        vary: None,
+        policy: sweep::settle_policy(common, 0, crate::analysis::sweep::MAX_PERIODS)?,
+        slice: None,
+    })
 }
 
-fn jump_lines(jumps: &[Jump]) -> String {
-    let mut s = String::new();
-    for j in jumps {
-        let _ = writeln!(
-            s,
-            "  sweep {:<4} {:>8} Hz -> {:>8} Hz   max|z_s| {:.4} m -> {:.4} m",
-            j.direction.name(),
-            j.f_before,
-            j.f_after,
-            j.before,
-            j.after
-        );
-    }
-    if jumps.is_empty() {
-        s.push_str("  none\n");
-    }
-    s
+/// Sweeps with both suspension springs scaled by each of [`STIFFNESS_SCALES`].
+fn stiffness_check(
+    base: Params,
+    common: &CommonArgs,
+    args: &ReproduceArgs,
+) -> Result<Vec<StiffnessRun>> {
+    let step = STIFFNESS_STEP.max(args.step);
+    STIFFNESS_SCALES
+        .iter()
+        .map(|&scale| {
+            let p = Params {
+                k_sf: base.k_sf * scale,
+                k_sr: base.k_sr * scale,
+                ..base
+            };
+            let req = sweep_request(p, common, STIFFNESS_RANGE.0, STIFFNESS_RANGE.1, step)?;
+            let s = sweep::settle(&req, &args.engine, None)?;
+            Ok(StiffnessRun {
+                scale,
+                step,
+                jumps: s.jumps,
+                bands: s.bands,
+            })
+        })
+        .collect()
 }
 
 pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
     require_positive("--points", args.points)?;
+    if args.sensitivity_count < 2 {
+        bail!(
+            "--sensitivity-count {} must be at least 2",
+            args.sensitivity_count
+        );
+    }
+    if !(args.step.is_finite() && args.step > 0.0) {
+        bail!("--step {} must be finite and > 0", args.step);
+    }
     let base = effective_params(common)?;
+    // Everything that can be refused is refused before the first figure.
+    let sweep_req = sweep_request(base, common, SWEEP_FROM, SWEEP_TO, args.step)?;
+    let grid = Linspace::new("--count", D_N_RANGE.0, D_N_RANGE.1, args.count)?;
+    let at_3_4 = Params {
+        frequency: POINCARE_FREQUENCY,
+        ..base
+    };
+    let points = args.points.min(100);
+    let bif_req = BifurcationRequest {
+        base: at_3_4,
+        key: "d_n",
+        values: grid.values(),
+        points,
+        continuation: None,
+        initial: [0.0; 14],
+        policy: bifurcation::settle_policy(
+            common,
+            crate::analysis::bifurcation::TRANSIENT,
+            crate::analysis::bifurcation::MAX_PERIODS,
+            points,
+        )?,
+    };
+    let sens_req = SensitivityRequest {
+        base: at_3_4,
+        keys: default_keys(),
+        scales: scales(0.5, 2.0, args.sensitivity_count),
+        policy: crate::analysis::bifurcation::policy(
+            common.dt_max,
+            common.min_steps,
+            crate::analysis::bifurcation::TRANSIENT,
+            crate::analysis::bifurcation::MAX_PERIODS,
+            0,
+        ),
+    };
+    sens_req.check()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let dir = &args.out;
-    let mut summary = format!(
-        "fullcar reproduce: A = {} m, alpha = {} deg, beta = {} deg, dt_max = {} s, min_steps = {}\n\n",
-        base.amplitude, base.alpha, base.beta, common.dt_max, common.min_steps
-    );
-    let summary_file = Staged::new(&dir.join("summary.txt"))?;
+    let text_file = Staged::new(&dir.join("summary.txt"))?;
+    let json_file = Staged::new(&dir.join("summary.json"))?;
+    let all = Instant::now();
+    let mut timing = Vec::new();
 
     let started = Instant::now();
-    let sweep_req = SweepRequest {
-        base,
-        frequencies: frequency_steps(SWEEP_FROM, SWEEP_TO, args.step)?,
-        directions: vec![Direction::Up, Direction::Down],
-        vary: None,
-        transient: 10,
-        record: 5,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
-        slice: None,
-    };
-    let (_, jumps) = sweep::execute(
+    let swept = sweep::execute(
         &sweep_req,
         &args.engine,
         &dir.join("fig2_sweep.csv"),
@@ -93,21 +146,11 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         None,
         Vec::new(),
     )?;
-    let _ = writeln!(
-        summary,
-        "Fig. 2, frequency response {SWEEP_FROM}-{SWEEP_TO} Hz, step {} Hz, up and down ({:.1} s): {} jumps\n{}",
-        args.step,
-        started.elapsed().as_secs_f64(),
-        jumps.len(),
-        jump_lines(&jumps)
-    );
+    timing.push(("fig2_sweep", started.elapsed().as_secs_f64()));
 
     let started = Instant::now();
     let poincare_req = PoincareRequest {
-        params: Params {
-            frequency: POINCARE_FREQUENCY,
-            ..base
-        },
+        params: at_3_4,
         initial: [0.0; 14],
         transient: 300,
         points: args.points,
@@ -120,30 +163,40 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         &dir.join("fig3_poincare.csv"),
         Some(&dir.join("fig3_poincare.png")),
     )?;
-    let _ = writeln!(
-        summary,
-        "Fig. 3, Poincare map at {POINCARE_FREQUENCY} Hz: {} points after 300 periods ({:.1} s)\n",
-        args.points,
-        started.elapsed().as_secs_f64()
-    );
+    let policy = crate::analysis::chaos::policy(common.dt_max, common.min_steps, 100, MAX_PERIODS);
+    let mut chosen = engine(&args.engine, 1)?;
+    let at_3_4_cell = with_points_bar(1, "3.4 Hz", |bar| {
+        Ok(exponent_of(
+            chosen.backend.as_mut(),
+            at_3_4,
+            [0.0; 14],
+            &policy,
+            bar,
+        )?)
+    })?;
+    timing.push(("fig3_poincare", started.elapsed().as_secs_f64()));
 
     let started = Instant::now();
-    let grid = Linspace::new("--count", D_N_RANGE.0, D_N_RANGE.1, args.count)?;
-    let bif_req = BifurcationRequest {
-        base: Params {
-            frequency: POINCARE_FREQUENCY,
+    let beat_params: Vec<Params> = BEAT_CHECK
+        .iter()
+        .map(|&f| Params {
+            frequency: f,
             ..base
-        },
-        key: "d_n",
-        values: grid.values(),
-        transient: 200,
-        points: args.points.min(100),
-        continuation: None,
-        initial: [0.0; 14],
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
-    };
-    let b = bifurcation::execute(
+        })
+        .collect();
+    let beats = with_points_bar(BEAT_CHECK.len() as u64, "beat check", |bar| {
+        Ok(exponents_of(
+            chosen.backend.as_mut(),
+            &beat_params,
+            [0.0; 14],
+            &policy,
+            bar,
+        )?)
+    })?;
+    timing.push(("beat_check", started.elapsed().as_secs_f64()));
+
+    let started = Instant::now();
+    let classes = bifurcation::execute(
         &bif_req,
         &args.engine,
         &dir.join("fig4_bifurcation.csv"),
@@ -151,22 +204,46 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         None,
         Vec::new(),
     )?;
-    let unsettled = b.unsettled_values();
-    let _ = writeln!(
-        summary,
-        "Fig. 4, bifurcation over D_N {}-{} at {POINCARE_FREQUENCY} Hz, {} values ({:.1} s): {} values do not settle to a period <= 16",
-        D_N_RANGE.0,
-        D_N_RANGE.1,
-        args.count,
-        started.elapsed().as_secs_f64(),
-        unsettled.len()
+    timing.push(("fig4_bifurcation", started.elapsed().as_secs_f64()));
+
+    let started = Instant::now();
+    let stiffness = stiffness_check(base, common, args)?;
+    timing.push(("stiffness_check", started.elapsed().as_secs_f64()));
+
+    let started = Instant::now();
+    let sens = sensitivity::execute(
+        &sens_req,
+        &args.engine,
+        &dir.join("fig5_sensitivity.csv"),
+        Some(&dir.join("fig5_sensitivity.png")),
+    )?;
+    timing.push(("fig5_sensitivity", started.elapsed().as_secs_f64()));
+    timing.push(("total", all.elapsed().as_secs_f64()));
+
+    let findings = Findings {
+        base,
+        dt_max: common.dt_max,
+        min_steps: common.min_steps,
+        step: args.step,
+        swept: &swept,
+        at_3_4: at_3_4_cell,
+        beats: BEAT_CHECK.iter().copied().zip(beats).collect(),
+        classes: &classes,
+        stiffness: &stiffness,
+        ranking: sens.ranking(),
+        baseline: sens.baseline.class,
+        timing,
+    };
+    let text = summary::text(&findings);
+    let json = summary::json(&findings);
+    text_file.write_with(|w| Ok(w.write_all(text.as_bytes())?))?;
+    json_file.write_with(|w| Ok(serde_json::to_writer_pretty(w, &json)?))?;
+    text_file.commit()?;
+    json_file.commit()?;
+    print!("{text}");
+    eprintln!(
+        "wrote Figs. 2-5, summary.txt and summary.json to {}",
+        dir.display()
     );
-    for (a, z, n) in runs(&grid.values(), &unsettled) {
-        let _ = writeln!(summary, "  D_N in [{a}, {z}] ({n} values)");
-    }
-    summary_file.write_with(|w| Ok(w.write_all(summary.as_bytes())?))?;
-    summary_file.commit()?;
-    print!("{summary}");
-    eprintln!("wrote Figs. 2-4 and summary.txt to {}", dir.display());
     Ok(())
 }

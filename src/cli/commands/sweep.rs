@@ -1,16 +1,20 @@
 //! `fullcar sweep`: continuation sweeps up and down, many at once with
-//! `--vary`; CSV, jumps beside it, and response curves or heat maps.
+//! `--vary`, each frequency settled; CSV, jumps and bands beside it, and
+//! response curves or heat maps.
 
-use super::with_bar;
+use super::with_points_bar;
 use crate::analysis::grid::{frequency_steps, parse_vary};
-use crate::analysis::sweep::{detect_jumps, Direction, Jump, SweepRequest, SweepRow};
+use crate::analysis::journal::Journal;
+use crate::analysis::sweep::{
+    detect_bands, detect_jumps, policy, Band, Direction, Jump, SweepRequest, SweepRow,
+};
+use crate::analysis::verdict::Class;
 use crate::cli::args::{CheckpointArgs, CommonArgs, DirectionArg, EngineArgs, SweepArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, require_positive, shard_range, stage_manifest, stage_outputs,
-    with_checkpoint,
+    cpu_engines, effective_params, engine, finish_journal, journal, require_positive, shard_range,
+    stage_manifest, stage_outputs,
 };
-use crate::ensemble::Status;
 use crate::model::params::axis_label;
 use crate::output::atomic::Staged;
 use crate::output::csv;
@@ -21,7 +25,7 @@ use std::path::{Path, PathBuf};
 /// Validates the flags into a request.
 pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
     let base = effective_params(common)?;
-    require_positive("--record", args.record)?;
+    require_positive("--max-periods", args.max_periods)?;
     let vary = match &args.vary {
         Some(text) => {
             let (key, range) = parse_vary(text)?;
@@ -41,23 +45,99 @@ pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
             DirectionArg::Both => vec![Direction::Up, Direction::Down],
         },
         vary,
-        transient: args.transient,
-        record: args.record,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
+        policy: crate::analysis::settle::Policy {
+            predictor: !args.no_predictor,
+            ..settle_policy(common, args.transient, args.max_periods)?
+        },
         slice: None,
     })
 }
 
+/// The sweep's settling policy, refused with the flags' names where they do not fit.
+pub fn settle_policy(
+    common: &CommonArgs,
+    transient: u32,
+    max_periods: u32,
+) -> Result<crate::analysis::settle::Policy> {
+    let p = policy(common.dt_max, common.min_steps, transient, max_periods);
+    if max_periods < p.transient.saturating_add(p.first) {
+        bail!(
+            "--max-periods {max_periods} leaves no room for the first test after --transient {transient} and {} periods",
+            p.first
+        );
+    }
+    Ok(p)
+}
+
 /// `run.csv` → `run.jumps.csv`.
 pub fn jumps_path(out: &Path) -> PathBuf {
+    beside(out, "jumps")
+}
+
+/// `run.csv` → `run.bands.csv`.
+pub fn bands_path(out: &Path) -> PathBuf {
+    beside(out, "bands")
+}
+
+fn beside(out: &Path, what: &str) -> PathBuf {
     let stem = out
         .file_stem()
         .map_or("sweep".into(), |s| s.to_string_lossy().to_string());
-    out.with_file_name(format!("{stem}.jumps.csv"))
+    out.with_file_name(format!("{stem}.{what}.csv"))
 }
 
-/// Runs the sweep and writes CSV, jumps and figure; returns rows and jumps.
+/// What a sweep found.
+pub struct Swept {
+    pub rows: Vec<SweepRow>,
+    pub jumps: Vec<Jump>,
+    pub bands: Vec<Band>,
+}
+
+/// Settles the sweep and reads its jumps and bands, writing no output (but
+/// recording its verdicts in `journal`).
+pub fn settle(
+    req: &SweepRequest,
+    engine_args: &EngineArgs,
+    journal: Option<&Journal>,
+) -> Result<Swept> {
+    let rows = settle_rows(req, engine_args, journal)?;
+    let jumps = detect_jumps(&rows);
+    let bands = detect_bands(&rows);
+    Ok(Swept { rows, jumps, bands })
+}
+
+/// Settles the sweep's tracks: on one CPU engine per track (up to the
+/// threads) when the CPU runs it, else on the chosen engine.
+fn settle_rows(
+    req: &SweepRequest,
+    engine_args: &EngineArgs,
+    journal: Option<&Journal>,
+) -> Result<Vec<SweepRow>> {
+    let mut chosen = engine(engine_args, req.member_count())?;
+    let bar_total = req.total_points();
+    let engines = if chosen.on_cpu && req.member_count() > 1 {
+        cpu_engines(engine_args.threads, req.member_count())?
+    } else {
+        Vec::new()
+    };
+    let rows = if engines.len() > 1 {
+        eprintln!(
+            "settling {} sweeps on {} CPU engines at once",
+            req.member_count(),
+            engines.len()
+        );
+        with_points_bar(bar_total, "sweep", |bar| {
+            Ok(req.run_parallel(engines, bar, journal)?)
+        })?
+    } else {
+        with_points_bar(bar_total, "sweep", |bar| {
+            Ok(req.run_with(chosen.backend.as_mut(), bar, journal)?)
+        })?
+    };
+    Ok(rows)
+}
+
+/// Runs the sweep and writes CSV, jumps, bands and figure.
 pub fn execute(
     req: &SweepRequest,
     engine_args: &EngineArgs,
@@ -65,44 +145,47 @@ pub fn execute(
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
     extra: Vec<Staged>,
-) -> Result<(Vec<SweepRow>, Vec<Jump>)> {
+) -> Result<Swept> {
     let mut staged = stage_outputs(out, plot)?;
     let jumps_file = Staged::new(&jumps_path(out))?;
+    let bands_file = Staged::new(&bands_path(out))?;
     let hint = "use a larger --step or fewer --vary values";
     let rows = (req.member_count() * req.frequencies.len()) as f64;
+    let window = req.policy.window as usize * req.member_count();
     guard::check_memory(
-        rows * 128.0 + guard::ensemble_bytes(req.member_count(), 0, 0),
+        rows * 160.0 + guard::ensemble_bytes(req.member_count(), window, 0),
         "this sweep",
         hint,
     )?;
-    guard::check_disk(out, rows * 180.0, hint)?;
-    let mut chosen = engine(engine_args, req.member_count())?;
-    if let Some(c) = checkpoint {
-        with_checkpoint(&mut chosen, c)?;
-    }
-    let rows = with_bar(req.total_member_steps(), "sweep", |bar| {
-        Ok(req.run(chosen.backend.as_mut(), bar)?)
-    })?;
-    let jumps = detect_jumps(&rows);
+    guard::check_disk(out, rows * 300.0, hint)?;
+    let journal = match checkpoint {
+        Some(c) => journal(c)?,
+        None => None,
+    };
+    let Swept { rows, jumps, bands } = settle(req, engine_args, journal.as_ref())?;
     let key = req.vary.as_ref().map(|(k, _)| *k);
     staged.csv.write_with(|w| csv::write_sweep(w, key, &rows))?;
     jumps_file.write_with(|w| csv::write_jumps(w, key, &jumps))?;
+    bands_file.write_with(|w| csv::write_bands(w, key, &bands))?;
     staged.extra.push(jumps_file);
+    staged.extra.push(bands_file);
     if let Some(png) = &staged.plot {
         draw(&png.temp, req, &rows)?;
     }
     staged.extra.extend(extra);
     staged.commit()?;
-    chosen.backend.complete()?;
-    report(&rows, &jumps, key);
+    finish_journal(journal)?;
+    report(&rows, &jumps, &bands, key);
     eprintln!(
-        "wrote {} rows to {} and {} jumps to {}",
+        "wrote {} rows to {}, {} jumps to {} and {} bands to {}",
         rows.len(),
         out.display(),
         jumps.len(),
-        jumps_path(out).display()
+        jumps_path(out).display(),
+        bands.len(),
+        bands_path(out).display()
     );
-    Ok((rows, jumps))
+    Ok(Swept { rows, jumps, bands })
 }
 
 fn draw(path: &Path, req: &SweepRequest, rows: &[SweepRow]) -> Result<()> {
@@ -114,23 +197,32 @@ fn draw(path: &Path, req: &SweepRequest, rows: &[SweepRow]) -> Result<()> {
     let Some((key, values)) = &req.vary else {
         return plot_sweep(path, rows, &format!("{title}, D_N = {}", p.d_n));
     };
+    // Rows come track by track (direction-major, then value), each track in
+    // sweep order: cell (value, frequency) of a direction is found by index.
+    let nf = req.frequencies.len();
     let panels: Vec<Heatmap> = req
         .directions
         .iter()
-        .map(|d| Heatmap {
-            caption: format!("sweep {}", d.name()),
-            x: req.frequencies.clone(),
-            y: values.clone(),
-            values: values
-                .iter()
-                .flat_map(|v| req.frequencies.iter().map(move |f| (*v, *f)))
-                .map(|(v, f)| {
-                    rows.iter()
-                        .find(|r| r.direction == *d && r.vary == Some(v) && r.frequency == f)
-                        .filter(|r| r.status == Status::Ok)
-                        .map(|r| r.max_abs[0])
-                })
-                .collect(),
+        .enumerate()
+        .map(|(di, d)| {
+            let track = |vi: usize| &rows[(di * values.len() + vi) * nf..][..nf];
+            Heatmap {
+                caption: format!("sweep {}", d.name()),
+                x: req.frequencies.clone(),
+                y: values.clone(),
+                values: (0..values.len())
+                    .flat_map(|vi| {
+                        (0..nf).map(move |fi| {
+                            let r = &track(vi)[if *d == Direction::Down {
+                                nf - 1 - fi
+                            } else {
+                                fi
+                            }];
+                            (!matches!(r.class, Class::Failed(_))).then_some(r.max_abs[0])
+                        })
+                    })
+                    .collect(),
+            }
         })
         .collect();
     plot_heatmap(
@@ -143,26 +235,53 @@ fn draw(path: &Path, req: &SweepRequest, rows: &[SweepRow]) -> Result<()> {
     )
 }
 
-fn report(rows: &[SweepRow], jumps: &[Jump], key: Option<&str>) {
-    let failed = rows.iter().filter(|r| r.status != Status::Ok).count();
+fn at(key: Option<&str>, vary: Option<f64>) -> String {
+    match (key, vary) {
+        (Some(k), Some(v)) => format!(" at {k} = {v}"),
+        _ => String::new(),
+    }
+}
+
+fn report(rows: &[SweepRow], jumps: &[Jump], bands: &[Band], key: Option<&str>) {
+    let failed = rows
+        .iter()
+        .filter(|r| matches!(r.class, Class::Failed(_)))
+        .count();
     if failed > 0 {
         eprintln!(
-            "warning: {failed} of {} rows are from failed members (status column)",
+            "warning: {failed} of {} rows are from failed members (status column); the next frequency restarts from rest",
+            rows.len()
+        );
+    }
+    let unsettled = rows.iter().filter(|r| r.class == Class::Unsettled).count();
+    if unsettled > 0 {
+        eprintln!(
+            "note: {unsettled} of {} rows are unsettled within --max-periods (class column)",
             rows.len()
         );
     }
     for j in jumps {
-        let at = match (key, j.vary) {
-            (Some(k), Some(v)) => format!(" at {k} = {v}"),
-            _ => String::new(),
-        };
         println!(
-            "jump ({}{at}): {} Hz -> {} Hz, max |z_s| {:.4} m -> {:.4} m",
+            "jump ({}{}): {} Hz -> {} Hz, settled max |z_s| {:.4} m ({}) -> {:.4} m ({})",
             j.direction.name(),
+            at(key, j.vary),
             j.f_before,
             j.f_after,
             j.before,
-            j.after
+            j.class_before,
+            j.after,
+            j.class_after
+        );
+    }
+    for b in bands {
+        println!(
+            "band ({}{}): {} Hz -> {} Hz, {} ({})",
+            b.direction.name(),
+            at(key, b.vary),
+            b.from,
+            b.to,
+            b.label(),
+            b.composition()
         );
     }
 }
@@ -175,6 +294,7 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
     let manifests = [
         stage_manifest(&args.out, shard.as_ref(), total)?,
         stage_manifest(&jumps_path(&args.out), shard.as_ref(), total)?,
+        stage_manifest(&bands_path(&args.out), shard.as_ref(), total)?,
     ];
     let (out, plot) = (&args.out, args.plot.as_deref());
     let extra = manifests.into_iter().flatten().collect();

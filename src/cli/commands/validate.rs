@@ -1,36 +1,50 @@
-//! `fullcar validate`: the built-in ensemble through the CPU reference and the
-//! GPU, a table of deviations by member class, and a verdict.
+//! `fullcar validate`: the built-in ensemble settled on the CPU reference and
+//! on the GPU, a table of deviations by the reference's member classes, each
+//! against its tolerance with its margin, and a verdict.
 
-use crate::analysis::validate::{
-    builtin_cases, compare, stage, ClassRow, CHAOTIC_BOX_REL_TOL, PERIODIC_MAX_ABS_REL_TOL,
-    PERIODIC_POINT_TOL,
-};
+use super::with_points_bar;
+use crate::analysis::validate::{builtin_cases, compare, policy, settle_cases, ClassRow, KS_TOL};
 use crate::backend::gpu::{GpuBackend, GpuOptions};
 use crate::backend::CpuBackend;
 use crate::cli::args::{CommonArgs, ValidateArgs};
 use crate::cli::settings::{precision, require_positive};
-use crate::ensemble::{member_steps, Backend};
-use crate::output::progress::Bar;
+use crate::ensemble::Backend;
+use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
 use anyhow::{bail, Context, Result};
 
-fn cell(v: Option<f64>) -> String {
-    v.map_or("-".into(), |x| format!("{x:.2e}"))
+fn cell(v: Option<f64>, tol: Option<f64>) -> String {
+    match (v, tol) {
+        (Some(x), Some(t)) if x.is_finite() => format!("{x:.2e} (tol {t:.0e})"),
+        (Some(x), None) if x.is_finite() => format!("{x:.3}"),
+        (Some(_), _) => "class differs".into(),
+        (None, _) => "-".into(),
+    }
 }
 
 fn print_table(rows: &[ClassRow]) {
     println!(
-        "{:<26} {:>7}  {:>14}  {:>14}  {:>12}  verdict",
-        "class", "members", "max|q| rel dev", "Poincare dev", "box rel dev"
+        "{:<28} {:>7} {:>10}  {:>24}  {:>16}  {:>10}  verdict",
+        "class (reference)",
+        "members",
+        "same class",
+        "orbit dev [m]",
+        "exponent diff [σ]",
+        "KS dist"
     );
     for r in rows {
         println!(
-            "{:<26} {:>7}  {:>14}  {:>14}  {:>12}  {}",
+            "{:<28} {:>7} {:>10}  {:>24}  {:>16}  {:>10}  {}",
             r.class,
             r.members,
-            cell(r.max_abs_dev),
-            cell(r.point_dev),
-            cell(r.box_dev),
-            if r.pass { "pass" } else { "FAIL" }
+            r.same_class,
+            cell(r.point_dev, r.point_tol),
+            cell(r.exponent_sigmas, None),
+            cell(r.ks, None),
+            match (r.pass, r.note) {
+                (true, Some(note)) => format!("pass ({note})"),
+                (true, None) => "pass".into(),
+                (false, _) => "FAIL".into(),
+            }
         );
     }
 }
@@ -39,39 +53,48 @@ pub fn run(common: &CommonArgs, args: &ValidateArgs) -> Result<()> {
     if common.config.is_some() || !common.sets.is_empty() {
         bail!("validate runs a built-in ensemble; --config and --set do not apply");
     }
-    require_positive("--recorded", args.recorded)?;
+    require_positive("--max-periods", args.max_periods)?;
     if args.per_set == 0 {
         bail!("--per-set = 0 must be at least 1");
     }
+    let p = policy(
+        common.dt_max,
+        common.min_steps,
+        args.transient,
+        args.max_periods,
+    );
+    if args.max_periods < p.transient.saturating_add(p.first) {
+        bail!(
+            "--max-periods {} leaves no room for the first test after --transient {}",
+            args.max_periods,
+            args.transient
+        );
+    }
     let cases = builtin_cases(args.per_set);
-    let mut st = stage(&cases, args.transient, args.recorded);
-    st.schedule.dt_max = common.dt_max;
-    st.schedule.min_steps = common.min_steps;
+    let tested_precision = precision(args.precision);
     let mut gpu = GpuBackend::new(GpuOptions {
-        precision: precision(args.precision),
+        precision: tested_precision,
         ..Default::default()
     })
     .context("validate compares the GPU with the CPU and needs a GPU adapter")?;
     let mut cpu = CpuBackend::new(0)?;
-    let total = member_steps(&st);
     let run = |b: &mut dyn Backend, label: &str| -> Result<_> {
-        let bar = Bar::new(total, label);
-        let r = b.run(&st, &bar)?;
-        bar.finish();
-        Ok(r)
+        with_points_bar(cases.len() as u64, label, |bar| {
+            Ok(settle_cases(b, &cases, &p, bar)?)
+        })
     };
     let reference = run(&mut cpu, "cpu f64")?;
     let tested = run(&mut gpu, "gpu")?;
     println!(
-        "{} members: reference {} vs {}",
+        "{} members, each settled: reference {} vs {}",
         cases.len(),
         cpu.describe(),
         gpu.describe()
     );
     println!(
-        "tolerances: periodic max|q| {PERIODIC_MAX_ABS_REL_TOL:e} relative and Poincare points {PERIODIC_POINT_TOL:e} m; aperiodic bounding box {CHAOTIC_BOX_REL_TOL}"
+        "tolerances: periodic orbits point by point (per precision, below); aperiodic groups: the mean exponent within {CONFIDENCE_SIGMAS} combined standard errors, and the Poincare values' KS distance at most {KS_TOL}"
     );
-    let rows = compare(&cases, &reference, &tested);
+    let rows = compare(&cases, &reference, &tested, tested_precision);
     print_table(&rows);
     if rows.iter().all(|r| r.pass) {
         println!("verdict: PASS");

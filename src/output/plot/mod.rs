@@ -4,6 +4,7 @@
 
 mod basin;
 mod bifurcation;
+mod classes;
 mod heatmap;
 mod poincare;
 mod sweep;
@@ -11,6 +12,7 @@ mod trajectory;
 
 pub use basin::plot_basin;
 pub use bifurcation::plot_bifurcation;
+pub use classes::{class_colour, plot_class_map, ClassMap};
 pub use heatmap::{plot_heatmap, Heatmap};
 pub use poincare::plot_poincare;
 pub use sweep::plot_sweep;

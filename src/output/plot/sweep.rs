@@ -1,20 +1,26 @@
 //! Frequency-response figure like the paper's Fig. 2: max |z_s|, |φ|, |θ|,
-//! |z_ufl| against frequency, sweep up and sweep down.
+//! |z_ufl| against frequency, sweep up and sweep down. Settled periodic
+//! stretches are lines; rows that are not periodic are dots, since their
+//! maxima do not form a curve.
 
 use super::{figure, legend, padded_range, panel, plot_err, COLOURS};
 use crate::analysis::sweep::{Direction, SweepRow};
-use crate::ensemble::Status;
+use crate::analysis::verdict::Class;
 use crate::model::state::{DOF_UNITS, STATE_NAMES};
 use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// Contiguous runs of successful rows of one direction, as (f, value) lines.
+fn ok(r: &SweepRow) -> bool {
+    !matches!(r.class, Class::Failed(_))
+}
+
+/// Contiguous runs of periodic rows of one direction, as (f, value) lines.
 fn segments(rows: &[SweepRow], direction: Direction, dof: usize) -> Vec<Vec<(f64, f64)>> {
     let mut out = Vec::new();
     let mut current = Vec::new();
     for r in rows.iter().filter(|r| r.direction == direction) {
-        if r.status == Status::Ok {
+        if r.class.is_periodic() {
             current.push((r.frequency, r.max_abs[dof]));
         } else if !current.is_empty() {
             out.push(std::mem::take(&mut current));
@@ -34,8 +40,7 @@ pub fn plot_sweep(path: &Path, rows: &[SweepRow], title: &str) -> Result<()> {
     let (root, body) = figure(path, (1400, 1000), title)?;
     let f = padded_range(rows.iter().map(|r| r.frequency));
     for (area, dof) in body.split_evenly((2, 2)).iter().zip([0usize, 1, 2, 3]) {
-        let ok = rows.iter().filter(|r| r.status == Status::Ok);
-        let (_, hi) = padded_range(ok.map(|r| r.max_abs[dof]));
+        let (_, hi) = padded_range(rows.iter().filter(|r| ok(r)).map(|r| r.max_abs[dof]));
         let name = format!("max |{}|", STATE_NAMES[dof]);
         let unit = DOF_UNITS[dof];
         let mut chart = panel(
@@ -61,6 +66,11 @@ pub fn plot_sweep(path: &Path, rows: &[SweepRow], title: &str) -> Result<()> {
                     first = false;
                 }
             }
+            let scattered = rows
+                .iter()
+                .filter(|r| r.direction == direction && ok(r) && !r.class.is_periodic())
+                .map(|r| Circle::new((r.frequency, r.max_abs[dof]), 1, colour.filled()));
+            chart.draw_series(scattered).map_err(plot_err)?;
         }
         legend(&mut chart)?;
     }

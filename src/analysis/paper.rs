@@ -1,0 +1,176 @@
+//! The paper's own figures ("Dynamic Response of a Nonlinear Vehicle Model",
+//! Figs. 2–4) and their comparison with fullcar's verdicts: each paper
+//! figure matched with the nearest transition fullcar found in the same
+//! sweep direction.
+
+use super::sweep::{Band, Direction, Jump};
+use super::verdict::Class;
+
+/// Jump frequencies of the paper's sweeps (Hz).
+pub const JUMPS_UP: [f64; 2] = [4.00, 4.45];
+pub const JUMPS_DOWN: [f64; 2] = [5.00, 3.30];
+/// The unstable region of the paper's downward sweep (Hz).
+pub const UNSTABLE_DOWN: (f64, f64) = (3.30, 3.85);
+/// The paper's beats (Hz), up and down.
+pub const BEATS_UP: (f64, f64) = (7.55, 8.20);
+pub const BEATS_DOWN: (f64, f64) = (7.35, 8.00);
+/// The paper's chaotic range of D_N at 3.4 Hz.
+pub const CHAOS_D_N: (f64, f64) = (0.5, 1.6);
+
+/// A place where fullcar's sweep changes branch or regime.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition {
+    /// Midway between the frequencies on either side (Hz).
+    pub frequency: f64,
+    /// "jump", or "band edge" (where an aperiodic band begins or ends).
+    pub kind: &'static str,
+}
+
+/// Whether a band is aperiodic: most of its rows quasi-periodic, chaotic or
+/// unsettled (a period-2 band is a periodic branch, not an unstable region).
+pub fn is_aperiodic(b: &Band) -> bool {
+    let total = b.rows();
+    let aperiodic: usize = b
+        .classes
+        .iter()
+        .filter(|(c, _)| !c.is_periodic())
+        .map(|c| c.1)
+        .sum();
+    2 * aperiodic > total
+}
+
+/// The jumps and aperiodic band edges of one direction, in sweep order.
+pub fn transitions(
+    direction: Direction,
+    jumps: &[Jump],
+    bands: &[Band],
+    step: f64,
+) -> Vec<Transition> {
+    let mut out: Vec<Transition> = jumps
+        .iter()
+        .filter(|j| j.direction == direction)
+        .map(|j| Transition {
+            frequency: 0.5 * (j.f_before + j.f_after),
+            kind: "jump",
+        })
+        .collect();
+    // A band edge lies half a step outside the band's first and last rows.
+    let sign = if direction == Direction::Up {
+        1.0
+    } else {
+        -1.0
+    };
+    for b in bands
+        .iter()
+        .filter(|b| b.direction == direction && is_aperiodic(b))
+    {
+        for f in [b.from - 0.5 * sign * step, b.to + 0.5 * sign * step] {
+            out.push(Transition {
+                frequency: f,
+                kind: "band edge",
+            });
+        }
+    }
+    out
+}
+
+/// One of the paper's figures beside fullcar's nearest counterpart.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Match {
+    pub what: &'static str,
+    pub paper: f64,
+    pub fullcar: Option<Transition>,
+}
+
+impl Match {
+    pub fn difference(&self) -> Option<f64> {
+        self.fullcar.map(|t| t.frequency - self.paper)
+    }
+}
+
+/// Each paper figure with the nearest transition of fullcar's (None if it found none).
+pub fn match_nearest(what: &'static str, paper: &[f64], ours: &[Transition]) -> Vec<Match> {
+    paper
+        .iter()
+        .map(|&p| Match {
+            what,
+            paper: p,
+            fullcar: ours
+                .iter()
+                .min_by(|a, b| (a.frequency - p).abs().total_cmp(&(b.frequency - p).abs()))
+                .copied(),
+        })
+        .collect()
+}
+
+/// The aperiodic band of `direction` that overlaps `range` most (or lies
+/// nearest it): fullcar's counterpart of a region of the paper's.
+pub fn counterpart(direction: Direction, bands: &[Band], range: (f64, f64)) -> Option<&Band> {
+    let span = |b: &Band| (b.from.min(b.to), b.from.max(b.to));
+    let overlap = |b: &Band| {
+        let (lo, hi) = span(b);
+        hi.min(range.1) - lo.max(range.0)
+    };
+    bands
+        .iter()
+        .filter(|b| b.direction == direction && is_aperiodic(b))
+        .max_by(|a, b| overlap(a).total_cmp(&overlap(b)))
+}
+
+/// The extent of `class` among sorted `(value, class)` runs: (first, last).
+pub fn extent(runs: &[(f64, f64, usize, Class)], class: Class) -> Option<(f64, f64)> {
+    let mine: Vec<_> = runs.iter().filter(|r| r.3 == class).collect();
+    Some((mine.first()?.0, mine.last()?.1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn band(direction: Direction, from: f64, to: f64, classes: Vec<(Class, usize)>) -> Band {
+        Band {
+            direction,
+            vary: None,
+            from,
+            to,
+            classes,
+        }
+    }
+
+    #[test]
+    fn paper_figures_meet_the_nearest_jump_or_band_edge() {
+        let jumps = [Jump {
+            direction: Direction::Down,
+            vary: None,
+            f_before: 4.937,
+            f_after: 4.934,
+            before: 0.04,
+            after: 0.066,
+            class_before: Class::Periodic(1),
+            class_after: Class::Periodic(2),
+        }];
+        let bands = [
+            band(
+                Direction::Down,
+                3.579,
+                3.143,
+                vec![(Class::Chaotic, 300), (Class::Periodic(9), 40)],
+            ),
+            band(
+                Direction::Down,
+                4.936,
+                4.382,
+                vec![(Class::Periodic(2), 550)],
+            ),
+        ];
+        let t = transitions(Direction::Down, &jumps, &bands, 0.001);
+        assert_eq!(t.len(), 3, "the period-2 band has no edges here: {t:?}");
+        let m = match_nearest("jump down", &JUMPS_DOWN, &t);
+        assert_eq!(m[0].fullcar.unwrap().kind, "jump");
+        assert!((m[0].difference().unwrap() + 0.0645).abs() < 1e-9);
+        assert_eq!(m[1].fullcar.unwrap().kind, "band edge");
+        assert!((m[1].fullcar.unwrap().frequency - 3.1425).abs() < 1e-9);
+        let c = counterpart(Direction::Down, &bands, UNSTABLE_DOWN).unwrap();
+        assert_eq!(c.from, 3.579);
+    }
+}

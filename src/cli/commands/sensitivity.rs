@@ -1,0 +1,168 @@
+//! `fullcar sensitivity`: every parameter scaled over a range at one forcing
+//! frequency, each member settled and classified in one ensemble; a CSV, a
+//! ranking of the smallest change that makes the response non-chaotic, and
+//! a class map.
+
+use super::with_points_bar;
+use crate::analysis::bifurcation::policy;
+use crate::analysis::grid::param_key;
+use crate::analysis::sensitivity::{default_keys, scales, Sensitivity, SensitivityRequest};
+use crate::analysis::verdict::Class;
+use crate::cli::args::{CommonArgs, EngineArgs, SensitivityArgs};
+use crate::cli::guard;
+use crate::cli::settings::{effective_params, engine, require_positive, stage_outputs};
+use crate::model::params::Value;
+use crate::output::atomic::Staged;
+use crate::output::csv;
+use crate::output::plot::{plot_class_map, ClassMap};
+use anyhow::{bail, Result};
+use std::path::{Path, PathBuf};
+
+/// `sens.csv` → `sens.ranking.csv`.
+pub fn ranking_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map_or("sensitivity".into(), |s| s.to_string_lossy().to_string());
+    out.with_file_name(format!("{stem}.ranking.csv"))
+}
+
+pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<SensitivityRequest> {
+    let mut base = effective_params(common)?;
+    base.set("frequency", &Value::Number(args.frequency))?;
+    for (flag, v) in [
+        ("--scale-from", args.scale_from),
+        ("--scale-to", args.scale_to),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("{flag} {v} must be finite and > 0");
+        }
+    }
+    if args.scale_from >= args.scale_to {
+        bail!(
+            "--scale-from {} must be below --scale-to {}",
+            args.scale_from,
+            args.scale_to
+        );
+    }
+    if args.count < 2 {
+        bail!("--count {} must be at least 2", args.count);
+    }
+    require_positive("--max-periods", args.max_periods)?;
+    let keys = if args.params.is_empty() {
+        default_keys()
+    } else {
+        let mut keys = Vec::new();
+        for k in &args.params {
+            let key = param_key(k.trim())?;
+            if key == "frequency" {
+                bail!("--params frequency: the frequency is fixed by --frequency");
+            }
+            if !keys.contains(&key) {
+                keys.push(key);
+            }
+        }
+        keys
+    };
+    let p = policy(
+        common.dt_max,
+        common.min_steps,
+        args.transient,
+        args.max_periods,
+        0,
+    );
+    if args.max_periods < p.transient.saturating_add(p.first) {
+        bail!(
+            "--max-periods {} leaves no room for the first test after --transient {}",
+            args.max_periods,
+            args.transient
+        );
+    }
+    let req = SensitivityRequest {
+        base,
+        keys,
+        scales: scales(args.scale_from, args.scale_to, args.count),
+        policy: p,
+    };
+    req.check()?;
+    Ok(req)
+}
+
+/// Runs the study and writes CSV, ranking and figure.
+pub fn execute(
+    req: &SensitivityRequest,
+    engine_args: &EngineArgs,
+    out: &Path,
+    plot: Option<&Path>,
+) -> Result<Sensitivity> {
+    let mut staged = stage_outputs(out, plot)?;
+    let ranking_file = Staged::new(&ranking_path(out))?;
+    let members = req.members();
+    let hint = "use a smaller --count or fewer --params";
+    guard::check_memory(
+        guard::ensemble_bytes(members, 2 * req.policy.window as usize, 0),
+        "this sensitivity study",
+        hint,
+    )?;
+    guard::check_disk(out, members as f64 * 150.0, hint)?;
+    let mut chosen = engine(engine_args, members)?;
+    let s = with_points_bar(members as u64, "sensitivity", |bar| {
+        Ok(req.run(chosen.backend.as_mut(), bar)?)
+    })?;
+    let ranking = s.ranking();
+    staged
+        .csv
+        .write_with(|w| csv::write_sensitivity(w, &s, &req.base))?;
+    ranking_file.write_with(|w| csv::write_ranking(w, &ranking))?;
+    staged.extra.push(ranking_file);
+    if let Some(png) = &staged.plot {
+        let rows: Vec<String> = s.keys.iter().map(|k| k.to_string()).collect();
+        let classes: Vec<Class> = s.verdicts.iter().map(|v| v.class).collect();
+        let title = format!(
+            "class at f = {} Hz with one parameter scaled (unscaled: {})",
+            req.base.frequency, s.baseline.class
+        );
+        plot_class_map(
+            &png.temp,
+            &title,
+            &ClassMap {
+                rows: &rows,
+                values: &s.scales,
+                classes: &classes,
+                x_desc: "scale factor of the parameter (others unscaled)",
+                marker: Some(1.0),
+            },
+        )?;
+    }
+    staged.commit()?;
+    println!(
+        "f = {} Hz, all parameters unscaled: {}",
+        req.base.frequency, s.baseline.class
+    );
+    println!("smallest change of each parameter that leaves the response non-chaotic:");
+    for c in &ranking {
+        match c.nearest {
+            Some((scale, class)) => println!(
+                "  {:<10} x{scale:.3} ({:+.1}%): {class}",
+                c.key,
+                c.percent().unwrap_or(f64::NAN)
+            ),
+            None => println!(
+                "  {:<10} none within x{:.3}..x{:.3}",
+                c.key,
+                req.scales[0],
+                req.scales[req.scales.len() - 1]
+            ),
+        }
+    }
+    eprintln!(
+        "wrote {members} members to {} and the ranking to {}",
+        out.display(),
+        ranking_path(out).display()
+    );
+    Ok(s)
+}
+
+pub fn run(common: &CommonArgs, args: &SensitivityArgs) -> Result<()> {
+    let req = request(common, args)?;
+    execute(&req, &args.engine, &args.out, args.plot.as_deref()).map(|_| ())
+}

@@ -1,0 +1,291 @@
+//! Verdicts held against longer and independent runs: every class settling
+//! reports at the paper's settings survives ten times the periods on a plain
+//! integration; settled orbits lie within their integration error of the
+//! grid's own fixed point; the paper's cases are decided; the downward
+//! sweep's jump into period 2 is found, and not moved by a longer transient
+//! or by the predictor; no jump lies inside a band.
+
+use super::analyses::{bifurcation_at, sweep_rows};
+use fullcar::analysis::chaos::{exponent_of, policy as exponent_policy, MAX_PERIODS};
+use fullcar::analysis::settle::{Exponents, Policy, Track, Verdict};
+use fullcar::analysis::sweep::{detect_bands, detect_jumps, Direction, SweepRequest};
+use fullcar::analysis::verdict::{returns, Class, Sign};
+use fullcar::backend::CpuBackend;
+use fullcar::ensemble::{Backend, Initial, NoProgress, Record, Schedule, Stage};
+use fullcar::integrate::lyapunov::Estimate;
+use fullcar::integrate::{rk4_period, StepGrid};
+use fullcar::model::{Params, State, Vehicle};
+
+/// After ten times the periods, a periodic verdict's orbit still repeats
+/// within this fraction of its size (it has only converged further) …
+const LONG_REPEAT_REL: f64 = 1e-6;
+/// … and its points lie within this distance (m or rad) of the verdict's:
+/// twice the settling tolerance, which is about 1e-6 m at dt = 1e-3 s.
+const LONG_POINT_TOL: f64 = 1e-5;
+/// A torus's exponent over ten times the periods stays this close to zero (1/s).
+const TORUS_LONG_EXPONENT: f64 = 0.01;
+
+/// Runs `periods` more periods from a verdict's final state on the plain
+/// CPU engine, with the exponent; returns the last `keep` points and the
+/// exponent (after `align` periods that are not counted).
+fn run_on(p: &Params, from: State, periods: u32, keep: u32) -> (Vec<State>, Estimate) {
+    let align = 50;
+    let stage = Stage::new(
+        vec![*p],
+        Initial::Given(vec![from]),
+        Schedule::new(align, periods, 1e-3, 100),
+        Record {
+            poincare: true,
+            lyapunov: true,
+            ..Default::default()
+        },
+    );
+    let r = CpuBackend::new(0)
+        .unwrap()
+        .run(&stage, &NoProgress)
+        .unwrap();
+    let points = r.points(0);
+    let e = r.growth_series(0).estimate(p.period());
+    (points[points.len() - keep as usize..].to_vec(), e)
+}
+
+fn size(points: &[State]) -> f64 {
+    points
+        .iter()
+        .flat_map(|p| p[..7].iter())
+        .fold(0.0, |a, q| a.max(q.abs()))
+}
+
+fn check_longer(p: &Params, v: &Verdict) {
+    let periods = (10 * v.periods).max(2000);
+    let (points, e) = run_on(p, v.final_state, periods, 96);
+    match v.class {
+        Class::Periodic(k) => {
+            let r = returns(&points, k).unwrap()[0];
+            assert!(
+                r <= LONG_REPEAT_REL * size(&points),
+                "{:?}: period-{k} returns {r:e} after {periods} more periods",
+                p.d_n
+            );
+            let orbit = &v.points[v.points.len() - k..];
+            for q in &points[points.len() - k..] {
+                let near = orbit
+                    .iter()
+                    .map(|o| (0..7).fold(0.0f64, |m, i| m.max((o[i] - q[i]).abs())))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    near <= LONG_POINT_TOL,
+                    "d_n {}: period-{k} point moved {near:e}",
+                    p.d_n
+                );
+            }
+        }
+        Class::Chaotic => {
+            assert!(
+                e.value > 0.0 && e.value - 3.0 * e.se > 0.0,
+                "d_n {}: chaotic, but {e:?} over {periods}",
+                p.d_n
+            );
+        }
+        Class::QuasiPeriodic => {
+            assert!(
+                e.value.abs() < TORUS_LONG_EXPONENT,
+                "d_n {}: quasi-periodic, but {e:?}",
+                p.d_n
+            );
+            let r = (1..=32)
+                .map(|k| returns(&points, k).unwrap()[0])
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                r > 1e-4 * size(&points),
+                "d_n {}: quasi-periodic, but repeats within {r:e}",
+                p.d_n
+            );
+        }
+        other => panic!("d_n {}: {other} is not a class this test expects", p.d_n),
+    }
+}
+
+#[test]
+fn bifurcation_verdicts_hold_over_ten_times_the_periods() {
+    // period-1 (slow), period-1 after a long chaotic transient, chaotic,
+    // chaotic, quasi-periodic, period-1 (fast)
+    let values = vec![0.35, 0.375, 0.6, 1.0, 1.35, 1.8];
+    let b = bifurcation_at(values.clone(), 64);
+    let classes: Vec<Class> = b.verdicts.iter().map(|v| v.class).collect();
+    assert_eq!(
+        classes,
+        [
+            Class::Periodic(1),
+            Class::Periodic(1),
+            Class::Chaotic,
+            Class::Chaotic,
+            Class::QuasiPeriodic,
+            Class::Periodic(1)
+        ]
+    );
+    for (d_n, v) in values.iter().zip(&b.verdicts) {
+        let p = Params {
+            frequency: 3.4,
+            d_n: *d_n,
+            ..Params::default()
+        };
+        check_longer(&p, v);
+    }
+}
+
+#[test]
+fn a_settled_orbit_is_within_its_integration_error_of_the_grids_fixed_point() {
+    for f in [2.0, 6.0, 9.0] {
+        let p = Params {
+            frequency: f,
+            ..Params::default()
+        };
+        let track = Track {
+            points: vec![p],
+            initial: [0.0; 14],
+        };
+        let mut policy = Policy::new(1e-3, 100, 0, 4096, Exponents::WhenAperiodic);
+        policy.first = 9;
+        let v = &fullcar::analysis::settle::settle(
+            &mut CpuBackend::new(0).unwrap(),
+            &[track],
+            &policy,
+            &NoProgress,
+        )
+        .unwrap()[0][0];
+        assert_eq!(v.class, Class::Periodic(1), "{f} Hz");
+        // The grid's own fixed point: 3000 more periods at the same step.
+        let (vehicle, grid) = (Vehicle::new(&p), StepGrid::new(f, 1e-3, 100).unwrap());
+        let mut fixed = v.final_state;
+        for _ in 0..3000 {
+            rk4_period(&vehicle, &grid, &mut fixed, |_, _| {});
+        }
+        // One period's integration error there: dt against dt/2.
+        let (mut coarse, mut fine) = (fixed, fixed);
+        rk4_period(&vehicle, &grid, &mut coarse, |_, _| {});
+        rk4_period(
+            &vehicle,
+            &StepGrid::new(f, 5e-4, 200).unwrap(),
+            &mut fine,
+            |_, _| {},
+        );
+        let error = (0..7).fold(0.0f64, |m, i| m.max((coarse[i] - fine[i]).abs()));
+        let distance = (0..7).fold(0.0f64, |m, i| m.max((v.final_state[i] - fixed[i]).abs()));
+        assert!(
+            distance <= 2.0 * error,
+            "{f} Hz: {distance:e} from the fixed point, error {error:e}"
+        );
+    }
+}
+
+#[test]
+fn the_papers_cases_are_decided_by_the_default_exponent_runs() {
+    let policy = exponent_policy(1e-3, 100, 100, MAX_PERIODS);
+    let run = |d_n: f64| {
+        let p = Params {
+            frequency: 3.4,
+            d_n,
+            ..Params::default()
+        };
+        exponent_of(
+            &mut CpuBackend::new(0).unwrap(),
+            p,
+            [0.0; 14],
+            &policy,
+            &NoProgress,
+        )
+        .unwrap()
+    };
+    let chaotic = run(1.0);
+    assert_eq!(
+        (chaotic.class, chaotic.sign()),
+        (Class::Chaotic, Sign::Positive),
+        "{chaotic:?}"
+    );
+    let torus = run(1.3);
+    assert_eq!(torus.class, Class::QuasiPeriodic, "{torus:?}");
+    let periodic = run(1.8);
+    assert_eq!(
+        (periodic.class, periodic.sign()),
+        (Class::Periodic(1), Sign::Negative),
+        "{periodic:?}"
+    );
+}
+
+fn down_sweep(
+    from: f64,
+    to: f64,
+    transient: u32,
+    predictor: bool,
+) -> Vec<fullcar::analysis::sweep::SweepRow> {
+    let mut policy = fullcar::analysis::sweep::policy(
+        1e-3,
+        100,
+        transient,
+        fullcar::analysis::sweep::MAX_PERIODS,
+    );
+    policy.predictor = predictor;
+    SweepRequest {
+        base: Params::default(),
+        frequencies: fullcar::analysis::grid::frequency_steps(from, to, 0.001).unwrap(),
+        directions: vec![Direction::Down],
+        vary: None,
+        policy,
+        slice: None,
+    }
+    .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
+    .unwrap()
+}
+
+#[test]
+fn the_downward_sweep_jumps_into_period_two_near_4_94_hz_whatever_the_transient() {
+    // From rest at 5.1 Hz the downward sweep rides the period-1 branch until
+    // it jumps onto the period-2 branch (the paper's 5.00 Hz jump), 4.936 Hz
+    // in the full sweep from 15 Hz.
+    let mut at = Vec::new();
+    for (transient, predictor) in [(0, true), (40, true), (0, false)] {
+        let rows = down_sweep(4.90, 5.10, transient, predictor);
+        let jumps = detect_jumps(&rows);
+        assert_eq!(
+            jumps.len(),
+            1,
+            "transient {transient}, predictor {predictor}: {jumps:?}"
+        );
+        let j = jumps[0];
+        assert_eq!(
+            (j.class_before, j.class_after),
+            (Class::Periodic(1), Class::Periodic(2))
+        );
+        assert!(j.after > 1.5 * j.before, "{j:?}");
+        assert!((4.93..=4.945).contains(&j.f_before), "{j:?}");
+        at.push(j.f_before);
+    }
+    let spread = at.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b))
+        - at.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+    assert!(
+        spread <= 0.0025,
+        "the jump moved with the transient or the predictor: {at:?}"
+    );
+}
+
+#[test]
+fn no_jump_lies_inside_a_band_and_the_chaotic_band_is_found() {
+    let rows = sweep_rows(Params::default(), 3.0, 3.7, 0.01, vec![Direction::Down]);
+    let bands = detect_bands(&rows);
+    let chaotic = bands
+        .iter()
+        .find(|b| b.label() == "chaotic")
+        .unwrap_or_else(|| panic!("no chaotic band: {bands:?}"));
+    assert!(chaotic.from > 3.4 && chaotic.to < 3.3, "{chaotic:?}");
+    for j in detect_jumps(&rows) {
+        for b in &bands {
+            let (lo, hi) = (b.from.min(b.to), b.from.max(b.to));
+            let inside = |f: f64| f > lo && f < hi;
+            assert!(
+                !(inside(j.f_before) && inside(j.f_after)),
+                "{j:?} inside {b:?}"
+            );
+        }
+    }
+}
