@@ -1,4 +1,4 @@
-"""The fullcar model (../../../shared/MODEL.md) for the peer programs: default
+"""The fullcar model (docs/MODEL.md) for the peer programs: default
 parameters, the per-member derived constants, the benchmark ensemble of
 `fullcar bench` (frequencies 2-6 Hz, D_N 0.5-1.5), and a check against the
 independent reference trajectory in tests/data."""

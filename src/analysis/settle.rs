@@ -609,17 +609,21 @@ fn settle_batch(
         }
     }
     let floor = floor(backend.precision());
-    let decide = |member: &mut Member, id: usize, c: Class| -> Result<(), BackendError> {
-        member.decide(c, policy);
-        progress.decided(1);
-        match resume {
-            Some(r) => r.record(
-                id,
-                member.verdicts.len() - 1,
-                member.verdicts.last().expect("just decided"),
-            ),
-            None => Ok(()),
+    // Acts on a test; returns the period whose error is still to be measured.
+    let act = |member: &mut Member, id: usize, next: Next| -> Result<Option<usize>, BackendError> {
+        match next {
+            Next::Check(k) => return Ok(Some(k)),
+            Next::RunTo(t) => member.next_check = t,
+            Next::Decide(c) => {
+                member.decide(c, policy);
+                progress.decided(1);
+                if let Some(r) = resume {
+                    let last = member.verdicts.last().expect("just decided");
+                    r.record(id, member.verdicts.len() - 1, last)?;
+                }
+            }
         }
+        Ok(None)
     };
     loop {
         let active: Vec<usize> = (0..members.len()).filter(|&m| !members[m].done()).collect();
@@ -632,10 +636,9 @@ fn settle_batch(
             let member = &mut members[m];
             member.absorb(&r, i, policy);
             if r.status[i] != Status::Ok || member.periods >= member.next_check {
-                match member.test(r.status[i], policy, floor) {
-                    Next::Check(k) => checks.push((m, k)),
-                    Next::RunTo(t) => member.next_check = t,
-                    Next::Decide(c) => decide(member, ids[m], c)?,
+                let next = member.test(r.status[i], policy, floor);
+                if let Some(k) = act(member, ids[m], next)? {
+                    checks.push((m, k));
                 }
             }
         }
@@ -645,11 +648,12 @@ fn settle_batch(
         measure_errors(backend, &mut members, &checks, policy, progress)?;
         for &(m, _) in &checks {
             let member = &mut members[m];
-            match member.test(Status::Ok, policy, floor) {
-                Next::Check(_) => unreachable!("the error of this period was just measured"),
-                Next::RunTo(t) => member.next_check = t,
-                Next::Decide(c) => decide(member, ids[m], c)?,
-            }
+            let next = member.test(Status::Ok, policy, floor);
+            let again = act(member, ids[m], next)?;
+            debug_assert!(
+                again.is_none(),
+                "the error of this period was just measured"
+            );
         }
     }
     Ok(members.into_iter().map(|m| m.verdicts).collect())

@@ -76,6 +76,20 @@ pub fn require_extension(path: &Path, flag: &str, ext: &str) -> Result<()> {
     }
 }
 
+/// Refuses a settling budget (`--max-periods`) that leaves no room for the
+/// first test after the transient.
+pub fn check_budget(policy: &crate::analysis::settle::Policy) -> Result<()> {
+    if policy.max_periods < policy.transient.saturating_add(policy.first) {
+        bail!(
+            "--max-periods {} leaves no room for the first test after --transient {} and {} periods",
+            policy.max_periods,
+            policy.transient,
+            policy.first
+        );
+    }
+    Ok(())
+}
+
 /// Refuses a count that must be at least 1.
 pub fn require_positive(flag: &str, value: u32) -> Result<()> {
     if value == 0 {

@@ -10,8 +10,8 @@ use crate::analysis::settle::{Exponents, Policy, Verdict};
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, finish_journal, initial_state, journal, require_positive,
-    shard_range, stage_outputs, state_entry,
+    check_budget, effective_params, engine, finish_journal, initial_state, journal,
+    require_positive, shard_range, stage_outputs, state_entry,
 };
 use crate::model::params::Value;
 use crate::model::state::STATE_NAMES;
@@ -46,13 +46,7 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     policy.window = policy.window.max(args.points);
     policy.keep = args.points as usize;
     policy.chaos_min_periods = policy.chaos_min_periods.min(args.max_periods);
-    if args.max_periods < policy.transient.saturating_add(policy.first) {
-        bail!(
-            "--max-periods {} leaves no room for the first test after --transient {}",
-            args.max_periods,
-            args.transient
-        );
-    }
+    check_budget(&policy)?;
     let mut staged = stage_outputs(&args.out, args.plot.as_deref())?;
     let attractors_file = crate::output::atomic::Staged::new(&attractors_path(&args.out))?;
     let total = x.1.count * y.1.count;

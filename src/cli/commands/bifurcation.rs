@@ -9,8 +9,8 @@ use crate::analysis::verdict::Class;
 use crate::cli::args::{BifurcationArgs, CheckpointArgs, CommonArgs, ContinuationArg, EngineArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, finish_journal, initial_state, journal, require_positive,
-    shard_range, stage_manifest, stage_outputs,
+    check_budget, effective_params, engine, finish_journal, initial_state, journal,
+    require_positive, shard_range, stage_manifest, stage_outputs,
 };
 use crate::model::params::{axis_label, Value};
 use crate::output::atomic::Staged;
@@ -58,12 +58,7 @@ pub fn settle_policy(
         max_periods,
         points,
     );
-    if max_periods < p.transient.saturating_add(p.first) {
-        anyhow::bail!(
-            "--max-periods {max_periods} leaves no room for the first test after --transient {transient} and {} periods",
-            p.first
-        );
-    }
+    check_budget(&p)?;
     Ok(p)
 }
 

@@ -9,7 +9,7 @@ use crate::analysis::verdict::{Class, Sign};
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, finish_journal, journal, require_positive, shard_range,
+    check_budget, effective_params, engine, finish_journal, journal, require_positive, shard_range,
     stage_manifest, stage_outputs,
 };
 use crate::model::params::{axis_label, Value};
@@ -38,13 +38,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         args.transient,
         args.max_periods,
     );
-    if args.max_periods < p.transient.saturating_add(p.first) {
-        bail!(
-            "--max-periods {} leaves no room for the first test after --transient {}",
-            args.max_periods,
-            args.transient
-        );
-    }
+    check_budget(&p)?;
     let mut staged = stage_outputs(&args.out, args.plot.as_deref())?;
     let total = x.1.count * y.1.count;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;

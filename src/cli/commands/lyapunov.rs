@@ -5,10 +5,12 @@ use super::with_points_bar;
 use crate::analysis::chaos::{exponent_of, policy};
 use crate::analysis::verdict::{Sign, EXPONENT_RESOLUTION};
 use crate::cli::args::{CommonArgs, LyapunovArgs};
-use crate::cli::settings::{effective_params, engine, initial_state, require_positive};
+use crate::cli::settings::{
+    check_budget, effective_params, engine, initial_state, require_positive,
+};
 use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
 use crate::model::params::Value;
-use anyhow::{bail, Result};
+use anyhow::Result;
 
 pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     let mut params = effective_params(common)?;
@@ -22,13 +24,7 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         args.transient,
         args.max_periods,
     );
-    if args.max_periods < p.transient.saturating_add(p.first) {
-        bail!(
-            "--max-periods {} leaves no room for the first test after --transient {}",
-            args.max_periods,
-            args.transient
-        );
-    }
+    check_budget(&p)?;
     let mut chosen = engine(&args.engine, 1)?;
     let cell = with_points_bar(1, "lyapunov", |bar| {
         Ok(exponent_of(

@@ -10,7 +10,9 @@ use crate::analysis::sensitivity::{default_keys, scales, Sensitivity, Sensitivit
 use crate::analysis::verdict::Class;
 use crate::cli::args::{CommonArgs, EngineArgs, SensitivityArgs};
 use crate::cli::guard;
-use crate::cli::settings::{effective_params, engine, require_positive, stage_outputs};
+use crate::cli::settings::{
+    check_budget, effective_params, engine, require_positive, stage_outputs,
+};
 use crate::model::params::Value;
 use crate::output::atomic::Staged;
 use crate::output::csv;
@@ -70,13 +72,7 @@ pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<Sensitivit
         args.max_periods,
         0,
     );
-    if args.max_periods < p.transient.saturating_add(p.first) {
-        bail!(
-            "--max-periods {} leaves no room for the first test after --transient {}",
-            args.max_periods,
-            args.transient
-        );
-    }
+    check_budget(&p)?;
     let req = SensitivityRequest {
         base,
         keys,

@@ -12,8 +12,8 @@ use crate::analysis::verdict::Class;
 use crate::cli::args::{CheckpointArgs, CommonArgs, DirectionArg, EngineArgs, SweepArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    cpu_engines, effective_params, engine, finish_journal, journal, require_positive, shard_range,
-    stage_manifest, stage_outputs,
+    check_budget, cpu_engines, effective_params, engine, finish_journal, journal, require_positive,
+    shard_range, stage_manifest, stage_outputs,
 };
 use crate::model::params::axis_label;
 use crate::output::atomic::Staged;
@@ -60,12 +60,7 @@ pub fn settle_policy(
     max_periods: u32,
 ) -> Result<crate::analysis::settle::Policy> {
     let p = policy(common.dt_max, common.min_steps, transient, max_periods);
-    if max_periods < p.transient.saturating_add(p.first) {
-        bail!(
-            "--max-periods {max_periods} leaves no room for the first test after --transient {transient} and {} periods",
-            p.first
-        );
-    }
+    check_budget(&p)?;
     Ok(p)
 }
 
@@ -120,20 +115,21 @@ fn settle_rows(
     } else {
         Vec::new()
     };
-    let rows = if engines.len() > 1 {
+    let parallel = engines.len() > 1;
+    if parallel {
         eprintln!(
             "settling {} sweeps on {} CPU engines at once",
             req.member_count(),
             engines.len()
         );
-        with_points_bar(bar_total, "sweep", |bar| {
-            Ok(req.run_parallel(engines, bar, journal)?)
-        })?
-    } else {
-        with_points_bar(bar_total, "sweep", |bar| {
-            Ok(req.run_with(chosen.backend.as_mut(), bar, journal)?)
-        })?
-    };
+    }
+    let rows = with_points_bar(bar_total, "sweep", |bar| {
+        Ok(if parallel {
+            req.run_parallel(engines, bar, journal)?
+        } else {
+            req.run_with(chosen.backend.as_mut(), bar, journal)?
+        })
+    })?;
     Ok(rows)
 }
 

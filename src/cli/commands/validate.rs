@@ -7,7 +7,7 @@ use crate::analysis::validate::{builtin_cases, compare, policy, settle_cases, Cl
 use crate::backend::gpu::{GpuBackend, GpuOptions};
 use crate::backend::CpuBackend;
 use crate::cli::args::{CommonArgs, ValidateArgs};
-use crate::cli::settings::{precision, require_positive};
+use crate::cli::settings::{check_budget, precision, require_positive};
 use crate::ensemble::Backend;
 use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
 use anyhow::{bail, Context, Result};
@@ -63,13 +63,7 @@ pub fn run(common: &CommonArgs, args: &ValidateArgs) -> Result<()> {
         args.transient,
         args.max_periods,
     );
-    if args.max_periods < p.transient.saturating_add(p.first) {
-        bail!(
-            "--max-periods {} leaves no room for the first test after --transient {}",
-            args.max_periods,
-            args.transient
-        );
-    }
+    check_budget(&p)?;
     let cases = builtin_cases(args.per_set);
     let tested_precision = precision(args.precision);
     let mut gpu = GpuBackend::new(GpuOptions {
