@@ -32,6 +32,9 @@ pub struct Basin {
     pub first: usize,
     pub labels: Vec<usize>,
     pub classes: Vec<Class>,
+    /// Periods each cell ran, and its exponent where computed (1/s).
+    pub periods: Vec<u32>,
+    pub exponents: Vec<Option<f64>>,
     pub attractors: Vec<Attractor>,
 }
 
@@ -94,6 +97,11 @@ impl Basin {
             first: 0,
             labels,
             classes: verdicts.iter().map(|v| v.class).collect(),
+            periods: verdicts.iter().map(|v| v.periods).collect(),
+            exponents: verdicts
+                .iter()
+                .map(|v| v.exponent.map(|e| e.value))
+                .collect(),
             attractors,
         }
     }

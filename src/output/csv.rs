@@ -263,17 +263,27 @@ pub fn write_chaos_map(w: &mut dyn Write, keys: (&str, &str), map: &ChaosMap) ->
     Ok(())
 }
 
-/// Basin cells: `X,Y,attractor,class`.
+/// Basin cells: `X,Y,attractor,class,periods,lyapunov` (the cell's own
+/// class, the periods it ran, its exponent where computed).
 pub fn write_basin(w: &mut dyn Write, names: (&str, &str), basin: &Basin) -> Result<()> {
     let mut out = csv::Writer::from_writer(w);
-    out.write_record([names.0, names.1, "attractor", "class"])?;
+    out.write_record([
+        names.0,
+        names.1,
+        "attractor",
+        "class",
+        "periods",
+        "lyapunov",
+    ])?;
     let nx = basin.x.len();
-    for (id, k) in basin.labels.iter().zip(basin.first..) {
+    for (c, (id, k)) in basin.labels.iter().zip(basin.first..).enumerate() {
         out.write_record([
             fmt_f64(basin.x[k % nx]),
             fmt_f64(basin.y[k / nx]),
             id.to_string(),
-            basin.attractors[*id].class.to_string(),
+            basin.classes[c].to_string(),
+            basin.periods[c].to_string(),
+            opt(basin.exponents[c]),
         ])?;
     }
     out.flush()?;

@@ -438,7 +438,10 @@ fn lyapunov_chaos_map_and_basin_outputs() {
     ]);
     assert!(text.contains("fraction"), "{text}");
     let (header, rows) = read_csv(Path::new(&bc));
-    assert_eq!(header, ["z_s", "theta", "attractor", "class"]);
+    assert_eq!(
+        header,
+        ["z_s", "theta", "attractor", "class", "periods", "lyapunov"]
+    );
     assert_eq!(rows.len(), 12);
     let (ah, arows) = read_csv(&dir.path().join("b.attractors.csv"));
     assert_eq!(
