@@ -19,7 +19,7 @@ pub const CANDIDATE_REL: f64 = 1e-3;
 pub const CANDIDATE_SLACK: f64 = 4.0;
 /// The integration error of k periods is this many times the difference
 /// between them integrated at dt and at dt/2 (Richardson: 2^p/(2^p − 1) ≤ 2
-/// for any order p ≥ 1; measured orders here are 1.5–4, the dampers' switch
+/// for any order p ≥ 1; measured orders here are 1.5–4.6, the dampers' switch
 /// and the tire's |d|^1.25 spoil RK4's fourth order).
 pub const RICHARDSON_FACTOR: f64 = 2.0;
 /// The rounding floor of returns, relative to the orbit's size, per
@@ -259,8 +259,9 @@ pub enum PeriodTest {
 /// the tolerance, and stay steady — its d-returns now and [`SPLIT_SPAN`]
 /// periods earlier within [`SPLIT_DRIFT`] of each other — to count as a
 /// real split (see [`PeriodTest::Ambiguous`]): next to a period doubling a
-/// flip mode decaying at |μ| = 0.998 a period looks steady over a few
-/// periods (measured at 4.94 Hz), but not over 64.
+/// slowly decaying flip looks steady over a few periods (at 4.94 Hz the
+/// period-1 returns held at 1.1e-5 m over 16 periods, and the frequency
+/// settled to period 1 after 365), but not over 64.
 pub const SPLIT_MARGIN: f64 = 10.0;
 pub const SPLIT_SPAN: usize = 64;
 pub const SPLIT_DRIFT: f64 = 0.1;
