@@ -375,6 +375,12 @@ impl<'a> Member<'a> {
                 // Chaos may be a transient that ends in a cycle: it needs
                 // the point to have run CHAOS_MIN_PERIODS.
                 Some(Class::Chaotic) if self.periods < policy.chaos_min_periods => {}
+                // A torus whose exponent must be decided runs on (its class
+                // tested again at each check) until the sign is, or the budget ends.
+                Some(_)
+                    if policy.decide_exponent
+                        && !decided_sign()
+                        && self.periods < policy.max_periods => {}
                 Some(class) => return Next::Decide(class),
                 None => {}
             }

@@ -204,7 +204,12 @@ fn the_papers_cases_are_decided_by_the_default_exponent_runs() {
         "{chaotic:?}"
     );
     let torus = run(1.3);
-    assert_eq!(torus.class, Class::QuasiPeriodic, "{torus:?}");
+    // The torus runs on past its class until its exponent's sign is decided.
+    assert_eq!(
+        (torus.class, torus.sign()),
+        (Class::QuasiPeriodic, Sign::Zero),
+        "{torus:?}"
+    );
     let periodic = run(1.8);
     assert_eq!(
         (periodic.class, periodic.sign()),

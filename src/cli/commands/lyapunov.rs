@@ -3,7 +3,7 @@
 
 use super::with_points_bar;
 use crate::analysis::chaos::{exponent_of, policy};
-use crate::analysis::verdict::{Sign, EXPONENT_RESOLUTION};
+use crate::analysis::verdict::{Class, Sign, EXPONENT_RESOLUTION};
 use crate::cli::args::{CommonArgs, LyapunovArgs};
 use crate::cli::settings::{
     check_budget, effective_params, engine, initial_state, require_positive,
@@ -66,13 +66,16 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         cell.sign().name()
     );
     println!("class: {}", cell.class);
-    if cell.sign() == Sign::Undecided {
-        println!(
+    match (&cell.class, cell.sign()) {
+        (Class::Unsettled, _) => println!(
             "verdict: undecided within --max-periods {}",
             args.max_periods
-        );
-    } else {
-        println!("verdict: {}", cell.class);
+        ),
+        (class, Sign::Undecided) if !matches!(class, Class::Failed(_)) => println!(
+            "verdict: {class}, the exponent's sign undecided within --max-periods {}",
+            args.max_periods
+        ),
+        (class, _) => println!("verdict: {class}"),
     }
     Ok(())
 }
