@@ -39,22 +39,19 @@ pub struct Basin {
 }
 
 impl BasinRequest {
-    /// The cells' initial states (a shard's slice, or all).
+    /// The cells' initial states (a shard's slice, or all): only the
+    /// slice's cells are built.
     pub fn initial_states(&self) -> Vec<State> {
-        let (xs, ys) = (self.x.1.values(), self.y.1.values());
-        let mut initial = Vec::with_capacity(xs.len() * ys.len());
-        for &yv in &ys {
-            for &xv in &xs {
+        let nx = self.x.1.count;
+        let cells = self.slice.clone().unwrap_or(0..nx * self.y.1.count);
+        cells
+            .map(|c| {
                 let mut s = self.initial;
-                s[self.x.0] = xv;
-                s[self.y.0] = yv;
-                initial.push(s);
-            }
-        }
-        match &self.slice {
-            Some(r) => initial[r.clone()].to_vec(),
-            None => initial,
-        }
+                s[self.x.0] = self.x.1.value(c % nx);
+                s[self.y.0] = self.y.1.value(c / nx);
+                s
+            })
+            .collect()
     }
 
     /// Settles the cells and classifies them; also returns the verdicts.

@@ -27,6 +27,12 @@ pub enum GridSpecError {
     },
     #[error("{what}: count {count} must be at least 1")]
     Count { what: String, count: usize },
+    #[error("{what}: count `{text}` is not a whole number")]
+    Whole { what: String, text: String },
+    #[error("{what} = {value} must be > 0")]
+    NotPositive { what: String, value: f64 },
+    #[error("{what}: the span from {from:e} to {to:e} overflows (is not a finite number)")]
+    Span { what: String, from: f64, to: f64 },
     #[error("{what}: step {step} must be finite, > 0 and no larger than the range {from} to {to}")]
     Step {
         what: String,
@@ -84,6 +90,9 @@ impl Linspace {
         if from > to {
             return Err(GridSpecError::Reversed { what, from, to });
         }
+        if !(to - from).is_finite() {
+            return Err(GridSpecError::Span { what, from, to });
+        }
         if from == to && count > 1 {
             return Err(GridSpecError::Empty {
                 what,
@@ -129,11 +138,31 @@ pub fn parse_range(what: &str, text: &str) -> Result<Linspace, GridSpecError> {
             form: "FROM:TO:COUNT",
         });
     };
-    let count: usize = count.trim().parse().map_err(|_| GridSpecError::Number {
-        what: what.into(),
-        text: count.trim().into(),
-    })?;
-    Linspace::new(what, number(what, from)?, number(what, to)?, count)
+    let (from, to) = (number(what, from)?, number(what, to)?);
+    Linspace::new(what, from, to, parse_count(what, count)?)
+}
+
+/// A count: a whole number (`1e3` reads as 1000); one too large for any
+/// grid is refused as too many values, not as a malformed number.
+fn parse_count(what: &str, text: &str) -> Result<usize, GridSpecError> {
+    let text = text.trim();
+    if let Ok(n) = text.parse::<usize>() {
+        return Ok(n);
+    }
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v.fract() == 0.0 && v > MAX_GRID_VALUES as f64 => {
+            Err(GridSpecError::TooLarge {
+                what: what.into(),
+                count: v,
+                max: MAX_GRID_VALUES,
+            })
+        }
+        Ok(v) if v.is_finite() && v.fract() == 0.0 && v >= 0.0 => Ok(v as usize),
+        _ => Err(GridSpecError::Whole {
+            what: what.into(),
+            text: text.into(),
+        }),
+    }
 }
 
 /// A numeric parameter key, or the nearest one in the error.
@@ -176,10 +205,16 @@ pub fn parse_axis<'a>(what: &str, text: &'a str) -> Result<(&'a str, Linspace), 
 /// Frequencies from `from` to `to` in steps of `step` (the last one ≤ to).
 pub fn frequency_steps(from: f64, to: f64, step: f64) -> Result<Vec<f64>, GridSpecError> {
     let what = "sweep frequencies".to_string();
-    if !(from.is_finite() && from > 0.0) {
+    if from.is_nan() {
         return Err(GridSpecError::Number {
-            what: "--from (a frequency, must be > 0)".into(),
+            what: "--from".into(),
             text: from.to_string(),
+        });
+    }
+    if from <= 0.0 {
+        return Err(GridSpecError::NotPositive {
+            what: "--from (a frequency in Hz)".into(),
+            value: from,
         });
     }
     Linspace::new(&what, from, to, 2)?;

@@ -12,9 +12,10 @@ use super::verdict::Class;
 use crate::ensemble::BackendError;
 use crate::integrate::lyapunov::Estimate;
 use crate::model::{State, DOF, STATE_LEN};
+use crate::output::record::{sha256_hex, Identity, FORMAT};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::Write;
+use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -102,7 +103,8 @@ impl VerdictRecord {
 
 #[derive(Debug, Serialize, Deserialize)]
 struct Header {
-    run: String,
+    format: u32,
+    identity: Identity,
 }
 
 #[derive(Debug, Serialize, Deserialize)]
@@ -110,88 +112,125 @@ struct Line {
     track: usize,
     point: usize,
     verdict: VerdictRecord,
+    /// SHA-256 of the run's identity hash and the line's content: a flipped
+    /// bit, or a line of another run's journal, does not match.
+    sum: String,
+}
+
+fn checksum(identity: &Identity, track: usize, point: usize, v: &VerdictRecord) -> String {
+    let body = serde_json::to_string(&(track, point, v)).expect("a verdict serialises");
+    sha256_hex(format!("{}\n{body}", identity.hash).as_bytes())
 }
 
 struct State_ {
     file: Option<std::fs::File>,
     done: BTreeMap<usize, Vec<Verdict>>,
+    /// Bytes through the last complete line: a line cut short by a kill is
+    /// cut off before the next one is appended.
+    valid: u64,
 }
 
 /// The verdicts of one run, on disk.
 pub struct Journal {
     path: PathBuf,
-    run: String,
+    identity: Identity,
     state: Mutex<State_>,
     resumed: usize,
 }
 
 fn corrupt(path: &Path, what: String) -> BackendError {
     BackendError::Checkpoint(format!(
-        "{} is not a usable checkpoint: {what}",
+        "{} is not a usable checkpoint: {what}; remove it to start afresh",
         path.display()
     ))
 }
 
+/// Decided verdicts by track, in point order.
+type Decided = BTreeMap<usize, Vec<Verdict>>;
+
+/// The verdicts of a journal's text, checked line by line; also the bytes
+/// through the last complete line.
+fn parse(
+    path: &Path,
+    text: &str,
+    identity: &Identity,
+) -> Result<(Decided, usize, u64), BackendError> {
+    let mut done: BTreeMap<usize, Vec<Verdict>> = BTreeMap::new();
+    let lines: Vec<&str> = text.split_inclusive('\n').collect();
+    let header: Header = lines
+        .first()
+        .filter(|l| l.ends_with('\n'))
+        .and_then(|l| serde_json::from_str(l).ok())
+        .ok_or_else(|| corrupt(path, "no header line of a fullcar checkpoint".into()))?;
+    if header.format != FORMAT {
+        return Err(corrupt(
+            path,
+            format!("format {}, this fullcar writes {FORMAT}", header.format),
+        ));
+    }
+    identity
+        .require_same(&header.identity, path)
+        .map_err(|e| BackendError::Checkpoint(format!("{e}; remove it or use another file")))?;
+    let mut valid = lines[0].len() as u64;
+    let mut resumed = 0;
+    for (n, l) in lines.iter().enumerate().skip(1) {
+        if !l.ends_with('\n') {
+            break;
+        }
+        let at = |what: String| corrupt(path, format!("line {}: {what}", n + 1));
+        let line: Line = serde_json::from_str(l).map_err(|e| at(e.to_string()))?;
+        if checksum(identity, line.track, line.point, &line.verdict) != line.sum {
+            return Err(at(
+                "its checksum does not match (the line was altered, or comes from another run)"
+                    .into(),
+            ));
+        }
+        let verdict = line.verdict.unpack().map_err(at)?;
+        let track = done.entry(line.track).or_default();
+        if line.point != track.len() {
+            return Err(at(format!(
+                "point {} of track {} where point {} was due (a repeated or missing line)",
+                line.point,
+                line.track,
+                track.len()
+            )));
+        }
+        track.push(verdict);
+        resumed += 1;
+        valid += l.len() as u64;
+    }
+    Ok((done, resumed, valid))
+}
+
 impl Journal {
-    /// Opens the journal of run `run` at `path`: the verdicts it holds, or
-    /// none if it does not exist. A journal of another run, or one whose
-    /// lines are malformed or out of order, is refused naming the file (a
-    /// last line cut short by a kill is dropped).
-    pub fn open(path: PathBuf, run: String) -> Result<Journal, BackendError> {
-        let mut done: BTreeMap<usize, Vec<Verdict>> = BTreeMap::new();
-        let mut resumed = 0;
-        match std::fs::read_to_string(&path) {
-            Ok(text) => {
-                let lines: Vec<&str> = text.split_inclusive('\n').collect();
-                let header: Header = lines
-                    .first()
-                    .and_then(|l| serde_json::from_str(l).ok())
-                    .ok_or_else(|| corrupt(&path, "no header line".into()))?;
-                if header.run != run {
-                    return Err(BackendError::Checkpoint(format!(
-                        "{} belongs to another run (`{}`); remove it or use another file",
-                        path.display(),
-                        header.run
-                    )));
-                }
-                for (n, l) in lines.iter().enumerate().skip(1) {
-                    if !l.ends_with('\n') {
-                        break;
-                    }
-                    let line: Line = serde_json::from_str(l)
-                        .map_err(|e| corrupt(&path, format!("line {}: {e}", n + 1)))?;
-                    let verdict = line
-                        .verdict
-                        .unpack()
-                        .map_err(|e| corrupt(&path, format!("line {}: {e}", n + 1)))?;
-                    let track = done.entry(line.track).or_default();
-                    if line.point != track.len() {
-                        return Err(corrupt(
-                            &path,
-                            format!(
-                                "line {}: point {} of track {} out of order",
-                                n + 1,
-                                line.point,
-                                line.track
-                            ),
-                        ));
-                    }
-                    track.push(verdict);
-                    resumed += 1;
-                }
+    /// Opens the journal of the run `identity` at `path`: the verdicts it
+    /// holds, or none if it does not exist. A journal of another run (said
+    /// with what differs), or one with a malformed, altered, repeated or
+    /// out-of-order line, is refused naming the file; a last line cut short
+    /// by a kill is dropped.
+    pub fn open(path: PathBuf, identity: Identity) -> Result<Journal, BackendError> {
+        let (done, resumed, valid) = match std::fs::read(&path) {
+            Ok(bytes) => {
+                let text = String::from_utf8(bytes)
+                    .map_err(|_| corrupt(&path, "it is not text".into()))?;
+                parse(&path, &text, &identity)?
             }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => (BTreeMap::new(), 0, 0),
             Err(e) => {
                 return Err(BackendError::Checkpoint(format!(
                     "cannot read {}: {e}",
                     path.display()
                 )))
             }
-        }
+        };
         Ok(Journal {
             path,
-            run,
-            state: Mutex::new(State_ { file: None, done }),
+            identity,
+            state: Mutex::new(State_ {
+                file: None,
+                done,
+                valid,
+            }),
             resumed,
         })
     }
@@ -203,7 +242,7 @@ impl Journal {
 
     /// The decided verdicts of track `t`, in point order.
     pub fn decided(&self, t: usize) -> Vec<Verdict> {
-        let state = self.state.lock().expect("journal lock");
+        let state = self.state.lock().unwrap_or_else(|e| e.into_inner());
         state.done.get(&t).cloned().unwrap_or_default()
     }
 
@@ -212,30 +251,38 @@ impl Journal {
         let err = |e: std::io::Error| {
             BackendError::Checkpoint(format!("cannot write {}: {e}", self.path.display()))
         };
-        let mut state = self.state.lock().expect("journal lock");
+        let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
         if state.file.is_none() {
             let mut file = std::fs::OpenOptions::new()
                 .create(true)
-                .append(true)
+                .truncate(false)
+                .write(true)
                 .open(&self.path)
                 .map_err(err)?;
-            if file.metadata().map_err(err)?.len() == 0 {
+            file.set_len(state.valid).map_err(err)?;
+            file.seek(std::io::SeekFrom::End(0)).map_err(err)?;
+            if state.valid == 0 {
                 let header = serde_json::to_string(&Header {
-                    run: self.run.clone(),
+                    format: FORMAT,
+                    identity: self.identity.clone(),
                 })
                 .expect("a header serialises");
                 writeln!(file, "{header}").map_err(err)?;
             }
             state.file = Some(file);
         }
+        let verdict = VerdictRecord::pack(v);
         let line = serde_json::to_string(&Line {
             track: t,
             point,
-            verdict: VerdictRecord::pack(v),
+            sum: checksum(&self.identity, t, point, &verdict),
+            verdict,
         })
         .expect("a verdict serialises");
         let file = state.file.as_mut().expect("opened above");
-        writeln!(file, "{line}").map_err(err)?;
+        // One write per line: a kill leaves at most its end cut short.
+        file.write_all(format!("{line}\n").as_bytes())
+            .map_err(err)?;
         file.flush().map_err(err)
     }
 
@@ -300,41 +347,75 @@ mod tests {
         }
     }
 
+    fn id(d_n: f64) -> Identity {
+        Identity::new("test", serde_json::json!({ "d_n": d_n }))
+    }
+
     #[test]
     fn verdicts_survive_the_journal_and_another_run_is_refused() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("j.json");
-        let j = Journal::open(path.clone(), "run a".into()).unwrap();
+        let j = Journal::open(path.clone(), id(1.0)).unwrap();
         j.record(3, 0, &verdict(0.1)).unwrap();
         j.record(3, 1, &verdict(f64::NAN)).unwrap();
         drop(j);
-        let again = Journal::open(path.clone(), "run a".into()).unwrap();
+        let again = Journal::open(path.clone(), id(1.0)).unwrap();
         assert_eq!(again.resumed(), 2);
         let d = again.decided(3);
         assert_eq!(d[0], verdict(0.1));
         assert!(d[1].max_abs[0].is_nan() && d[1].class == Class::Periodic(2));
         assert!(again.decided(0).is_empty());
-        let other = Journal::open(path.clone(), "run b".into()).err().unwrap();
-        assert!(other.to_string().contains("another run"), "{other}");
-        // a last line cut short by a kill is dropped; a bad one in the middle refused
-        let text = std::fs::read_to_string(&path).unwrap();
-        std::fs::write(&path, &text[..text.len() - 10]).unwrap();
-        assert_eq!(
-            Journal::open(path.clone(), "run a".into())
-                .unwrap()
-                .resumed(),
-            1
+        let other = Journal::open(path.clone(), id(1.2)).err().unwrap();
+        assert!(
+            other
+                .to_string()
+                .contains("another run: run.d_n: 1.2 here, 1.0 there"),
+            "{other}"
         );
-        let broken = text.replacen("\"track\":3", "\"track\":\"x\"", 1);
-        std::fs::write(&path, broken).unwrap();
-        let err = Journal::open(path.clone(), "run a".into()).err().unwrap();
-        assert!(err.to_string().contains("line 2"), "{err}");
-        Journal::open(path.clone(), "run a".into()).err();
+    }
+
+    #[test]
+    fn a_cut_line_is_dropped_and_overwritten_and_a_bad_one_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("j.json");
+        let j = Journal::open(path.clone(), id(1.0)).unwrap();
+        for p in 0..3 {
+            j.record(0, p, &verdict(p as f64)).unwrap();
+        }
+        drop(j);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let reopen = || Journal::open(path.clone(), id(1.0));
+        // a kill cut the last line: dropped, and cut off before the next write
+        std::fs::write(&path, &text[..text.len() - 10]).unwrap();
+        let j = reopen().unwrap();
+        assert_eq!(j.resumed(), 2);
+        j.record(0, 2, &verdict(2.0)).unwrap();
+        drop(j);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+        // a flipped digit, a repeated line, a line of another run
+        let flipped = text.replacen("\"periods\":40", "\"periods\":41", 1);
+        let repeated = format!("{}\n{}\n{}\n", lines[0], lines[1], lines[1]);
+        let other_run = {
+            let q = dir.path().join("q.json");
+            let o = Journal::open(q.clone(), id(2.0)).unwrap();
+            o.record(0, 0, &verdict(0.0)).unwrap();
+            let theirs = std::fs::read_to_string(&q).unwrap();
+            format!("{}\n{}", lines[0], theirs.lines().nth(1).unwrap())
+        };
+        for (bad, says) in [
+            (flipped, "line 2: its checksum does not match"),
+            (repeated, "line 3: point 0 of track 0 where point 1 was due"),
+            (other_run + "\n", "line 2: its checksum does not match"),
+            ("{}\n".to_string(), "no header line"),
+            ("\u{0}\u{1}garbage".to_string(), "no header line"),
+        ] {
+            std::fs::write(&path, &bad).unwrap();
+            let err = reopen().err().unwrap().to_string();
+            assert!(err.contains(says) && err.contains("j.json"), "{err}");
+        }
         std::fs::write(&path, &text).unwrap();
-        Journal::open(path.clone(), "run a".into())
-            .unwrap()
-            .complete()
-            .unwrap();
+        reopen().unwrap().complete().unwrap();
         assert!(!path.exists());
     }
 }

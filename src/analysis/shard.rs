@@ -34,8 +34,12 @@ impl Shard {
         Ok(Shard { k, n })
     }
 
-    /// This shard's members of `total`: [(k−1)·total/n, k·total/n).
+    /// This shard's members of `total`: [(k−1)·total/n, k·total/n)
+    /// (computed without overflow).
     pub fn range(&self, total: usize) -> Result<Range<usize>, ShardError> {
+        if self.k == 0 || self.k > self.n {
+            return Err(ShardError::Form(format!("{}/{}", self.k, self.n)));
+        }
         if self.n > total {
             return Err(ShardError::TooMany {
                 k: self.k,
@@ -43,7 +47,8 @@ impl Shard {
                 members: total,
             });
         }
-        Ok((self.k - 1) * total / self.n..self.k * total / self.n)
+        let at = |k: usize| (k as u128 * total as u128 / self.n as u128) as usize;
+        Ok(at(self.k - 1)..at(self.k))
     }
 }
 

@@ -2,6 +2,7 @@
 //! steps and at every period end, by RK4 on the period grid or the adaptive
 //! reference on the same output times.
 
+use crate::ensemble::{Schedule, Status};
 use crate::integrate::dopri5::AdaptiveError;
 use crate::integrate::{rk4_period, Dopri5, StepGrid, Tolerances};
 use crate::model::{State, Vehicle};
@@ -25,18 +26,29 @@ pub struct SimulateRequest {
     pub method: Method,
 }
 
-/// Output rows: times and states.
-#[derive(Debug, Clone, Default)]
+/// Output rows: times and states; if the member failed (a non-finite
+/// state, or a displacement beyond [`Schedule::DEFAULT_RUNAWAY`]), the last
+/// row is the first failed state and `status` says how it failed.
+#[derive(Debug, Clone)]
 pub struct Trajectory {
     pub t: Vec<f64>,
     pub states: Vec<State>,
+    pub status: Status,
 }
 
-/// Why a simulation ended early.
+impl Default for Trajectory {
+    fn default() -> Self {
+        Trajectory {
+            t: Vec::new(),
+            states: Vec::new(),
+            status: Status::Ok,
+        }
+    }
+}
+
+/// Why a simulation could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulateError {
-    #[error("the state became non-finite (NaN or infinite) by t = {t} s; try a smaller --dt-max or gentler parameters")]
-    NonFinite { t: f64 },
     #[error("adaptive integrator: {0}")]
     Adaptive(#[from] AdaptiveError),
 }
@@ -64,20 +76,25 @@ impl SimulateRequest {
 
     fn run_rk4(&self) -> Result<Trajectory, SimulateError> {
         let mut y = self.initial;
+        let mut out = Trajectory::default();
         for p in 0..self.transient {
             rk4_period(&self.vehicle, &self.grid, &mut y, |_, _| {});
-            check_finite(&y, self.time(p + 1, 0))?;
+            if out.check(self.time(p + 1, 0), &y) {
+                return Ok(out);
+            }
         }
-        let mut out = Trajectory::default();
         out.push(self.time(self.transient, 0), &y);
         for r in 0..self.periods {
             let p = self.transient + r;
             rk4_period(&self.vehicle, &self.grid, &mut y, |k, y| {
-                if self.records(r, k) {
+                if out.status == Status::Ok && self.records(r, k) {
                     out.push(self.time(p, k), y);
+                    out.check(self.time(p, k), y);
                 }
             });
-            check_finite(&y, self.time(p + 1, 0))?;
+            if out.status != Status::Ok || out.check(self.time(p + 1, 0), &y) {
+                break;
+            }
         }
         Ok(out)
     }
@@ -92,15 +109,20 @@ impl SimulateRequest {
         }
         let mut out = Trajectory::default();
         out.push(t, &y);
+        if out.check(t, &y) {
+            return Ok(out);
+        }
         for r in 0..self.periods {
             let p = self.transient + r;
             for k in 1..=self.grid.steps_per_period {
                 if self.records(r, k) {
                     let next = self.time(p, k);
                     solver.integrate(&self.vehicle, t, next, &mut y)?;
-                    check_finite(&y, next)?;
                     t = next;
                     out.push(t, &y);
+                    if out.check(t, &y) {
+                        return Ok(out);
+                    }
                 }
             }
         }
@@ -113,12 +135,26 @@ impl Trajectory {
         self.t.push(t);
         self.states.push(*y);
     }
-}
 
-fn check_finite(y: &State, t: f64) -> Result<(), SimulateError> {
-    if y.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(SimulateError::NonFinite { t })
+    /// Marks the trajectory failed if `y` (at `t`) is; returns whether it
+    /// failed. A state that fails unrecorded (in the transient, or between
+    /// recorded steps) is pushed, so the output ends with it.
+    fn check(&mut self, t: f64, y: &State) -> bool {
+        if self.status != Status::Ok {
+            return true;
+        }
+        let s = Status::of_state(y, Schedule::DEFAULT_RUNAWAY);
+        if s != Status::Ok {
+            if self.t.last() != Some(&t) {
+                self.push(t, y);
+            }
+            self.status = s;
+        }
+        s != Status::Ok
+    }
+
+    /// Time of the last row (where a failed member failed).
+    pub fn end(&self) -> f64 {
+        self.t.last().copied().unwrap_or(0.0)
     }
 }

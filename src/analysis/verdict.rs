@@ -93,7 +93,12 @@ impl Class {
             "unsettled" => Class::Unsettled,
             "non-finite" => Class::Failed(Status::NonFinite),
             "runaway" => Class::Failed(Status::Runaway),
-            _ => Class::Periodic(text.strip_prefix("period-")?.parse().ok()?),
+            _ => Class::Periodic(
+                text.strip_prefix("period-")?
+                    .parse()
+                    .ok()
+                    .filter(|k| *k >= 1)?,
+            ),
         })
     }
 }

@@ -21,6 +21,40 @@ pub struct CpuBackend {
     previous_separation: Option<Vec<State>>,
 }
 
+/// Most CPU threads per core a run may ask for: beyond it a typo (5000)
+/// would only make the run crawl or hang.
+pub const MAX_THREADS_PER_CORE: usize = 64;
+
+/// The threads a run of `requested` uses: `requested`, or for 0 the
+/// `RAYON_NUM_THREADS` environment variable if set, else one per core;
+/// refused beyond [`MAX_THREADS_PER_CORE`] per core, naming the setting.
+pub fn thread_count(requested: usize) -> Result<usize, BackendError> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cap = MAX_THREADS_PER_CORE * cores;
+    let (n, from) = if requested > 0 {
+        (requested, format!("--threads {requested}"))
+    } else {
+        match std::env::var("RAYON_NUM_THREADS") {
+            Ok(text) => match text.trim().parse::<usize>() {
+                Ok(0) => (cores, String::new()),
+                Ok(n) => (n, format!("RAYON_NUM_THREADS={n}")),
+                Err(_) => {
+                    return Err(BackendError::Unsupported(format!(
+                        "RAYON_NUM_THREADS=`{text}` is not a thread count"
+                    )))
+                }
+            },
+            Err(_) => (cores, String::new()),
+        }
+    };
+    if n > cap {
+        return Err(BackendError::Unsupported(format!(
+            "{from} is more than {cap} threads ({MAX_THREADS_PER_CORE} per core on this machine's {cores} cores)"
+        )));
+    }
+    Ok(n)
+}
+
 impl CpuBackend {
     /// A backend on `threads` threads (0: one per core).
     /// Uses the widest vector unit, or the one `FULLCAR_CPU_UNIT` names.
@@ -38,7 +72,7 @@ impl CpuBackend {
             )));
         }
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
+            .num_threads(thread_count(threads)?)
             .build()
             .map_err(|e| BackendError::Unsupported(format!("cannot start threads: {e}")))?;
         Ok(CpuBackend {

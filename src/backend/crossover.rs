@@ -85,7 +85,7 @@ pub fn record(dir: &Path, m: Measured) -> Result<PathBuf> {
         .retain(|o| !(o.adapter == m.adapter && o.precision == m.precision));
     saved.crossover.push(m);
     let text = toml::to_string(&saved).map_err(|e| failed(e.to_string()))?;
-    let staged = Staged::new(&path).map_err(|e| failed(format!("{e:#}")))?;
+    let mut staged = Staged::new(&path).map_err(|e| failed(format!("{e:#}")))?;
     staged
         .write_with(|w| Ok(w.write_all(text.as_bytes())?))
         .and_then(|()| staged.commit())

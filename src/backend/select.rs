@@ -22,40 +22,44 @@ pub struct Chosen {
     pub on_cpu: bool,
 }
 
-/// Opens the engine for an ensemble of `members` members.
-pub fn choose(
+/// Which engine, and so which arithmetic, a run's results come from: part
+/// of its identity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Cpu,
+    Gpu(Precision),
+}
+
+impl Kind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Cpu => "cpu f64",
+            Kind::Gpu(Precision::F32) => "gpu f32",
+            Kind::Gpu(Precision::F64) => "gpu f64",
+        }
+    }
+}
+
+/// The engine an ensemble of `members` would run on, and why, decided
+/// without opening it (adapters are probed once per process, under `auto` only).
+pub fn plan(
     choice: BackendChoice,
     precision: Option<Precision>,
     members: usize,
-    threads: usize,
-) -> Result<Chosen, BackendError> {
-    let gpu_options = GpuOptions {
-        precision: precision.unwrap_or(Precision::F32),
-        ..Default::default()
-    };
-    let cpu = |reason: String| -> Result<Chosen, BackendError> {
+) -> Result<(Kind, String), BackendError> {
+    let gpu_precision = precision.unwrap_or(Precision::F32);
+    let cpu = |reason: String| {
         if precision == Some(Precision::F32) {
             return Err(BackendError::Unsupported(
                 "the cpu backend computes in f64; --precision f32 applies to the gpu backend"
                     .into(),
             ));
         }
-        Ok(Chosen {
-            backend: Box::new(CpuBackend::new(threads)?),
-            reason,
-            on_cpu: true,
-        })
+        Ok((Kind::Cpu, reason))
     };
     match choice {
         BackendChoice::Cpu => cpu("--backend cpu".into()),
-        BackendChoice::Gpu => {
-            let gpu = GpuBackend::new(gpu_options)?;
-            Ok(Chosen {
-                reason: "--backend gpu".into(),
-                backend: Box::new(gpu),
-                on_cpu: false,
-            })
-        }
+        BackendChoice::Gpu => Ok((Kind::Gpu(gpu_precision), "--backend gpu".into())),
         BackendChoice::Auto => {
             let adapters = discover();
             let Some(best) = adapters.first() else {
@@ -67,26 +71,59 @@ pub fn choose(
                     best.name
                 ));
             }
-            let (from, how) = auto_threshold(&best.name, gpu_options.precision);
+            let (from, how) = auto_threshold(&best.name, gpu_precision);
             if members < from {
                 return cpu(format!(
                     "auto: {members} members is below the {from} from which {} runs them ({how})",
                     best.name
                 ));
             }
-            let gpu = match GpuBackend::new(gpu_options) {
-                Ok(g) => g,
-                Err(e) => return cpu(format!("auto: the GPU could not be opened ({e})")),
-            };
-            Ok(Chosen {
-                reason: format!(
+            Ok((
+                Kind::Gpu(gpu_precision),
+                format!(
                     "auto: {members} members on {} (it runs ensembles from {from}; {how})",
                     best.name
                 ),
-                backend: Box::new(WithFallback::new(Box::new(gpu), threads)),
-                on_cpu: false,
-            })
+            ))
         }
+    }
+}
+
+/// Opens the engine for an ensemble of `members` members.
+pub fn choose(
+    choice: BackendChoice,
+    precision: Option<Precision>,
+    members: usize,
+    threads: usize,
+) -> Result<Chosen, BackendError> {
+    let (kind, reason) = plan(choice, precision, members)?;
+    let Kind::Gpu(precision) = kind else {
+        return Ok(Chosen {
+            backend: Box::new(CpuBackend::new(threads)?),
+            reason,
+            on_cpu: true,
+        });
+    };
+    let gpu = GpuBackend::new(GpuOptions {
+        precision,
+        ..Default::default()
+    });
+    match (choice, gpu) {
+        (BackendChoice::Auto, Ok(g)) => Ok(Chosen {
+            reason,
+            backend: Box::new(WithFallback::new(Box::new(g), threads)),
+            on_cpu: false,
+        }),
+        (BackendChoice::Auto, Err(e)) => Ok(Chosen {
+            backend: Box::new(CpuBackend::new(threads)?),
+            reason: format!("auto: the GPU could not be opened ({e})"),
+            on_cpu: true,
+        }),
+        (_, gpu) => Ok(Chosen {
+            reason,
+            backend: Box::new(gpu?),
+            on_cpu: false,
+        }),
     }
 }
 

@@ -19,11 +19,13 @@ pub struct Cli {
 }
 
 /// Options every command accepts, before or after the command name.
-#[derive(Debug, Args, Clone)]
+#[derive(Debug, Args, Clone, serde::Serialize)]
 pub struct CommonArgs {
+    #[serde(skip)]
     /// TOML file of parameter assignments (any subset of the keys of `fullcar params`)
     #[arg(long, global = true, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    #[serde(skip)]
     /// Override one parameter, e.g. --set d_n=1.2 (repeatable; later wins, and wins over --config)
     #[arg(
         long = "set",
@@ -36,14 +38,30 @@ pub struct CommonArgs {
     #[arg(
         long,
         global = true,
-        default_value_t = 1e-3,
-        allow_negative_numbers = true
+        default_value_t = DEFAULT_DT_MAX,
+        allow_hyphen_values = true
     )]
     pub dt_max: f64,
     /// Fewest RK4 steps per forcing period
-    #[arg(long, global = true, default_value_t = 100)]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        global = true,
+        default_value_t = DEFAULT_MIN_STEPS
+    )]
     pub min_steps: u32,
 }
+
+impl CommonArgs {
+    /// The defaults of --dt-max and --min-steps.
+    pub fn default_schedule() -> (f64, u32) {
+        (DEFAULT_DT_MAX, DEFAULT_MIN_STEPS)
+    }
+}
+
+/// Default largest RK4 step (s) and fewest steps per period.
+pub const DEFAULT_DT_MAX: f64 = 1e-3;
+pub const DEFAULT_MIN_STEPS: u32 = 100;
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -76,51 +94,66 @@ pub enum Command {
     Merge(MergeArgs),
     /// Which parameter removes the chaos: every parameter scaled, each member classified
     Sensitivity(SensitivityArgs),
+    /// Check the files a run record (NAME.run.json) names against their hashes
+    Verify(VerifyArgs),
 }
 
 #[derive(Debug, Args)]
+pub struct VerifyArgs {
+    /// The run record written beside a run's main output
+    #[arg(value_name = "NAME.run.json")]
+    pub record: PathBuf,
+}
+
+#[derive(Debug, Args, serde::Serialize)]
 pub struct SensitivityArgs {
     /// Road frequency in Hz whose response is studied (the paper's chaotic 3.4 Hz)
-    #[arg(long, default_value_t = 3.4, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 3.4, allow_hyphen_values = true)]
     pub frequency: f64,
     /// Smallest scale factor of each parameter
-    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub scale_from: f64,
     /// Largest scale factor of each parameter
-    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub scale_to: f64,
     /// Scale factors per parameter, evenly spaced in ln (an odd count around 1 includes 1)
-    #[arg(long, default_value_t = 101)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 101)]
     pub count: usize,
     /// Parameters to scale, comma separated (default: every numeric key but frequency)
     #[arg(long, value_delimiter = ',', value_name = "KEY,KEY,...")]
     pub params: Vec<String>,
     /// Periods each member runs before the first test
-    #[arg(long, default_value_t = crate::analysis::bifurcation::TRANSIENT)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::TRANSIENT)]
     pub transient: u32,
     /// Most periods a member may take before it is "unsettled"
-    #[arg(long, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
     pub max_periods: u32,
+    #[serde(skip)]
     /// CSV of every member's verdict; the ranking goes beside it (.ranking.csv)
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    #[serde(skip)]
     /// Class map: one row per parameter, the scale across
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct MergeArgs {
+    #[serde(skip)]
     /// Shard outputs (each with its .shard.json manifest beside it), any order
     #[arg(required = true, value_name = "SHARD.csv")]
     pub shards: Vec<PathBuf>,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum BenchBackendArg {
     /// One CPU thread, all CPU threads, and the GPU when there is one
     All,
@@ -128,53 +161,67 @@ pub enum BenchBackendArg {
     Gpu,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct BenchArgs {
     /// Ensemble sizes, comma separated
-    #[arg(long, value_delimiter = ',', default_value = "1000,16000")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_delimiter = ',',
+        default_value = "1000,16000"
+    )]
     pub members: Vec<usize>,
     /// Forcing periods per member (2-6 Hz, so 167-500 steps each)
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 2)]
     pub periods: u32,
     #[arg(long, value_enum, default_value_t = BenchBackendArg::All)]
     pub backend: BenchBackendArg,
     /// GPU arithmetic
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
     pub precision: PrecisionArg,
+    #[serde(skip)]
     /// CPU threads for the multi-threaded run (0: one per core)
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
     pub threads: usize,
     /// Timed runs per row; each row reports the median run
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 3)]
     pub repeat: u32,
+    #[serde(skip)]
     /// Do not save the measured GPU/CPU crossover for `--backend auto`
     #[arg(long)]
     pub no_save: bool,
+    #[serde(skip)]
     /// Also write the rows as JSON
     #[arg(long, value_name = "FILE.json")]
     pub json: Option<PathBuf>,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct LyapunovArgs {
     /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub frequency: Option<f64>,
     /// Periods run before the first test
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 100)]
     pub transient: u32,
     /// Most periods the run may take: it stops once the class and the
     /// exponent's sign are decided, and says "undecided" if they are not by then
-    #[arg(long = "max-periods", visible_alias = "periods", default_value_t = crate::analysis::chaos::MAX_PERIODS)]
+    #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = crate::analysis::chaos::MAX_PERIODS)]
     pub max_periods: u32,
+    #[serde(skip)]
     /// Initial state entry by column name (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
+    #[serde(skip)]
+    /// Also write the result as JSON: exponent, standard error, convergence, class, verdict
+    #[arg(long, value_name = "FILE.json")]
+    pub out: Option<PathBuf>,
+    #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct ChaosMapArgs {
     /// Horizontal axis: a parameter key and its grid
     #[arg(
@@ -187,24 +234,29 @@ pub struct ChaosMapArgs {
     #[arg(long, value_name = "KEY:FROM:TO:N", default_value = "d_n:0.3:2:32")]
     pub y: String,
     /// Periods each cell runs before the first test
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 50)]
     pub transient: u32,
     /// Most periods a cell may take before its verdict is "undecided"
-    #[arg(long = "max-periods", visible_alias = "periods", default_value_t = crate::analysis::chaos::MAP_MAX_PERIODS)]
+    #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = crate::analysis::chaos::MAP_MAX_PERIODS)]
     pub max_periods: u32,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
     #[command(flatten)]
     pub shard: ShardArgs,
+    #[serde(skip)]
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
+    #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct BasinArgs {
     /// Horizontal axis: a state entry and its grid
     #[arg(
@@ -223,65 +275,73 @@ pub struct BasinArgs {
     )]
     pub y: String,
     /// Road frequency in Hz; the default 3.2 Hz lies where up and down sweeps disagree
-    #[arg(long, default_value_t = 3.2, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 3.2, allow_hyphen_values = true)]
     pub frequency: f64,
+    #[serde(skip)]
     /// The other initial-state entries (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
     /// Periods each cell runs before the first test
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 100)]
     pub transient: u32,
     /// Poincaré points per cell kept to tell attractors apart
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 256)]
     pub points: u32,
     /// Most periods a cell may take before it is "unsettled"
-    #[arg(long, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
     pub max_periods: u32,
+    #[serde(skip)]
     /// CSV of each cell's attractor label and class
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
+    #[serde(skip)]
     #[command(flatten)]
     pub shard: ShardArgs,
+    #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum DirectionArg {
     Up,
     Down,
     Both,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum ContinuationArg {
     Up,
     Down,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct SweepArgs {
     /// Lowest frequency in Hz
-    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub from: f64,
     /// Highest frequency in Hz
-    #[arg(long, default_value_t = 15.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
     pub to: f64,
     /// Frequency step in Hz
-    #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
     pub step: f64,
     #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
     pub direction: DirectionArg,
     /// Periods run at each frequency before the first test (each frequency
     /// then runs until its verdict is decided)
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
     pub transient: u32,
     /// Most periods one frequency may take before it is "unsettled"
-    #[arg(long, default_value_t = crate::analysis::sweep::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::sweep::MAX_PERIODS)]
     pub max_periods: u32,
     /// Start every frequency where the previous one ended (the paper's
     /// procedure), never from the secant through the two previous settled
@@ -291,101 +351,119 @@ pub struct SweepArgs {
     /// Run COUNT sweeps at once, one per value of KEY: KEY=FROM:TO:COUNT
     #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
     pub vary: Option<String>,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    #[serde(skip)]
     /// Response curves (or, with --vary, heat maps per direction)
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
     #[command(flatten)]
     pub shard: ShardArgs,
+    #[serde(skip)]
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
+    #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct PoincareArgs {
     /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub frequency: Option<f64>,
-    #[arg(long, default_value_t = 300)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 300)]
     pub transient: u32,
     /// Poincaré points (periods recorded)
-    #[arg(long, default_value_t = 500)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 500)]
     pub points: u32,
+    #[serde(skip)]
     /// Initial state entry by column name (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct BifurcationArgs {
     /// Parameter key on the horizontal axis
     #[arg(long, default_value = "d_n")]
     pub param: String,
-    #[arg(long, default_value_t = 0.3, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub from: f64,
-    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub to: f64,
     /// Number of parameter values
-    #[arg(long, default_value_t = 341)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 341)]
     pub count: usize,
     /// Periods each value runs before the first test
-    #[arg(long, default_value_t = crate::analysis::bifurcation::TRANSIENT)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::TRANSIENT)]
     pub transient: u32,
     /// Poincaré points written per value (the last of its settled window)
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 100)]
     pub points: u32,
     /// Most periods a value may take before it is "unsettled"
-    #[arg(long, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
     pub max_periods: u32,
     /// Start each value from where the previous one ended, in this order
     #[arg(long, value_enum)]
     pub continuation: Option<ContinuationArg>,
+    #[serde(skip)]
     /// Initial state entry by column name (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    #[serde(skip)]
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
     #[command(flatten)]
     pub shard: ShardArgs,
+    #[serde(skip)]
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
+    #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct ReproduceArgs {
+    #[serde(skip)]
     /// Output directory (created if missing)
     #[arg(long, default_value = "fullcar-out")]
     pub out: PathBuf,
     /// Sweep frequency step in Hz (the paper's 0.001; larger for a quick look)
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.001)]
     pub step: f64,
     /// Number of D_N values in the bifurcation diagram
-    #[arg(long, default_value_t = 341)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 341)]
     pub count: usize,
     /// Poincaré points (Fig. 3) and per D_N value (Fig. 4 uses 100 unless fewer)
-    #[arg(long, default_value_t = 500)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 500)]
     pub points: u32,
     /// Scale factors per parameter in Fig. 5 (the sensitivity study)
-    #[arg(long, default_value_t = crate::cli::commands::SENSITIVITY_COUNT)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = crate::cli::commands::SENSITIVITY_COUNT)]
     pub sensitivity_count: usize,
+    #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum BackendArg {
     /// The GPU when an adapter exists and the ensemble is large enough to gain, else the CPU
     Auto,
@@ -395,14 +473,15 @@ pub enum BackendArg {
     Gpu,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum PrecisionArg {
     F32,
     F64,
 }
 
 /// Resumable runs.
-#[derive(Debug, Args, Clone)]
+#[derive(Debug, Args, Clone, serde::Serialize)]
 pub struct CheckpointArgs {
     /// Write each verdict here as it is decided; the same command started
     /// again after a kill takes them up and ends with the same output
@@ -411,7 +490,7 @@ pub struct CheckpointArgs {
 }
 
 /// Running one slice of an ensemble (merge the slices with `fullcar merge`).
-#[derive(Debug, Args, Clone)]
+#[derive(Debug, Args, Clone, serde::Serialize)]
 pub struct ShardArgs {
     /// Run only the K-th of N contiguous slices of the members, e.g. --shard 3/8
     #[arg(long, value_name = "K/N")]
@@ -419,7 +498,7 @@ pub struct ShardArgs {
 }
 
 /// How an ensemble command picks its engine.
-#[derive(Debug, Args, Clone)]
+#[derive(Debug, Args, Clone, serde::Serialize)]
 pub struct EngineArgs {
     /// Which engine integrates the ensemble
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
@@ -427,24 +506,25 @@ pub struct EngineArgs {
     /// GPU arithmetic (the CPU always computes in f64); f64 needs an adapter with SHADER_F64
     #[arg(long, value_enum)]
     pub precision: Option<PrecisionArg>,
+    #[serde(skip)]
     /// CPU threads (0: one per core)
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
     pub threads: usize,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct ValidateArgs {
     /// GPU arithmetic to validate
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
     pub precision: PrecisionArg,
     /// Initial states per parameter set
-    #[arg(long, default_value_t = fullcar_defaults::PER_GROUP)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar_defaults::PER_GROUP)]
     pub per_set: usize,
     /// Periods each member runs before the first test
-    #[arg(long, default_value_t = fullcar_defaults::TRANSIENT)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar_defaults::TRANSIENT)]
     pub transient: u32,
     /// Most periods a member may take before it is "unsettled"
-    #[arg(long, default_value_t = fullcar_defaults::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar_defaults::MAX_PERIODS)]
     pub max_periods: u32,
 }
 
@@ -455,7 +535,8 @@ mod fullcar_defaults {
     pub const MAX_PERIODS: u32 = v::DEFAULT_MAX_PERIODS;
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum MethodArg {
     /// Fixed-step RK4 with a whole number of steps per period
     Rk4,
@@ -463,29 +544,32 @@ pub enum MethodArg {
     Adaptive,
 }
 
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct SimulateArgs {
     /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub frequency: Option<f64>,
     /// Forcing periods to record
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 50)]
     pub periods: u32,
     /// Forcing periods to integrate before recording
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
     pub transient: u32,
     /// Write a row every K steps (every period end is always written)
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1)]
     pub every: u32,
+    #[serde(skip)]
     /// Initial state entry by column name, e.g. --initial z_s=0.01 (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
     /// Integrator
     #[arg(long, value_enum, default_value_t = MethodArg::Rk4)]
     pub method: MethodArg,
+    #[serde(skip)]
     /// CSV file to write
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    #[serde(skip)]
     /// PNG figure of the seven displacements against time
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,

@@ -12,15 +12,79 @@ use std::process::ExitCode;
 /// Parses the command line, runs the command and maps errors to exit codes:
 /// 0 success, 1 a failed run or refused input, 2 a malformed command line.
 pub fn main() -> ExitCode {
-    let cli = args::Cli::parse();
+    let cli = match args::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            // A malformed command line: clap's message, user text escaped.
+            let text = e.to_string();
+            let lines: Vec<String> = text.lines().map(escape_controls).collect();
+            eprintln!("{}", lines.join("\n"));
+            return ExitCode::from(2);
+        }
+        Err(e) => e.exit(),
+    };
     match commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err}");
-            for cause in err.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+            for line in error_lines(&err) {
+                eprintln!("{line}");
             }
             ExitCode::FAILURE
         }
+    }
+}
+
+/// An error and its causes, each said once: a cause whose text the message
+/// above already includes is not repeated. Control characters (from user
+/// input echoed in a message) are escaped, so they cannot move the cursor,
+/// colour the terminal or forge lines.
+pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
+    let mut said: Vec<String> = Vec::new();
+    let mut lines = Vec::new();
+    for (i, cause) in err.chain().enumerate() {
+        let text = escape_controls(&cause.to_string());
+        if said.iter().any(|s| s.contains(&text)) {
+            continue;
+        }
+        lines.push(if i == 0 {
+            format!("error: {text}")
+        } else {
+            format!("  caused by: {text}")
+        });
+        said.push(text);
+    }
+    lines
+}
+
+/// `text` with every control character written as an escape (`\u{1b}`).
+pub fn escape_controls(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_are_said_once_and_controls_escaped() {
+        let inner = std::io::Error::other("no such file");
+        let err = anyhow::Error::new(inner).context("cannot read a.toml: no such file");
+        assert_eq!(
+            error_lines(&err),
+            ["error: cannot read a.toml: no such file"]
+        );
+        let err = anyhow::anyhow!("key `d\x1b[31m\n`").context("override");
+        assert_eq!(
+            error_lines(&err),
+            ["error: override", "  caused by: key `d\\u{1b}[31m\\u{a}`"]
+        );
     }
 }

@@ -3,12 +3,15 @@
 //! name the offending value.
 
 use super::args::{BackendArg, CommonArgs, EngineArgs, PrecisionArg};
-use crate::backend::select::{choose, BackendChoice, Chosen};
+use crate::backend::select::{choose, plan, BackendChoice, Chosen, Kind};
 use crate::ensemble::Precision;
 use crate::integrate::StepGrid;
 use crate::model::config::{apply_override, load_config};
 use crate::model::state::state_index;
 use crate::model::{Params, State, STATE_LEN};
+use crate::output::manifest::{manifest_path, raw_path, BasinShard, Manifest};
+use crate::output::record::{params_json, Identity};
+use crate::output::run::Run;
 use anyhow::{bail, Context, Result};
 use std::path::Path;
 
@@ -70,6 +73,21 @@ pub fn initial_state(assignments: &[String]) -> Result<State> {
 
 /// Refuses an output path whose extension is not `ext`.
 pub fn require_extension(path: &Path, flag: &str, ext: &str) -> Result<()> {
+    let Some(name) = path.file_name().map(|n| n.to_string_lossy()) else {
+        bail!(
+            "{flag} {} names no file (give a name ending in .{ext})",
+            path.display()
+        );
+    };
+    if path.as_os_str().to_string_lossy().ends_with('/') {
+        bail!(
+            "{flag} {} names a folder (give a file name ending in .{ext})",
+            path.display()
+        );
+    }
+    if name.eq_ignore_ascii_case(&format!(".{ext}")) {
+        bail!("{flag} {} has no name before .{ext}", path.display());
+    }
     match path.extension().and_then(|e| e.to_str()) {
         Some(e) if e.eq_ignore_ascii_case(ext) => Ok(()),
         _ => bail!("{flag} {} must end in .{ext}", path.display()),
@@ -107,14 +125,24 @@ pub fn precision(arg: PrecisionArg) -> Precision {
 
 /// Opens the engine an ensemble of `members` runs on and says which on stderr.
 pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
-    let choice = match args.backend {
+    let choice = backend_choice(args);
+    let chosen = choose(choice, args.precision.map(precision), members, args.threads)?;
+    eprintln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
+    crate::output::record::note_engine(chosen.backend.describe());
+    Ok(chosen)
+}
+
+fn backend_choice(args: &EngineArgs) -> BackendChoice {
+    match args.backend {
         BackendArg::Auto => BackendChoice::Auto,
         BackendArg::Cpu => BackendChoice::Cpu,
         BackendArg::Gpu => BackendChoice::Gpu,
-    };
-    let chosen = choose(choice, args.precision.map(precision), members, args.threads)?;
-    eprintln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
-    Ok(chosen)
+    }
+}
+
+/// The engine an ensemble of `members` runs on, as its identity names it.
+pub fn engine_kind(args: &EngineArgs, members: usize) -> Result<Kind> {
+    Ok(plan(backend_choice(args), args.precision.map(precision), members)?.0)
 }
 
 /// Independent CPU engines for `tracks` tracks settled side by side: as many
@@ -124,11 +152,7 @@ pub fn cpu_engines(
     threads: usize,
     tracks: usize,
 ) -> Result<Vec<Box<dyn crate::ensemble::Backend + Send>>> {
-    let total = if threads == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        threads
-    };
+    let total = crate::backend::cpu::thread_count(threads)?;
     let n = tracks.min(total).max(1);
     (0..n)
         .map(|i| {
@@ -156,64 +180,75 @@ pub fn shard_range(
     Ok(Some((shard, shard.range(total)?)))
 }
 
-/// The command line without --shard, --out and --plot (and their values): what
-/// every shard of one run has in common.
-pub fn run_signature() -> String {
-    signature_without(&["--shard", "--out", "--plot", "--checkpoint"])
-}
+/// What a command writes: each target with what names it (a flag, or "the
+/// jumps file"), all reserved before any work.
+pub type Targets = Vec<(std::path::PathBuf, String)>;
 
-/// The command line without the `excluded` flags and their values.
-pub fn signature_without(excluded: &[&str]) -> String {
-    let mut out = Vec::new();
-    let mut skip = false;
-    for a in std::env::args().skip(1) {
-        if skip {
-            skip = false;
-            continue;
-        }
-        let flag = a.split('=').next().unwrap_or("");
-        if excluded.contains(&flag) {
-            skip = !a.contains('=');
-            continue;
-        }
-        out.push(a);
+/// `--out` (ending in `.ext`) and `--plot` (`.png`), checked.
+pub fn main_targets(out: &Path, ext: &str, plot: Option<&Path>) -> Result<Targets> {
+    require_extension(out, "--out", ext)?;
+    let mut t = vec![(out.to_path_buf(), "--out".to_string())];
+    if let Some(p) = plot {
+        require_extension(p, "--plot", "png")?;
+        t.push((p.to_path_buf(), "--plot".to_string()));
     }
-    out.join(" ")
+    Ok(t)
 }
 
-/// Writes the manifest of a shard's output `out` (staged with the outputs).
-pub fn stage_manifest(
-    out: &Path,
-    shard: Option<&(crate::analysis::shard::Shard, std::ops::Range<usize>)>,
-    total: usize,
-) -> Result<Option<crate::output::atomic::Staged>> {
-    let Some((shard, range)) = shard else {
-        return Ok(None);
-    };
-    let manifest = crate::output::manifest::Manifest {
-        run: run_signature(),
-        shard: *shard,
-        members: total,
-        first_member: range.start,
-        end_member: range.end,
-        basin: None,
-    };
-    let staged = crate::output::atomic::Staged::new(&crate::output::manifest::manifest_path(out))?;
-    staged.write_with(|w| Ok(serde_json::to_writer_pretty(w, &manifest)?))?;
-    Ok(Some(staged))
+/// Starts a run whose record goes to `record`, every target reserved.
+pub fn start_run(record: &Path, targets: &Targets) -> Result<Run> {
+    let mut run = Run::start(record)?;
+    for (path, what) in targets {
+        run.stage(path, what)?;
+    }
+    Ok(run)
 }
 
-/// The journal of `--checkpoint FILE`, if given: the verdicts of an earlier
-/// run of the same command line (less --checkpoint and --plot) are taken up,
-/// new ones written down as they come.
+/// Gives `run` its identity: the effective parameters, the step schedule,
+/// the engine (when it computes), and the command's own determinants
+/// (`args`, serialised without output paths or threads, plus `more`). The
+/// config file, if any, is claimed as an input.
+pub fn identify(
+    run: &mut Run,
+    command: &str,
+    common: &CommonArgs,
+    params: &Params,
+    engine: Option<Kind>,
+    args: &impl serde::Serialize,
+    more: serde_json::Value,
+) -> Result<()> {
+    if let Some(c) = &common.config {
+        run.input(c, "--config")?;
+    }
+    let determinants = serde_json::json!({
+        "fullcar": env!("CARGO_PKG_VERSION"),
+        "params": params_json(params),
+        "dt_max": common.dt_max,
+        "min_steps": common.min_steps,
+        "engine": engine.map(Kind::name),
+        "args": serde_json::to_value(args)?,
+        "more": more,
+    });
+    run.identify(Identity::new(command, determinants));
+    Ok(())
+}
+
+/// The journal of `--checkpoint FILE`, if given (claimed in `run`): the
+/// verdicts of an earlier run with the same identity are taken up, new ones
+/// written down as they come; one of another run is refused with what differs.
 pub fn journal(
     args: &super::args::CheckpointArgs,
+    run: &mut Run,
 ) -> Result<Option<crate::analysis::journal::Journal>> {
     let Some(path) = &args.checkpoint else {
         return Ok(None);
     };
-    let run = signature_without(&["--checkpoint", "--plot"]);
-    let j = crate::analysis::journal::Journal::open(path.clone(), run)?;
+    run.claim(path, "--checkpoint")?;
+    let identity = run
+        .identity()
+        .context("internal error: a journal before the run's identity")?
+        .clone();
+    let j = crate::analysis::journal::Journal::open(path.clone(), identity)?;
     if j.resumed() > 0 {
         eprintln!(
             "resuming from {}: {} verdicts already decided",
@@ -232,15 +267,57 @@ pub fn finish_journal(journal: Option<crate::analysis::journal::Journal>) -> Res
     Ok(())
 }
 
-/// Checks `--out FILE.csv` and `--plot FILE.png` and reserves both.
-pub fn stage_outputs(out: &Path, plot: Option<&Path>) -> Result<crate::output::atomic::Outputs> {
-    require_extension(out, "--out", "csv")?;
-    if let Some(p) = plot {
-        require_extension(p, "--plot", "png")?;
+/// The member range of `--shard K/N`, if given.
+pub type ShardRange = (crate::analysis::shard::Shard, std::ops::Range<usize>);
+
+/// Reserves the manifest of each sharded output in `outs` (beside it).
+pub fn reserve_manifests(run: &mut Run, outs: &[&Path], shard: Option<&ShardRange>) -> Result<()> {
+    if shard.is_some() {
+        for out in outs {
+            run.stage(&manifest_path(out), "a shard manifest")?;
+        }
     }
-    Ok(crate::output::atomic::Outputs {
-        csv: crate::output::atomic::Staged::new(out)?,
-        plot: plot.map(crate::output::atomic::Staged::new).transpose()?,
-        extra: Vec::new(),
-    })
+    Ok(())
+}
+
+/// Writes the manifests reserved by [`reserve_manifests`] once their
+/// outputs are written: the slice, the run's identity, and each output's
+/// row count and hash (and, for basins, the raw file's hash).
+pub fn write_manifests(
+    run: &mut Run,
+    outs: &[&Path],
+    shard: Option<&ShardRange>,
+    total: usize,
+    basin: Option<BasinShard>,
+) -> Result<()> {
+    let Some((shard, range)) = shard else {
+        return Ok(());
+    };
+    let identity = run
+        .identity()
+        .context("internal error: a manifest before the run's identity")?
+        .clone();
+    for out in outs {
+        let (bytes, sha256) = run.hash_of(out)?;
+        let raw = match &basin {
+            Some(_) => Some(run.hash_of(&raw_path(out))?.1),
+            None => None,
+        };
+        let m = Manifest {
+            format: crate::output::record::FORMAT,
+            identity: identity.clone(),
+            shard: *shard,
+            members: total,
+            first_member: range.start,
+            end_member: range.end,
+            bytes,
+            sha256,
+            raw_sha256: raw,
+            basin: basin.clone(),
+        };
+        run.write(&manifest_path(out), |w| {
+            Ok(serde_json::to_writer_pretty(w, &m)?)
+        })?;
+    }
+    Ok(())
 }

@@ -1,11 +1,106 @@
-//! Atomic outputs: everything is written under a temporary name beside the target
-//! and renamed into place only once complete, so an interrupted or failed run
-//! never leaves a half-written file and never clobbers a good one.
+//! Atomic outputs: every file is written under a temporary name beside its
+//! target and renamed into place only once complete, so an interrupted or
+//! failed run never leaves a half-written file and never clobbers a good one.
+//! A run's files are a [`Transaction`]: reserved together before any work
+//! (each target checked and its temporary file created), committed together,
+//! and rolled back together if one of them cannot be put in place.
+//!
+//! Temporary files are named `.NAME.partial-PID.EXT` (backups of replaced
+//! targets `.NAME.backup-PID.EXT`). Those of this process are removed on
+//! drop and on SIGINT/SIGTERM ([`crate::output::signals`]); those left by a
+//! killed process are removed by the next run that writes the same target.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Temporary files of this process not yet committed or removed: what a
+/// signal handler removes before the process exits.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes every temporary file of this process (for the signal handler).
+pub fn remove_live_files() {
+    for p in live().drain(..) {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
+fn forget(path: &Path) {
+    live().retain(|p| p != path);
+}
+
+/// The directory a target lives in (`.` for a bare file name).
+fn parent_dir(target: &Path) -> PathBuf {
+    match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// `.NAME.KIND-PID.EXT` beside `target`: same extension, so encoders that
+/// pick a format from the name still work.
+fn sibling(target: &Path, kind: &str, pid: u32) -> Result<PathBuf> {
+    let name = target
+        .file_name()
+        .with_context(|| format!("output path {} has no file name", target.display()))?
+        .to_string_lossy();
+    let ext = target
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    Ok(parent_dir(target).join(format!(".{name}.{kind}-{pid}{ext}")))
+}
+
+/// Whether process `pid` is alive (a leftover of a live run is not touched).
+fn alive(pid: u32) -> bool {
+    let Ok(pid) = libc::pid_t::try_from(pid) else {
+        return false;
+    };
+    // SAFETY: signal 0 only checks that the process exists.
+    let rc = unsafe { libc::kill(pid, 0) };
+    rc == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+}
+
+/// Removes the temporary files and backups of `target` left by processes
+/// that no longer run (a SIGKILL leaves them); returns how many. A backup
+/// whose target is missing is put back instead: the killed run had moved
+/// the old file aside and not yet put the new one in place.
+pub fn remove_leftovers(target: &Path) -> usize {
+    let Some(name) = target.file_name().map(|n| n.to_string_lossy().to_string()) else {
+        return 0;
+    };
+    let Ok(entries) = std::fs::read_dir(parent_dir(target)) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for e in entries.flatten() {
+        let file = e.file_name().to_string_lossy().to_string();
+        for kind in ["partial", "backup"] {
+            let Some(rest) = file.strip_prefix(&format!(".{name}.{kind}-")) else {
+                continue;
+            };
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            let Ok(pid) = digits.parse::<u32>() else {
+                continue;
+            };
+            if pid == std::process::id() || alive(pid) {
+                continue;
+            }
+            let restored =
+                kind == "backup" && !target.exists() && std::fs::rename(e.path(), target).is_ok();
+            if restored || std::fs::remove_file(e.path()).is_ok() {
+                removed += 1;
+            }
+        }
+    }
+    removed
+}
 
 /// A file being written under a temporary name; [`Staged::commit`] renames it
 /// into place, dropping it uncommitted removes it.
@@ -13,62 +108,73 @@ use std::path::{Path, PathBuf};
 pub struct Staged {
     pub temp: PathBuf,
     pub target: PathBuf,
+    written: bool,
     committed: bool,
 }
 
 impl Staged {
-    /// Reserves a temporary path beside `target` with the same extension (so
-    /// encoders that pick a format from the name still work).
+    /// Reserves `target`: refuses a directory, removes leftovers of killed
+    /// runs, and creates the temporary file at once — so a missing or
+    /// read-only folder, or a name too long for the file system, is refused
+    /// here, before any work.
     pub fn new(target: &Path) -> Result<Staged> {
-        let dir = match target.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
+        let dir = parent_dir(target);
         if !dir.is_dir() {
-            anyhow::bail!(
+            bail!(
                 "cannot write {}: directory {} does not exist",
                 target.display(),
                 dir.display()
             );
         }
-        let name = target
-            .file_name()
-            .with_context(|| format!("output path {} has no file name", target.display()))?
-            .to_string_lossy();
-        let ext = target
-            .extension()
-            .map(|e| format!(".{}", e.to_string_lossy()))
-            .unwrap_or_default();
-        let temp = dir.join(format!(".{name}.partial-{}{ext}", std::process::id()));
+        if target.is_dir() {
+            bail!("cannot write {}: it is a directory", target.display());
+        }
+        remove_leftovers(target);
+        let temp = sibling(target, "partial", std::process::id())?;
+        File::create_new(&temp).map_err(|e| {
+            let why = if e.raw_os_error() == Some(libc::ENAMETOOLONG) {
+                "the name is too long for the file system (with the temporary suffix)".to_string()
+            } else {
+                e.to_string()
+            };
+            anyhow::anyhow!("cannot write {}: {why}", target.display())
+        })?;
+        live().push(temp.clone());
         Ok(Staged {
             temp,
             target: target.to_path_buf(),
+            written: false,
             committed: false,
         })
     }
 
     /// Writes the whole file through `fill` into the temporary path.
-    pub fn write_with(&self, fill: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+    pub fn write_with(&mut self, fill: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
         let file = File::create(&self.temp)
             .with_context(|| format!("cannot create {}", self.temp.display()))?;
         let mut w = BufWriter::new(file);
         fill(&mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
+        self.written = true;
         Ok(())
     }
 
-    /// Moves the finished file into place.
-    pub fn commit(mut self) -> Result<()> {
-        std::fs::rename(&self.temp, &self.target).with_context(|| {
-            format!(
-                "cannot move {} to {}",
-                self.temp.display(),
-                self.target.display()
-            )
-        })?;
+    /// Marks the temporary file as written by someone else (an encoder given
+    /// its path).
+    pub fn mark_written(&mut self) {
+        self.written = true;
+    }
+
+    /// Moves the finished file into place (one file alone; a run's files go
+    /// through [`Transaction::commit`]).
+    pub fn commit(self) -> Result<()> {
+        Transaction { files: vec![self] }.commit()
+    }
+
+    fn done(&mut self) {
         self.committed = true;
-        Ok(())
+        forget(&self.temp);
     }
 }
 
@@ -76,29 +182,210 @@ impl Drop for Staged {
     fn drop(&mut self) {
         if !self.committed {
             let _ = std::fs::remove_file(&self.temp);
+            forget(&self.temp);
         }
     }
 }
 
-/// A command's outputs: its CSV, its figure if one was asked for, and any
-/// files that go with them (jumps, shard manifests), committed together once
-/// all are written.
-#[derive(Debug)]
-pub struct Outputs {
-    pub csv: Staged,
-    pub plot: Option<Staged>,
-    pub extra: Vec<Staged>,
+/// A target as a comparable key: its folder resolved, its name as given.
+fn key(path: &Path) -> PathBuf {
+    let dir = parent_dir(path);
+    let dir = dir.canonicalize().unwrap_or(dir);
+    match path.file_name() {
+        Some(n) => dir.join(n),
+        None => dir,
+    }
 }
 
-impl Outputs {
-    pub fn commit(self) -> Result<()> {
-        self.csv.commit()?;
-        if let Some(p) = self.plot {
-            p.commit()?;
+/// Paths a run reads or writes, each named by what it is, so that no two
+/// coincide (`--checkpoint a.csv --out a.csv` is refused, not a lost file).
+#[derive(Debug, Default)]
+pub struct Claims {
+    paths: Vec<(PathBuf, String)>,
+}
+
+impl Claims {
+    /// Claims `path` for `what` (e.g. "--out"), refusing one already claimed.
+    pub fn claim(&mut self, path: &Path, what: &str) -> Result<()> {
+        let k = key(path);
+        if let Some((_, other)) = self.paths.iter().find(|(p, _)| *p == k) {
+            bail!(
+                "{what} {} is the same file as {other}; give each its own path",
+                path.display()
+            );
         }
-        for f in self.extra {
-            f.commit()?;
+        self.paths.push((k, what.to_string()));
+        Ok(())
+    }
+}
+
+/// A run's files, committed together: each target that exists is moved
+/// aside, the new file put in place; if any step fails, every file already
+/// put in place is taken back and the old ones restored, so a failed run
+/// leaves every earlier output exactly as it was.
+#[derive(Debug, Default)]
+pub struct Transaction {
+    pub files: Vec<Staged>,
+}
+
+impl Transaction {
+    pub fn commit(mut self) -> Result<()> {
+        if let Some(f) = self.files.iter().find(|f| !f.written) {
+            bail!(
+                "internal error: {} was reserved but never written",
+                f.target.display()
+            );
+        }
+        let mut placed: Vec<(usize, Option<PathBuf>)> = Vec::new();
+        let mut failure = None;
+        for i in 0..self.files.len() {
+            match place(&self.files[i]) {
+                Ok(backup) => placed.push((i, backup)),
+                Err(e) => {
+                    failure = Some(e);
+                    break;
+                }
+            }
+        }
+        if let Some(e) = failure {
+            for (i, backup) in placed.into_iter().rev() {
+                let f = &self.files[i];
+                let _ = std::fs::rename(&f.target, &f.temp);
+                if let Some(b) = backup {
+                    let _ = std::fs::rename(b, &f.target);
+                }
+            }
+            return Err(e);
+        }
+        for (i, backup) in placed {
+            if let Some(b) = backup {
+                let _ = std::fs::remove_file(b);
+            }
+            self.files[i].done();
         }
         Ok(())
+    }
+}
+
+/// Puts one staged file in place; returns where the old target was moved.
+fn place(f: &Staged) -> Result<Option<PathBuf>> {
+    if f.target.is_dir() {
+        bail!("cannot write {}: it is a directory", f.target.display());
+    }
+    let backup = if f.target.symlink_metadata().is_ok() {
+        let b = sibling(&f.target, "backup", std::process::id())?;
+        std::fs::rename(&f.target, &b)
+            .with_context(|| format!("cannot replace {}", f.target.display()))?;
+        Some(b)
+    } else {
+        None
+    };
+    if let Err(e) = std::fs::rename(&f.temp, &f.target) {
+        if let Some(b) = &backup {
+            let _ = std::fs::rename(b, &f.target);
+        }
+        return Err(anyhow::anyhow!(
+            "cannot move {} to {}: {e}",
+            f.temp.display(),
+            f.target.display()
+        ));
+    }
+    Ok(backup)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(s: &mut Staged, text: &str) {
+        s.write_with(|w| Ok(w.write_all(text.as_bytes())?)).unwrap();
+    }
+
+    #[test]
+    fn a_failed_commit_restores_every_earlier_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.png"));
+        std::fs::write(&a, "old a").unwrap();
+        let mut sa = Staged::new(&a).unwrap();
+        let mut sb = Staged::new(&b).unwrap();
+        write(&mut sa, "new a");
+        write(&mut sb, "new b");
+        // b's place becomes a non-empty directory after it was reserved: its
+        // rename fails, and a must be rolled back.
+        std::fs::create_dir(&b).unwrap();
+        std::fs::write(b.join("x"), "x").unwrap();
+        let err = Transaction {
+            files: vec![sa, sb],
+        }
+        .commit()
+        .unwrap_err();
+        assert!(err.to_string().contains("b.png"), "{err}");
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        let names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+    }
+
+    #[test]
+    fn a_good_commit_replaces_and_leaves_nothing_behind() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.csv");
+        std::fs::write(&a, "old").unwrap();
+        let mut s = Staged::new(&a).unwrap();
+        write(&mut s, "new");
+        s.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "new");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        assert!(live().is_empty() || !live().iter().any(|p| p.starts_with(dir.path())));
+    }
+
+    #[test]
+    fn an_unwritten_file_is_not_committed() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = Staged::new(&dir.path().join("a.csv")).unwrap();
+        assert!(s
+            .commit()
+            .unwrap_err()
+            .to_string()
+            .contains("never written"));
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn leftovers_of_dead_processes_are_removed_and_live_ones_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.csv");
+        // pid 4194304 is above Linux's largest pid: never alive.
+        let dead = dir.path().join(".a.csv.partial-4194304.csv");
+        let mine = sibling(&a, "partial", std::process::id()).unwrap();
+        std::fs::write(&dead, "x").unwrap();
+        std::fs::write(&mine, "x").unwrap();
+        // a backup whose target is missing is the old file: it goes back.
+        let backup = dir.path().join(".a.csv.backup-4194304.csv");
+        std::fs::write(&backup, "old").unwrap();
+        assert_eq!(remove_leftovers(&a), 2);
+        assert!(!dead.exists() && mine.exists() && !backup.exists());
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old");
+    }
+
+    #[test]
+    fn targets_are_checked_before_any_work() {
+        let dir = tempfile::tempdir().unwrap();
+        let long = dir.path().join(format!("{}.csv", "x".repeat(250)));
+        let err = Staged::new(&long).unwrap_err().to_string();
+        assert!(err.contains("too long"), "{err}");
+        let err = Staged::new(dir.path()).unwrap_err().to_string();
+        assert!(err.contains("directory"), "{err}");
+        let err = Staged::new(&dir.path().join("no/such.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("does not exist"), "{err}");
+        let mut claims = Claims::default();
+        claims.claim(&dir.path().join("a.csv"), "--out").unwrap();
+        let same = dir.path().join(".").join("a.csv");
+        let err = claims.claim(&same, "--checkpoint").unwrap_err().to_string();
+        assert!(err.contains("same file as --out"), "{err}");
     }
 }

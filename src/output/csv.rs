@@ -1,22 +1,29 @@
 //! CSV exporters: pure functions from results to any `impl Write`.
 
+use crate::analysis::simulate::Trajectory;
+use crate::ensemble::Status;
 use crate::model::{State, STATE_NAMES};
 use anyhow::Result;
 use std::io::Write;
 
-/// Writes a trajectory: column `t` then the 14 state names of MODEL.md.
-pub fn write_trajectory(w: &mut dyn Write, t: &[f64], states: &[State]) -> Result<()> {
+/// Writes a trajectory: column `t`, the 14 state names of MODEL.md, and
+/// `status` (`ok`; the last row of a failed member says how it failed).
+pub fn write_trajectory(w: &mut dyn Write, traj: &Trajectory) -> Result<()> {
     let mut out = csv::Writer::from_writer(w);
     let mut header = vec!["t"];
     header.extend(STATE_NAMES);
+    header.push("status");
     out.write_record(&header)?;
-    let mut record = csv::ByteRecord::with_capacity(512, 15);
-    for (ti, y) in t.iter().zip(states) {
+    let mut record = csv::ByteRecord::with_capacity(512, 16);
+    let last = traj.t.len().saturating_sub(1);
+    for (i, (ti, y)) in traj.t.iter().zip(&traj.states).enumerate() {
         record.clear();
         record.push_field(fmt_f64(*ti).as_bytes());
         for v in y {
             record.push_field(fmt_f64(*v).as_bytes());
         }
+        let status = if i == last { traj.status } else { Status::Ok };
+        record.push_field(status.name().as_bytes());
         out.write_byte_record(&record)?;
     }
     out.flush()?;

@@ -1,20 +1,29 @@
 //! Shard manifests: beside each output of a `--shard K/N` run, a small JSON
-//! file saying which slice it holds, so `fullcar merge` can check that the
-//! shards belong together and are all there, and put them in order.
+//! file saying which slice of which run it holds and what the file held
+//! when written (size and SHA-256), so `fullcar merge` joins only complete,
+//! untouched shards of one run, in order.
 
+use super::record::{sha256_file, Identity, FORMAT};
 use crate::analysis::shard::Shard;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
 /// What a shard's output holds.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Manifest {
-    /// The command line of the run, less the --shard and output flags.
-    pub run: String,
+    pub format: u32,
+    /// The whole run's identity (the same for every shard).
+    pub identity: Identity,
     pub shard: Shard,
     pub members: usize,
     pub first_member: usize,
     pub end_member: usize,
+    /// Size and SHA-256 of the shard's output.
+    pub bytes: u64,
+    pub sha256: String,
+    /// SHA-256 of a basin shard's raw file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub raw_sha256: Option<String>,
     /// Set for basin shards: their labels need every member's Poincaré points,
     /// which they keep in a raw file beside the CSV.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -48,32 +57,92 @@ pub fn read_manifest(out: &Path) -> Result<Manifest> {
     let path = manifest_path(out);
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("{} has no shard manifest {}", out.display(), path.display()))?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a shard manifest", path.display()))
+    let m: Manifest = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a shard manifest", path.display()))?;
+    if m.format != FORMAT {
+        bail!(
+            "{} is a manifest of format {}; this fullcar reads format {FORMAT}",
+            path.display(),
+            m.format
+        );
+    }
+    Ok(m)
+}
+
+/// Refuses a shard whose manifest does not describe it: slice arithmetic
+/// that does not tile the members, or a file (or raw file) whose size or
+/// hash differs from what was written — truncated, edited, swapped.
+fn check_shard(m: &Manifest, path: &Path, bytes: &[u8]) -> Result<()> {
+    let tiles = m.shard.k >= 1
+        && m.shard.k <= m.shard.n
+        && m.shard
+            .range(m.members)
+            .is_ok_and(|r| r.start == m.first_member && r.end == m.end_member);
+    if !tiles {
+        bail!(
+            "{}: its manifest's slice (shard {}/{}, members {}..{} of {}) is not a slice of the run",
+            path.display(),
+            m.shard.k,
+            m.shard.n,
+            m.first_member,
+            m.end_member,
+            m.members
+        );
+    }
+    if bytes.len() as u64 != m.bytes || super::record::sha256_hex(bytes) != m.sha256 {
+        bail!(
+            "{} is not the file its shard manifest describes ({} bytes now, {} written, or its content changed): it was truncated, edited or swapped",
+            path.display(),
+            bytes.len(),
+            m.bytes
+        );
+    }
+    if let Some(h) = &m.raw_sha256 {
+        let raw = raw_path(path);
+        let now = sha256_file(&raw).with_context(|| format!("cannot read {}", raw.display()))?;
+        if &now.1 != h {
+            bail!(
+                "{} is not the raw file its shard manifest describes: it was edited or swapped",
+                raw.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Joins shard CSVs into one file's bytes: the common header once, then each
 /// shard's rows in shard order; basin shards are classified again from their
 /// raw results over all members. Refuses shards of different runs, a missing
-/// or repeated shard, and differing headers.
-pub fn merge(shards: &[PathBuf]) -> Result<Vec<u8>> {
+/// or repeated shard, differing headers, and any shard that is not the file
+/// its manifest describes. Returns the bytes and the run's identity.
+pub fn merge(shards: &[PathBuf]) -> Result<(Vec<u8>, Identity)> {
     let mut parts: Vec<(Manifest, Vec<u8>, &Path)> = Vec::new();
     for path in shards {
         let m = read_manifest(path)?;
         let bytes =
             std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        check_shard(&m, path, &bytes)?;
         parts.push((m, bytes, path));
     }
     let Some(first) = parts.first().map(|p| p.0.clone()) else {
         bail!("merge needs at least one shard");
     };
     for (m, _, path) in &parts {
-        if m.run != first.run || m.shard.n != first.shard.n || m.members != first.members {
+        first
+            .identity
+            .require_same(&m.identity, path)
+            .map_err(|e| anyhow::anyhow!("{e} (compared with {})", parts[0].2.display()))?;
+        if m.shard.n != first.shard.n || m.members != first.members {
             bail!(
-                "{} is a shard of another run ({}) than {}",
+                "{} is shard {}/{} of {} members; {} is shard {}/{} of {}",
                 path.display(),
-                m.run,
-                first.run
+                m.shard.k,
+                m.shard.n,
+                m.members,
+                parts[0].2.display(),
+                first.shard.k,
+                first.shard.n,
+                first.members
             );
         }
     }
@@ -86,7 +155,8 @@ pub fn merge(shards: &[PathBuf]) -> Result<Vec<u8>> {
         );
     }
     if let Some(meta) = &first.basin {
-        return merge_basin(&parts.iter().map(|p| p.2).collect::<Vec<_>>(), meta);
+        let ordered: Vec<&Path> = parts.iter().map(|p| p.2).collect();
+        return Ok((merge_basin(&ordered, meta, first.members)?, first.identity));
     }
     let mut out = Vec::new();
     let mut header: Option<&[u8]> = None;
@@ -109,12 +179,12 @@ pub fn merge(shards: &[PathBuf]) -> Result<Vec<u8>> {
         }
         out.extend_from_slice(body);
     }
-    Ok(out)
+    Ok((out, first.identity))
 }
 
 /// Basin shards: the members' verdicts concatenated in shard order, then
 /// deduplicated exactly as a single run does.
-fn merge_basin(ordered: &[&Path], meta: &BasinShard) -> Result<Vec<u8>> {
+fn merge_basin(ordered: &[&Path], meta: &BasinShard, members: usize) -> Result<Vec<u8>> {
     use crate::analysis::journal::VerdictRecord;
     let mut all = Vec::new();
     for path in ordered {
@@ -130,8 +200,15 @@ fn merge_basin(ordered: &[&Path], meta: &BasinShard) -> Result<Vec<u8>> {
             );
         }
     }
-    if all.is_empty() {
-        anyhow::bail!("merge needs at least one shard with members");
+    let cells = meta.x.len().checked_mul(meta.y.len());
+    if all.len() != members || cells != Some(members) {
+        bail!(
+            "the basin shards hold {} members, their grid {} x {} and their manifests {}",
+            all.len(),
+            meta.x.len(),
+            meta.y.len(),
+            members
+        );
     }
     let floats = |v: &[u64]| v.iter().map(|b| f64::from_bits(*b)).collect::<Vec<_>>();
     let basin = crate::analysis::basin::Basin::classify(floats(&meta.x), floats(&meta.y), &all);

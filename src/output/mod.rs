@@ -1,8 +1,13 @@
 //! Writing results: CSV exporters (pure functions over `impl Write`), PNG
-//! figures, and atomic file replacement so no output is ever half-written.
+//! figures, atomic all-or-nothing commits of a run's files with the run
+//! record that says how they were made, and the run identity that resumes
+//! and merges check.
 
 pub mod atomic;
 pub mod csv;
 pub mod manifest;
 pub mod plot;
 pub mod progress;
+pub mod record;
+pub mod run;
+pub mod signals;

@@ -61,10 +61,13 @@ fn simulate_writes_csv_and_png() {
     let mut rdr = csv::Reader::from_path(&csv_path).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(header[0], "t");
-    assert_eq!(header[1..], fullcar::model::STATE_NAMES.map(String::from));
-    let rows: Vec<Vec<f64>> = rdr
-        .records()
-        .map(|r| r.unwrap().iter().map(|x| x.parse().unwrap()).collect())
+    assert_eq!(header[1..15], fullcar::model::STATE_NAMES.map(String::from));
+    assert_eq!(header[15], "status");
+    let records: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert!(records.iter().all(|r| &r[15] == "ok"));
+    let rows: Vec<Vec<f64>> = records
+        .iter()
+        .map(|r| r.iter().take(15).map(|x| x.parse().unwrap()).collect())
         .collect();
     // 167 steps per period at 6 Hz, 501 recorded steps: the start row, the 50
     // multiples of 10, and the three period ends (167, 334, 501).

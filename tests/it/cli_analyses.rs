@@ -737,11 +737,13 @@ fn killed_runs_resume_to_the_same_output() {
 fn a_checkpoint_of_another_run_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let ckpt = p(dir.path(), "run.ckpt");
-    std::fs::write(
-        &ckpt,
-        r#"{"run":"chaos-map --x frequency:1:2:2","stages":[]}"#,
-    )
-    .unwrap();
+    let other = fullcar::output::record::Identity::new(
+        "chaos-map",
+        serde_json::json!({ "x": "frequency:1:2:2" }),
+    );
+    let header =
+        serde_json::json!({ "format": fullcar::output::record::FORMAT, "identity": other });
+    std::fs::write(&ckpt, format!("{header}\n")).unwrap();
     let out = fullcar()
         .args([
             "bifurcation",
@@ -760,7 +762,8 @@ fn a_checkpoint_of_another_run_is_refused() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        !out.status.success() && stderr.contains("another run"),
+        !out.status.success()
+            && stderr.contains("another run: command: \"bifurcation\" here, \"chaos-map\" there"),
         "{stderr}"
     );
 }

@@ -55,15 +55,48 @@ fn rank(adapter: &wgpu::Adapter) -> u8 {
 }
 
 fn sorted_adapters() -> Vec<wgpu::Adapter> {
-    let mut adapters = pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all()));
+    let mut adapters =
+        quiet_stderr(|| pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all())));
     adapters.retain(|a| a.get_info().backend != wgpu::Backend::Noop);
     adapters.sort_by_key(rank);
     adapters
 }
 
-/// Every adapter found, best first (the one the GPU backend would use first).
+/// Runs `f` with the process's stderr sent to /dev/null: the Vulkan loader
+/// and its layers print to it while adapters are enumerated (e.g. "error:
+/// XDG_RUNTIME_DIR is invalid" from a window-system layer with no display),
+/// which is noise to a user and says nothing about the run. Errors that
+/// matter come back as values. `FULLCAR_GPU_DEBUG=1` keeps the loader's output.
+fn quiet_stderr<T>(f: impl FnOnce() -> T) -> T {
+    if std::env::var_os("FULLCAR_GPU_DEBUG").is_some() {
+        return f();
+    }
+    use std::os::fd::AsRawFd;
+    let Ok(null) = std::fs::OpenOptions::new().write(true).open("/dev/null") else {
+        return f();
+    };
+    // SAFETY: dup/dup2 on the process's own stderr and an open file; the
+    // saved descriptor is put back and closed before returning.
+    let saved = unsafe { libc::dup(2) };
+    if saved < 0 {
+        return f();
+    }
+    unsafe { libc::dup2(null.as_raw_fd(), 2) };
+    let out = f();
+    unsafe {
+        libc::dup2(saved, 2);
+        libc::close(saved);
+    }
+    out
+}
+
+/// Every adapter found, best first (the one the GPU backend would use first);
+/// probed once per process.
 pub fn discover() -> Vec<AdapterReport> {
-    sorted_adapters().iter().map(report).collect()
+    static FOUND: std::sync::OnceLock<Vec<AdapterReport>> = std::sync::OnceLock::new();
+    FOUND
+        .get_or_init(|| sorted_adapters().iter().map(report).collect())
+        .clone()
 }
 
 /// An open device and queue with the adapter's limits, and a sink for errors

@@ -10,14 +10,20 @@ use crate::analysis::settle::{Exponents, Policy, Verdict};
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, finish_journal, initial_state, journal,
-    require_positive, shard_range, stage_outputs, state_entry,
+    check_budget, effective_params, engine, engine_kind, finish_journal, identify, initial_state,
+    journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
+    state_entry, write_manifests,
 };
 use crate::model::params::Value;
 use crate::model::state::STATE_NAMES;
 use crate::output::csv;
+use crate::output::manifest::{raw_path, BasinShard};
 use crate::output::plot::plot_basin;
+use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
+
+/// Most cells a grid may have (sharded or not).
+pub const MAX_CELLS: usize = super::chaos_map::MAX_CELLS;
 
 fn state_axis(flag: &str, text: &str) -> Result<(usize, crate::analysis::grid::Linspace)> {
     let (name, range) = parse_axis(flag, text)?;
@@ -47,10 +53,22 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     policy.keep = args.points as usize;
     policy.chaos_min_periods = policy.chaos_min_periods.min(args.max_periods);
     check_budget(&policy)?;
-    let mut staged = stage_outputs(&args.out, args.plot.as_deref())?;
-    let attractors_file = crate::output::atomic::Staged::new(&attractors_path(&args.out))?;
-    let total = x.1.count * y.1.count;
+    let total = x.1.count.checked_mul(y.1.count).filter(|&n| n <= MAX_CELLS);
+    let Some(total) = total else {
+        bail!(
+            "--x {} and --y {} make more than {MAX_CELLS} cells; use a coarser grid",
+            x.1.count,
+            y.1.count
+        );
+    };
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
+    let mut targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
+    targets.push((attractors_path(&args.out), "the attractor table".into()));
+    if shard.is_some() {
+        targets.push((raw_path(&args.out), "the shard's raw file".into()));
+    }
+    let mut run = start_run(&record_path(&args.out), &targets)?;
+    reserve_manifests(&mut run, &[&args.out], shard.as_ref())?;
     let req = BasinRequest {
         params,
         x,
@@ -67,34 +85,43 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         hint,
     )?;
     guard::check_disk(&args.out, members as f64 * 60.0, hint)?;
+    identify(
+        &mut run,
+        "basin",
+        common,
+        &params,
+        Some(engine_kind(&args.engine, members)?),
+        args,
+        serde_json::json!({ "initial": req.initial }),
+    )?;
+    let journal = journal(&args.checkpoint, &mut run)?;
     let mut chosen = engine(&args.engine, members)?;
-    let journal = journal(&args.checkpoint)?;
     let (basin, raw) = with_points_bar(members as u64, "basin", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar, journal.as_ref())?)
     })?;
     let names = (STATE_NAMES[x.0], STATE_NAMES[y.0]);
-    staged
-        .csv
-        .write_with(|w| csv::write_basin(w, names, &basin))?;
-    attractors_file.write_with(|w| csv::write_attractors(w, &basin))?;
-    staged.extra.push(attractors_file);
-    if let Some(png) = &staged.plot {
+    run.write(&args.out, |w| csv::write_basin(w, names, &basin))?;
+    run.write(&attractors_path(&args.out), |w| {
+        csv::write_attractors(w, &basin)
+    })?;
+    if let Some(png) = &args.plot {
         let title = format!(
             "basins of attraction: f = {} Hz, A = {} m, D_N = {}",
             params.frequency, params.amplitude, params.d_n
         );
-        plot_basin(&png.temp, &basin, names, &title)?;
+        plot_basin(&run.temp(png)?, &basin, names, &title)?;
     }
     if let Some(s) = &shard {
-        staged
-            .extra
-            .extend(stage_basin_shard(&args.out, s, total, names, &basin, &raw)?);
+        write_basin_shard(&mut run, &args.out, s, total, names, &basin, &raw)?;
         eprintln!(
             "shard {}/{}: attractor ids are local until `fullcar merge`",
             s.0.k, s.0.n
         );
     }
-    staged.commit()?;
+    for c in &basin.classes {
+        run.count(c.to_string(), 1);
+    }
+    run.commit()?;
     finish_journal(journal)?;
     println!(
         "{:>3}  {:<15} {:>6}  {:>14}  {:>11}  {:>8}",
@@ -131,33 +158,23 @@ pub fn attractors_path(out: &std::path::Path) -> std::path::PathBuf {
     out.with_file_name(format!("{stem}.attractors.csv"))
 }
 
-/// A basin shard's manifest and raw member results, for `fullcar merge`.
-fn stage_basin_shard(
+/// A basin shard's raw member results and manifest, for `fullcar merge`.
+fn write_basin_shard(
+    run: &mut Run,
     out: &std::path::Path,
-    shard: &(crate::analysis::shard::Shard, std::ops::Range<usize>),
+    shard: &crate::cli::settings::ShardRange,
     total: usize,
     names: (&str, &str),
     basin: &crate::analysis::basin::Basin,
     raw: &[Verdict],
-) -> Result<Vec<crate::output::atomic::Staged>> {
-    use crate::output::manifest::{manifest_path, raw_path, BasinShard, Manifest};
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect();
-    let manifest = Manifest {
-        run: crate::cli::settings::run_signature(),
-        shard: shard.0,
-        members: total,
-        first_member: shard.1.start,
-        end_member: shard.1.end,
-        basin: Some(BasinShard {
-            names: (names.0.to_string(), names.1.to_string()),
-            x: bits(&basin.x),
-            y: bits(&basin.y),
-        }),
-    };
-    let m = crate::output::atomic::Staged::new(&manifest_path(out))?;
-    m.write_with(|w| Ok(serde_json::to_writer_pretty(w, &manifest)?))?;
-    let r = crate::output::atomic::Staged::new(&raw_path(out))?;
+) -> Result<()> {
     let packed: Vec<VerdictRecord> = raw.iter().map(VerdictRecord::pack).collect();
-    r.write_with(|w| Ok(serde_json::to_writer(w, &packed)?))?;
-    Ok(vec![m, r])
+    run.write(&raw_path(out), |w| Ok(serde_json::to_writer(w, &packed)?))?;
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect();
+    let meta = BasinShard {
+        names: (names.0.to_string(), names.1.to_string()),
+        x: bits(&basin.x),
+        y: bits(&basin.y),
+    };
+    write_manifests(run, &[out], Some(shard), total, Some(meta))
 }

@@ -10,7 +10,6 @@ use crate::backend::CpuBackend;
 use crate::cli::args::{BenchArgs, BenchBackendArg};
 use crate::cli::settings::{precision, require_extension, require_positive};
 use crate::ensemble::{Backend, Precision};
-use crate::output::atomic::Staged;
 use anyhow::{bail, Result};
 
 /// Members in the one-thread baseline run (throughput does not depend on size).
@@ -200,10 +199,21 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if args.members.is_empty() || args.members.contains(&0) {
         bail!("--members must list ensemble sizes of at least 1, e.g. --members 1000,16000");
     }
-    let json = match &args.json {
+    let largest = *args.members.iter().max().expect("checked non-empty");
+    crate::cli::guard::check_memory(
+        crate::cli::guard::ensemble_bytes(largest, args.periods as usize, 0),
+        "this benchmark",
+        "bench fewer --members or --periods",
+    )?;
+    let mut json = match &args.json {
         Some(p) => {
             require_extension(p, "--json", "json")?;
-            Some(Staged::new(p)?)
+            let mut run = crate::output::run::Run::start(&crate::output::run::record_path(p))?;
+            run.stage(p, "--json")?;
+            let determinants =
+                serde_json::json!({ "fullcar": env!("CARGO_PKG_VERSION"), "args": args });
+            run.identify(crate::output::record::Identity::new("bench", determinants));
+            Some(run)
         }
         None => None,
     };
@@ -268,9 +278,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if let (Some(c), Some(gpu), Some(cpu)) = (print_crossover(&rows), &gpu_run, cpu_device) {
         save_crossover(args, gpu, &c, &cpu)?;
     }
-    if let Some(staged) = json {
-        staged.write_with(|w| Ok(serde_json::to_writer_pretty(w, &rows)?))?;
-        staged.commit()?;
+    if let (Some(mut run), Some(p)) = (json.take(), &args.json) {
+        run.write(p, |w| Ok(serde_json::to_writer_pretty(w, &rows)?))?;
+        run.count("rows", rows.len() as u64);
+        run.commit()?;
     }
     Ok(())
 }

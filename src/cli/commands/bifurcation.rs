@@ -9,13 +9,14 @@ use crate::analysis::verdict::Class;
 use crate::cli::args::{BifurcationArgs, CheckpointArgs, CommonArgs, ContinuationArg, EngineArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, finish_journal, initial_state, journal,
-    require_positive, shard_range, stage_manifest, stage_outputs,
+    check_budget, effective_params, engine, engine_kind, finish_journal, identify, initial_state,
+    journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
+    write_manifests, ShardRange,
 };
 use crate::model::params::{axis_label, Value};
-use crate::output::atomic::Staged;
 use crate::output::csv;
 use crate::output::plot::plot_bifurcation;
+use crate::output::run::{record_path, Run};
 use anyhow::Result;
 use std::path::Path;
 
@@ -77,9 +78,8 @@ pub fn execute(
     out: &Path,
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
-    extra: Vec<Staged>,
+    run: &mut Run,
 ) -> Result<Classes> {
-    let mut staged = stage_outputs(out, plot)?;
     let chunk = chunk_values(req.policy.window);
     let members = if req.continuation.is_some() {
         1
@@ -96,17 +96,17 @@ pub fn execute(
         hint,
     )?;
     guard::check_disk(out, rows * 200.0, hint)?;
-    let mut chosen = engine(engine_args, members)?;
     let journal = match checkpoint {
-        Some(c) => journal(c)?,
+        Some(c) => journal(c, run)?,
         None => None,
     };
+    let mut chosen = engine(engine_args, members)?;
     let stride = total_points.div_ceil(PLOT_MAX_POINTS).max(1);
     let mut drawn: Vec<(f64, [f64; 7])> = Vec::new();
     let mut classes = Classes::default();
     let mut failed = 0;
     let mut seen = 0usize;
-    staged.csv.write_with(|w| {
+    run.write(out, |w| {
         let mut writer = ::csv::Writer::from_writer(w);
         csv::bifurcation_header(&mut writer, req.key)?;
         let mut write_err = None;
@@ -141,16 +141,14 @@ pub fn execute(
         writer.flush()?;
         Ok(())
     })?;
-    if let Some(png) = &staged.plot {
+    if let Some(png) = plot {
         let p = &req.base;
         let title = format!(
             "bifurcation over {}: f = {} Hz, A = {} m, the last {} settled points per value",
             req.key, p.frequency, p.amplitude, req.points
         );
-        plot_bifurcation(&png.temp, &axis_label(req.key), &drawn, &title)?;
+        plot_bifurcation(&run.temp(png)?, &axis_label(req.key), &drawn, &title)?;
     }
-    staged.extra.extend(extra);
-    staged.commit()?;
     finish_journal(journal)?;
     if failed > 0 {
         eprintln!(
@@ -168,16 +166,41 @@ pub fn execute(
 pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
     let mut req = request(common, args)?;
     let total = req.values.len();
-    let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
+    let shard: Option<ShardRange> = shard_range(&args.shard, total, args.plot.as_deref())?;
     if let Some((_, range)) = &shard {
         if req.continuation.is_some() {
             anyhow::bail!("--shard cannot split a --continuation run: each value starts where the previous ended");
         }
         req.values = req.values[range.clone()].to_vec();
     }
-    let extra = stage_manifest(&args.out, shard.as_ref(), total)?
-        .into_iter()
-        .collect();
     let (out, plot) = (&args.out, args.plot.as_deref());
-    execute(&req, &args.engine, out, plot, Some(&args.checkpoint), extra).map(|_| ())
+    let mut run = start_run(&record_path(out), &main_targets(out, "csv", plot)?)?;
+    reserve_manifests(&mut run, &[out], shard.as_ref())?;
+    let members = if req.continuation.is_some() {
+        1
+    } else {
+        req.values.len().min(chunk_values(req.policy.window))
+    };
+    identify(
+        &mut run,
+        "bifurcation",
+        common,
+        &req.base,
+        Some(engine_kind(&args.engine, members)?),
+        args,
+        serde_json::json!({ "initial": req.initial }),
+    )?;
+    let classes = execute(
+        &req,
+        &args.engine,
+        out,
+        plot,
+        Some(&args.checkpoint),
+        &mut run,
+    )?;
+    write_manifests(&mut run, &[out], shard.as_ref(), total, None)?;
+    for c in &classes.classes {
+        run.count(c.to_string(), 1);
+    }
+    run.commit()
 }

@@ -9,13 +9,18 @@ use crate::analysis::verdict::{Class, Sign};
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, finish_journal, journal, require_positive, shard_range,
-    stage_manifest, stage_outputs,
+    check_budget, effective_params, engine, engine_kind, finish_journal, identify, journal,
+    main_targets, require_positive, reserve_manifests, shard_range, start_run, write_manifests,
 };
 use crate::model::params::{axis_label, Value};
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, Heatmap};
+use crate::output::run::record_path;
 use anyhow::{bail, Result};
+
+/// Most cells a grid may have (sharded or not): the cell index arithmetic
+/// and the per-cell verdicts of a shard stay well inside memory and `usize`.
+pub const MAX_CELLS: usize = 1 << 40;
 
 pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     let base = effective_params(common)?;
@@ -39,9 +44,20 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         args.max_periods,
     );
     check_budget(&p)?;
-    let mut staged = stage_outputs(&args.out, args.plot.as_deref())?;
-    let total = x.1.count * y.1.count;
+    let total = x.1.count.checked_mul(y.1.count).filter(|&n| n <= MAX_CELLS);
+    let Some(total) = total else {
+        bail!(
+            "--x {} and --y {} make more than {MAX_CELLS} cells; use a coarser grid",
+            x.1.count,
+            y.1.count
+        );
+    };
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
+    let mut run = start_run(
+        &record_path(&args.out),
+        &main_targets(&args.out, "csv", args.plot.as_deref())?,
+    )?;
+    reserve_manifests(&mut run, &[&args.out], shard.as_ref())?;
     let req = ChaosMapRequest {
         base,
         x,
@@ -57,15 +73,22 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         hint,
     )?;
     guard::check_disk(&args.out, members as f64 * 120.0, hint)?;
+    identify(
+        &mut run,
+        "chaos-map",
+        common,
+        &req.base,
+        Some(engine_kind(&args.engine, members)?),
+        args,
+        serde_json::json!({ "cells": total }),
+    )?;
+    let journal = journal(&args.checkpoint, &mut run)?;
     let mut chosen = engine(&args.engine, members)?;
-    let journal = journal(&args.checkpoint)?;
     let map = with_points_bar(members as u64, "chaos-map", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar, journal.as_ref())?)
     })?;
-    staged
-        .csv
-        .write_with(|w| csv::write_chaos_map(w, (x.0, y.0), &map))?;
-    if let Some(png) = &staged.plot {
+    run.write(&args.out, |w| csv::write_chaos_map(w, (x.0, y.0), &map))?;
+    if let Some(png) = &args.plot {
         let panel = Heatmap {
             caption: format!(
                 "{} x {} cells, each settled (at most {} periods)",
@@ -77,7 +100,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         };
         let title = format!("largest Lyapunov exponent: A = {} m", req.base.amplitude);
         plot_heatmap(
-            &png.temp,
+            &run.temp(png)?,
             &title,
             &[panel],
             (&axis_label(x.0), &axis_label(y.0)),
@@ -85,10 +108,11 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
             true,
         )?;
     }
-    staged
-        .extra
-        .extend(stage_manifest(&args.out, shard.as_ref(), total)?);
-    staged.commit()?;
+    write_manifests(&mut run, &[&args.out], shard.as_ref(), total, None)?;
+    for c in &map.cells {
+        run.count(c.class.to_string(), 1);
+    }
+    run.commit()?;
     finish_journal(journal)?;
     let count = |f: &dyn Fn(&crate::analysis::chaos::Cell) -> bool| {
         map.cells.iter().filter(|c| f(c)).count()

@@ -6,10 +6,12 @@ use crate::analysis::chaos::{exponent_of, policy};
 use crate::analysis::verdict::{Class, Sign, EXPONENT_RESOLUTION};
 use crate::cli::args::{CommonArgs, LyapunovArgs};
 use crate::cli::settings::{
-    check_budget, effective_params, engine, initial_state, require_positive,
+    check_budget, effective_params, engine, engine_kind, identify, initial_state, main_targets,
+    require_positive, start_run,
 };
 use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
 use crate::model::params::Value;
+use crate::output::run::record_path;
 use anyhow::Result;
 
 pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
@@ -25,12 +27,29 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         args.max_periods,
     );
     check_budget(&p)?;
+    let initial = initial_state(&args.initial)?;
+    let mut run = match &args.out {
+        Some(out) => {
+            let mut run = start_run(&record_path(out), &main_targets(out, "json", None)?)?;
+            identify(
+                &mut run,
+                "lyapunov",
+                common,
+                &params,
+                Some(engine_kind(&args.engine, 1)?),
+                args,
+                serde_json::json!({ "initial": initial }),
+            )?;
+            Some(run)
+        }
+        None => None,
+    };
     let mut chosen = engine(&args.engine, 1)?;
     let cell = with_points_bar(1, "lyapunov", |bar| {
         Ok(exponent_of(
             chosen.backend.as_mut(),
             params,
-            initial_state(&args.initial)?,
+            initial,
             &p,
             bar,
         )?)
@@ -66,16 +85,38 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         cell.sign().name()
     );
     println!("class: {}", cell.class);
-    match (&cell.class, cell.sign()) {
-        (Class::Unsettled, _) => println!(
-            "verdict: undecided within --max-periods {}",
+    let verdict = match (&cell.class, cell.sign()) {
+        (Class::Unsettled, _) => format!("undecided within --max-periods {}", args.max_periods),
+        (class, Sign::Undecided) if !matches!(class, Class::Failed(_)) => format!(
+            "{class}, the exponent's sign undecided within --max-periods {}",
             args.max_periods
         ),
-        (class, Sign::Undecided) if !matches!(class, Class::Failed(_)) => println!(
-            "verdict: {class}, the exponent's sign undecided within --max-periods {}",
-            args.max_periods
-        ),
-        (class, _) => println!("verdict: {class}"),
+        (class, _) => class.to_string(),
+    };
+    println!("verdict: {verdict}");
+    if let (Some(mut run), Some(out)) = (run.take(), &args.out) {
+        let e = cell.exponent.filter(|e| e.value.is_finite());
+        let json = serde_json::json!({
+            "frequency": params.frequency,
+            "d_n": params.d_n,
+            "amplitude": params.amplitude,
+            "class": cell.class.to_string(),
+            "periods": cell.periods,
+            "exponent": e.map(|e| e.value),
+            "standard_error": e.map(|e| e.se),
+            "intervals": e.map(|e| e.intervals),
+            "drift": e.map(|e| e.drift),
+            "drift_se": e.map(|e| e.drift_se),
+            "converged": e.map(|e| e.converged()),
+            "sign": cell.sign().name(),
+            "confidence_sigmas": CONFIDENCE_SIGMAS,
+            "resolution": EXPONENT_RESOLUTION,
+            "verdict": verdict,
+        });
+        run.write(out, |w| Ok(serde_json::to_writer_pretty(w, &json)?))?;
+        run.count(cell.class.to_string(), 1);
+        run.commit()?;
+        eprintln!("wrote {}", out.display());
     }
     Ok(())
 }

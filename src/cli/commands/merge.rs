@@ -1,18 +1,30 @@
 //! `fullcar merge`: the shards of one run joined into the file a single run
-//! would have written, byte for byte.
+//! would have written, byte for byte, each shard verified against its
+//! manifest first; the run record names every shard read.
 
 use crate::cli::args::MergeArgs;
-use crate::cli::settings::require_extension;
-use crate::output::atomic::Staged;
-use crate::output::manifest::merge;
+use crate::cli::settings::{main_targets, start_run};
+use crate::output::manifest::{manifest_path, merge, raw_path};
+use crate::output::run::record_path;
 use anyhow::Result;
 
 pub fn run(args: &MergeArgs) -> Result<()> {
-    require_extension(&args.out, "--out", "csv")?;
-    let staged = Staged::new(&args.out)?;
-    let bytes = merge(&args.shards)?;
-    staged.write_with(|w| Ok(w.write_all(&bytes)?))?;
-    staged.commit()?;
+    let mut run = start_run(
+        &record_path(&args.out),
+        &main_targets(&args.out, "csv", None)?,
+    )?;
+    for shard in &args.shards {
+        run.input(shard, "a shard")?;
+        run.input(&manifest_path(shard), "a shard manifest")?;
+        if raw_path(shard).exists() {
+            run.input(&raw_path(shard), "a shard's raw file")?;
+        }
+    }
+    let (bytes, identity) = merge(&args.shards)?;
+    run.identify(identity);
+    run.write(&args.out, |w| Ok(w.write_all(&bytes)?))?;
+    run.count("shards", args.shards.len() as u64);
+    run.commit()?;
     eprintln!(
         "merged {} shards into {}",
         args.shards.len(),

@@ -16,15 +16,54 @@ mod simulate;
 mod summary;
 mod sweep;
 mod validate;
+mod verify;
 
 pub use reproduce::SENSITIVITY_COUNT;
 
-use super::args::{Cli, Command};
+use super::args::{Cli, Command, CommonArgs};
 use crate::output::progress::Bar;
 use anyhow::Result;
 
+/// Refuses the options every command accepts where `command` would ignore
+/// them: `params` (whether it reads the parameter options) and `schedule`
+/// (whether it reads --dt-max and --min-steps).
+fn refuse_ignored(common: &CommonArgs, command: &str, params: bool, schedule: bool) -> Result<()> {
+    let defaults = CommonArgs::default_schedule();
+    let mut ignored = Vec::new();
+    if !params && common.config.is_some() {
+        ignored.push("--config");
+    }
+    if !params && !common.sets.is_empty() {
+        ignored.push("--set");
+    }
+    if !schedule && common.dt_max != defaults.0 {
+        ignored.push("--dt-max");
+    }
+    if !schedule && common.min_steps != defaults.1 {
+        ignored.push("--min-steps");
+    }
+    if !ignored.is_empty() {
+        anyhow::bail!(
+            "`fullcar {command}` does not use {}; leave {} out",
+            ignored.join(", "),
+            if ignored.len() == 1 { "it" } else { "them" }
+        );
+    }
+    Ok(())
+}
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
+    crate::backend::cpu::thread_count(0)?;
+    let c = &cli.common;
+    match &cli.command {
+        Command::Params => refuse_ignored(c, "params", true, false)?,
+        Command::Info => refuse_ignored(c, "info", false, false)?,
+        Command::Bench(_) => refuse_ignored(c, "bench", false, false)?,
+        Command::Merge(_) => refuse_ignored(c, "merge", false, false)?,
+        Command::Verify(_) => refuse_ignored(c, "verify", false, false)?,
+        _ => {}
+    }
     match cli.command {
         Command::Simulate(args) => simulate::run(&cli.common, &args),
         Command::Params => params::run(&cli.common),
@@ -40,6 +79,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(args) => bench::run(&args),
         Command::Merge(args) => merge::run(&args),
         Command::Sensitivity(args) => sensitivity::run(&cli.common, &args),
+        Command::Verify(args) => verify::run(&args),
     }
 }
 

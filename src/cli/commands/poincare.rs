@@ -5,12 +5,14 @@ use crate::analysis::poincare::{PoincareMap, PoincareRequest};
 use crate::cli::args::{CommonArgs, EngineArgs, PoincareArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, engine, initial_state, require_positive, stage_outputs,
+    effective_params, engine, engine_kind, identify, initial_state, main_targets, require_positive,
+    start_run,
 };
 use crate::ensemble::{member_steps, Status};
 use crate::model::params::Value;
 use crate::output::csv;
 use crate::output::plot::plot_poincare;
+use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
 use std::path::Path;
 
@@ -35,8 +37,8 @@ pub fn execute(
     engine_args: &EngineArgs,
     out: &Path,
     plot: Option<&Path>,
+    run: &mut Run,
 ) -> Result<PoincareMap> {
-    let staged = stage_outputs(out, plot)?;
     let hint = "record fewer --points";
     guard::check_memory(
         guard::ensemble_bytes(1, req.points as usize, 0),
@@ -55,18 +57,16 @@ pub fn execute(
             map.points.len()
         );
     }
-    staged
-        .csv
-        .write_with(|w| csv::write_points(w, &map.points))?;
-    if let Some(png) = &staged.plot {
+    run.write(out, |w| csv::write_points(w, &map.points))?;
+    if let Some(png) = plot {
         let p = &req.params;
         let title = format!(
             "Poincare map: f = {} Hz, A = {} m, D_N = {}, {} points after {} periods",
             p.frequency, p.amplitude, p.d_n, req.points, req.transient
         );
-        plot_poincare(&png.temp, &map.points, &title)?;
+        plot_poincare(&run.temp(png)?, &map.points, &title)?;
     }
-    staged.commit()?;
+    run.count("points", map.points.len() as u64);
     eprintln!(
         "wrote {} Poincare points to {}",
         map.points.len(),
@@ -77,5 +77,23 @@ pub fn execute(
 
 pub fn run(common: &CommonArgs, args: &PoincareArgs) -> Result<()> {
     let req = request(common, args)?;
-    execute(&req, &args.engine, &args.out, args.plot.as_deref()).map(|_| ())
+    let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
+    let mut run = start_run(&record_path(&args.out), &targets)?;
+    identify(
+        &mut run,
+        "poincare",
+        common,
+        &req.params,
+        Some(engine_kind(&args.engine, 1)?),
+        args,
+        serde_json::json!({ "initial": req.initial }),
+    )?;
+    execute(
+        &req,
+        &args.engine,
+        &args.out,
+        args.plot.as_deref(),
+        &mut run,
+    )?;
+    run.commit()
 }

@@ -14,10 +14,14 @@ use crate::analysis::poincare::PoincareRequest;
 use crate::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
 use crate::analysis::sweep::{Direction, SweepRequest};
 use crate::cli::args::{CommonArgs, ReproduceArgs};
-use crate::cli::settings::{effective_params, engine, require_positive};
+use crate::cli::settings::{
+    effective_params, engine, engine_kind, identify, main_targets, require_positive, start_run,
+    Targets,
+};
 use crate::model::Params;
-use crate::output::atomic::Staged;
+use crate::output::run::Run;
 use anyhow::{bail, Context, Result};
+use std::path::Path;
 use std::time::Instant;
 
 /// The paper's sweep range, Poincaré frequency and D_N range.
@@ -129,22 +133,77 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         ),
     };
     sens_req.check()?;
+    let created = !args.out.exists();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let requests = Requests {
+        sweep: sweep_req,
+        bifurcation: bif_req,
+        sensitivity: sens_req,
+        at_3_4,
+    };
+    let result = reproduce(common, args, base, &requests);
+    if result.is_err() && created {
+        // Nothing was written: the folder this run made goes too.
+        let _ = std::fs::remove_dir(&args.out);
+    }
+    result
+}
+
+/// The figures' requests, validated before any work.
+struct Requests {
+    sweep: SweepRequest,
+    bifurcation: BifurcationRequest,
+    sensitivity: SensitivityRequest,
+    at_3_4: Params,
+}
+
+/// Every file reproduce writes in `dir`.
+fn targets(dir: &Path) -> Result<Targets> {
+    let fig = |name: &str| {
+        (
+            dir.join(format!("{name}.csv")),
+            dir.join(format!("{name}.png")),
+        )
+    };
+    let (s, sp) = fig("fig2_sweep");
+    let (p, pp) = fig("fig3_poincare");
+    let (b, bp) = fig("fig4_bifurcation");
+    let (f, fp) = fig("fig5_sensitivity");
+    let mut t = sweep::targets(&s, Some(&sp), false)?;
+    t.extend(main_targets(&p, "csv", Some(&pp))?);
+    t.extend(main_targets(&b, "csv", Some(&bp))?);
+    t.extend(sensitivity::targets(&f, Some(&fp))?);
+    t.push((dir.join("summary.txt"), "the summary".into()));
+    t.push((dir.join("summary.json"), "the JSON summary".into()));
+    Ok(t)
+}
+
+fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Requests) -> Result<()> {
     let dir = &args.out;
-    let text_file = Staged::new(&dir.join("summary.txt"))?;
-    let json_file = Staged::new(&dir.join("summary.json"))?;
+    let mut run: Run = start_run(&dir.join("run.json"), &targets(dir)?)?;
+    identify(
+        &mut run,
+        "reproduce",
+        common,
+        &base,
+        Some(engine_kind(&args.engine, r.sweep.member_count())?),
+        args,
+        serde_json::Value::Null,
+    )?;
+    let (sweep_req, bif_req, sens_req, at_3_4) =
+        (&r.sweep, &r.bifurcation, &r.sensitivity, r.at_3_4);
     let all = Instant::now();
     let mut timing = Vec::new();
 
     let started = Instant::now();
     let swept = sweep::execute(
-        &sweep_req,
+        sweep_req,
         &args.engine,
         &dir.join("fig2_sweep.csv"),
         Some(&dir.join("fig2_sweep.png")),
         None,
-        Vec::new(),
+        &mut run,
     )?;
     timing.push(("fig2_sweep", started.elapsed().as_secs_f64()));
 
@@ -162,6 +221,7 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         &args.engine,
         &dir.join("fig3_poincare.csv"),
         Some(&dir.join("fig3_poincare.png")),
+        &mut run,
     )?;
     let policy = crate::analysis::chaos::policy(common.dt_max, common.min_steps, 100, MAX_PERIODS);
     let mut chosen = engine(&args.engine, 1)?;
@@ -197,12 +257,12 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
 
     let started = Instant::now();
     let classes = bifurcation::execute(
-        &bif_req,
+        bif_req,
         &args.engine,
         &dir.join("fig4_bifurcation.csv"),
         Some(&dir.join("fig4_bifurcation.png")),
         None,
-        Vec::new(),
+        &mut run,
     )?;
     timing.push(("fig4_bifurcation", started.elapsed().as_secs_f64()));
 
@@ -212,10 +272,11 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
 
     let started = Instant::now();
     let sens = sensitivity::execute(
-        &sens_req,
+        sens_req,
         &args.engine,
         &dir.join("fig5_sensitivity.csv"),
         Some(&dir.join("fig5_sensitivity.png")),
+        &mut run,
     )?;
     timing.push(("fig5_sensitivity", started.elapsed().as_secs_f64()));
     timing.push(("total", all.elapsed().as_secs_f64()));
@@ -236,13 +297,22 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
     };
     let text = summary::text(&findings);
     let json = summary::json(&findings);
-    text_file.write_with(|w| Ok(w.write_all(text.as_bytes())?))?;
-    json_file.write_with(|w| Ok(serde_json::to_writer_pretty(w, &json)?))?;
-    text_file.commit()?;
-    json_file.commit()?;
+    run.write(&dir.join("summary.txt"), |w| {
+        Ok(w.write_all(text.as_bytes())?)
+    })?;
+    run.write(&dir.join("summary.json"), |w| {
+        Ok(serde_json::to_writer_pretty(w, &json)?)
+    })?;
+    for c in &classes.classes {
+        run.count(format!("fig4 {c}"), 1);
+    }
+    for row in &swept.rows {
+        run.count(format!("fig2 {}", row.class), 1);
+    }
+    run.commit()?;
     print!("{text}");
     eprintln!(
-        "wrote Figs. 2-5, summary.txt and summary.json to {}",
+        "wrote Figs. 2-5, summary.txt, summary.json and run.json to {}",
         dir.display()
     );
     Ok(())

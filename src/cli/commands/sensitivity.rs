@@ -11,12 +11,13 @@ use crate::analysis::verdict::Class;
 use crate::cli::args::{CommonArgs, EngineArgs, SensitivityArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, require_positive, stage_outputs,
+    check_budget, effective_params, engine, engine_kind, identify, main_targets, require_positive,
+    start_run, Targets,
 };
 use crate::model::params::Value;
-use crate::output::atomic::Staged;
 use crate::output::csv;
 use crate::output::plot::{plot_class_map, ClassMap};
+use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
 use std::path::{Path, PathBuf};
 
@@ -83,15 +84,21 @@ pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<Sensitivit
     Ok(req)
 }
 
-/// Runs the study and writes CSV, ranking and figure.
+/// What the study writes: CSV, ranking beside it, figure.
+pub fn targets(out: &Path, plot: Option<&Path>) -> Result<Targets> {
+    let mut t = main_targets(out, "csv", plot)?;
+    t.push((ranking_path(out), "the ranking file".into()));
+    Ok(t)
+}
+
+/// Runs the study and writes the files of [`targets`] (reserved in `run`).
 pub fn execute(
     req: &SensitivityRequest,
     engine_args: &EngineArgs,
     out: &Path,
     plot: Option<&Path>,
+    run: &mut Run,
 ) -> Result<Sensitivity> {
-    let mut staged = stage_outputs(out, plot)?;
-    let ranking_file = Staged::new(&ranking_path(out))?;
     let members = req.members();
     let hint = "use a smaller --count or fewer --params";
     guard::check_memory(
@@ -105,12 +112,9 @@ pub fn execute(
         Ok(req.run(chosen.backend.as_mut(), bar)?)
     })?;
     let ranking = s.ranking();
-    staged
-        .csv
-        .write_with(|w| csv::write_sensitivity(w, &s, &req.base))?;
-    ranking_file.write_with(|w| csv::write_ranking(w, &ranking))?;
-    staged.extra.push(ranking_file);
-    if let Some(png) = &staged.plot {
+    run.write(out, |w| csv::write_sensitivity(w, &s, &req.base))?;
+    run.write(&ranking_path(out), |w| csv::write_ranking(w, &ranking))?;
+    if let Some(png) = plot {
         let rows: Vec<String> = s.keys.iter().map(|k| k.to_string()).collect();
         let classes: Vec<Class> = s.verdicts.iter().map(|v| v.class).collect();
         let title = format!(
@@ -118,7 +122,7 @@ pub fn execute(
             req.base.frequency, s.baseline.class
         );
         plot_class_map(
-            &png.temp,
+            &run.temp(png)?,
             &title,
             &ClassMap {
                 rows: &rows,
@@ -129,7 +133,6 @@ pub fn execute(
             },
         )?;
     }
-    staged.commit()?;
     println!(
         "f = {} Hz, all parameters unscaled: {}",
         req.base.frequency, s.baseline.class
@@ -160,5 +163,20 @@ pub fn execute(
 
 pub fn run(common: &CommonArgs, args: &SensitivityArgs) -> Result<()> {
     let req = request(common, args)?;
-    execute(&req, &args.engine, &args.out, args.plot.as_deref()).map(|_| ())
+    let (out, plot) = (&args.out, args.plot.as_deref());
+    let mut run = start_run(&record_path(out), &targets(out, plot)?)?;
+    identify(
+        &mut run,
+        "sensitivity",
+        common,
+        &req.base,
+        Some(engine_kind(&args.engine, req.members())?),
+        args,
+        serde_json::Value::Null,
+    )?;
+    let s = execute(&req, &args.engine, out, plot, &mut run)?;
+    for v in &s.verdicts {
+        run.count(v.class.to_string(), 1);
+    }
+    run.commit()
 }

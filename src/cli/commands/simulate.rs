@@ -2,12 +2,20 @@
 
 use crate::analysis::simulate::{Method, SimulateRequest};
 use crate::cli::args::{CommonArgs, MethodArg, SimulateArgs};
+use crate::cli::guard;
 use crate::cli::settings::{
-    effective_params, initial_state, require_positive, stage_outputs, step_grid,
+    effective_params, identify, initial_state, main_targets, require_positive, start_run, step_grid,
 };
+use crate::ensemble::Status;
 use crate::model::Vehicle;
+use crate::output::run::record_path;
 use crate::output::{csv, plot};
 use anyhow::Result;
+
+/// Host bytes per recorded row (time, state, and the figure's copy) and
+/// bytes per CSV row.
+const ROW_BYTES: f64 = 3.0 * 15.0 * 8.0;
+const CSV_ROW_BYTES: f64 = 16.0 * 22.0;
 
 pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     let mut params = effective_params(common)?;
@@ -28,19 +36,41 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
             MethodArg::Adaptive => Method::Adaptive,
         },
     };
-    let staged = stage_outputs(&args.out, args.plot.as_deref())?;
+    let per_period = request.grid.steps_per_period as f64 / args.every as f64 + 1.0;
+    let rows = per_period * args.periods as f64 + 1.0;
+    let hint = "record fewer --periods or a larger --every";
+    guard::check_memory(rows * ROW_BYTES, "this trajectory", hint)?;
+    guard::check_disk(&args.out, rows * CSV_ROW_BYTES, hint)?;
+    let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
+    let mut run = start_run(&record_path(&args.out), &targets)?;
+    identify(
+        &mut run,
+        "simulate",
+        common,
+        &params,
+        None,
+        args,
+        serde_json::json!({ "initial": request.initial }),
+    )?;
     let traj = request.run()?;
-    staged
-        .csv
-        .write_with(|w| csv::write_trajectory(w, &traj.t, &traj.states))?;
-    if let Some(png) = &staged.plot {
+    run.write(&args.out, |w| csv::write_trajectory(w, &traj))?;
+    if let Some(png) = &args.plot {
         let title = format!(
             "fullcar simulate: f = {} Hz, A = {} m, D_N = {}",
             params.frequency, params.amplitude, params.d_n
         );
-        plot::plot_trajectory(&png.temp, &traj.t, &traj.states, &title)?;
+        plot::plot_trajectory(&run.temp(png)?, &traj.t, &traj.states, &title)?;
     }
-    staged.commit()?;
+    run.count("rows", traj.t.len() as u64);
+    run.count(traj.status.name(), 1);
+    if traj.status != Status::Ok {
+        eprintln!(
+            "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column); try a smaller --dt-max or gentler parameters",
+            traj.status.name(),
+            traj.end()
+        );
+    }
+    run.commit()?;
     eprintln!(
         "wrote {} rows ({} steps per period, dt = {:.4e} s) to {}",
         traj.t.len(),

@@ -12,13 +12,14 @@ use crate::analysis::verdict::Class;
 use crate::cli::args::{CheckpointArgs, CommonArgs, DirectionArg, EngineArgs, SweepArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    check_budget, cpu_engines, effective_params, engine, finish_journal, journal, require_positive,
-    shard_range, stage_manifest, stage_outputs,
+    check_budget, cpu_engines, effective_params, engine, engine_kind, finish_journal, identify,
+    journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
+    write_manifests, Targets,
 };
 use crate::model::params::axis_label;
-use crate::output::atomic::Staged;
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, plot_sweep, Heatmap};
+use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
 use std::path::{Path, PathBuf};
 
@@ -133,18 +134,35 @@ fn settle_rows(
     Ok(rows)
 }
 
-/// Runs the sweep and writes CSV, jumps, bands and figure.
+/// What a sweep writes: CSV, jumps and bands beside it, figure; and, when
+/// not a shard, the jumps and bands as JSON.
+pub fn targets(out: &Path, plot: Option<&Path>, sharded: bool) -> Result<Targets> {
+    let mut t = main_targets(out, "csv", plot)?;
+    t.push((jumps_path(out), "the jumps file".into()));
+    t.push((bands_path(out), "the bands file".into()));
+    if !sharded {
+        t.push((summary_path(out), "the sweep's JSON summary".into()));
+    }
+    Ok(t)
+}
+
+/// `run.csv` → `run.summary.json`.
+pub fn summary_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map_or("sweep".into(), |s| s.to_string_lossy().to_string());
+    out.with_file_name(format!("{stem}.summary.json"))
+}
+
+/// Runs the sweep and writes the files of [`targets`] (reserved in `run`).
 pub fn execute(
     req: &SweepRequest,
     engine_args: &EngineArgs,
     out: &Path,
     plot: Option<&Path>,
     checkpoint: Option<&CheckpointArgs>,
-    extra: Vec<Staged>,
+    run: &mut Run,
 ) -> Result<Swept> {
-    let mut staged = stage_outputs(out, plot)?;
-    let jumps_file = Staged::new(&jumps_path(out))?;
-    let bands_file = Staged::new(&bands_path(out))?;
     let hint = "use a larger --step or fewer --vary values";
     let rows = (req.member_count() * req.frequencies.len()) as f64;
     let window = req.policy.window as usize * req.member_count();
@@ -155,21 +173,23 @@ pub fn execute(
     )?;
     guard::check_disk(out, rows * 300.0, hint)?;
     let journal = match checkpoint {
-        Some(c) => journal(c)?,
+        Some(c) => journal(c, run)?,
         None => None,
     };
     let Swept { rows, jumps, bands } = settle(req, engine_args, journal.as_ref())?;
     let key = req.vary.as_ref().map(|(k, _)| *k);
-    staged.csv.write_with(|w| csv::write_sweep(w, key, &rows))?;
-    jumps_file.write_with(|w| csv::write_jumps(w, key, &jumps))?;
-    bands_file.write_with(|w| csv::write_bands(w, key, &bands))?;
-    staged.extra.push(jumps_file);
-    staged.extra.push(bands_file);
-    if let Some(png) = &staged.plot {
-        draw(&png.temp, req, &rows)?;
+    run.write(out, |w| csv::write_sweep(w, key, &rows))?;
+    run.write(&jumps_path(out), |w| csv::write_jumps(w, key, &jumps))?;
+    run.write(&bands_path(out), |w| csv::write_bands(w, key, &bands))?;
+    if run.has(&summary_path(out)) {
+        let json = summary_json(key, &rows, &jumps, &bands);
+        run.write(&summary_path(out), |w| {
+            Ok(serde_json::to_writer_pretty(w, &json)?)
+        })?;
     }
-    staged.extra.extend(extra);
-    staged.commit()?;
+    if let Some(png) = plot {
+        draw(&run.temp(png)?, req, &rows)?;
+    }
     finish_journal(journal)?;
     report(&rows, &jumps, &bands, key);
     eprintln!(
@@ -182,6 +202,43 @@ pub fn execute(
         bands_path(out).display()
     );
     Ok(Swept { rows, jumps, bands })
+}
+
+/// The jumps, bands and rows per class, as JSON.
+fn summary_json(
+    key: Option<&str>,
+    rows: &[SweepRow],
+    jumps: &[Jump],
+    bands: &[Band],
+) -> serde_json::Value {
+    use serde_json::json;
+    let mut classes = std::collections::BTreeMap::<String, usize>::new();
+    for r in rows {
+        *classes.entry(r.class.to_string()).or_default() += 1;
+    }
+    json!({
+        "vary": key,
+        "rows": rows.len(),
+        "classes": classes,
+        "jumps": jumps.iter().map(|j| json!({
+            "direction": j.direction.name(),
+            "vary_value": j.vary,
+            "f_before": j.f_before,
+            "f_after": j.f_after,
+            "max_z_s_before": j.before,
+            "max_z_s_after": j.after,
+            "class_before": j.class_before.to_string(),
+            "class_after": j.class_after.to_string(),
+        })).collect::<Vec<_>>(),
+        "bands": bands.iter().map(|b| json!({
+            "direction": b.direction.name(),
+            "vary_value": b.vary,
+            "from": b.from,
+            "to": b.to,
+            "class": b.label(),
+            "rows_per_class": b.classes.iter().map(|(c, n)| (c.to_string(), *n)).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    })
 }
 
 fn draw(path: &Path, req: &SweepRequest, rows: &[SweepRow]) -> Result<()> {
@@ -287,12 +344,31 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
     let total = req.total_members();
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
     req.slice = shard.as_ref().map(|s| s.1.clone());
-    let manifests = [
-        stage_manifest(&args.out, shard.as_ref(), total)?,
-        stage_manifest(&jumps_path(&args.out), shard.as_ref(), total)?,
-        stage_manifest(&bands_path(&args.out), shard.as_ref(), total)?,
-    ];
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let extra = manifests.into_iter().flatten().collect();
-    execute(&req, &args.engine, out, plot, Some(&args.checkpoint), extra).map(|_| ())
+    let mut run = start_run(&record_path(out), &targets(out, plot, shard.is_some())?)?;
+    let (jumps, bands) = (jumps_path(out), bands_path(out));
+    let sharded = [out.as_path(), jumps.as_path(), bands.as_path()];
+    reserve_manifests(&mut run, &sharded, shard.as_ref())?;
+    identify(
+        &mut run,
+        "sweep",
+        common,
+        &req.base,
+        Some(engine_kind(&args.engine, req.member_count())?),
+        args,
+        serde_json::Value::Null,
+    )?;
+    let swept = execute(
+        &req,
+        &args.engine,
+        out,
+        plot,
+        Some(&args.checkpoint),
+        &mut run,
+    )?;
+    write_manifests(&mut run, &sharded, shard.as_ref(), total, None)?;
+    for r in &swept.rows {
+        run.count(r.class.to_string(), 1);
+    }
+    run.commit()
 }

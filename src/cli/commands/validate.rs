@@ -64,6 +64,16 @@ pub fn run(common: &CommonArgs, args: &ValidateArgs) -> Result<()> {
         args.max_periods,
     );
     check_budget(&p)?;
+    let groups = builtin_cases(1).len();
+    crate::cli::guard::check_memory(
+        2.0 * crate::cli::guard::ensemble_bytes(
+            groups.saturating_mul(args.per_set),
+            2 * p.window as usize,
+            0,
+        ),
+        "this validation",
+        "use a smaller --per-set",
+    )?;
     let cases = builtin_cases(args.per_set);
     let tested_precision = precision(args.precision);
     let mut gpu = GpuBackend::new(GpuOptions {

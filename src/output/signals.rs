@@ -1,0 +1,26 @@
+//! SIGINT, SIGTERM and SIGHUP end a run cleanly: its temporary files are
+//! removed (no `.partial-` file outlives an interrupted run) and the process
+//! exits with 128 + the signal's number, as a shell expects. A checkpoint
+//! journal is kept: it is what the next run resumes from.
+
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+use signal_hook::iterator::Signals;
+
+/// Installs the handler (once per process; later calls do nothing).
+pub fn install() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let Ok(mut signals) = Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+            return;
+        };
+        std::thread::spawn(move || {
+            if let Some(sig) = signals.forever().next() {
+                super::atomic::remove_live_files();
+                eprintln!(
+                    "\ninterrupted (signal {sig}): temporary files removed, no output written"
+                );
+                std::process::exit(128 + sig);
+            }
+        });
+    });
+}
