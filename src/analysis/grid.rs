@@ -31,6 +31,8 @@ pub enum GridSpecError {
     Whole { what: String, text: String },
     #[error("{what} = {value} must be > 0")]
     NotPositive { what: String, value: f64 },
+    #[error("sweep frequencies: --to {to} must be above --from {from}, by at least one --step")]
+    NoSpan { from: f64, to: f64 },
     #[error("{what}: the span from {from:e} to {to:e} overflows (is not a finite number)")]
     Span { what: String, from: f64, to: f64 },
     #[error("{what}: step {step} must be finite, > 0 and no larger than the range {from} to {to}")]
@@ -188,18 +190,24 @@ pub fn parse_vary(text: &str) -> Result<(&'static str, Linspace), GridSpecError>
     Ok((key, parse_range(&format!("--vary {key}"), range)?))
 }
 
-/// Parses `KEY:FROM:TO:N` for an axis (`what` names the flag in errors);
-/// returns the key text and the range.
-pub fn parse_axis<'a>(what: &str, text: &'a str) -> Result<(&'a str, Linspace), GridSpecError> {
-    let (key, range) = text.split_once(':').ok_or_else(|| GridSpecError::Form {
+/// Parses `KEY:FROM:TO:N` for an axis (`what` names the flag in errors,
+/// `form` the spec's form: `KEY:FROM:TO:N` or `STATE:FROM:TO:N`); returns
+/// the key text and the range.
+pub fn parse_axis<'a>(
+    what: &str,
+    form: &'static str,
+    text: &'a str,
+) -> Result<(&'a str, Linspace), GridSpecError> {
+    let malformed = || GridSpecError::Form {
         what: what.into(),
         text: text.into(),
-        form: "KEY:FROM:TO:N",
-    })?;
-    Ok((
-        key.trim(),
-        parse_range(&format!("{what} {}", key.trim()), range)?,
-    ))
+        form,
+    };
+    let (key, range) = text.split_once(':').ok_or_else(malformed)?;
+    match parse_range(&format!("{what} {}", key.trim()), range) {
+        Err(GridSpecError::Form { .. }) => Err(malformed()),
+        r => Ok((key.trim(), r?)),
+    }
 }
 
 /// Frequencies from `from` to `to` in steps of `step` (the last one ≤ to).
@@ -217,7 +225,23 @@ pub fn frequency_steps(from: f64, to: f64, step: f64) -> Result<Vec<f64>, GridSp
             value: from,
         });
     }
-    Linspace::new(&what, from, to, 2)?;
+    for (flag, v) in [("--from", from), ("--to", to)] {
+        if !v.is_finite() {
+            return Err(GridSpecError::Number {
+                what: flag.into(),
+                text: v.to_string(),
+            });
+        }
+    }
+    if from > to {
+        return Err(GridSpecError::Reversed { what, from, to });
+    }
+    if from == to {
+        return Err(GridSpecError::NoSpan { from, to });
+    }
+    if !(to - from).is_finite() {
+        return Err(GridSpecError::Span { what, from, to });
+    }
     if !(step.is_finite() && step > 0.0 && step <= to - from) {
         return Err(GridSpecError::Step {
             what,

@@ -493,7 +493,7 @@ pub struct CheckpointArgs {
 #[derive(Debug, Args, Clone, serde::Serialize)]
 pub struct ShardArgs {
     /// Run only the K-th of N contiguous slices of the members, e.g. --shard 3/8
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
 }
 

@@ -56,15 +56,15 @@ pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
     lines
 }
 
-/// `text` with every control character written as an escape (`\u{1b}`).
+/// `text` with every control character written as an escape (`\u{1b}`),
+/// except line breaks, which are indented so that no line of a message can
+/// pass for a message of its own.
 pub fn escape_controls(text: &str) -> String {
     text.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_unicode().to_string()
-            } else {
-                c.to_string()
-            }
+        .map(|c| match c {
+            '\n' => "\n    ".to_string(),
+            c if c.is_control() => c.escape_unicode().to_string(),
+            c => c.to_string(),
         })
         .collect()
 }
@@ -81,10 +81,13 @@ mod tests {
             error_lines(&err),
             ["error: cannot read a.toml: no such file"]
         );
-        let err = anyhow::anyhow!("key `d\x1b[31m\n`").context("override");
+        let err = anyhow::anyhow!("key `d\x1b[31m\nerror: forged`").context("override");
         assert_eq!(
             error_lines(&err),
-            ["error: override", "  caused by: key `d\\u{1b}[31m\\u{a}`"]
+            [
+                "error: override",
+                "  caused by: key `d\\u{1b}[31m\n    error: forged`"
+            ]
         );
     }
 }

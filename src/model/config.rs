@@ -72,6 +72,9 @@ pub fn apply_override(text: &str, params: &mut Params) -> Result<(), ConfigError
     let (key, value) = text
         .split_once('=')
         .ok_or_else(|| ConfigError::NotAnAssignment(text.to_string()))?;
+    if key.trim().is_empty() {
+        return Err(ConfigError::NotAnAssignment(text.to_string()));
+    }
     params
         .set(key.trim(), &Value::Text(value.trim().to_string()))
         .map_err(|source| ConfigError::Override {

@@ -188,6 +188,16 @@ fn suggestion_text(s: &Option<&'static str>) -> String {
 /// likely typo (ties broken by Jaro–Winkler similarity).
 pub fn nearest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let limit = ((key.chars().count() + 1) / 3).max(1);
+    let candidates: Vec<&'a str> = candidates.into_iter().collect();
+    // An abbreviation (`freq`) names the one key it begins.
+    let begun: Vec<&'a str> = candidates
+        .iter()
+        .copied()
+        .filter(|c| key.len() >= 3 && c.starts_with(key))
+        .collect();
+    if let [only] = begun[..] {
+        return Some(only);
+    }
     candidates
         .into_iter()
         .map(|c| {

@@ -209,6 +209,9 @@ impl Claims {
     pub fn claim(&mut self, path: &Path, what: &str) -> Result<()> {
         let k = key(path);
         if let Some((_, other)) = self.paths.iter().find(|(p, _)| *p == k) {
+            if other == what {
+                bail!("{what} {} is given twice", path.display());
+            }
             bail!(
                 "{what} {} is the same file as {other}; give each its own path",
                 path.display()

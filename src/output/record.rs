@@ -130,10 +130,24 @@ fn diff(at: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
         _ if a != b => out.push(format!(
             "{}: {} here, {} there",
             if at.is_empty() { "run" } else { at },
-            a,
-            b
+            short(a),
+            short(b)
         )),
         _ => {}
+    }
+}
+
+/// A value as a difference shows it: whole when short, else its kind.
+fn short(v: &Value) -> String {
+    let text = v.to_string();
+    match v {
+        _ if text.len() <= 48 => text,
+        Value::Object(_) => "{...}".into(),
+        Value::Array(_) => "[...]".into(),
+        _ => {
+            let cut = text.char_indices().nth(40).map_or(text.len(), |c| c.0);
+            format!("{}...", &text[..cut])
+        }
     }
 }
 

@@ -319,7 +319,7 @@ fn bad_analysis_flags_are_refused() {
             &["step 0"],
         ),
         (sweep(&["--from", "0", "--to", "2"]), &["--from"]),
-        (sweep(&["--from", "1", "--to", "1"]), &["empty"]),
+        (sweep(&["--from", "1", "--to", "1"]), &["must be above --from"]),
         (sweep(&["--vary", "d_n=1:0:3"]), &["reversed"]),
         (sweep(&["--vary", "dn=0:1:3"]), &["dn", "d_n"]),
         (sweep(&["--vary", "d_n=0:1:0"]), &["count 0"]),
@@ -336,7 +336,7 @@ fn bad_analysis_flags_are_refused() {
             &["more than"],
         ),
         (sweep(&["--vary", "d_n=0:1:99999999999"]), &["more than"]),
-        (bif(&["--count", "0"]), &["count 0"]),
+        (bif(&["--count", "0"]), &["--count = 0"]),
         (bif(&["--param", "damping"]), &["damping"]),
         (bif(&["--from", "2", "--to", "1"]), &["reversed"]),
         (bif(&["--from", "-1", "--to", "1"]), &["d_n", "-1"]),
@@ -468,7 +468,7 @@ fn bad_grids_are_refused() {
         ),
         (
             vec!["basin", "--x", "z_s:0:1", "--out", o],
-            &["FROM:TO:COUNT"],
+            &["STATE:FROM:TO:N"],
         ),
         (
             vec!["basin", "--x", "z_s:0:1:3", "--y", "z_s:0:1:3", "--out", o],

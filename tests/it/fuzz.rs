@@ -1,5 +1,7 @@
 //! Property tests: arbitrary strings and numbers fed to every parser of user
-//! input end in a value or an error, never a panic.
+//! input end in a value or an error, never a panic; and whatever a parser
+//! accepts also passes the checks the run applies later (an accepted input
+//! never fails, or misbehaves, deeper in).
 
 use fullcar::analysis::grid::{frequency_steps, parse_axis, parse_range, parse_vary, Linspace};
 use fullcar::cli::settings::initial_state;
@@ -49,7 +51,7 @@ proptest! {
             prop_assert!(r.count >= 1 && r.from <= r.to);
         }
         let _ = parse_vary(&text);
-        let _ = parse_axis("--x", &text);
+        let _ = parse_axis("--x", "KEY:FROM:TO:N", &text);
     }
 
     #[test]
@@ -62,6 +64,46 @@ proptest! {
         }
         if let Ok(g) = StepGrid::new(from, step.abs(), count as u32) {
             prop_assert!(g.steps_per_period >= 1 && g.dt > 0.0);
+        }
+    }
+
+    #[test]
+    fn accepted_parameters_validate(text in inputish()) {
+        let mut p = Params::default();
+        if apply_override(&text, &mut p).is_ok() {
+            prop_assert!(p.validate().is_ok(), "{text:?} gave {p:?}");
+            prop_assert!(fullcar::model::params::TABLE.iter().all(|s| p.get(s.key).unwrap().is_finite()));
+        }
+        let mut q = Params::default();
+        if apply_toml(&text, Path::new("fuzz.toml"), &mut q).is_ok() {
+            prop_assert!(q.validate().is_ok(), "{text:?} gave {q:?}");
+        }
+    }
+
+    #[test]
+    fn accepted_axes_are_finite_ordered_and_complete(text in inputish()) {
+        if let Ok((_, r)) = parse_axis("--x", "KEY:FROM:TO:N", &text) {
+            let v = r.values();
+            prop_assert_eq!(v.len(), r.count);
+            prop_assert!(v.iter().all(|x| x.is_finite()));
+            prop_assert!(v.windows(2).all(|w| w[0] <= w[1]));
+            prop_assert!(v[0] == r.from && (r.count == 1 || v[r.count - 1] == r.to));
+        }
+    }
+
+    #[test]
+    fn accepted_shards_tile_their_members(k in 0usize..12, n in 0usize..12, total in 0usize..500) {
+        use fullcar::analysis::shard::Shard;
+        if let Ok(s) = Shard::parse(&format!("{k}/{n}")) {
+            if s.range(total).is_ok() {
+                let mut covered = Vec::new();
+                for k in 1..=s.n {
+                    let r = Shard { k, n: s.n }.range(total).unwrap();
+                    prop_assert!(!r.is_empty() && r.end <= total);
+                    covered.extend(r);
+                }
+                prop_assert_eq!(covered, (0..total).collect::<Vec<_>>());
+            }
         }
     }
 }

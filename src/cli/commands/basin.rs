@@ -26,7 +26,7 @@ use anyhow::{bail, Result};
 pub const MAX_CELLS: usize = super::chaos_map::MAX_CELLS;
 
 fn state_axis(flag: &str, text: &str) -> Result<(usize, crate::analysis::grid::Linspace)> {
-    let (name, range) = parse_axis(flag, text)?;
+    let (name, range) = parse_axis(flag, "STATE:FROM:TO:N", text)?;
     Ok((state_entry(flag, name)?, range))
 }
 

@@ -22,7 +22,10 @@ use std::path::Path;
 
 pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<BifurcationRequest> {
     let base = effective_params(common)?;
-    let key = param_key(&args.param)?;
+    let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
+    if args.count == 0 {
+        anyhow::bail!("--count = 0 must be at least 1");
+    }
     let grid = Linspace::new(&format!("--param {key}"), args.from, args.to, args.count)?;
     require_positive("--points", args.points)?;
     require_positive("--max-periods", args.max_periods)?;

@@ -25,8 +25,8 @@ pub const MAX_CELLS: usize = 1 << 40;
 pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     let base = effective_params(common)?;
     let axis = |flag: &str, text: &str| -> Result<(&'static str, _)> {
-        let (key, range) = parse_axis(flag, text)?;
-        let key = param_key(key)?;
+        let (key, range) = parse_axis(flag, "KEY:FROM:TO:N", text)?;
+        let key = param_key(key).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
         for v in [range.from, range.to] {
             base.clone().set(key, &Value::Number(v))?;
         }

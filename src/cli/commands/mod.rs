@@ -62,7 +62,10 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(_) => refuse_ignored(c, "bench", false, false)?,
         Command::Merge(_) => refuse_ignored(c, "merge", false, false)?,
         Command::Verify(_) => refuse_ignored(c, "verify", false, false)?,
-        _ => {}
+        // Every command that integrates: the schedule refused before any work.
+        _ => {
+            crate::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)?;
+        }
     }
     match cli.command {
         Command::Simulate(args) => simulate::run(&cli.common, &args),

@@ -133,6 +133,12 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         ),
     };
     sens_req.check()?;
+    if args.out.exists() && !args.out.is_dir() {
+        bail!(
+            "--out {} is a file; reproduce writes its figures into a folder",
+            args.out.display()
+        );
+    }
     let created = !args.out.exists();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;

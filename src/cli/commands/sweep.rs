@@ -33,6 +33,11 @@ pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
             if key == "frequency" {
                 bail!("--vary frequency: the frequency is the sweep's own axis; vary another key");
             }
+            for v in [range.from, range.to] {
+                base.clone()
+                    .set(key, &crate::model::params::Value::Number(v))
+                    .map_err(|e| anyhow::anyhow!("--vary: {e}"))?;
+            }
             Some((key, range.values()))
         }
         None => None,
