@@ -319,7 +319,10 @@ fn bad_analysis_flags_are_refused() {
             &["step 0"],
         ),
         (sweep(&["--from", "0", "--to", "2"]), &["--from"]),
-        (sweep(&["--from", "1", "--to", "1"]), &["must be above --from"]),
+        (
+            sweep(&["--from", "1", "--to", "1"]),
+            &["must be above --from"],
+        ),
         (sweep(&["--vary", "d_n=1:0:3"]), &["reversed"]),
         (sweep(&["--vary", "dn=0:1:3"]), &["dn", "d_n"]),
         (sweep(&["--vary", "d_n=0:1:0"]), &["count 0"]),

@@ -626,19 +626,35 @@ fn misc_cases() -> Vec<Case> {
     out
 }
 
-pub fn all_cases() -> Vec<Case> {
-    [
-        global_cases(),
-        numeric_cases(),
-        grid_cases(),
-        path_cases(),
-        misc_cases(),
+/// The cases by class.
+pub fn classes() -> Vec<(&'static str, Vec<Case>)> {
+    vec![
+        (
+            "global options (schedule, --set, --config) on every command",
+            global_cases(),
+        ),
+        ("numeric options per command", numeric_cases()),
+        ("grids, axes, --vary and --initial", grid_cases()),
+        (
+            "output paths, collisions, checkpoints and shards",
+            path_cases(),
+        ),
+        (
+            "other commands, engines, threads, the command line",
+            misc_cases(),
+        ),
     ]
-    .concat()
+}
+
+pub fn all_cases() -> Vec<Case> {
+    classes().into_iter().flat_map(|c| c.1).collect()
 }
 
 #[test]
 fn hostile_command_lines_are_refused_and_leave_the_folder_as_it_was() {
+    for (class, cases) in classes() {
+        eprintln!("{:>4}  {class}", cases.len());
+    }
     let cases = all_cases();
     assert!(cases.len() >= 300, "only {} cases", cases.len());
     run_all(&cases);

@@ -22,6 +22,10 @@ use anyhow::{bail, Result};
 /// and the per-cell verdicts of a shard stay well inside memory and `usize`.
 pub const MAX_CELLS: usize = 1 << 40;
 
+/// Host bytes per settled cell kept until the CSV is written (its verdict
+/// and track), for the memory estimate.
+const CELL_BYTES: f64 = 1024.0;
+
 pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     let base = effective_params(common)?;
     let axis = |flag: &str, text: &str| -> Result<(&'static str, _)> {
@@ -68,7 +72,8 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     let members = req.cells().len();
     let hint = "use a coarser grid";
     guard::check_memory(
-        guard::ensemble_bytes(members.min(1 << 16), p.window as usize * 2, 0),
+        guard::ensemble_bytes(members.min(1 << 16), p.window as usize * 2, 0)
+            + members as f64 * CELL_BYTES,
         "this chaos map",
         hint,
     )?;
