@@ -259,9 +259,16 @@ fn reproduce_writes_every_figure_and_a_summary() {
         "fig5_sensitivity.png",
         "summary.txt",
         "summary.json",
+        "fig2_sweep.summary.json",
+        "run.json",
     ] {
         assert!(Path::new(&out).join(f).exists(), "{f} missing");
     }
+    // The run record names every file written, and they verify.
+    let record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(Path::new(&out).join("run.json")).unwrap()).unwrap();
+    assert_eq!(record["files"].as_array().unwrap().len(), 14);
+    ok(&["verify", &format!("{out}/run.json")]);
     let summary = std::fs::read_to_string(Path::new(&out).join("summary.txt")).unwrap();
     for needle in [
         "jumps up",
