@@ -108,6 +108,18 @@ pub fn check_budget(policy: &crate::analysis::settle::Policy) -> Result<()> {
     Ok(())
 }
 
+/// Most cells a two-axis grid may have (sharded or not): the cell index
+/// arithmetic stays well inside `usize`.
+pub const MAX_CELLS: usize = 1 << 40;
+
+/// The cells of an `nx` × `ny` grid (`--x`, `--y`), refused beyond [`MAX_CELLS`].
+pub fn grid_cells(nx: usize, ny: usize) -> Result<usize> {
+    match nx.checked_mul(ny).filter(|&n| n <= MAX_CELLS) {
+        Some(n) => Ok(n),
+        None => bail!("--x {nx} and --y {ny} make more than {MAX_CELLS} cells; use a coarser grid"),
+    }
+}
+
 /// Refuses a count that must be at least 1.
 pub fn require_positive(flag: &str, value: u32) -> Result<()> {
     if value == 0 {

@@ -10,9 +10,9 @@ use crate::analysis::settle::{Exponents, Policy, Verdict};
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, engine_kind, finish_journal, identify, initial_state,
-    journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
-    state_entry, write_manifests,
+    check_budget, effective_params, engine, engine_kind, finish_journal, grid_cells, identify,
+    initial_state, journal, main_targets, require_positive, reserve_manifests, shard_range,
+    start_run, state_entry, write_manifests,
 };
 use crate::model::params::Value;
 use crate::model::state::STATE_NAMES;
@@ -21,9 +21,6 @@ use crate::output::manifest::{raw_path, BasinShard};
 use crate::output::plot::plot_basin;
 use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
-
-/// Most cells a grid may have (sharded or not).
-pub const MAX_CELLS: usize = super::chaos_map::MAX_CELLS;
 
 fn state_axis(flag: &str, text: &str) -> Result<(usize, crate::analysis::grid::Linspace)> {
     let (name, range) = parse_axis(flag, "STATE:FROM:TO:N", text)?;
@@ -53,14 +50,7 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     policy.keep = args.points as usize;
     policy.chaos_min_periods = policy.chaos_min_periods.min(args.max_periods);
     check_budget(&policy)?;
-    let total = x.1.count.checked_mul(y.1.count).filter(|&n| n <= MAX_CELLS);
-    let Some(total) = total else {
-        bail!(
-            "--x {} and --y {} make more than {MAX_CELLS} cells; use a coarser grid",
-            x.1.count,
-            y.1.count
-        );
-    };
+    let total = grid_cells(x.1.count, y.1.count)?;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
     let mut targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
     targets.push((attractors_path(&args.out), "the attractor table".into()));

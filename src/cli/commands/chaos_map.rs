@@ -9,18 +9,15 @@ use crate::analysis::verdict::{Class, Sign};
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, engine_kind, finish_journal, identify, journal,
-    main_targets, require_positive, reserve_manifests, shard_range, start_run, write_manifests,
+    check_budget, effective_params, engine, engine_kind, finish_journal, grid_cells, identify,
+    journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
+    write_manifests,
 };
 use crate::model::params::{axis_label, Value};
 use crate::output::csv;
 use crate::output::plot::{plot_heatmap, Heatmap};
 use crate::output::run::record_path;
 use anyhow::{bail, Result};
-
-/// Most cells a grid may have (sharded or not): the cell index arithmetic
-/// and the per-cell verdicts of a shard stay well inside memory and `usize`.
-pub const MAX_CELLS: usize = 1 << 40;
 
 /// Host bytes per settled cell kept until the CSV is written (its verdict
 /// and track), for the memory estimate.
@@ -48,14 +45,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         args.max_periods,
     );
     check_budget(&p)?;
-    let total = x.1.count.checked_mul(y.1.count).filter(|&n| n <= MAX_CELLS);
-    let Some(total) = total else {
-        bail!(
-            "--x {} and --y {} make more than {MAX_CELLS} cells; use a coarser grid",
-            x.1.count,
-            y.1.count
-        );
-    };
+    let total = grid_cells(x.1.count, y.1.count)?;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
     let mut run = start_run(
         &record_path(&args.out),
