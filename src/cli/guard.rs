@@ -8,7 +8,8 @@ use std::path::Path;
 /// Refuse runs estimated above this share of the memory available now.
 pub const MEMORY_SHARE: f64 = 0.8;
 
-/// Bytes of memory available to new allocations (Linux: MemAvailable).
+/// Bytes of memory available to new allocations (Linux: MemAvailable);
+/// None where the platform does not say (the memory check is then skipped).
 pub fn available_memory() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let kib: u64 = info
@@ -21,17 +22,14 @@ pub fn available_memory() -> Option<u64> {
     Some(kib * 1024)
 }
 
-/// Free bytes on the file system holding `path`'s directory.
+/// Free bytes on the file system holding `path`'s directory (any platform
+/// `fs4` supports; None if it cannot tell, and the disk check is skipped).
 pub fn available_disk(path: &Path) -> Option<u64> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let c = std::ffi::CString::new(dir.as_os_str().as_encoded_bytes()).ok()?;
-    let mut s: libc::statvfs = unsafe { std::mem::zeroed() };
-    // SAFETY: `c` is a valid NUL-terminated path and `s` a writable statvfs.
-    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut s) };
-    (rc == 0).then(|| s.f_bavail as u64 * s.f_frsize as u64)
+    fs4::available_space(dir).ok()
 }
 
 fn human(bytes: f64) -> String {

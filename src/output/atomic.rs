@@ -57,7 +57,15 @@ fn sibling(target: &Path, kind: &str, pid: u32) -> Result<PathBuf> {
     Ok(parent_dir(target).join(format!(".{name}.{kind}-{pid}{ext}")))
 }
 
+/// Whether process `pid` may be alive (a leftover of a live run is not
+/// touched; where the platform cannot tell, every process counts as alive).
+#[cfg(not(unix))]
+fn alive(_pid: u32) -> bool {
+    true
+}
+
 /// Whether process `pid` is alive (a leftover of a live run is not touched).
+#[cfg(unix)]
 fn alive(pid: u32) -> bool {
     let Ok(pid) = libc::pid_t::try_from(pid) else {
         return false;
@@ -132,7 +140,7 @@ impl Staged {
         remove_leftovers(target);
         let temp = sibling(target, "partial", std::process::id())?;
         File::create_new(&temp).map_err(|e| {
-            let why = if e.raw_os_error() == Some(libc::ENAMETOOLONG) {
+            let why = if e.kind() == std::io::ErrorKind::InvalidFilename {
                 "the name is too long for the file system (with the temporary suffix)".to_string()
             } else {
                 e.to_string()

@@ -9,6 +9,7 @@ mod ensemble;
 mod fuzz;
 mod gpu;
 mod gpu_common;
+#[cfg(unix)]
 mod hostile;
 mod integrators;
 mod lyapunov;

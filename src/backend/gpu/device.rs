@@ -67,6 +67,12 @@ fn sorted_adapters() -> Vec<wgpu::Adapter> {
 /// XDG_RUNTIME_DIR is invalid" from a window-system layer with no display),
 /// which is noise to a user and says nothing about the run. Errors that
 /// matter come back as values. `FULLCAR_GPU_DEBUG=1` keeps the loader's output.
+#[cfg(not(unix))]
+fn quiet_stderr<T>(f: impl FnOnce() -> T) -> T {
+    f()
+}
+
+#[cfg(unix)]
 fn quiet_stderr<T>(f: impl FnOnce() -> T) -> T {
     if std::env::var_os("FULLCAR_GPU_DEBUG").is_some() {
         return f();
