@@ -4,7 +4,6 @@
 
 pub mod analysis;
 pub mod backend;
-pub mod cli;
 pub mod ensemble;
 pub mod integrate;
 pub mod model;

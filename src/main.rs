@@ -1,4 +1,9 @@
-//! The `fullcar` binary: a thin wrapper; everything lives in the library.
+//! The `fullcar` binary: the command line over the library. Argument
+//! definitions, their validation into requests, and one module per command
+//! live here ([`cli`]); everything they compute lives in the `fullcar` crate.
+
+mod cli;
+
 fn main() -> std::process::ExitCode {
-    fullcar::cli::main()
+    cli::main()
 }

@@ -123,10 +123,10 @@ pub struct SensitivityArgs {
     #[arg(long, value_delimiter = ',', value_name = "KEY,KEY,...")]
     pub params: Vec<String>,
     /// Periods each member runs before the first test
-    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::TRANSIENT)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::TRANSIENT)]
     pub transient: u32,
     /// Most periods a member may take before it is "unsettled"
-    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::MAX_PERIODS)]
     pub max_periods: u32,
     #[serde(skip)]
     /// CSV of every member's verdict; the ranking goes beside it (.ranking.csv)
@@ -206,7 +206,7 @@ pub struct LyapunovArgs {
     pub transient: u32,
     /// Most periods the run may take: it stops once the class and the
     /// exponent's sign are decided, and says "undecided" if they are not by then
-    #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = crate::analysis::chaos::MAX_PERIODS)]
+    #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = fullcar::analysis::chaos::MAX_PERIODS)]
     pub max_periods: u32,
     #[serde(skip)]
     /// Initial state entry by column name (repeatable; others at rest)
@@ -237,7 +237,7 @@ pub struct ChaosMapArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 50)]
     pub transient: u32,
     /// Most periods a cell may take before its verdict is "undecided"
-    #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = crate::analysis::chaos::MAP_MAX_PERIODS)]
+    #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = fullcar::analysis::chaos::MAP_MAX_PERIODS)]
     pub max_periods: u32,
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
@@ -288,7 +288,7 @@ pub struct BasinArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 256)]
     pub points: u32,
     /// Most periods a cell may take before it is "unsettled"
-    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::MAX_PERIODS)]
     pub max_periods: u32,
     #[serde(skip)]
     /// CSV of each cell's attractor label and class
@@ -341,7 +341,7 @@ pub struct SweepArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
     pub transient: u32,
     /// Most periods one frequency may take before it is "unsettled"
-    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::sweep::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::sweep::MAX_PERIODS)]
     pub max_periods: u32,
     /// Start every frequency where the previous one ended (the paper's
     /// procedure), never from the secant through the two previous settled
@@ -407,13 +407,13 @@ pub struct BifurcationArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 341)]
     pub count: usize,
     /// Periods each value runs before the first test
-    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::TRANSIENT)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::TRANSIENT)]
     pub transient: u32,
     /// Poincaré points written per value (the last of its settled window)
     #[arg(long, allow_hyphen_values = true, default_value_t = 100)]
     pub points: u32,
     /// Most periods a value may take before it is "unsettled"
-    #[arg(long, allow_hyphen_values = true, default_value_t = crate::analysis::bifurcation::MAX_PERIODS)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::MAX_PERIODS)]
     pub max_periods: u32,
     /// Start each value from where the previous one ended, in this order
     #[arg(long, value_enum)]
@@ -529,7 +529,7 @@ pub struct ValidateArgs {
 }
 
 mod fullcar_defaults {
-    use crate::analysis::validate as v;
+    use fullcar::analysis::validate as v;
     pub const PER_GROUP: usize = v::DEFAULT_PER_GROUP;
     pub const TRANSIENT: u32 = v::DEFAULT_TRANSIENT;
     pub const MAX_PERIODS: u32 = v::DEFAULT_MAX_PERIODS;

@@ -74,10 +74,10 @@ pub fn check_disk(path: &Path, bytes: f64, hint: &str) -> Result<()> {
 
 /// Host bytes of an ensemble's parameters, states and records.
 pub fn ensemble_bytes(members: usize, points_per_member: usize, lyapunov: usize) -> f64 {
-    let per_member = std::mem::size_of::<crate::model::Params>()
-        + 4 * std::mem::size_of::<crate::model::State>()
+    let per_member = std::mem::size_of::<fullcar::model::Params>()
+        + 4 * std::mem::size_of::<fullcar::model::State>()
         + 128
-        + points_per_member * std::mem::size_of::<crate::model::State>()
+        + points_per_member * std::mem::size_of::<fullcar::model::State>()
         + lyapunov * 8;
     members as f64 * per_member as f64
 }

@@ -4,6 +4,7 @@
 pub mod args;
 pub mod commands;
 pub mod guard;
+pub mod progress;
 pub mod settings;
 
 use clap::Parser;

@@ -3,16 +3,15 @@
 //! name the offending value.
 
 use super::args::{BackendArg, CommonArgs, EngineArgs, PrecisionArg};
-use crate::backend::select::{choose, plan, BackendChoice, Chosen, Kind};
-use crate::ensemble::Precision;
-use crate::integrate::StepGrid;
-use crate::model::config::{apply_override, load_config};
-use crate::model::state::state_index;
-use crate::model::{Params, State, STATE_LEN};
-use crate::output::manifest::{manifest_path, raw_path, BasinShard, Manifest};
-use crate::output::record::{params_json, Identity};
-use crate::output::run::Run;
 use anyhow::{bail, Context, Result};
+use fullcar::backend::select::{choose, plan, BackendChoice, Chosen, Kind};
+use fullcar::ensemble::Precision;
+use fullcar::integrate::StepGrid;
+use fullcar::model::config::{apply_override, load_config};
+use fullcar::model::{Params, State};
+use fullcar::output::manifest::{manifest_path, raw_path, BasinShard, Manifest};
+use fullcar::output::record::{params_json, Identity};
+use fullcar::output::run::Run;
 use std::path::Path;
 
 /// Defaults, then the config file, then each `--set` in order.
@@ -36,39 +35,15 @@ pub fn step_grid(common: &CommonArgs, frequency: f64) -> Result<StepGrid> {
 /// The index of a state entry named on the command line by `flag`, or an
 /// error naming it and the nearest valid name.
 pub fn state_entry(flag: &str, name: &str) -> Result<usize> {
-    state_index(name).map_err(|near| {
-        let hint = near
-            .map(|n| format!(" (did you mean `{n}`?)"))
-            .unwrap_or_default();
-        anyhow::anyhow!(
-            "{flag}: unknown state name `{name}`{hint}; names are those of the CSV columns, e.g. z_s, phi_dot"
-        )
-    })
+    fullcar::model::state::state_entry(name).map_err(|e| anyhow::anyhow!("{flag}: {e}"))
 }
 
 /// A state at rest with the entries named by `--initial NAME=VALUE` set.
 pub fn initial_state(assignments: &[String]) -> Result<State> {
-    let mut y = [0.0; STATE_LEN];
-    for text in assignments {
-        let (name, value) = text
-            .split_once('=')
-            .with_context(|| format!("--initial `{text}` is not of the form NAME=VALUE"))?;
-        let name = name.trim();
-        let index = state_entry("--initial", name)?;
-        let v: f64 = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .with_context(|| {
-                format!(
-                    "--initial {name} = `{}` is not a finite number",
-                    value.trim()
-                )
-            })?;
-        y[index] = v;
-    }
-    Ok(y)
+    fullcar::model::state::assigned_state(assignments).map_err(|e| match e {
+        fullcar::model::state::StateError::Name { .. } => anyhow::anyhow!("--initial: {e}"),
+        e => anyhow::anyhow!("--initial {e}"),
+    })
 }
 
 /// Refuses an output path whose extension is not `ext`.
@@ -96,7 +71,7 @@ pub fn require_extension(path: &Path, flag: &str, ext: &str) -> Result<()> {
 
 /// Refuses a settling budget (`--max-periods`) that leaves no room for the
 /// first test after the transient.
-pub fn check_budget(policy: &crate::analysis::settle::Policy) -> Result<()> {
+pub fn check_budget(policy: &fullcar::analysis::settle::Policy) -> Result<()> {
     if policy.max_periods < policy.transient.saturating_add(policy.first) {
         bail!(
             "--max-periods {} leaves no room for the first test after --transient {} and {} periods",
@@ -140,7 +115,7 @@ pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
     let choice = backend_choice(args);
     let chosen = choose(choice, args.precision.map(precision), members, args.threads)?;
     eprintln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
-    crate::output::record::note_engine(chosen.backend.describe());
+    fullcar::output::record::note_engine(chosen.backend.describe());
     Ok(chosen)
 }
 
@@ -163,14 +138,14 @@ pub fn engine_kind(args: &EngineArgs, members: usize) -> Result<Kind> {
 pub fn cpu_engines(
     threads: usize,
     tracks: usize,
-) -> Result<Vec<Box<dyn crate::ensemble::Backend + Send>>> {
-    let total = crate::backend::cpu::thread_count(threads)?;
+) -> Result<Vec<Box<dyn fullcar::ensemble::Backend + Send>>> {
+    let total = fullcar::backend::cpu::thread_count(threads)?;
     let n = tracks.min(total).max(1);
     (0..n)
         .map(|i| {
             let mine = total / n + usize::from(i < total % n);
-            Ok(Box::new(crate::backend::CpuBackend::new(mine)?)
-                as Box<dyn crate::ensemble::Backend + Send>)
+            Ok(Box::new(fullcar::backend::CpuBackend::new(mine)?)
+                as Box<dyn fullcar::ensemble::Backend + Send>)
         })
         .collect()
 }
@@ -181,11 +156,11 @@ pub fn shard_range(
     args: &super::args::ShardArgs,
     total: usize,
     plot: Option<&Path>,
-) -> Result<Option<(crate::analysis::shard::Shard, std::ops::Range<usize>)>> {
+) -> Result<Option<(fullcar::analysis::shard::Shard, std::ops::Range<usize>)>> {
     let Some(text) = &args.shard else {
         return Ok(None);
     };
-    let shard = crate::analysis::shard::Shard::parse(text)?;
+    let shard = fullcar::analysis::shard::Shard::parse(text)?;
     if plot.is_some() {
         bail!("--plot cannot be used with --shard: merge the shards, then plot from the merged CSV's run");
     }
@@ -251,7 +226,7 @@ pub fn identify(
 pub fn journal(
     args: &super::args::CheckpointArgs,
     run: &mut Run,
-) -> Result<Option<crate::analysis::journal::Journal>> {
+) -> Result<Option<fullcar::analysis::journal::Journal>> {
     let Some(path) = &args.checkpoint else {
         return Ok(None);
     };
@@ -260,7 +235,7 @@ pub fn journal(
         .identity()
         .context("internal error: a journal before the run's identity")?
         .clone();
-    let j = crate::analysis::journal::Journal::open(path.clone(), identity)?;
+    let j = fullcar::analysis::journal::Journal::open(path.clone(), identity)?;
     if j.resumed() > 0 {
         eprintln!(
             "resuming from {}: {} verdicts already decided",
@@ -272,7 +247,7 @@ pub fn journal(
 }
 
 /// Removes a finished run's journal.
-pub fn finish_journal(journal: Option<crate::analysis::journal::Journal>) -> Result<()> {
+pub fn finish_journal(journal: Option<fullcar::analysis::journal::Journal>) -> Result<()> {
     if let Some(j) = journal {
         j.complete()?;
     }
@@ -280,7 +255,7 @@ pub fn finish_journal(journal: Option<crate::analysis::journal::Journal>) -> Res
 }
 
 /// The member range of `--shard K/N`, if given.
-pub type ShardRange = (crate::analysis::shard::Shard, std::ops::Range<usize>);
+pub type ShardRange = (fullcar::analysis::shard::Shard, std::ops::Range<usize>);
 
 /// Reserves the manifest of each sharded output in `outs` (beside it).
 pub fn reserve_manifests(run: &mut Run, outs: &[&Path], shard: Option<&ShardRange>) -> Result<()> {
@@ -316,7 +291,7 @@ pub fn write_manifests(
             None => None,
         };
         let m = Manifest {
-            format: crate::output::record::FORMAT,
+            format: fullcar::output::record::FORMAT,
             identity: identity.clone(),
             shard: *shard,
             members: total,

@@ -7,7 +7,6 @@ pub mod atomic;
 pub mod csv;
 pub mod manifest;
 pub mod plot;
-pub mod progress;
 pub mod record;
 pub mod run;
 pub mod signals;

@@ -4,10 +4,10 @@
 //! never fails, or misbehaves, deeper in).
 
 use fullcar::analysis::grid::{frequency_steps, parse_axis, parse_range, parse_vary, Linspace};
-use fullcar::cli::settings::initial_state;
 use fullcar::integrate::StepGrid;
 use fullcar::model::config::{apply_override, apply_toml};
 use fullcar::model::params::{Params, Value};
+use fullcar::model::state::assigned_state;
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -42,7 +42,7 @@ proptest! {
         let _ = apply_override(&text, &mut p);
         let _ = apply_toml(&text, Path::new("fuzz.toml"), &mut p);
         let _ = p.set(&text, &Value::Text(text.clone()));
-        let _ = initial_state(std::slice::from_ref(&text));
+        let _ = assigned_state(std::slice::from_ref(&text));
     }
 
     #[test]

@@ -3,10 +3,6 @@
 //! labels and a basin image.
 
 use super::with_points_bar;
-use crate::analysis::basin::BasinRequest;
-use crate::analysis::grid::parse_axis;
-use crate::analysis::journal::VerdictRecord;
-use crate::analysis::settle::{Exponents, Policy, Verdict};
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
@@ -14,15 +10,19 @@ use crate::cli::settings::{
     initial_state, journal, main_targets, require_positive, reserve_manifests, shard_range,
     start_run, state_entry, write_manifests,
 };
-use crate::model::params::Value;
-use crate::model::state::STATE_NAMES;
-use crate::output::csv;
-use crate::output::manifest::{raw_path, BasinShard};
-use crate::output::plot::plot_basin;
-use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
+use fullcar::analysis::basin::BasinRequest;
+use fullcar::analysis::grid::parse_axis;
+use fullcar::analysis::journal::VerdictRecord;
+use fullcar::analysis::settle::{Exponents, Policy, Verdict};
+use fullcar::model::params::Value;
+use fullcar::model::state::STATE_NAMES;
+use fullcar::output::csv;
+use fullcar::output::manifest::{raw_path, BasinShard};
+use fullcar::output::plot::plot_basin;
+use fullcar::output::run::{record_path, Run};
 
-fn state_axis(flag: &str, text: &str) -> Result<(usize, crate::analysis::grid::Linspace)> {
+fn state_axis(flag: &str, text: &str) -> Result<(usize, fullcar::analysis::grid::Linspace)> {
     let (name, range) = parse_axis(flag, "STATE:FROM:TO:N", text)?;
     Ok((state_entry(flag, name)?, range))
 }
@@ -155,7 +155,7 @@ fn write_basin_shard(
     shard: &crate::cli::settings::ShardRange,
     total: usize,
     names: (&str, &str),
-    basin: &crate::analysis::basin::Basin,
+    basin: &fullcar::analysis::basin::Basin,
     raw: &[Verdict],
 ) -> Result<()> {
     let packed: Vec<VerdictRecord> = raw.iter().map(VerdictRecord::pack).collect();

@@ -1,16 +1,16 @@
 //! `fullcar bench`: a table (and JSON) of the same ensemble timed on each engine.
 
-use crate::analysis::bench::{
-    crossover, gpu_from, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
-};
-use crate::backend::crossover::{self, cache_dir, Measured};
-use crate::backend::gpu::{GpuBackend, GpuOptions, RunPhases};
-use crate::backend::peak::measured_peak_flops;
-use crate::backend::CpuBackend;
 use crate::cli::args::{BenchArgs, BenchBackendArg};
 use crate::cli::settings::{precision, require_extension, require_positive};
-use crate::ensemble::{Backend, Precision};
 use anyhow::{bail, Result};
+use fullcar::analysis::bench::{
+    crossover, gpu_from, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
+};
+use fullcar::backend::crossover::{self, cache_dir, Measured};
+use fullcar::backend::gpu::{GpuBackend, GpuOptions, RunPhases};
+use fullcar::backend::peak::measured_peak_flops;
+use fullcar::backend::CpuBackend;
+use fullcar::ensemble::{Backend, Precision};
 
 /// Members in the one-thread baseline run (throughput does not depend on size).
 const BASELINE_MEMBERS: usize = 2000;
@@ -208,11 +208,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let mut json = match &args.json {
         Some(p) => {
             require_extension(p, "--json", "json")?;
-            let mut run = crate::output::run::Run::start(&crate::output::run::record_path(p))?;
+            let mut run = fullcar::output::run::Run::start(&fullcar::output::run::record_path(p))?;
             run.stage(p, "--json")?;
             let determinants =
                 serde_json::json!({ "fullcar": env!("CARGO_PKG_VERSION"), "args": args });
-            run.identify(crate::output::record::Identity::new("bench", determinants));
+            run.identify(fullcar::output::record::Identity::new(
+                "bench",
+                determinants,
+            ));
             Some(run)
         }
         None => None,

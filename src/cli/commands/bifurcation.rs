@@ -2,10 +2,6 @@
 //! parameter key.
 
 use super::with_points_bar;
-use crate::analysis::bifurcation::{policy, BifurcationRequest, Classes};
-use crate::analysis::grid::{param_key, Linspace};
-use crate::analysis::sweep::Direction;
-use crate::analysis::verdict::Class;
 use crate::cli::args::{BifurcationArgs, CheckpointArgs, CommonArgs, ContinuationArg, EngineArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
@@ -13,11 +9,15 @@ use crate::cli::settings::{
     journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
     write_manifests, ShardRange,
 };
-use crate::model::params::{axis_label, Value};
-use crate::output::csv;
-use crate::output::plot::plot_bifurcation;
-use crate::output::run::{record_path, Run};
 use anyhow::Result;
+use fullcar::analysis::bifurcation::{policy, BifurcationRequest, Classes};
+use fullcar::analysis::grid::{param_key, Linspace};
+use fullcar::analysis::sweep::Direction;
+use fullcar::analysis::verdict::Class;
+use fullcar::model::params::{axis_label, Value};
+use fullcar::output::csv;
+use fullcar::output::plot::plot_bifurcation;
+use fullcar::output::run::{record_path, Run};
 use std::path::Path;
 
 pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<BifurcationRequest> {
@@ -54,7 +54,7 @@ pub fn settle_policy(
     transient: u32,
     max_periods: u32,
     points: u32,
-) -> Result<crate::analysis::settle::Policy> {
+) -> Result<fullcar::analysis::settle::Policy> {
     let p = policy(
         common.dt_max,
         common.min_steps,
@@ -68,7 +68,7 @@ pub fn settle_policy(
 
 /// Values per streamed chunk: about 256 MiB of settling windows at a time.
 fn chunk_values(window: u32) -> usize {
-    let per_value = window.max(1) as usize * std::mem::size_of::<crate::model::State>() * 2;
+    let per_value = window.max(1) as usize * std::mem::size_of::<fullcar::model::State>() * 2;
     ((256usize << 20) / per_value).clamp(1, 65_536)
 }
 
@@ -118,7 +118,7 @@ pub fn execute(
                 req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal.as_ref(), |b| {
                     if let Err(e) = csv::bifurcation_rows(&mut writer, b) {
                         write_err = Some(e);
-                        return Err(crate::ensemble::BackendError::Shape(
+                        return Err(fullcar::ensemble::BackendError::Shape(
                             "cannot write the CSV".into(),
                         ));
                     }

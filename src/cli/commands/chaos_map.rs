@@ -3,9 +3,6 @@
 //! and a diverging heat map centred on zero.
 
 use super::with_points_bar;
-use crate::analysis::chaos::{policy, ChaosMapRequest};
-use crate::analysis::grid::{param_key, parse_axis};
-use crate::analysis::verdict::{Class, Sign};
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
@@ -13,11 +10,14 @@ use crate::cli::settings::{
     journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
     write_manifests,
 };
-use crate::model::params::{axis_label, Value};
-use crate::output::csv;
-use crate::output::plot::{plot_heatmap, Heatmap};
-use crate::output::run::record_path;
 use anyhow::{bail, Result};
+use fullcar::analysis::chaos::{policy, ChaosMapRequest};
+use fullcar::analysis::grid::{param_key, parse_axis};
+use fullcar::analysis::verdict::{Class, Sign};
+use fullcar::model::params::{axis_label, Value};
+use fullcar::output::csv;
+use fullcar::output::plot::{plot_heatmap, Heatmap};
+use fullcar::output::run::record_path;
 
 /// Host bytes per settled cell kept until the CSV is written (its verdict
 /// and track), for the memory estimate.
@@ -109,7 +109,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     }
     run.commit()?;
     finish_journal(journal)?;
-    let count = |f: &dyn Fn(&crate::analysis::chaos::Cell) -> bool| {
+    let count = |f: &dyn Fn(&fullcar::analysis::chaos::Cell) -> bool| {
         map.cells.iter().filter(|c| f(c)).count()
     };
     println!(

@@ -1,10 +1,10 @@
 //! `fullcar info`: every adapter found and what `--backend auto` would do.
 
-use crate::backend::crossover::auto_threshold;
-use crate::backend::gpu::discover;
-use crate::backend::VectorUnit;
-use crate::ensemble::Precision;
 use anyhow::Result;
+use fullcar::backend::crossover::auto_threshold;
+use fullcar::backend::gpu::discover;
+use fullcar::backend::VectorUnit;
+use fullcar::ensemble::Precision;
 
 pub fn run() -> Result<()> {
     let adapters = discover();

@@ -2,17 +2,17 @@
 //! exponent's standard error (batch means), its convergence, and the verdict.
 
 use super::with_points_bar;
-use crate::analysis::chaos::{exponent_of, policy};
-use crate::analysis::verdict::{Class, Sign, EXPONENT_RESOLUTION};
 use crate::cli::args::{CommonArgs, LyapunovArgs};
 use crate::cli::settings::{
     check_budget, effective_params, engine, engine_kind, identify, initial_state, main_targets,
     require_positive, start_run,
 };
-use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
-use crate::model::params::Value;
-use crate::output::run::record_path;
 use anyhow::Result;
+use fullcar::analysis::chaos::{exponent_of, policy};
+use fullcar::analysis::verdict::{Class, Sign, EXPONENT_RESOLUTION};
+use fullcar::integrate::lyapunov::CONFIDENCE_SIGMAS;
+use fullcar::model::params::Value;
+use fullcar::output::run::record_path;
 
 pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     let mut params = effective_params(common)?;

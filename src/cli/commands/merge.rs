@@ -4,9 +4,9 @@
 
 use crate::cli::args::MergeArgs;
 use crate::cli::settings::{main_targets, start_run};
-use crate::output::manifest::{manifest_path, merge, raw_path};
-use crate::output::run::record_path;
 use anyhow::Result;
+use fullcar::output::manifest::{manifest_path, merge, raw_path};
+use fullcar::output::run::record_path;
 
 pub fn run(args: &MergeArgs) -> Result<()> {
     let mut run = start_run(

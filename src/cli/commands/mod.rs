@@ -21,7 +21,7 @@ mod verify;
 pub use reproduce::SENSITIVITY_COUNT;
 
 use super::args::{Cli, Command, CommonArgs};
-use crate::output::progress::Bar;
+use crate::cli::progress::Bar;
 use anyhow::Result;
 
 /// Refuses the options every command accepts where `command` would ignore
@@ -54,7 +54,7 @@ fn refuse_ignored(common: &CommonArgs, command: &str, params: bool, schedule: bo
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
-    crate::backend::cpu::thread_count(0)?;
+    fullcar::backend::cpu::thread_count(0)?;
     let c = &cli.common;
     match &cli.command {
         Command::Params => refuse_ignored(c, "params", true, false)?,
@@ -64,7 +64,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Verify(_) => refuse_ignored(c, "verify", false, false)?,
         // Every command that integrates: the schedule refused before any work.
         _ => {
-            crate::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)?;
+            fullcar::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)?;
         }
     }
     match cli.command {

@@ -1,19 +1,19 @@
 //! `fullcar poincare`: one member's Poincaré points to CSV and a (q, q̇) figure.
 
 use super::with_bar;
-use crate::analysis::poincare::{PoincareMap, PoincareRequest};
 use crate::cli::args::{CommonArgs, EngineArgs, PoincareArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, engine, engine_kind, identify, initial_state, main_targets, require_positive,
     start_run,
 };
-use crate::ensemble::{member_steps, Status};
-use crate::model::params::Value;
-use crate::output::csv;
-use crate::output::plot::plot_poincare;
-use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
+use fullcar::analysis::poincare::{PoincareMap, PoincareRequest};
+use fullcar::ensemble::{member_steps, Status};
+use fullcar::model::params::Value;
+use fullcar::output::csv;
+use fullcar::output::plot::plot_poincare;
+use fullcar::output::run::{record_path, Run};
 use std::path::Path;
 
 pub fn request(common: &CommonArgs, args: &PoincareArgs) -> Result<PoincareRequest> {

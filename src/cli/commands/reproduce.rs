@@ -7,20 +7,20 @@
 
 use super::summary::{self, Findings, StiffnessRun};
 use super::{bifurcation, poincare, sensitivity, sweep, with_points_bar};
-use crate::analysis::bifurcation::BifurcationRequest;
-use crate::analysis::chaos::{exponent_of, exponents_of, MAX_PERIODS};
-use crate::analysis::grid::{frequency_steps, Linspace};
-use crate::analysis::poincare::PoincareRequest;
-use crate::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
-use crate::analysis::sweep::{Direction, SweepRequest};
 use crate::cli::args::{CommonArgs, ReproduceArgs};
 use crate::cli::settings::{
     effective_params, engine, engine_kind, identify, main_targets, require_positive, start_run,
     Targets,
 };
-use crate::model::Params;
-use crate::output::run::Run;
 use anyhow::{bail, Context, Result};
+use fullcar::analysis::bifurcation::BifurcationRequest;
+use fullcar::analysis::chaos::{exponent_of, exponents_of, MAX_PERIODS};
+use fullcar::analysis::grid::{frequency_steps, Linspace};
+use fullcar::analysis::poincare::PoincareRequest;
+use fullcar::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
+use fullcar::analysis::sweep::{Direction, SweepRequest};
+use fullcar::model::Params;
+use fullcar::output::run::Run;
 use std::path::Path;
 use std::time::Instant;
 
@@ -54,7 +54,7 @@ fn sweep_request(
         frequencies: frequency_steps(from, to, step)?,
         directions: vec![Direction::Up, Direction::Down],
         vary: None,
-        policy: sweep::settle_policy(common, 0, crate::analysis::sweep::MAX_PERIODS)?,
+        policy: sweep::settle_policy(common, 0, fullcar::analysis::sweep::MAX_PERIODS)?,
         slice: None,
     })
 }
@@ -115,8 +115,8 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         initial: [0.0; 14],
         policy: bifurcation::settle_policy(
             common,
-            crate::analysis::bifurcation::TRANSIENT,
-            crate::analysis::bifurcation::MAX_PERIODS,
+            fullcar::analysis::bifurcation::TRANSIENT,
+            fullcar::analysis::bifurcation::MAX_PERIODS,
             points,
         )?,
     };
@@ -124,11 +124,11 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         base: at_3_4,
         keys: default_keys(),
         scales: scales(0.5, 2.0, args.sensitivity_count),
-        policy: crate::analysis::bifurcation::policy(
+        policy: fullcar::analysis::bifurcation::policy(
             common.dt_max,
             common.min_steps,
-            crate::analysis::bifurcation::TRANSIENT,
-            crate::analysis::bifurcation::MAX_PERIODS,
+            fullcar::analysis::bifurcation::TRANSIENT,
+            fullcar::analysis::bifurcation::MAX_PERIODS,
             0,
         ),
     };
@@ -229,7 +229,8 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         Some(&dir.join("fig3_poincare.png")),
         &mut run,
     )?;
-    let policy = crate::analysis::chaos::policy(common.dt_max, common.min_steps, 100, MAX_PERIODS);
+    let policy =
+        fullcar::analysis::chaos::policy(common.dt_max, common.min_steps, 100, MAX_PERIODS);
     let mut chosen = engine(&args.engine, 1)?;
     let at_3_4_cell = with_points_bar(1, "3.4 Hz", |bar| {
         Ok(exponent_of(

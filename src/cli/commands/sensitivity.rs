@@ -4,21 +4,21 @@
 //! a class map.
 
 use super::with_points_bar;
-use crate::analysis::bifurcation::policy;
-use crate::analysis::grid::param_key;
-use crate::analysis::sensitivity::{default_keys, scales, Sensitivity, SensitivityRequest};
-use crate::analysis::verdict::Class;
 use crate::cli::args::{CommonArgs, EngineArgs, SensitivityArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
     check_budget, effective_params, engine, engine_kind, identify, main_targets, require_positive,
     start_run, Targets,
 };
-use crate::model::params::Value;
-use crate::output::csv;
-use crate::output::plot::{plot_class_map, ClassMap};
-use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
+use fullcar::analysis::bifurcation::policy;
+use fullcar::analysis::grid::param_key;
+use fullcar::analysis::sensitivity::{default_keys, scales, Sensitivity, SensitivityRequest};
+use fullcar::analysis::verdict::Class;
+use fullcar::model::params::Value;
+use fullcar::output::csv;
+use fullcar::output::plot::{plot_class_map, ClassMap};
+use fullcar::output::run::{record_path, Run};
 use std::path::{Path, PathBuf};
 
 /// `sens.csv` → `sens.ranking.csv`.

@@ -1,16 +1,16 @@
 //! `fullcar simulate`: one trajectory to CSV and, optionally, a PNG figure.
 
-use crate::analysis::simulate::{Method, SimulateRequest};
 use crate::cli::args::{CommonArgs, MethodArg, SimulateArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
     effective_params, identify, initial_state, main_targets, require_positive, start_run, step_grid,
 };
-use crate::ensemble::Status;
-use crate::model::Vehicle;
-use crate::output::run::record_path;
-use crate::output::{csv, plot};
 use anyhow::Result;
+use fullcar::analysis::simulate::{Method, SimulateRequest};
+use fullcar::ensemble::Status;
+use fullcar::model::Vehicle;
+use fullcar::output::run::record_path;
+use fullcar::output::{csv, plot};
 
 /// Host bytes per recorded row (time, state, and the figure's copy) and
 /// bytes per CSV row.
@@ -20,7 +20,7 @@ const CSV_ROW_BYTES: f64 = 16.0 * 22.0;
 pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     let mut params = effective_params(common)?;
     if let Some(f) = args.frequency {
-        params.set("frequency", &crate::model::params::Value::Number(f))?;
+        params.set("frequency", &fullcar::model::params::Value::Number(f))?;
     }
     require_positive("--periods", args.periods)?;
     require_positive("--every", args.every)?;

@@ -6,15 +6,15 @@
 //! parameter removes the chaos.
 
 use super::sweep::Swept;
-use crate::analysis::bifurcation::Classes;
-use crate::analysis::chaos::Cell;
-use crate::analysis::paper::{
+use fullcar::analysis::bifurcation::Classes;
+use fullcar::analysis::chaos::Cell;
+use fullcar::analysis::paper::{
     self, counterpart, extent, match_nearest, transitions, Match, Transition,
 };
-use crate::analysis::sensitivity::Change;
-use crate::analysis::sweep::{Band, Direction, Jump, SweepRow};
-use crate::analysis::verdict::Class;
-use crate::model::Params;
+use fullcar::analysis::sensitivity::Change;
+use fullcar::analysis::sweep::{Band, Direction, Jump, SweepRow};
+use fullcar::analysis::verdict::Class;
+use fullcar::model::Params;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 

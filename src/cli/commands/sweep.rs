@@ -3,12 +3,6 @@
 //! response curves or heat maps.
 
 use super::with_points_bar;
-use crate::analysis::grid::{frequency_steps, parse_vary};
-use crate::analysis::journal::Journal;
-use crate::analysis::sweep::{
-    detect_bands, detect_jumps, policy, Band, Direction, Jump, SweepRequest, SweepRow,
-};
-use crate::analysis::verdict::Class;
 use crate::cli::args::{CheckpointArgs, CommonArgs, DirectionArg, EngineArgs, SweepArgs};
 use crate::cli::guard;
 use crate::cli::settings::{
@@ -16,11 +10,17 @@ use crate::cli::settings::{
     journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
     write_manifests, Targets,
 };
-use crate::model::params::axis_label;
-use crate::output::csv;
-use crate::output::plot::{plot_heatmap, plot_sweep, Heatmap};
-use crate::output::run::{record_path, Run};
 use anyhow::{bail, Result};
+use fullcar::analysis::grid::{frequency_steps, parse_vary};
+use fullcar::analysis::journal::Journal;
+use fullcar::analysis::sweep::{
+    detect_bands, detect_jumps, policy, Band, Direction, Jump, SweepRequest, SweepRow,
+};
+use fullcar::analysis::verdict::Class;
+use fullcar::model::params::axis_label;
+use fullcar::output::csv;
+use fullcar::output::plot::{plot_heatmap, plot_sweep, Heatmap};
+use fullcar::output::run::{record_path, Run};
 use std::path::{Path, PathBuf};
 
 /// Validates the flags into a request.
@@ -35,7 +35,7 @@ pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
             }
             for v in [range.from, range.to] {
                 base.clone()
-                    .set(key, &crate::model::params::Value::Number(v))
+                    .set(key, &fullcar::model::params::Value::Number(v))
                     .map_err(|e| anyhow::anyhow!("--vary: {e}"))?;
             }
             Some((key, range.values()))
@@ -51,7 +51,7 @@ pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
             DirectionArg::Both => vec![Direction::Up, Direction::Down],
         },
         vary,
-        policy: crate::analysis::settle::Policy {
+        policy: fullcar::analysis::settle::Policy {
             predictor: !args.no_predictor,
             ..settle_policy(common, args.transient, args.max_periods)?
         },
@@ -64,7 +64,7 @@ pub fn settle_policy(
     common: &CommonArgs,
     transient: u32,
     max_periods: u32,
-) -> Result<crate::analysis::settle::Policy> {
+) -> Result<fullcar::analysis::settle::Policy> {
     let p = policy(common.dt_max, common.min_steps, transient, max_periods);
     check_budget(&p)?;
     Ok(p)

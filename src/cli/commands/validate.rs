@@ -3,14 +3,14 @@
 //! against its tolerance with its margin, and a verdict.
 
 use super::with_points_bar;
-use crate::analysis::validate::{builtin_cases, compare, policy, settle_cases, ClassRow, KS_TOL};
-use crate::backend::gpu::{GpuBackend, GpuOptions};
-use crate::backend::CpuBackend;
 use crate::cli::args::{CommonArgs, ValidateArgs};
 use crate::cli::settings::{check_budget, precision, require_positive};
-use crate::ensemble::Backend;
-use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
 use anyhow::{bail, Context, Result};
+use fullcar::analysis::validate::{builtin_cases, compare, policy, settle_cases, ClassRow, KS_TOL};
+use fullcar::backend::gpu::{GpuBackend, GpuOptions};
+use fullcar::backend::CpuBackend;
+use fullcar::ensemble::Backend;
+use fullcar::integrate::lyapunov::CONFIDENCE_SIGMAS;
 
 fn cell(v: Option<f64>, tol: Option<f64>) -> String {
     match (v, tol) {

@@ -2,8 +2,8 @@
 //! and checked against its size and SHA-256; says which changed or are missing.
 
 use crate::cli::args::VerifyArgs;
-use crate::output::record::{read, verify, Check};
 use anyhow::{bail, Result};
+use fullcar::output::record::{read, verify, Check};
 
 pub fn run(args: &VerifyArgs) -> Result<()> {
     let record = read(&args.record)?;

@@ -1,6 +1,6 @@
 //! Progress bars on stderr for long runs, hidden when stderr is not a terminal.
 
-use crate::ensemble::Progress;
+use fullcar::ensemble::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// A bar counting member-steps, or (for settling runs, whose work per
