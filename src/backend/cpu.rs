@@ -5,6 +5,7 @@
 
 use super::batch::{Batch, Records};
 use super::lanes::LANES;
+use super::select::EngineSettings;
 use super::units::integrate_batch;
 pub use super::units::VectorUnit;
 use crate::ensemble::{
@@ -25,42 +26,35 @@ pub struct CpuBackend {
 /// would only make the run crawl or hang.
 pub const MAX_THREADS_PER_CORE: usize = 64;
 
-/// The threads a run of `requested` uses: `requested`, or for 0 the
-/// `RAYON_NUM_THREADS` environment variable if set, else one per core;
-/// refused beyond [`MAX_THREADS_PER_CORE`] per core, naming the setting.
+/// This machine's cores (1 if it cannot tell).
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The threads a run of `requested` uses: `requested`, or one per core for
+/// 0; refused beyond [`MAX_THREADS_PER_CORE`] per core.
 pub fn thread_count(requested: usize) -> Result<usize, BackendError> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cores = cores();
     let cap = MAX_THREADS_PER_CORE * cores;
-    let (n, from) = if requested > 0 {
-        (requested, format!("--threads {requested}"))
-    } else {
-        match std::env::var("RAYON_NUM_THREADS") {
-            Ok(text) => match text.trim().parse::<usize>() {
-                Ok(0) => (cores, String::new()),
-                Ok(n) => (n, format!("RAYON_NUM_THREADS={n}")),
-                Err(_) => {
-                    return Err(BackendError::Unsupported(format!(
-                        "RAYON_NUM_THREADS=`{text}` is not a thread count"
-                    )))
-                }
-            },
-            Err(_) => (cores, String::new()),
-        }
-    };
-    if n > cap {
+    if requested > cap {
         return Err(BackendError::Unsupported(format!(
-            "{from} is more than {cap} threads ({MAX_THREADS_PER_CORE} per core on this machine's {cores} cores)"
+            "{requested} threads is more than {cap} ({MAX_THREADS_PER_CORE} per core on this machine's {cores} cores)"
         )));
     }
-    Ok(n)
+    Ok(if requested == 0 { cores } else { requested })
 }
 
 impl CpuBackend {
-    /// A backend on `threads` threads (0: one per core).
-    /// Uses the widest vector unit, or the one `FULLCAR_CPU_UNIT` names.
+    /// A backend on `threads` threads (0: one per core), on the widest
+    /// vector unit this processor has.
     pub fn new(threads: usize) -> Result<CpuBackend, BackendError> {
-        let unit = VectorUnit::from_env().map_err(BackendError::Unsupported)?;
-        CpuBackend::with_unit(threads, unit)
+        CpuBackend::with_unit(threads, VectorUnit::detect())
+    }
+
+    /// A backend as `settings` say (threads, and the vector unit if named).
+    pub fn from_settings(settings: &EngineSettings) -> Result<CpuBackend, BackendError> {
+        let unit = settings.cpu_unit.unwrap_or_else(VectorUnit::detect);
+        CpuBackend::with_unit(settings.threads, unit)
     }
 
     /// A backend restricted to the vector unit `unit` (for comparisons).

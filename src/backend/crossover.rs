@@ -50,19 +50,6 @@ struct Saved {
     crossover: Vec<Measured>,
 }
 
-/// Where measured crossovers are kept: `$FULLCAR_CACHE_DIR`, else
-/// `$XDG_CACHE_HOME/fullcar`, else `$HOME/.cache/fullcar`.
-pub fn cache_dir() -> Option<PathBuf> {
-    let var = |k: &str| {
-        std::env::var_os(k)
-            .filter(|v| !v.is_empty())
-            .map(PathBuf::from)
-    };
-    var("FULLCAR_CACHE_DIR")
-        .or_else(|| var("XDG_CACHE_HOME").map(|d| d.join("fullcar")))
-        .or_else(|| var("HOME").map(|d| d.join(".cache").join("fullcar")))
-}
-
 fn load(dir: &Path) -> Result<Saved> {
     let path = dir.join(FILE_NAME);
     match std::fs::read_to_string(&path) {
@@ -102,15 +89,10 @@ pub fn find(dir: &Path, adapter: &str, precision: Precision) -> Result<Option<Me
 }
 
 /// The size from which `auto` runs `adapter` at `precision`, and where that
-/// number comes from, by the measurements in [`cache_dir`].
-pub fn auto_threshold(adapter: &str, precision: Precision) -> (usize, String) {
-    threshold_in(cache_dir().as_deref(), adapter, precision)
-}
-
-/// [`auto_threshold`] by the measurements in `dir`. A file that cannot be
-/// read is named in a warning and the default used: choosing an engine
-/// never fails on it.
-fn threshold_in(dir: Option<&Path>, adapter: &str, precision: Precision) -> (usize, String) {
+/// number comes from, by the measurements saved in `dir` (None: the
+/// default). A file that cannot be read is named in the reason and the
+/// default used: choosing an engine never fails on it.
+pub fn auto_threshold(dir: Option<&Path>, adapter: &str, precision: Precision) -> (usize, String) {
     let default = (
         AUTO_GPU_MIN_MEMBERS,
         "the default; `fullcar bench` measures this machine's".to_string(),
@@ -127,10 +109,10 @@ fn threshold_in(dir: Option<&Path>, adapter: &str, precision: Precision) -> (usi
             (m.gpu_from, how)
         }
         Ok(None) => default,
-        Err(e) => {
-            eprintln!("warning: {e}; using the default crossover");
-            default
-        }
+        Err(e) => (
+            AUTO_GPU_MIN_MEMBERS,
+            format!("the default, as the saved measurements are unusable: {e}"),
+        ),
     }
 }
 
@@ -171,7 +153,7 @@ mod tests {
     #[test]
     fn auto_uses_the_measurement_or_the_default() {
         let dir = tempfile::tempdir().unwrap();
-        let at = |d: Option<&Path>, p| threshold_in(d, "H100", p);
+        let at = |d: Option<&Path>, p| auto_threshold(d, "H100", p);
         assert_eq!(at(None, Precision::F32).0, AUTO_GPU_MIN_MEMBERS);
         assert_eq!(at(Some(dir.path()), Precision::F32).0, AUTO_GPU_MIN_MEMBERS);
         record(dir.path(), measured("H100", "f32", 16000)).unwrap();
@@ -180,7 +162,9 @@ mod tests {
         assert!(how.contains("16 threads, AVX-512: test"), "{how}");
         assert_eq!(at(Some(dir.path()), Precision::F64).0, AUTO_GPU_MIN_MEMBERS);
         std::fs::write(dir.path().join(FILE_NAME), "not toml [").unwrap();
-        assert_eq!(at(Some(dir.path()), Precision::F32).0, AUTO_GPU_MIN_MEMBERS);
+        let (from, how) = at(Some(dir.path()), Precision::F32);
+        assert_eq!(from, AUTO_GPU_MIN_MEMBERS);
+        assert!(how.contains("unusable") && how.contains(FILE_NAME), "{how}");
     }
 
     #[test]

@@ -4,6 +4,7 @@
 mod batch;
 pub mod cpu;
 pub mod crossover;
+#[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod lanes;
 pub mod peak;
@@ -12,3 +13,4 @@ mod units;
 pub mod vector;
 
 pub use cpu::{CpuBackend, VectorUnit};
+pub use select::{BackendChoice, EngineSettings};

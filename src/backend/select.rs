@@ -1,10 +1,37 @@
 //! `--backend auto|cpu|gpu`: which engine runs an ensemble, and why.
 
-use super::cpu::CpuBackend;
+use super::cpu::{CpuBackend, VectorUnit};
 use super::crossover::auto_threshold;
+#[cfg(feature = "gpu")]
 use super::gpu::{discover, GpuBackend, GpuOptions};
 use crate::ensemble::{Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage};
 use crate::model::State;
+use std::path::PathBuf;
+
+/// What choosing and opening an engine takes from the machine and its user.
+/// The library reads no environment variable for these: the program fills
+/// them in (the `fullcar` binary from its flags and `RAYON_NUM_THREADS`,
+/// `FULLCAR_CPU_UNIT` and `FULLCAR_CACHE_DIR`).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct EngineSettings {
+    /// CPU threads (0: one per core).
+    pub threads: usize,
+    /// The CPU engine's vector unit (None: the widest this processor has).
+    pub cpu_unit: Option<VectorUnit>,
+    /// The folder of crossovers measured by `fullcar bench`, which `auto`
+    /// consults (None: the built-in threshold).
+    pub crossover_dir: Option<PathBuf>,
+}
+
+impl EngineSettings {
+    /// Settings on `threads` threads, everything else by default.
+    pub fn threads(threads: usize) -> EngineSettings {
+        EngineSettings {
+            threads,
+            ..EngineSettings::default()
+        }
+    }
+}
 
 /// What the user asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,6 +73,7 @@ pub fn plan(
     choice: BackendChoice,
     precision: Option<Precision>,
     members: usize,
+    settings: &EngineSettings,
 ) -> Result<(Kind, String), BackendError> {
     let gpu_precision = precision.unwrap_or(Precision::F32);
     let cpu = |reason: String| {
@@ -59,9 +87,13 @@ pub fn plan(
     };
     match choice {
         BackendChoice::Cpu => cpu("--backend cpu".into()),
+        BackendChoice::Gpu if !cfg!(feature = "gpu") => Err(BackendError::Unsupported(
+            "this build of fullcar has no GPU backend (it was built without the `gpu` feature)"
+                .into(),
+        )),
         BackendChoice::Gpu => Ok((Kind::Gpu(gpu_precision), "--backend gpu".into())),
         BackendChoice::Auto => {
-            let adapters = discover();
+            let adapters = adapters();
             let Some(best) = adapters.first() else {
                 return cpu("auto: no GPU adapter found".into());
             };
@@ -71,7 +103,8 @@ pub fn plan(
                     best.name
                 ));
             }
-            let (from, how) = auto_threshold(&best.name, gpu_precision);
+            let (from, how) =
+                auto_threshold(settings.crossover_dir.as_deref(), &best.name, gpu_precision);
             if members < from {
                 return cpu(format!(
                     "auto: {members} members is below the {from} from which {} runs them ({how})",
@@ -89,21 +122,51 @@ pub fn plan(
     }
 }
 
+/// The adapters `auto` may choose from, best first (none in a build without the GPU).
+#[cfg(feature = "gpu")]
+fn adapters() -> Vec<super::gpu::AdapterReport> {
+    discover()
+}
+
+/// The adapters `auto` may choose from: none in a build without the GPU.
+#[cfg(not(feature = "gpu"))]
+fn adapters() -> Vec<NoAdapter> {
+    Vec::new()
+}
+
+/// Stands for an adapter in a build without the GPU; never constructed.
+#[cfg(not(feature = "gpu"))]
+struct NoAdapter {
+    name: String,
+    is_software: bool,
+}
+
 /// Opens the engine for an ensemble of `members` members.
 pub fn choose(
     choice: BackendChoice,
     precision: Option<Precision>,
     members: usize,
-    threads: usize,
+    settings: &EngineSettings,
 ) -> Result<Chosen, BackendError> {
-    let (kind, reason) = plan(choice, precision, members)?;
+    let (kind, reason) = plan(choice, precision, members, settings)?;
     let Kind::Gpu(precision) = kind else {
         return Ok(Chosen {
-            backend: Box::new(CpuBackend::new(threads)?),
+            backend: Box::new(CpuBackend::from_settings(settings)?),
             reason,
             on_cpu: true,
         });
     };
+    open_gpu(choice, precision, reason, settings)
+}
+
+/// Opens the GPU that [`plan`] chose; under `auto`, the CPU if it cannot be opened.
+#[cfg(feature = "gpu")]
+fn open_gpu(
+    choice: BackendChoice,
+    precision: Precision,
+    reason: String,
+    settings: &EngineSettings,
+) -> Result<Chosen, BackendError> {
     let gpu = GpuBackend::new(GpuOptions {
         precision,
         ..Default::default()
@@ -111,11 +174,11 @@ pub fn choose(
     match (choice, gpu) {
         (BackendChoice::Auto, Ok(g)) => Ok(Chosen {
             reason,
-            backend: Box::new(WithFallback::new(Box::new(g), threads)),
+            backend: Box::new(WithFallback::new(Box::new(g), settings.clone())),
             on_cpu: false,
         }),
         (BackendChoice::Auto, Err(e)) => Ok(Chosen {
-            backend: Box::new(CpuBackend::new(threads)?),
+            backend: Box::new(CpuBackend::from_settings(settings)?),
             reason: format!("auto: the GPU could not be opened ({e})"),
             on_cpu: true,
         }),
@@ -127,20 +190,33 @@ pub fn choose(
     }
 }
 
+/// [`plan`] never chooses the GPU in a build without it.
+#[cfg(not(feature = "gpu"))]
+fn open_gpu(
+    _: BackendChoice,
+    _: Precision,
+    _: String,
+    _: &EngineSettings,
+) -> Result<Chosen, BackendError> {
+    unreachable!("plan() chooses the GPU only in builds with the `gpu` feature")
+}
+
 /// Under `--backend auto`: the GPU, and if it faults mid-run (device lost, out
-/// of memory), the CPU from the last states the GPU delivered, with a warning.
+/// of memory), the CPU from the last states the GPU delivered, with a
+/// warning through [`Progress::notice`].
 pub struct WithFallback {
     primary: Box<dyn Backend>,
-    threads: usize,
+    settings: EngineSettings,
     cpu: Option<CpuBackend>,
     last: Option<Vec<State>>,
 }
 
 impl WithFallback {
-    pub fn new(primary: Box<dyn Backend>, threads: usize) -> WithFallback {
+    /// `primary`, falling back to a CPU engine as `settings` say.
+    pub fn new(primary: Box<dyn Backend>, settings: EngineSettings) -> WithFallback {
         WithFallback {
             primary,
-            threads,
+            settings,
             cpu: None,
             last: None,
         }
@@ -179,8 +255,10 @@ impl Backend for WithFallback {
                     return Ok(r);
                 }
                 Err(BackendError::Gpu(msg)) => {
-                    eprintln!("warning: the GPU failed ({msg}); continuing on the CPU");
-                    let cpu = CpuBackend::new(self.threads)?;
+                    progress.notice(&format!(
+                        "warning: the GPU failed ({msg}); continuing on the CPU"
+                    ));
+                    let cpu = CpuBackend::from_settings(&self.settings)?;
                     self.cpu = Some(cpu);
                     if stage.initial == Initial::Continue {
                         let last = self.last.take();

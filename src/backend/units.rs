@@ -27,17 +27,6 @@ impl VectorUnit {
             .unwrap_or(VectorUnit::Portable)
     }
 
-    /// The unit named by `FULLCAR_CPU_UNIT` (`avx512`, `avx2` or
-    /// `portable`, for comparing them), else the widest one.
-    pub fn from_env() -> Result<VectorUnit, String> {
-        match std::env::var("FULLCAR_CPU_UNIT") {
-            Err(_) => Ok(VectorUnit::detect()),
-            Ok(name) => VectorUnit::parse(&name).ok_or_else(|| {
-                format!("FULLCAR_CPU_UNIT={name:?} is not one of avx512, avx2, portable")
-            }),
-        }
-    }
-
     pub fn parse(name: &str) -> Option<VectorUnit> {
         match name {
             "avx512" => Some(VectorUnit::Avx512),

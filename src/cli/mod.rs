@@ -3,9 +3,11 @@
 
 pub mod args;
 pub mod commands;
+pub mod env;
 pub mod guard;
 pub mod progress;
 pub mod settings;
+pub mod signals;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -13,6 +15,8 @@ use std::process::ExitCode;
 /// Parses the command line, runs the command and maps errors to exit codes:
 /// 0 success, 1 a failed run or refused input, 2 a malformed command line.
 pub fn main() -> ExitCode {
+    signals::install();
+    env::configure_gpu();
     let cli = match args::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if e.use_stderr() => {

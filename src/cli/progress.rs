@@ -58,4 +58,8 @@ impl Progress for Bar {
             self.bar.inc(points);
         }
     }
+
+    fn notice(&self, message: &str) {
+        self.bar.suspend(|| eprintln!("{message}"));
+    }
 }

@@ -113,7 +113,8 @@ pub fn precision(arg: PrecisionArg) -> Precision {
 /// Opens the engine an ensemble of `members` runs on and says which on stderr.
 pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
     let choice = backend_choice(args);
-    let chosen = choose(choice, args.precision.map(precision), members, args.threads)?;
+    let settings = super::env::engine_settings(args.threads)?;
+    let chosen = choose(choice, args.precision.map(precision), members, &settings)?;
     eprintln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
     fullcar::output::record::note_engine(chosen.backend.describe());
     Ok(chosen)
@@ -129,7 +130,14 @@ fn backend_choice(args: &EngineArgs) -> BackendChoice {
 
 /// The engine an ensemble of `members` runs on, as its identity names it.
 pub fn engine_kind(args: &EngineArgs, members: usize) -> Result<Kind> {
-    Ok(plan(backend_choice(args), args.precision.map(precision), members)?.0)
+    let settings = super::env::engine_settings(args.threads)?;
+    Ok(plan(
+        backend_choice(args),
+        args.precision.map(precision),
+        members,
+        &settings,
+    )?
+    .0)
 }
 
 /// Independent CPU engines for `tracks` tracks settled side by side: as many
@@ -139,13 +147,19 @@ pub fn cpu_engines(
     threads: usize,
     tracks: usize,
 ) -> Result<Vec<Box<dyn fullcar::ensemble::Backend + Send>>> {
-    let total = fullcar::backend::cpu::thread_count(threads)?;
+    let settings = super::env::engine_settings(threads)?;
+    let total = fullcar::backend::cpu::thread_count(settings.threads)?;
     let n = tracks.min(total).max(1);
     (0..n)
         .map(|i| {
-            let mine = total / n + usize::from(i < total % n);
-            Ok(Box::new(fullcar::backend::CpuBackend::new(mine)?)
-                as Box<dyn fullcar::ensemble::Backend + Send>)
+            let mine = fullcar::backend::EngineSettings {
+                threads: total / n + usize::from(i < total % n),
+                ..settings.clone()
+            };
+            Ok(
+                Box::new(fullcar::backend::CpuBackend::from_settings(&mine)?)
+                    as Box<dyn fullcar::ensemble::Backend + Send>,
+            )
         })
         .collect()
 }
@@ -184,7 +198,7 @@ pub fn main_targets(out: &Path, ext: &str, plot: Option<&Path>) -> Result<Target
 
 /// Starts a run whose record goes to `record`, every target reserved.
 pub fn start_run(record: &Path, targets: &Targets) -> Result<Run> {
-    let mut run = Run::start(record)?;
+    let mut run = Run::start(record, super::env::command_line())?;
     for (path, what) in targets {
         run.stage(path, what)?;
     }

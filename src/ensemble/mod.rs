@@ -180,8 +180,14 @@ pub enum BackendError {
 /// points whose verdict is decided (settling reports these; its work per
 /// point is not known in advance).
 pub trait Progress: Sync {
+    /// `member_steps` more member-steps are done.
     fn advance(&self, member_steps: u64);
+    /// `points` more points have their verdict.
     fn decided(&self, _points: u64) {}
+    /// Something the user should know that is not an error (an engine
+    /// falling back to the CPU): the library prints nothing itself, so the
+    /// program decides where it goes. Dropped by default.
+    fn notice(&self, _message: &str) {}
 }
 
 /// A progress sink that ignores everything.

@@ -6,7 +6,7 @@
 pub mod atomic;
 pub mod csv;
 pub mod manifest;
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod record;
 pub mod run;
-pub mod signals;

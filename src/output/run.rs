@@ -27,6 +27,7 @@ pub struct Run {
     files: Vec<Staged>,
     inputs: Vec<PathBuf>,
     identity: Option<Identity>,
+    command_line: Vec<String>,
     counts: BTreeMap<String, u64>,
     threads: usize,
     started: SystemTime,
@@ -34,9 +35,9 @@ pub struct Run {
 }
 
 impl Run {
-    /// Starts a run whose record goes to `record` (claimed and reserved now).
-    pub fn start(record: &Path) -> Result<Run> {
-        super::signals::install();
+    /// Starts a run whose record goes to `record` (claimed and reserved
+    /// now); `command_line` is what the record says was run.
+    pub fn start(record: &Path, command_line: Vec<String>) -> Result<Run> {
         let mut claims = Claims::default();
         claims.claim(record, "the run record")?;
         Ok(Run {
@@ -45,6 +46,7 @@ impl Run {
             files: Vec::new(),
             inputs: Vec::new(),
             identity: None,
+            command_line,
             counts: BTreeMap::new(),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             started: SystemTime::now(),
@@ -148,9 +150,7 @@ impl Run {
         let record = RunRecord {
             format: FORMAT,
             fullcar: build(),
-            command_line: std::env::args_os()
-                .map(|a| a.to_string_lossy().to_string())
-                .collect(),
+            command_line: std::mem::take(&mut self.command_line),
             identity,
             started: humantime::format_rfc3339_seconds(self.started).to_string(),
             wall_s: self.clock.elapsed().as_secs_f64(),
@@ -200,7 +200,7 @@ mod tests {
         let sub = dir.path().join("sub");
         std::fs::create_dir(&sub).unwrap();
         let png = sub.join("a.png");
-        let mut run = Run::start(&record_path(&out)).unwrap();
+        let mut run = Run::start(&record_path(&out), vec!["fullcar".into()]).unwrap();
         run.stage(&out, "--out").unwrap();
         run.stage(&png, "--plot").unwrap();
         assert!(run.stage(&out, "the jumps file").is_err(), "a second claim");

@@ -6,7 +6,7 @@ use super::gpu_common::gpu;
 use fullcar::analysis::grid::frequency_steps;
 use fullcar::analysis::sweep::{Direction, SweepRequest};
 use fullcar::backend::select::WithFallback;
-use fullcar::backend::CpuBackend;
+use fullcar::backend::{CpuBackend, EngineSettings};
 use fullcar::ensemble::{
     Backend, BackendError, EnsembleResult, NoProgress, Precision, Progress, Stage,
 };
@@ -42,6 +42,18 @@ impl Backend for Faulty {
     }
 }
 
+/// A progress sink that keeps the notices it is given.
+#[derive(Default)]
+struct Notices(std::sync::Mutex<Vec<String>>);
+
+impl Progress for Notices {
+    fn advance(&self, _: u64) {}
+
+    fn notice(&self, message: &str) {
+        self.0.lock().unwrap().push(message.to_string());
+    }
+}
+
 #[test]
 fn a_gpu_fault_mid_sweep_continues_on_the_cpu_with_the_same_result() {
     let req = SweepRequest {
@@ -60,9 +72,17 @@ fn a_gpu_fault_mid_sweep_continues_on_the_cpu_with_the_same_result() {
         runs: 0,
         fail_at: 4,
     };
-    let mut backend = WithFallback::new(Box::new(faulty), 0);
-    let rows = req.run(&mut backend, &NoProgress).unwrap();
+    let mut backend = WithFallback::new(Box::new(faulty), EngineSettings::default());
+    let notices = Notices::default();
+    let rows = req.run(&mut backend, &notices).unwrap();
     assert!(backend.fell_back());
+    let said = notices.0.lock().unwrap().clone();
+    assert_eq!(
+        said.len(),
+        1,
+        "one warning, through the caller's progress: {said:?}"
+    );
+    assert!(said[0].contains("continuing on the CPU"), "{said:?}");
     assert!(backend.describe().contains("after a GPU fault"));
     assert_eq!(rows, reference);
 }

@@ -20,8 +20,60 @@ pub struct AdapterReport {
     pub is_software: bool,
 }
 
+/// How this process reaches its GPUs. The library reads no environment
+/// variable for it: a program that wants wgpu's (`WGPU_BACKEND`,
+/// `WGPU_VALIDATION`…) passes them through [`GpuSetup::with_wgpu_env`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GpuSetup {
+    /// The graphics APIs to look for adapters on.
+    pub backends: wgpu::Backends,
+    /// wgpu's instance flags (validation, debug labels).
+    pub flags: wgpu::InstanceFlags,
+    /// Send the process's stderr to /dev/null while adapters are enumerated
+    /// (Unix): the Vulkan loader prints noise there.
+    pub quiet_loader: bool,
+}
+
+impl Default for GpuSetup {
+    fn default() -> GpuSetup {
+        GpuSetup {
+            backends: wgpu::Backends::all(),
+            flags: wgpu::InstanceFlags::default(),
+            quiet_loader: false,
+        }
+    }
+}
+
+impl GpuSetup {
+    /// This setup as modified by wgpu's own environment variables, read now.
+    pub fn with_wgpu_env(self) -> GpuSetup {
+        GpuSetup {
+            backends: self.backends.with_env(),
+            flags: self.flags.with_env(),
+            ..self
+        }
+    }
+}
+
+static SETUP: std::sync::OnceLock<GpuSetup> = std::sync::OnceLock::new();
+
+/// Sets how the process reaches its GPUs; to take effect it must come before
+/// the first adapter probe. Returns false (and changes nothing) if the setup
+/// was already fixed.
+pub fn configure(setup: GpuSetup) -> bool {
+    SETUP.set(setup).is_ok()
+}
+
+fn setup() -> GpuSetup {
+    *SETUP.get_or_init(GpuSetup::default)
+}
+
 fn instance() -> wgpu::Instance {
-    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+    let setup = setup();
+    let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle();
+    descriptor.backends = setup.backends;
+    descriptor.flags = setup.flags;
+    wgpu::Instance::new(descriptor)
 }
 
 fn report(adapter: &wgpu::Adapter) -> AdapterReport {
@@ -66,7 +118,7 @@ fn sorted_adapters() -> Vec<wgpu::Adapter> {
 /// and its layers print to it while adapters are enumerated (e.g. "error:
 /// XDG_RUNTIME_DIR is invalid" from a window-system layer with no display),
 /// which is noise to a user and says nothing about the run. Errors that
-/// matter come back as values. `FULLCAR_GPU_DEBUG=1` keeps the loader's output.
+/// matter come back as values. Only when [`GpuSetup::quiet_loader`] asks.
 #[cfg(not(unix))]
 fn quiet_stderr<T>(f: impl FnOnce() -> T) -> T {
     f()
@@ -74,7 +126,7 @@ fn quiet_stderr<T>(f: impl FnOnce() -> T) -> T {
 
 #[cfg(unix)]
 fn quiet_stderr<T>(f: impl FnOnce() -> T) -> T {
-    if std::env::var_os("FULLCAR_GPU_DEBUG").is_some() {
+    if !setup().quiet_loader {
         return f();
     }
     use std::os::fd::AsRawFd;

@@ -9,5 +9,5 @@ mod host;
 pub mod layout;
 pub mod pipeline;
 
-pub use device::{discover, AdapterReport, GpuContext};
+pub use device::{configure, discover, AdapterReport, GpuContext, GpuSetup};
 pub use engine::{GpuBackend, GpuOptions, RunPhases};

@@ -1,12 +1,13 @@
 //! `fullcar bench`: a table (and JSON) of the same ensemble timed on each engine.
 
 use crate::cli::args::{BenchArgs, BenchBackendArg};
+use crate::cli::env::{cache_dir, command_line, engine_settings};
 use crate::cli::settings::{precision, require_extension, require_positive};
 use anyhow::{bail, Result};
 use fullcar::analysis::bench::{
     crossover, gpu_from, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
 };
-use fullcar::backend::crossover::{self, cache_dir, Measured};
+use fullcar::backend::crossover::{self, Measured};
 use fullcar::backend::gpu::{GpuBackend, GpuOptions, RunPhases};
 use fullcar::backend::peak::measured_peak_flops;
 use fullcar::backend::CpuBackend;
@@ -114,7 +115,8 @@ fn save_crossover(args: &BenchArgs, gpu: &GpuRun, c: &Crossover, cpu: &str) -> R
         ),
         Err(why) if gpu.software => println!("crossover not saved: {why}"),
         Err(why) => {
-            let (from, how) = crossover::auto_threshold(adapter, gpu.precision);
+            let (from, how) =
+                crossover::auto_threshold(cache_dir().as_deref(), adapter, gpu.precision);
             println!("crossover not saved ({why}); --backend auto runs {adapter} from {from} members ({how})");
         }
     }
@@ -208,7 +210,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let mut json = match &args.json {
         Some(p) => {
             require_extension(p, "--json", "json")?;
-            let mut run = fullcar::output::run::Run::start(&fullcar::output::run::record_path(p))?;
+            let mut run = fullcar::output::run::Run::start(
+                &fullcar::output::run::record_path(p),
+                command_line(),
+            )?;
             run.stage(p, "--json")?;
             let determinants =
                 serde_json::json!({ "fullcar": env!("CARGO_PKG_VERSION"), "args": args });
@@ -220,7 +225,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
         None => None,
     };
-    let mut cpu1 = CpuBackend::new(1)?;
+    let mut cpu1 = CpuBackend::from_settings(&engine_settings(1)?)?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut readings: Vec<f64> = measured_peak_flops(cpu1.unit(), threads)
         .into_iter()
@@ -229,7 +234,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let device = format!("1 thread, {}", cpu1.unit().name());
     let mut timings = vec![timed(("cpu1", "f64", &device), &mut cpu1, baseline, args)?];
     if args.backend != BenchBackendArg::Gpu {
-        let mut cpu = CpuBackend::new(args.threads)?;
+        let mut cpu = CpuBackend::from_settings(&engine_settings(args.threads)?)?;
         let device = format!("{} threads, {}", cpu.threads(), cpu.unit().name());
         for &m in &args.members {
             timings.push(timed(("cpu", "f64", &device), &mut cpu, m, args)?);

@@ -8,8 +8,8 @@ use fullcar::ensemble::Precision;
 
 pub fn run() -> Result<()> {
     let adapters = discover();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let unit = VectorUnit::from_env().map_err(anyhow::Error::msg)?;
+    let threads = fullcar::backend::cpu::cores();
+    let unit = crate::cli::env::cpu_unit()?.unwrap_or_else(VectorUnit::detect);
     println!(
         "cpu: f64 reference, {threads} threads, {} vector unit",
         unit.name()
@@ -35,7 +35,8 @@ pub fn run() -> Result<()> {
     match adapters.first() {
         Some(a) if !a.is_software => {
             for p in [Precision::F32, Precision::F64] {
-                let (from, how) = auto_threshold(&a.name, p);
+                let (from, how) =
+                    auto_threshold(crate::cli::env::cache_dir().as_deref(), &a.name, p);
                 println!(
                     "auto ({}): gpu on {} for ensembles of {from} members or more, cpu below ({how})",
                     p.name(),

@@ -54,7 +54,7 @@ fn refuse_ignored(common: &CommonArgs, command: &str, params: bool, schedule: bo
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
-    fullcar::backend::cpu::thread_count(0)?;
+    crate::cli::env::engine_settings(0)?;
     let c = &cli.common;
     match &cli.command {
         Command::Params => refuse_ignored(c, "params", true, false)?,

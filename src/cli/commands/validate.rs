@@ -81,7 +81,7 @@ pub fn run(common: &CommonArgs, args: &ValidateArgs) -> Result<()> {
         ..Default::default()
     })
     .context("validate compares the GPU with the CPU and needs a GPU adapter")?;
-    let mut cpu = CpuBackend::new(0)?;
+    let mut cpu = CpuBackend::from_settings(&crate::cli::env::engine_settings(0)?)?;
     let run = |b: &mut dyn Backend, label: &str| -> Result<_> {
         with_points_bar(cases.len() as u64, label, |bar| {
             Ok(settle_cases(b, &cases, &p, bar)?)

@@ -21,7 +21,7 @@ pub fn install() {
         };
         std::thread::spawn(move || {
             if let Some(sig) = signals.forever().next() {
-                super::atomic::remove_live_files();
+                fullcar::output::atomic::remove_live_files();
                 eprintln!(
                     "\ninterrupted (signal {sig}): temporary files removed, no output written"
                 );
