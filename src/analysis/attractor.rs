@@ -54,15 +54,20 @@ fn size(points: &[State]) -> f64 {
 /// A distinct attractor and the members that reached it.
 #[derive(Debug, Clone)]
 pub struct Attractor {
+    /// Its number in the basin's labels (0, 1, … in order of discovery).
     pub id: usize,
+    /// Its class (period-k, torus, chaotic…).
     pub class: Class,
     /// Mean exponent (1/s, NaN where none was computed) and mean max |z_s| (m)
     /// over its members.
     pub exponent: f64,
+    /// Mean max |z_s| over its members (m).
     pub max_z_s: f64,
+    /// How many members reached it.
     pub members: usize,
     /// The first member's orbit (periodic) or points, and its final state.
     signature: Vec<State>,
+    /// The first member's final state.
     pub representative: State,
     bbox: [(f64, f64); DOF],
 }

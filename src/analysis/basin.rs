@@ -12,12 +12,15 @@ use crate::model::{Params, State};
 /// A validated basin run.
 #[derive(Debug, Clone)]
 pub struct BasinRequest {
+    /// The vehicle and its forcing.
     pub params: Params,
     /// State indices and their ranges on the two axes.
     pub x: (usize, Linspace),
+    /// The y axis: a state index and its range.
     pub y: (usize, Linspace),
     /// The other state entries.
     pub initial: State,
+    /// How each cell settles.
     pub policy: Policy,
     /// Only these cells (a shard); all when None.
     pub slice: Option<std::ops::Range<usize>>,
@@ -26,15 +29,21 @@ pub struct BasinRequest {
 /// Row-major in y: cell (i, j) at `j * nx + i`.
 #[derive(Debug, Clone)]
 pub struct Basin {
+    /// The x axis's values.
     pub x: Vec<f64>,
+    /// The y axis's values.
     pub y: Vec<f64>,
     /// Cell index of `labels[0]` (non-zero for a shard).
     pub first: usize,
+    /// Each cell's attractor, an index into `attractors`.
     pub labels: Vec<usize>,
+    /// Each cell's class.
     pub classes: Vec<Class>,
     /// Periods each cell ran, and its exponent where computed (1/s).
     pub periods: Vec<u32>,
+    /// Each cell's exponent where it was computed (1/s).
     pub exponents: Vec<Option<f64>>,
+    /// The distinct attractors found.
     pub attractors: Vec<Attractor>,
 }
 

@@ -19,14 +19,23 @@ pub const FLOPS_PER_RK4_STEP: f64 = 4.0 * 184.0 + 156.0;
 /// One timed run.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchRow {
+    /// The engine (`cpu` or `gpu`).
     pub backend: String,
+    /// Its arithmetic (`f64` or `f32`).
     pub precision: String,
+    /// The device or vector unit and threads.
     pub device: String,
+    /// Ensemble size.
     pub members: usize,
+    /// Integration steps per member.
     pub steps: u64,
+    /// Wall time of the timed run (s).
     pub wall_s: f64,
+    /// Throughput: members × steps / wall time.
     pub member_steps_per_s: f64,
+    /// Throughput over the one-thread CPU's at the same size.
     pub speedup_vs_cpu1: f64,
+    /// Fraction of the device's estimated peak throughput, where it is known.
     pub peak_fraction: Option<f64>,
 }
 
@@ -146,13 +155,19 @@ pub fn median(values: &mut [f64]) -> f64 {
 pub enum Crossover {
     /// The GPU was faster from `gpu_from` members on, slower at `cpu_until`.
     Between {
+        /// The largest size at which the CPU was faster.
         cpu_until: usize,
+        /// The smallest size from which the GPU was faster.
         gpu_from: usize,
     },
+    /// The GPU was faster at every size measured.
     GpuEverywhere {
+        /// The smallest size measured.
         smallest: usize,
     },
+    /// The CPU was faster at every size measured.
     CpuEverywhere {
+        /// The largest size measured.
         largest: usize,
     },
     /// The GPU was faster at some size and slower at a larger one.

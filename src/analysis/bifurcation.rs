@@ -15,21 +15,30 @@ use crate::model::{Params, State};
 /// A validated bifurcation run.
 #[derive(Debug, Clone)]
 pub struct BifurcationRequest {
+    /// The vehicle; `key` varies from it.
     pub base: Params,
+    /// The parameter varied (a key of the parameter table).
     pub key: &'static str,
+    /// Its values, in increasing order.
     pub values: Vec<f64>,
     /// Points written per value (the settled window's last ones).
     pub points: u32,
+    /// Follow the attractor from value to value, upward or downward (None: each value starts afresh from `initial`).
     pub continuation: Option<Direction>,
+    /// The state each value (or the first, under continuation) starts from.
     pub initial: State,
+    /// How each value settles.
     pub policy: Policy,
 }
 
 /// Verdicts per value, in the order the values were visited.
 #[derive(Debug, Clone)]
 pub struct Bifurcation {
+    /// The parameter varied.
     pub key: &'static str,
+    /// Its values, in the order visited.
     pub values: Vec<f64>,
+    /// The verdict at each value.
     pub verdicts: Vec<Verdict>,
 }
 
@@ -168,11 +177,14 @@ impl BifurcationRequest {
 /// Each value's class, for summaries of diagrams whose points were streamed away.
 #[derive(Debug, Clone, Default)]
 pub struct Classes {
+    /// The values seen so far.
     pub values: Vec<f64>,
+    /// The class at each.
     pub classes: Vec<Class>,
 }
 
 impl Classes {
+    /// Adds the verdicts of `b`.
     pub fn extend(&mut self, b: &Bifurcation) {
         self.values.extend(&b.values);
         self.classes.extend(b.verdicts.iter().map(|v| v.class));

@@ -31,13 +31,16 @@ pub fn policy(dt_max: f64, min_steps: u32, transient: u32, max_periods: u32) -> 
 /// One member's class and exponent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cell {
+    /// Its verdict.
     pub class: Class,
+    /// Its largest Lyapunov exponent, where it was estimated.
     pub exponent: Option<Estimate>,
     /// Periods run.
     pub periods: u32,
 }
 
 impl Cell {
+    /// The cell of a settled point.
     pub fn of(v: &Verdict) -> Cell {
         Cell {
             class: v.class,
@@ -46,6 +49,7 @@ impl Cell {
         }
     }
 
+    /// The sign of its exponent (undecided where none was estimated).
     pub fn sign(&self) -> Sign {
         self.exponent.as_ref().map_or(Sign::Undecided, Sign::of)
     }
@@ -93,9 +97,13 @@ pub fn exponents_of(
 /// A validated chaos map: classes and exponents over a grid of two keys.
 #[derive(Debug, Clone)]
 pub struct ChaosMapRequest {
+    /// The vehicle; the two keys vary from it.
     pub base: Params,
+    /// The x axis: a parameter key and its range.
     pub x: (&'static str, Linspace),
+    /// The y axis: a parameter key and its range.
     pub y: (&'static str, Linspace),
+    /// How each cell settles.
     pub policy: Policy,
     /// Only these cells (a shard); all when None.
     pub slice: Option<std::ops::Range<usize>>,
@@ -104,9 +112,13 @@ pub struct ChaosMapRequest {
 /// Row-major in y: cell (i, j) at `j * nx + i`; `cells[c]` is cell `first + c`.
 #[derive(Debug, Clone)]
 pub struct ChaosMap {
+    /// The x axis's values.
     pub x: Vec<f64>,
+    /// The y axis's values.
     pub y: Vec<f64>,
+    /// The index of `cells[0]` (non-zero for a shard).
     pub first: usize,
+    /// The cells settled, from `first` on.
     pub cells: Vec<Cell>,
 }
 
@@ -130,6 +142,7 @@ impl ChaosMapRequest {
         Ok(p)
     }
 
+    /// Settles every cell of [`cells`](Self::cells) on `backend`, resuming from `journal`'s decided cells and recording new ones in it.
     pub fn run(
         &self,
         backend: &mut dyn Backend,

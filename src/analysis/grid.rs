@@ -8,49 +8,116 @@ use std::fmt;
 /// Why a grid was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridSpecError {
+    /// A value not of the form its setting expects.
     #[error("{what} `{text}` is not of the form {form}")]
     Form {
+        /// The setting, as the user names it (a flag, or `--vary KEY`).
         what: String,
+        /// The text given.
         text: String,
+        /// The form expected, e.g. `FROM:TO:COUNT`.
         form: &'static str,
     },
+    /// A value that is not a finite number.
     #[error("{what}: `{text}` is not a finite number")]
-    Number { what: String, text: String },
+    Number {
+        /// The setting.
+        what: String,
+        /// The text given.
+        text: String,
+    },
+    /// A range whose end lies below its start.
     #[error("{what}: the range {from} to {to} is reversed (FROM must be below TO)")]
-    Reversed { what: String, from: f64, to: f64 },
+    Reversed {
+        /// The setting.
+        what: String,
+        /// The start given.
+        from: f64,
+        /// The end given.
+        to: f64,
+    },
+    /// A range of zero width asked for more than one value.
     #[error("{what}: the range {from} to {to} is empty but asks for {count} values")]
     Empty {
+        /// The setting.
         what: String,
+        /// The start given.
         from: f64,
+        /// The end given (equal to the start).
         to: f64,
+        /// The values asked for.
         count: usize,
     },
+    /// A count of zero.
     #[error("{what}: count {count} must be at least 1")]
-    Count { what: String, count: usize },
-    #[error("{what}: count `{text}` is not a whole number")]
-    Whole { what: String, text: String },
-    #[error("{what} = {value} must be > 0")]
-    NotPositive { what: String, value: f64 },
-    #[error("sweep frequencies: --to {to} must be above --from {from}, by at least one --step")]
-    NoSpan { from: f64, to: f64 },
-    #[error("{what}: the span from {from:e} to {to:e} overflows (is not a finite number)")]
-    Span { what: String, from: f64, to: f64 },
-    #[error("{what}: step {step} must be finite, > 0 and no larger than the range {from} to {to}")]
-    Step {
+    Count {
+        /// The setting.
         what: String,
-        step: f64,
+        /// The count given.
+        count: usize,
+    },
+    /// A count that is not a whole number.
+    #[error("{what}: count `{text}` is not a whole number")]
+    Whole {
+        /// The setting.
+        what: String,
+        /// The text given.
+        text: String,
+    },
+    /// A value that must be positive and is not.
+    #[error("{what} = {value} must be > 0")]
+    NotPositive {
+        /// The setting.
+        what: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A frequency sweep whose end is not above its start by a step.
+    #[error("sweep frequencies: --to {to} must be above --from {from}, by at least one --step")]
+    NoSpan {
+        /// `--from`.
         from: f64,
+        /// `--to`.
         to: f64,
     },
+    /// A range whose width overflows f64.
+    #[error("{what}: the span from {from:e} to {to:e} overflows (is not a finite number)")]
+    Span {
+        /// The setting.
+        what: String,
+        /// The start given.
+        from: f64,
+        /// The end given.
+        to: f64,
+    },
+    /// A step that is not finite, not positive, or wider than its range.
+    #[error("{what}: step {step} must be finite, > 0 and no larger than the range {from} to {to}")]
+    Step {
+        /// The setting.
+        what: String,
+        /// The step given.
+        step: f64,
+        /// The range's start.
+        from: f64,
+        /// The range's end.
+        to: f64,
+    },
+    /// A grid of more values than [`MAX_GRID_VALUES`].
     #[error("{what}: {count} values is more than the {max} one grid may hold")]
     TooLarge {
+        /// The setting.
         what: String,
+        /// The values it would hold (as f64: it may exceed any integer).
         count: f64,
+        /// The most one grid may hold.
         max: usize,
     },
+    /// A parameter key that is not in the parameter table.
     #[error("unknown parameter key `{key}`{}", .suggestion.map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
     Key {
+        /// The key given.
         key: String,
+        /// The nearest known key, if one is close.
         suggestion: Option<&'static str>,
     },
 }
@@ -62,8 +129,11 @@ pub const MAX_GRID_VALUES: usize = 10_000_000;
 /// `count` evenly spaced values from `from` to `to` inclusive.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Linspace {
+    /// First value.
     pub from: f64,
+    /// Last value (equal to `from` when `count` is 1).
     pub to: f64,
+    /// Number of values.
     pub count: usize,
 }
 
@@ -106,6 +176,7 @@ impl Linspace {
         Ok(Linspace { from, to, count })
     }
 
+    /// Value `i` (0-based), computed from the index and rounded to 12 significant digits.
     pub fn value(&self, i: usize) -> f64 {
         if self.count == 1 {
             self.from
@@ -114,6 +185,7 @@ impl Linspace {
         }
     }
 
+    /// All values, in order.
     pub fn values(&self) -> Vec<f64> {
         (0..self.count).map(|i| self.value(i)).collect()
     }

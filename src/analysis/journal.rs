@@ -45,6 +45,7 @@ fn state_of(b: &[u64]) -> Option<State> {
 }
 
 impl VerdictRecord {
+    /// The record of verdict `v`.
     pub fn pack(v: &Verdict) -> VerdictRecord {
         let e = v.exponent;
         VerdictRecord {
@@ -305,8 +306,11 @@ impl Journal {
 /// `first_point + i` (a bifurcation streams its values in chunks).
 #[derive(Clone, Copy)]
 pub struct Resume<'a> {
+    /// The journal.
     pub journal: &'a Journal,
+    /// The journal's track of the run's track 0.
     pub first_track: usize,
+    /// The journal's point of each track's point 0.
     pub first_point: usize,
 }
 
@@ -317,6 +321,7 @@ impl Resume<'_> {
         all.into_iter().skip(self.first_point).collect()
     }
 
+    /// Records verdict `v` of run track `t`'s point `point`.
     pub fn record(&self, t: usize, point: usize, v: &Verdict) -> Result<(), BackendError> {
         self.journal
             .record(self.first_track + t, self.first_point + point, v)

@@ -8,11 +8,13 @@ use super::verdict::Class;
 
 /// Jump frequencies of the paper's sweeps (Hz).
 pub const JUMPS_UP: [f64; 2] = [4.00, 4.45];
+/// Jump frequencies of the paper's downward sweep (Hz).
 pub const JUMPS_DOWN: [f64; 2] = [5.00, 3.30];
 /// The unstable region of the paper's downward sweep (Hz).
 pub const UNSTABLE_DOWN: (f64, f64) = (3.30, 3.85);
 /// The paper's beats (Hz), up and down.
 pub const BEATS_UP: (f64, f64) = (7.55, 8.20);
+/// The paper's beats (Hz) on the downward sweep.
 pub const BEATS_DOWN: (f64, f64) = (7.35, 8.00);
 /// The paper's chaotic range of D_N at 3.4 Hz.
 pub const CHAOS_D_N: (f64, f64) = (0.5, 1.6);
@@ -77,12 +79,16 @@ pub fn transitions(
 /// One of the paper's figures beside fullcar's nearest counterpart.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Match {
+    /// What the paper reports (e.g. "jump up").
     pub what: &'static str,
+    /// The paper's frequency (Hz).
     pub paper: f64,
+    /// fullcar's nearest transition, if it found one.
     pub fullcar: Option<Transition>,
 }
 
 impl Match {
+    /// fullcar's frequency less the paper's (Hz), where fullcar has a match.
     pub fn difference(&self) -> Option<f64> {
         self.fullcar.map(|t| t.frequency - self.paper)
     }

@@ -7,22 +7,31 @@ use crate::model::{Params, State};
 /// A validated Poincaré run.
 #[derive(Debug, Clone)]
 pub struct PoincareRequest {
+    /// The vehicle and its forcing.
     pub params: Params,
+    /// The state at t = 0.
     pub initial: State,
+    /// Periods run before the first point.
     pub transient: u32,
+    /// Points kept (one per period).
     pub points: u32,
+    /// Largest step (s); see [`crate::integrate::StepGrid`].
     pub dt_max: f64,
+    /// Fewest steps per period.
     pub min_steps: u32,
 }
 
 /// The points (up to the failure, if the member failed) and the status.
 #[derive(Debug, Clone)]
 pub struct PoincareMap {
+    /// The state at each period end after the transient (phase zero).
     pub points: Vec<State>,
+    /// How the member ended.
     pub status: Status,
 }
 
 impl PoincareRequest {
+    /// The one-member stage this map runs.
     pub fn stage(&self) -> Stage {
         Stage::new(
             vec![self.params],
@@ -35,6 +44,7 @@ impl PoincareRequest {
         )
     }
 
+    /// Runs the map on `backend`.
     pub fn run(
         &self,
         backend: &mut dyn Backend,

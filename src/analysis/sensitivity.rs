@@ -12,10 +12,13 @@ use crate::model::Params;
 /// A validated sensitivity study.
 #[derive(Debug, Clone)]
 pub struct SensitivityRequest {
+    /// The vehicle whose parameters are scaled.
     pub base: Params,
+    /// The parameter keys scaled, one at a time.
     pub keys: Vec<&'static str>,
     /// Scale factors, increasing; 1 among them.
     pub scales: Vec<f64>,
+    /// How each member settles.
     pub policy: Policy,
 }
 
@@ -42,8 +45,11 @@ pub fn scales(from: f64, to: f64, count: usize) -> Vec<f64> {
 /// Verdicts key-major: key `r` at scale `i` is `verdicts[r * scales.len() + i]`.
 #[derive(Debug, Clone)]
 pub struct Sensitivity {
+    /// The keys scaled.
     pub keys: Vec<&'static str>,
+    /// The scale factors.
     pub scales: Vec<f64>,
+    /// The verdict of each key at each scale, key-major.
     pub verdicts: Vec<Verdict>,
     /// The unscaled parameters' verdict.
     pub baseline: Verdict,
@@ -52,6 +58,7 @@ pub struct Sensitivity {
 /// The smallest change of one parameter that leaves the response non-chaotic.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Change {
+    /// The key.
     pub key: &'static str,
     /// The scale (nearest 1 in ln) at which the class is periodic or
     /// quasi-periodic, and that class; None if no scale in the range is.
@@ -91,6 +98,7 @@ impl SensitivityRequest {
         self.keys.len() * self.scales.len() + 1
     }
 
+    /// Settles every key at every scale, and the baseline, on `backend`.
     pub fn run(
         &self,
         backend: &mut dyn Backend,

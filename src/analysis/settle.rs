@@ -37,7 +37,9 @@ pub enum Exponents {
 /// How members settle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Policy {
+    /// Largest step (s); see [`crate::integrate::StepGrid`].
     pub dt_max: f64,
+    /// Fewest steps per period.
     pub min_steps: u32,
     /// Periods run before the first test at each point.
     pub transient: u32,
@@ -47,6 +49,7 @@ pub struct Policy {
     pub window: u32,
     /// Periods one member may run at one point before it is called unsettled.
     pub max_periods: u32,
+    /// When the largest Lyapunov exponent is estimated.
     pub exponents: Exponents,
     /// A periodic member runs on (within the budget) until its exponent's
     /// sign is decided too.
@@ -83,6 +86,7 @@ pub enum Start {
 }
 
 impl Start {
+    /// The name written in outputs (`initial`, `continued`, `predicted`…).
     pub fn name(self) -> &'static str {
         match self {
             Start::Initial => "initial",
@@ -127,6 +131,7 @@ impl Policy {
         }
     }
 
+    /// Refuses a policy that cannot decide anything (no first test, a window too short).
     pub fn check(&self) -> Result<(), BackendError> {
         let bad = |what: &str| Err(BackendError::Shape(format!("settling policy: {what}")));
         if self.first == 0 {
@@ -167,6 +172,7 @@ pub const CHAOS_MIN_PERIODS: u32 = 4096;
 /// Memory one integration call may use for its per-period records, and the
 /// settling state of one batch of tracks (bytes).
 pub const CALL_BYTES: usize = 256 << 20;
+/// Memory the settling state of all tracks of one run may use (bytes).
 pub const TRACK_BYTES: usize = 1 << 30;
 /// Bytes per member and period of a call's records (point, max |q|, growth).
 const SLOT_BYTES: usize = (STATE_LEN + DOF + 1) * 8;
@@ -175,13 +181,16 @@ const SLOT_BYTES: usize = (STATE_LEN + DOF + 1) * 8;
 /// previous ended, at forcing phase zero.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Track {
+    /// The parameters of each point, in the order visited.
     pub points: Vec<Params>,
+    /// The state the first point starts from.
     pub initial: State,
 }
 
 /// What settling decided at one point of a track.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Verdict {
+    /// The class decided.
     pub class: Class,
     /// Periods run at this point (the transient used is this less the window).
     pub periods: u32,
@@ -192,12 +201,14 @@ pub struct Verdict {
     pub max_abs: [f64; DOF],
     /// The window's last `keep` Poincaré points.
     pub points: Vec<State>,
+    /// The state at the end of the point's last period (where the next point starts).
     pub final_state: State,
     /// Where this point's integration started.
     pub start: Start,
 }
 
 impl Verdict {
+    /// How the member ended at this point.
     pub fn status(&self) -> Status {
         match self.class {
             Class::Failed(s) => s,

@@ -7,20 +7,32 @@ use std::ops::Range;
 /// Why a shard spec was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ShardError {
+    /// Text not of the form K/N with 1 <= K <= N.
     #[error("--shard `{0}` is not of the form K/N with 1 <= K <= N (e.g. 3/8)")]
     Form(String),
+    /// More shards than members.
     #[error("--shard {k}/{n}: {members} members cannot be split into {n} non-empty shards")]
-    TooMany { k: usize, n: usize, members: usize },
+    TooMany {
+        /// The shard asked for.
+        k: usize,
+        /// The number of shards.
+        n: usize,
+        /// The members to share out.
+        members: usize,
+    },
 }
 
 /// The K-th (1-based) of N shards.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Shard {
+    /// This shard's number, from 1.
     pub k: usize,
+    /// The number of shards.
     pub n: usize,
 }
 
 impl Shard {
+    /// Parses `K/N`.
     pub fn parse(text: &str) -> Result<Shard, ShardError> {
         let bad = || ShardError::Form(text.to_string());
         let (k, n) = text.split_once('/').ok_or_else(bad)?;

@@ -10,19 +10,28 @@ use crate::model::{State, Vehicle};
 /// Which integrator produces the trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
+    /// Classical RK4 on the period grid (what the ensembles integrate).
     Rk4,
+    /// The adaptive Dormand–Prince reference, at the same output times.
     Adaptive,
 }
 
 /// Everything `simulate` needs, already validated.
 #[derive(Debug, Clone)]
 pub struct SimulateRequest {
+    /// The vehicle and its forcing.
     pub vehicle: Vehicle,
+    /// The step grid (steps per period, and the step).
     pub grid: StepGrid,
+    /// Periods run before the first row.
     pub transient: u32,
+    /// Periods written.
     pub periods: u32,
+    /// A row every this many steps (and at every period end).
     pub every: u32,
+    /// The state at t = 0.
     pub initial: State,
+    /// The integrator.
     pub method: Method,
 }
 
@@ -31,8 +40,11 @@ pub struct SimulateRequest {
 /// row is the first failed state and `status` says how it failed.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
+    /// Times of the rows (s).
     pub t: Vec<f64>,
+    /// The state of each row.
     pub states: Vec<State>,
+    /// How the member ended.
     pub status: Status,
 }
 
@@ -49,6 +61,7 @@ impl Default for Trajectory {
 /// Why a simulation could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulateError {
+    /// The adaptive integrator gave up.
     #[error("adaptive integrator: {0}")]
     Adaptive(#[from] AdaptiveError),
 }

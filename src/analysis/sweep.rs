@@ -16,11 +16,14 @@ use crate::model::{Params, DOF};
 /// Sweep direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Direction {
+    /// Increasing frequency.
     Up,
+    /// Decreasing frequency.
     Down,
 }
 
 impl Direction {
+    /// `up` or `down`, as written in outputs.
     pub fn name(self) -> &'static str {
         match self {
             Direction::Up => "up",
@@ -32,12 +35,15 @@ impl Direction {
 /// A validated sweep.
 #[derive(Debug, Clone)]
 pub struct SweepRequest {
+    /// The vehicle; its frequency is swept.
     pub base: Params,
     /// Increasing frequencies; a down sweep visits them in reverse.
     pub frequencies: Vec<f64>,
+    /// The sweep directions run, each a track (per `vary` value).
     pub directions: Vec<Direction>,
     /// A parameter key and its values: one track per value and direction.
     pub vary: Option<(&'static str, Vec<f64>)>,
+    /// How each frequency settles.
     pub policy: Policy,
     /// Only these tracks (a shard) of directions × values; all when None.
     pub slice: Option<std::ops::Range<usize>>,
@@ -74,15 +80,20 @@ pub fn policy(dt_max: f64, min_steps: u32, transient: u32, max_periods: u32) -> 
 /// One output row: a track at one frequency.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepRow {
+    /// The track's direction.
     pub direction: Direction,
+    /// The track's value of the varied key, if one varies.
     pub vary: Option<f64>,
+    /// Forcing frequency (Hz).
     pub frequency: f64,
+    /// The class decided.
     pub class: Class,
     /// Periods run at this frequency.
     pub periods: u32,
     /// max |q| per displacement: over the orbit for periodic rows, over the
     /// window for the others.
     pub max_abs: [f64; DOF],
+    /// The largest Lyapunov exponent, where it was estimated.
     pub exponent: Option<Estimate>,
     /// Where this frequency's integration started.
     pub start: Start,
@@ -92,14 +103,21 @@ pub struct SweepRow {
 /// differ by more than the branch's own change nearby.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Jump {
+    /// The track's direction.
     pub direction: Direction,
+    /// The track's value of the varied key, if one varies.
     pub vary: Option<f64>,
+    /// The last frequency before the jump (Hz).
     pub f_before: f64,
+    /// The first frequency after it (Hz).
     pub f_after: f64,
     /// Settled max |z_s| before and after (m), and the classes.
     pub before: f64,
+    /// Settled max |z_s| after the jump (m).
     pub after: f64,
+    /// The class before the jump.
     pub class_before: Class,
+    /// The class after it.
     pub class_after: Class,
 }
 
@@ -107,10 +125,13 @@ pub struct Jump {
 /// to period-1, with its composition.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Band {
+    /// The track's direction.
     pub direction: Direction,
+    /// The track's value of the varied key, if one varies.
     pub vary: Option<f64>,
     /// First and last frequency in sweep order.
     pub from: f64,
+    /// The last frequency (Hz).
     pub to: f64,
     /// Rows per class, most frequent first.
     pub classes: Vec<(Class, usize)>,
@@ -135,6 +156,7 @@ impl Band {
             .join(", ")
     }
 
+    /// Rows in the band.
     pub fn rows(&self) -> usize {
         self.classes.iter().map(|c| c.1).sum()
     }

@@ -16,6 +16,7 @@ use crate::model::{Params, State, DOF};
 /// 1e-3 s), and f32 adds its rounding (measured on llvmpipe: GPU f64 within
 /// 7e-16 m of the CPU, f32 within 1.2e-7 m).
 pub const POINT_TOL_F64: f64 = 5e-6;
+/// The f32 counterpart of [`POINT_TOL_F64`].
 pub const POINT_TOL_F32: f64 = 2e-5;
 /// Aperiodic groups: the largest Kolmogorov–Smirnov distance between the two
 /// backends' pooled Poincaré values of any displacement. Two CPU runs of the
@@ -24,7 +25,9 @@ pub const POINT_TOL_F32: f64 = 2e-5;
 pub const KS_TOL: f64 = 0.12;
 /// Initial states per parameter set, and the periods each member may settle for.
 pub const DEFAULT_PER_GROUP: usize = 8;
+/// Periods run before the first test.
 pub const DEFAULT_TRANSIENT: u32 = 100;
+/// Periods one member may run before it is unsettled.
 pub const DEFAULT_MAX_PERIODS: u32 = 8192;
 
 /// One member of the built-in ensemble.
@@ -32,7 +35,9 @@ pub const DEFAULT_MAX_PERIODS: u32 = 8192;
 pub struct Case {
     /// Members with the same group share parameters (aperiodic ones are pooled by group).
     pub group: String,
+    /// The vehicle.
     pub params: Params,
+    /// The state at t = 0.
     pub initial: State,
 }
 
@@ -107,17 +112,22 @@ pub fn settle_cases(
 /// The comparison of one class of the reference's members.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClassRow {
+    /// The reference's class (a row per class and group).
     pub class: String,
+    /// Members in the row.
     pub members: usize,
     /// Members whose class the tested backend reproduced.
     pub same_class: usize,
     /// Largest orbit-point distance (periodic rows) and its tolerance.
     pub point_dev: Option<f64>,
+    /// The distance allowed (see [`POINT_TOL_F64`]).
     pub point_tol: Option<f64>,
     /// Largest exponent difference over the combined standard error, and the
     /// largest KS distance of any displacement (aperiodic rows).
     pub exponent_sigmas: Option<f64>,
+    /// Largest KS distance of any displacement (aperiodic rows).
     pub ks: Option<f64>,
+    /// Whether every test of the row passed.
     pub pass: bool,
     /// Why the row is not compared (e.g. unsettled on the reference).
     pub note: Option<&'static str>,

@@ -26,6 +26,7 @@ pub const RICHARDSON_FACTOR: f64 = 2.0;
 /// precision: f32 rounds at 1.2e-7 and a period of a few hundred steps
 /// accumulates about √n of that; f64 is far below any integration error.
 pub const FLOOR_F64: f64 = 1e-12;
+/// The f32 counterpart of [`FLOOR_F64`].
 pub const FLOOR_F32: f64 = 1e-5;
 
 /// Exponents smaller than this (1/s) are zero at fullcar's resolution: an
@@ -47,12 +48,16 @@ pub const RECURRENCE_MIN: f64 = 1e-4;
 /// What a member is, as far as its evidence decides.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Class {
+    /// Settled onto a cycle of this many periods.
     Periodic(usize),
+    /// Settled onto a torus: aperiodic, with its exponent's sign zero.
     QuasiPeriodic,
+    /// Chaotic: aperiodic, with a positive exponent, for long enough to see through transient chaos.
     Chaotic,
     /// Not decided within the period budget (still converging, or the
     /// exponent's sign not resolved).
     Unsettled,
+    /// The member failed.
     Failed(Status),
 }
 
@@ -69,6 +74,7 @@ impl fmt::Display for Class {
 }
 
 impl Class {
+    /// The period of a periodic class.
     pub fn period(self) -> Option<usize> {
         match self {
             Class::Periodic(k) => Some(k),
@@ -76,6 +82,7 @@ impl Class {
         }
     }
 
+    /// Whether the class is periodic.
     pub fn is_periodic(self) -> bool {
         self.period().is_some()
     }
@@ -268,7 +275,9 @@ pub enum PeriodTest {
 /// period-1 returns held at 1.1e-5 m over 16 periods, and the frequency
 /// settled to period 1 after 365), but not over 64.
 pub const SPLIT_MARGIN: f64 = 10.0;
+/// Periods between the two windows compared (see [`SPLIT_MARGIN`]).
 pub const SPLIT_SPAN: usize = 64;
+/// Relative change allowed between them (see [`SPLIT_MARGIN`]).
 pub const SPLIT_DRIFT: f64 = 0.1;
 
 /// Whether the d-returns of the window's end match those [`SPLIT_SPAN`]
@@ -338,8 +347,11 @@ pub fn settled_period(points: &[State], k: usize, error: Groups, floor: f64) -> 
 /// span; and how that return changes from the window's first half to its second.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Recurrence {
+    /// The best return time (periods).
     pub q: usize,
+    /// Its largest return relative to each displacement's span.
     pub ratio: f64,
+    /// That return in the window's second half over its first.
     pub contraction: f64,
 }
 
@@ -393,6 +405,7 @@ pub enum Sign {
 }
 
 impl Sign {
+    /// The sign an estimate decides at [`CONFIDENCE_SIGMAS`] standard errors (undecided where it is not resolved).
     pub fn of(e: &Estimate) -> Sign {
         let z = CONFIDENCE_SIGMAS * e.se;
         let zr = CONFIDENCE_SIGMAS * e.recent_se;
@@ -409,6 +422,7 @@ impl Sign {
         }
     }
 
+    /// The name written in outputs.
     pub fn name(self) -> &'static str {
         match self {
             Sign::Positive => "positive",

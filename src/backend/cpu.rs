@@ -1,7 +1,7 @@
 //! The CPU backend: f64 RK4 on each member's period grid, rayon across batches
-//! of `LANES` members that are integrated together (see [`super::lanes`]).
+//! of `LANES` members that are integrated together (see `backend::lanes`).
 //! Batches are fixed by member index, so results are bit-identical for any
-//! thread count, and every vector unit rounds alike (see [`super::units`]).
+//! thread count, and every vector unit rounds alike (see `backend::units`).
 
 use super::batch::{Batch, Records};
 use super::lanes::LANES;
@@ -77,10 +77,12 @@ impl CpuBackend {
         })
     }
 
+    /// Threads the engine runs on.
     pub fn threads(&self) -> usize {
         self.pool.current_num_threads()
     }
 
+    /// The vector unit it integrates with.
     pub fn unit(&self) -> VectorUnit {
         self.unit
     }

@@ -11,10 +11,13 @@ use std::path::{Path, PathBuf};
 /// Why the saved crossovers could not be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum CacheError {
+    /// The file exists but cannot be read.
     #[error("cannot read {0}: {1}")]
     Read(PathBuf, std::io::Error),
+    /// The file is not a crossover table.
     #[error("{0} is garbled: {1}")]
     Garbled(PathBuf, toml::de::Error),
+    /// The file cannot be written.
     #[error("cannot write {0}: {1}")]
     Write(PathBuf, String),
 }
@@ -26,7 +29,7 @@ type Result<T> = std::result::Result<T, CacheError>;
 /// fixed cost outweighs the parallel gain.
 pub const AUTO_GPU_MIN_MEMBERS: usize = 2048;
 
-/// The file, in [`cache_dir`], that holds the measured crossovers.
+/// The file, in the crossover folder (see [`EngineSettings::crossover_dir`](super::EngineSettings::crossover_dir)), that holds the measured crossovers.
 pub const FILE_NAME: &str = "crossover.toml";
 
 /// One adapter's measured crossover at one precision.

@@ -6,11 +6,11 @@ pub mod cpu;
 pub mod crossover;
 #[cfg(feature = "gpu")]
 pub mod gpu;
-pub mod lanes;
+pub(crate) mod lanes;
 pub mod peak;
 pub mod select;
 mod units;
-pub mod vector;
+pub(crate) mod vector;
 
 pub use cpu::{CpuBackend, VectorUnit};
 pub use select::{BackendChoice, EngineSettings};

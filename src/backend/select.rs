@@ -36,14 +36,19 @@ impl EngineSettings {
 /// What the user asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BackendChoice {
+    /// The GPU where it pays (a hardware adapter and an ensemble above the crossover), else the CPU; a GPU fault mid-run moves to the CPU.
     Auto,
+    /// The f64 CPU engine.
     Cpu,
+    /// The GPU engine; an error if there is none.
     Gpu,
 }
 
 /// A chosen engine and the reason, for stderr.
 pub struct Chosen {
+    /// The engine.
     pub backend: Box<dyn Backend>,
+    /// Why it was chosen, in words.
     pub reason: String,
     /// The engine is the CPU (so independent work may run on several CPU engines at once).
     pub on_cpu: bool,
@@ -53,11 +58,14 @@ pub struct Chosen {
 /// of its identity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
+    /// The f64 CPU engine.
     Cpu,
+    /// The GPU engine at this precision.
     Gpu(Precision),
 }
 
 impl Kind {
+    /// `cpu f64`, `gpu f32` or `gpu f64`.
     pub fn name(self) -> &'static str {
         match self {
             Kind::Cpu => "cpu f64",

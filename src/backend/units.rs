@@ -13,8 +13,11 @@ use super::lanes::{Accelerations, LaneState, Road, VehicleLanes};
 /// speed only, never a result.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VectorUnit {
+    /// AVX-512F with FMA (x86-64).
     Avx512,
+    /// AVX2 with FMA (x86-64).
     Avx2,
+    /// Plain Rust, vectorised as the compiler can.
     Portable,
 }
 
@@ -27,6 +30,7 @@ impl VectorUnit {
             .unwrap_or(VectorUnit::Portable)
     }
 
+    /// The unit named `avx512`, `avx2` or `portable`.
     pub fn parse(name: &str) -> Option<VectorUnit> {
         match name {
             "avx512" => Some(VectorUnit::Avx512),
@@ -36,6 +40,7 @@ impl VectorUnit {
         }
     }
 
+    /// Whether this processor has the unit.
     pub fn available(self) -> bool {
         #[cfg(target_arch = "x86_64")]
         {
@@ -52,6 +57,7 @@ impl VectorUnit {
         }
     }
 
+    /// Its name, as [`parse`](Self::parse) reads it.
     pub fn name(self) -> &'static str {
         match self {
             VectorUnit::Avx512 => "AVX-512",

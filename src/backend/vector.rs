@@ -303,8 +303,9 @@ fn reduce_sin_cos<const L: usize>(x: V<L>) -> (V<L>, V<L>) {
     (sin, cos)
 }
 
-/// One lane of [`sin_cos_v`].
-pub fn sin_cos(x: f64) -> (f64, f64) {
+/// One lane of [`sin_cos_v`] (for its test against libm).
+#[cfg(test)]
+fn sin_cos(x: f64) -> (f64, f64) {
     let (s, c) = sin_cos_v(V([x]));
     (s.0[0], c.0[0])
 }

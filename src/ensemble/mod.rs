@@ -42,9 +42,13 @@ impl Initial {
 /// One stage of work: members, where they start, and how long they run.
 #[derive(Debug, Clone)]
 pub struct Stage {
+    /// One parameter set per member.
     pub params: Vec<Params>,
+    /// Where the members start.
     pub initial: Initial,
+    /// How long they run.
     pub schedule: Schedule,
+    /// What is kept of them.
     pub record: Record,
     /// Recorded periods per member, each at most `schedule.recorded` (None:
     /// every member runs `schedule.recorded`). Lets one stage give members at
@@ -94,6 +98,7 @@ impl Stage {
         }
     }
 
+    /// Whether the stage has no members.
     pub fn is_empty(&self) -> bool {
         self.params.is_empty()
     }
@@ -147,11 +152,14 @@ impl Stage {
 /// Which arithmetic an engine integrates in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Precision {
+    /// Single precision (GPU only).
     F32,
+    /// Double precision.
     F64,
 }
 
 impl Precision {
+    /// `f32` or `f64`.
     pub fn name(self) -> &'static str {
         match self {
             Precision::F32 => "f32",
@@ -164,16 +172,70 @@ impl Precision {
 /// it is a [`Status`] in the result).
 #[derive(Debug, thiserror::Error)]
 pub enum BackendError {
+    /// The stage's parts do not fit together (counts, lengths, parameters).
     #[error("ensemble is malformed: {0}")]
     Shape(String),
+    /// A continuation with no previous stage of the same size.
     #[error("no previous stage to continue from (or it had {had} members, this one {want})")]
-    NoPrevious { had: usize, want: usize },
+    NoPrevious {
+        /// Members of the previous stage (0 if none).
+        had: usize,
+        /// Members of this one.
+        want: usize,
+    },
+    /// The GPU failed (see [`GpuError`]); under `--backend auto` the run
+    /// moves to the CPU.
     #[error("GPU: {0}")]
-    Gpu(String),
+    Gpu(#[from] GpuError),
+    /// The engine cannot run this (a precision it lacks, a setting out of range).
     #[error("{0}")]
     Unsupported(String),
+    /// The checkpoint journal cannot be read or written.
     #[error("checkpoint: {0}")]
     Checkpoint(String),
+}
+
+/// How the GPU failed. The driver's own words are kept as text: this type
+/// names no wgpu type, so analyses can match on it without the `gpu` feature.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter was found.
+    #[error("no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers, or use --backend cpu)")]
+    NoAdapter,
+    /// The adapter cannot compute in f64.
+    #[error("adapter {adapter} does not support f64 in shaders (SHADER_F64); use --precision f32 or --backend cpu")]
+    NoF64 {
+        /// The adapter's name.
+        adapter: String,
+    },
+    /// The device could not be opened.
+    #[error("cannot open {adapter}: {message}")]
+    Open {
+        /// The adapter's name.
+        adapter: String,
+        /// The driver's message.
+        message: String,
+    },
+    /// A kernel failed to compile.
+    #[error("the {precision} kernel does not compile: {message}")]
+    Compile {
+        /// `f32` or `f64`.
+        precision: &'static str,
+        /// The validation error.
+        message: String,
+    },
+    /// The device ran out of memory.
+    #[error("out of device memory: {0}")]
+    OutOfMemory(String),
+    /// The driver refused a command (a validation error).
+    #[error("{0}")]
+    Validation(String),
+    /// The device was lost or failed internally.
+    #[error("device lost: {0}")]
+    Lost(String),
+    /// Results could not be read back.
+    #[error("cannot read results back: {0}")]
+    Readback(String),
 }
 
 /// Progress of a long run: member-steps done (engines report these), and
@@ -201,6 +263,7 @@ impl Progress for NoProgress {
 pub trait Backend {
     /// Short description, e.g. "cpu f64 (2 threads)".
     fn describe(&self) -> String;
+    /// The arithmetic it integrates in.
     fn precision(&self) -> Precision;
     /// Runs one stage; `Initial::Continue` starts from the previous stage's final states.
     fn run(

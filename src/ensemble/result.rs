@@ -7,6 +7,7 @@ use crate::model::{State, DOF};
 /// How a member ended. Numeric codes are shared with the shaders.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Status {
+    /// Ran to the end.
     Ok,
     /// A state entry became NaN or infinite.
     NonFinite,
@@ -15,10 +16,14 @@ pub enum Status {
 }
 
 impl Status {
+    /// [`Status::Ok`]'s code.
     pub const OK: u32 = 0;
+    /// [`Status::NonFinite`]'s code.
     pub const NON_FINITE: u32 = 1;
+    /// [`Status::Runaway`]'s code.
     pub const RUNAWAY: u32 = 2;
 
+    /// The code the shaders write.
     pub fn code(self) -> u32 {
         match self {
             Status::Ok => Self::OK,
@@ -27,6 +32,7 @@ impl Status {
         }
     }
 
+    /// The status of a shader's code (unknown codes read as runaway).
     pub fn from_code(code: u32) -> Status {
         match code {
             Self::OK => Status::Ok,
@@ -35,6 +41,7 @@ impl Status {
         }
     }
 
+    /// `ok`, `non-finite` or `runaway`.
     pub fn name(self) -> &'static str {
         match self {
             Status::Ok => "ok",
@@ -61,10 +68,12 @@ impl Status {
 /// valid for j < `recorded[m]`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct EnsembleResult {
+    /// How each member ended.
     pub status: Vec<Status>,
     /// The period (0-based, counted from the stage start) at whose end a failed
     /// member was caught; `u32::MAX` for members that ran to the end.
     pub failed_at: Vec<u32>,
+    /// Each member's state at the end (or when it failed).
     pub final_state: Vec<State>,
     /// Slots per member in the per-period records.
     pub periods: usize,
@@ -82,10 +91,12 @@ pub struct EnsembleResult {
 }
 
 impl EnsembleResult {
+    /// Members.
     pub fn len(&self) -> usize {
         self.status.len()
     }
 
+    /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.status.is_empty()
     }

@@ -7,9 +7,13 @@ use crate::integrate::StepGrid;
 /// (MODEL.md), per member since each member has its own frequency.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Schedule {
+    /// Periods run before any record.
     pub transient: u32,
+    /// Periods recorded after the transient.
     pub recorded: u32,
+    /// Largest step (s); see [`StepGrid`].
     pub dt_max: f64,
+    /// Fewest steps per period.
     pub min_steps: u32,
     /// A member whose displacement (m or rad) exceeds this is a runaway.
     pub runaway: f64,
@@ -44,6 +48,7 @@ impl Schedule {
     /// near 3.8 Hz at A = 0.08 m (measured), so the bound must lie well above that.
     pub const DEFAULT_RUNAWAY: f64 = 10.0;
 
+    /// Transient and recorded periods.
     pub fn total_periods(&self) -> u32 {
         self.transient + self.recorded
     }
@@ -54,6 +59,7 @@ impl Schedule {
             .map_err(|e| BackendError::Shape(e.to_string()))
     }
 
+    /// Refuses a runaway bound that is not finite and positive, and a step grid that cannot be.
     pub fn check(&self) -> Result<(), BackendError> {
         if !(self.runaway.is_finite() && self.runaway > 0.0) {
             return Err(BackendError::Shape(format!(

@@ -6,7 +6,9 @@ use super::Ode;
 /// Relative and absolute error tolerances per component.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
+    /// Relative tolerance per component.
     pub rtol: f64,
+    /// Absolute tolerance per component.
     pub atol: f64,
 }
 
@@ -21,10 +23,21 @@ impl Tolerances {
 /// Why an adaptive integration stopped early.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AdaptiveError {
+    /// A component became NaN or infinite.
     #[error("state became non-finite at t = {t}")]
-    NonFinite { t: f64 },
+    NonFinite {
+        /// The time (s).
+        t: f64,
+    },
+    /// The step size fell below what f64 can resolve.
     #[error("step size {h:e} underflowed at t = {t} (the problem is too stiff or singular)")]
-    StepTooSmall { t: f64, h: f64 },
+    StepTooSmall {
+        /// The time (s).
+        t: f64,
+        /// The step (s).
+        h: f64,
+    },
+    /// The step budget ran out.
     #[error("more than {0} steps without reaching the end time")]
     TooManySteps(u64),
 }
@@ -74,16 +87,21 @@ const E: [f64; 7] = [
 /// The adaptive integrator: keeps its step size and counters between calls.
 #[derive(Debug, Clone)]
 pub struct Dopri5 {
+    /// Its tolerances.
     pub tol: Tolerances,
     /// Accepted and rejected steps and right-hand-side evaluations so far.
     pub accepted: u64,
+    /// Rejected steps.
     pub rejected: u64,
+    /// Right-hand-side evaluations.
     pub evaluations: u64,
+    /// Most steps one integration may take.
     pub max_steps: u64,
     h: f64,
 }
 
 impl Dopri5 {
+    /// An integrator with tolerances `tol`.
     pub fn new(tol: Tolerances) -> Dopri5 {
         Dopri5 {
             tol,

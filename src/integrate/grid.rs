@@ -4,12 +4,16 @@
 /// Why a step grid could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {
+    /// `dt_max` not finite and positive.
     #[error("--dt-max = {0} must be finite and > 0")]
     DtMax(f64),
+    /// `min_steps` of zero.
     #[error("--min-steps = {0} must be at least 1")]
     MinSteps(u32),
+    /// A frequency not finite and positive.
     #[error("frequency = {0} must be finite and > 0")]
     Frequency(f64),
+    /// More steps per period than a `u32` holds.
     #[error("{0} steps per period is too many (dt-max too small for this frequency)")]
     TooMany(f64),
 }
@@ -17,8 +21,11 @@ pub enum GridError {
 /// n = max(n_min, ceil(T / dt_max)) steps of dt = T/n per forcing period T.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepGrid {
+    /// The forcing period T = 1/f (s).
     pub period: f64,
+    /// Steps per period n.
     pub steps_per_period: u32,
+    /// The step dt = T/n (s).
     pub dt: f64,
 }
 

@@ -97,14 +97,19 @@ pub struct GrowthSeries {
 /// there first).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
+    /// The exponent (1/time).
     pub value: f64,
     /// Infinite when the run is too short for [`MIN_BATCHES`] batches.
     pub se: f64,
+    /// Renormalisation intervals it averages.
     pub intervals: u64,
     /// Second half's exponent minus the first half's.
     pub drift: f64,
+    /// The drift's standard error.
     pub drift_se: f64,
+    /// The second half's exponent.
     pub recent: f64,
+    /// Its standard error.
     pub recent_se: f64,
 }
 
@@ -139,6 +144,7 @@ impl GrowthSeries {
     /// Intervals per block.
     pub const BLOCK: u32 = 4;
 
+    /// Adds one interval's ln(d/d0).
     pub fn push(&mut self, log_growth: f64) {
         self.open_sum += log_growth;
         self.open_len += 1;
@@ -148,6 +154,7 @@ impl GrowthSeries {
         }
     }
 
+    /// Adds several intervals' ln(d/d0).
     pub fn extend(&mut self, logs: &[f64]) {
         for &l in logs {
             self.push(l);

@@ -6,25 +6,51 @@ use std::path::{Path, PathBuf};
 /// Why a config file or an override could not be applied.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
+    /// The file cannot be read.
     #[error("cannot read config file {}: {source}", .path.display())]
     Read {
+        /// The file.
         path: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
+    /// The file is not TOML.
     #[error("config file {} is not valid TOML: {message}", .path.display())]
-    Syntax { path: PathBuf, message: String },
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A key whose value is neither a number nor a string.
     #[error("config file {}: key `{key}` must be a number or a string, not {found}", .path.display())]
     Type {
+        /// The file.
         path: PathBuf,
+        /// The key.
         key: String,
+        /// The TOML type found.
         found: &'static str,
     },
+    /// A parameter the table refuses.
     #[error("config file {}: {source}", .path.display())]
-    Param { path: PathBuf, source: ParamError },
+    Param {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: ParamError,
+    },
+    /// A `--set` that is not `KEY=VALUE`.
     #[error("override `{0}` is not of the form KEY=VALUE")]
     NotAnAssignment(String),
+    /// A `--set` the table refuses.
     #[error("override `{text}`: {source}")]
-    Override { text: String, source: ParamError },
+    Override {
+        /// The text given.
+        text: String,
+        /// Why.
+        source: ParamError,
+    },
 }
 
 /// Applies every key of the TOML file at `path` to `params`.

@@ -40,10 +40,15 @@ impl fmt::Display for Rule {
 /// One row of the parameter table.
 #[derive(Debug, Clone, Copy)]
 pub struct ParamSpec {
+    /// The key, as config files, `--set` and `--vary` name it.
     pub key: &'static str,
+    /// The default (the paper's value where it prints one).
     pub default: f64,
+    /// The unit, e.g. `N/m^n`.
     pub unit: &'static str,
+    /// The values it admits.
     pub rule: Rule,
+    /// What it is, in words.
     pub meaning: &'static str,
 }
 
@@ -58,9 +63,12 @@ pub enum TireContact {
 }
 
 impl TireContact {
+    /// The key of the contact mode in config files and `--set`.
     pub const KEY: &'static str = "tire_contact";
+    /// The values it takes.
     pub const CHOICES: [&'static str; 2] = ["bilateral", "unilateral"];
 
+    /// `bilateral` or `unilateral`.
     pub fn name(self) -> &'static str {
         match self {
             TireContact::Bilateral => "bilateral",
@@ -68,6 +76,7 @@ impl TireContact {
         }
     }
 
+    /// The mode of that name.
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "bilateral" => Some(TireContact::Bilateral),
@@ -146,7 +155,9 @@ param_table! {
 /// A value a parameter key was given, as read from a file or the command line.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
+    /// A numeric value.
     Number(f64),
+    /// A text value (the tire contact mode).
     Text(String),
 }
 
@@ -162,21 +173,38 @@ impl fmt::Display for Value {
 /// Why a parameter assignment or a parameter set was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
+    /// A key that is not in the table.
     #[error("unknown parameter key `{key}`{}", suggestion_text(.suggestion))]
     UnknownKey {
+        /// The key given.
         key: String,
+        /// The nearest known key, if one is close.
         suggestion: Option<&'static str>,
     },
+    /// A value the key's rule refuses.
     #[error("parameter `{key}` = {value} {rule}")]
     Invalid {
+        /// The key.
         key: &'static str,
+        /// The value given.
         value: f64,
+        /// The rule it breaks.
         rule: Rule,
     },
+    /// A text where a number belongs.
     #[error("parameter `{key}` = {value} is not a number")]
-    NotANumber { key: &'static str, value: String },
+    NotANumber {
+        /// The key.
+        key: &'static str,
+        /// The text given.
+        value: String,
+    },
+    /// A tire contact mode that is neither `bilateral` nor `unilateral`.
     #[error("parameter `tire_contact` = {value} must be one of \"bilateral\", \"unilateral\"")]
-    BadChoice { value: String },
+    BadChoice {
+        /// The text given.
+        value: String,
+    },
 }
 
 fn suggestion_text(s: &Option<&'static str>) -> String {

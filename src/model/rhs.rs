@@ -28,32 +28,44 @@ pub fn signed_pow(d: f64, n: f64) -> f64 {
 /// spring factors 100^(n-1)·k, static deflections, damping times D_N.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vehicle {
+    /// The parameter set it was built from.
     pub params: Params,
     /// Half the track width s/2, and the lateral lever of each corner: +s/2
     /// on the left, −s/2 on the right.
     pub half_s: f64,
+    /// Lateral lever of each corner (m).
     pub lat: [f64; 4],
     /// Longitudinal lever: −a at the front, +b at the rear.
     pub lon: [f64; 4],
     /// Suspension spring 100^(n−1)·k, exponent n, static deflection δ.
     pub ks: [f64; 4],
+    /// Suspension spring exponent n of each corner.
     pub ns: [f64; 4],
+    /// Static suspension deflection δ of each corner (m).
     pub delta_s: [f64; 4],
     /// Damping D_N·c in extension and in compression.
     pub c_ext: [f64; 4],
+    /// Damping in compression.
     pub c_comp: [f64; 4],
     /// Tire spring 100^(n−1)·k, exponent, static deflection, damping D_N·c.
     pub kt: [f64; 4],
+    /// Tire spring exponent.
     pub nt: [f64; 4],
+    /// Static tire deflection (m).
     pub delta_t: [f64; 4],
+    /// Tire damping D_N·c.
     pub ct: [f64; 4],
     /// Unsprung mass of each corner.
     pub mu: [f64; 4],
     /// Road: amplitude A, angular frequency ω, and cos/sin of each corner's phase offset.
     pub amp: f64,
+    /// Road angular frequency ω = 2πf (rad/s).
     pub omega: f64,
+    /// cos of each corner's road phase offset.
     pub road_cos: [f64; 4],
+    /// sin of each corner's road phase offset.
     pub road_sin: [f64; 4],
+    /// The tire leaves the road when its deflection would go negative (see `tire_contact`).
     pub unilateral: bool,
 }
 
@@ -193,13 +205,18 @@ impl Vehicle {
 /// Sine and cosine of the body's roll and pitch, computed once per evaluation.
 #[derive(Debug, Clone, Copy)]
 pub struct BodyTrig {
+    /// sin φ (roll).
     pub sin_phi: f64,
+    /// cos φ.
     pub cos_phi: f64,
+    /// sin θ (pitch).
     pub sin_theta: f64,
+    /// cos θ.
     pub cos_theta: f64,
 }
 
 impl BodyTrig {
+    /// The sines and cosines of state `y`'s roll and pitch.
     #[inline(always)]
     pub fn of(y: &State) -> BodyTrig {
         let (sin_phi, cos_phi) = y[1].sin_cos();

@@ -7,7 +7,7 @@
 //!
 //! Temporary files are named `.NAME.partial-PID.EXT` (backups of replaced
 //! targets `.NAME.backup-PID.EXT`). Those of this process are removed on
-//! drop and on SIGINT/SIGTERM ([`crate::output::signals`]); those left by a
+//! drop and on SIGINT/SIGTERM (the binary installs the handler); those left by a
 //! killed process are removed by the next run that writes the same target.
 
 use anyhow::{bail, Context, Result};
@@ -114,7 +114,9 @@ pub fn remove_leftovers(target: &Path) -> usize {
 /// into place, dropping it uncommitted removes it.
 #[derive(Debug)]
 pub struct Staged {
+    /// Where it is written.
     pub temp: PathBuf,
+    /// Where it goes on commit.
     pub target: PathBuf,
     written: bool,
     committed: bool,
@@ -236,10 +238,12 @@ impl Claims {
 /// leaves every earlier output exactly as it was.
 #[derive(Debug, Default)]
 pub struct Transaction {
+    /// The files, committed in order.
     pub files: Vec<Staged>,
 }
 
 impl Transaction {
+    /// Puts every file in place, or, if one step fails, takes the placed ones back and restores what they replaced.
     pub fn commit(mut self) -> Result<()> {
         if let Some(f) = self.files.iter().find(|f| !f.written) {
             bail!(

@@ -11,15 +11,21 @@ use std::path::{Path, PathBuf};
 /// What a shard's output holds.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Manifest {
+    /// The manifest format ([`FORMAT`]).
     pub format: u32,
     /// The whole run's identity (the same for every shard).
     pub identity: Identity,
+    /// Which shard this is.
     pub shard: Shard,
+    /// Members of the whole run.
     pub members: usize,
+    /// The first member of this shard.
     pub first_member: usize,
+    /// One past its last member.
     pub end_member: usize,
     /// Size and SHA-256 of the shard's output.
     pub bytes: u64,
+    /// SHA-256 of the shard's output (hex).
     pub sha256: String,
     /// SHA-256 of a basin shard's raw file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -33,9 +39,11 @@ pub struct Manifest {
 /// What merging basin shards needs: the axes, and the raw member results.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct BasinShard {
+    /// The state entries on the x and y axes.
     pub names: (String, String),
     /// Grid values as f64 bits (exact).
     pub x: Vec<u64>,
+    /// The y grid's values as f64 bits.
     pub y: Vec<u64>,
 }
 
@@ -53,6 +61,7 @@ pub fn manifest_path(out: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
+/// The manifest beside shard output `out`, refused if it is not one.
 pub fn read_manifest(out: &Path) -> Result<Manifest> {
     let path = manifest_path(out);
     let text = std::fs::read_to_string(&path)

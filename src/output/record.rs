@@ -21,6 +21,7 @@ use std::sync::Mutex;
 /// Version of what the identity covers and of the record's layout.
 pub const FORMAT: u32 = 1;
 
+/// The SHA-256 of `bytes`, in lower-case hex.
 pub fn sha256_hex(bytes: &[u8]) -> String {
     hex(&Sha256::digest(bytes))
 }
@@ -59,7 +60,9 @@ pub fn params_json(p: &Params) -> Value {
 /// What determines a run's results, and its hash.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Identity {
+    /// SHA-256 over the format, the command and the determinants (hex).
     pub hash: String,
+    /// The determinants: parameters, schedule, grids, engine.
     pub determinants: Value,
 }
 
@@ -155,11 +158,15 @@ fn short(v: &Value) -> String {
 /// and whether the checkout had uncommitted changes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Build {
+    /// fullcar's version (Cargo.toml).
     pub version: String,
+    /// The git commit it was built from (`unknown` outside a checkout).
     pub commit: String,
+    /// Whether the working tree had uncommitted changes.
     pub dirty: bool,
 }
 
+/// The build this binary is.
 pub fn build() -> Build {
     Build {
         version: env!("CARGO_PKG_VERSION").into(),
@@ -173,19 +180,26 @@ pub fn build() -> Build {
 pub struct FileRecord {
     /// Relative to the record's folder when inside it.
     pub path: String,
+    /// Size (bytes).
     pub bytes: u64,
+    /// SHA-256 (hex).
     pub sha256: String,
 }
 
 /// `NAME.run.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
+    /// The record format ([`FORMAT`]).
     pub format: u32,
+    /// The build that wrote it.
     pub fullcar: Build,
+    /// The command line, as run.
     pub command_line: Vec<String>,
+    /// The run's identity.
     pub identity: Identity,
     /// UTC, RFC 3339.
     pub started: String,
+    /// Wall time (s).
     pub wall_s: f64,
     /// Each engine the run opened, as it describes itself (device or vector unit).
     pub engines: Vec<String>,
@@ -193,7 +207,9 @@ pub struct RunRecord {
     pub threads: usize,
     /// Members (or points) per class or status.
     pub counts: BTreeMap<String, u64>,
+    /// Files the run read (config, shards).
     pub inputs: Vec<FileRecord>,
+    /// Files the run wrote.
     pub files: Vec<FileRecord>,
 }
 
@@ -207,6 +223,7 @@ pub fn note_engine(describe: String) {
     }
 }
 
+/// The engines noted in this process so far.
 pub fn engines() -> Vec<String> {
     ENGINES.lock().unwrap_or_else(|e| e.into_inner()).clone()
 }
@@ -214,8 +231,11 @@ pub fn engines() -> Vec<String> {
 /// What `fullcar verify` found of one file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Check {
+    /// The file is as recorded.
     Same,
+    /// The file's size or hash differs.
     Changed,
+    /// The file is gone.
     Missing,
 }
 

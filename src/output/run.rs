@@ -109,10 +109,12 @@ impl Run {
         self.files.iter().any(|f| f.target == target)
     }
 
+    /// Gives the run its identity (see [`Identity`]).
     pub fn identify(&mut self, identity: Identity) {
         self.identity = Some(identity);
     }
 
+    /// The run's identity, once given.
     pub fn identity(&self) -> Option<&Identity> {
         self.identity.as_ref()
     }

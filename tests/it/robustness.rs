@@ -8,7 +8,7 @@ use fullcar::analysis::sweep::{Direction, SweepRequest};
 use fullcar::backend::select::WithFallback;
 use fullcar::backend::{CpuBackend, EngineSettings};
 use fullcar::ensemble::{
-    Backend, BackendError, EnsembleResult, NoProgress, Precision, Progress, Stage,
+    Backend, BackendError, EnsembleResult, GpuError, NoProgress, Precision, Progress, Stage,
 };
 use fullcar::model::Params;
 
@@ -34,9 +34,7 @@ impl Backend for Faulty {
     ) -> Result<EnsembleResult, BackendError> {
         self.runs += 1;
         if self.runs == self.fail_at {
-            return Err(BackendError::Gpu(
-                "device lost (injected by the test)".into(),
-            ));
+            return Err(GpuError::Lost("injected by the test".into()).into());
         }
         self.inner.run(stage, progress)
     }

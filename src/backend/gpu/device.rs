@@ -1,20 +1,29 @@
 //! Finding adapters and opening a device: built once per backend and reused.
 //! Errors the driver reports asynchronously are collected, not panicked on.
 
-use crate::ensemble::{BackendError, Precision};
+use crate::ensemble::{BackendError, GpuError, Precision};
 use std::sync::{Arc, Mutex};
 
 /// What `fullcar info` shows of one adapter.
 #[derive(Debug, Clone)]
 pub struct AdapterReport {
+    /// The adapter's name, as the driver gives it.
     pub name: String,
+    /// The graphics API (Vulkan, Metal, Dx12).
     pub backend: String,
+    /// Discrete, integrated, virtual or CPU.
     pub device_type: String,
+    /// The driver and its version.
     pub driver: String,
+    /// Whether shaders may compute in f64 (SHADER_F64).
     pub f64: bool,
+    /// Largest storage-buffer binding (bytes).
     pub max_storage_binding: u64,
+    /// Largest buffer (bytes).
     pub max_buffer: u64,
+    /// Most workgroups one dispatch may have along a dimension.
     pub max_workgroups_per_dim: u32,
+    /// Most invocations one workgroup may have.
     pub max_invocations_per_workgroup: u32,
     /// Software rasterisers (e.g. Mesa's lavapipe) run on the CPU.
     pub is_software: bool,
@@ -160,31 +169,39 @@ pub fn discover() -> Vec<AdapterReport> {
 /// An open device and queue with the adapter's limits, and a sink for errors
 /// the driver raises outside any error scope.
 pub struct GpuContext {
+    /// The open device.
     pub device: wgpu::Device,
+    /// Its queue.
     pub queue: wgpu::Queue,
+    /// What the adapter is.
     pub report: AdapterReport,
+    /// The limits the device was opened with.
     pub limits: wgpu::Limits,
-    errors: Arc<Mutex<Vec<String>>>,
+    errors: Arc<Mutex<Vec<GpuError>>>,
+}
+
+/// The error kind of what the driver raised.
+fn classify(e: &wgpu::Error) -> GpuError {
+    match e {
+        wgpu::Error::OutOfMemory { .. } => GpuError::OutOfMemory(e.to_string()),
+        wgpu::Error::Validation { .. } => GpuError::Validation(e.to_string()),
+        wgpu::Error::Internal { .. } => GpuError::Lost(e.to_string()),
+    }
 }
 
 impl GpuContext {
     /// Opens the best adapter; `f64` requires SHADER_F64.
     pub fn open(precision: Precision) -> Result<GpuContext, BackendError> {
         let adapters = sorted_adapters();
-        let adapter = adapters.first().ok_or_else(|| {
-            BackendError::Gpu(
-                "no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers, or use --backend cpu)"
-                    .into(),
-            )
-        })?;
+        let adapter = adapters.first().ok_or(GpuError::NoAdapter)?;
         let report = report(adapter);
         let mut features = wgpu::Features::empty();
         if precision == Precision::F64 {
             if !report.f64 {
-                return Err(BackendError::Unsupported(format!(
-                    "adapter {} does not support f64 in shaders (SHADER_F64); use --precision f32 or --backend cpu",
-                    report.name
-                )));
+                return Err(GpuError::NoF64 {
+                    adapter: report.name,
+                }
+                .into());
             }
             features |= wgpu::Features::SHADER_F64;
         }
@@ -197,11 +214,14 @@ impl GpuContext {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .map_err(|e| BackendError::Gpu(format!("cannot open {}: {e}", report.name)))?;
+        .map_err(|e| GpuError::Open {
+            adapter: report.name.clone(),
+            message: e.to_string(),
+        })?;
         let errors = Arc::new(Mutex::new(Vec::new()));
         let sink = errors.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            sink.lock().unwrap().push(e.to_string());
+            sink.lock().unwrap().push(classify(&e));
         }));
         Ok(GpuContext {
             device,
@@ -216,7 +236,7 @@ impl GpuContext {
     pub fn take_error(&self) -> Result<(), BackendError> {
         let first = self.errors.lock().unwrap().drain(..).next();
         match first {
-            Some(e) => Err(BackendError::Gpu(e)),
+            Some(e) => Err(e.into()),
             None => Ok(()),
         }
     }
@@ -225,7 +245,7 @@ impl GpuContext {
     pub fn wait(&self) -> Result<(), BackendError> {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| BackendError::Gpu(format!("waiting for the device failed: {e}")))?;
+            .map_err(|e| GpuError::Lost(format!("waiting for the device failed: {e}")))?;
         self.take_error()
     }
 }

@@ -8,7 +8,7 @@ use super::layout::{float_bytes, soa, Job, Member, WORKGROUP_SIZE};
 use super::pipeline::{Kernel, BINDINGS};
 use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
-    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage, Status,
+    Backend, BackendError, EnsembleResult, GpuError, Initial, Precision, Progress, Stage, Status,
 };
 use crate::integrate::lyapunov::{direction, log_growth, shadow_along};
 use crate::model::{State, DOF, STATE_LEN};
@@ -18,6 +18,7 @@ use std::time::{Duration, Instant};
 /// How the GPU backend runs.
 #[derive(Debug, Clone, Copy)]
 pub struct GpuOptions {
+    /// The shader's float type; f64 needs an adapter with SHADER_F64.
     pub precision: Precision,
     /// Cap on any one buffer (bytes), below the device's own limits; for tests.
     pub max_binding_bytes: Option<u64>,
@@ -115,6 +116,7 @@ fn align_up(v: u64, a: u64) -> u64 {
 }
 
 impl GpuBackend {
+    /// Opens the best adapter and compiles the kernel.
     pub fn new(options: GpuOptions) -> Result<GpuBackend, BackendError> {
         let ctx = GpuContext::open(options.precision)?;
         let kernel = Kernel::new(&ctx, options.precision)?;
@@ -129,6 +131,7 @@ impl GpuBackend {
         })
     }
 
+    /// The adapter the backend runs on.
     pub fn adapter(&self) -> &super::AdapterReport {
         &self.ctx.report
     }
@@ -451,12 +454,12 @@ impl GpuBackend {
         });
         self.ctx.wait()?;
         rx.recv()
-            .map_err(|_| BackendError::Gpu("readback was dropped".into()))?
-            .map_err(|e| BackendError::Gpu(format!("cannot read results back: {e}")))?;
+            .map_err(|_| GpuError::Readback("the mapping callback was dropped".into()))?
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
         let view = chunk
             .readback
             .get_mapped_range(..)
-            .map_err(|e| BackendError::Gpu(format!("cannot map results: {e}")))?;
+            .map_err(|e| GpuError::Readback(format!("cannot map results: {e}")))?;
         let part = |k: usize| {
             view[chunk.offsets[k] as usize..(chunk.offsets[k] + chunk.sizes[k]) as usize].to_vec()
         };

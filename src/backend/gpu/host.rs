@@ -62,7 +62,7 @@ pub fn pack_members(
             let member = Member::pack(&vehicle, grid.dt, grid.steps_per_period);
             put(out, &member.values(), precision);
             *total = member_steps_of(p, schedule, length);
-            Ok(vehicle.default_exponents())
+            Ok::<bool, BackendError>(vehicle.default_exponents())
         })
         .try_reduce(|| true, |a, b| Ok(a && b))?;
     Ok(Packed {

@@ -44,13 +44,34 @@ vec4_record! {
     /// per member (as `backend::lanes` does for the CPU), so the kernel
     /// divides by no parameter and rounds each of them once.
     Member {
-        ks, ns, delta_s, c_ext, c_comp, kt, nt, delta_t, ct,
+        /// Suspension spring coefficient 100^(n−1)·k of each corner
+        ks,
+        /// Suspension spring exponent
+        ns,
+        /// Static suspension deflection (m)
+        delta_s,
+        /// Suspension damping in extension, D_N·c
+        c_ext,
+        /// Suspension damping in compression
+        c_comp,
+        /// Tire spring coefficient
+        kt,
+        /// Tire spring exponent
+        nt,
+        /// Static tire deflection (m)
+        delta_t,
+        /// Tire damping
+        ct,
         /// 1/μ of each wheel
         inv_mu,
-        /// A·cos and A·sin of each corner's road phase offset
-        amp_cos, amp_sin,
-        /// the same times ω (the road rate's terms)
-        rate_cos, rate_sin,
+        /// A·cos of each corner's road phase offset
+        amp_cos,
+        /// A·sin of each corner's road phase offset
+        amp_sin,
+        /// A·ω·cos of the offset (the road rate's terms)
+        rate_cos,
+        /// A·ω·sin of the offset
+        rate_sin,
         /// (1/m_s, (s/2)/I_φ, a/I_θ, b/I_θ)
         gains,
         /// (s/2, a, b, 1 if unilateral tire contact else 0)
@@ -104,18 +125,25 @@ pub struct Job {
     pub count: u32,
     /// Steps each member advances from its cursor in this dispatch.
     pub steps: u32,
+    /// Transient periods of the schedule.
     pub transient: u32,
+    /// Recorded periods of the schedule.
     pub recorded: u32,
     /// 1 to record max |q|, Poincaré points, Lyapunov growth factors.
     pub record_max: u32,
+    /// 1 to record Poincaré points.
     pub record_points: u32,
+    /// 1 to record Lyapunov growth factors.
     pub record_lyap: u32,
     /// The schedule's runaway bound (m or rad).
     pub runaway: f32,
     /// Separation of the Lyapunov shadow trajectory.
     pub separation: f32,
+    /// Padding to 16 bytes (uniform layout).
     pub _pad0: u32,
+    /// Padding.
     pub _pad1: u32,
+    /// Padding.
     pub _pad2: u32,
 }
 
@@ -153,15 +181,19 @@ pub fn float_bytes(precision: Precision) -> u64 {
 pub mod soa {
     /// Status words per member: status code, failed period, steps done, total steps.
     pub const STATUS_WORDS: usize = 4;
+    /// Entry `s` of member `i`'s state.
     pub fn state(s: usize, i: usize, count: usize) -> usize {
         s * count + i
     }
+    /// max |q| entry `s` of member `i` in recorded period `j`.
     pub fn period_max(j: usize, s: usize, i: usize, count: usize) -> usize {
         (j * super::DOF + s) * count + i
     }
+    /// Poincaré point entry `s` of member `i` at recorded period `j`.
     pub fn point(j: usize, s: usize, i: usize, count: usize) -> usize {
         (j * super::STATE_LEN + s) * count + i
     }
+    /// Growth factor of member `i` in recorded period `j`.
     pub fn growth(j: usize, i: usize, count: usize) -> usize {
         j * count + i
     }

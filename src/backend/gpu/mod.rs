@@ -3,11 +3,11 @@
 //! pipeline and buffers are built once and reused; between continuation stages
 //! the states stay on the device.
 
-pub mod device;
+mod device;
 mod engine;
 mod host;
 pub mod layout;
-pub mod pipeline;
+mod pipeline;
 
 pub use device::{configure, discover, AdapterReport, GpuContext, GpuSetup};
 pub use engine::{GpuBackend, GpuOptions, RunPhases};

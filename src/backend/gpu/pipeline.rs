@@ -3,7 +3,7 @@
 
 use super::device::GpuContext;
 use super::layout::kernel_source;
-use crate::ensemble::{BackendError, Precision};
+use crate::ensemble::{BackendError, GpuError, Precision};
 use std::cell::OnceCell;
 
 /// The kernel's bindings in order: (name, kind). Binding i is `@binding(i)`.
@@ -120,10 +120,11 @@ impl Kernel {
 /// The validation error a shader or pipeline raised inside `scope`, if any.
 fn compile_check(scope: wgpu::ErrorScopeGuard, precision: Precision) -> Result<(), BackendError> {
     match pollster::block_on(scope.pop()) {
-        Some(e) => Err(BackendError::Gpu(format!(
-            "the {} kernel does not compile: {e}",
-            precision.name()
-        ))),
+        Some(e) => Err(GpuError::Compile {
+            precision: precision.name(),
+            message: e.to_string(),
+        }
+        .into()),
         None => Ok(()),
     }
 }

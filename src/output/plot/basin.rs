@@ -7,6 +7,8 @@ use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// Draws `basin` to `path`, one colour per attractor; `axes` names the two
+/// state entries.
 pub fn plot_basin(path: &Path, basin: &Basin, axes: (&str, &str), title: &str) -> Result<()> {
     let (root, body) = figure(path, (1200, 950), title)?;
     let (ex, ey) = (edges(&basin.x), edges(&basin.y));

@@ -33,13 +33,19 @@ fn legend_name(c: Class) -> String {
 /// A class map: `classes[r * values.len() + i]` is row `r` at `values[i]`
 /// (positive, increasing); `marker` draws a vertical line (e.g. the scale 1).
 pub struct ClassMap<'a> {
+    /// The row labels (e.g. parameter keys).
     pub rows: &'a [String],
+    /// The values along x, each row the same.
     pub values: &'a [f64],
+    /// The class of each row and value, row-major.
     pub classes: &'a [Class],
+    /// The x axis's caption.
     pub x_desc: &'a str,
+    /// Where to draw a vertical line, if anywhere (e.g. the scale 1).
     pub marker: Option<f64>,
 }
 
+/// Draws `map` to `path`.
 pub fn plot_class_map(path: &Path, title: &str, map: &ClassMap) -> Result<()> {
     let height = (140 + 26 * map.rows.len() as u32).clamp(400, 2400);
     let (root, body) = figure(path, (1400, height), title)?;

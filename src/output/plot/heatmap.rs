@@ -10,10 +10,13 @@ use std::path::Path;
 /// One panel's data: values on a grid of cell centres, row-major in y.
 #[derive(Debug, Clone)]
 pub struct Heatmap {
+    /// The panel's title.
     pub caption: String,
+    /// Cell centres along x.
     pub x: Vec<f64>,
+    /// Cell centres along y.
     pub y: Vec<f64>,
-    /// `values[j * x.len() + i]` at (x[i], y[j]); None for failed members.
+    /// `values[j * x.len() + i]` at (`x[i]`, `y[j]`); None for failed members.
     pub values: Vec<Option<f64>>,
 }
 

@@ -27,6 +27,7 @@ use std::sync::Once;
 
 /// DejaVu Sans (Bitstream Vera licence, see assets/DejaVuSans-LICENSE.txt).
 static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
+/// The family name the bundled font is registered under.
 pub const FONT_FAMILY: &str = "sans-serif";
 
 /// Registers the bundled font with plotters once per process.

@@ -7,6 +7,8 @@ use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// Draws the Poincaré `points` to `path`: one panel per degree of freedom,
+/// its displacement against its rate.
 pub fn plot_poincare(path: &Path, points: &[State], title: &str) -> Result<()> {
     let (root, body) = figure(path, (1600, 900), title)?;
     let areas = body.split_evenly((2, 4));
