@@ -1,17 +1,10 @@
 // The ensemble kernel: one invocation integrates one member with RK4 on its
 // period grid, state in
 // registers; only the records (max |q|, Poincaré points, status) and the state
-// at the end of the dispatch are written to memory. Layouts are the
-// structure-of-arrays of src/backend/gpu/layout.rs.
-
-@group(0) @binding(0) var<uniform> job: Job;
-@group(0) @binding(1) var<storage, read> members: array<Member>;
-@group(0) @binding(2) var<storage, read_write> states: array<fp>;
-@group(0) @binding(3) var<storage, read_write> max_abs: array<fp>;
-@group(0) @binding(4) var<storage, read_write> poincare: array<fp>;
-@group(0) @binding(5) var<storage, read_write> status: array<u32>;
-@group(0) @binding(6) var<storage, read_write> shadow: array<fp>;
-@group(0) @binding(7) var<storage, read_write> growth: array<fp>;
+// at the end of the dispatch are written to memory. The bindings, and the
+// structure-of-arrays index functions `state_at`, `max_at`, `point_at`,
+// `growth_at` and `status_at`, are emitted into the prelude from Rust
+// (src/backend/gpu/bindings.rs and layout.rs).
 
 fn axpy(y: State, h: fp, k: State) -> State {
     return State(y.qb + h * k.qb, y.qw + h * k.qw, y.vb + h * k.vb, y.vw + h * k.vw);
@@ -52,10 +45,9 @@ fn load_entry(dest: u32, k: u32) -> fp {
 }
 
 fn load_state(dest: u32, i: u32) -> State {
-    let c = job.count;
     var v: array<fp, 14>;
     for (var s = 0u; s < STATE_LEN; s++) {
-        v[s] = load_entry(dest, s * c + i);
+        v[s] = load_entry(dest, state_at(0u, s, i));
     }
     return State(
         vec4<fp>(v[0], v[1], v[2], fp(0.0)),
@@ -65,19 +57,18 @@ fn load_state(dest: u32, i: u32) -> State {
     );
 }
 
-// Writes the 14 state entries at base + s * count.
-fn store_state(dest: u32, base: u32, i: u32, y: State) {
-    let c = job.count;
+// Writes the 14 state entries of member i: its state or shadow, or its
+// Poincaré point of recorded period j.
+fn store_state(dest: u32, j: u32, i: u32, y: State) {
     let v = array<fp, 14>(y.qb.x, y.qb.y, y.qb.z, y.qw.x, y.qw.y, y.qw.z, y.qw.w,
                           y.vb.x, y.vb.y, y.vb.z, y.vw.x, y.vw.y, y.vw.z, y.vw.w);
     for (var s = 0u; s < STATE_LEN; s++) {
-        let k = base + s * c + i;
         if dest == TO_POINTS {
-            poincare[k] = v[s];
+            poincare[point_at(j, s, i)] = v[s];
         } else if dest == TO_SHADOW {
-            shadow[k] = v[s];
+            shadow[state_at(0u, s, i)] = v[s];
         } else {
-            states[k] = v[s];
+            states[state_at(0u, s, i)] = v[s];
         }
     }
 }
@@ -123,22 +114,17 @@ fn status_of(y: State) -> u32 {
     return STATUS_OK;
 }
 
-// Index of max |q| entry `s` of recorded period `j` (twin of `soa::period_max`).
-fn max_slot(j: u32, s: u32, i: u32) -> u32 {
-    return (j * DOF + s) * job.count + i;
-}
-
 fn load_max(j: u32, i: u32, mb: ptr<function, vec4<fp>>, mw: ptr<function, vec4<fp>>) {
-    *mb = vec4<fp>(max_abs[max_slot(j, 0u, i)], max_abs[max_slot(j, 1u, i)],
-                   max_abs[max_slot(j, 2u, i)], fp(0.0));
-    *mw = vec4<fp>(max_abs[max_slot(j, 3u, i)], max_abs[max_slot(j, 4u, i)],
-                   max_abs[max_slot(j, 5u, i)], max_abs[max_slot(j, 6u, i)]);
+    *mb = vec4<fp>(max_abs[max_at(j, 0u, i)], max_abs[max_at(j, 1u, i)],
+                   max_abs[max_at(j, 2u, i)], fp(0.0));
+    *mw = vec4<fp>(max_abs[max_at(j, 3u, i)], max_abs[max_at(j, 4u, i)],
+                   max_abs[max_at(j, 5u, i)], max_abs[max_at(j, 6u, i)]);
 }
 
 fn store_max(j: u32, i: u32, mb: vec4<fp>, mw: vec4<fp>) {
     let mv = array<fp, 7>(mb.x, mb.y, mb.z, mw.x, mw.y, mw.z, mw.w);
     for (var s = 0u; s < DOF; s++) {
-        max_abs[max_slot(j, s, i)] = mv[s];
+        max_abs[max_at(j, s, i)] = mv[s];
     }
 }
 
@@ -153,16 +139,15 @@ fn store_max(j: u32, i: u32, mb: vec4<fp>, mw: vec4<fp>) {
 fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
              @builtin(num_workgroups) groups: vec3<u32>) {
     let i = gid.x + gid.y * groups.x * WORKGROUP_SIZE;
-    if i >= job.count || status[i] != STATUS_OK {
+    if i >= job.count || status[status_at(0u, WORD_STATUS, i)] != STATUS_OK {
         return;
     }
-    let c = job.count;
     let m = members[i];
     let half_step = m.drive.x;
     let dt = m.drive.y;
     let n = u32(m.drive.z);
-    let total = status[3u * c + i];
-    var g = status[2u * c + i];
+    let total = status[status_at(0u, WORD_TOTAL, i)];
+    var g = status[status_at(0u, WORD_DONE, i)];
     let g_end = min(g + job.steps, total);
     var y = load_state(TO_STATES, i);
     let lyap = job.record_lyap != 0u;
@@ -202,17 +187,17 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
             if lyap {
                 let gr = renormalize(y, &ys, d0);
                 if recording {
-                    growth[(p - job.transient) * c + i] = gr;
+                    growth[growth_at(p - job.transient, 0u, i)] = gr;
                 }
             }
             let s = status_of(y);
             if s != STATUS_OK {
-                status[i] = s;
-                status[c + i] = p;
+                status[status_at(0u, WORD_STATUS, i)] = s;
+                status[status_at(0u, WORD_FAILED_AT, i)] = p;
                 break;
             }
             if recording && job.record_points != 0u {
-                store_state(TO_POINTS, (p - job.transient) * STATE_LEN * c, i, y);
+                store_state(TO_POINTS, p - job.transient, i, y);
             }
             if recording && record_max {
                 store_max(p - job.transient, i, mb, mw);
@@ -222,7 +207,7 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
             p0 = vec2<fp>(fp(0.0), fp(1.0));
         }
     }
-    status[2u * c + i] = g;
+    status[status_at(0u, WORD_DONE, i)] = g;
     store_state(TO_STATES, 0u, i, y);
     if lyap {
         store_state(TO_SHADOW, 0u, i, ys);

@@ -79,29 +79,27 @@
 //! # Ok::<(), fullcar::ensemble::BackendError>(())
 //! ```
 //!
-//! The analyses take requests; a frequency sweep up and down the paper's range:
+//! The analyses take requests, built once from the shared settings; a
+//! frequency sweep up and down, with the steps held in one [`analysis::Steps`]:
 //!
 //! ```
 //! use fullcar::analysis::grid::frequency_steps;
-//! use fullcar::analysis::sweep::{policy, Direction, SweepRequest};
+//! use fullcar::analysis::sweep::{detect_jumps, policy, SweepRequest};
+//! use fullcar::analysis::Steps;
 //! use fullcar::backend::CpuBackend;
 //! use fullcar::ensemble::NoProgress;
 //! use fullcar::model::Params;
 //!
-//! let request = SweepRequest {
-//!     base: Params::default(),
-//!     frequencies: frequency_steps(1.0, 1.2, 0.1)?,
-//!     directions: vec![Direction::Up],
-//!     vary: None,
-//!     // dt_max, min_steps, transient, most periods a frequency may run
-//!     policy: policy(1e-3, 100, 0, 200),
-//!     slice: None,
-//! };
+//! // steps of at most 1 ms, at least 100 a period, no transient; at most 200
+//! // periods at each frequency
+//! let settle = policy(Steps::default(), 200);
+//! let request = SweepRequest::new(Params::default(), frequency_steps(1.0, 1.2, 0.1)?, settle);
 //! let rows = request.run(&mut CpuBackend::new(0)?, &NoProgress)?;
-//! assert_eq!(rows.len(), 3);
+//! assert_eq!(rows.len(), 6); // three frequencies, up and down
 //! for row in &rows {
-//!     println!("{} Hz: {}, max |z_s| {:.4} m", row.frequency, row.class, row.max_abs[0]);
+//!     println!("{} {} Hz: {}, max |z_s| {:.4} m", row.direction.name(), row.frequency, row.class, row.max_abs[0]);
 //! }
+//! assert!(detect_jumps(&rows).is_empty());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 

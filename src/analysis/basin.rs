@@ -48,6 +48,34 @@ pub struct Basin {
 }
 
 impl BasinRequest {
+    /// A basin of `params` over state axes `x` and `y` (each a state index
+    /// and its values), the other entries as in `initial`, every cell
+    /// settled as `policy` says.
+    pub fn new(
+        params: Params,
+        x: (usize, Linspace),
+        y: (usize, Linspace),
+        initial: State,
+        policy: Policy,
+    ) -> BasinRequest {
+        BasinRequest {
+            params,
+            x,
+            y,
+            initial,
+            policy,
+            slice: None,
+        }
+    }
+
+    /// Only cells `cells` (a shard).
+    pub fn slice(self, cells: std::ops::Range<usize>) -> BasinRequest {
+        BasinRequest {
+            slice: Some(cells),
+            ..self
+        }
+    }
+
     /// The cells' initial states (a shard's slice, or all): only the
     /// slice's cells are built.
     pub fn initial_states(&self) -> Vec<State> {

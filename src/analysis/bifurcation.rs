@@ -4,8 +4,10 @@
 //! as one ensemble; with it, the values form one track, each starting where
 //! the previous one ended.
 
+use super::grid::{param_key, GridSpecError};
 use super::journal::{Journal, Resume};
 use super::settle::{settle_with, Exponents, Policy, Track, Verdict};
+use super::steps::Steps;
 use super::sweep::Direction;
 use super::verdict::Class;
 use crate::ensemble::{Backend, BackendError, Progress};
@@ -52,20 +54,8 @@ pub const TRANSIENT: u32 = 100;
 
 /// The settling policy of bifurcation diagrams: exponents only where a
 /// member shows no period, a window of at least `points` points.
-pub fn policy(
-    dt_max: f64,
-    min_steps: u32,
-    transient: u32,
-    max_periods: u32,
-    points: u32,
-) -> Policy {
-    let mut p = Policy::new(
-        dt_max,
-        min_steps,
-        transient,
-        max_periods,
-        Exponents::WhenAperiodic,
-    );
+pub fn policy(steps: Steps, max_periods: u32, points: u32) -> Policy {
+    let mut p = Policy::new(steps, max_periods, Exponents::WhenAperiodic);
     p.window = p.window.max(points);
     p.keep = points as usize;
     p.chaos_min_periods = p.chaos_min_periods.min(max_periods);
@@ -73,6 +63,36 @@ pub fn policy(
 }
 
 impl BifurcationRequest {
+    /// A diagram of `base` over parameter `key`'s `values` (increasing), each
+    /// value started afresh from `initial` and settled as `policy` (from
+    /// [`policy`]) says, writing the `policy.keep` points it keeps. Refused if
+    /// the key is not in the parameter table.
+    pub fn new(
+        base: Params,
+        key: &str,
+        values: Vec<f64>,
+        initial: State,
+        policy: Policy,
+    ) -> Result<BifurcationRequest, GridSpecError> {
+        Ok(BifurcationRequest {
+            base,
+            key: param_key(key)?,
+            values,
+            points: policy.keep as u32,
+            continuation: None,
+            initial,
+            policy,
+        })
+    }
+
+    /// Follows the attractor from value to value in `direction`.
+    pub fn continuation(self, direction: Direction) -> BifurcationRequest {
+        BifurcationRequest {
+            continuation: Some(direction),
+            ..self
+        }
+    }
+
     fn params_at(&self, v: f64) -> Result<Params, BackendError> {
         let mut p = self.base;
         p.set(self.key, &Value::Number(v))

@@ -6,6 +6,7 @@
 use super::grid::Linspace;
 use super::journal::{Journal, Resume};
 use super::settle::{settle, settle_with, Exponents, Policy, Track, Verdict};
+use super::steps::Steps;
 use super::verdict::{Class, Sign};
 use crate::ensemble::{Backend, BackendError, Progress};
 use crate::integrate::lyapunov::Estimate;
@@ -21,8 +22,8 @@ pub const MAP_MAX_PERIODS: u32 = 8192;
 
 /// The settling policy of exponent runs: the exponent from the start, and
 /// decided even where a period settles first.
-pub fn policy(dt_max: f64, min_steps: u32, transient: u32, max_periods: u32) -> Policy {
-    let mut p = Policy::new(dt_max, min_steps, transient, max_periods, Exponents::Always);
+pub fn policy(steps: Steps, max_periods: u32) -> Policy {
+    let mut p = Policy::new(steps, max_periods, Exponents::Always);
     p.decide_exponent = true;
     p.chaos_min_periods = p.chaos_min_periods.min(max_periods);
     p
@@ -123,6 +124,31 @@ pub struct ChaosMap {
 }
 
 impl ChaosMapRequest {
+    /// A map of `base` over parameter axes `x` and `y` (each a key of the
+    /// parameter table and its values), every cell settled as `policy` says.
+    pub fn new(
+        base: Params,
+        x: (&'static str, Linspace),
+        y: (&'static str, Linspace),
+        policy: Policy,
+    ) -> ChaosMapRequest {
+        ChaosMapRequest {
+            base,
+            x,
+            y,
+            policy,
+            slice: None,
+        }
+    }
+
+    /// Only cells `cells` (a shard).
+    pub fn slice(self, cells: std::ops::Range<usize>) -> ChaosMapRequest {
+        ChaosMapRequest {
+            slice: Some(cells),
+            ..self
+        }
+    }
+
     /// Cells this run settles (a shard's slice, or all).
     pub fn cells(&self) -> std::ops::Range<usize> {
         self.slice

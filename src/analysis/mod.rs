@@ -14,6 +14,9 @@ pub mod sensitivity;
 pub mod settle;
 pub mod shard;
 pub mod simulate;
+pub mod steps;
 pub mod sweep;
 pub mod validate;
 pub mod verdict;
+
+pub use steps::Steps;

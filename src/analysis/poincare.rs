@@ -1,7 +1,8 @@
 //! Poincaré maps (MODEL.md): the state once per forcing period at phase zero,
 //! after transients, for one member.
 
-use crate::ensemble::{Backend, BackendError, Initial, Progress, Record, Schedule, Stage, Status};
+use super::steps::Steps;
+use crate::ensemble::{Backend, BackendError, Initial, Progress, Record, Stage, Status};
 use crate::model::{Params, State};
 
 /// A validated Poincaré run.
@@ -11,14 +12,10 @@ pub struct PoincareRequest {
     pub params: Params,
     /// The state at t = 0.
     pub initial: State,
-    /// Periods run before the first point.
-    pub transient: u32,
+    /// The step rule, and the periods run before the first point.
+    pub steps: Steps,
     /// Points kept (one per period).
     pub points: u32,
-    /// Largest step (s); see [`crate::integrate::StepGrid`].
-    pub dt_max: f64,
-    /// Fewest steps per period.
-    pub min_steps: u32,
 }
 
 /// The points (up to the failure, if the member failed) and the status.
@@ -31,12 +28,22 @@ pub struct PoincareMap {
 }
 
 impl PoincareRequest {
+    /// `points` points of `params` from `initial`, after `steps.transient` periods.
+    pub fn new(params: Params, initial: State, steps: Steps, points: u32) -> PoincareRequest {
+        PoincareRequest {
+            params,
+            initial,
+            steps,
+            points,
+        }
+    }
+
     /// The one-member stage this map runs.
     pub fn stage(&self) -> Stage {
         Stage::new(
             vec![self.params],
             Initial::Given(vec![self.initial]),
-            Schedule::new(self.transient, self.points, self.dt_max, self.min_steps),
+            self.steps.schedule(self.points),
             Record {
                 poincare: true,
                 ..Default::default()

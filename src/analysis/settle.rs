@@ -12,13 +12,13 @@
 //! call, so the engine (CPU lanes or GPU) sees them together.
 
 use super::journal::Resume;
+use super::steps::Steps;
 use super::verdict::{
     aperiodic_class, block_returns, candidate, contraction, period_test, Class, Groups, PeriodTest,
     Sign, FLOOR_F32, FLOOR_F64, MAX_PERIOD, RICHARDSON_FACTOR,
 };
 use crate::ensemble::{
-    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Record, Schedule, Stage,
-    Status,
+    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Record, Stage, Status,
 };
 use crate::integrate::lyapunov::{Estimate, GrowthSeries};
 use crate::model::{Params, State, DOF, STATE_LEN};
@@ -37,12 +37,8 @@ pub enum Exponents {
 /// How members settle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Policy {
-    /// Largest step (s); see [`crate::integrate::StepGrid`].
-    pub dt_max: f64,
-    /// Fewest steps per period.
-    pub min_steps: u32,
-    /// Periods run before the first test at each point.
-    pub transient: u32,
+    /// The step rule, and the periods run before the first test at each point.
+    pub steps: Steps,
     /// Periods after the transient before the first test.
     pub first: u32,
     /// Poincaré points kept and tested (3 × MAX_PERIOD finds every period).
@@ -106,20 +102,12 @@ fn floor(precision: Precision) -> f64 {
 }
 
 impl Policy {
-    /// A policy with the given schedule grid, transient, budget and
+    /// A policy with the given steps and transient, budget and
     /// exponents; a 128-point window, the first test 16 periods after the
     /// transient, no points kept.
-    pub fn new(
-        dt_max: f64,
-        min_steps: u32,
-        transient: u32,
-        max_periods: u32,
-        exponents: Exponents,
-    ) -> Policy {
+    pub fn new(steps: Steps, max_periods: u32, exponents: Exponents) -> Policy {
         Policy {
-            dt_max,
-            min_steps,
-            transient,
+            steps,
             first: 16,
             window: DEFAULT_WINDOW,
             max_periods,
@@ -143,13 +131,13 @@ impl Policy {
         if (self.keep as u64) > self.window as u64 {
             return bad("cannot keep more points than the window holds");
         }
-        if self.max_periods < self.transient.saturating_add(self.first) {
+        if self.max_periods < self.steps.transient.saturating_add(self.first) {
             return bad("the budget is shorter than the transient and the first test");
         }
         if self.chaos_min_periods > self.max_periods {
             return bad("a chaotic verdict would need more periods than the budget");
         }
-        Schedule::new(0, 1, self.dt_max, self.min_steps).check()
+        self.steps.with_transient(0).schedule(1).check()
     }
 }
 
@@ -282,7 +270,7 @@ impl<'a> Member<'a> {
 
     fn start_point(&mut self, policy: &Policy) {
         self.periods = 0;
-        self.next_check = policy.transient + policy.first;
+        self.next_check = policy.steps.transient + policy.first;
         self.window.clear();
         self.maxes.clear();
         self.growth = GrowthSeries::default();
@@ -294,7 +282,7 @@ impl<'a> Member<'a> {
     /// Takes in member `i` of a call's result.
     fn absorb(&mut self, r: &EnsembleResult, i: usize, policy: &Policy) {
         let w = policy.window as usize;
-        let keep_from = policy.transient.saturating_sub(self.periods) as usize;
+        let keep_from = policy.steps.transient.saturating_sub(self.periods) as usize;
         for (j, (p, q)) in r.points(i).iter().zip(r.period_max(i)).enumerate() {
             if j < keep_from {
                 continue;
@@ -695,7 +683,7 @@ fn integrate(
     let stage = Stage {
         params: active.iter().map(|&m| *members[m].params()).collect(),
         initial: Initial::Given(active.iter().map(|&m| members[m].y).collect()),
-        schedule: Schedule::new(0, longest, policy.dt_max, policy.min_steps),
+        schedule: policy.steps.with_transient(0).schedule(longest),
         record: Record {
             max_abs: true,
             poincare: true,
@@ -722,12 +710,7 @@ fn measure_errors(
     let stage = Stage {
         params: checks.iter().map(|&(m, _)| *members[m].params()).collect(),
         initial: Initial::Given(checks.iter().map(|&(m, k)| start(&members[m], k)).collect()),
-        schedule: Schedule::new(
-            0,
-            longest,
-            policy.dt_max / 2.0,
-            policy.min_steps.saturating_mul(2),
-        ),
+        schedule: policy.steps.halved().with_transient(0).schedule(longest),
         record: Record {
             poincare: true,
             ..Record::default()

@@ -5,8 +5,10 @@
 //! periodic states of adjacent frequencies) and bands (stretches that are not
 //! period-1) are read from the verdicts.
 
+use super::grid::{param_key, GridSpecError};
 use super::journal::{Journal, Resume};
 use super::settle::{settle_parallel, settle_with, Exponents, Policy, Start, Track, Verdict};
+use super::steps::Steps;
 use super::verdict::Class;
 use crate::ensemble::{Backend, BackendError, Progress};
 use crate::integrate::lyapunov::Estimate;
@@ -49,6 +51,45 @@ pub struct SweepRequest {
     pub slice: Option<std::ops::Range<usize>>,
 }
 
+impl SweepRequest {
+    /// A sweep of `base` over `frequencies` (increasing), up and then down,
+    /// settling each as `policy` says; [`vary`](Self::vary),
+    /// [`directions`](Self::directions) and [`slice`](Self::slice) change it.
+    pub fn new(base: Params, frequencies: Vec<f64>, policy: Policy) -> SweepRequest {
+        SweepRequest {
+            base,
+            frequencies,
+            directions: vec![Direction::Up, Direction::Down],
+            vary: None,
+            policy,
+            slice: None,
+        }
+    }
+
+    /// Only these directions.
+    pub fn directions(self, directions: Vec<Direction>) -> SweepRequest {
+        SweepRequest { directions, ..self }
+    }
+
+    /// One track per direction and value of parameter `key`; refused if the
+    /// key is not in the parameter table.
+    pub fn vary(self, key: &str, values: Vec<f64>) -> Result<SweepRequest, GridSpecError> {
+        let key = param_key(key)?;
+        Ok(SweepRequest {
+            vary: Some((key, values)),
+            ..self
+        })
+    }
+
+    /// Only tracks `tracks` of directions × values (a shard).
+    pub fn slice(self, tracks: std::ops::Range<usize>) -> SweepRequest {
+        SweepRequest {
+            slice: Some(tracks),
+            ..self
+        }
+    }
+}
+
 /// Periods one sweep frequency may run before it is unsettled.
 pub const MAX_PERIODS: u32 = 2048;
 /// A sweep row is chaotic after at least this many periods of chaos at its
@@ -63,14 +104,8 @@ pub const FIRST_TEST: u32 = 9;
 
 /// The settling policy of sweeps: no transient beyond the settling itself,
 /// an early first test, exponents only where no period shows.
-pub fn policy(dt_max: f64, min_steps: u32, transient: u32, max_periods: u32) -> Policy {
-    let mut p = Policy::new(
-        dt_max,
-        min_steps,
-        transient,
-        max_periods,
-        Exponents::WhenAperiodic,
-    );
+pub fn policy(steps: Steps, max_periods: u32) -> Policy {
+    let mut p = Policy::new(steps, max_periods, Exponents::WhenAperiodic);
     p.first = FIRST_TEST;
     p.predictor = true;
     p.chaos_min_periods = CHAOS_MIN_PERIODS.min(max_periods);

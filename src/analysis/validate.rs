@@ -5,6 +5,7 @@
 //! Poincaré points), each against a named tolerance with its margin.
 
 use super::settle::{settle, Exponents, Policy, Track, Verdict};
+use super::steps::Steps;
 use super::verdict::Class;
 use crate::ensemble::{Backend, BackendError, Precision, Progress};
 use crate::integrate::lyapunov::CONFIDENCE_SIGMAS;
@@ -76,14 +77,8 @@ pub fn builtin_cases(per_group: usize) -> Vec<Case> {
 
 /// The settling policy of validation: exponents where no period shows, the
 /// whole window kept for the distributions.
-pub fn policy(dt_max: f64, min_steps: u32, transient: u32, max_periods: u32) -> Policy {
-    let mut p = Policy::new(
-        dt_max,
-        min_steps,
-        transient,
-        max_periods,
-        Exponents::WhenAperiodic,
-    );
+pub fn policy(steps: Steps, max_periods: u32) -> Policy {
+    let mut p = Policy::new(steps, max_periods, Exponents::WhenAperiodic);
     p.keep = p.window as usize;
     p.chaos_min_periods = p.chaos_min_periods.min(max_periods);
     p

@@ -60,8 +60,7 @@ impl CommonArgs {
 }
 
 /// Default largest RK4 step (s) and fewest steps per period.
-pub const DEFAULT_DT_MAX: f64 = 1e-3;
-pub const DEFAULT_MIN_STEPS: u32 = 100;
+pub use fullcar::integrate::grid::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
 
 #[derive(Debug, Subcommand)]
 pub enum Command {

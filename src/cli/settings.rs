@@ -15,6 +15,11 @@ use fullcar::output::run::Run;
 use std::path::Path;
 
 /// Defaults, then the config file, then each `--set` in order.
+/// The step rule of `--dt-max` and `--min-steps`, after `transient` periods.
+pub fn steps(common: &CommonArgs, transient: u32) -> fullcar::analysis::Steps {
+    fullcar::analysis::Steps::new(common.dt_max, common.min_steps, transient)
+}
+
 pub fn effective_params(common: &CommonArgs) -> Result<Params> {
     let mut params = Params::default();
     if let Some(path) = &common.config {
@@ -72,11 +77,11 @@ pub fn require_extension(path: &Path, flag: &str, ext: &str) -> Result<()> {
 /// Refuses a settling budget (`--max-periods`) that leaves no room for the
 /// first test after the transient.
 pub fn check_budget(policy: &fullcar::analysis::settle::Policy) -> Result<()> {
-    if policy.max_periods < policy.transient.saturating_add(policy.first) {
+    if policy.max_periods < policy.steps.transient.saturating_add(policy.first) {
         bail!(
             "--max-periods {} leaves no room for the first test after --transient {} and {} periods",
             policy.max_periods,
-            policy.transient,
+            policy.steps.transient,
             policy.first
         );
     }

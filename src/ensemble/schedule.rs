@@ -24,8 +24,8 @@ impl Default for Schedule {
         Schedule {
             transient: 0,
             recorded: 1,
-            dt_max: 1e-3,
-            min_steps: 100,
+            dt_max: crate::integrate::grid::DEFAULT_DT_MAX,
+            min_steps: crate::integrate::grid::DEFAULT_MIN_STEPS,
             runaway: Schedule::DEFAULT_RUNAWAY,
         }
     }

@@ -1,6 +1,11 @@
 //! The step grid of MODEL.md: a whole number of steps per forcing period, so that
 //! period boundaries fall exactly on steps.
 
+/// The default largest step (s).
+pub const DEFAULT_DT_MAX: f64 = 1e-3;
+/// The default fewest steps per period.
+pub const DEFAULT_MIN_STEPS: u32 = 100;
+
 /// Why a step grid could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {

@@ -5,6 +5,7 @@ use fullcar::analysis::bifurcation::{self, Bifurcation, BifurcationRequest};
 use fullcar::analysis::grid::frequency_steps;
 use fullcar::analysis::sweep::{self, Direction, SweepRequest, SweepRow};
 use fullcar::analysis::verdict::Class;
+use fullcar::analysis::Steps;
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::NoProgress;
 use fullcar::model::Params;
@@ -32,7 +33,7 @@ pub fn sweep_rows(
         frequencies: frequency_steps(from, to, step).unwrap(),
         directions,
         vary: None,
-        policy: sweep::policy(1e-3, 100, 0, sweep::MAX_PERIODS),
+        policy: sweep::policy(Steps::new(1e-3, 100, 0), sweep::MAX_PERIODS),
         slice: None,
     }
     .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
@@ -98,9 +99,7 @@ pub fn bifurcation_at(values: Vec<f64>, points: u32) -> Bifurcation {
         continuation: None,
         initial: [0.0; 14],
         policy: bifurcation::policy(
-            1e-3,
-            100,
-            bifurcation::TRANSIENT,
+            Steps::new(1e-3, 100, bifurcation::TRANSIENT),
             bifurcation::MAX_PERIODS,
             points,
         ),
@@ -139,7 +138,7 @@ fn basin_with_two_coexisting_attractors_finds_both() {
     use fullcar::analysis::settle::{Exponents, Policy};
     // At 3.2 Hz the up sweep rides a 1.1 m period-1 response, the down sweep a
     // 0.49 m chaotic one (measured); both are reached from rest-like states.
-    let mut policy = Policy::new(1e-3, 100, 100, 4096, Exponents::WhenAperiodic);
+    let mut policy = Policy::new(Steps::new(1e-3, 100, 100), 4096, Exponents::WhenAperiodic);
     policy.keep = 256;
     let req = BasinRequest {
         params: Params {
@@ -187,7 +186,7 @@ fn a_streamed_bifurcation_equals_the_whole_one() {
             points: 4,
             continuation,
             initial: [0.0; 14],
-            policy: bifurcation::policy(1e-3, 100, 20, 600, 4),
+            policy: bifurcation::policy(Steps::new(1e-3, 100, 20), 600, 4),
         };
         let whole = req
             .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)

@@ -11,6 +11,7 @@ use fullcar::analysis::validate::{
     builtin_cases, compare, policy, settle_cases, DEFAULT_MAX_PERIODS, DEFAULT_PER_GROUP,
     DEFAULT_TRANSIENT,
 };
+use fullcar::analysis::Steps;
 use fullcar::backend::gpu::GpuOptions;
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{
@@ -40,7 +41,10 @@ fn cases_stage(per_group: usize, transient: u32, recorded: u32) -> Stage {
 fn check_against_cpu(precision: Precision) {
     let Some(mut g) = gpu(precision) else { return };
     let cases = builtin_cases(DEFAULT_PER_GROUP);
-    let p = policy(1e-3, 100, DEFAULT_TRANSIENT, DEFAULT_MAX_PERIODS);
+    let p = policy(
+        Steps::new(1e-3, 100, DEFAULT_TRANSIENT),
+        DEFAULT_MAX_PERIODS,
+    );
     let mut cpu = CpuBackend::new(0).unwrap();
     let reference = settle_cases(&mut cpu, &cases, &p, &NoProgress).unwrap();
     let tested = settle_cases(&mut g, &cases, &p, &NoProgress).unwrap();

@@ -5,6 +5,7 @@ use super::ensemble::mixed_stage;
 use super::gpu_common::gpu;
 use fullcar::analysis::grid::frequency_steps;
 use fullcar::analysis::sweep::{Direction, SweepRequest};
+use fullcar::analysis::Steps;
 use fullcar::backend::select::WithFallback;
 use fullcar::backend::{CpuBackend, EngineSettings};
 use fullcar::ensemble::{
@@ -59,7 +60,7 @@ fn a_gpu_fault_mid_sweep_continues_on_the_cpu_with_the_same_result() {
         frequencies: frequency_steps(3.0, 3.6, 0.1).unwrap(),
         directions: vec![Direction::Up, Direction::Down],
         vary: None,
-        policy: fullcar::analysis::sweep::policy(1e-3, 100, 0, 200),
+        policy: fullcar::analysis::sweep::policy(Steps::new(1e-3, 100, 0), 200),
         slice: None,
     };
     let reference = req

@@ -1,7 +1,8 @@
 //! Every kernel parses and validates with naga (no GPU needed), and the WGSL
 //! struct layouts are exactly the Rust ones.
 
-use fullcar::backend::gpu::layout::{float_bytes, kernel_source, Job, Member};
+use fullcar::backend::gpu::bindings::{index_of, BindingKind, Element, BINDINGS};
+use fullcar::backend::gpu::layout::{float_bytes, kernel_source, soa, Job, Member};
 use fullcar::ensemble::Precision;
 use fullcar::model::{Params, Vehicle};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
@@ -94,4 +95,135 @@ fn job_uniform_layout_matches_rust() {
         .map(|(n, o)| (n.as_str(), *o as usize))
         .collect();
     assert_eq!(wgsl, rust);
+}
+
+/// What the composed kernel's bindings disagree with [`BINDINGS`] on, read
+/// back with naga: each binding's number, name, address space and element
+/// type, and any declared binding the kernel lacks.
+fn binding_mismatches(source: &str, precision: Precision) -> Vec<String> {
+    let m = naga::front::wgsl::parse_str(source).expect("kernel parses");
+    let mut found = vec![false; BINDINGS.len()];
+    let mut out = Vec::new();
+    for (_, g) in m.global_variables.iter() {
+        let Some(rb) = &g.binding else { continue };
+        let name = g.name.clone().unwrap_or_default();
+        let Some(want) = BINDINGS.get(rb.binding as usize).filter(|_| rb.group == 0) else {
+            out.push(format!(
+                "`{name}` at @group({}) @binding({}) is not declared",
+                rb.group, rb.binding
+            ));
+            continue;
+        };
+        found[rb.binding as usize] = true;
+        if name != want.name {
+            out.push(format!(
+                "@binding({}) is `{name}`, declared `{}`",
+                rb.binding, want.name
+            ));
+        }
+        let kind = match g.space {
+            naga::AddressSpace::Uniform => Some(BindingKind::Uniform),
+            naga::AddressSpace::Storage { access } if access == naga::StorageAccess::LOAD => {
+                Some(BindingKind::ReadOnly)
+            }
+            naga::AddressSpace::Storage { access }
+                if access == naga::StorageAccess::LOAD | naga::StorageAccess::STORE =>
+            {
+                Some(BindingKind::ReadWrite)
+            }
+            _ => None,
+        };
+        if kind != Some(want.kind) {
+            out.push(format!(
+                "`{name}` is {:?}, declared {:?}",
+                g.space, want.kind
+            ));
+        }
+        let ty = &m.types[g.ty];
+        let element = match (&ty.inner, ty.name.as_deref()) {
+            (naga::TypeInner::Struct { .. }, Some("Job")) => Some(Element::Job),
+            (naga::TypeInner::Array { base, .. }, _) => {
+                match (&m.types[*base].inner, m.types[*base].name.as_deref()) {
+                    (naga::TypeInner::Struct { .. }, Some("Member")) => Some(Element::Member),
+                    (naga::TypeInner::Scalar(s), _)
+                        if s.kind == naga::ScalarKind::Float
+                            && u64::from(s.width) == float_bytes(precision) =>
+                    {
+                        Some(Element::Float)
+                    }
+                    (naga::TypeInner::Scalar(s), _)
+                        if s.kind == naga::ScalarKind::Uint && s.width == 4 =>
+                    {
+                        Some(Element::Word)
+                    }
+                    _ => None,
+                }
+            }
+            _ => None,
+        };
+        if element != Some(want.element) {
+            out.push(format!(
+                "`{name}` holds {:?}, declared {:?}",
+                ty.inner, want.element
+            ));
+        }
+    }
+    for (b, seen) in BINDINGS.iter().zip(found) {
+        if !seen {
+            out.push(format!(
+                "`{}` is declared but not bound in the kernel",
+                b.name
+            ));
+        }
+    }
+    out
+}
+
+#[test]
+fn kernel_bindings_are_the_declared_list() {
+    for p in [Precision::F32, Precision::F64] {
+        let bad = binding_mismatches(&kernel_source(p), p);
+        assert!(bad.is_empty(), "{} kernel: {bad:#?}", p.name());
+    }
+}
+
+/// The reflection check fails when two bindings are swapped: of different
+/// kinds (states and status) and of the same kind and type (max_abs and
+/// poincare, which only the names tell apart).
+#[test]
+fn swapped_bindings_fail_the_check() {
+    let p = Precision::F32;
+    let source = kernel_source(p);
+    for (a, b) in [("states", "status"), ("max_abs", "poincare")] {
+        let (ia, ib) = (index_of(a).unwrap(), index_of(b).unwrap());
+        let swapped = source
+            .replace(&format!("@binding({ia}) "), "@binding(SWAP) ")
+            .replace(&format!("@binding({ib}) "), &format!("@binding({ia}) "))
+            .replace("@binding(SWAP) ", &format!("@binding({ib}) "));
+        assert_ne!(swapped, source);
+        let bad = binding_mismatches(&swapped, p);
+        assert!(
+            bad.iter().any(|m| m.contains(a)) && bad.iter().any(|m| m.contains(b)),
+            "{a} and {b}: {bad:#?}"
+        );
+    }
+}
+
+/// The structure-of-arrays index functions the kernel calls are the ones
+/// emitted from Rust's layouts, each once.
+#[test]
+fn index_functions_come_from_the_rust_layouts() {
+    let source = kernel_source(Precision::F32);
+    for layout in soa::ALL {
+        assert_eq!(source.matches(&layout.wgsl()).count(), 1, "{}", layout.name);
+    }
+    let hand_written = include_str!("../../shaders/ensemble.wgsl");
+    assert!(
+        !hand_written.contains("@binding("),
+        "bindings are declared in Rust only"
+    );
+    assert!(
+        !hand_written.contains("* job.count"),
+        "index arithmetic is emitted from Rust only"
+    );
 }

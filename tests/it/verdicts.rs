@@ -10,6 +10,7 @@ use fullcar::analysis::chaos::{exponent_of, policy as exponent_policy, MAX_PERIO
 use fullcar::analysis::settle::{Exponents, Policy, Track, Verdict};
 use fullcar::analysis::sweep::{detect_bands, detect_jumps, Direction, SweepRequest};
 use fullcar::analysis::verdict::{returns, Class, Sign};
+use fullcar::analysis::Steps;
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{Backend, Initial, NoProgress, Record, Schedule, Stage};
 use fullcar::integrate::lyapunov::Estimate;
@@ -145,7 +146,7 @@ fn a_settled_orbit_is_within_its_integration_error_of_the_grids_fixed_point() {
             points: vec![p],
             initial: [0.0; 14],
         };
-        let mut policy = Policy::new(1e-3, 100, 0, 4096, Exponents::WhenAperiodic);
+        let mut policy = Policy::new(Steps::new(1e-3, 100, 0), 4096, Exponents::WhenAperiodic);
         policy.first = 9;
         let v = &fullcar::analysis::settle::settle(
             &mut CpuBackend::new(0).unwrap(),
@@ -181,7 +182,7 @@ fn a_settled_orbit_is_within_its_integration_error_of_the_grids_fixed_point() {
 
 #[test]
 fn the_papers_cases_are_decided_by_the_default_exponent_runs() {
-    let policy = exponent_policy(1e-3, 100, 100, MAX_PERIODS);
+    let policy = exponent_policy(Steps::new(1e-3, 100, 100), MAX_PERIODS);
     let run = |d_n: f64| {
         let p = Params {
             frequency: 3.4,
@@ -225,9 +226,7 @@ fn down_sweep(
     predictor: bool,
 ) -> Vec<fullcar::analysis::sweep::SweepRow> {
     let mut policy = fullcar::analysis::sweep::policy(
-        1e-3,
-        100,
-        transient,
+        Steps::new(1e-3, 100, transient),
         fullcar::analysis::sweep::MAX_PERIODS,
     );
     policy.predictor = predictor;

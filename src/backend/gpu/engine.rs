@@ -2,10 +2,11 @@
 //! uploading members, dispatching period slices short enough for driver
 //! watchdogs, and reading back only the records.
 
+use super::bindings::BINDINGS;
 use super::device::GpuContext;
 use super::host::{self, Floats};
 use super::layout::{float_bytes, soa, Job, Member, WORKGROUP_SIZE};
-use super::pipeline::{Kernel, BINDINGS};
+use super::pipeline::Kernel;
 use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
     Backend, BackendError, EnsembleResult, GpuError, Initial, Precision, Progress, Stage, Status,
@@ -248,15 +249,23 @@ impl GpuBackend {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let buffers = [
-            &job, &members, &states, &max_abs, &poincare, &status, &shadow, &growth,
-        ];
-        let entries: Vec<_> = buffers
+        let by_name = |name: &str| match name {
+            "job" => &job,
+            "members" => &members,
+            "states" => &states,
+            "max_abs" => &max_abs,
+            "poincare" => &poincare,
+            "status" => &status,
+            "shadow" => &shadow,
+            "growth" => &growth,
+            other => unreachable!("binding `{other}` has no buffer"),
+        };
+        let entries: Vec<_> = BINDINGS
             .iter()
-            .zip(0u32..BINDINGS.len() as u32)
-            .map(|(b, i)| wgpu::BindGroupEntry {
-                binding: i,
-                resource: b.as_entire_binding(),
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: by_name(b.name).as_entire_binding(),
             })
             .collect();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -357,10 +366,15 @@ impl GpuBackend {
         }
         let q = &self.ctx.queue;
         q.write_buffer(&chunk.members, 0, &packed.bytes);
-        let mut status = vec![Status::OK; chunk.count];
-        status.extend(std::iter::repeat_n(u32::MAX, chunk.count));
-        status.extend(std::iter::repeat_n(0u32, chunk.count));
-        status.extend(packed.totals.iter().map(|&t| t as u32));
+        let c = chunk.count;
+        let mut status = vec![0u32; soa::STATUS_WORDS * c];
+        for (i, &total) in packed.totals.iter().enumerate() {
+            let word = |w| soa::STATUS.index(0, w, i, c);
+            status[word(soa::WORD_STATUS)] = Status::OK;
+            status[word(soa::WORD_FAILED_AT)] = u32::MAX;
+            status[word(soa::WORD_DONE)] = 0;
+            status[word(soa::WORD_TOTAL)] = total as u32;
+        }
         q.write_buffer(&chunk.status, 0, bytemuck::cast_slice(&status));
         Ok((packed.totals, packed.default_exponents))
     }
@@ -563,13 +577,15 @@ impl GpuBackend {
         let [states, max_abs, poincare, growth, shadow] =
             [states, max_abs, poincare, growth, shadow].map(|b| Floats::new(b, precision));
         let words: Vec<u32> = bytemuck::pod_collect_to_vec(status);
+        let word = |w, i| words[soa::STATUS.index(0, w, i, c)];
         let transient = stage.schedule.transient;
         out.status
-            .extend(words[..c].iter().map(|&w| Status::from_code(w)));
-        out.failed_at.extend_from_slice(&words[c..2 * c]);
+            .extend((0..c).map(|i| Status::from_code(word(soa::WORD_STATUS, i))));
+        out.failed_at
+            .extend((0..c).map(|i| word(soa::WORD_FAILED_AT, i)));
         out.recorded.extend((0..c).map(|i| {
             let length = stage.length(chunk.begin + i);
-            match words[c + i] {
+            match word(soa::WORD_FAILED_AT, i) {
                 u32::MAX => length,
                 failed => failed.saturating_sub(transient).min(length),
             }

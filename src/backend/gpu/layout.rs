@@ -172,30 +172,91 @@ pub fn float_bytes(precision: Precision) -> u64 {
     }
 }
 
-/// Structure-of-arrays layouts in global memory, for `count` members:
-/// state entry `s` of member `i` at `s * count + i`; max |q| entry `s` of
-/// recorded period `j` at `(j * DOF + s) * count + i`; Poincaré point `j` at
-/// `(j * STATE_LEN + s) * count + i`; status words (status, failed_at, steps
-/// done, total steps) at `w * count + i`; the Lyapunov shadow state like the
-/// state; growth factor of recorded period `j` at `j * count + i`.
+/// Structure-of-arrays layouts in global memory, for `count` members: entry
+/// `s` of slot `j` of member `i` at `(j * entries + s) * count + i`. The
+/// kernel's index functions are emitted from these same descriptions
+/// ([`Soa::wgsl`]), so host and shader cannot disagree on an index.
 pub mod soa {
+    use super::{DOF, STATE_LEN};
+
+    /// One structure-of-arrays layout.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub struct Soa {
+        /// The WGSL index function is `{name}_at(j, s, i)`.
+        pub name: &'static str,
+        /// Entries per slot.
+        pub entries: usize,
+    }
+
+    impl Soa {
+        /// Index of entry `s` of slot `j` of member `i` of `count`.
+        pub const fn index(&self, j: usize, s: usize, i: usize, count: usize) -> usize {
+            (j * self.entries + s) * count + i
+        }
+
+        /// The same index as a WGSL function of the job's member count.
+        pub fn wgsl(&self) -> String {
+            format!(
+                "fn {}_at(j: u32, s: u32, i: u32) -> u32 {{\n    return (j * {}u + s) * job.count + i;\n}}\n",
+                self.name, self.entries
+            )
+        }
+    }
+
+    /// States, and the Lyapunov shadow states (one slot).
+    pub const STATES: Soa = Soa {
+        name: "state",
+        entries: STATE_LEN,
+    };
+    /// max |q| of each displacement, one slot per recorded period.
+    pub const MAX_ABS: Soa = Soa {
+        name: "max",
+        entries: DOF,
+    };
+    /// Poincaré points, one slot per recorded period.
+    pub const POINTS: Soa = Soa {
+        name: "point",
+        entries: STATE_LEN,
+    };
+    /// Lyapunov growth factors, one slot per recorded period.
+    pub const GROWTH: Soa = Soa {
+        name: "growth",
+        entries: 1,
+    };
+    /// Status words (one slot): status code, failed period, steps done, total steps.
+    pub const STATUS: Soa = Soa {
+        name: "status",
+        entries: STATUS_WORDS,
+    };
+    /// Every layout, in the order their functions are emitted.
+    pub const ALL: [Soa; 5] = [STATES, MAX_ABS, POINTS, GROWTH, STATUS];
+
     /// Status words per member: status code, failed period, steps done, total steps.
     pub const STATUS_WORDS: usize = 4;
+    /// Word `w` of [`STATUS`] is the status code.
+    pub const WORD_STATUS: usize = 0;
+    /// Word 1: the period at whose end the member failed.
+    pub const WORD_FAILED_AT: usize = 1;
+    /// Word 2: steps done.
+    pub const WORD_DONE: usize = 2;
+    /// Word 3: total steps.
+    pub const WORD_TOTAL: usize = 3;
+
     /// Entry `s` of member `i`'s state.
     pub fn state(s: usize, i: usize, count: usize) -> usize {
-        s * count + i
+        STATES.index(0, s, i, count)
     }
     /// max |q| entry `s` of member `i` in recorded period `j`.
     pub fn period_max(j: usize, s: usize, i: usize, count: usize) -> usize {
-        (j * super::DOF + s) * count + i
+        MAX_ABS.index(j, s, i, count)
     }
     /// Poincaré point entry `s` of member `i` at recorded period `j`.
     pub fn point(j: usize, s: usize, i: usize, count: usize) -> usize {
-        (j * super::STATE_LEN + s) * count + i
+        POINTS.index(j, s, i, count)
     }
     /// Growth factor of member `i` in recorded period `j`.
     pub fn growth(j: usize, i: usize, count: usize) -> usize {
-        j * count + i
+        GROWTH.index(j, 0, i, count)
     }
 }
 
@@ -225,12 +286,23 @@ pub fn prelude(precision: Precision) -> String {
         Status::NON_FINITE,
         Status::RUNAWAY
     );
+    s += &format!(
+        "const WORD_STATUS: u32 = {}u;\nconst WORD_FAILED_AT: u32 = {}u;\nconst WORD_DONE: u32 = {}u;\nconst WORD_TOTAL: u32 = {}u;\n",
+        soa::WORD_STATUS,
+        soa::WORD_FAILED_AT,
+        soa::WORD_DONE,
+        soa::WORD_TOTAL
+    );
     s += "struct Member {\n";
     for f in Member::FIELDS {
         s += &format!("    {f}: vec4<fp>,\n");
     }
     s += "}\n";
     s += JOB_WGSL;
+    s += &super::bindings::wgsl_declarations();
+    for layout in soa::ALL {
+        s += &layout.wgsl();
+    }
     if precision == Precision::F64 {
         s += &f64_constants();
     }

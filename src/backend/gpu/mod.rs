@@ -3,6 +3,7 @@
 //! pipeline and buffers are built once and reused; between continuation stages
 //! the states stay on the device.
 
+pub mod bindings;
 mod device;
 mod engine;
 mod host;

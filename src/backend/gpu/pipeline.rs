@@ -1,29 +1,11 @@
 //! The compute pipeline and its bind-group layout, built from a declared list
 //! of bindings rather than written out per shader.
 
+use super::bindings::{BindingKind, BINDINGS};
 use super::device::GpuContext;
 use super::layout::kernel_source;
 use crate::ensemble::{BackendError, GpuError, Precision};
 use std::cell::OnceCell;
-
-/// The kernel's bindings in order: (name, kind). Binding i is `@binding(i)`.
-pub const BINDINGS: [(&str, BindingKind); 8] = [
-    ("job", BindingKind::Uniform),
-    ("members", BindingKind::ReadOnly),
-    ("states", BindingKind::ReadWrite),
-    ("max_abs", BindingKind::ReadWrite),
-    ("poincare", BindingKind::ReadWrite),
-    ("status", BindingKind::ReadWrite),
-    ("shadow", BindingKind::ReadWrite),
-    ("growth", BindingKind::ReadWrite),
-];
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BindingKind {
-    Uniform,
-    ReadOnly,
-    ReadWrite,
-}
 
 fn layout_entry(binding: u32, kind: BindingKind) -> wgpu::BindGroupLayoutEntry {
     let ty = match kind {
@@ -66,7 +48,7 @@ impl Kernel {
         let entries: Vec<_> = BINDINGS
             .iter()
             .enumerate()
-            .map(|(i, (_, kind))| layout_entry(i as u32, *kind))
+            .map(|(i, b)| layout_entry(i as u32, b.kind))
             .collect();
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ensemble"),

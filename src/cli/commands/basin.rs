@@ -40,9 +40,7 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     require_positive("--points", args.points)?;
     require_positive("--max-periods", args.max_periods)?;
     let mut policy = Policy::new(
-        common.dt_max,
-        common.min_steps,
-        args.transient,
+        crate::cli::settings::steps(common, args.transient),
         args.max_periods,
         Exponents::WhenAperiodic,
     );

@@ -56,9 +56,7 @@ pub fn settle_policy(
     points: u32,
 ) -> Result<fullcar::analysis::settle::Policy> {
     let p = policy(
-        common.dt_max,
-        common.min_steps,
-        transient,
+        crate::cli::settings::steps(common, transient),
         max_periods,
         points,
     );

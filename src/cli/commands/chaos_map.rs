@@ -39,9 +39,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     }
     require_positive("--max-periods", args.max_periods)?;
     let p = policy(
-        common.dt_max,
-        common.min_steps,
-        args.transient,
+        crate::cli::settings::steps(common, args.transient),
         args.max_periods,
     );
     check_budget(&p)?;

@@ -21,9 +21,7 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     }
     require_positive("--max-periods", args.max_periods)?;
     let p = policy(
-        common.dt_max,
-        common.min_steps,
-        args.transient,
+        crate::cli::settings::steps(common, args.transient),
         args.max_periods,
     );
     check_budget(&p)?;

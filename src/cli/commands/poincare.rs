@@ -25,10 +25,8 @@ pub fn request(common: &CommonArgs, args: &PoincareArgs) -> Result<PoincareReque
     Ok(PoincareRequest {
         params,
         initial: initial_state(&args.initial)?,
-        transient: args.transient,
+        steps: crate::cli::settings::steps(common, args.transient),
         points: args.points,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
     })
 }
 
@@ -62,7 +60,7 @@ pub fn execute(
         let p = &req.params;
         let title = format!(
             "Poincare map: f = {} Hz, A = {} m, D_N = {}, {} points after {} periods",
-            p.frequency, p.amplitude, p.d_n, req.points, req.transient
+            p.frequency, p.amplitude, p.d_n, req.points, req.steps.transient
         );
         plot_poincare(&run.temp(png)?, &map.points, &title)?;
     }

@@ -125,9 +125,7 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         keys: default_keys(),
         scales: scales(0.5, 2.0, args.sensitivity_count),
         policy: fullcar::analysis::bifurcation::policy(
-            common.dt_max,
-            common.min_steps,
-            fullcar::analysis::bifurcation::TRANSIENT,
+            crate::cli::settings::steps(common, fullcar::analysis::bifurcation::TRANSIENT),
             fullcar::analysis::bifurcation::MAX_PERIODS,
             0,
         ),
@@ -217,10 +215,8 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
     let poincare_req = PoincareRequest {
         params: at_3_4,
         initial: [0.0; 14],
-        transient: 300,
+        steps: crate::cli::settings::steps(common, 300),
         points: args.points,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
     };
     poincare::execute(
         &poincare_req,
@@ -230,7 +226,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         &mut run,
     )?;
     let policy =
-        fullcar::analysis::chaos::policy(common.dt_max, common.min_steps, 100, MAX_PERIODS);
+        fullcar::analysis::chaos::policy(crate::cli::settings::steps(common, 100), MAX_PERIODS);
     let mut chosen = engine(&args.engine, 1)?;
     let at_3_4_cell = with_points_bar(1, "3.4 Hz", |bar| {
         Ok(exponent_of(

@@ -67,9 +67,7 @@ pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<Sensitivit
         keys
     };
     let p = policy(
-        common.dt_max,
-        common.min_steps,
-        args.transient,
+        crate::cli::settings::steps(common, args.transient),
         args.max_periods,
         0,
     );

@@ -65,7 +65,7 @@ pub fn settle_policy(
     transient: u32,
     max_periods: u32,
 ) -> Result<fullcar::analysis::settle::Policy> {
-    let p = policy(common.dt_max, common.min_steps, transient, max_periods);
+    let p = policy(crate::cli::settings::steps(common, transient), max_periods);
     check_budget(&p)?;
     Ok(p)
 }

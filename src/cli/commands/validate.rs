@@ -58,9 +58,7 @@ pub fn run(common: &CommonArgs, args: &ValidateArgs) -> Result<()> {
         bail!("--per-set = 0 must be at least 1");
     }
     let p = policy(
-        common.dt_max,
-        common.min_steps,
-        args.transient,
+        crate::cli::settings::steps(common, args.transient),
         args.max_periods,
     );
     check_budget(&p)?;
