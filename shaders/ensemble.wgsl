@@ -216,3 +216,17 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>,
         store_max(p - job.transient, i, mb, mw);
     }
 }
+
+// Test entry point (`GpuBackend::probe_rhs`): member i's derivative at the
+// state in `states` and the forcing phase (sin, cos) held in entries 0 and 1
+// of `shadow`, written to Poincaré slot 0; checked against the CPU's.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn probe_rhs(@builtin(global_invocation_id) gid: vec3<u32>,
+             @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = gid.x + gid.y * groups.x * WORKGROUP_SIZE;
+    if i >= job.count {
+        return;
+    }
+    let phase = vec2<fp>(shadow[state_at(0u, 0u, i)], shadow[state_at(0u, 1u, i)]);
+    store_state(TO_POINTS, 0u, i, derivative(members[i], phase, load_state(TO_STATES, i)));
+}

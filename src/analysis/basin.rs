@@ -3,7 +3,7 @@
 
 use super::attractor::{deduplicate, Attractor};
 use super::grid::Linspace;
-use super::journal::{Journal, Resume};
+use super::journal::{Journal, Resume, VerdictRecord};
 use super::settle::{settle_with, Policy, Track, Verdict};
 use super::verdict::Class;
 use crate::ensemble::{Backend, BackendError, Progress};
@@ -122,6 +122,40 @@ impl BasinRequest {
 }
 
 impl Basin {
+    /// The whole basin of a run split by `--shard`: its shards' verdicts
+    /// concatenated in shard order, refused unless they fill the x × y grid
+    /// and the `members` the manifests name, then deduplicated exactly as a
+    /// single run does.
+    pub fn merge_shards(
+        x: Vec<f64>,
+        y: Vec<f64>,
+        shards: Vec<Vec<Verdict>>,
+        members: usize,
+    ) -> Result<Basin, String> {
+        let all: Vec<Verdict> = shards.into_iter().flatten().collect();
+        let cells = x.len().checked_mul(y.len());
+        if all.len() != members || cells != Some(members) {
+            return Err(format!(
+                "the basin shards hold {} members, their grid {} x {} and their manifests {members}",
+                all.len(),
+                x.len(),
+                y.len()
+            ));
+        }
+        Ok(Basin::classify(x, y, &all))
+    }
+
+    /// The verdicts a basin shard's raw file holds (its JSON verdict records).
+    pub fn shard_verdicts(text: &str) -> Result<Vec<Verdict>, String> {
+        let packed: Vec<VerdictRecord> =
+            serde_json::from_str(text).map_err(|e| format!("not a basin shard's raw file: {e}"))?;
+        packed
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p.unpack().map_err(|e| format!("member {i}: {e}")))
+            .collect()
+    }
+
     /// Deduplicates the attractors of the members' verdicts (cells row-major in y).
     pub fn classify(x: Vec<f64>, y: Vec<f64>, verdicts: &[Verdict]) -> Basin {
         let (attractors, labels) = deduplicate(verdicts);

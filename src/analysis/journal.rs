@@ -7,12 +7,12 @@
 //! per verdict — appended and flushed as verdicts come, so it grows with the
 //! verdicts, not with the integration.
 
+use super::identity::{sha256_hex, Identity, FORMAT};
 use super::settle::{Start, Verdict};
 use super::verdict::Class;
 use crate::ensemble::BackendError;
 use crate::integrate::lyapunov::Estimate;
 use crate::model::{State, DOF, STATE_LEN};
-use crate::output::record::{sha256_hex, Identity, FORMAT};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};

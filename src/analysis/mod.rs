@@ -7,6 +7,7 @@ pub mod bench;
 pub mod bifurcation;
 pub mod chaos;
 pub mod grid;
+pub mod identity;
 pub mod journal;
 pub mod paper;
 pub mod poincare;

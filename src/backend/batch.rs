@@ -8,9 +8,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::lanes::{
-    lane_of, phases_ahead, set_lane, set_mask, LaneState, StepSizes, VehicleLanes, PHASE_ZERO,
+    lane_of, phases_ahead, set_lane, set_mask, LaneState, StepSizes, Unit, VehicleLanes, PHASE_ZERO,
 };
-use super::units::Unit;
 use super::vector::{sin_cos_v, unrolled, Mask, V};
 use crate::ensemble::{lyapunov_separation, BackendError, Precision, Record, Schedule, Status};
 use crate::integrate::lyapunov::{direction, log_growth, renormalize, shadow_along};

@@ -4,7 +4,6 @@
 //! any measurement.
 
 use crate::ensemble::Precision;
-use crate::output::atomic::Staged;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -62,25 +61,16 @@ fn load(dir: &Path) -> Result<Saved> {
     }
 }
 
-/// Saves `m` in `dir` (created if need be), replacing an earlier measurement
-/// of the same adapter and precision; the file is replaced whole, never left
-/// half-written. Returns the file's path.
-pub fn record(dir: &Path, m: Measured) -> Result<PathBuf> {
-    let path = dir.join(FILE_NAME);
-    let failed = |e: String| CacheError::Write(path.clone(), e);
-    std::fs::create_dir_all(dir).map_err(|e| failed(e.to_string()))?;
+/// The text of `dir`'s crossover file with `m` in it, replacing an earlier
+/// measurement of the same adapter and precision (the program writes it to
+/// `dir.join(FILE_NAME)`, whole).
+pub fn updated(dir: &Path, m: Measured) -> Result<String> {
     let mut saved = load(dir)?;
     saved
         .crossover
         .retain(|o| !(o.adapter == m.adapter && o.precision == m.precision));
     saved.crossover.push(m);
-    let text = toml::to_string(&saved).map_err(|e| failed(e.to_string()))?;
-    let mut staged = Staged::new(&path).map_err(|e| failed(format!("{e:#}")))?;
-    staged
-        .write_with(|w| Ok(w.write_all(text.as_bytes())?))
-        .and_then(|()| staged.commit())
-        .map_err(|e| failed(format!("{e:#}")))?;
-    Ok(path)
+    toml::to_string(&saved).map_err(|e| CacheError::Write(dir.join(FILE_NAME), e.to_string()))
 }
 
 /// The measurement saved in `dir` for `adapter` at `precision`, if any.
@@ -122,6 +112,15 @@ pub fn auto_threshold(dir: Option<&Path>, adapter: &str, precision: Precision) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Saves `m` in `dir` as the program would (here not atomically).
+    fn record(dir: &Path, m: Measured) -> Result<PathBuf> {
+        std::fs::create_dir_all(dir).unwrap();
+        let text = updated(dir, m)?;
+        let path = dir.join(FILE_NAME);
+        std::fs::write(&path, text).unwrap();
+        Ok(path)
+    }
 
     fn measured(adapter: &str, precision: &str, gpu_from: usize) -> Measured {
         Measured {

@@ -9,7 +9,6 @@
 // hide that and have, in this code, kept the compiler from vectorising.
 #![allow(clippy::needless_range_loop)]
 
-use super::units::Unit;
 use super::vector::{signed_pow_1_25_each, sin_cos_v, unrolled, Mask, V};
 use crate::model::rhs::signed_pow;
 use crate::model::{State, Vehicle, DOF, STATE_LEN};
@@ -138,20 +137,20 @@ impl<const L: usize> VehicleLanes<L> {
             nt: corners(v, |x| x.nt),
             delta_t: corners(v, |x| x.delta_t),
             ct: corners(v, |x| x.ct),
-            inv_mu: corners(v, |x| x.mu.map(|m| 1.0 / m)),
-            amp_cos: corners(v, |x| x.road_cos.map(|c| x.amp * c)),
-            amp_sin: corners(v, |x| x.road_sin.map(|s| x.amp * s)),
+            inv_mu: corners(v, |x| x.inv_mu),
+            amp_cos: corners(v, |x| x.amp_cos),
+            amp_sin: corners(v, |x| x.amp_sin),
             ct_rate_cos: corners(v, |x| {
                 std::array::from_fn(|c| x.ct[c] * x.amp * x.omega * x.road_cos[c])
             }),
             ct_rate_sin: corners(v, |x| {
                 std::array::from_fn(|c| x.ct[c] * x.amp * x.omega * x.road_sin[c])
             }),
-            inv_m_s: lanes(v, |x| 1.0 / p(x).m_s),
+            inv_m_s: lanes(v, |x| x.gains[0]),
             minus_g: lanes(v, |x| -p(x).g),
-            roll_gain: lanes(v, |x| x.half_s / p(x).i_phi),
-            pitch_gain_f: lanes(v, |x| p(x).a / p(x).i_theta),
-            pitch_gain_r: lanes(v, |x| p(x).b / p(x).i_theta),
+            roll_gain: lanes(v, |x| x.gains[1]),
+            pitch_gain_f: lanes(v, |x| x.gains[2]),
+            pitch_gain_r: lanes(v, |x| x.gains[3]),
             tire_cap: lanes(v, |x| if x.unilateral { 0.0 } else { f64::INFINITY }),
             default_exponents: v.iter().all(Vehicle::default_exponents),
         }
@@ -355,4 +354,16 @@ pub fn set_lane<const L: usize>(y: &mut LaneState<L>, l: usize, s: &State) {
 #[inline(always)]
 pub fn set_mask<const L: usize>(m: &mut Mask<L>, l: usize, on: bool) {
     m[l] = if on { u64::MAX } else { 0 };
+}
+
+/// The right-hand side as compiled for one vector unit (the units are in
+/// `backend::units`, which compiles [`VehicleLanes::derivative`] and the
+/// batch loop with each unit's processor features).
+pub trait Unit: Sized {
+    /// [`VehicleLanes::derivative`], compiled for this unit.
+    fn derivative<const L: usize, const D: bool>(
+        v: &VehicleLanes<L>,
+        road: &Road<L>,
+        y: &LaneState<L>,
+    ) -> Accelerations<L>;
 }

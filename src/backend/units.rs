@@ -5,7 +5,7 @@
 //! function too large for the compiler to vectorise well.
 
 use super::batch::{batch_loop, Batch, BatchResult};
-use super::lanes::{Accelerations, LaneState, Road, VehicleLanes};
+use super::lanes::{Accelerations, LaneState, Road, Unit, VehicleLanes};
 
 /// The vector instructions the batch loop is compiled for. Every unit
 /// rounds alike (one FMA per `mul_add`; the portable build calls the C
@@ -65,15 +65,6 @@ impl VectorUnit {
             VectorUnit::Portable => "portable",
         }
     }
-}
-
-/// The right-hand side as compiled for one vector unit.
-pub trait Unit: Sized {
-    fn derivative<const L: usize, const D: bool>(
-        v: &VehicleLanes<L>,
-        road: &Road<L>,
-        y: &LaneState<L>,
-    ) -> Accelerations<L>;
 }
 
 /// A unit needing processor features: a private marker type (so its

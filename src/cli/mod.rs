@@ -5,6 +5,7 @@ pub mod args;
 pub mod commands;
 pub mod env;
 pub mod guard;
+pub mod pipeline;
 pub mod progress;
 pub mod settings;
 pub mod signals;

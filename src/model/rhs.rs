@@ -65,6 +65,19 @@ pub struct Vehicle {
     pub road_cos: [f64; 4],
     /// sin of each corner's road phase offset.
     pub road_sin: [f64; 4],
+    /// The derived quantities the vector and GPU engines multiply by instead
+    /// of dividing (formed here once, in f64, for both): 1/μ of each wheel.
+    pub inv_mu: [f64; 4],
+    /// The body's gains 1/m_s, (s/2)/I_φ, a/I_θ, b/I_θ.
+    pub gains: [f64; 4],
+    /// A·cos of each corner's road phase offset.
+    pub amp_cos: [f64; 4],
+    /// A·sin of each corner's road phase offset.
+    pub amp_sin: [f64; 4],
+    /// A·ω·cos of each corner's offset (the road rate's terms).
+    pub rate_cos: [f64; 4],
+    /// A·ω·sin of each corner's offset.
+    pub rate_sin: [f64; 4],
     /// The tire leaves the road when its deflection would go negative (see `tire_contact`).
     pub unilateral: bool,
 }
@@ -91,6 +104,9 @@ impl Vehicle {
         let offsets = [beta, 0.0, alpha + beta, alpha];
         let h = p.s / 2.0;
         let fr = |f: f64, r: f64| [f, f, r, r];
+        let (amp, omega) = (p.amplitude, 2.0 * PI * p.frequency);
+        let (road_cos, road_sin) = (offsets.map(f64::cos), offsets.map(f64::sin));
+        let mu = fr(p.m_uf, p.m_ur);
         Vehicle {
             params: *p,
             half_s: h,
@@ -105,11 +121,17 @@ impl Vehicle {
             nt: fr(p.n_usf, p.n_usr),
             delta_t: fr(dtf, dtr),
             ct: fr(p.d_n * p.c_usf, p.d_n * p.c_usr),
-            mu: fr(p.m_uf, p.m_ur),
-            amp: p.amplitude,
-            omega: 2.0 * PI * p.frequency,
-            road_cos: offsets.map(f64::cos),
-            road_sin: offsets.map(f64::sin),
+            mu,
+            amp,
+            omega,
+            road_cos,
+            road_sin,
+            inv_mu: mu.map(|m| 1.0 / m),
+            gains: [1.0 / p.m_s, h / p.i_phi, p.a / p.i_theta, p.b / p.i_theta],
+            amp_cos: road_cos.map(|c| amp * c),
+            amp_sin: road_sin.map(|s| amp * s),
+            rate_cos: road_cos.map(|c| amp * omega * c),
+            rate_sin: road_sin.map(|s| amp * omega * s),
             unilateral: p.tire_contact == TireContact::Unilateral,
         }
     }

@@ -194,33 +194,19 @@ pub fn merge(shards: &[PathBuf]) -> Result<(Vec<u8>, Identity)> {
 /// Basin shards: the members' verdicts concatenated in shard order, then
 /// deduplicated exactly as a single run does.
 fn merge_basin(ordered: &[&Path], meta: &BasinShard, members: usize) -> Result<Vec<u8>> {
-    use crate::analysis::journal::VerdictRecord;
-    let mut all = Vec::new();
+    use crate::analysis::basin::Basin;
+    let mut shards = Vec::new();
     for path in ordered {
         let raw = raw_path(path);
         let text = std::fs::read_to_string(&raw)
             .with_context(|| format!("cannot read {}", raw.display()))?;
-        let packed: Vec<VerdictRecord> = serde_json::from_str(&text)
-            .with_context(|| format!("{} is not a basin shard's raw file", raw.display()))?;
-        for (i, p) in packed.iter().enumerate() {
-            all.push(
-                p.unpack()
-                    .map_err(|e| anyhow::anyhow!("{}: member {i}: {e}", raw.display()))?,
-            );
-        }
-    }
-    let cells = meta.x.len().checked_mul(meta.y.len());
-    if all.len() != members || cells != Some(members) {
-        bail!(
-            "the basin shards hold {} members, their grid {} x {} and their manifests {}",
-            all.len(),
-            meta.x.len(),
-            meta.y.len(),
-            members
+        shards.push(
+            Basin::shard_verdicts(&text).map_err(|e| anyhow::anyhow!("{}: {e}", raw.display()))?,
         );
     }
     let floats = |v: &[u64]| v.iter().map(|b| f64::from_bits(*b)).collect::<Vec<_>>();
-    let basin = crate::analysis::basin::Basin::classify(floats(&meta.x), floats(&meta.y), &all);
+    let basin = Basin::merge_shards(floats(&meta.x), floats(&meta.y), shards, members)
+        .map_err(anyhow::Error::msg)?;
     let mut out = Vec::new();
     crate::output::csv::write_basin(&mut out, (&meta.names.0, &meta.names.1), &basin)?;
     Ok(out)

@@ -1,12 +1,8 @@
 //! The real `fullcar` binary: good runs write what they promise; bad input
 //! exits non-zero with a message naming the problem and writes nothing.
 
-use assert_cmd::Command;
+use super::cli_common::fullcar;
 use std::path::Path;
-
-fn fullcar() -> Command {
-    Command::cargo_bin("fullcar").unwrap()
-}
 
 /// Runs `args` expecting failure; returns stderr. Checks no panic and that
 /// `must_not_exist` was not written.
@@ -269,7 +265,7 @@ fn validate_passes_on_the_available_gpu() {
         && stderr.contains("needs a GPU adapter")
         && !super::gpu_common::require_gpu()
     {
-        eprintln!("notice: skipping validate CLI test: {stderr}");
+        super::gpu_common::skip_notice(&stderr);
         return;
     }
     assert!(out.status.success(), "{stdout}\n{stderr}");

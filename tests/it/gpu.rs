@@ -17,7 +17,7 @@ use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{
     Backend, BackendError, Initial, NoProgress, Precision, Record, Schedule, Stage,
 };
-use fullcar::model::Params;
+use fullcar::model::{Params, State, TireContact, Vehicle, STATE_LEN};
 
 /// The built-in cases as one plain stage (no settling).
 fn cases_stage(per_group: usize, transient: u32, recorded: u32) -> Stage {
@@ -241,4 +241,123 @@ fn gpu_f64_refuses_exponents_it_cannot_raise() {
     let err = g.run(&stage, &NoProgress).unwrap_err();
     assert!(matches!(err, BackendError::Unsupported(_)), "{err}");
     assert!(err.to_string().contains("n_usf = 1.3"), "{err}");
+}
+
+/// A small deterministic generator (xorshift64*), for random states.
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform on [-a, a].
+    fn within(&mut self, a: f64) -> f64 {
+        a * (2.0 * self.unit() - 1.0)
+    }
+}
+
+/// Random members and states: both tire-contact modes, damping scales and
+/// exponents off their defaults (multiples of 1/4 where the f64 kernel needs
+/// them), displacements of ±0.15 m and ±0.2 rad (tires lifting off the road
+/// in the unilateral mode), rates of ±2 m/s and ±3 rad/s, any time.
+fn random_cases(n: usize, quarter_exponents: bool) -> (Vec<Params>, Vec<State>, Vec<f64>) {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let exponent = |rng: &mut Rng| {
+        let n = 1.0 + rng.unit();
+        if quarter_exponents {
+            (n * 4.0).round() / 4.0
+        } else {
+            n
+        }
+    };
+    let mut params = Vec::new();
+    let mut states = Vec::new();
+    let mut times = Vec::new();
+    for i in 0..n {
+        let mut p = Params {
+            frequency: 0.5 + 12.0 * rng.unit(),
+            d_n: 0.2 + 1.5 * rng.unit(),
+            ..Params::default()
+        };
+        if i % 2 == 1 {
+            p.tire_contact = TireContact::Unilateral;
+        }
+        if i % 3 != 0 {
+            (p.n_sf, p.n_sr) = (exponent(&mut rng), exponent(&mut rng));
+            (p.n_usf, p.n_usr) = (exponent(&mut rng), exponent(&mut rng));
+        }
+        let mut y = [0.0; STATE_LEN];
+        for (s, v) in y.iter_mut().enumerate() {
+            let scale = match s {
+                1 | 2 => 0.2,
+                0 | 3..=6 => 0.15,
+                8 | 9 => 3.0,
+                _ => 2.0,
+            };
+            *v = rng.within(scale);
+        }
+        params.push(p);
+        states.push(y);
+        times.push(10.0 * rng.unit());
+    }
+    (params, states, times)
+}
+
+/// The kernel's right-hand side against the CPU's at random states, per
+/// entry, relative to the largest |dy| of that entry over all cases (forces
+/// cancel, so an entry near zero is judged on its entry's scale). f32 rounds
+/// its inputs and every force at 6e-8; f64 only differs where its sine,
+/// cosine and powers are the CPU's polynomials and sqrt chains rather than
+/// libm's. Measured on lavapipe: 4.1e-7 (f32) and 5.5e-16 (f64) of the
+/// scale; the tolerances leave room for hardware f32 sines.
+#[test]
+fn gpu_rhs_matches_the_cpu_at_random_states() {
+    const TOL_F32: f64 = 2e-5;
+    const TOL_F64: f64 = 1e-13;
+    for (precision, tol) in [(Precision::F32, TOL_F32), (Precision::F64, TOL_F64)] {
+        let Some(mut g) = gpu(precision) else { return };
+        let (params, states, times) = random_cases(600, precision == Precision::F64);
+        let got = g.probe_rhs(&params, &states, &times).unwrap();
+        let want: Vec<State> = params
+            .iter()
+            .zip(&states)
+            .zip(&times)
+            .map(|((p, y), &t)| {
+                let mut dy = [0.0; STATE_LEN];
+                Vehicle::new(p).derivative(t, y, &mut dy);
+                dy
+            })
+            .collect();
+        let mut worst = (0.0f64, 0, 0);
+        for s in 0..STATE_LEN {
+            let scale = want
+                .iter()
+                .map(|d| d[s].abs())
+                .fold(0.0, f64::max)
+                .max(1e-30);
+            for (m, (a, b)) in got.iter().zip(&want).enumerate() {
+                let rel = (a[s] - b[s]).abs() / scale;
+                if rel.is_nan() || rel > worst.0 {
+                    worst = (rel, m, s);
+                }
+            }
+        }
+        let (rel, m, s) = worst;
+        assert!(
+            rel <= tol,
+            "{}: entry {s} of member {m} ({:?}) differs by {rel:e} of its scale (allowed {tol:e}): gpu {} cpu {}",
+            precision.name(),
+            params[m].tire_contact,
+            got[m][s],
+            want[m][s]
+        );
+        eprintln!(
+            "{}: worst relative difference {rel:e} (entry {s})",
+            precision.name()
+        );
+    }
 }

@@ -15,12 +15,24 @@ pub fn gpu_with(options: GpuOptions) -> Option<GpuBackend> {
         Ok(b) => Some(b),
         Err(e) if require_gpu() => panic!("FULLCAR_REQUIRE_GPU=1 but the GPU backend failed: {e}"),
         Err(e) => {
-            eprintln!("notice: skipping GPU test: {e}");
+            skip_notice(&e.to_string());
             None
         }
     }
 }
 
+/// Says in the test output (past the harness's capture, which hides what a
+/// passing test prints) that a GPU test is skipping, and why.
+pub fn skip_notice(why: &str) {
+    use std::io::Write;
+    let test = std::thread::current()
+        .name()
+        .unwrap_or("a GPU test")
+        .to_string();
+    let _ = writeln!(std::io::stderr(), "notice: {test} SKIPPED, no GPU: {why}");
+}
+
+/// The GPU backend at `precision`, or None (with a notice) where there is none.
 pub fn gpu(precision: Precision) -> Option<GpuBackend> {
     gpu_with(GpuOptions {
         precision,

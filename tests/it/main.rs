@@ -3,7 +3,10 @@
 
 mod analyses;
 mod cli;
-mod cli_analyses;
+mod cli_common;
+mod cli_outputs;
+mod cli_refusals;
+mod cli_runs;
 mod common;
 mod ensemble;
 mod fuzz;

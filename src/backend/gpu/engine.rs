@@ -1,15 +1,18 @@
-//! The GPU ensemble engine: planning chunks within the device's buffer limits,
-//! uploading members, dispatching period slices short enough for driver
-//! watchdogs, and reading back only the records.
+//! The GPU ensemble engine: the dispatch loop. Planning (chunks within the
+//! buffer limits, readback layout, dispatch sizes) is in `planning`, the
+//! named device buffers in `buffers`; here members are uploaded, dispatched
+//! in slices short enough for driver watchdogs, and their records read back
+//! and converted.
 
-use super::bindings::BINDINGS;
+use super::buffers::Chunk;
 use super::device::GpuContext;
 use super::host::{self, Floats};
-use super::layout::{float_bytes, soa, Job, Member, WORKGROUP_SIZE};
-use super::pipeline::Kernel;
+use super::layout::{float_bytes, soa, Job};
+use super::pipeline::{Entry, Kernel};
+use super::planning::{self, Plan, Records, Slots, FIRST_DISPATCH_STEPS};
 use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
-    Backend, BackendError, EnsembleResult, GpuError, Initial, Precision, Progress, Stage, Status,
+    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage, Status,
 };
 use crate::integrate::lyapunov::{direction, log_growth, shadow_along};
 use crate::model::{State, DOF, STATE_LEN};
@@ -61,59 +64,15 @@ fn timed<T>(slot: &mut Duration, f: impl FnOnce() -> T) -> T {
     out
 }
 
-/// How a stage's members are split into chunks that fit the buffer limits,
-/// and the per-period record slots per member (0 where not recorded).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Plan {
-    members: usize,
-    chunk: usize,
-    points: usize,
-    maxes: usize,
-    growth: usize,
-}
-
-/// One chunk's records as read back: states, max_abs, poincare, status,
-/// growth, shadow (the order of `Chunk::offsets`).
-type ReadBack = [Vec<u8>; 6];
-
-/// Device buffers of one chunk of members.
-struct Chunk {
-    begin: usize,
-    count: usize,
-    job: wgpu::Buffer,
-    members: wgpu::Buffer,
-    states: wgpu::Buffer,
-    max_abs: wgpu::Buffer,
-    poincare: wgpu::Buffer,
-    status: wgpu::Buffer,
-    shadow: wgpu::Buffer,
-    growth: wgpu::Buffer,
-    readback: wgpu::Buffer,
-    /// Byte offsets and sizes in `readback` of the buffers of [`READ`].
-    offsets: [u64; 6],
-    sizes: [u64; 6],
-    bind_group: wgpu::BindGroup,
-}
-
 /// The wgpu engine. Build once; run many stages.
 pub struct GpuBackend {
-    ctx: GpuContext,
-    kernel: Kernel,
-    options: GpuOptions,
+    pub(super) ctx: GpuContext,
+    pub(super) kernel: Kernel,
+    pub(super) options: GpuOptions,
     plan: Option<Plan>,
     chunks: Vec<Chunk>,
     previous: Option<Vec<State>>,
     phases: RunPhases,
-}
-
-const READBACK_ALIGN: u64 = 256;
-
-/// Mesa's llvmpipe stops any shader loop after 65535 iterations without an
-/// error; no dispatch asks for more steps than this.
-pub const MAX_STEPS_PER_DISPATCH: u32 = 60_000;
-
-fn align_up(v: u64, a: u64) -> u64 {
-    v.div_ceil(a) * a
 }
 
 impl GpuBackend {
@@ -148,12 +107,12 @@ impl GpuBackend {
         self.ctx.wait()
     }
 
-    fn fb(&self) -> u64 {
+    pub(super) fn fb(&self) -> u64 {
         float_bytes(self.options.precision)
     }
 
     /// Largest per-buffer size allowed.
-    fn buffer_limit(&self) -> u64 {
+    pub(super) fn buffer_limit(&self) -> u64 {
         let l = &self.ctx.limits;
         let device = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
         self.options
@@ -161,134 +120,14 @@ impl GpuBackend {
             .map_or(device, |m| m.min(device))
     }
 
-    fn plan(
-        &self,
-        members: usize,
-        [points, maxes, growth]: [usize; 3],
-    ) -> Result<Plan, BackendError> {
-        let fb = self.fb();
-        let per_member = [
-            Member::LEN as u64 * fb,
-            STATE_LEN as u64 * fb,
-            (points * STATE_LEN) as u64 * fb,
-            (maxes * DOF) as u64 * fb,
-            growth as u64 * fb,
-        ]
-        .into_iter()
-        .max()
-        .unwrap();
-        let chunk = (self.buffer_limit() / per_member) as usize;
-        if chunk == 0 {
-            return Err(BackendError::Unsupported(format!(
-                "one member needs a {per_member}-byte buffer ({points} Poincaré points), more than the device's limit of {} bytes; record fewer points",
-                self.buffer_limit()
-            )));
-        }
-        Ok(Plan {
-            members,
-            chunk: chunk.min(members.max(1)),
-            points,
-            maxes,
-            growth,
-        })
+    fn plan(&self, members: usize, slots: Slots) -> Result<Plan, BackendError> {
+        planning::plan(members, slots, self.fb(), self.buffer_limit())
     }
 
-    fn allocate(&self, plan: Plan) -> Vec<Chunk> {
-        (0..plan.members)
-            .step_by(plan.chunk)
-            .map(|begin| self.allocate_chunk(begin, plan.chunk.min(plan.members - begin), plan))
+    fn allocate(&self, plan: &Plan) -> Vec<Chunk> {
+        plan.chunks()
+            .map(|r| Chunk::allocate(&self.ctx, &self.kernel, r.start, r.len(), plan))
             .collect()
-    }
-
-    fn allocate_chunk(&self, begin: usize, count: usize, plan: Plan) -> Chunk {
-        let points = plan.points;
-        let device = &self.ctx.device;
-        let fb = self.fb();
-        let c = count as u64;
-        let storage = |label: &str, size: u64| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: size.max(8),
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_DST
-                    | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            })
-        };
-        let lyap = plan.growth > 0;
-        let sizes = [
-            c * STATE_LEN as u64 * fb,
-            c * (plan.maxes * DOF) as u64 * fb,
-            c * (points * STATE_LEN) as u64 * fb,
-            c * soa::STATUS_WORDS as u64 * 4,
-            c * plan.growth as u64 * fb,
-            if lyap { c * STATE_LEN as u64 * fb } else { 0 },
-        ];
-        let mut offsets = [0u64; 6];
-        let mut end = 0;
-        for (o, s) in offsets.iter_mut().zip(sizes) {
-            *o = end;
-            end = align_up(end + s, READBACK_ALIGN);
-        }
-        let job = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("job"),
-            size: std::mem::size_of::<Job>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let members = storage("members", c * Member::LEN as u64 * fb);
-        let states = storage("states", sizes[0]);
-        let max_abs = storage("max_abs", sizes[1]);
-        let poincare = storage("poincare", sizes[2]);
-        let status = storage("status", sizes[3]);
-        let shadow = storage("shadow", sizes[5]);
-        let growth = storage("growth", sizes[4]);
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: end.max(8),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let by_name = |name: &str| match name {
-            "job" => &job,
-            "members" => &members,
-            "states" => &states,
-            "max_abs" => &max_abs,
-            "poincare" => &poincare,
-            "status" => &status,
-            "shadow" => &shadow,
-            "growth" => &growth,
-            other => unreachable!("binding `{other}` has no buffer"),
-        };
-        let entries: Vec<_> = BINDINGS
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: by_name(b.name).as_entire_binding(),
-            })
-            .collect();
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ensemble"),
-            layout: &self.kernel.layout,
-            entries: &entries,
-        });
-        Chunk {
-            begin,
-            count,
-            job,
-            members,
-            states,
-            max_abs,
-            poincare,
-            status,
-            shadow,
-            growth,
-            readback,
-            offsets,
-            sizes,
-            bind_group,
-        }
     }
 
     /// Uploads the stage's initial states and Lyapunov shadows, unless it
@@ -326,11 +165,10 @@ impl GpuBackend {
     /// Uploads a chunk's states and, where `shadow` is given, shadows along
     /// its separations (or the default direction).
     fn upload_states(&self, chunk: &Chunk, states: &[State], shadow: Option<Option<&[State]>>) {
-        let range = chunk.begin..chunk.begin + chunk.count;
-        let mine = &states[range.clone()];
+        let mine = &states[chunk.range()];
         let q = &self.ctx.queue;
         let precision = self.options.precision;
-        q.write_buffer(&chunk.states, 0, &host::soa_states(mine, precision));
+        q.write_buffer(&chunk.records.states, 0, &host::soa_states(mine, precision));
         if let Some(separation) = shadow {
             let d0 = lyapunov_separation(precision);
             let shadows: Vec<State> = mine
@@ -338,7 +176,11 @@ impl GpuBackend {
                 .enumerate()
                 .map(|(i, y)| shadow_along(y, separation.map(|s| &s[chunk.begin + i]), d0))
                 .collect();
-            q.write_buffer(&chunk.shadow, 0, &host::soa_states(&shadows, precision));
+            q.write_buffer(
+                &chunk.records.shadow,
+                0,
+                &host::soa_states(&shadows, precision),
+            );
         }
     }
 
@@ -350,43 +192,40 @@ impl GpuBackend {
         chunk: &Chunk,
         stage: &Stage,
     ) -> Result<(Vec<u64>, bool), BackendError> {
-        let range = chunk.begin..chunk.begin + chunk.count;
-        let lengths: Vec<u32> = range.clone().map(|m| stage.length(m)).collect();
+        let lengths: Vec<u32> = chunk.range().map(|m| stage.length(m)).collect();
         let packed = host::pack_members(
-            &stage.params[range],
+            &stage.params[chunk.range()],
             &stage.schedule,
             &lengths,
             self.options.precision,
         )?;
-        if packed.totals.iter().any(|&t| t > u32::MAX as u64) {
-            return Err(BackendError::Unsupported(format!(
-                "a member needs more than {} steps in one stage; split the run into stages",
-                u32::MAX
-            )));
-        }
+        let status = planning::status_words(&packed.totals)?;
         let q = &self.ctx.queue;
         q.write_buffer(&chunk.members, 0, &packed.bytes);
-        let c = chunk.count;
-        let mut status = vec![0u32; soa::STATUS_WORDS * c];
-        for (i, &total) in packed.totals.iter().enumerate() {
-            let word = |w| soa::STATUS.index(0, w, i, c);
-            status[word(soa::WORD_STATUS)] = Status::OK;
-            status[word(soa::WORD_FAILED_AT)] = u32::MAX;
-            status[word(soa::WORD_DONE)] = 0;
-            status[word(soa::WORD_TOTAL)] = total as u32;
-        }
-        q.write_buffer(&chunk.status, 0, bytemuck::cast_slice(&status));
+        q.write_buffer(&chunk.records.status, 0, bytemuck::cast_slice(&status));
         Ok((packed.totals, packed.default_exponents))
     }
 
-    fn dispatch_size(&self, count: usize) -> (u32, u32) {
-        let groups = (count as u32).div_ceil(WORKGROUP_SIZE);
-        let max = self.ctx.limits.max_compute_workgroups_per_dimension.max(1);
-        if groups <= max {
-            (groups.max(1), 1)
-        } else {
-            (max, groups.div_ceil(max))
+    /// Writes `job` and runs one dispatch of `pipeline` over `chunk` on
+    /// `groups` workgroups, waiting for it.
+    pub(super) fn dispatch(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        chunk: &Chunk,
+        job: &Job,
+        (gx, gy): (u32, u32),
+    ) -> Result<(), BackendError> {
+        let q = &self.ctx.queue;
+        q.write_buffer(&chunk.job, 0, bytemuck::bytes_of(job));
+        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &chunk.bind_group, &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
         }
+        q.submit([encoder.finish()]);
+        self.ctx.wait()
     }
 
     /// Integrates one chunk through the stage in dispatches of about the
@@ -399,11 +238,14 @@ impl GpuBackend {
         default_exponents: bool,
         progress: &dyn Progress,
     ) -> Result<(), BackendError> {
-        let pipeline = self.kernel.pipeline(&self.ctx, default_exponents)?;
+        let pipeline = self
+            .kernel
+            .pipeline(&self.ctx, Entry::Integrate, default_exponents)?;
         let longest = totals.iter().copied().max().unwrap_or(0);
-        let (gx, gy) = self.dispatch_size(chunk.count);
+        let max_per_dim = self.ctx.limits.max_compute_workgroups_per_dimension;
+        let (gx, gy) = planning::dispatch_size(chunk.count, max_per_dim);
         let mut done = 0u64;
-        let mut steps = 64u32;
+        let mut steps = FIRST_DISPATCH_STEPS;
         while done < longest {
             let job = Job {
                 count: chunk.count as u32,
@@ -420,18 +262,7 @@ impl GpuBackend {
                 _pad2: 0,
             };
             let started = Instant::now();
-            self.ctx
-                .queue
-                .write_buffer(&chunk.job, 0, bytemuck::bytes_of(&job));
-            let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_compute_pass(&Default::default());
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &chunk.bind_group, &[]);
-                pass.dispatch_workgroups(gx, gy, 1);
-            }
-            self.ctx.queue.submit([encoder.finish()]);
-            self.ctx.wait()?;
+            self.dispatch(pipeline, chunk, &job, (gx, gy))?;
             let advanced: u64 = totals
                 .iter()
                 .map(|&t| t.saturating_sub(done).min(steps as u64))
@@ -439,69 +270,8 @@ impl GpuBackend {
             progress.advance(advanced);
             done += steps as u64;
             let per_step = started.elapsed().as_secs_f64() / steps as f64;
-            let ideal = self.options.dispatch_target.as_secs_f64() / per_step.max(1e-12);
-            steps = (ideal as u32).clamp(1, steps.saturating_mul(4).min(MAX_STEPS_PER_DISPATCH));
-        }
-        Ok(())
-    }
-
-    /// Copies a chunk's records to its readback buffer and reads them.
-    fn read_chunk(&self, chunk: &Chunk) -> Result<ReadBack, BackendError> {
-        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
-        let sources = [
-            &chunk.states,
-            &chunk.max_abs,
-            &chunk.poincare,
-            &chunk.status,
-            &chunk.growth,
-            &chunk.shadow,
-        ];
-        for ((src, off), size) in sources.iter().zip(chunk.offsets).zip(chunk.sizes) {
-            if size > 0 {
-                encoder.copy_buffer_to_buffer(src, 0, &chunk.readback, off, size);
-            }
-        }
-        self.ctx.queue.submit([encoder.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        chunk.readback.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        self.ctx.wait()?;
-        rx.recv()
-            .map_err(|_| GpuError::Readback("the mapping callback was dropped".into()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        let view = chunk
-            .readback
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Readback(format!("cannot map results: {e}")))?;
-        let part = |k: usize| {
-            view[chunk.offsets[k] as usize..(chunk.offsets[k] + chunk.sizes[k]) as usize].to_vec()
-        };
-        let out = std::array::from_fn(part);
-        drop(view);
-        chunk.readback.unmap();
-        Ok(out)
-    }
-
-    /// Checks what the f64 kernel can do: exponents must be multiples of 1/4.
-    fn check_supported(&self, stage: &Stage) -> Result<(), BackendError> {
-        if self.options.precision != Precision::F64 {
-            return Ok(());
-        }
-        for (i, p) in stage.params.iter().enumerate() {
-            for (key, n) in [
-                ("n_sf", p.n_sf),
-                ("n_sr", p.n_sr),
-                ("n_usf", p.n_usf),
-                ("n_usr", p.n_usr),
-            ] {
-                let k = n * 4.0;
-                if k.fract() != 0.0 || !(1.0..=64.0).contains(&k) {
-                    return Err(BackendError::Unsupported(format!(
-                        "member {i}: {key} = {n}: the f64 GPU kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU); use --precision f32 or --backend cpu"
-                    )));
-                }
-            }
+            steps =
+                planning::next_steps(steps, per_step, self.options.dispatch_target.as_secs_f64());
         }
         Ok(())
     }
@@ -527,15 +297,20 @@ impl Backend for GpuBackend {
         progress: &dyn Progress,
     ) -> Result<EnsembleResult, BackendError> {
         stage.check()?;
-        self.check_supported(stage)?;
+        planning::check_supported(&stage.params, self.options.precision)?;
         let n = stage.len();
         let periods = stage.schedule.recorded as usize;
         let r = stage.record;
-        let slots = [r.poincare, r.max_abs, r.lyapunov].map(|on| if on { periods } else { 0 });
+        let kept = |on: bool| if on { periods } else { 0 };
+        let slots = Slots {
+            points: kept(r.poincare),
+            maxes: kept(r.max_abs),
+            growth: kept(r.lyapunov),
+        };
         let plan = self.plan(n, slots)?;
         let same_layout = self.plan == Some(plan);
         if !same_layout {
-            self.chunks = self.allocate(plan);
+            self.chunks = self.allocate(&plan);
             self.plan = Some(plan);
         }
         let mut phases = RunPhases::default();
@@ -554,7 +329,7 @@ impl Backend for GpuBackend {
             timed(&mut p.kernel, || {
                 self.integrate_chunk(chunk, stage, &totals, default_exponents, progress)
             })?;
-            let read = timed(&mut p.readback, || self.read_chunk(chunk))?;
+            let read = timed(&mut p.readback, || chunk.read(&self.ctx))?;
             timed(&mut p.host, || {
                 self.collect(chunk, stage, &mut result, &read)
             });
@@ -570,13 +345,21 @@ impl Backend for GpuBackend {
 impl GpuBackend {
     /// Converts one chunk's structure-of-arrays records into the result, in
     /// parallel over members.
-    fn collect(&self, chunk: &Chunk, stage: &Stage, out: &mut EnsembleResult, read: &ReadBack) {
+    fn collect(
+        &self,
+        chunk: &Chunk,
+        stage: &Stage,
+        out: &mut EnsembleResult,
+        read: &Records<Vec<u8>>,
+    ) {
         let c = chunk.count;
         let precision = self.options.precision;
-        let [states, max_abs, poincare, status, growth, shadow] = read;
-        let [states, max_abs, poincare, growth, shadow] =
-            [states, max_abs, poincare, growth, shadow].map(|b| Floats::new(b, precision));
-        let words: Vec<u32> = bytemuck::pod_collect_to_vec(status);
+        let states = Floats::new(&read.states, precision);
+        let max_abs = Floats::new(&read.max_abs, precision);
+        let poincare = Floats::new(&read.poincare, precision);
+        let growth = Floats::new(&read.growth, precision);
+        let shadow = Floats::new(&read.shadow, precision);
+        let words: Vec<u32> = bytemuck::pod_collect_to_vec(&read.status);
         let word = |w, i| words[soa::STATUS.index(0, w, i, c)];
         let transient = stage.schedule.transient;
         out.status

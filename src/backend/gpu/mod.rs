@@ -4,11 +4,14 @@
 //! the states stay on the device.
 
 pub mod bindings;
+mod buffers;
 mod device;
 mod engine;
 mod host;
 pub mod layout;
 mod pipeline;
+mod planning;
+mod probe;
 
 pub use device::{configure, discover, AdapterReport, GpuContext, GpuSetup};
 pub use engine::{GpuBackend, GpuOptions, RunPhases};

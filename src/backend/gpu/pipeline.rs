@@ -25,16 +25,37 @@ fn layout_entry(binding: u32, kind: BindingKind) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
+/// The kernel's entry points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Entry {
+    /// `integrate`: the ensemble's RK4 dispatch.
+    Integrate = 0,
+    /// `probe_rhs`: the right-hand side at given states, for checking the
+    /// WGSL twin against the CPU's.
+    ProbeRhs = 1,
+}
+
+impl Entry {
+    /// The WGSL function's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Entry::Integrate => "integrate",
+            Entry::ProbeRhs => "probe_rhs",
+        }
+    }
+}
+
 /// The ensemble kernel for one precision: its module and bind-group layout,
-/// and its two pipelines, each built when first used: the general one and
-/// one specialised for members that all have the default exponents (the
-/// WGSL override `DEFAULT_EXPONENTS`; same bits, no branches on exponents).
+/// and its pipelines, each built when first used: per entry point, the
+/// general one and one specialised for members that all have the default
+/// exponents (the WGSL override `DEFAULT_EXPONENTS`; same bits, no branches
+/// on exponents).
 pub struct Kernel {
     precision: Precision,
     module: wgpu::ShaderModule,
     pipeline_layout: wgpu::PipelineLayout,
     pub layout: wgpu::BindGroupLayout,
-    pipelines: [OnceCell<wgpu::ComputePipeline>; 2],
+    pipelines: [OnceCell<wgpu::ComputePipeline>; 4],
 }
 
 impl Kernel {
@@ -65,18 +86,19 @@ impl Kernel {
             module,
             pipeline_layout,
             layout,
-            pipelines: [OnceCell::new(), OnceCell::new()],
+            pipelines: Default::default(),
         })
     }
 
-    /// The pipeline for members that all have the default exponents
-    /// (`default_exponents`) or for any members.
+    /// The pipeline of `entry` for members that all have the default
+    /// exponents (`default_exponents`) or for any members.
     pub fn pipeline(
         &self,
         ctx: &GpuContext,
+        entry: Entry,
         default_exponents: bool,
     ) -> Result<&wgpu::ComputePipeline, BackendError> {
-        let cell = &self.pipelines[default_exponents as usize];
+        let cell = &self.pipelines[2 * entry as usize + default_exponents as usize];
         if let Some(p) = cell.get() {
             return Ok(p);
         }
@@ -87,7 +109,7 @@ impl Kernel {
             label: Some("ensemble"),
             layout: Some(&self.pipeline_layout),
             module: &self.module,
-            entry_point: Some("integrate"),
+            entry_point: Some(entry.name()),
             compilation_options: wgpu::PipelineCompilationOptions {
                 constants: &constants,
                 ..Default::default()

@@ -2,13 +2,12 @@
 //! classified, the attractors deduplicated; a table (also as CSV), CSV
 //! labels and a basin image.
 
-use super::with_points_bar;
 use crate::cli::args::{BasinArgs, CommonArgs};
 use crate::cli::guard;
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, engine_kind, finish_journal, grid_cells, identify,
-    initial_state, journal, main_targets, require_positive, reserve_manifests, shard_range,
-    start_run, state_entry, write_manifests,
+    check_budget, effective_params, grid_cells, initial_state, main_targets, require_positive,
+    shard_range, state_entry,
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::basin::BasinRequest;
@@ -20,7 +19,7 @@ use fullcar::model::state::STATE_NAMES;
 use fullcar::output::csv;
 use fullcar::output::manifest::{raw_path, BasinShard};
 use fullcar::output::plot::plot_basin;
-use fullcar::output::run::{record_path, Run};
+use fullcar::output::run::Run;
 
 fn state_axis(flag: &str, text: &str) -> Result<(usize, fullcar::analysis::grid::Linspace)> {
     let (name, range) = parse_axis(flag, "STATE:FROM:TO:N", text)?;
@@ -55,17 +54,12 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     if shard.is_some() {
         targets.push((raw_path(&args.out), "the shard's raw file".into()));
     }
-    let mut run = start_run(&record_path(&args.out), &targets)?;
-    reserve_manifests(&mut run, &[&args.out], shard.as_ref())?;
-    let req = BasinRequest {
-        params,
-        x,
-        y,
-        initial: initial_state(&args.initial)?,
-        policy,
-        slice: shard.as_ref().map(|s| s.1.clone()),
-    };
-    let members = shard.as_ref().map_or(total, |s| s.1.len());
+    let mut pipe = Pipeline::start(&args.out, &targets, &[&args.out], shard, total)?;
+    let mut req = BasinRequest::new(params, x, y, initial_state(&args.initial)?, policy);
+    if let Some((_, cells)) = pipe.shard() {
+        req = req.slice(cells.clone());
+    }
+    let members = pipe.shard().map_or(total, |s| s.1.len());
     let hint = "use fewer --points or a coarser grid";
     guard::check_memory(
         guard::ensemble_bytes(members, 2 * policy.window as usize, 0),
@@ -73,20 +67,25 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         hint,
     )?;
     guard::check_disk(&args.out, members as f64 * 60.0, hint)?;
-    identify(
-        &mut run,
+    pipe.identify(
         "basin",
         common,
         &params,
-        Some(engine_kind(&args.engine, members)?),
+        &args.engine,
+        members,
         args,
         serde_json::json!({ "initial": req.initial }),
+        &args.checkpoint,
     )?;
-    let journal = journal(&args.checkpoint, &mut run)?;
-    let mut chosen = engine(&args.engine, members)?;
-    let (basin, raw) = with_points_bar(members as u64, "basin", |bar| {
-        Ok(req.run(chosen.backend.as_mut(), bar, journal.as_ref())?)
-    })?;
+    let (basin, raw) = pipe.settle(
+        &args.engine,
+        members,
+        members as u64,
+        "basin",
+        |b, bar, j| Ok(req.run(b, bar, j)?),
+    )?;
+    let shard = pipe.shard().cloned();
+    let run = &mut pipe.run;
     let names = (STATE_NAMES[x.0], STATE_NAMES[y.0]);
     run.write(&args.out, |w| csv::write_basin(w, names, &basin))?;
     run.write(&attractors_path(&args.out), |w| {
@@ -99,18 +98,17 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         );
         plot_basin(&run.temp(png)?, &basin, names, &title)?;
     }
-    if let Some(s) = &shard {
-        write_basin_shard(&mut run, &args.out, s, total, names, &basin, &raw)?;
-        eprintln!(
-            "shard {}/{}: attractor ids are local until `fullcar merge`",
-            s.0.k, s.0.n
-        );
-    }
-    for c in &basin.classes {
-        run.count(c.to_string(), 1);
-    }
-    run.commit()?;
-    finish_journal(journal)?;
+    let meta = match &shard {
+        Some(s) => {
+            eprintln!(
+                "shard {}/{}: attractor ids are local until `fullcar merge`",
+                s.0.k, s.0.n
+            );
+            Some(write_basin_raw(run, &args.out, names, &basin, &raw)?)
+        }
+        None => None,
+    };
+    pipe.commit(basin.classes.iter().map(|c| c.to_string()), meta)?;
     println!(
         "{:>3}  {:<15} {:>6}  {:>14}  {:>11}  {:>8}",
         "id", "class", "period", "exponent [1/s]", "max|z_s| [m]", "fraction"
@@ -146,23 +144,21 @@ pub fn attractors_path(out: &std::path::Path) -> std::path::PathBuf {
     out.with_file_name(format!("{stem}.attractors.csv"))
 }
 
-/// A basin shard's raw member results and manifest, for `fullcar merge`.
-fn write_basin_shard(
+/// Writes a basin shard's raw member results, for `fullcar merge`; returns
+/// what its manifest records of them.
+fn write_basin_raw(
     run: &mut Run,
     out: &std::path::Path,
-    shard: &crate::cli::settings::ShardRange,
-    total: usize,
     names: (&str, &str),
     basin: &fullcar::analysis::basin::Basin,
     raw: &[Verdict],
-) -> Result<()> {
+) -> Result<BasinShard> {
     let packed: Vec<VerdictRecord> = raw.iter().map(VerdictRecord::pack).collect();
     run.write(&raw_path(out), |w| Ok(serde_json::to_writer(w, &packed)?))?;
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect();
-    let meta = BasinShard {
+    Ok(BasinShard {
         names: (names.0.to_string(), names.1.to_string()),
         x: bits(&basin.x),
         y: bits(&basin.y),
-    };
-    write_manifests(run, &[out], Some(shard), total, Some(meta))
+    })
 }

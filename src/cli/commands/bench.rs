@@ -3,7 +3,7 @@
 use crate::cli::args::{BenchArgs, BenchBackendArg};
 use crate::cli::env::{cache_dir, command_line, engine_settings};
 use crate::cli::settings::{precision, require_extension, require_positive};
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use fullcar::analysis::bench::{
     crossover, gpu_from, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
 };
@@ -99,11 +99,24 @@ fn to_save(args: &BenchArgs, gpu: &GpuRun, c: &Crossover, cpu: &str) -> Result<M
     })
 }
 
+/// Saves `m` in `dir`'s crossover file (the folder created if need be), the
+/// file replaced whole, never left half-written; returns its path.
+fn save(dir: &std::path::Path, m: Measured) -> Result<std::path::PathBuf> {
+    let path = dir.join(crossover::FILE_NAME);
+    let context = || format!("cannot save the crossover in {}", path.display());
+    std::fs::create_dir_all(dir).with_context(context)?;
+    let text = crossover::updated(dir, m)?;
+    let mut staged = fullcar::output::atomic::Staged::new(&path).with_context(context)?;
+    staged.write_with(|w| Ok(w.write_all(text.as_bytes())?))?;
+    staged.commit().with_context(context)?;
+    Ok(path)
+}
+
 /// Saves the measured crossover where [`to_save`] says so, and says what
 /// `--backend auto` will do.
 fn save_crossover(args: &BenchArgs, gpu: &GpuRun, c: &Crossover, cpu: &str) -> Result<()> {
     let saved = match (to_save(args, gpu, c, cpu), cache_dir()) {
-        (Ok(m), Some(dir)) => Ok((m.gpu_from, crossover::record(&dir, m)?)),
+        (Ok(m), Some(dir)) => Ok((m.gpu_from, save(&dir, m)?)),
         (Ok(_), None) => Err("no cache directory; set FULLCAR_CACHE_DIR".to_string()),
         (Err(why), _) => Err(why),
     };

@@ -2,22 +2,23 @@
 //! parameter key.
 
 use super::with_points_bar;
-use crate::cli::args::{BifurcationArgs, CheckpointArgs, CommonArgs, ContinuationArg, EngineArgs};
+use crate::cli::args::{BifurcationArgs, CommonArgs, ContinuationArg, EngineArgs};
 use crate::cli::guard;
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, engine_kind, finish_journal, identify, initial_state,
-    journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
-    write_manifests, ShardRange,
+    check_budget, effective_params, engine, initial_state, main_targets, require_positive,
+    shard_range, ShardRange,
 };
 use anyhow::Result;
 use fullcar::analysis::bifurcation::{policy, BifurcationRequest, Classes};
 use fullcar::analysis::grid::{param_key, Linspace};
+use fullcar::analysis::journal::Journal;
 use fullcar::analysis::sweep::Direction;
 use fullcar::analysis::verdict::Class;
 use fullcar::model::params::{axis_label, Value};
 use fullcar::output::csv;
 use fullcar::output::plot::plot_bifurcation;
-use fullcar::output::run::{record_path, Run};
+use fullcar::output::run::Run;
 use std::path::Path;
 
 pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<BifurcationRequest> {
@@ -78,7 +79,7 @@ pub fn execute(
     engine_args: &EngineArgs,
     out: &Path,
     plot: Option<&Path>,
-    checkpoint: Option<&CheckpointArgs>,
+    journal: Option<&Journal>,
     run: &mut Run,
 ) -> Result<Classes> {
     let chunk = chunk_values(req.policy.window);
@@ -97,10 +98,6 @@ pub fn execute(
         hint,
     )?;
     guard::check_disk(out, rows * 200.0, hint)?;
-    let journal = match checkpoint {
-        Some(c) => journal(c, run)?,
-        None => None,
-    };
     let mut chosen = engine(engine_args, members)?;
     let stride = total_points.div_ceil(PLOT_MAX_POINTS).max(1);
     let mut drawn: Vec<(f64, [f64; 7])> = Vec::new();
@@ -113,7 +110,7 @@ pub fn execute(
         let mut write_err = None;
         with_points_bar(req.values.len() as u64, "bifurcation", |bar| {
             Ok(
-                req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal.as_ref(), |b| {
+                req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal, |b| {
                     if let Err(e) = csv::bifurcation_rows(&mut writer, b) {
                         write_err = Some(e);
                         return Err(fullcar::ensemble::BackendError::Shape(
@@ -150,7 +147,6 @@ pub fn execute(
         );
         plot_bifurcation(&run.temp(png)?, &axis_label(req.key), &drawn, &title)?;
     }
-    finish_journal(journal)?;
     if failed > 0 {
         eprintln!(
             "warning: {failed} of {} values failed (status column)",
@@ -175,33 +171,24 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         req.values = req.values[range.clone()].to_vec();
     }
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let mut run = start_run(&record_path(out), &main_targets(out, "csv", plot)?)?;
-    reserve_manifests(&mut run, &[out], shard.as_ref())?;
+    let targets = main_targets(out, "csv", plot)?;
+    let mut pipe = Pipeline::start(out, &targets, &[out], shard, total)?;
     let members = if req.continuation.is_some() {
         1
     } else {
         req.values.len().min(chunk_values(req.policy.window))
     };
-    identify(
-        &mut run,
+    pipe.identify(
         "bifurcation",
         common,
         &req.base,
-        Some(engine_kind(&args.engine, members)?),
+        &args.engine,
+        members,
         args,
         serde_json::json!({ "initial": req.initial }),
+        &args.checkpoint,
     )?;
-    let classes = execute(
-        &req,
-        &args.engine,
-        out,
-        plot,
-        Some(&args.checkpoint),
-        &mut run,
-    )?;
-    write_manifests(&mut run, &[out], shard.as_ref(), total, None)?;
-    for c in &classes.classes {
-        run.count(c.to_string(), 1);
-    }
-    run.commit()
+    let (run, journal) = pipe.run_and_journal();
+    let classes = execute(&req, &args.engine, out, plot, journal, run)?;
+    pipe.commit(classes.classes.iter().map(|c| c.to_string()), None)
 }

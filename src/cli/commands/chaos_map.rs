@@ -2,13 +2,11 @@
 //! exponent, as one ensemble; CSV with class and exponent verdict per cell,
 //! and a diverging heat map centred on zero.
 
-use super::with_points_bar;
 use crate::cli::args::{ChaosMapArgs, CommonArgs};
 use crate::cli::guard;
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, engine_kind, finish_journal, grid_cells, identify,
-    journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
-    write_manifests,
+    check_budget, effective_params, grid_cells, main_targets, require_positive, shard_range,
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::chaos::{policy, ChaosMapRequest};
@@ -17,7 +15,6 @@ use fullcar::analysis::verdict::{Class, Sign};
 use fullcar::model::params::{axis_label, Value};
 use fullcar::output::csv;
 use fullcar::output::plot::{plot_heatmap, Heatmap};
-use fullcar::output::run::record_path;
 
 /// Host bytes per settled cell kept until the CSV is written (its verdict
 /// and track), for the memory estimate.
@@ -45,18 +42,12 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     check_budget(&p)?;
     let total = grid_cells(x.1.count, y.1.count)?;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
-    let mut run = start_run(
-        &record_path(&args.out),
-        &main_targets(&args.out, "csv", args.plot.as_deref())?,
-    )?;
-    reserve_manifests(&mut run, &[&args.out], shard.as_ref())?;
-    let req = ChaosMapRequest {
-        base,
-        x,
-        y,
-        policy: p,
-        slice: shard.as_ref().map(|s| s.1.clone()),
-    };
+    let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
+    let mut pipe = Pipeline::start(&args.out, &targets, &[&args.out], shard, total)?;
+    let mut req = ChaosMapRequest::new(base, x, y, p);
+    if let Some((_, cells)) = pipe.shard() {
+        req = req.slice(cells.clone());
+    }
     let members = req.cells().len();
     let hint = "use a coarser grid";
     guard::check_memory(
@@ -66,20 +57,24 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         hint,
     )?;
     guard::check_disk(&args.out, members as f64 * 120.0, hint)?;
-    identify(
-        &mut run,
+    pipe.identify(
         "chaos-map",
         common,
         &req.base,
-        Some(engine_kind(&args.engine, members)?),
+        &args.engine,
+        members,
         args,
         serde_json::json!({ "cells": total }),
+        &args.checkpoint,
     )?;
-    let journal = journal(&args.checkpoint, &mut run)?;
-    let mut chosen = engine(&args.engine, members)?;
-    let map = with_points_bar(members as u64, "chaos-map", |bar| {
-        Ok(req.run(chosen.backend.as_mut(), bar, journal.as_ref())?)
-    })?;
+    let map = pipe.settle(
+        &args.engine,
+        members,
+        members as u64,
+        "chaos-map",
+        |b, bar, j| Ok(req.run(b, bar, j)?),
+    )?;
+    let run = &mut pipe.run;
     run.write(&args.out, |w| csv::write_chaos_map(w, (x.0, y.0), &map))?;
     if let Some(png) = &args.plot {
         let panel = Heatmap {
@@ -101,12 +96,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
             true,
         )?;
     }
-    write_manifests(&mut run, &[&args.out], shard.as_ref(), total, None)?;
-    for c in &map.cells {
-        run.count(c.class.to_string(), 1);
-    }
-    run.commit()?;
-    finish_journal(journal)?;
+    pipe.commit(map.cells.iter().map(|c| c.class.to_string()), None)?;
     let count = |f: &dyn Fn(&fullcar::analysis::chaos::Cell) -> bool| {
         map.cells.iter().filter(|c| f(c)).count()
     };

@@ -94,10 +94,4 @@ fn with_bar<T>(total: u64, label: &str, work: impl FnOnce(&Bar) -> Result<T>) ->
     out
 }
 
-/// Runs `work` with a progress bar of `total` points to settle on stderr.
-fn with_points_bar<T>(total: u64, label: &str, work: impl FnOnce(&Bar) -> Result<T>) -> Result<T> {
-    let bar = Bar::points(total, label);
-    let out = work(&bar);
-    bar.finish();
-    out
-}
+use crate::cli::pipeline::with_points_bar;

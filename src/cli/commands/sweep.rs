@@ -3,12 +3,12 @@
 //! response curves or heat maps.
 
 use super::with_points_bar;
-use crate::cli::args::{CheckpointArgs, CommonArgs, DirectionArg, EngineArgs, SweepArgs};
+use crate::cli::args::{CommonArgs, DirectionArg, EngineArgs, SweepArgs};
 use crate::cli::guard;
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
-    check_budget, cpu_engines, effective_params, engine, engine_kind, finish_journal, identify,
-    journal, main_targets, require_positive, reserve_manifests, shard_range, start_run,
-    write_manifests, Targets,
+    check_budget, cpu_engines, effective_params, engine, main_targets, require_positive,
+    shard_range, Targets,
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::grid::{frequency_steps, parse_vary};
@@ -20,7 +20,7 @@ use fullcar::analysis::verdict::Class;
 use fullcar::model::params::axis_label;
 use fullcar::output::csv;
 use fullcar::output::plot::{plot_heatmap, plot_sweep, Heatmap};
-use fullcar::output::run::{record_path, Run};
+use fullcar::output::run::Run;
 use std::path::{Path, PathBuf};
 
 /// Validates the flags into a request.
@@ -165,7 +165,7 @@ pub fn execute(
     engine_args: &EngineArgs,
     out: &Path,
     plot: Option<&Path>,
-    checkpoint: Option<&CheckpointArgs>,
+    journal: Option<&Journal>,
     run: &mut Run,
 ) -> Result<Swept> {
     let hint = "use a larger --step or fewer --vary values";
@@ -177,11 +177,7 @@ pub fn execute(
         hint,
     )?;
     guard::check_disk(out, rows * 300.0, hint)?;
-    let journal = match checkpoint {
-        Some(c) => journal(c, run)?,
-        None => None,
-    };
-    let Swept { rows, jumps, bands } = settle(req, engine_args, journal.as_ref())?;
+    let Swept { rows, jumps, bands } = settle(req, engine_args, journal)?;
     let key = req.vary.as_ref().map(|(k, _)| *k);
     run.write(out, |w| csv::write_sweep(w, key, &rows))?;
     run.write(&jumps_path(out), |w| csv::write_jumps(w, key, &jumps))?;
@@ -195,7 +191,6 @@ pub fn execute(
     if let Some(png) = plot {
         draw(&run.temp(png)?, req, &rows)?;
     }
-    finish_journal(journal)?;
     report(&rows, &jumps, &bands, key);
     eprintln!(
         "wrote {} rows to {}, {} jumps to {} and {} bands to {}",
@@ -348,32 +343,25 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
     let mut req = request(common, args)?;
     let total = req.total_members();
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
-    req.slice = shard.as_ref().map(|s| s.1.clone());
+    if let Some((_, tracks)) = &shard {
+        req = req.slice(tracks.clone());
+    }
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let mut run = start_run(&record_path(out), &targets(out, plot, shard.is_some())?)?;
+    let targets = targets(out, plot, shard.is_some())?;
     let (jumps, bands) = (jumps_path(out), bands_path(out));
     let sharded = [out.as_path(), jumps.as_path(), bands.as_path()];
-    reserve_manifests(&mut run, &sharded, shard.as_ref())?;
-    identify(
-        &mut run,
+    let mut pipe = Pipeline::start(out, &targets, &sharded, shard, total)?;
+    pipe.identify(
         "sweep",
         common,
         &req.base,
-        Some(engine_kind(&args.engine, req.member_count())?),
+        &args.engine,
+        req.member_count(),
         args,
         serde_json::Value::Null,
+        &args.checkpoint,
     )?;
-    let swept = execute(
-        &req,
-        &args.engine,
-        out,
-        plot,
-        Some(&args.checkpoint),
-        &mut run,
-    )?;
-    write_manifests(&mut run, &sharded, shard.as_ref(), total, None)?;
-    for r in &swept.rows {
-        run.count(r.class.to_string(), 1);
-    }
-    run.commit()
+    let (run, journal) = pipe.run_and_journal();
+    let swept = execute(&req, &args.engine, out, plot, journal, run)?;
+    pipe.commit(swept.rows.iter().map(|r| r.class.to_string()), None)
 }

@@ -1,0 +1,407 @@
+//! The analyses' outputs through the real binary: CSVs parse back with their
+//! headers, figures have the expected size and are not blank, `--vary`
+//! equals separate sweeps, `reproduce` writes every figure and its summary,
+//! `bench` its rows and the crossover.
+
+use super::cli_common::{check_figure, fullcar, ok, p, read_csv};
+use std::path::Path;
+
+#[test]
+fn sweep_csv_jumps_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv_path, png) = (p(dir.path(), "s.csv"), p(dir.path(), "s.png"));
+    ok(&[
+        "sweep", "--from", "2.8", "--to", "4", "--step", "0.1", "--out", &csv_path, "--plot", &png,
+    ]);
+    let (header, rows) = read_csv(Path::new(&csv_path));
+    assert_eq!(
+        header,
+        "direction,frequency,class,periods,max_z_s,max_phi,max_theta,max_z_ufl,max_z_ufr,max_z_url,max_z_urr,lyapunov,lyapunov_se,exponent_sign,start,status"
+            .split(',')
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(rows.len(), 2 * 13);
+    assert_eq!(rows[0][0], "up");
+    assert_eq!(rows[13][0], "down");
+    assert_eq!(rows[13][1], "4");
+    assert!(rows
+        .iter()
+        .all(|r| r[15] == "ok" && r[4].parse::<f64>().unwrap() > 0.0));
+    assert!(rows
+        .iter()
+        .all(|r| fullcar::analysis::verdict::Class::parse(&r[2]).is_some()));
+    assert!(rows.iter().all(|r| r[3].parse::<u32>().unwrap() >= 9));
+    assert_eq!(
+        (rows[0][14].as_str(), rows[1][14].as_str()),
+        ("initial", "continued")
+    );
+    let (jh, _) = read_csv(&dir.path().join("s.jumps.csv"));
+    assert_eq!(jh[0], "direction");
+    let (bh, _) = read_csv(&dir.path().join("s.bands.csv"));
+    assert_eq!(
+        bh,
+        [
+            "direction",
+            "frequency_from",
+            "frequency_to",
+            "rows",
+            "class",
+            "composition"
+        ]
+    );
+    check_figure(Path::new(&png), (1400, 1000));
+}
+
+#[test]
+fn vary_gives_the_rows_of_separate_sweeps() {
+    let dir = tempfile::tempdir().unwrap();
+    let vary = p(dir.path(), "vary.csv");
+    let heat = p(dir.path(), "vary.png");
+    let sweep = ["sweep", "--from", "3", "--to", "3.6", "--step", "0.2"];
+    ok(&[
+        &sweep[..],
+        &["--vary", "d_n=0.8:1.2:3", "--out", &vary, "--plot", &heat],
+    ]
+    .concat());
+    let (header, rows) = read_csv(Path::new(&vary));
+    assert_eq!(header[1], "d_n");
+    check_figure(Path::new(&heat), (1600, 800));
+    for (i, v) in ["0.8", "1", "1.2"].iter().enumerate() {
+        let single = p(dir.path(), &format!("single{i}.csv"));
+        ok(&[
+            &sweep[..],
+            &["--set", &format!("d_n={v}"), "--out", &single],
+        ]
+        .concat());
+        let (_, expected) = read_csv(Path::new(&single));
+        let got: Vec<Vec<String>> = rows
+            .iter()
+            .filter(|r| r[1] == *v)
+            .map(|r| [&r[..1], &r[2..]].concat())
+            .collect();
+        assert_eq!(got, expected, "d_n = {v}");
+    }
+}
+
+#[test]
+fn poincare_and_bifurcation_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let (pc, pp) = (p(dir.path(), "p.csv"), p(dir.path(), "p.png"));
+    ok(&[
+        "poincare",
+        "--frequency",
+        "3.4",
+        "--transient",
+        "20",
+        "--points",
+        "50",
+        "--out",
+        &pc,
+        "--plot",
+        &pp,
+    ]);
+    let (header, rows) = read_csv(Path::new(&pc));
+    assert_eq!(header, fullcar::model::STATE_NAMES);
+    assert_eq!(rows.len(), 50);
+    check_figure(Path::new(&pp), (1600, 900));
+
+    let (bc, bp) = (p(dir.path(), "b.csv"), p(dir.path(), "b.png"));
+    ok(&[
+        "bifurcation",
+        "--from",
+        "0.8",
+        "--to",
+        "1.6",
+        "--count",
+        "5",
+        "--transient",
+        "20",
+        "--points",
+        "10",
+        "--out",
+        &bc,
+        "--plot",
+        &bp,
+    ]);
+    let (header, rows) = read_csv(Path::new(&bc));
+    assert_eq!(
+        header,
+        "d_n,k,z_s,phi,theta,z_ufl,z_ufr,z_url,z_urr,class,periods,lyapunov,lyapunov_se,status"
+            .split(',')
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(rows.len(), 50, "ten settled points per value");
+    assert!(rows
+        .iter()
+        .all(|r| fullcar::analysis::verdict::Class::parse(&r[9]).is_some()));
+    check_figure(Path::new(&bp), (1600, 1100));
+
+    let cont = p(dir.path(), "c.csv");
+    ok(&[
+        "bifurcation",
+        "--param",
+        "amplitude",
+        "--from",
+        "0.01",
+        "--to",
+        "0.05",
+        "--count",
+        "3",
+        "--transient",
+        "5",
+        "--points",
+        "4",
+        "--continuation",
+        "down",
+        "--out",
+        &cont,
+    ]);
+    let (header, rows) = read_csv(Path::new(&cont));
+    assert_eq!(header[0], "amplitude");
+    assert_eq!(
+        rows[0][0], "0.05",
+        "down continuation visits the largest value first"
+    );
+}
+
+#[test]
+fn reproduce_writes_every_figure_and_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "paper");
+    let text = ok(&[
+        "reproduce",
+        "--out",
+        &out,
+        "--step",
+        "0.1",
+        "--count",
+        "6",
+        "--points",
+        "20",
+        "--sensitivity-count",
+        "3",
+    ]);
+    for f in [
+        "fig2_sweep.csv",
+        "fig2_sweep.jumps.csv",
+        "fig2_sweep.bands.csv",
+        "fig2_sweep.png",
+        "fig3_poincare.csv",
+        "fig3_poincare.png",
+        "fig4_bifurcation.csv",
+        "fig4_bifurcation.png",
+        "fig5_sensitivity.csv",
+        "fig5_sensitivity.ranking.csv",
+        "fig5_sensitivity.png",
+        "summary.txt",
+        "summary.json",
+        "fig2_sweep.summary.json",
+        "run.json",
+    ] {
+        assert!(Path::new(&out).join(f).exists(), "{f} missing");
+    }
+    // The run record names every file written, and they verify.
+    let record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(Path::new(&out).join("run.json")).unwrap()).unwrap();
+    assert_eq!(record["files"].as_array().unwrap().len(), 14);
+    ok(&["verify", &format!("{out}/run.json")]);
+    let summary = std::fs::read_to_string(Path::new(&out).join("summary.txt")).unwrap();
+    for needle in [
+        "jumps up",
+        "paper 4.00 Hz",
+        "unstable region",
+        "beats",
+        "Fig. 3",
+        "D_N",
+        "Why fullcar",
+        "Fig. 5",
+        "Run time",
+    ] {
+        assert!(summary.contains(needle), "`{needle}` not in {summary}");
+    }
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(&out).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    for key in [
+        "settings",
+        "sweep",
+        "at_3_4_hz",
+        "bifurcation_d_n",
+        "stiffness_check",
+        "sensitivity_3_4_hz",
+        "timing_s",
+    ] {
+        assert!(json.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(
+        json["sweep"]["paper_comparison"].as_array().unwrap().len(),
+        4
+    );
+    assert!(text.contains("Fig. 4"));
+}
+
+#[test]
+fn lyapunov_chaos_map_and_basin_outputs() {
+    let text = ok(&["lyapunov", "--frequency", "1"]);
+    assert!(
+        text.contains("largest Lyapunov exponent")
+            && text.contains("exponent: negative")
+            && text.contains("verdict: period-1"),
+        "{text}"
+    );
+    let short = ok(&["lyapunov", "--frequency", "3.4", "--max-periods", "200"]);
+    assert!(short.contains("verdict: undecided"), "{short}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let (cm, cp) = (p(dir.path(), "cm.csv"), p(dir.path(), "cm.png"));
+    ok(&[
+        "chaos-map",
+        "--x",
+        "frequency:2:5:4",
+        "--y",
+        "d_n:0.5:1.5:3",
+        "--transient",
+        "10",
+        "--max-periods",
+        "300",
+        "--out",
+        &cm,
+        "--plot",
+        &cp,
+    ]);
+    let (header, rows) = read_csv(Path::new(&cm));
+    assert_eq!(
+        header,
+        [
+            "frequency",
+            "d_n",
+            "class",
+            "periods",
+            "lyapunov",
+            "lyapunov_se",
+            "exponent_sign",
+            "status"
+        ]
+    );
+    assert_eq!(rows.len(), 12);
+    assert!(rows
+        .iter()
+        .all(|r| r[4].parse::<f64>().unwrap().is_finite()));
+    assert!(rows
+        .iter()
+        .all(|r| ["positive", "negative", "zero", "undecided"].contains(&r[6].as_str())));
+    check_figure(Path::new(&cp), (900, 800));
+
+    let (bc, bp) = (p(dir.path(), "b.csv"), p(dir.path(), "b.png"));
+    let text = ok(&[
+        "basin",
+        "--x",
+        "z_s:-0.3:0.3:4",
+        "--y",
+        "theta:-0.1:0.1:3",
+        "--transient",
+        "30",
+        "--points",
+        "20",
+        "--out",
+        &bc,
+        "--plot",
+        &bp,
+    ]);
+    assert!(text.contains("fraction"), "{text}");
+    let (header, rows) = read_csv(Path::new(&bc));
+    assert_eq!(
+        header,
+        ["z_s", "theta", "attractor", "class", "periods", "lyapunov"]
+    );
+    assert_eq!(rows.len(), 12);
+    let (ah, arows) = read_csv(&dir.path().join("b.attractors.csv"));
+    assert_eq!(
+        &ah[..7],
+        ["id", "class", "period", "members", "fraction", "lyapunov", "max_z_s"]
+    );
+    assert_eq!(ah.len(), 7 + 14);
+    let members: usize = arows.iter().map(|r| r[3].parse::<usize>().unwrap()).sum();
+    assert_eq!(members, 12);
+    check_figure(Path::new(&bp), (1200, 950));
+}
+
+/// `fullcar bench`: a row per engine and size with the fields issue 6 names,
+/// member-steps matching the ensemble, and the GPU/CPU crossover line when a
+/// GPU ran.
+#[test]
+fn bench_writes_its_rows_and_the_crossover() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    let cache = dir.path().join("cache");
+    let out = fullcar()
+        .args(["bench", "--members", "16,64", "--periods", "1", "--json"])
+        .arg(&json)
+        .env("FULLCAR_CACHE_DIR", &cache)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let fields = [
+        "backend",
+        "precision",
+        "device",
+        "members",
+        "steps",
+        "wall_s",
+        "member_steps_per_s",
+        "speedup_vs_cpu1",
+        "peak_fraction",
+    ];
+    for r in &rows {
+        for f in fields {
+            assert!(r.get(f).is_some(), "row lacks {f}: {r}");
+        }
+        let (steps, wall) = (r["steps"].as_f64().unwrap(), r["wall_s"].as_f64().unwrap());
+        let rate = r["member_steps_per_s"].as_f64().unwrap();
+        assert!(steps > 0.0 && wall > 0.0, "{r}");
+        assert!((rate - steps / wall).abs() <= 1e-9 * rate, "{r}");
+    }
+    let of = |backend: &'static str| rows.iter().filter(move |r| r["backend"] == backend);
+    assert_eq!(of("cpu1").count(), 1);
+    assert_eq!(of("cpu1").next().unwrap()["speedup_vs_cpu1"], 1.0);
+    assert_eq!(of("cpu").count(), 2);
+    // 16 members at 2-6 Hz on the 1e-3 s grid: 167-500 steps each, one period.
+    let cpu16 = of("cpu").find(|r| r["members"] == 16).unwrap();
+    let steps16 = cpu16["steps"].as_u64().unwrap();
+    assert!((16 * 167..=16 * 500).contains(&steps16), "{cpu16}");
+    for r in of("cpu") {
+        // The peak is estimated from /proc/cpuinfo (Linux) and measured with
+        // FMA chains (x86-64); CI runs on Linux.
+        let peak = r["peak_fraction"].as_f64();
+        assert_eq!(peak.is_some(), cfg!(target_os = "linux"), "{r}");
+        assert!(peak.is_none_or(|p| p > 0.0 && p < 1.0), "{r}");
+    }
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        assert!(stderr.contains("measured (FMA chains on"), "{stderr}");
+        assert!(stderr.contains("estimate"), "{stderr}");
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    if super::gpu_common::require_gpu() {
+        assert_eq!(of("gpu").count(), 2, "{stdout}");
+        assert!(of("gpu").all(|r| r["peak_fraction"].is_null()));
+        // The software adapter's crossover is printed, and not saved for
+        // `auto`, which never uses one.
+        let said = [
+            "the gpu overtakes",
+            "the gpu is faster",
+            "the cpu is faster",
+            "trade places",
+        ];
+        assert!(said.iter().any(|s| stdout.contains(s)), "{stdout}");
+        assert!(stdout.contains("is a software adapter"), "{stdout}");
+        assert!(!cache.exists(), "a software crossover was saved");
+    }
+}

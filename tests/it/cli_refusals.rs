@@ -1,0 +1,234 @@
+//! Bad analysis flags, grids and shards through the real binary: refused
+//! with a message naming the value, before any work, with nothing written.
+
+use super::cli_common::{check_refused, fullcar, p};
+
+#[test]
+fn bad_analysis_flags_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "x.csv");
+    let o: &str = &out;
+    let sweep =
+        |extra: &[&'static str]| -> Vec<&str> { [&["sweep", "--out", o][..], extra].concat() };
+    let bif = |extra: &[&'static str]| -> Vec<&str> {
+        [&["bifurcation", "--out", o][..], extra].concat()
+    };
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (sweep(&["--from", "5", "--to", "1"]), &["reversed"]),
+        (
+            sweep(&["--from", "1", "--to", "2", "--step", "5"]),
+            &["step 5"],
+        ),
+        (
+            sweep(&["--from", "1", "--to", "2", "--step", "0"]),
+            &["step 0"],
+        ),
+        (sweep(&["--from", "0", "--to", "2"]), &["--from"]),
+        (
+            sweep(&["--from", "1", "--to", "1"]),
+            &["must be above --from"],
+        ),
+        (sweep(&["--vary", "d_n=1:0:3"]), &["reversed"]),
+        (sweep(&["--vary", "dn=0:1:3"]), &["dn", "d_n"]),
+        (sweep(&["--vary", "d_n=0:1:0"]), &["count 0"]),
+        (sweep(&["--vary", "d_n=0:1"]), &["FROM:TO:COUNT"]),
+        (sweep(&["--vary", "frequency=1:2:3"]), &["sweep's own axis"]),
+        (sweep(&["--max-periods", "0"]), &["--max-periods"]),
+        (
+            sweep(&["--max-periods", "5"]),
+            &["--max-periods 5", "first test"],
+        ),
+        (bif(&["--max-periods", "50"]), &["--max-periods 50"]),
+        (
+            sweep(&["--from", "1", "--to", "2", "--step", "1e-9"]),
+            &["more than"],
+        ),
+        (sweep(&["--vary", "d_n=0:1:99999999999"]), &["more than"]),
+        (bif(&["--count", "0"]), &["--count = 0"]),
+        (bif(&["--param", "damping"]), &["damping"]),
+        (bif(&["--from", "2", "--to", "1"]), &["reversed"]),
+        (bif(&["--from", "-1", "--to", "1"]), &["d_n", "-1"]),
+        (bif(&["--points", "0"]), &["--points"]),
+        (
+            bif(&["--count", "1000000", "--points", "100000"]),
+            &["would be about", "free", "fewer --points"],
+        ),
+        (
+            vec![
+                "basin",
+                "--x",
+                "z_s:0:1:3000",
+                "--y",
+                "theta:0:1:3000",
+                "--points",
+                "1000",
+                "--out",
+                o,
+            ],
+            &["needs about", "available"],
+        ),
+        (vec!["poincare", "--points", "0", "--out", o], &["--points"]),
+        (
+            vec!["poincare", "--frequency", "-3", "--out", o],
+            &["frequency"],
+        ),
+    ];
+    check_refused(dir.path(), &cases);
+}
+
+#[test]
+fn bad_grids_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "x.csv");
+    let o: &str = &out;
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (vec!["basin", "--x", "z_s:1:0:5", "--out", o], &["reversed"]),
+        (vec!["basin", "--x", "z_s:0:1:0", "--out", o], &["count 0"]),
+        (
+            vec!["basin", "--x", "z_q:0:1:3", "--out", o],
+            &["z_q", "z_s"],
+        ),
+        (
+            vec!["basin", "--x", "z_s:0:1", "--out", o],
+            &["STATE:FROM:TO:N"],
+        ),
+        (
+            vec!["basin", "--x", "z_s:0:1:3", "--y", "z_s:0:1:3", "--out", o],
+            &["both"],
+        ),
+        (
+            vec!["chaos-map", "--x", "dn:0:1:3", "--out", o],
+            &["dn", "d_n"],
+        ),
+        (
+            vec!["chaos-map", "--y", "d_n:1:1:3", "--out", o],
+            &["empty"],
+        ),
+        (
+            vec!["chaos-map", "--x", "frequency:-1:2:3", "--out", o],
+            &["frequency", "-1"],
+        ),
+        (
+            vec![
+                "chaos-map",
+                "--x",
+                "d_n:0.5:1:3",
+                "--y",
+                "d_n:0.5:1:3",
+                "--out",
+                o,
+            ],
+            &["both"],
+        ),
+    ];
+    check_refused(dir.path(), &cases);
+}
+
+#[test]
+fn bad_shards_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "x.csv");
+    for (args, needle) in [
+        (vec!["chaos-map", "--shard", "0/3", "--out", &out], "K/N"),
+        (
+            vec![
+                "chaos-map",
+                "--x",
+                "frequency:1:2:2",
+                "--y",
+                "d_n:1:2:1",
+                "--shard",
+                "1/5",
+                "--out",
+                &out,
+            ],
+            "cannot be split",
+        ),
+        (
+            vec![
+                "bifurcation",
+                "--shard",
+                "1/2",
+                "--continuation",
+                "up",
+                "--out",
+                &out,
+            ],
+            "--continuation",
+        ),
+        (
+            vec!["sweep", "--shard", "1/2", "--plot", "x.png", "--out", &out],
+            "--plot",
+        ),
+    ] {
+        let o = fullcar().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && stderr.contains(needle),
+            "{args:?}: {stderr}"
+        );
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?} wrote a file"
+        );
+    }
+}
+
+#[test]
+fn a_checkpoint_of_another_run_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let ckpt = p(dir.path(), "run.ckpt");
+    let other = fullcar::output::record::Identity::new(
+        "chaos-map",
+        serde_json::json!({ "x": "frequency:1:2:2" }),
+    );
+    let header =
+        serde_json::json!({ "format": fullcar::output::record::FORMAT, "identity": other });
+    std::fs::write(&ckpt, format!("{header}\n")).unwrap();
+    let out = fullcar()
+        .args([
+            "bifurcation",
+            "--count",
+            "3",
+            "--points",
+            "2",
+            "--transient",
+            "1",
+            "--out",
+            &p(dir.path(), "b.csv"),
+            "--checkpoint",
+            &ckpt,
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && stderr.contains("another run: command: \"bifurcation\" here, \"chaos-map\" there"),
+        "{stderr}"
+    );
+}
+
+/// `fullcar bench` refuses sizes, periods and repeat counts it cannot time.
+#[test]
+fn bench_refuses_what_it_cannot_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("b.json");
+    let json = json.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (
+            vec!["bench", "--repeat", "0", "--json", json],
+            &["--repeat = 0"],
+        ),
+        (
+            vec!["bench", "--periods", "0", "--json", json],
+            &["--periods = 0"],
+        ),
+        (
+            vec!["bench", "--members", "16,0", "--json", json],
+            &["--members"],
+        ),
+    ];
+    check_refused(dir.path(), &cases);
+}

@@ -1,0 +1,186 @@
+//! Runs split and interrupted through the real binary: shards merge into the
+//! whole run byte for byte, and killed runs resume from their checkpoints to
+//! the same output.
+
+use super::cli_common::{fullcar, ok, p};
+use std::path::Path;
+
+/// Runs `args` whole and in `n` shards; the merged shards equal the whole run
+/// byte for byte (for every output file named in `files`).
+fn check_shards(args: &[&str], n: usize, files: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = p(dir.path(), "whole.csv");
+    ok(&[args, &["--out", &whole]].concat());
+    let mut shards = Vec::new();
+    for k in (1..=n).rev() {
+        let out = p(dir.path(), &format!("part{k}.csv"));
+        ok(&[args, &["--out", &out, "--shard", &format!("{k}/{n}")]].concat());
+        shards.push(out);
+    }
+    for suffix in files {
+        let merged = p(dir.path(), &format!("merged{suffix}"));
+        let parts: Vec<String> = shards.iter().map(|s| s.replace(".csv", suffix)).collect();
+        ok(&[
+            &["merge", "--out", &merged][..],
+            &parts.iter().map(String::as_str).collect::<Vec<_>>(),
+        ]
+        .concat());
+        let a = std::fs::read(dir.path().join(format!("whole{suffix}"))).unwrap();
+        let b = std::fs::read(&merged).unwrap();
+        assert!(
+            a == b,
+            "{args:?}: merged {suffix} differs from the whole run"
+        );
+    }
+    // An incomplete or mixed set is refused.
+    let out = fullcar()
+        .args(["merge", "--out", &p(dir.path(), "bad.csv"), &shards[0]])
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("complete set"));
+}
+
+#[test]
+fn shards_merge_into_the_whole_run_byte_for_byte() {
+    check_shards(
+        &[
+            "chaos-map",
+            "--x",
+            "frequency:2:4:5",
+            "--y",
+            "d_n:0.6:1.2:2",
+            "--transient",
+            "5",
+            "--max-periods",
+            "64",
+        ],
+        3,
+        &[".csv"],
+    );
+    check_shards(
+        &[
+            "bifurcation",
+            "--from",
+            "0.8",
+            "--to",
+            "1.2",
+            "--count",
+            "7",
+            "--transient",
+            "5",
+            "--points",
+            "3",
+        ],
+        2,
+        &[".csv"],
+    );
+    check_shards(
+        &[
+            "sweep",
+            "--from",
+            "3",
+            "--to",
+            "3.4",
+            "--step",
+            "0.2",
+            "--vary",
+            "d_n=0.8:1.2:3",
+            "--max-periods",
+            "64",
+        ],
+        4,
+        &[".csv", ".jumps.csv", ".bands.csv"],
+    );
+    // Basin shards carry raw results; merge classifies all members again.
+    check_shards(
+        &[
+            "basin",
+            "--frequency",
+            "3.2",
+            "--x",
+            "z_s:-0.5:0.5:5",
+            "--y",
+            "z_s_dot:-5:5:4",
+            "--transient",
+            "300",
+            "--points",
+            "100",
+        ],
+        3,
+        &[".csv"],
+    );
+}
+
+/// Starts `args`, kills it (SIGKILL) once its checkpoint exists, starts it
+/// again to the end, and compares the output with an uninterrupted run.
+fn check_resume(args: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, resumed, ckpt) = (
+        p(dir.path(), "whole.csv"),
+        p(dir.path(), "resumed.csv"),
+        p(dir.path(), "run.ckpt"),
+    );
+    ok(&[args, &["--out", &whole]].concat());
+    let full: Vec<&str> = [args, &["--out", &resumed, "--checkpoint", &ckpt]].concat();
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("fullcar"))
+        .args(&full)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !Path::new(&ckpt).exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "{args:?} ended before its first checkpoint"
+        );
+        assert!(started.elapsed().as_secs() < 60, "no checkpoint written");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "{args:?} ended before it could be killed"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!Path::new(&resumed).exists(), "a killed run left an output");
+    let text = ok(&full);
+    assert!(text.contains("resuming from"), "{text}");
+    assert_eq!(
+        std::fs::read(&whole).unwrap(),
+        std::fs::read(&resumed).unwrap(),
+        "{args:?}"
+    );
+    assert!(
+        !Path::new(&ckpt).exists(),
+        "the checkpoint outlived the finished run"
+    );
+}
+
+#[test]
+fn killed_runs_resume_to_the_same_output() {
+    check_resume(&[
+        "chaos-map",
+        "--x",
+        "frequency:2:4:8",
+        "--y",
+        "d_n:0.6:1.2:8",
+        "--transient",
+        "5",
+        "--max-periods",
+        "400",
+    ]);
+    check_resume(&[
+        "bifurcation",
+        "--from",
+        "0.8",
+        "--to",
+        "1.2",
+        "--count",
+        "48",
+        "--transient",
+        "300",
+        "--points",
+        "100",
+    ]);
+}
