@@ -170,7 +170,7 @@ pub fn float_bytes(precision: Precision) -> u64 {
 /// Structure-of-arrays layouts in global memory, for `count` members: entry
 /// `s` of slot `j` of member `i` at `(j * entries + s) * count + i`. The
 /// kernel's index functions are emitted from these same descriptions
-/// ([`Soa::wgsl`]), so host and shader cannot disagree on an index.
+/// ([`soa::Soa::wgsl`]), so host and shader cannot disagree on an index.
 pub mod soa {
     use super::{DOF, STATE_LEN};
 
