@@ -5,7 +5,7 @@
 
 use super::batch::{Batch, Records};
 use super::lanes::LANES;
-use super::select::EngineSettings;
+use super::settings::EngineSettings;
 use super::units::integrate_batch;
 pub use super::units::VectorUnit;
 use crate::ensemble::{

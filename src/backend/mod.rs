@@ -9,8 +9,10 @@ pub mod gpu;
 pub(crate) mod lanes;
 pub mod peak;
 pub mod select;
+mod settings;
 mod units;
 pub(crate) mod vector;
 
 pub use cpu::{CpuBackend, VectorUnit};
-pub use select::{BackendChoice, EngineSettings};
+pub use select::BackendChoice;
+pub use settings::EngineSettings;

@@ -1,37 +1,12 @@
 //! `--backend auto|cpu|gpu`: which engine runs an ensemble, and why.
 
-use super::cpu::{CpuBackend, VectorUnit};
+use super::cpu::CpuBackend;
 use super::crossover::auto_threshold;
 #[cfg(feature = "gpu")]
 use super::gpu::{discover, GpuBackend, GpuOptions};
+pub use super::settings::EngineSettings;
 use crate::ensemble::{Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage};
 use crate::model::State;
-use std::path::PathBuf;
-
-/// What choosing and opening an engine takes from the machine and its user.
-/// The library reads no environment variable for these: the program fills
-/// them in (the `fullcar` binary from its flags and `RAYON_NUM_THREADS`,
-/// `FULLCAR_CPU_UNIT` and `FULLCAR_CACHE_DIR`).
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct EngineSettings {
-    /// CPU threads (0: one per core).
-    pub threads: usize,
-    /// The CPU engine's vector unit (None: the widest this processor has).
-    pub cpu_unit: Option<VectorUnit>,
-    /// The folder of crossovers measured by `fullcar bench`, which `auto`
-    /// consults (None: the built-in threshold).
-    pub crossover_dir: Option<PathBuf>,
-}
-
-impl EngineSettings {
-    /// Settings on `threads` threads, everything else by default.
-    pub fn threads(threads: usize) -> EngineSettings {
-        EngineSettings {
-            threads,
-            ..EngineSettings::default()
-        }
-    }
-}
 
 /// What the user asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

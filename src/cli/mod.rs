@@ -3,6 +3,7 @@
 
 pub mod args;
 pub mod commands;
+pub mod engines;
 pub mod env;
 pub mod guard;
 pub mod pipeline;

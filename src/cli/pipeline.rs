@@ -9,16 +9,16 @@
 //! request, its guards, its writes and its report.
 
 use super::args::{CheckpointArgs, CommonArgs, EngineArgs};
+use super::engines::{engine, engine_kind};
 use super::progress::Bar;
-use super::settings::{
-    engine, engine_kind, finish_journal, identify, journal, reserve_manifests, start_run,
-    write_manifests, ShardRange, Targets,
-};
-use anyhow::Result;
+use super::settings::{ShardRange, Targets};
+use anyhow::{Context, Result};
 use fullcar::analysis::journal::Journal;
+use fullcar::backend::select::Kind;
 use fullcar::ensemble::Backend;
 use fullcar::model::Params;
-use fullcar::output::manifest::BasinShard;
+use fullcar::output::manifest::{manifest_path, raw_path, BasinShard, Manifest};
+use fullcar::output::record::{params_json, Identity};
 use fullcar::output::run::{record_path, Run};
 use std::path::{Path, PathBuf};
 
@@ -146,4 +146,131 @@ pub fn with_points_bar<T>(
     let out = work(&bar);
     bar.finish();
     out
+}
+
+// The stages, also used on their own by the commands that write files
+// without an ensemble frame (simulate, poincare, lyapunov, reproduce, merge).
+
+/// Starts a run whose record goes to `record`, every target reserved.
+pub fn start_run(record: &Path, targets: &Targets) -> Result<Run> {
+    let mut run = Run::start(record, super::env::command_line())?;
+    for (path, what) in targets {
+        run.stage(path, what)?;
+    }
+    Ok(run)
+}
+
+/// Gives `run` its identity: the effective parameters, the step schedule,
+/// the engine (when it computes), and the command's own determinants
+/// (`args`, serialised without output paths or threads, plus `more`). The
+/// config file, if any, is claimed as an input.
+pub fn identify(
+    run: &mut Run,
+    command: &str,
+    common: &CommonArgs,
+    params: &Params,
+    engine: Option<Kind>,
+    args: &impl serde::Serialize,
+    more: serde_json::Value,
+) -> Result<()> {
+    if let Some(c) = &common.config {
+        run.input(c, "--config")?;
+    }
+    let determinants = serde_json::json!({
+        "fullcar": env!("CARGO_PKG_VERSION"),
+        "params": params_json(params),
+        "dt_max": common.dt_max,
+        "min_steps": common.min_steps,
+        "engine": engine.map(Kind::name),
+        "args": serde_json::to_value(args)?,
+        "more": more,
+    });
+    run.identify(Identity::new(command, determinants));
+    Ok(())
+}
+
+/// The journal of `--checkpoint FILE`, if given (claimed in `run`): the
+/// verdicts of an earlier run with the same identity are taken up, new ones
+/// written down as they come; one of another run is refused with what differs.
+pub fn journal(
+    args: &super::args::CheckpointArgs,
+    run: &mut Run,
+) -> Result<Option<fullcar::analysis::journal::Journal>> {
+    let Some(path) = &args.checkpoint else {
+        return Ok(None);
+    };
+    run.claim(path, "--checkpoint")?;
+    let identity = run
+        .identity()
+        .context("internal error: a journal before the run's identity")?
+        .clone();
+    let j = fullcar::analysis::journal::Journal::open(path.clone(), identity)?;
+    if j.resumed() > 0 {
+        eprintln!(
+            "resuming from {}: {} verdicts already decided",
+            path.display(),
+            j.resumed()
+        );
+    }
+    Ok(Some(j))
+}
+
+/// Removes a finished run's journal.
+pub fn finish_journal(journal: Option<fullcar::analysis::journal::Journal>) -> Result<()> {
+    if let Some(j) = journal {
+        j.complete()?;
+    }
+    Ok(())
+}
+
+/// Reserves the manifest of each sharded output in `outs` (beside it).
+pub fn reserve_manifests(run: &mut Run, outs: &[&Path], shard: Option<&ShardRange>) -> Result<()> {
+    if shard.is_some() {
+        for out in outs {
+            run.stage(&manifest_path(out), "a shard manifest")?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes the manifests reserved by [`reserve_manifests`] once their
+/// outputs are written: the slice, the run's identity, and each output's
+/// row count and hash (and, for basins, the raw file's hash).
+pub fn write_manifests(
+    run: &mut Run,
+    outs: &[&Path],
+    shard: Option<&ShardRange>,
+    total: usize,
+    basin: Option<BasinShard>,
+) -> Result<()> {
+    let Some((shard, range)) = shard else {
+        return Ok(());
+    };
+    let identity = run
+        .identity()
+        .context("internal error: a manifest before the run's identity")?
+        .clone();
+    for out in outs {
+        let (bytes, sha256) = run.hash_of(out)?;
+        let raw = match &basin {
+            Some(_) => Some(run.hash_of(&raw_path(out))?.1),
+            None => None,
+        };
+        let m = Manifest {
+            format: fullcar::output::record::FORMAT,
+            identity: identity.clone(),
+            shard: *shard,
+            members: total,
+            first_member: range.start,
+            end_member: range.end,
+            bytes,
+            sha256,
+            raw_sha256: raw,
+            basin: basin.clone(),
+        };
+        run.write(&manifest_path(out), |w| {
+            Ok(serde_json::to_writer_pretty(w, &m)?)
+        })?;
+    }
+    Ok(())
 }

@@ -3,11 +3,12 @@
 
 use super::with_points_bar;
 use crate::cli::args::{BifurcationArgs, CommonArgs, ContinuationArg, EngineArgs};
+use crate::cli::engines::engine;
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
-    check_budget, effective_params, engine, initial_state, main_targets, require_positive,
-    shard_range, ShardRange,
+    check_budget, effective_params, initial_state, main_targets, require_positive, shard_range,
+    ShardRange,
 };
 use anyhow::Result;
 use fullcar::analysis::bifurcation::{policy, BifurcationRequest, Classes};

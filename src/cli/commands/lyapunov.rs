@@ -3,9 +3,10 @@
 
 use super::with_points_bar;
 use crate::cli::args::{CommonArgs, LyapunovArgs};
+use crate::cli::engines::{engine, engine_kind};
+use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{
-    check_budget, effective_params, engine, engine_kind, identify, initial_state, main_targets,
-    require_positive, start_run,
+    check_budget, effective_params, initial_state, main_targets, require_positive,
 };
 use anyhow::Result;
 use fullcar::analysis::chaos::{exponent_of, policy};

@@ -3,7 +3,8 @@
 //! manifest first; the run record names every shard read.
 
 use crate::cli::args::MergeArgs;
-use crate::cli::settings::{main_targets, start_run};
+use crate::cli::pipeline::start_run;
+use crate::cli::settings::main_targets;
 use anyhow::Result;
 use fullcar::output::manifest::{manifest_path, merge, raw_path};
 use fullcar::output::run::record_path;

@@ -2,11 +2,10 @@
 
 use super::with_bar;
 use crate::cli::args::{CommonArgs, EngineArgs, PoincareArgs};
+use crate::cli::engines::{engine, engine_kind};
 use crate::cli::guard;
-use crate::cli::settings::{
-    effective_params, engine, engine_kind, identify, initial_state, main_targets, require_positive,
-    start_run,
-};
+use crate::cli::pipeline::{identify, start_run};
+use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
 use fullcar::analysis::poincare::{PoincareMap, PoincareRequest};
 use fullcar::ensemble::{member_steps, Status};

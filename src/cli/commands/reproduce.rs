@@ -8,10 +8,9 @@
 use super::summary::{self, Findings, StiffnessRun};
 use super::{bifurcation, poincare, sensitivity, sweep, with_points_bar};
 use crate::cli::args::{CommonArgs, ReproduceArgs};
-use crate::cli::settings::{
-    effective_params, engine, engine_kind, identify, main_targets, require_positive, start_run,
-    Targets,
-};
+use crate::cli::engines::{engine, engine_kind};
+use crate::cli::pipeline::{identify, start_run};
+use crate::cli::settings::{effective_params, main_targets, require_positive, Targets};
 use anyhow::{bail, Context, Result};
 use fullcar::analysis::bifurcation::BifurcationRequest;
 use fullcar::analysis::chaos::{exponent_of, exponents_of, MAX_PERIODS};

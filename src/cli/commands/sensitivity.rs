@@ -5,10 +5,11 @@
 
 use super::with_points_bar;
 use crate::cli::args::{CommonArgs, EngineArgs, SensitivityArgs};
+use crate::cli::engines::{engine, engine_kind};
 use crate::cli::guard;
+use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{
-    check_budget, effective_params, engine, engine_kind, identify, main_targets, require_positive,
-    start_run, Targets,
+    check_budget, effective_params, main_targets, require_positive, Targets,
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::bifurcation::policy;

@@ -2,8 +2,9 @@
 
 use crate::cli::args::{CommonArgs, MethodArg, SimulateArgs};
 use crate::cli::guard;
+use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{
-    effective_params, identify, initial_state, main_targets, require_positive, start_run, step_grid,
+    effective_params, initial_state, main_targets, require_positive, step_grid,
 };
 use anyhow::Result;
 use fullcar::analysis::simulate::{Method, SimulateRequest};

@@ -4,11 +4,11 @@
 
 use super::with_points_bar;
 use crate::cli::args::{CommonArgs, DirectionArg, EngineArgs, SweepArgs};
+use crate::cli::engines::{cpu_engines, engine};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
-    check_budget, cpu_engines, effective_params, engine, main_targets, require_positive,
-    shard_range, Targets,
+    check_budget, effective_params, main_targets, require_positive, shard_range, Targets,
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::grid::{frequency_steps, parse_vary};
