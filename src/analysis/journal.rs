@@ -253,25 +253,6 @@ impl Journal {
             BackendError::Checkpoint(format!("cannot write {}: {e}", self.path.display()))
         };
         let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        if state.file.is_none() {
-            let mut file = std::fs::OpenOptions::new()
-                .create(true)
-                .truncate(false)
-                .write(true)
-                .open(&self.path)
-                .map_err(err)?;
-            file.set_len(state.valid).map_err(err)?;
-            file.seek(std::io::SeekFrom::End(0)).map_err(err)?;
-            if state.valid == 0 {
-                let header = serde_json::to_string(&Header {
-                    format: FORMAT,
-                    identity: self.identity.clone(),
-                })
-                .expect("a header serialises");
-                writeln!(file, "{header}").map_err(err)?;
-            }
-            state.file = Some(file);
-        }
         let verdict = VerdictRecord::pack(v);
         let line = serde_json::to_string(&Line {
             track: t,
@@ -280,6 +261,45 @@ impl Journal {
             verdict,
         })
         .expect("a verdict serialises");
+        if state.file.is_none() && state.valid == 0 {
+            // A new journal comes into being whole: its header and first
+            // line under a temporary name, then renamed into place, so a
+            // kill never leaves a checkpoint without its header.
+            let header = serde_json::to_string(&Header {
+                format: FORMAT,
+                identity: self.identity.clone(),
+            })
+            .expect("a header serialises");
+            let name = self
+                .path
+                .file_name()
+                .map_or("checkpoint".into(), |n| n.to_string_lossy().to_string());
+            let temp = self
+                .path
+                .with_file_name(format!(".{name}.partial-{}", std::process::id()));
+            let written = std::fs::write(&temp, format!("{header}\n{line}\n"))
+                .and_then(|()| std::fs::rename(&temp, &self.path));
+            if let Err(e) = written {
+                let _ = std::fs::remove_file(&temp);
+                return Err(err(e));
+            }
+            let file = std::fs::OpenOptions::new()
+                .append(true)
+                .open(&self.path)
+                .map_err(err)?;
+            state.file = Some(file);
+            return Ok(());
+        }
+        if state.file.is_none() {
+            let mut file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&self.path)
+                .map_err(err)?;
+            // Cut off a last line a kill left short, then append.
+            file.set_len(state.valid).map_err(err)?;
+            file.seek(std::io::SeekFrom::End(0)).map_err(err)?;
+            state.file = Some(file);
+        }
         let file = state.file.as_mut().expect("opened above");
         // One write per line: a kill leaves at most its end cut short.
         file.write_all(format!("{line}\n").as_bytes())

@@ -9,6 +9,7 @@ pub mod chaos;
 pub mod grid;
 pub mod identity;
 pub mod journal;
+pub mod orbit;
 pub mod paper;
 pub mod poincare;
 pub mod sensitivity;

@@ -82,6 +82,8 @@ pub enum Command {
     Reproduce(ReproduceArgs),
     /// Largest Lyapunov exponent of one member and the verdict
     Lyapunov(LyapunovArgs),
+    /// A period-k orbit by Newton shooting, its 14 Floquet multipliers and its stability
+    Orbit(OrbitArgs),
     /// The exponent over a grid of two parameters: a chaos map
     #[command(name = "chaos-map")]
     ChaosMap(ChaosMapArgs),
@@ -215,6 +217,21 @@ pub struct LyapunovArgs {
     /// Also write the result as JSON: exponent, standard error, convergence, class, verdict
     #[arg(long, value_name = "FILE.json")]
     pub out: Option<PathBuf>,
+    /// All 14 exponents by repeated QR of the tangent vectors, on the f64 reference
+    #[arg(long)]
+    pub spectrum: bool,
+    /// With --spectrum: forcing periods recorded after --transient
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        default_value_t = 2000,
+        requires = "spectrum"
+    )]
+    pub spectrum_periods: u32,
+    #[serde(skip)]
+    /// With --spectrum: CSV of the running exponents after each recorded period
+    #[arg(long, value_name = "FILE.csv", requires = "spectrum")]
+    pub trace: Option<PathBuf>,
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
@@ -541,6 +558,30 @@ pub enum MethodArg {
     Rk4,
     /// Adaptive Dormand-Prince 5(4) at rtol 1e-12 (the reference)
     Adaptive,
+}
+
+#[derive(Debug, Args, serde::Serialize)]
+pub struct OrbitArgs {
+    /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// The orbit's period, in forcing periods
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1)]
+    pub period: u32,
+    /// Forcing periods run from --initial before Newton starts
+    #[arg(long, allow_hyphen_values = true, default_value_t = 200)]
+    pub transient: u32,
+    #[serde(skip)]
+    /// Initial state entry by column name, e.g. --initial z_s=0.01 (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Newton iterations allowed
+    #[arg(long, allow_hyphen_values = true, default_value_t = 40)]
+    pub max_iterations: u32,
+    #[serde(skip)]
+    /// JSON file to write (the multipliers also as CSV beside it: NAME.multipliers.csv)
+    #[arg(long, value_name = "FILE.json")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args, serde::Serialize)]

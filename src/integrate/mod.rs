@@ -6,6 +6,8 @@ pub mod dopri5;
 pub mod grid;
 pub mod lyapunov;
 pub mod rk4;
+pub mod spectrum;
+pub mod tangent;
 
 pub use dopri5::{Dopri5, Tolerances};
 pub use grid::StepGrid;

@@ -2,6 +2,7 @@
 //! the f64 right-hand side that every other engine is checked against.
 
 pub mod config;
+pub mod jacobian;
 pub mod params;
 pub mod rhs;
 pub mod state;

@@ -259,6 +259,12 @@ impl Ode<14> for Vehicle {
     }
 }
 
+impl crate::integrate::tangent::TangentOde<14> for Vehicle {
+    fn jacobian(&self, t: f64, y: &State) -> super::jacobian::Jacobian {
+        Vehicle::jacobian(self, t, y)
+    }
+}
+
 impl Vehicle {
     /// Total mechanical energy relative to static equilibrium: kinetic energy,
     /// spring potentials and gravity (exact invariant when damping and A are 0).

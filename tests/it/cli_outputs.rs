@@ -405,3 +405,70 @@ fn bench_writes_its_rows_and_the_crossover() {
         assert!(!cache.exists(), "a software crossover was saved");
     }
 }
+
+#[test]
+fn orbit_writes_its_multipliers_and_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "o.json");
+    let said = ok(&[
+        "orbit",
+        "--frequency",
+        "4.6",
+        "--transient",
+        "300",
+        "--out",
+        &out,
+    ]);
+    assert!(
+        said.contains("period-1 orbit at 4.6 Hz: unstable"),
+        "{said}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(json["stability"], "unstable");
+    assert_eq!(json["multipliers"].as_array().unwrap().len(), 14);
+    assert!(json["residual"].as_f64().unwrap() < 1e-9);
+    let lead = &json["multipliers"][0];
+    assert!(lead["re"].as_f64().unwrap() < -1.0, "{lead}");
+    let (header, rows) = read_csv(&dir.path().join("o.multipliers.csv"));
+    assert_eq!(header, ["index", "re", "im", "modulus", "modulus_error"]);
+    assert_eq!(rows.len(), 14);
+    assert!(dir.path().join("o.run.json").exists());
+}
+
+#[test]
+fn lyapunov_spectrum_writes_fourteen_exponents_and_their_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, trace) = (p(dir.path(), "s.json"), p(dir.path(), "s.csv"));
+    let said = ok(&[
+        "lyapunov",
+        "--spectrum",
+        "--spectrum-periods",
+        "200",
+        "--out",
+        &out,
+        "--trace",
+        &trace,
+    ]);
+    assert!(
+        said.contains("time average of the Jacobian's trace"),
+        "{said}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let exps = json["exponents"].as_array().unwrap();
+    assert_eq!(exps.len(), 14);
+    let values: Vec<f64> = exps.iter().map(|e| e["value"].as_f64().unwrap()).collect();
+    assert!(
+        values.windows(2).all(|w| w[0] >= w[1]),
+        "largest first: {values:?}"
+    );
+    let (sum, tr) = (
+        json["sum"].as_f64().unwrap(),
+        json["trace_mean"].as_f64().unwrap(),
+    );
+    assert!((sum - tr).abs() < 0.1, "{sum} vs {tr}");
+    let (header, rows) = read_csv(Path::new(&trace));
+    assert_eq!(header.len(), 16);
+    assert_eq!(rows.len(), 200);
+}

@@ -232,3 +232,53 @@ fn bench_refuses_what_it_cannot_time() {
     ];
     check_refused(dir.path(), &cases);
 }
+
+#[test]
+fn orbit_refuses_what_it_cannot_shoot() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "o.json");
+    check_refused(
+        dir.path(),
+        &[
+            (vec!["orbit", "--period", "0", "--out", &out], &["--period"]),
+            (
+                vec!["orbit", "--out", &p(dir.path(), "o.csv")],
+                &["--out", ".json"],
+            ),
+            (
+                vec![
+                    "orbit",
+                    "--frequency",
+                    "3.4",
+                    "--max-iterations",
+                    "3",
+                    "--out",
+                    &out,
+                ],
+                &["did not converge in 3 iterations", "residual went from"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn the_spectrum_refuses_the_gpu_and_stray_trace_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    check_refused(
+        dir.path(),
+        &[
+            (
+                vec!["lyapunov", "--spectrum", "--backend", "gpu"],
+                &["f64 CPU reference"],
+            ),
+            (
+                vec!["lyapunov", "--trace", &p(dir.path(), "t.csv")],
+                &["--spectrum"],
+            ),
+            (
+                vec!["lyapunov", "--spectrum", "--spectrum-periods", "0"],
+                &["--spectrum-periods"],
+            ),
+        ],
+    );
+}

@@ -20,6 +20,9 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     if let Some(f) = args.frequency {
         params.set("frequency", &Value::Number(f))?;
     }
+    if args.spectrum {
+        return super::spectrum::run(common, args, params);
+    }
     require_positive("--max-periods", args.max_periods)?;
     let p = policy(
         crate::cli::settings::steps(common, args.transient),

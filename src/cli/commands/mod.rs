@@ -8,11 +8,13 @@ mod chaos_map;
 mod info;
 mod lyapunov;
 mod merge;
+mod orbit;
 mod params;
 mod poincare;
 mod reproduce;
 mod sensitivity;
 mod simulate;
+mod spectrum;
 mod summary;
 mod sweep;
 mod validate;
@@ -77,6 +79,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bifurcation(args) => bifurcation::run(&cli.common, &args),
         Command::Reproduce(args) => reproduce::run(&cli.common, &args),
         Command::Lyapunov(args) => lyapunov::run(&cli.common, &args),
+        Command::Orbit(args) => orbit::run(&cli.common, &args),
         Command::ChaosMap(args) => chaos_map::run(&cli.common, &args),
         Command::Basin(args) => basin::run(&cli.common, &args),
         Command::Bench(args) => bench::run(&args),

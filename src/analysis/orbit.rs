@@ -1,0 +1,304 @@
+//! Periodic orbits of the forced car by Newton shooting, and their Floquet
+//! multipliers. A period-k orbit is a fixed point of the k-period map P^k of
+//! the RK4 grid (the map every engine integrates); Newton's method solves
+//! P^k(y) − y = 0 with the exact Jacobian of the discrete map (the monodromy
+//! matrix M from [`rk4_period_tangent`]), and the multipliers are M's
+//! eigenvalues.
+//!
+//! The stability verdict rests on a stated test tied to the integration
+//! error: the orbit is found again on the grid of half the step, and each
+//! multiplier's modulus may be off by the difference between the two grids'
+//! (Richardson: at most twice it). Stable when every modulus is below 1 by
+//! more than that error, unstable when one is above 1 by more; otherwise
+//! undecided.
+
+use super::steps::Steps;
+use crate::ensemble::Status;
+use crate::integrate::tangent::rk4_period_tangent;
+use crate::integrate::{rk4_period, StepGrid};
+use crate::model::jacobian::{identity, mat_mul, Jacobian};
+use crate::model::{Params, State, Vehicle, STATE_LEN};
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// Newton has converged when the residual |P^k(y) − y|∞ is below this many
+/// times the orbit's size |y|∞ (or 1): far above f64 rounding over a few
+/// thousand steps (1e-13), far below any integration error (1e-7).
+pub const NEWTON_TOL: f64 = 1e-10;
+/// Newton iterations before giving up.
+pub const MAX_ITERATIONS: u32 = 40;
+/// The integration error of a multiplier's modulus is this many times the
+/// difference between the dt and dt/2 grids' (Richardson, as for periods).
+pub const RICHARDSON_FACTOR: f64 = 2.0;
+/// A modulus must clear 1 by at least this much beyond its error to decide:
+/// the eigenvalue solver's own rounding on a 14 × 14 matrix.
+pub const MODULUS_FLOOR: f64 = 1e-9;
+
+/// What to shoot for.
+#[derive(Debug, Clone)]
+pub struct OrbitRequest {
+    /// The vehicle and its forcing.
+    pub params: Params,
+    /// Where Newton starts, after `steps.transient` periods from here.
+    pub initial: State,
+    /// The step rule, and the periods run before Newton starts.
+    pub steps: Steps,
+    /// The orbit's period in forcing periods (k ≥ 1).
+    pub period: u32,
+    /// Newton iterations allowed.
+    pub max_iterations: u32,
+}
+
+/// One Floquet multiplier.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Multiplier {
+    /// The eigenvalue of the monodromy matrix.
+    pub value: Complex<f64>,
+    /// Its modulus.
+    pub modulus: f64,
+    /// The modulus's integration error (from the dt/2 grid).
+    pub error: f64,
+}
+
+/// The stability of an orbit, by the test in the module's header.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stability {
+    /// Every multiplier inside the unit circle beyond its error.
+    Stable,
+    /// A multiplier outside beyond its error.
+    Unstable,
+    /// A multiplier within its error of the unit circle.
+    Undecided,
+}
+
+impl Stability {
+    /// `stable`, `unstable` or `undecided`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stability::Stable => "stable",
+            Stability::Unstable => "unstable",
+            Stability::Undecided => "undecided",
+        }
+    }
+}
+
+/// A periodic orbit found by shooting.
+#[derive(Debug, Clone)]
+pub struct Orbit {
+    /// The state at phase zero on the orbit.
+    pub fixed_point: State,
+    /// |P^k(y) − y|∞ at the fixed point.
+    pub residual: f64,
+    /// Period in forcing periods.
+    pub period: u32,
+    /// Newton iterations used, and the residual after each.
+    pub history: Vec<f64>,
+    /// The multipliers, largest modulus first.
+    pub multipliers: Vec<Multiplier>,
+    /// The verdict on them.
+    pub stability: Stability,
+    /// The fixed point's distance to the dt/2 grid's (its integration error).
+    pub fixed_point_error: f64,
+}
+
+/// Why no orbit was found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OrbitError {
+    /// The request cannot be run.
+    #[error("{0}")]
+    Invalid(String),
+    /// The trajectory failed before or during the shooting.
+    #[error("the trajectory became {} {when}; try another --initial, a longer --transient or gentler parameters", .status.name())]
+    Failed {
+        /// How it failed.
+        status: Status,
+        /// When ("during the transient", "in Newton iteration 3").
+        when: String,
+    },
+    /// Newton's method did not converge.
+    #[error("Newton shooting for a period-{period} orbit did not converge in {iterations} iterations: the residual went from {start:.3e} to {best:.3e} (needs {tol:.1e}); try another --period, a longer --transient or another --initial")]
+    NoConvergence {
+        /// The period sought.
+        period: u32,
+        /// Iterations run.
+        iterations: u32,
+        /// The residual at the start.
+        start: f64,
+        /// The smallest residual reached.
+        best: f64,
+        /// The residual needed.
+        tol: f64,
+    },
+    /// M − I is singular at an iterate (a multiplier of exactly 1).
+    #[error("the Newton matrix is singular at iteration {0} (a multiplier at 1: a fold?)")]
+    Singular(u32),
+}
+
+/// The k-period map and its Jacobian at `y`, or the status of a failed member.
+fn period_map(
+    v: &Vehicle,
+    grid: &StepGrid,
+    k: u32,
+    y: &State,
+) -> Result<(State, Jacobian), Status> {
+    let (mut y, mut m) = (*y, identity());
+    for _ in 0..k {
+        let (end, mp) = rk4_period_tangent(v, grid, &y);
+        let status = Status::of_state(&end, crate::ensemble::Schedule::DEFAULT_RUNAWAY);
+        if status != Status::Ok {
+            return Err(status);
+        }
+        (y, m) = (end, mat_mul(&mp, &m));
+    }
+    Ok((y, m))
+}
+
+fn sup(v: &State) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// Newton on P^k(y) − y from `y`, on `grid`: the fixed point, its monodromy,
+/// and the residual after each iteration.
+fn shoot(
+    v: &Vehicle,
+    grid: &StepGrid,
+    k: u32,
+    mut y: State,
+    max_iterations: u32,
+) -> Result<(State, Jacobian, Vec<f64>), OrbitError> {
+    let failed = |status, it: u32| OrbitError::Failed {
+        status,
+        when: format!("in Newton iteration {it}"),
+    };
+    let (mut end, mut m) = period_map(v, grid, k, &y).map_err(|s| failed(s, 0))?;
+    let residual = |y: &State, end: &State| {
+        let d: State = std::array::from_fn(|i| end[i] - y[i]);
+        sup(&d)
+    };
+    let mut r = residual(&y, &end);
+    let (start, mut best, mut history) = (r, r, Vec::new());
+    for it in 1..=max_iterations {
+        let tol = NEWTON_TOL * sup(&y).max(1.0);
+        if r <= tol {
+            return Ok((y, m, history));
+        }
+        let a = DMatrix::from_fn(STATE_LEN, STATE_LEN, |i, j| {
+            m[i][j] - f64::from(u8::from(i == j))
+        });
+        let rhs = DVector::from_fn(STATE_LEN, |i, _| y[i] - end[i]);
+        let step = a.lu().solve(&rhs).ok_or(OrbitError::Singular(it))?;
+        // Damped Newton: halve the step until the residual falls (or give
+        // the full step after eight halvings, to leave a bad basin).
+        let mut scale = 1.0;
+        let mut taken = None;
+        for _ in 0..8 {
+            let trial: State = std::array::from_fn(|i| y[i] + scale * step[i]);
+            if let Ok((e, mt)) = period_map(v, grid, k, &trial) {
+                let rt = residual(&trial, &e);
+                if rt < r {
+                    taken = Some((trial, e, mt, rt));
+                    break;
+                }
+            }
+            scale *= 0.5;
+        }
+        let (ny, ne, nm, nr) = match taken {
+            Some(t) => t,
+            None => {
+                let trial: State = std::array::from_fn(|i| y[i] + step[i]);
+                let (e, mt) = period_map(v, grid, k, &trial).map_err(|s| failed(s, it))?;
+                let rt = residual(&trial, &e);
+                (trial, e, mt, rt)
+            }
+        };
+        (y, end, m, r) = (ny, ne, nm, nr);
+        best = best.min(r);
+        history.push(r);
+    }
+    let tol = NEWTON_TOL * sup(&y).max(1.0);
+    if r <= tol {
+        return Ok((y, m, history));
+    }
+    Err(OrbitError::NoConvergence {
+        period: k,
+        iterations: max_iterations,
+        start,
+        best,
+        tol,
+    })
+}
+
+/// Eigenvalues of `m`, largest modulus first.
+fn eigenvalues(m: &Jacobian) -> Vec<Complex<f64>> {
+    let a = DMatrix::from_fn(STATE_LEN, STATE_LEN, |i, j| m[i][j]);
+    let mut e: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    e.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+    e
+}
+
+impl OrbitRequest {
+    /// Finds the orbit and its multipliers.
+    pub fn run(&self) -> Result<Orbit, OrbitError> {
+        if self.period == 0 {
+            return Err(OrbitError::Invalid("the period must be at least 1".into()));
+        }
+        self.params
+            .validate()
+            .map_err(|e| OrbitError::Invalid(e.to_string()))?;
+        let v = Vehicle::new(&self.params);
+        let grid = self
+            .steps
+            .grid(self.params.frequency)
+            .map_err(|e| OrbitError::Invalid(e.to_string()))?;
+        let mut y = self.initial;
+        for _ in 0..self.steps.transient {
+            rk4_period(&v, &grid, &mut y, |_, _| {});
+            let status = Status::of_state(&y, crate::ensemble::Schedule::DEFAULT_RUNAWAY);
+            if status != Status::Ok {
+                return Err(OrbitError::Failed {
+                    status,
+                    when: "during the transient".into(),
+                });
+            }
+        }
+        let k = self.period;
+        let (fixed, m, history) = shoot(&v, &grid, k, y, self.max_iterations)?;
+        let fine_grid = self
+            .steps
+            .halved()
+            .grid(self.params.frequency)
+            .map_err(|e| OrbitError::Invalid(e.to_string()))?;
+        let (fine, fine_m, _) = shoot(&v, &fine_grid, k, fixed, self.max_iterations)?;
+        let (coarse_mu, fine_mu) = (eigenvalues(&m), eigenvalues(&fine_m));
+        let multipliers: Vec<Multiplier> = coarse_mu
+            .iter()
+            .zip(&fine_mu)
+            .map(|(c, f)| Multiplier {
+                value: *c,
+                modulus: c.norm(),
+                error: RICHARDSON_FACTOR * (c.norm() - f.norm()).abs() + MODULUS_FLOOR,
+            })
+            .collect();
+        let stability = if multipliers.iter().any(|m| m.modulus - m.error > 1.0) {
+            Stability::Unstable
+        } else if multipliers.iter().all(|m| m.modulus + m.error < 1.0) {
+            Stability::Stable
+        } else {
+            Stability::Undecided
+        };
+        let (end, _) = period_map(&v, &grid, k, &fixed).map_err(|status| OrbitError::Failed {
+            status,
+            when: "at the fixed point".into(),
+        })?;
+        let d: State = std::array::from_fn(|i| end[i] - fixed[i]);
+        let e: State = std::array::from_fn(|i| fine[i] - fixed[i]);
+        Ok(Orbit {
+            fixed_point: fixed,
+            residual: sup(&d),
+            period: k,
+            history,
+            multipliers,
+            stability,
+            fixed_point_error: RICHARDSON_FACTOR * sup(&e),
+        })
+    }
+}

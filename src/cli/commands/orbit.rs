@@ -1,0 +1,126 @@
+//! `fullcar orbit`: a period-k orbit of the forced car by Newton shooting
+//! from the state after a transient; prints and writes (JSON, and the
+//! multipliers as CSV) the fixed point, its residual and integration error,
+//! the 14 Floquet multipliers with their moduli and errors, and the
+//! stability verdict. A shooting that does not converge is refused, saying
+//! how far it got.
+
+use crate::cli::args::{CommonArgs, OrbitArgs};
+use crate::cli::pipeline::{identify, start_run};
+use crate::cli::settings::{
+    effective_params, initial_state, main_targets, require_positive, steps,
+};
+use anyhow::Result;
+use fullcar::analysis::orbit::{Orbit, OrbitRequest};
+use fullcar::model::params::Value;
+use fullcar::model::STATE_NAMES;
+use fullcar::output::run::record_path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// `orbit.json` → `orbit.multipliers.csv`.
+pub fn multipliers_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map_or("orbit".into(), |s| s.to_string_lossy().to_string());
+    out.with_file_name(format!("{stem}.multipliers.csv"))
+}
+
+pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
+    let mut params = effective_params(common)?;
+    if let Some(f) = args.frequency {
+        params.set("frequency", &Value::Number(f))?;
+    }
+    require_positive("--period", args.period)?;
+    require_positive("--max-iterations", args.max_iterations)?;
+    let request = OrbitRequest {
+        params,
+        initial: initial_state(&args.initial)?,
+        steps: steps(common, args.transient),
+        period: args.period,
+        max_iterations: args.max_iterations,
+    };
+    let mut targets = main_targets(&args.out, "json", None)?;
+    let csv_path = multipliers_path(&args.out);
+    targets.push((csv_path.clone(), "the multipliers file".into()));
+    let mut run = start_run(&record_path(&args.out), &targets)?;
+    identify(
+        &mut run,
+        "orbit",
+        common,
+        &params,
+        None,
+        args,
+        serde_json::json!({ "initial": request.initial }),
+    )?;
+    let orbit = request.run()?;
+    run.write(&args.out, |w| {
+        Ok(serde_json::to_writer_pretty(w, &orbit_json(&orbit))?)
+    })?;
+    run.write(&csv_path, |w| write_multipliers(w, &orbit))?;
+    run.count(orbit.stability.name(), 1);
+    run.commit()?;
+    report(&orbit, params.frequency);
+    eprintln!("wrote {} and {}", args.out.display(), csv_path.display());
+    Ok(())
+}
+
+fn orbit_json(o: &Orbit) -> serde_json::Value {
+    use serde_json::json;
+    let state: serde_json::Map<String, serde_json::Value> = STATE_NAMES
+        .iter()
+        .zip(o.fixed_point)
+        .map(|(n, v)| (n.to_string(), json!(v)))
+        .collect();
+    json!({
+        "period": o.period,
+        "fixed_point": state,
+        "residual": o.residual,
+        "fixed_point_error": o.fixed_point_error,
+        "newton_residuals": o.history,
+        "stability": o.stability.name(),
+        "multipliers": o.multipliers.iter().map(|m| json!({
+            "re": m.value.re,
+            "im": m.value.im,
+            "modulus": m.modulus,
+            "modulus_error": m.error,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn write_multipliers(w: &mut dyn Write, o: &Orbit) -> Result<()> {
+    let mut c = ::csv::Writer::from_writer(w);
+    c.write_record(["index", "re", "im", "modulus", "modulus_error"])?;
+    for (i, m) in o.multipliers.iter().enumerate() {
+        c.write_record([
+            i.to_string(),
+            m.value.re.to_string(),
+            m.value.im.to_string(),
+            m.modulus.to_string(),
+            m.error.to_string(),
+        ])?;
+    }
+    c.flush()?;
+    Ok(())
+}
+
+fn report(o: &Orbit, frequency: f64) {
+    println!(
+        "period-{} orbit at {frequency} Hz: {} (residual {:.2e} after {} Newton iterations; integration error of the fixed point {:.2e})",
+        o.period,
+        o.stability.name(),
+        o.residual,
+        o.history.len(),
+        o.fixed_point_error
+    );
+    for (n, v) in STATE_NAMES.iter().zip(o.fixed_point) {
+        println!("  {n:>9} = {v:+.6e}");
+    }
+    println!("  multiplier (re, im)              |mu|      error");
+    for m in &o.multipliers {
+        println!(
+            "  ({:+.6}, {:+.6})  {:>9.6}  {:.1e}",
+            m.value.re, m.value.im, m.modulus, m.error
+        );
+    }
+}

@@ -1,0 +1,138 @@
+//! `fullcar lyapunov --spectrum`: all 14 Lyapunov exponents of one member by
+//! repeated QR of its tangent vectors on the f64 reference, each with its
+//! batch-means error, their sum beside the time average of the Jacobian's
+//! trace (which it must equal), and optionally the convergence trace as CSV.
+
+use crate::cli::args::{BackendArg, CommonArgs, LyapunovArgs};
+use crate::cli::pipeline::{identify, start_run};
+use crate::cli::settings::{initial_state, main_targets, require_positive, step_grid, Targets};
+use anyhow::{bail, Result};
+use fullcar::ensemble::Schedule;
+use fullcar::integrate::spectrum::{lyapunov_spectrum, Spectrum};
+use fullcar::model::{Params, Vehicle};
+use fullcar::output::run::record_path;
+use std::io::Write;
+use std::path::Path;
+
+pub fn run(common: &CommonArgs, args: &LyapunovArgs, params: Params) -> Result<()> {
+    if args.engine.backend == BackendArg::Gpu || args.engine.precision.is_some() {
+        bail!("--spectrum runs on the f64 CPU reference; leave out --backend gpu and --precision");
+    }
+    require_positive("--spectrum-periods", args.spectrum_periods)?;
+    let grid = step_grid(common, params.frequency)?;
+    let initial = initial_state(&args.initial)?;
+    let mut targets: Targets = Vec::new();
+    if let Some(out) = &args.out {
+        targets.extend(main_targets(out, "json", None)?);
+    }
+    if let Some(trace) = &args.trace {
+        crate::cli::settings::require_extension(trace, "--trace", "csv")?;
+        targets.push((trace.clone(), "--trace".into()));
+    }
+    let record = args
+        .out
+        .as_ref()
+        .or(args.trace.as_ref())
+        .map(|p| record_path(p));
+    let mut run = match &record {
+        Some(r) => {
+            let mut run = start_run(r, &targets)?;
+            identify(
+                &mut run,
+                "lyapunov-spectrum",
+                common,
+                &params,
+                None,
+                args,
+                serde_json::json!({ "initial": initial }),
+            )?;
+            Some(run)
+        }
+        None => None,
+    };
+    let v = Vehicle::new(&params);
+    let s = lyapunov_spectrum(
+        &v,
+        &grid,
+        initial,
+        args.transient,
+        args.spectrum_periods,
+        Schedule::DEFAULT_RUNAWAY,
+    );
+    if let Some(p) = s.failed_at {
+        bail!(
+            "the member failed (non-finite or beyond the runaway bound) in period {p}; no spectrum"
+        );
+    }
+    report(&s, &params, args);
+    if let Some(run) = run.as_mut() {
+        if let Some(out) = &args.out {
+            run.write(out, |w| {
+                Ok(serde_json::to_writer_pretty(w, &json(&s, &params))?)
+            })?;
+        }
+        if let Some(trace) = &args.trace {
+            run.write(trace, |w| write_trace(w, &s, grid.period))?;
+        }
+    }
+    if let Some(run) = run {
+        run.commit()?;
+        for p in [args.out.as_deref(), args.trace.as_deref()]
+            .into_iter()
+            .flatten()
+        {
+            eprintln!("wrote {}", Path::new(p).display());
+        }
+    }
+    Ok(())
+}
+
+fn sum(s: &Spectrum) -> f64 {
+    s.exponents.iter().map(|e| e.value).sum()
+}
+
+fn report(s: &Spectrum, p: &Params, args: &LyapunovArgs) {
+    println!(
+        "f = {} Hz, D_N = {}, A = {} m: Lyapunov spectrum over {} periods after {} (1/s, ± batch-means error)",
+        p.frequency, p.d_n, p.amplitude, args.spectrum_periods, args.transient
+    );
+    for (i, e) in s.exponents.iter().enumerate() {
+        println!("  {:>2}  {:+.5} ± {:.5}", i + 1, e.value, e.se);
+    }
+    println!(
+        "sum {:+.5} 1/s; time average of the Jacobian's trace {:+.5} 1/s (they must agree: phase volume)",
+        sum(s),
+        s.trace_mean
+    );
+}
+
+fn json(s: &Spectrum, p: &Params) -> serde_json::Value {
+    serde_json::json!({
+        "frequency": p.frequency,
+        "d_n": p.d_n,
+        "amplitude": p.amplitude,
+        "exponents": s.exponents.iter().map(|e| serde_json::json!({
+            "value": e.value,
+            "standard_error": e.se,
+            "drift": e.drift,
+            "drift_se": e.drift_se,
+            "converged": e.converged(),
+        })).collect::<Vec<_>>(),
+        "sum": sum(s),
+        "trace_mean": s.trace_mean,
+    })
+}
+
+fn write_trace(w: &mut dyn Write, s: &Spectrum, period: f64) -> Result<()> {
+    let mut c = ::csv::Writer::from_writer(w);
+    let mut header = vec!["period".to_string(), "time_s".to_string()];
+    header.extend((1..=s.exponents.len()).map(|i| format!("lambda_{i}")));
+    c.write_record(&header)?;
+    for (k, row) in s.trace.iter().enumerate() {
+        let mut r = vec![(k + 1).to_string(), ((k + 1) as f64 * period).to_string()];
+        r.extend(row.iter().map(|x| x.to_string()));
+        c.write_record(&r)?;
+    }
+    c.flush()?;
+    Ok(())
+}
