@@ -6,6 +6,7 @@ pub mod basin;
 pub mod bench;
 pub mod bifurcation;
 pub mod chaos;
+pub mod continuation;
 pub mod grid;
 pub mod identity;
 pub mod journal;

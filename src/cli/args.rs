@@ -84,6 +84,8 @@ pub enum Command {
     Lyapunov(LyapunovArgs),
     /// A period-k orbit by Newton shooting, its 14 Floquet multipliers and its stability
     Orbit(OrbitArgs),
+    /// Pseudo-arclength continuation of a period-k orbit over a parameter, through folds, with its bifurcation points
+    Continue(ContinueArgs),
     /// The exponent over a grid of two parameters: a chaos map
     #[command(name = "chaos-map")]
     ChaosMap(ChaosMapArgs),
@@ -558,6 +560,39 @@ pub enum MethodArg {
     Rk4,
     /// Adaptive Dormand-Prince 5(4) at rtol 1e-12 (the reference)
     Adaptive,
+}
+
+#[derive(Debug, Args, serde::Serialize)]
+pub struct ContinueArgs {
+    /// Parameter key continued
+    #[arg(long, default_value = "frequency")]
+    pub param: String,
+    /// Start of the range: the branch starts from the orbit found here
+    #[arg(long, allow_hyphen_values = true)]
+    pub from: f64,
+    /// End of the range (above --from)
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: f64,
+    /// The orbit's period, in forcing periods
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1)]
+    pub period: u32,
+    /// Forcing periods run from --initial at --from before the first orbit is shot for
+    #[arg(long, allow_hyphen_values = true, default_value_t = 200)]
+    pub transient: u32,
+    #[serde(skip)]
+    /// Initial state entry by column name (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Largest arclength step (state in units of the orbit's size, the parameter in units of the range)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.05)]
+    pub ds_max: f64,
+    /// Most points on the branch
+    #[arg(long, allow_hyphen_values = true, default_value_t = 2000)]
+    pub max_points: usize,
+    #[serde(skip)]
+    /// Branch CSV to write (the bifurcation points as JSON beside it: NAME.points.json)
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args, serde::Serialize)]

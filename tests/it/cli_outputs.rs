@@ -472,3 +472,36 @@ fn lyapunov_spectrum_writes_fourteen_exponents_and_their_trace() {
     assert_eq!(header.len(), 16);
     assert_eq!(rows.len(), 200);
 }
+
+#[test]
+fn continue_writes_the_branch_and_its_period_doubling() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "b.csv");
+    let said = ok(&[
+        "continue",
+        "--from",
+        "4.2",
+        "--to",
+        "4.6",
+        "--transient",
+        "300",
+        "--out",
+        &out,
+    ]);
+    assert!(said.contains("reached the end of the range"), "{said}");
+    assert!(
+        said.contains("period-doubling at frequency = 4.38"),
+        "{said}"
+    );
+    let (header, rows) = read_csv(Path::new(&out));
+    assert_eq!(header.len(), 3 + 7 + 28);
+    assert_eq!(header[1], "frequency");
+    assert!(rows.len() >= 10);
+    assert!(rows.iter().any(|r| r[2] == "stable") && rows.iter().any(|r| r[2] == "unstable"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("b.points.json")).unwrap())
+            .unwrap();
+    let b = &json["bifurcations"][0];
+    assert_eq!(b["type"], "period-doubling");
+    assert!(b["bracket_width"].as_f64().unwrap() <= 1e-6 * 4.4);
+}

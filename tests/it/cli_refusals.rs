@@ -282,3 +282,36 @@ fn the_spectrum_refuses_the_gpu_and_stray_trace_flags() {
         ],
     );
 }
+
+#[test]
+fn continue_refuses_bad_ranges_and_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "b.csv");
+    check_refused(
+        dir.path(),
+        &[
+            (
+                vec!["continue", "--from", "5", "--to", "4", "--out", &out],
+                &["--from 5", "--to 4"],
+            ),
+            (
+                vec![
+                    "continue", "--param", "dn", "--from", "0.5", "--to", "1", "--out", &out,
+                ],
+                &["--param", "d_n"],
+            ),
+            (
+                vec![
+                    "continue", "--from", "1", "--to", "2", "--ds-max", "0", "--out", &out,
+                ],
+                &["--ds-max"],
+            ),
+            (
+                vec![
+                    "continue", "--param", "d_n", "--from", "-1", "--to", "1", "--out", &out,
+                ],
+                &["--from/--to", "d_n"],
+            ),
+        ],
+    );
+}

@@ -8,6 +8,7 @@ mod cli_outputs;
 mod cli_refusals;
 mod cli_runs;
 mod common;
+mod continuation;
 mod ensemble;
 mod fuzz;
 mod gpu;

@@ -5,6 +5,7 @@ mod basin;
 mod bench;
 mod bifurcation;
 mod chaos_map;
+mod continuation;
 mod info;
 mod lyapunov;
 mod merge;
@@ -80,6 +81,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reproduce(args) => reproduce::run(&cli.common, &args),
         Command::Lyapunov(args) => lyapunov::run(&cli.common, &args),
         Command::Orbit(args) => orbit::run(&cli.common, &args),
+        Command::Continue(args) => continuation::run(&cli.common, &args),
         Command::ChaosMap(args) => chaos_map::run(&cli.common, &args),
         Command::Basin(args) => basin::run(&cli.common, &args),
         Command::Bench(args) => bench::run(&args),

@@ -1,0 +1,502 @@
+//! Pseudo-arclength continuation of a period-k orbit over one parameter,
+//! through folds, so the unstable branches between a sweep's jumps appear;
+//! with the fold, period-doubling and Neimark–Sacker points along it.
+//!
+//! The unknowns are the orbit's state at phase zero and the parameter value
+//! λ; the equations are P^k_λ(y) − y = 0 (the k-period map of the RK4 grid)
+//! and the arclength condition. ∂/∂y is the exact monodromy of the discrete
+//! map; ∂/∂λ a central difference of the map (relative step
+//! [`PARAM_STEP`]). Each step predicts along the tangent and corrects by
+//! Newton; the step grows after an easy correction and halves after a
+//! failed one. A branch ends with a stated reason, never silently.
+//!
+//! Bifurcations are read from the multipliers at consecutive points, each
+//! point's multipliers counted outside the unit circle by kind: a change in
+//! the count of real multipliers above +1 is a fold (or a branch point), of
+//! real ones below −1 a period doubling, of complex pairs a Neimark–Sacker
+//! point. Each is then located by bisection in arclength until the
+//! parameter is known to [`LOCATE_REL`] relative.
+
+use super::orbit::{Stability, NEWTON_TOL};
+use crate::ensemble::{Schedule, Status};
+use crate::integrate::tangent::rk4_period_tangent;
+use crate::integrate::{rk4_period, StepGrid};
+use crate::model::jacobian::{identity, mat_mul, Jacobian};
+use crate::model::params::Value;
+use crate::model::{Params, State, Vehicle, STATE_LEN};
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// Relative step of the central difference ∂P/∂λ.
+pub const PARAM_STEP: f64 = 1e-6;
+/// A located bifurcation's parameter is known to this relative width.
+pub const LOCATE_REL: f64 = 1e-6;
+/// Corrector iterations per step.
+pub const MAX_CORRECTOR: u32 = 12;
+/// A multiplier counts as real when its imaginary part is below this
+/// (relative to its modulus): the eigenvalue solver's rounding.
+pub const REAL_TOL: f64 = 1e-9;
+
+/// What to continue.
+#[derive(Debug, Clone)]
+pub struct ContinuationRequest {
+    /// The vehicle at the start; `key` varies from it.
+    pub base: Params,
+    /// The parameter continued.
+    pub key: &'static str,
+    /// The branch is followed while the parameter lies in this range.
+    pub range: (f64, f64),
+    /// A state on (or near) the orbit at `base`, phase zero.
+    pub start: State,
+    /// The orbit's period in forcing periods.
+    pub period: u32,
+    /// The step grid's rule.
+    pub dt_max: f64,
+    /// Fewest steps per period.
+    pub min_steps: u32,
+    /// First arclength step, and its bounds.
+    pub ds: (f64, f64, f64),
+    /// Most points on the branch.
+    pub max_points: usize,
+}
+
+/// One point of a branch.
+#[derive(Debug, Clone)]
+pub struct BranchPoint {
+    /// The parameter's value.
+    pub value: f64,
+    /// The orbit's state at phase zero.
+    pub state: State,
+    /// The multipliers, largest modulus first.
+    pub multipliers: Vec<Complex<f64>>,
+    /// Stable or unstable (undecided only on the unit circle).
+    pub stability: Stability,
+    /// max |q| per degree of freedom over the orbit's k periods.
+    pub max_abs: [f64; 7],
+}
+
+/// The kinds of bifurcation a branch can cross.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A real multiplier through +1.
+    Fold,
+    /// A real multiplier through −1.
+    PeriodDoubling,
+    /// A complex pair through the unit circle.
+    NeimarkSacker,
+}
+
+impl Kind {
+    /// `fold`, `period-doubling` or `neimark-sacker`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Fold => "fold",
+            Kind::PeriodDoubling => "period-doubling",
+            Kind::NeimarkSacker => "neimark-sacker",
+        }
+    }
+}
+
+/// A located bifurcation point.
+#[derive(Debug, Clone)]
+pub struct Bifurcation {
+    /// What crosses the unit circle.
+    pub kind: Kind,
+    /// The parameter there.
+    pub value: f64,
+    /// The width of the bracket it was located in.
+    pub width: f64,
+    /// The point there (its multipliers include the critical one).
+    pub point: BranchPoint,
+}
+
+/// Why a branch ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum End {
+    /// The parameter left the range.
+    RangeEnd,
+    /// The point budget ran out.
+    MaxPoints,
+    /// The corrector failed with the smallest step.
+    NoConvergence {
+        /// The residual it reached.
+        residual: f64,
+    },
+    /// The orbit's trajectory failed.
+    Failed(Status),
+}
+
+/// A continued branch.
+#[derive(Debug, Clone)]
+pub struct Branch {
+    /// Its points in arclength order.
+    pub points: Vec<BranchPoint>,
+    /// The bifurcations located between them, in arclength order.
+    pub bifurcations: Vec<Bifurcation>,
+    /// Why it ended.
+    pub end: End,
+}
+
+/// Why no branch could be started.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ContinuationError {
+    /// The request cannot be run.
+    #[error("{0}")]
+    Invalid(String),
+    /// The first orbit was not found.
+    #[error("no orbit to start from: the corrector reached a residual of {0:.3e}; start from `fullcar orbit`'s fixed point or a longer transient")]
+    NoStart(f64),
+    /// The orbit's trajectory failed at the start.
+    #[error("the trajectory became {} at the start", .0.name())]
+    Failed(Status),
+}
+
+/// The system at one parameter value.
+struct At {
+    vehicle: Vehicle,
+    grid: StepGrid,
+}
+
+/// Multipliers outside the unit circle, by kind: real above +1, real below
+/// −1, complex pairs.
+fn outside(mu: &[Complex<f64>]) -> (usize, usize, usize) {
+    let mut n = (0, 0, 0);
+    for m in mu {
+        if m.norm() <= 1.0 {
+            continue;
+        }
+        if m.im.abs() <= REAL_TOL * m.norm() {
+            if m.re > 0.0 {
+                n.0 += 1;
+            } else {
+                n.1 += 1;
+            }
+        } else if m.im > 0.0 {
+            n.2 += 1;
+        }
+    }
+    n
+}
+
+fn eigen(m: &Jacobian) -> Vec<Complex<f64>> {
+    let a = DMatrix::from_fn(STATE_LEN, STATE_LEN, |i, j| m[i][j]);
+    let mut e: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    e.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+    e
+}
+
+fn sup(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+impl ContinuationRequest {
+    fn at(&self, value: f64) -> Result<At, ContinuationError> {
+        let mut p = self.base;
+        p.set(self.key, &Value::Number(value))
+            .map_err(|e| ContinuationError::Invalid(e.to_string()))?;
+        let grid = StepGrid::new(p.frequency, self.dt_max, self.min_steps)
+            .map_err(|e| ContinuationError::Invalid(e.to_string()))?;
+        Ok(At {
+            vehicle: Vehicle::new(&p),
+            grid,
+        })
+    }
+
+    /// P^k(y) and its monodromy at `value`.
+    fn map(&self, value: f64, y: &State) -> Result<(State, Jacobian), Status> {
+        let at = self.at(value).map_err(|_| Status::NonFinite)?;
+        let (mut y, mut m) = (*y, identity());
+        for _ in 0..self.period {
+            let (end, mp) = rk4_period_tangent(&at.vehicle, &at.grid, &y);
+            let s = Status::of_state(&end, Schedule::DEFAULT_RUNAWAY);
+            if s != Status::Ok {
+                return Err(s);
+            }
+            (y, m) = (end, mat_mul(&mp, &m));
+        }
+        Ok((y, m))
+    }
+
+    /// P^k(y) at `value`, without the tangent.
+    fn plain(&self, value: f64, y: &State) -> Result<State, Status> {
+        let at = self.at(value).map_err(|_| Status::NonFinite)?;
+        let mut y = *y;
+        for _ in 0..self.period {
+            rk4_period(&at.vehicle, &at.grid, &mut y, |_, _| {});
+        }
+        match Status::of_state(&y, Schedule::DEFAULT_RUNAWAY) {
+            Status::Ok => Ok(y),
+            s => Err(s),
+        }
+    }
+
+    /// G = P(y) − y, ∂G/∂y = M − I and ∂G/∂λ at (y, λ).
+    fn system(&self, x: &DVector<f64>) -> Result<(DVector<f64>, DMatrix<f64>), Status> {
+        let (y, value) = split(x);
+        let (end, m) = self.map(value, &y)?;
+        let h = PARAM_STEP * value.abs().max(1e-3);
+        let (up, down) = (self.plain(value + h, &y)?, self.plain(value - h, &y)?);
+        let g = DVector::from_fn(STATE_LEN, |i, _| end[i] - y[i]);
+        let jac = DMatrix::from_fn(STATE_LEN, STATE_LEN + 1, |i, j| {
+            if j < STATE_LEN {
+                m[i][j] - f64::from(u8::from(i == j))
+            } else {
+                (up[i] - down[i]) / (2.0 * h)
+            }
+        });
+        Ok((g, jac))
+    }
+
+    /// Newton on G = 0 and the arclength condition t·(x − x̂) = 0 from the
+    /// prediction x̂; the corrected point, its monodromy's Jacobian, and the
+    /// iterations used (Err: the smallest residual reached).
+    fn correct(
+        &self,
+        predicted: &DVector<f64>,
+        tangent: &DVector<f64>,
+        scale: &DVector<f64>,
+    ) -> Result<(DVector<f64>, DMatrix<f64>, u32), f64> {
+        let row = tangent.component_div(scale);
+        let mut x = predicted.clone();
+        let mut best = f64::INFINITY;
+        for it in 0..MAX_CORRECTOR {
+            let (g, jac) = self.system(&x).map_err(|_| best)?;
+            let r = g.amax();
+            best = best.min(r);
+            let (y, _) = split(&x);
+            if r <= NEWTON_TOL * sup(&y).max(1.0) {
+                return Ok((x, jac, it));
+            }
+            let mut a = DMatrix::zeros(STATE_LEN + 1, STATE_LEN + 1);
+            a.view_mut((0, 0), (STATE_LEN, STATE_LEN + 1))
+                .copy_from(&jac);
+            for j in 0..=STATE_LEN {
+                a[(STATE_LEN, j)] = row[j];
+            }
+            let mut rhs = DVector::zeros(STATE_LEN + 1);
+            rhs.rows_mut(0, STATE_LEN).copy_from(&(-&g));
+            rhs[STATE_LEN] = -row.dot(&(&x - predicted));
+            let dx = a.lu().solve(&rhs).ok_or(best)?;
+            x += dx;
+        }
+        Err(best)
+    }
+
+    /// The branch point at corrected `x` with system Jacobian `jac`.
+    fn point(&self, x: &DVector<f64>) -> Result<BranchPoint, Status> {
+        let (y, value) = split(x);
+        let (_, m) = self.map(value, &y)?;
+        let multipliers = eigen(&m);
+        let stability = if multipliers.iter().any(|m| m.norm() > 1.0) {
+            Stability::Unstable
+        } else {
+            Stability::Stable
+        };
+        Ok(BranchPoint {
+            value,
+            state: y,
+            multipliers,
+            stability,
+            max_abs: self.max_abs(value, &y)?,
+        })
+    }
+
+    fn max_abs(&self, value: f64, y: &State) -> Result<[f64; 7], Status> {
+        let at = self.at(value).map_err(|_| Status::NonFinite)?;
+        let (mut y, mut max) = (*y, [0.0f64; 7]);
+        for _ in 0..self.period {
+            rk4_period(&at.vehicle, &at.grid, &mut y, |_, s| {
+                for (m, q) in max.iter_mut().zip(s) {
+                    *m = m.max(q.abs());
+                }
+            });
+        }
+        Ok(max)
+    }
+
+    /// The unit tangent of the branch in scaled coordinates (the null
+    /// vector of [∂G/∂y ∂G/∂λ], divided by `scale`), oriented along `previous`.
+    fn tangent(
+        jac: &DMatrix<f64>,
+        previous: &DVector<f64>,
+        scale: &DVector<f64>,
+    ) -> Option<DVector<f64>> {
+        let mut a = DMatrix::zeros(STATE_LEN + 1, STATE_LEN + 1);
+        a.view_mut((0, 0), (STATE_LEN, STATE_LEN + 1))
+            .copy_from(jac);
+        let row = previous.component_div(scale);
+        for j in 0..=STATE_LEN {
+            a[(STATE_LEN, j)] = row[j];
+        }
+        let mut rhs = DVector::zeros(STATE_LEN + 1);
+        rhs[STATE_LEN] = 1.0;
+        let t = a.lu().solve(&rhs)?.component_div(scale).normalize();
+        Some(if t.dot(previous) < 0.0 { -t } else { t })
+    }
+
+    /// Follows the branch from `start` at the base value upward in the
+    /// parameter (or downward when the range lies below it).
+    pub fn run(&self) -> Result<Branch, ContinuationError> {
+        let (from, to) = self.range;
+        let increasing = from < to && from.is_finite() && to.is_finite();
+        if !increasing || self.period == 0 || self.max_points < 2 {
+            return Err(ContinuationError::Invalid(format!(
+                "the range {from} to {to} must be increasing, the period at least 1 and the points at least 2"
+            )));
+        }
+        let v0 = self
+            .base
+            .get(self.key)
+            .ok_or_else(|| ContinuationError::Invalid(format!("unknown key `{}`", self.key)))?;
+        if !(from..=to).contains(&v0) {
+            return Err(ContinuationError::Invalid(format!(
+                "the start {} = {v0} lies outside the range {from} to {to}",
+                self.key
+            )));
+        }
+        let direction = if v0 < to { 1.0 } else { -1.0 };
+        let mut x = join(&self.start, v0);
+        // Arclength is measured in scaled coordinates: the state in units of
+        // the current orbit's size, the parameter in units of the range.
+        let scale_at = |x: &DVector<f64>| {
+            let size = sup(&split(x).0).max(1e-6);
+            DVector::from_fn(
+                STATE_LEN + 1,
+                |i, _| if i < STATE_LEN { size } else { to - from },
+            )
+        };
+        let scale = scale_at(&x);
+        let mut tangent = DVector::zeros(STATE_LEN + 1);
+        tangent[STATE_LEN] = direction;
+        // The first point: correct at fixed λ (the arclength condition with
+        // the tangent along λ holds it there).
+        let (x0, jac0, _) = self
+            .correct(&x, &tangent, &scale)
+            .map_err(ContinuationError::NoStart)?;
+        x = x0;
+        // The tangent is kept in real units between steps (each step scales it anew).
+        let mut real_tangent = Self::tangent(&jac0, &tangent, &scale)
+            .ok_or(ContinuationError::NoStart(0.0))?
+            .component_mul(&scale);
+        let first = self.point(&x).map_err(ContinuationError::Failed)?;
+        let mut points = vec![first];
+        let mut bifurcations = Vec::new();
+        let (mut ds, ds_min, ds_max) = self.ds;
+        let end = loop {
+            if points.len() >= self.max_points {
+                break End::MaxPoints;
+            }
+            let scale = scale_at(&x);
+            let tangent = real_tangent.component_div(&scale).normalize();
+            let predicted = &x + tangent.component_mul(&scale) * ds;
+            match self.correct(&predicted, &tangent, &scale) {
+                Ok((nx, jac, iterations)) => {
+                    let point = match self.point(&nx) {
+                        Ok(p) => p,
+                        Err(s) => break End::Failed(s),
+                    };
+                    let previous = points.last().expect("a first point");
+                    for kind in crossings(previous, &point) {
+                        if let Some(b) = self.locate(kind, &x, &tangent, &scale, ds) {
+                            bifurcations.push(b);
+                        }
+                    }
+                    let value = point.value;
+                    let next = Self::tangent(&jac, &tangent, &scale).unwrap_or(tangent.clone());
+                    (x, real_tangent) = (nx, next.component_mul(&scale));
+                    points.push(point);
+                    if !(from..=to).contains(&value) {
+                        break End::RangeEnd;
+                    }
+                    if iterations <= 4 {
+                        ds = (ds * 1.5).min(ds_max);
+                    }
+                }
+                Err(residual) => {
+                    if ds / 2.0 < ds_min {
+                        break End::NoConvergence { residual };
+                    }
+                    ds /= 2.0;
+                }
+            }
+        };
+        Ok(Branch {
+            points,
+            bifurcations,
+            end,
+        })
+    }
+
+    /// Locates a `kind` crossing between the point at `x` and the one an
+    /// arclength `ds` along `tangent`, by bisection in arclength.
+    fn locate(
+        &self,
+        kind: Kind,
+        x: &DVector<f64>,
+        tangent: &DVector<f64>,
+        scale: &DVector<f64>,
+        ds: f64,
+    ) -> Option<Bifurcation> {
+        let count = |p: &BranchPoint| {
+            let (a, b, c) = outside(&p.multipliers);
+            match kind {
+                Kind::Fold => a,
+                Kind::PeriodDoubling => b,
+                Kind::NeimarkSacker => c,
+            }
+        };
+        let at = |s: f64| -> Option<BranchPoint> {
+            let predicted = x + tangent.component_mul(scale) * s;
+            let (nx, _, _) = self.correct(&predicted, tangent, scale).ok()?;
+            self.point(&nx).ok()
+        };
+        let (mut lo, mut hi) = (0.0, ds);
+        let (mut p_lo, mut p_hi) = (at(lo)?, at(hi)?);
+        let n_lo = count(&p_lo);
+        for _ in 0..60 {
+            let width = (p_hi.value - p_lo.value).abs();
+            if width <= LOCATE_REL * p_lo.value.abs().max(1e-12) {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            let p = at(mid)?;
+            if count(&p) == n_lo {
+                (lo, p_lo) = (mid, p);
+            } else {
+                (hi, p_hi) = (mid, p);
+            }
+        }
+        Some(Bifurcation {
+            kind,
+            value: 0.5 * (p_lo.value + p_hi.value),
+            width: (p_hi.value - p_lo.value).abs(),
+            point: p_hi,
+        })
+    }
+}
+
+/// The kinds whose counts outside the unit circle differ between `a` and `b`.
+fn crossings(a: &BranchPoint, b: &BranchPoint) -> Vec<Kind> {
+    let (x, y) = (outside(&a.multipliers), outside(&b.multipliers));
+    let mut out = Vec::new();
+    if x.0 != y.0 {
+        out.push(Kind::Fold);
+    }
+    if x.1 != y.1 {
+        out.push(Kind::PeriodDoubling);
+    }
+    if x.2 != y.2 {
+        out.push(Kind::NeimarkSacker);
+    }
+    out
+}
+
+fn join(y: &State, value: f64) -> DVector<f64> {
+    DVector::from_fn(
+        STATE_LEN + 1,
+        |i, _| if i < STATE_LEN { y[i] } else { value },
+    )
+}
+
+fn split(x: &DVector<f64>) -> (State, f64) {
+    (std::array::from_fn(|i| x[i]), x[STATE_LEN])
+}

@@ -1,0 +1,176 @@
+//! `fullcar continue`: a period-k orbit continued over one parameter by
+//! pseudo-arclength, through folds; the branch as CSV (value, stability,
+//! max |q| per degree of freedom, the 14 multipliers), its fold,
+//! period-doubling and Neimark–Sacker points as JSON, and a summary that
+//! says why the branch ended.
+
+use crate::cli::args::{CommonArgs, ContinueArgs};
+use crate::cli::pipeline::{identify, start_run};
+use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
+use anyhow::{bail, Result};
+use fullcar::analysis::continuation::{Branch, ContinuationRequest, End};
+use fullcar::analysis::grid::param_key;
+use fullcar::analysis::orbit::OrbitRequest;
+use fullcar::model::params::Value;
+use fullcar::model::state::DOF;
+use fullcar::model::STATE_NAMES;
+use fullcar::output::run::record_path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// `branch.csv` → `branch.points.json`.
+pub fn points_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map_or("branch".into(), |s| s.to_string_lossy().to_string());
+    out.with_file_name(format!("{stem}.points.json"))
+}
+
+pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
+    let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
+    if !(args.from.is_finite() && args.to.is_finite()) || args.from >= args.to {
+        bail!("--from {} must be below --to {}", args.from, args.to);
+    }
+    if !(args.ds_max.is_finite() && args.ds_max > 0.0) {
+        bail!("--ds-max = {} must be finite and > 0", args.ds_max);
+    }
+    require_positive("--period", args.period)?;
+    if args.max_points < 2 {
+        bail!("--max-points = {} must be at least 2", args.max_points);
+    }
+    let mut base = effective_params(common)?;
+    for v in [args.to, args.from] {
+        base.set(key, &Value::Number(v))
+            .map_err(|e| anyhow::anyhow!("--from/--to: {e}"))?;
+    }
+    let mut targets = main_targets(&args.out, "csv", None)?;
+    let json_path = points_path(&args.out);
+    targets.push((json_path.clone(), "the bifurcation points file".into()));
+    let mut run = start_run(&record_path(&args.out), &targets)?;
+    let initial = initial_state(&args.initial)?;
+    identify(
+        &mut run,
+        "continue",
+        common,
+        &base,
+        None,
+        args,
+        serde_json::json!({ "initial": initial }),
+    )?;
+    let start = OrbitRequest {
+        params: base,
+        initial,
+        steps: crate::cli::settings::steps(common, args.transient),
+        period: args.period,
+        max_iterations: fullcar::analysis::orbit::MAX_ITERATIONS,
+    }
+    .run()
+    .map_err(|e| anyhow::anyhow!("the orbit at {key} = {}: {e}", args.from))?;
+    let request = ContinuationRequest {
+        base,
+        key,
+        range: (args.from, args.to),
+        start: start.fixed_point,
+        period: args.period,
+        dt_max: common.dt_max,
+        min_steps: common.min_steps,
+        ds: (args.ds_max / 10.0, args.ds_max * 1e-5, args.ds_max),
+        max_points: args.max_points,
+    };
+    let branch = request.run()?;
+    run.write(&args.out, |w| write_branch(w, key, &branch))?;
+    run.write(&json_path, |w| {
+        Ok(serde_json::to_writer_pretty(
+            w,
+            &points_json(key, args, &branch),
+        )?)
+    })?;
+    for p in &branch.points {
+        run.count(p.stability.name(), 1);
+    }
+    run.commit()?;
+    report(key, args, &branch);
+    eprintln!("wrote {} and {}", args.out.display(), json_path.display());
+    Ok(())
+}
+
+fn end_text(end: &End, args: &ContinueArgs) -> String {
+    match end {
+        End::RangeEnd => format!("reached the end of the range {} to {}", args.from, args.to),
+        End::MaxPoints => format!("stopped at --max-points {}", args.max_points),
+        End::NoConvergence { residual } => {
+            format!("the corrector did not converge at the smallest step (residual {residual:.3e})")
+        }
+        End::Failed(s) => format!("the orbit's trajectory became {}", s.name()),
+    }
+}
+
+fn write_branch(w: &mut dyn Write, key: &str, b: &Branch) -> Result<()> {
+    let mut c = ::csv::Writer::from_writer(w);
+    let mut header = vec!["point".to_string(), key.to_string(), "stability".into()];
+    header.extend(STATE_NAMES[..DOF].iter().map(|n| format!("max_abs_{n}")));
+    for i in 1..=14 {
+        header.push(format!("mu{i}_re"));
+        header.push(format!("mu{i}_im"));
+    }
+    c.write_record(&header)?;
+    for (i, p) in b.points.iter().enumerate() {
+        let mut row = vec![
+            i.to_string(),
+            p.value.to_string(),
+            p.stability.name().into(),
+        ];
+        row.extend(p.max_abs.iter().map(|x| x.to_string()));
+        for m in &p.multipliers {
+            row.push(m.re.to_string());
+            row.push(m.im.to_string());
+        }
+        c.write_record(&row)?;
+    }
+    c.flush()?;
+    Ok(())
+}
+
+fn points_json(key: &str, args: &ContinueArgs, b: &Branch) -> serde_json::Value {
+    use serde_json::json;
+    json!({
+        "param": key,
+        "from": args.from,
+        "to": args.to,
+        "period": args.period,
+        "points": b.points.len(),
+        "end": end_text(&b.end, args),
+        "bifurcations": b.bifurcations.iter().map(|x| json!({
+            "type": x.kind.name(),
+            "value": x.value,
+            "bracket_width": x.width,
+            "state": x.point.state,
+            "multipliers": x.point.multipliers.iter().map(|m| json!([m.re, m.im])).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn report(key: &str, args: &ContinueArgs, b: &Branch) {
+    let unstable = b
+        .points
+        .iter()
+        .filter(|p| p.stability.name() == "unstable")
+        .count();
+    println!(
+        "period-{} branch over {key}: {} points ({unstable} unstable); {}",
+        args.period,
+        b.points.len(),
+        end_text(&b.end, args)
+    );
+    for x in &b.bifurcations {
+        let m = x.point.multipliers[0];
+        println!(
+            "  {:<15} at {key} = {:.7} (bracket {:.1e}); leading multiplier {:+.4} {:+.4}i",
+            x.kind.name(),
+            x.value,
+            x.width,
+            m.re,
+            m.im
+        );
+    }
+}

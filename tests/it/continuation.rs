@@ -1,0 +1,190 @@
+//! Continuation of period-1 orbits over the frequency, against the sweep's
+//! own evidence: where the up sweep jumps, the branch it followed ends in a
+//! fold and comes back unstable; where the sweep enters its period-2 band,
+//! the branch crosses a period doubling; the weakly forced car's branch has
+//! no bifurcation, and its orbits are those shooting finds.
+
+use fullcar::analysis::continuation::{Branch, ContinuationRequest, End, Kind};
+use fullcar::analysis::grid::frequency_steps;
+use fullcar::analysis::orbit::{OrbitRequest, Stability, NEWTON_TOL};
+use fullcar::analysis::sweep::{detect_jumps, policy, Direction, SweepRequest, MAX_PERIODS};
+use fullcar::analysis::verdict::Class;
+use fullcar::analysis::Steps;
+use fullcar::backend::CpuBackend;
+use fullcar::ensemble::NoProgress;
+use fullcar::model::{Params, STATE_LEN};
+
+fn orbit(p: Params, transient: u32) -> [f64; STATE_LEN] {
+    OrbitRequest {
+        params: p,
+        initial: [0.0; STATE_LEN],
+        steps: Steps::new(1e-3, 100, transient),
+        period: 1,
+        max_iterations: 40,
+    }
+    .run()
+    .unwrap()
+    .fixed_point
+}
+
+fn continue_frequency(p: Params, transient: u32, range: (f64, f64), points: usize) -> Branch {
+    ContinuationRequest {
+        base: p,
+        key: "frequency",
+        range,
+        start: orbit(p, transient),
+        period: 1,
+        dt_max: 1e-3,
+        min_steps: 100,
+        ds: (0.005, 1e-6, 0.05),
+        max_points: points,
+    }
+    .run()
+    .unwrap()
+}
+
+fn at(frequency: f64) -> Params {
+    Params {
+        frequency,
+        ..Params::default()
+    }
+}
+
+/// An up sweep over `from..=to` in steps of `step` (the paper's procedure).
+fn up_sweep(from: f64, to: f64, step: f64) -> Vec<fullcar::analysis::sweep::SweepRow> {
+    SweepRequest::new(
+        Params::default(),
+        frequency_steps(from, to, step).unwrap(),
+        policy(Steps::default(), MAX_PERIODS),
+    )
+    .directions(vec![Direction::Up])
+    .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
+    .unwrap()
+}
+
+#[test]
+fn the_up_sweeps_jump_is_a_fold_of_the_branch_it_followed() {
+    let b = continue_frequency(at(3.0), 200, (2.5, 4.2), 300);
+    let folds: Vec<_> = b
+        .bifurcations
+        .iter()
+        .filter(|x| x.kind == Kind::Fold)
+        .collect();
+    assert!(!folds.is_empty(), "no fold: {:?}", b.end);
+    let fold = folds[0];
+    assert!(
+        fold.width <= 1e-6 * fold.value,
+        "located to {:e}",
+        fold.width
+    );
+    // The sweep, independently: where does the up sweep jump?
+    let rows = up_sweep(3.0, 3.95, 0.01);
+    let jump = detect_jumps(&rows)
+        .into_iter()
+        .find(|j| j.before > j.after)
+        .expect("the up sweep jumps down in amplitude");
+    assert!(
+        jump.f_before <= fold.value && fold.value <= jump.f_after,
+        "fold at {} Hz, the sweep jumps between {} and {} Hz",
+        fold.value,
+        jump.f_before,
+        jump.f_after
+    );
+    // Stable up to the fold, unstable after it: the branch turns back.
+    let i = b
+        .points
+        .iter()
+        .position(|p| p.value > fold.value - 1e-3)
+        .unwrap();
+    assert_eq!(b.points[0].stability, Stability::Stable);
+    let after = b
+        .points
+        .iter()
+        .skip(i)
+        .find(|p| p.stability == Stability::Unstable)
+        .unwrap();
+    let lead = after.multipliers[0];
+    assert!(
+        lead.re > 1.0 && lead.im.abs() < 1e-9,
+        "a real multiplier beyond +1: {lead}"
+    );
+    let last = b.points.last().unwrap();
+    assert!(
+        last.value < fold.value,
+        "the branch comes back below the fold"
+    );
+}
+
+#[test]
+fn the_sweeps_period_two_band_begins_at_a_period_doubling() {
+    let b = continue_frequency(at(4.2), 300, (4.0, 4.7), 300);
+    assert_eq!(b.end, End::RangeEnd);
+    let pd: Vec<_> = b
+        .bifurcations
+        .iter()
+        .filter(|x| x.kind == Kind::PeriodDoubling)
+        .collect();
+    assert_eq!(
+        pd.len(),
+        1,
+        "{:?}",
+        b.bifurcations
+            .iter()
+            .map(|x| (x.kind, x.value))
+            .collect::<Vec<_>>()
+    );
+    let pd = pd[0];
+    assert!(pd.width <= 1e-6 * pd.value, "located to {:e}", pd.width);
+    // The sweep's first period-2 row lies above the doubling; the period-2
+    // split grows from zero there, so the verdict may lag it by a few steps.
+    let rows = up_sweep(4.30, 4.50, 0.01);
+    let first = rows
+        .iter()
+        .find(|r| r.class == Class::Periodic(2))
+        .expect("a period-2 row");
+    assert!(
+        pd.value <= first.frequency && first.frequency - pd.value <= 0.05,
+        "doubling at {} Hz, the sweep's first period-2 row at {} Hz",
+        pd.value,
+        first.frequency
+    );
+    let m = pd.point.multipliers[0];
+    assert!(
+        m.re < -1.0 && (m.re + 1.0).abs() < 0.05,
+        "the critical multiplier is near -1: {m}"
+    );
+}
+
+#[test]
+fn a_weakly_forced_branch_has_no_bifurcation_and_its_orbits_are_shootings() {
+    let p = Params {
+        amplitude: 0.001,
+        ..at(1.0)
+    };
+    let b = continue_frequency(p, 100, (0.8, 8.0), 3000);
+    assert_eq!(b.end, End::RangeEnd);
+    assert!(b.bifurcations.is_empty(), "{:?}", b.bifurcations.len());
+    assert!(b.points.iter().all(|x| x.stability == Stability::Stable));
+    assert!(
+        b.points.windows(2).all(|w| w[1].value > w[0].value),
+        "no turning point"
+    );
+    for pt in b.points.iter().step_by(10) {
+        let q = Params {
+            frequency: pt.value,
+            ..p
+        };
+        let y = orbit(q, 0);
+        let far = (0..STATE_LEN)
+            .map(|i| (y[i] - pt.state[i]).abs())
+            .fold(0.0, f64::max);
+        // Each is a fixed point to a residual of NEWTON_TOL; the residual
+        // bounds the distance to the exact one by about 1/(1 − |μ|).
+        let allowed = 4.0 * NEWTON_TOL / (1.0 - pt.multipliers[0].norm());
+        assert!(
+            far <= allowed,
+            "{} Hz: {far:e} from shooting's orbit (allowed {allowed:e})",
+            pt.value
+        );
+    }
+}
