@@ -17,11 +17,10 @@
 //! point. Each is then located by bisection in arclength until the
 //! parameter is known to [`LOCATE_REL`] relative.
 
-use super::orbit::{Stability, NEWTON_TOL};
+use super::orbit::{eigenvalues, period_map, sup, Stability, NEWTON_TOL};
 use crate::ensemble::{Schedule, Status};
-use crate::integrate::tangent::rk4_period_tangent;
 use crate::integrate::{rk4_period, StepGrid};
-use crate::model::jacobian::{identity, mat_mul, Jacobian};
+use crate::model::jacobian::Jacobian;
 use crate::model::params::Value;
 use crate::model::{Params, State, Vehicle, STATE_LEN};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -177,17 +176,6 @@ fn outside(mu: &[Complex<f64>]) -> (usize, usize, usize) {
     n
 }
 
-fn eigen(m: &Jacobian) -> Vec<Complex<f64>> {
-    let a = DMatrix::from_fn(STATE_LEN, STATE_LEN, |i, j| m[i][j]);
-    let mut e: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
-    e.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
-    e
-}
-
-fn sup(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-}
-
 impl ContinuationRequest {
     fn at(&self, value: f64) -> Result<At, ContinuationError> {
         let mut p = self.base;
@@ -204,16 +192,7 @@ impl ContinuationRequest {
     /// P^k(y) and its monodromy at `value`.
     fn map(&self, value: f64, y: &State) -> Result<(State, Jacobian), Status> {
         let at = self.at(value).map_err(|_| Status::NonFinite)?;
-        let (mut y, mut m) = (*y, identity());
-        for _ in 0..self.period {
-            let (end, mp) = rk4_period_tangent(&at.vehicle, &at.grid, &y);
-            let s = Status::of_state(&end, Schedule::DEFAULT_RUNAWAY);
-            if s != Status::Ok {
-                return Err(s);
-            }
-            (y, m) = (end, mat_mul(&mp, &m));
-        }
-        Ok((y, m))
+        period_map(&at.vehicle, &at.grid, self.period, y)
     }
 
     /// P^k(y) at `value`, without the tangent.
@@ -285,7 +264,7 @@ impl ContinuationRequest {
     fn point(&self, x: &DVector<f64>) -> Result<BranchPoint, Status> {
         let (y, value) = split(x);
         let (_, m) = self.map(value, &y)?;
-        let multipliers = eigen(&m);
+        let multipliers = eigenvalues(&m);
         let stability = if multipliers.iter().any(|m| m.norm() > 1.0) {
             Stability::Unstable
         } else {

@@ -134,7 +134,7 @@ pub enum OrbitError {
 }
 
 /// The k-period map and its Jacobian at `y`, or the status of a failed member.
-fn period_map(
+pub(crate) fn period_map(
     v: &Vehicle,
     grid: &StepGrid,
     k: u32,
@@ -152,7 +152,7 @@ fn period_map(
     Ok((y, m))
 }
 
-fn sup(v: &State) -> f64 {
+pub(crate) fn sup(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
@@ -228,7 +228,7 @@ fn shoot(
 }
 
 /// Eigenvalues of `m`, largest modulus first.
-fn eigenvalues(m: &Jacobian) -> Vec<Complex<f64>> {
+pub(crate) fn eigenvalues(m: &Jacobian) -> Vec<Complex<f64>> {
     let a = DMatrix::from_fn(STATE_LEN, STATE_LEN, |i, j| m[i][j]);
     let mut e: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
     e.sort_by(|x, y| y.norm().total_cmp(&x.norm()));

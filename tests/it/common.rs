@@ -60,3 +60,21 @@ pub fn linear_params() -> Params {
         ..Params::default()
     }
 }
+
+/// A small deterministic generator (xorshift64*), for random states.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Uniform on [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform on [-a, a].
+    pub fn within(&mut self, a: f64) -> f64 {
+        a * (2.0 * self.unit() - 1.0)
+    }
+}

@@ -2,6 +2,7 @@
 //! periodic and aperiodic members within the validation tolerances, failed
 //! members, chunking under a forced small buffer limit, continuation.
 
+use super::common::Rng;
 use super::ensemble::{
     check_continuation, check_failures, check_lengths_and_separation, mixed_stage,
     with_failing_members,
@@ -241,23 +242,6 @@ fn gpu_f64_refuses_exponents_it_cannot_raise() {
     let err = g.run(&stage, &NoProgress).unwrap_err();
     assert!(matches!(err, BackendError::Unsupported(_)), "{err}");
     assert!(err.to_string().contains("n_usf = 1.3"), "{err}");
-}
-
-/// A small deterministic generator (xorshift64*), for random states.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform on [-a, a].
-    fn within(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.unit() - 1.0)
-    }
 }
 
 /// Random members and states: both tire-contact modes, damping scales and

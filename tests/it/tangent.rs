@@ -5,6 +5,7 @@
 //! where the variational equation has the constant matrix A = ∂f/∂y — against
 //! the closed form exp(A·T).
 
+use super::common::Rng;
 use fullcar::integrate::tangent::rk4_period_tangent;
 use fullcar::integrate::{rk4_period, StepGrid};
 use fullcar::model::jacobian::Jacobian;
@@ -24,20 +25,6 @@ const MONODROMY_FD_TOL: f64 = 1e-5;
 /// polynomial of RK4 matches exp(hλ) to (hλ)⁵/120 a step; at h = 1 ms and the
 /// wheel-hop rate |λ| ≈ 80 1/s that is 3e-8 a step, 2e-5 over 500 steps.
 const MONODROMY_EXP_TOL: f64 = 1e-4;
-
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn within(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.unit() - 1.0)
-    }
-}
 
 /// Per-entry scale of the state, for perturbations.
 fn scale(s: usize) -> f64 {
