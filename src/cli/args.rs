@@ -593,6 +593,10 @@ pub struct ContinueArgs {
     /// Branch CSV to write (the bifurcation points as JSON beside it: NAME.points.json)
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    #[serde(skip)]
+    /// PNG of max |q| per degree of freedom along the branch: stable solid, unstable dashed, bifurcation points marked
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Args, serde::Serialize)]

@@ -476,7 +476,7 @@ fn lyapunov_spectrum_writes_fourteen_exponents_and_their_trace() {
 #[test]
 fn continue_writes_the_branch_and_its_period_doubling() {
     let dir = tempfile::tempdir().unwrap();
-    let out = p(dir.path(), "b.csv");
+    let (out, png) = (p(dir.path(), "b.csv"), p(dir.path(), "b.png"));
     let said = ok(&[
         "continue",
         "--from",
@@ -487,7 +487,10 @@ fn continue_writes_the_branch_and_its_period_doubling() {
         "300",
         "--out",
         &out,
+        "--plot",
+        &png,
     ]);
+    check_figure(Path::new(&png), (1600, 1100));
     assert!(said.contains("reached the end of the range"), "{said}");
     assert!(
         said.contains("period-doubling at frequency = 4.38"),

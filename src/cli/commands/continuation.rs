@@ -43,7 +43,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         base.set(key, &Value::Number(v))
             .map_err(|e| anyhow::anyhow!("--from/--to: {e}"))?;
     }
-    let mut targets = main_targets(&args.out, "csv", None)?;
+    let mut targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
     let json_path = points_path(&args.out);
     targets.push((json_path.clone(), "the bifurcation points file".into()));
     let mut run = start_run(&record_path(&args.out), &targets)?;
@@ -85,6 +85,16 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
             &points_json(key, args, &branch),
         )?)
     })?;
+    if let Some(png) = &args.plot {
+        let title = format!(
+            "period-{} branch over {key}: A = {} m, {} points, {} bifurcations",
+            args.period,
+            base.amplitude,
+            branch.points.len(),
+            branch.bifurcations.len()
+        );
+        fullcar::output::plot::plot_branch(&run.temp(png)?, key, &branch, &title)?;
+    }
     for p in &branch.points {
         run.count(p.stability.name(), 1);
     }

@@ -4,6 +4,7 @@
 
 mod basin;
 mod bifurcation;
+mod branch;
 mod classes;
 mod heatmap;
 mod poincare;
@@ -12,6 +13,7 @@ mod trajectory;
 
 pub use basin::plot_basin;
 pub use bifurcation::plot_bifurcation;
+pub use branch::plot_branch;
 pub use classes::{class_colour, plot_class_map, ClassMap};
 pub use heatmap::{plot_heatmap, Heatmap};
 pub use poincare::plot_poincare;

@@ -1,0 +1,95 @@
+//! A continued branch: max |q| of each degree of freedom over the orbit
+//! against the parameter, stable stretches solid and unstable ones dashed,
+//! fold, period-doubling and Neimark–Sacker points marked and named in a
+//! legend.
+
+use super::{figure, padded_range, panel, plot_err, FONT_FAMILY};
+use crate::analysis::continuation::{Branch, Kind};
+use crate::analysis::orbit::Stability;
+use crate::model::state::{DOF, DOF_UNITS, STATE_NAMES};
+use anyhow::Result;
+use plotters::prelude::*;
+use std::path::Path;
+
+const LINE: RGBColor = RGBColor(20, 40, 120);
+
+fn marker(kind: Kind) -> RGBColor {
+    match kind {
+        Kind::Fold => RGBColor(200, 30, 30),
+        Kind::PeriodDoubling => RGBColor(20, 140, 60),
+        Kind::NeimarkSacker => RGBColor(140, 40, 160),
+    }
+}
+
+/// Draws `branch` over parameter `key` to `path`.
+pub fn plot_branch(path: &Path, key: &str, branch: &Branch, title: &str) -> Result<()> {
+    let (root, body) = figure(path, (1600, 1100), title)?;
+    let x = padded_range(branch.points.iter().map(|p| p.value));
+    for (dof, area) in body.split_evenly((4, 2)).iter().enumerate().take(DOF) {
+        let y = padded_range(branch.points.iter().map(|p| p.max_abs[dof]));
+        let unit = DOF_UNITS[dof];
+        let name = STATE_NAMES[dof];
+        let mut chart = panel(area, name, x, y, key, &format!("max|{name}| [{unit}]"))?;
+        for pair in branch.points.windows(2) {
+            let seg = [
+                (pair[0].value, pair[0].max_abs[dof]),
+                (pair[1].value, pair[1].max_abs[dof]),
+            ];
+            let stable = pair.iter().all(|p| p.stability == Stability::Stable);
+            if stable {
+                chart
+                    .draw_series(LineSeries::new(seg, LINE.stroke_width(2)))
+                    .map_err(plot_err)?;
+            } else {
+                chart
+                    .draw_series(DashedLineSeries::new(seg, 6, 4, LINE.stroke_width(2)))
+                    .map_err(plot_err)?;
+            }
+        }
+        for b in &branch.bifurcations {
+            let c = marker(b.kind);
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (b.value, b.point.max_abs[dof]),
+                    6,
+                    c.filled(),
+                )))
+                .map_err(plot_err)?;
+        }
+        if dof == 0 {
+            legend(&mut chart, branch)?;
+        }
+    }
+    root.present().map_err(plot_err)?;
+    Ok(())
+}
+
+fn legend<'a, 'b: 'a>(chart: &mut super::Chart<'a, 'b>, branch: &Branch) -> Result<()> {
+    chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+        .map_err(plot_err)?
+        .label("stable")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], LINE.stroke_width(2)));
+    chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+        .map_err(plot_err)?
+        .label("unstable (dashed)")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 6, y)], LINE.stroke_width(2)));
+    for b in &branch.bifurcations {
+        let c = marker(b.kind);
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(plot_err)?
+            .label(format!("{} at {:.5}", b.kind.name(), b.value))
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font((FONT_FAMILY, 14))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_err)?;
+    Ok(())
+}
