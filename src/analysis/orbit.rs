@@ -158,7 +158,7 @@ pub(crate) fn sup(v: &[f64]) -> f64 {
 
 /// Newton on P^k(y) − y from `y`, on `grid`: the fixed point, its monodromy,
 /// and the residual after each iteration.
-fn shoot(
+pub(crate) fn shoot(
     v: &Vehicle,
     grid: &StepGrid,
     k: u32,

@@ -589,6 +589,9 @@ pub struct ContinueArgs {
     /// Most points on the branch
     #[arg(long, allow_hyphen_values = true, default_value_t = 2000)]
     pub max_points: usize,
+    /// At each period doubling, switch to the period-2k branch and follow it too, this many doublings deep
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
+    pub follow_doublings: u32,
     #[serde(skip)]
     /// Branch CSV to write (the bifurcation points as JSON beside it: NAME.points.json)
     #[arg(long, value_name = "FILE.csv")]

@@ -485,26 +485,40 @@ fn continue_writes_the_branch_and_its_period_doubling() {
         "4.6",
         "--transient",
         "300",
+        "--follow-doublings",
+        "1",
         "--out",
         &out,
         "--plot",
         &png,
     ]);
     check_figure(Path::new(&png), (1600, 1100));
+    assert!(
+        said.contains("period-2 branch over frequency (born at the doubling at 4.38"),
+        "{said}"
+    );
     assert!(said.contains("reached the end of the range"), "{said}");
     assert!(
         said.contains("period-doubling at frequency = 4.38"),
         "{said}"
     );
     let (header, rows) = read_csv(Path::new(&out));
-    assert_eq!(header.len(), 3 + 7 + 28);
-    assert_eq!(header[1], "frequency");
+    assert_eq!(header.len(), 5 + 7 + 28);
+    assert_eq!(
+        header[..5],
+        ["branch", "period", "point", "frequency", "stability"]
+    );
     assert!(rows.len() >= 10);
-    assert!(rows.iter().any(|r| r[2] == "stable") && rows.iter().any(|r| r[2] == "unstable"));
+    assert!(rows.iter().any(|r| r[4] == "stable") && rows.iter().any(|r| r[4] == "unstable"));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("b.points.json")).unwrap())
             .unwrap();
-    let b = &json["bifurcations"][0];
+    assert_eq!(json["branches"][1]["period"], 2);
+    assert!(
+        rows.iter().any(|r| r[0] == "1" && r[1] == "2"),
+        "period-2 rows"
+    );
+    let b = &json["branches"][0]["bifurcations"][0];
     assert_eq!(b["type"], "period-doubling");
     assert!(b["bracket_width"].as_f64().unwrap() <= 1e-6 * 4.4);
 }

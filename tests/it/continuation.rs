@@ -188,3 +188,64 @@ fn a_weakly_forced_branch_has_no_bifurcation_and_its_orbits_are_shootings() {
         );
     }
 }
+
+/// From the period doubling at 4.3826 Hz the period-2 branch is found and
+/// continued: stable, as the sweep's period-2 band (4.40-4.95 Hz) says, and
+/// at 4.6 Hz its orbit is the one Newton shooting finds for period 2.
+#[test]
+fn the_period_two_branch_is_followed_from_the_doubling() {
+    let b = continue_frequency(at(4.2), 300, (4.0, 4.7), 300);
+    let pd = b
+        .bifurcations
+        .iter()
+        .find(|x| x.kind == Kind::PeriodDoubling)
+        .expect("the doubling");
+    let mut req = ContinuationRequest {
+        base: at(4.2),
+        key: "frequency",
+        range: (4.0, 4.7),
+        start: orbit(at(4.2), 300),
+        period: 1,
+        dt_max: 1e-3,
+        min_steps: 100,
+        ds: (0.005, 1e-6, 0.05),
+        max_points: 300,
+    };
+    req = req
+        .doubled(pd)
+        .expect("a period-2 orbit next to the doubling");
+    assert_eq!(req.period, 2);
+    assert!(
+        req.range.0 > pd.value && req.range.1 == 4.7,
+        "{:?}",
+        req.range
+    );
+    let two = req.run().unwrap();
+    assert_eq!(two.end, End::RangeEnd);
+    let inside: Vec<_> = two.points.iter().filter(|p| p.value > 4.41).collect();
+    assert!(!inside.is_empty());
+    assert!(
+        inside.iter().all(|p| p.stability == Stability::Stable),
+        "the period-2 branch is stable inside the sweep's band"
+    );
+    let near = two
+        .points
+        .iter()
+        .min_by(|a, b| (a.value - 4.6).abs().total_cmp(&(b.value - 4.6).abs()))
+        .unwrap();
+    let shot = OrbitRequest {
+        params: at(near.value),
+        initial: near.state,
+        steps: Steps::new(1e-3, 100, 0),
+        period: 2,
+        max_iterations: 40,
+    }
+    .run()
+    .unwrap();
+    let far = (0..STATE_LEN)
+        .map(|i| (shot.fixed_point[i] - near.state[i]).abs())
+        .fold(0.0, f64::max);
+    let allowed = 4.0 * NEWTON_TOL / (1.0 - near.multipliers[0].norm());
+    assert!(far <= allowed, "{far:e} (allowed {allowed:e})");
+    assert_eq!(shot.stability, Stability::Stable);
+}

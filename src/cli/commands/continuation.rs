@@ -8,7 +8,7 @@ use crate::cli::args::{CommonArgs, ContinueArgs};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
-use fullcar::analysis::continuation::{Branch, ContinuationRequest, End};
+use fullcar::analysis::continuation::{Branch, ContinuationRequest, End, Kind};
 use fullcar::analysis::grid::param_key;
 use fullcar::analysis::orbit::OrbitRequest;
 use fullcar::model::params::Value;
@@ -77,36 +77,79 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         ds: (args.ds_max / 10.0, args.ds_max * 1e-5, args.ds_max),
         max_points: args.max_points,
     };
-    let branch = request.run()?;
-    run.write(&args.out, |w| write_branch(w, key, &branch))?;
+    let branches = follow(request, args.follow_doublings)?;
+    run.write(&args.out, |w| write_branches(w, key, &branches))?;
     run.write(&json_path, |w| {
         Ok(serde_json::to_writer_pretty(
             w,
-            &points_json(key, args, &branch),
+            &points_json(key, args, &branches),
         )?)
     })?;
     if let Some(png) = &args.plot {
         let title = format!(
-            "period-{} branch over {key}: A = {} m, {} points, {} bifurcations",
-            args.period,
-            base.amplitude,
-            branch.points.len(),
-            branch.bifurcations.len()
+            "branches over {key} from the period-{} orbit at {}: A = {} m",
+            args.period, args.from, base.amplitude
         );
-        fullcar::output::plot::plot_branch(&run.temp(png)?, key, &branch, &title)?;
+        let drawn: Vec<(u32, &Branch)> = branches.iter().map(|b| (b.period, &b.branch)).collect();
+        fullcar::output::plot::plot_branch(&run.temp(png)?, key, &drawn, &title)?;
     }
-    for p in &branch.points {
-        run.count(p.stability.name(), 1);
+    for b in &branches {
+        for p in &b.branch.points {
+            run.count(p.stability.name(), 1);
+        }
     }
     run.commit()?;
-    report(key, args, &branch);
+    for b in &branches {
+        report(key, args, b);
+    }
     eprintln!("wrote {} and {}", args.out.display(), json_path.display());
     Ok(())
 }
 
-fn end_text(end: &End, args: &ContinueArgs) -> String {
+/// A continued branch, its period, and the doubling it was born at.
+struct Followed {
+    period: u32,
+    born_at: Option<f64>,
+    range: (f64, f64),
+    branch: Branch,
+}
+
+/// The branch of `request`, and those born at its period doublings, `depth`
+/// doublings deep, in the order found.
+fn follow(request: ContinuationRequest, depth: u32) -> Result<Vec<Followed>> {
+    let mut queue = vec![(request, None, 0)];
+    let mut out = Vec::new();
+    while let Some((req, born_at, level)) = queue.pop() {
+        let branch = req.run()?;
+        if level < depth {
+            for pd in branch
+                .bifurcations
+                .iter()
+                .filter(|b| b.kind == Kind::PeriodDoubling)
+            {
+                match req.doubled(pd) {
+                    Some(next) => queue.push((next, Some(pd.value), level + 1)),
+                    None => eprintln!(
+                        "no period-{} orbit found next to the doubling at {} (a subcritical doubling's cycle repels)",
+                        2 * req.period,
+                        pd.value
+                    ),
+                }
+            }
+        }
+        out.push(Followed {
+            period: req.period,
+            born_at,
+            range: req.range,
+            branch,
+        });
+    }
+    Ok(out)
+}
+
+fn end_text(end: &End, range: (f64, f64), args: &ContinueArgs) -> String {
     match end {
-        End::RangeEnd => format!("reached the end of the range {} to {}", args.from, args.to),
+        End::RangeEnd => format!("reached the end of the range {} to {}", range.0, range.1),
         End::MaxPoints => format!("stopped at --max-points {}", args.max_points),
         End::NoConvergence { residual } => {
             format!("the corrector did not converge at the smallest step (residual {residual:.3e})")
@@ -115,41 +158,61 @@ fn end_text(end: &End, args: &ContinueArgs) -> String {
     }
 }
 
-fn write_branch(w: &mut dyn Write, key: &str, b: &Branch) -> Result<()> {
+fn write_branches(w: &mut dyn Write, key: &str, branches: &[Followed]) -> Result<()> {
     let mut c = ::csv::Writer::from_writer(w);
-    let mut header = vec!["point".to_string(), key.to_string(), "stability".into()];
+    let mut header = vec![
+        "branch".to_string(),
+        "period".into(),
+        "point".into(),
+        key.to_string(),
+        "stability".into(),
+    ];
     header.extend(STATE_NAMES[..DOF].iter().map(|n| format!("max_abs_{n}")));
     for i in 1..=14 {
         header.push(format!("mu{i}_re"));
         header.push(format!("mu{i}_im"));
     }
     c.write_record(&header)?;
-    for (i, p) in b.points.iter().enumerate() {
-        let mut row = vec![
-            i.to_string(),
-            p.value.to_string(),
-            p.stability.name().into(),
-        ];
-        row.extend(p.max_abs.iter().map(|x| x.to_string()));
-        for m in &p.multipliers {
-            row.push(m.re.to_string());
-            row.push(m.im.to_string());
+    for (k, b) in branches.iter().enumerate() {
+        for (i, p) in b.branch.points.iter().enumerate() {
+            let mut row = vec![
+                k.to_string(),
+                b.period.to_string(),
+                i.to_string(),
+                p.value.to_string(),
+                p.stability.name().into(),
+            ];
+            row.extend(p.max_abs.iter().map(|x| x.to_string()));
+            for m in &p.multipliers {
+                row.push(m.re.to_string());
+                row.push(m.im.to_string());
+            }
+            c.write_record(&row)?;
         }
-        c.write_record(&row)?;
     }
     c.flush()?;
     Ok(())
 }
 
-fn points_json(key: &str, args: &ContinueArgs, b: &Branch) -> serde_json::Value {
+fn points_json(key: &str, args: &ContinueArgs, branches: &[Followed]) -> serde_json::Value {
     use serde_json::json;
     json!({
         "param": key,
         "from": args.from,
         "to": args.to,
-        "period": args.period,
+        "branches": branches.iter().enumerate().map(|(k, b)| branch_json(k, b, args)).collect::<Vec<_>>(),
+    })
+}
+
+fn branch_json(index: usize, f: &Followed, args: &ContinueArgs) -> serde_json::Value {
+    use serde_json::json;
+    let b = &f.branch;
+    json!({
+        "branch": index,
+        "period": f.period,
+        "born_at_doubling": f.born_at,
         "points": b.points.len(),
-        "end": end_text(&b.end, args),
+        "end": end_text(&b.end, f.range, args),
         "bifurcations": b.bifurcations.iter().map(|x| json!({
             "type": x.kind.name(),
             "value": x.value,
@@ -160,17 +223,21 @@ fn points_json(key: &str, args: &ContinueArgs, b: &Branch) -> serde_json::Value 
     })
 }
 
-fn report(key: &str, args: &ContinueArgs, b: &Branch) {
+fn report(key: &str, args: &ContinueArgs, f: &Followed) {
+    let b = &f.branch;
     let unstable = b
         .points
         .iter()
         .filter(|p| p.stability.name() == "unstable")
         .count();
     println!(
-        "period-{} branch over {key}: {} points ({unstable} unstable); {}",
-        args.period,
+        "period-{} branch over {key}{}: {} points ({unstable} unstable); {}",
+        f.period,
+        f.born_at.map_or(String::new(), |v| format!(
+            " (born at the doubling at {v:.7})"
+        )),
         b.points.len(),
-        end_text(&b.end, args)
+        end_text(&b.end, f.range, args)
     );
     for x in &b.bifurcations {
         let m = x.point.multipliers[0];

@@ -11,7 +11,14 @@ use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
-const LINE: RGBColor = RGBColor(20, 40, 120);
+/// One colour per branch (the first is the branch asked for, the others
+/// those followed from its doublings).
+const LINES: [RGBColor; 4] = [
+    RGBColor(20, 40, 120),
+    RGBColor(230, 120, 20),
+    RGBColor(20, 150, 170),
+    RGBColor(120, 120, 120),
+];
 
 fn marker(kind: Kind) -> RGBColor {
     match kind {
@@ -21,15 +28,34 @@ fn marker(kind: Kind) -> RGBColor {
     }
 }
 
-/// Draws `branch` over parameter `key` to `path`.
-pub fn plot_branch(path: &Path, key: &str, branch: &Branch, title: &str) -> Result<()> {
+/// Draws `branches` (each with its period) over parameter `key` to `path`.
+pub fn plot_branch(path: &Path, key: &str, branches: &[(u32, &Branch)], title: &str) -> Result<()> {
     let (root, body) = figure(path, (1600, 1100), title)?;
-    let x = padded_range(branch.points.iter().map(|p| p.value));
+    let all = || branches.iter().flat_map(|(_, b)| b.points.iter());
+    let x = padded_range(all().map(|p| p.value));
     for (dof, area) in body.split_evenly((4, 2)).iter().enumerate().take(DOF) {
-        let y = padded_range(branch.points.iter().map(|p| p.max_abs[dof]));
+        let y = padded_range(all().map(|p| p.max_abs[dof]));
         let unit = DOF_UNITS[dof];
         let name = STATE_NAMES[dof];
         let mut chart = panel(area, name, x, y, key, &format!("max|{name}| [{unit}]"))?;
+        for (i, (_, branch)) in branches.iter().enumerate() {
+            draw_one(&mut chart, branch, dof, LINES[i % LINES.len()])?;
+        }
+        if dof == 0 {
+            legend(&mut chart, branches)?;
+        }
+    }
+    root.present().map_err(plot_err)?;
+    Ok(())
+}
+
+fn draw_one<'a, 'b: 'a>(
+    chart: &mut super::Chart<'a, 'b>,
+    branch: &Branch,
+    dof: usize,
+    line: RGBColor,
+) -> Result<()> {
+    {
         for pair in branch.points.windows(2) {
             let seg = [
                 (pair[0].value, pair[0].max_abs[dof]),
@@ -38,11 +64,11 @@ pub fn plot_branch(path: &Path, key: &str, branch: &Branch, title: &str) -> Resu
             let stable = pair.iter().all(|p| p.stability == Stability::Stable);
             if stable {
                 chart
-                    .draw_series(LineSeries::new(seg, LINE.stroke_width(2)))
+                    .draw_series(LineSeries::new(seg, line.stroke_width(2)))
                     .map_err(plot_err)?;
             } else {
                 chart
-                    .draw_series(DashedLineSeries::new(seg, 6, 4, LINE.stroke_width(2)))
+                    .draw_series(DashedLineSeries::new(seg, 6, 4, line.stroke_width(2)))
                     .map_err(plot_err)?;
             }
         }
@@ -56,26 +82,20 @@ pub fn plot_branch(path: &Path, key: &str, branch: &Branch, title: &str) -> Resu
                 )))
                 .map_err(plot_err)?;
         }
-        if dof == 0 {
-            legend(&mut chart, branch)?;
-        }
     }
-    root.present().map_err(plot_err)?;
     Ok(())
 }
 
-fn legend<'a, 'b: 'a>(chart: &mut super::Chart<'a, 'b>, branch: &Branch) -> Result<()> {
-    chart
-        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-        .map_err(plot_err)?
-        .label("stable")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], LINE.stroke_width(2)));
-    chart
-        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-        .map_err(plot_err)?
-        .label("unstable (dashed)")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 6, y)], LINE.stroke_width(2)));
-    for b in &branch.bifurcations {
+fn legend<'a, 'b: 'a>(chart: &mut super::Chart<'a, 'b>, branches: &[(u32, &Branch)]) -> Result<()> {
+    for (i, (period, _)) in branches.iter().enumerate() {
+        let line = LINES[i % LINES.len()];
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(plot_err)?
+            .label(format!("period-{period}: stable solid, unstable dashed"))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], line.stroke_width(2)));
+    }
+    for b in branches.iter().flat_map(|(_, b)| b.bifurcations.iter()) {
         let c = marker(b.kind);
         chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
