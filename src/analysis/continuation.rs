@@ -317,9 +317,10 @@ impl ContinuationRequest {
     pub fn run(&self) -> Result<Branch, ContinuationError> {
         let (from, to) = self.range;
         let increasing = from < to && from.is_finite() && to.is_finite();
-        if !increasing || self.period == 0 || self.max_points < 2 {
+        let period_ok = (1..=2 * super::orbit::MAX_ORBIT_PERIOD).contains(&self.period);
+        if !increasing || !period_ok || self.max_points < 2 {
             return Err(ContinuationError::Invalid(format!(
-                "the range {from} to {to} must be increasing, the period at least 1 and the points at least 2"
+                "the range {from} to {to} must be increasing, the period 1 to {} and the points at least 2", 2 * super::orbit::MAX_ORBIT_PERIOD
             )));
         }
         let v0 = self

@@ -24,6 +24,9 @@ use nalgebra::{Complex, DMatrix, DVector};
 /// times the orbit's size |y|∞ (or 1): far above f64 rounding over a few
 /// thousand steps (1e-13), far below any integration error (1e-7).
 pub const NEWTON_TOL: f64 = 1e-10;
+/// The longest orbit shot for, in forcing periods: the longest period the
+/// verdicts test ([`MAX_PERIOD`](crate::analysis::verdict::MAX_PERIOD)).
+pub const MAX_ORBIT_PERIOD: u32 = crate::analysis::verdict::MAX_PERIOD as u32;
 /// Newton iterations before giving up.
 pub const MAX_ITERATIONS: u32 = 40;
 /// The integration error of a multiplier's modulus is this many times the
@@ -238,8 +241,11 @@ pub(crate) fn eigenvalues(m: &Jacobian) -> Vec<Complex<f64>> {
 impl OrbitRequest {
     /// Finds the orbit and its multipliers.
     pub fn run(&self) -> Result<Orbit, OrbitError> {
-        if self.period == 0 {
-            return Err(OrbitError::Invalid("the period must be at least 1".into()));
+        if self.period == 0 || self.period > MAX_ORBIT_PERIOD {
+            return Err(OrbitError::Invalid(format!(
+                "the period {} must be 1 to {MAX_ORBIT_PERIOD}",
+                self.period
+            )));
         }
         self.params
             .validate()

@@ -46,7 +46,7 @@ pub fn lyapunov_spectrum<const N: usize, S: TangentOde<N>>(
     let mut q = DMatrix::<f64>::identity(N, N);
     let mut series = vec![GrowthSeries::default(); N];
     let mut sums = vec![0.0; N];
-    let mut trace = Vec::with_capacity(periods as usize);
+    let mut trace = Vec::new();
     let (mut trace_integral, mut recorded_time) = (0.0, 0.0);
     let mut failed_at = None;
     let n = grid.steps_per_period;

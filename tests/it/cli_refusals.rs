@@ -242,6 +242,10 @@ fn orbit_refuses_what_it_cannot_shoot() {
         &[
             (vec!["orbit", "--period", "0", "--out", &out], &["--period"]),
             (
+                vec!["orbit", "--period", "4000000000", "--out", &out],
+                &["--period 4000000000", "32 periods"],
+            ),
+            (
                 vec!["orbit", "--out", &p(dir.path(), "o.csv")],
                 &["--out", ".json"],
             ),

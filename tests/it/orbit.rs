@@ -139,6 +139,10 @@ fn shooting_that_cannot_succeed_says_how_far_it_got() {
         }
         other => panic!("expected no convergence, got {other:?}"),
     }
+    assert!(
+        request(at(2.0), 33, 0).run().is_err(),
+        "longer than the verdicts test"
+    );
     let e = request(at(2.0), 0, 0).run().unwrap_err();
-    assert!(e.to_string().contains("at least 1"), "{e}");
+    assert!(e.to_string().contains("must be 1 to 32"), "{e}");
 }

@@ -35,6 +35,13 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         bail!("--ds-max = {} must be finite and > 0", args.ds_max);
     }
     require_positive("--period", args.period)?;
+    if args.period > fullcar::analysis::orbit::MAX_ORBIT_PERIOD {
+        bail!(
+            "--period {} is longer than the {} periods fullcar shoots for",
+            args.period,
+            fullcar::analysis::orbit::MAX_ORBIT_PERIOD
+        );
+    }
     if args.max_points < 2 {
         bail!("--max-points = {} must be at least 2", args.max_points);
     }

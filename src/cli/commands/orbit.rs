@@ -32,6 +32,13 @@ pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
         params.set("frequency", &Value::Number(f))?;
     }
     require_positive("--period", args.period)?;
+    if args.period > fullcar::analysis::orbit::MAX_ORBIT_PERIOD {
+        anyhow::bail!(
+            "--period {} is longer than the {} periods fullcar shoots for",
+            args.period,
+            fullcar::analysis::orbit::MAX_ORBIT_PERIOD
+        );
+    }
     require_positive("--max-iterations", args.max_iterations)?;
     let request = OrbitRequest {
         params,

@@ -19,6 +19,12 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs, params: Params) -> Result<(
         bail!("--spectrum runs on the f64 CPU reference; leave out --backend gpu and --precision");
     }
     require_positive("--spectrum-periods", args.spectrum_periods)?;
+    // The convergence trace keeps 14 exponents a period.
+    crate::cli::guard::check_memory(
+        args.spectrum_periods as f64 * (14.0 * 8.0 + 24.0),
+        "this spectrum's convergence trace",
+        "record fewer --spectrum-periods",
+    )?;
     let grid = step_grid(common, params.frequency)?;
     let initial = initial_state(&args.initial)?;
     let mut targets: Targets = Vec::new();
