@@ -143,8 +143,10 @@ pub fn execute(
     if let Some(png) = plot {
         let p = &req.base;
         let title = format!(
-            "bifurcation over {}: f = {} Hz, A = {} m, the last {} settled points per value",
-            req.key, p.frequency, p.amplitude, req.points
+            "bifurcation over {}: {}, the last {} settled points per value",
+            req.key,
+            fixed_settings(p, req.key),
+            req.points
         );
         plot_bifurcation(&run.temp(png)?, &axis_label(req.key), &drawn, &title)?;
     }
@@ -192,4 +194,41 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
     let (run, journal) = pipe.run_and_journal();
     let classes = execute(&req, &args.engine, out, plot, journal, run)?;
     pipe.commit(classes.classes.iter().map(|c| c.to_string()), None)
+}
+
+/// The settings a diagram over `key` holds fixed, for its title: frequency,
+/// amplitude and damping scale, less the one swept.
+fn fixed_settings(p: &fullcar::model::Params, key: &str) -> String {
+    [
+        ("frequency", format!("f = {} Hz", p.frequency)),
+        ("amplitude", format!("A = {} m", p.amplitude)),
+        ("d_n", format!("D_N = {}", p.d_n)),
+    ]
+    .into_iter()
+    .filter(|(k, _)| *k != key)
+    .map(|(_, text)| text)
+    .collect::<Vec<_>>()
+    .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixed_settings;
+    use fullcar::model::Params;
+
+    #[test]
+    fn the_title_names_the_fixed_settings_not_the_swept_one() {
+        let p = Params::default();
+        let over_f = fixed_settings(&p, "frequency");
+        assert!(!over_f.contains("f ="), "{over_f}");
+        assert!(
+            over_f.contains("A = 0.08 m") && over_f.contains("D_N = 1"),
+            "{over_f}"
+        );
+        let over_dn = fixed_settings(&p, "d_n");
+        assert!(
+            over_dn.contains("f = 3.4 Hz") && !over_dn.contains("D_N"),
+            "{over_dn}"
+        );
+    }
 }
