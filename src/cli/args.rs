@@ -150,6 +150,7 @@ pub struct MergeArgs {
     /// Shard outputs (each with its .shard.json manifest beside it), any order
     #[arg(required = true, value_name = "SHARD.csv")]
     pub shards: Vec<PathBuf>,
+    /// CSV file to write: the merged output, byte for byte the unsharded run's
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
@@ -177,6 +178,7 @@ pub struct BenchArgs {
     /// Forcing periods per member (2-6 Hz, so 167-500 steps each)
     #[arg(long, allow_hyphen_values = true, default_value_t = 2)]
     pub periods: u32,
+    /// Which engines to time
     #[arg(long, value_enum, default_value_t = BenchBackendArg::All)]
     pub backend: BenchBackendArg,
     /// GPU arithmetic
@@ -257,9 +259,11 @@ pub struct ChaosMapArgs {
     /// Most periods a cell may take before its verdict is "undecided"
     #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = fullcar::analysis::chaos::MAP_MAX_PERIODS)]
     pub max_periods: u32,
+    /// CSV file to write: each cell's class, exponent and its sign
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    /// PNG heat map of the exponent, diverging about zero (grey: cells without one)
     #[serde(skip)]
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
@@ -312,6 +316,7 @@ pub struct BasinArgs {
     /// CSV of each cell's attractor label and class
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    /// PNG basin map, one colour per attractor, with its legend
     #[serde(skip)]
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
@@ -352,6 +357,7 @@ pub struct SweepArgs {
     /// Frequency step in Hz
     #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
     pub step: f64,
+    /// Sweep direction: up (increasing frequency), down, or both as separate tracks
     #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
     pub direction: DirectionArg,
     /// Periods run at each frequency before the first test (each frequency
@@ -369,6 +375,7 @@ pub struct SweepArgs {
     /// Run COUNT sweeps at once, one per value of KEY: KEY=FROM:TO:COUNT
     #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
     pub vary: Option<String>,
+    /// CSV file to write: one row per track and frequency (jumps and bands beside it)
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
@@ -392,6 +399,7 @@ pub struct PoincareArgs {
     /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
     #[arg(long, allow_hyphen_values = true)]
     pub frequency: Option<f64>,
+    /// Forcing periods integrated before the first point
     #[arg(long, allow_hyphen_values = true, default_value_t = 300)]
     pub transient: u32,
     /// Poincaré points (periods recorded)
@@ -401,9 +409,11 @@ pub struct PoincareArgs {
     /// Initial state entry by column name (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
+    /// CSV file to write: one row per point
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    /// PNG of each degree of freedom's (q, q̇) points
     #[serde(skip)]
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
@@ -417,8 +427,10 @@ pub struct BifurcationArgs {
     /// Parameter key on the horizontal axis
     #[arg(long, default_value = "d_n")]
     pub param: String,
+    /// Lowest value of --param
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub from: f64,
+    /// Highest value of --param
     #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub to: f64,
     /// Number of parameter values
@@ -440,9 +452,11 @@ pub struct BifurcationArgs {
     /// Initial state entry by column name (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
+    /// CSV file to write: the settled points and class of each value
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    /// PNG of the points against the parameter, one panel per displacement
     #[serde(skip)]
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
@@ -655,4 +669,33 @@ pub struct SimulateArgs {
     /// PNG figure of the seven displacements against time
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// Every flag of every command says what it is (clap appends the default).
+    #[test]
+    fn every_flag_has_a_help_line() {
+        let cli = Cli::command();
+        let mut missing = Vec::new();
+        let mut check = |cmd: &clap::Command, name: &str| {
+            for a in cmd.get_arguments() {
+                let id = a.get_id().as_str();
+                if matches!(id, "help" | "version") {
+                    continue;
+                }
+                if a.get_help().is_none() && a.get_long_help().is_none() {
+                    missing.push(format!("{name} --{}", a.get_long().unwrap_or(id)));
+                }
+            }
+        };
+        check(&cli, "fullcar");
+        for sub in cli.get_subcommands() {
+            check(sub, sub.get_name());
+        }
+        assert!(missing.is_empty(), "flags without help: {missing:?}");
+    }
 }
