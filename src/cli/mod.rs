@@ -23,7 +23,10 @@ pub fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) if e.use_stderr() => {
             // A malformed command line: clap's message, user text escaped.
-            let text = e.to_string();
+            let mut text = e.to_string();
+            if let Some(hint) = other_commands_hint(&e) {
+                text = format!("{}\n{hint}\n", text.trim_end());
+            }
             let lines: Vec<String> = text.lines().map(escape_controls).collect();
             eprintln!("{}", lines.join("\n"));
             return ExitCode::from(2);
@@ -39,6 +42,35 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// For a flag the command does not have: which commands do have it.
+fn other_commands_hint(e: &clap::Error) -> Option<String> {
+    use clap::error::{ContextKind, ContextValue};
+    use clap::CommandFactory;
+    if e.kind() != clap::error::ErrorKind::UnknownArgument {
+        return None;
+    }
+    let Some(ContextValue::String(arg)) = e.get(ContextKind::InvalidArg) else {
+        return None;
+    };
+    let long = arg.strip_prefix("--")?.split('=').next()?;
+    let cli = args::Cli::command();
+    let names: Vec<&str> = cli.get_subcommands().map(|c| c.get_name()).collect();
+    let used = std::env::args().find(|a| names.contains(&a.as_str()))?;
+    let owners: Vec<String> = cli
+        .get_subcommands()
+        .filter(|c| c.get_name() != used)
+        .filter(|c| c.get_arguments().any(|a| a.get_long() == Some(long)))
+        .map(|c| format!("`{}`", c.get_name()))
+        .collect();
+    if owners.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "note: `--{long}` is an option of {}, not of `{used}` (see `fullcar {used} --help`)",
+        owners.join(", ")
+    ))
 }
 
 /// An error and its causes, each said once: a cause whose text the message

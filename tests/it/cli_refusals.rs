@@ -319,3 +319,18 @@ fn continue_refuses_bad_ranges_and_keys() {
         ],
     );
 }
+
+#[test]
+fn a_flag_of_another_command_points_there() {
+    let out = fullcar()
+        .args(["--dt-max", "1e-3", "sweep", "--frequency", "3"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("`--frequency` is an option of") && stderr.contains("`poincare`"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("not of `sweep`"), "{stderr}");
+}
