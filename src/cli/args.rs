@@ -50,6 +50,20 @@ pub struct CommonArgs {
         default_value_t = DEFAULT_MIN_STEPS
     )]
     pub min_steps: u32,
+    #[serde(skip)]
+    /// No progress bar or progress lines (warnings and results still print)
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    #[serde(skip)]
+    /// When stderr is not a terminal (a batch log, a pipe): seconds between progress lines
+    #[arg(
+        long,
+        global = true,
+        value_name = "SECONDS",
+        default_value_t = 60.0,
+        allow_hyphen_values = true
+    )]
+    pub progress_every: f64,
 }
 
 impl CommonArgs {

@@ -1,13 +1,82 @@
-//! Progress bars on stderr for long runs, hidden when stderr is not a terminal.
+//! Progress of long runs on stderr: an indicatif bar on a terminal; where
+//! stderr is not one (a batch log, a pipe), a line every `--progress-every`
+//! seconds with the percentage, the rate and the time left, and one at the
+//! end; nothing with `--quiet`.
 
 use fullcar::ensemble::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, OnceLock};
+use std::time::{Duration, Instant};
+
+/// How progress is shown: (quiet, seconds between lines off a terminal).
+static SETTINGS: OnceLock<(bool, Duration)> = OnceLock::new();
+
+/// Fixes how progress is shown, from `--quiet` and `--progress-every`.
+pub fn configure(quiet: bool, every: Duration) {
+    let _ = SETTINGS.set((quiet, every));
+}
+
+fn settings() -> (bool, Duration) {
+    *SETTINGS.get_or_init(|| (false, Duration::from_secs(60)))
+}
+
+/// Progress lines for a log: the count so far, when the last line was
+/// written, and what the count is of.
+struct Lines {
+    label: String,
+    unit: &'static str,
+    total: u64,
+    done: AtomicU64,
+    start: Instant,
+    last: Mutex<Instant>,
+    every: Duration,
+}
+
+impl Lines {
+    fn add(&self, n: u64) {
+        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
+        let now = Instant::now();
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if now.duration_since(*last) >= self.every {
+            *last = now;
+            eprintln!("{}", self.line(done, now));
+        }
+    }
+
+    fn line(&self, done: u64, now: Instant) -> String {
+        let elapsed = now.duration_since(self.start).as_secs_f64();
+        let rate = done as f64 / elapsed.max(1e-9);
+        let pct = 100.0 * done as f64 / self.total.max(1) as f64;
+        let eta = if rate > 0.0 {
+            let left = self.total.saturating_sub(done) as f64 / rate;
+            humantime::format_duration(Duration::from_secs(left.round() as u64)).to_string()
+        } else {
+            "unknown".into()
+        };
+        let rate = if rate >= 1e4 {
+            format!("{rate:.3e}")
+        } else {
+            format!("{rate:.2}")
+        };
+        format!(
+            "{}: {pct:.1}% ({done} of {} {}), {rate} {}/s, {} elapsed, eta {eta}",
+            self.label,
+            self.total,
+            self.unit,
+            self.unit,
+            humantime::format_duration(Duration::from_secs(elapsed.round() as u64))
+        )
+    }
+}
 
 /// A bar counting member-steps, or (for settling runs, whose work per
 /// member is not known in advance) the points decided.
 pub struct Bar {
     bar: ProgressBar,
     points: bool,
+    lines: Option<Lines>,
 }
 
 impl Bar {
@@ -31,18 +100,42 @@ impl Bar {
     }
 
     fn styled(total: u64, label: &str, template: &str, points: bool) -> Bar {
-        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        let (quiet, every) = settings();
+        let terminal = std::io::stderr().is_terminal();
+        let target = if quiet {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr()
+        };
+        let lines = (!quiet && !terminal).then(|| Lines {
+            label: label.trim().to_string(),
+            unit: if points {
+                "points decided"
+            } else {
+                "member-steps"
+            },
+            total,
+            done: AtomicU64::new(0),
+            start: Instant::now(),
+            last: Mutex::new(Instant::now()),
+            every,
+        });
+        let bar = ProgressBar::with_draw_target(Some(total), target);
         bar.set_style(
             ProgressStyle::with_template(template)
                 .expect("valid template")
                 .progress_chars("=> "),
         );
         bar.set_prefix(label.to_string());
-        Bar { bar, points }
+        Bar { bar, points, lines }
     }
 
+    /// Clears the bar; off a terminal, writes the last progress line.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
+        if let Some(l) = &self.lines {
+            eprintln!("{}", l.line(l.done.load(Ordering::Relaxed), Instant::now()));
+        }
     }
 }
 
@@ -50,12 +143,18 @@ impl Progress for Bar {
     fn advance(&self, member_steps: u64) {
         if !self.points {
             self.bar.inc(member_steps);
+            if let Some(l) = &self.lines {
+                l.add(member_steps);
+            }
         }
     }
 
     fn decided(&self, points: u64) {
         if self.points {
             self.bar.inc(points);
+            if let Some(l) = &self.lines {
+                l.add(points);
+            }
         }
     }
 

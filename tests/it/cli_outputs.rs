@@ -522,3 +522,41 @@ fn continue_writes_the_branch_and_its_period_doubling() {
     assert_eq!(b["type"], "period-doubling");
     assert!(b["bracket_width"].as_f64().unwrap() <= 1e-6 * 4.4);
 }
+
+/// Off a terminal (here a pipe) a long run writes a progress line every
+/// `--progress-every` seconds and one at the end; `--quiet` writes none.
+#[test]
+fn piped_runs_log_progress_lines_at_the_set_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = p(dir.path(), "s.csv");
+    let lines = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "--from",
+            "3.0",
+            "--to",
+            "3.5",
+            "--step",
+            "0.01",
+            "--direction",
+            "up",
+            "--out",
+            &out,
+        ];
+        args.extend_from_slice(extra);
+        let said = ok(&args);
+        said.lines()
+            .filter(|l| l.starts_with("sweep: ") && l.contains("points decided"))
+            .count()
+    };
+    assert_eq!(
+        lines(&["--progress-every", "1000"]),
+        1,
+        "only the last line"
+    );
+    assert!(
+        lines(&["--progress-every", "0.001"]) >= 10,
+        "a line as often as asked"
+    );
+    assert_eq!(lines(&["--quiet"]), 0);
+}

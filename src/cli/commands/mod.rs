@@ -59,6 +59,11 @@ fn refuse_ignored(common: &CommonArgs, command: &str, params: bool, schedule: bo
 pub fn run(cli: Cli) -> Result<()> {
     crate::cli::env::engine_settings(0)?;
     let c = &cli.common;
+    let every = c.progress_every;
+    if !(every.is_finite() && every > 0.0 && every <= 1e7) {
+        anyhow::bail!("--progress-every = {every} must be a number of seconds above 0");
+    }
+    crate::cli::progress::configure(c.quiet, std::time::Duration::from_secs_f64(every));
     match &cli.command {
         Command::Params => refuse_ignored(c, "params", true, false)?,
         Command::Info => refuse_ignored(c, "info", false, false)?,
