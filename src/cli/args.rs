@@ -100,6 +100,10 @@ pub enum Command {
     Orbit(OrbitArgs),
     /// Pseudo-arclength continuation of a period-k orbit over a parameter, through folds, with its bifurcation points
     Continue(ContinueArgs),
+    /// Print a shell completion script (e.g. `fullcar completions bash > ~/.local/share/bash-completion/completions/fullcar`)
+    Completions(CompletionsArgs),
+    /// Print the manual page (roff), generated from the same definitions as --help
+    Man,
     /// The exponent over a grid of two parameters: a chaos map
     #[command(name = "chaos-map")]
     ChaosMap(ChaosMapArgs),
@@ -588,6 +592,13 @@ pub enum MethodArg {
     Rk4,
     /// Adaptive Dormand-Prince 5(4) at rtol 1e-12 (the reference)
     Adaptive,
+}
+
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete for
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
 }
 
 #[derive(Debug, Args, serde::Serialize)]

@@ -560,3 +560,29 @@ fn piped_runs_log_progress_lines_at_the_set_interval() {
     );
     assert_eq!(lines(&["--quiet"]), 0);
 }
+
+#[test]
+fn completions_and_the_man_page_come_from_the_definitions() {
+    let bash = ok(&["completions", "bash"]);
+    assert!(
+        bash.contains("_fullcar()") && bash.contains("continue"),
+        "bash completion"
+    );
+    assert!(
+        bash.contains("--follow-doublings"),
+        "every flag is completed"
+    );
+    let zsh = ok(&["completions", "zsh"]);
+    assert!(
+        zsh.starts_with("#compdef fullcar"),
+        "{}",
+        &zsh[..40.min(zsh.len())]
+    );
+    let fish = ok(&["completions", "fish"]);
+    assert!(fish.contains("complete -c fullcar"));
+    let man = ok(&["man"]);
+    assert!(
+        man.contains(".TH fullcar 1") && man.contains("sweep"),
+        "a roff page"
+    );
+}

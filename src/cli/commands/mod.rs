@@ -70,6 +70,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(_) => refuse_ignored(c, "bench", false, false)?,
         Command::Merge(_) => refuse_ignored(c, "merge", false, false)?,
         Command::Verify(_) => refuse_ignored(c, "verify", false, false)?,
+        Command::Completions(_) => refuse_ignored(c, "completions", false, false)?,
+        Command::Man => refuse_ignored(c, "man", false, false)?,
         // Every command that integrates: the schedule refused before any work.
         _ => {
             fullcar::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)?;
@@ -87,6 +89,17 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Lyapunov(args) => lyapunov::run(&cli.common, &args),
         Command::Orbit(args) => orbit::run(&cli.common, &args),
         Command::Continue(args) => continuation::run(&cli.common, &args),
+        Command::Completions(args) => {
+            use clap::CommandFactory;
+            let mut cmd = Cli::command();
+            clap_complete::generate(args.shell, &mut cmd, "fullcar", &mut std::io::stdout());
+            Ok(())
+        }
+        Command::Man => {
+            use clap::CommandFactory;
+            clap_mangen::Man::new(Cli::command()).render(&mut std::io::stdout())?;
+            Ok(())
+        }
         Command::ChaosMap(args) => chaos_map::run(&cli.common, &args),
         Command::Basin(args) => basin::run(&cli.common, &args),
         Command::Bench(args) => bench::run(&args),
