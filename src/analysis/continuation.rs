@@ -17,7 +17,10 @@
 //! point. Each is then located by bisection in arclength until the
 //! parameter is known to [`LOCATE_REL`] relative.
 
-use super::orbit::{eigenvalues, period_map, shoot, sup, Stability, MAX_ITERATIONS, NEWTON_TOL};
+use super::orbit::{
+    eigenvalues, judge, period_map, shoot, sup, Stability, MAX_ITERATIONS, NEWTON_TOL,
+};
+use super::steps::Steps;
 use crate::ensemble::{Schedule, Status};
 use crate::integrate::{rk4_period, StepGrid};
 use crate::model::jacobian::Jacobian;
@@ -67,7 +70,8 @@ pub struct BranchPoint {
     pub state: State,
     /// The multipliers, largest modulus first.
     pub multipliers: Vec<Complex<f64>>,
-    /// Stable or unstable (undecided only on the unit circle).
+    /// Stable, unstable or undecided by the orbit's stated test (a modulus
+    /// within its dt/2-grid error of 1 is undecided).
     pub stability: Stability,
     /// max |q| per degree of freedom over the orbit's k periods.
     pub max_abs: [f64; 7],
@@ -209,7 +213,7 @@ impl ContinuationRequest {
     }
 
     /// G = P(y) − y, ∂G/∂y = M − I and ∂G/∂λ at (y, λ).
-    fn system(&self, x: &DVector<f64>) -> Result<(DVector<f64>, DMatrix<f64>), Status> {
+    fn system(&self, x: &DVector<f64>) -> Result<(DVector<f64>, DMatrix<f64>, Jacobian), Status> {
         let (y, value) = split(x);
         let (end, m) = self.map(value, &y)?;
         let h = PARAM_STEP * value.abs().max(1e-3);
@@ -222,28 +226,34 @@ impl ContinuationRequest {
                 (up[i] - down[i]) / (2.0 * h)
             }
         });
-        Ok((g, jac))
+        Ok((g, jac, m))
     }
 
     /// Newton on G = 0 and the arclength condition t·(x − x̂) = 0 from the
-    /// prediction x̂; the corrected point, its monodromy's Jacobian, and the
-    /// iterations used (Err: the smallest residual reached).
+    /// prediction x̂; the corrected point, the system's Jacobian and the
+    /// monodromy there, and the iterations used (Err: the smallest residual
+    /// reached).
     fn correct(
         &self,
         predicted: &DVector<f64>,
         tangent: &DVector<f64>,
         scale: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DMatrix<f64>, u32), f64> {
+    ) -> Result<Corrected, f64> {
         let row = tangent.component_div(scale);
         let mut x = predicted.clone();
         let mut best = f64::INFINITY;
         for it in 0..MAX_CORRECTOR {
-            let (g, jac) = self.system(&x).map_err(|_| best)?;
+            let (g, jac, monodromy) = self.system(&x).map_err(|_| best)?;
             let r = g.amax();
             best = best.min(r);
             let (y, _) = split(&x);
             if r <= NEWTON_TOL * sup(&y).max(1.0) {
-                return Ok((x, jac, it));
+                return Ok(Corrected {
+                    x,
+                    jac,
+                    monodromy,
+                    iterations: it,
+                });
             }
             let mut a = DMatrix::zeros(STATE_LEN + 1, STATE_LEN + 1);
             a.view_mut((0, 0), (STATE_LEN, STATE_LEN + 1))
@@ -260,15 +270,28 @@ impl ContinuationRequest {
         Err(best)
     }
 
-    /// The branch point at corrected `x` with system Jacobian `jac`.
-    fn point(&self, x: &DVector<f64>) -> Result<BranchPoint, Status> {
-        let (y, value) = split(x);
-        let (_, m) = self.map(value, &y)?;
-        let multipliers = eigenvalues(&m);
-        let stability = if multipliers.iter().any(|m| m.norm() > 1.0) {
-            Stability::Unstable
+    /// The branch point of a correction. `judged`: its stability by the
+    /// orbit's stated test (the dt/2 grid's multipliers as their error; a
+    /// failed fine-grid shot is undecided); else Undecided, for bisection
+    /// points that only count multipliers.
+    fn point(&self, c: &Corrected, judged: bool) -> Result<BranchPoint, Status> {
+        let (y, value) = split(&c.x);
+        let multipliers = eigenvalues(&c.monodromy);
+        let stability = if judged {
+            let at = self.at(value).map_err(|_| Status::NonFinite)?;
+            let steps = Steps::new(self.dt_max, self.min_steps, 0);
+            let frequency = at.vehicle.params.frequency;
+            judge(
+                &at.vehicle,
+                &steps,
+                frequency,
+                self.period,
+                &y,
+                &c.monodromy,
+            )
+            .map_or(Stability::Undecided, |j| j.stability)
         } else {
-            Stability::Stable
+            Stability::Undecided
         };
         Ok(BranchPoint {
             value,
@@ -349,15 +372,15 @@ impl ContinuationRequest {
         tangent[STATE_LEN] = direction;
         // The first point: correct at fixed λ (the arclength condition with
         // the tangent along λ holds it there).
-        let (x0, jac0, _) = self
+        let c0 = self
             .correct(&x, &tangent, &scale)
             .map_err(ContinuationError::NoStart)?;
-        x = x0;
         // The tangent is kept in real units between steps (each step scales it anew).
-        let mut real_tangent = Self::tangent(&jac0, &tangent, &scale)
+        let mut real_tangent = Self::tangent(&c0.jac, &tangent, &scale)
             .ok_or(ContinuationError::NoStart(0.0))?
             .component_mul(&scale);
-        let first = self.point(&x).map_err(ContinuationError::Failed)?;
+        let first = self.point(&c0, true).map_err(ContinuationError::Failed)?;
+        x = c0.x;
         let mut points = vec![first];
         let mut bifurcations = Vec::new();
         let (mut ds, ds_min, ds_max) = self.ds;
@@ -369,8 +392,8 @@ impl ContinuationRequest {
             let tangent = real_tangent.component_div(&scale).normalize();
             let predicted = &x + tangent.component_mul(&scale) * ds;
             match self.correct(&predicted, &tangent, &scale) {
-                Ok((nx, jac, iterations)) => {
-                    let point = match self.point(&nx) {
+                Ok(c) => {
+                    let point = match self.point(&c, true) {
                         Ok(p) => p,
                         Err(s) => break End::Failed(s),
                     };
@@ -381,13 +404,13 @@ impl ContinuationRequest {
                         }
                     }
                     let value = point.value;
-                    let next = Self::tangent(&jac, &tangent, &scale).unwrap_or(tangent.clone());
-                    (x, real_tangent) = (nx, next.component_mul(&scale));
+                    let next = Self::tangent(&c.jac, &tangent, &scale).unwrap_or(tangent.clone());
+                    (x, real_tangent) = (c.x, next.component_mul(&scale));
                     points.push(point);
                     if !(from..=to).contains(&value) {
                         break End::RangeEnd;
                     }
-                    if iterations <= 4 {
+                    if c.iterations <= 4 {
                         ds = (ds * 1.5).min(ds_max);
                     }
                 }
@@ -424,13 +447,13 @@ impl ContinuationRequest {
                 Kind::NeimarkSacker => c,
             }
         };
-        let at = |s: f64| -> Option<BranchPoint> {
+        let at = |s: f64| -> Option<(BranchPoint, Corrected)> {
             let predicted = x + tangent.component_mul(scale) * s;
-            let (nx, _, _) = self.correct(&predicted, tangent, scale).ok()?;
-            self.point(&nx).ok()
+            let c = self.correct(&predicted, tangent, scale).ok()?;
+            Some((self.point(&c, false).ok()?, c))
         };
         let (mut lo, mut hi) = (0.0, ds);
-        let (mut p_lo, mut p_hi) = (at(lo)?, at(hi)?);
+        let ((mut p_lo, _), (mut p_hi, mut c_hi)) = (at(lo)?, at(hi)?);
         let n_lo = count(&p_lo);
         for _ in 0..60 {
             let width = (p_hi.value - p_lo.value).abs();
@@ -438,18 +461,18 @@ impl ContinuationRequest {
                 break;
             }
             let mid = 0.5 * (lo + hi);
-            let p = at(mid)?;
+            let (p, c) = at(mid)?;
             if count(&p) == n_lo {
                 (lo, p_lo) = (mid, p);
             } else {
-                (hi, p_hi) = (mid, p);
+                (hi, p_hi, c_hi) = (mid, p, c);
             }
         }
         Some(Bifurcation {
             kind,
             value: 0.5 * (p_lo.value + p_hi.value),
             width: (p_hi.value - p_lo.value).abs(),
-            point: p_hi,
+            point: self.point(&c_hi, true).ok()?,
         })
     }
 }
@@ -468,6 +491,15 @@ fn crossings(a: &BranchPoint, b: &BranchPoint) -> Vec<Kind> {
         out.push(Kind::NeimarkSacker);
     }
     out
+}
+
+/// A converged correction: the point, the system's Jacobian and the
+/// monodromy there, and the Newton iterations it took.
+struct Corrected {
+    x: DVector<f64>,
+    jac: DMatrix<f64>,
+    monodromy: Jacobian,
+    iterations: u32,
 }
 
 fn join(y: &State, value: f64) -> DVector<f64> {
@@ -549,10 +581,10 @@ impl ContinuationRequest {
                     if Status::of_state(&guess, Schedule::DEFAULT_RUNAWAY) != Status::Ok {
                         continue;
                     }
-                    let Ok((fixed, _, _)) = shoot(&at.vehicle, &at.grid, k, guess, MAX_ITERATIONS)
-                    else {
+                    let Ok(shot) = shoot(&at.vehicle, &at.grid, k, guess, MAX_ITERATIONS) else {
                         continue;
                     };
+                    let fixed = shot.fixed;
                     let Ok(once) = self.plain(lambda, &fixed) else {
                         continue;
                     };

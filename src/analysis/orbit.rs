@@ -159,15 +159,23 @@ pub(crate) fn sup(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
-/// Newton on P^k(y) − y from `y`, on `grid`: the fixed point, its monodromy,
-/// and the residual after each iteration.
+/// A fixed point Newton found: the state, its monodromy, the residual after
+/// each iteration, and the residual at the state.
+pub(crate) struct Shot {
+    pub fixed: State,
+    pub monodromy: Jacobian,
+    pub history: Vec<f64>,
+    pub residual: f64,
+}
+
+/// Newton on P^k(y) − y from `y`, on `grid`.
 pub(crate) fn shoot(
     v: &Vehicle,
     grid: &StepGrid,
     k: u32,
     mut y: State,
     max_iterations: u32,
-) -> Result<(State, Jacobian, Vec<f64>), OrbitError> {
+) -> Result<Shot, OrbitError> {
     let failed = |status, it: u32| OrbitError::Failed {
         status,
         when: format!("in Newton iteration {it}"),
@@ -182,7 +190,12 @@ pub(crate) fn shoot(
     for it in 1..=max_iterations {
         let tol = NEWTON_TOL * sup(&y).max(1.0);
         if r <= tol {
-            return Ok((y, m, history));
+            return Ok(Shot {
+                fixed: y,
+                monodromy: m,
+                history,
+                residual: r,
+            });
         }
         let a = DMatrix::from_fn(STATE_LEN, STATE_LEN, |i, j| {
             m[i][j] - f64::from(u8::from(i == j))
@@ -219,7 +232,12 @@ pub(crate) fn shoot(
     }
     let tol = NEWTON_TOL * sup(&y).max(1.0);
     if r <= tol {
-        return Ok((y, m, history));
+        return Ok(Shot {
+            fixed: y,
+            monodromy: m,
+            history,
+            residual: r,
+        });
     }
     Err(OrbitError::NoConvergence {
         period: k,
@@ -236,6 +254,55 @@ pub(crate) fn eigenvalues(m: &Jacobian) -> Vec<Complex<f64>> {
     let mut e: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
     e.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
     e
+}
+
+/// The multipliers of a fixed point and the stated test on them.
+pub(crate) struct Judged {
+    pub multipliers: Vec<Multiplier>,
+    pub stability: Stability,
+    pub fixed_point_error: f64,
+}
+
+/// The stability test of the module's header for the fixed point `fixed` of
+/// P^k (monodromy `m`) on the grid of `steps` at `frequency`: the orbit is
+/// shot for again on the grid of half the step, and each multiplier's
+/// modulus carries twice the two grids' difference as its error.
+pub(crate) fn judge(
+    v: &Vehicle,
+    steps: &Steps,
+    frequency: f64,
+    k: u32,
+    fixed: &State,
+    m: &Jacobian,
+) -> Result<Judged, OrbitError> {
+    let fine_grid = steps
+        .halved()
+        .grid(frequency)
+        .map_err(|e| OrbitError::Invalid(e.to_string()))?;
+    let fine = shoot(v, &fine_grid, k, *fixed, MAX_ITERATIONS)?;
+    let (coarse_mu, fine_mu) = (eigenvalues(m), eigenvalues(&fine.monodromy));
+    let multipliers: Vec<Multiplier> = coarse_mu
+        .iter()
+        .zip(&fine_mu)
+        .map(|(c, f)| Multiplier {
+            value: *c,
+            modulus: c.norm(),
+            error: RICHARDSON_FACTOR * (c.norm() - f.norm()).abs() + MODULUS_FLOOR,
+        })
+        .collect();
+    let stability = if multipliers.iter().any(|m| m.modulus - m.error > 1.0) {
+        Stability::Unstable
+    } else if multipliers.iter().all(|m| m.modulus + m.error < 1.0) {
+        Stability::Stable
+    } else {
+        Stability::Undecided
+    };
+    let e: State = std::array::from_fn(|i| fine.fixed[i] - fixed[i]);
+    Ok(Judged {
+        multipliers,
+        stability,
+        fixed_point_error: RICHARDSON_FACTOR * sup(&e),
+    })
 }
 
 impl OrbitRequest {
@@ -267,44 +334,23 @@ impl OrbitRequest {
             }
         }
         let k = self.period;
-        let (fixed, m, history) = shoot(&v, &grid, k, y, self.max_iterations)?;
-        let fine_grid = self
-            .steps
-            .halved()
-            .grid(self.params.frequency)
-            .map_err(|e| OrbitError::Invalid(e.to_string()))?;
-        let (fine, fine_m, _) = shoot(&v, &fine_grid, k, fixed, self.max_iterations)?;
-        let (coarse_mu, fine_mu) = (eigenvalues(&m), eigenvalues(&fine_m));
-        let multipliers: Vec<Multiplier> = coarse_mu
-            .iter()
-            .zip(&fine_mu)
-            .map(|(c, f)| Multiplier {
-                value: *c,
-                modulus: c.norm(),
-                error: RICHARDSON_FACTOR * (c.norm() - f.norm()).abs() + MODULUS_FLOOR,
-            })
-            .collect();
-        let stability = if multipliers.iter().any(|m| m.modulus - m.error > 1.0) {
-            Stability::Unstable
-        } else if multipliers.iter().all(|m| m.modulus + m.error < 1.0) {
-            Stability::Stable
-        } else {
-            Stability::Undecided
-        };
-        let (end, _) = period_map(&v, &grid, k, &fixed).map_err(|status| OrbitError::Failed {
-            status,
-            when: "at the fixed point".into(),
-        })?;
-        let d: State = std::array::from_fn(|i| end[i] - fixed[i]);
-        let e: State = std::array::from_fn(|i| fine[i] - fixed[i]);
+        let shot = shoot(&v, &grid, k, y, self.max_iterations)?;
+        let judged = judge(
+            &v,
+            &self.steps,
+            self.params.frequency,
+            k,
+            &shot.fixed,
+            &shot.monodromy,
+        )?;
         Ok(Orbit {
-            fixed_point: fixed,
-            residual: sup(&d),
+            fixed_point: shot.fixed,
+            residual: shot.residual,
             period: k,
-            history,
-            multipliers,
-            stability,
-            fixed_point_error: RICHARDSON_FACTOR * sup(&e),
+            history: shot.history,
+            multipliers: judged.multipliers,
+            stability: judged.stability,
+            fixed_point_error: judged.fixed_point_error,
         })
     }
 }

@@ -10,7 +10,7 @@ use crate::cli::settings::{effective_params, initial_state, main_targets, requir
 use anyhow::{bail, Result};
 use fullcar::analysis::continuation::{Branch, ContinuationRequest, End, Kind};
 use fullcar::analysis::grid::param_key;
-use fullcar::analysis::orbit::OrbitRequest;
+use fullcar::analysis::orbit::{OrbitRequest, Stability};
 use fullcar::model::params::Value;
 use fullcar::model::state::DOF;
 use fullcar::model::STATE_NAMES;
@@ -232,13 +232,10 @@ fn branch_json(index: usize, f: &Followed, args: &ContinueArgs) -> serde_json::V
 
 fn report(key: &str, args: &ContinueArgs, f: &Followed) {
     let b = &f.branch;
-    let unstable = b
-        .points
-        .iter()
-        .filter(|p| p.stability.name() == "unstable")
-        .count();
+    let count = |s: Stability| b.points.iter().filter(|p| p.stability == s).count();
+    let (unstable, undecided) = (count(Stability::Unstable), count(Stability::Undecided));
     println!(
-        "period-{} branch over {key}{}: {} points ({unstable} unstable); {}",
+        "period-{} branch over {key}{}: {} points ({unstable} unstable, {undecided} undecided); {}",
         f.period,
         f.born_at.map_or(String::new(), |v| format!(
             " (born at the doubling at {v:.7})"

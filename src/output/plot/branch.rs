@@ -92,7 +92,9 @@ fn legend<'a, 'b: 'a>(chart: &mut super::Chart<'a, 'b>, branches: &[(u32, &Branc
         chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
             .map_err(plot_err)?
-            .label(format!("period-{period}: stable solid, unstable dashed"))
+            .label(format!(
+                "period-{period}: stable solid, unstable or undecided dashed"
+            ))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], line.stroke_width(2)));
     }
     for b in branches.iter().flat_map(|(_, b)| b.bifurcations.iter()) {
