@@ -17,13 +17,3 @@ pub struct EngineSettings {
     /// consults (None: the built-in threshold).
     pub crossover_dir: Option<PathBuf>,
 }
-
-impl EngineSettings {
-    /// Settings on `threads` threads, everything else by default.
-    pub fn threads(threads: usize) -> EngineSettings {
-        EngineSettings {
-            threads,
-            ..EngineSettings::default()
-        }
-    }
-}

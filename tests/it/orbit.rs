@@ -115,6 +115,33 @@ fn in_the_period_two_band_period_one_is_unstable_by_a_period_doubling() {
         flip.value.re < -1.0 && flip.value.im.abs() < 1e-9,
         "the leading multiplier is real and beyond -1: {flip:?}"
     );
+    // A longer run says the same: started 1e-9 from the period-1 orbit it
+    // leaves it (by the leading multiplier's rate), and settles on a
+    // 2-cycle, not on the period-1 orbit.
+    let v = Vehicle::new(&p);
+    let grid = StepGrid::new(4.6, 1e-3, 100).unwrap();
+    let mut y = one.fixed_point;
+    y[0] += 1e-9;
+    let dist = |a: &[f64; STATE_LEN], b: &[f64; STATE_LEN]| {
+        (0..STATE_LEN)
+            .map(|i| (a[i] - b[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    for _ in 0..1000 {
+        rk4_period(&v, &grid, &mut y, |_, _| {});
+    }
+    assert!(
+        dist(&y, &one.fixed_point) > 1e-3,
+        "the run stays on the 'unstable' orbit"
+    );
+    let mut once = y;
+    rk4_period(&v, &grid, &mut once, |_, _| {});
+    let mut twice = once;
+    rk4_period(&v, &grid, &mut twice, |_, _| {});
+    assert!(
+        dist(&twice, &y) < 1e-6 && dist(&once, &y) > 1e-3,
+        "a 2-cycle"
+    );
     // The period-2 orbit's points are not the period-1 orbit's.
     let apart = (0..STATE_LEN)
         .map(|i| (two.fixed_point[i] - one.fixed_point[i]).abs())

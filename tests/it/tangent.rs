@@ -81,6 +81,22 @@ fn rhs(v: &Vehicle, t: f64, y: &State) -> State {
     dy
 }
 
+/// ∂f/∂y at `y` by central differences, each entry stepped by 1e-6 of its scale.
+fn central_difference(y: &State, f: impl Fn(&State) -> State) -> Jacobian {
+    let mut fd = [[0.0; STATE_LEN]; STATE_LEN];
+    for k in 0..STATE_LEN {
+        let h = 1e-6 * scale(k);
+        let (mut up, mut down) = (*y, *y);
+        up[k] += h;
+        down[k] -= h;
+        let (a, b) = (f(&up), f(&down));
+        for r in 0..STATE_LEN {
+            fd[r][k] = (a[r] - b[r]) / (2.0 * h);
+        }
+    }
+    fd
+}
+
 /// Largest |a − b| of each row relative to that row's largest |b|.
 fn worst_by_row(a: &Jacobian, b: &Jacobian) -> (f64, usize, usize) {
     let mut worst = (0.0, 0, 0);
@@ -106,17 +122,7 @@ fn the_jacobian_is_the_derivative_of_the_right_hand_side() {
             continue;
         }
         let j = v.jacobian(t, &y);
-        let mut fd = [[0.0; STATE_LEN]; STATE_LEN];
-        for k in 0..STATE_LEN {
-            let h = 1e-6 * scale(k);
-            let (mut up, mut down) = (y, y);
-            up[k] += h;
-            down[k] -= h;
-            let (a, b) = (rhs(&v, t, &up), rhs(&v, t, &down));
-            for r in 0..STATE_LEN {
-                fd[r][k] = (a[r] - b[r]) / (2.0 * h);
-            }
-        }
+        let fd = central_difference(&y, |x| rhs(&v, t, x));
         let (rel, r, k) = worst_by_row(&j, &fd);
         assert!(
             rel <= JACOBIAN_TOL,
@@ -153,18 +159,11 @@ fn the_monodromy_is_the_derivative_of_the_period_map() {
         end, plain,
         "the tangent integration moves the state as RK4 does"
     );
-    let mut fd = [[0.0; STATE_LEN]; STATE_LEN];
-    for k in 0..STATE_LEN {
-        let h = 1e-6 * scale(k);
-        let (mut up, mut down) = (y, y);
-        up[k] += h;
-        down[k] -= h;
-        rk4_period(&v, &grid, &mut up, |_, _| {});
-        rk4_period(&v, &grid, &mut down, |_, _| {});
-        for r in 0..STATE_LEN {
-            fd[r][k] = (up[r] - down[r]) / (2.0 * h);
-        }
-    }
+    let fd = central_difference(&y, |x| {
+        let mut end = *x;
+        rk4_period(&v, &grid, &mut end, |_, _| {});
+        end
+    });
     let (rel, r, k) = worst_by_row(&m, &fd);
     assert!(
         rel <= MONODROMY_FD_TOL,

@@ -35,17 +35,12 @@ pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<Bifurcatio
     for v in [grid.from, grid.to] {
         base.clone().set(key, &Value::Number(v))?;
     }
-    Ok(BifurcationRequest {
-        base,
-        key,
-        values,
-        points: args.points,
-        continuation: args.continuation.map(|c| match c {
-            ContinuationArg::Up => Direction::Up,
-            ContinuationArg::Down => Direction::Down,
-        }),
-        initial: initial_state(&args.initial)?,
-        policy: settle_policy(common, args.transient, args.max_periods, args.points)?,
+    let policy = settle_policy(common, args.transient, args.max_periods, args.points)?;
+    let req = BifurcationRequest::new(base, key, values, initial_state(&args.initial)?, policy)?;
+    Ok(match args.continuation {
+        Some(ContinuationArg::Up) => req.continuation(Direction::Up),
+        Some(ContinuationArg::Down) => req.continuation(Direction::Down),
+        None => req,
     })
 }
 

@@ -21,12 +21,12 @@ pub fn request(common: &CommonArgs, args: &PoincareArgs) -> Result<PoincareReque
         params.set("frequency", &Value::Number(f))?;
     }
     require_positive("--points", args.points)?;
-    Ok(PoincareRequest {
+    Ok(PoincareRequest::new(
         params,
-        initial: initial_state(&args.initial)?,
-        steps: crate::cli::settings::steps(common, args.transient),
-        points: args.points,
-    })
+        initial_state(&args.initial)?,
+        crate::cli::settings::steps(common, args.transient),
+        args.points,
+    ))
 }
 
 pub fn execute(
