@@ -399,7 +399,8 @@ impl ContinuationRequest {
                     };
                     let previous = points.last().expect("a first point");
                     for kind in crossings(previous, &point) {
-                        if let Some(b) = self.locate(kind, &x, &tangent, &scale, ds) {
+                        let ends = (previous.clone(), (point.clone(), c.clone()));
+                        if let Some(b) = self.locate(kind, &x, &tangent, &scale, ds, ends) {
                             bifurcations.push(b);
                         }
                     }
@@ -430,7 +431,8 @@ impl ContinuationRequest {
     }
 
     /// Locates a `kind` crossing between the point at `x` and the one an
-    /// arclength `ds` along `tangent`, by bisection in arclength.
+    /// arclength `ds` along `tangent` (`ends`: those two points, already
+    /// corrected), by bisection in arclength.
     fn locate(
         &self,
         kind: Kind,
@@ -438,6 +440,7 @@ impl ContinuationRequest {
         tangent: &DVector<f64>,
         scale: &DVector<f64>,
         ds: f64,
+        (p_lo, (p_hi, c_hi)): (BranchPoint, (BranchPoint, Corrected)),
     ) -> Option<Bifurcation> {
         let count = |p: &BranchPoint| {
             let (a, b, c) = outside(&p.multipliers);
@@ -453,7 +456,7 @@ impl ContinuationRequest {
             Some((self.point(&c, false).ok()?, c))
         };
         let (mut lo, mut hi) = (0.0, ds);
-        let ((mut p_lo, _), (mut p_hi, mut c_hi)) = (at(lo)?, at(hi)?);
+        let (mut p_lo, mut p_hi, mut c_hi) = (p_lo, p_hi, c_hi);
         let n_lo = count(&p_lo);
         for _ in 0..60 {
             let width = (p_hi.value - p_lo.value).abs();
@@ -495,6 +498,7 @@ fn crossings(a: &BranchPoint, b: &BranchPoint) -> Vec<Kind> {
 
 /// A converged correction: the point, the system's Jacobian and the
 /// monodromy there, and the Newton iterations it took.
+#[derive(Clone)]
 struct Corrected {
     x: DVector<f64>,
     jac: DMatrix<f64>,
