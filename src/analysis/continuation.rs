@@ -10,11 +10,10 @@
 //! Newton; the step grows after an easy correction and halves after a
 //! failed one. A branch ends with a stated reason, never silently.
 //!
-//! Bifurcations are read from the multipliers at consecutive points, each
-//! point's multipliers counted outside the unit circle by kind: a change in
-//! the count of real multipliers above +1 is a fold (or a branch point), of
-//! real ones below −1 a period doubling, of complex pairs a Neimark–Sacker
-//! point. Each is then located by bisection in arclength until the
+//! Bifurcations are read from the multipliers at consecutive points (see
+//! `tests_of`): where the number outside the unit circle changes, a sign
+//! change of det(M − I) is a fold (or a branch point), of det(M + I) a
+//! period doubling, and neither a Neimark–Sacker point. Each is then located by bisection in arclength until the
 //! parameter is known to [`LOCATE_REL`] relative.
 
 use super::orbit::{
@@ -112,6 +111,26 @@ pub struct Bifurcation {
     pub point: BranchPoint,
 }
 
+impl Bifurcation {
+    /// The multiplier that crosses: nearest +1 at a fold, −1 at a period
+    /// doubling, and the complex one nearest the unit circle at a
+    /// Neimark–Sacker point.
+    pub fn critical(&self) -> Complex<f64> {
+        let distance = |m: &Complex<f64>| match self.kind {
+            Kind::Fold => (m - Complex::new(1.0, 0.0)).norm(),
+            Kind::PeriodDoubling => (m + Complex::new(1.0, 0.0)).norm(),
+            Kind::NeimarkSacker if m.im.abs() > REAL_TOL * m.norm() => (m.norm() - 1.0).abs(),
+            Kind::NeimarkSacker => f64::INFINITY,
+        };
+        self.point
+            .multipliers
+            .iter()
+            .copied()
+            .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+            .unwrap_or_default()
+    }
+}
+
 /// Why a branch ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum End {
@@ -159,25 +178,20 @@ struct At {
     grid: StepGrid,
 }
 
-/// Multipliers outside the unit circle, by kind: real above +1, real below
-/// −1, complex pairs.
-fn outside(mu: &[Complex<f64>]) -> (usize, usize, usize) {
-    let mut n = (0, 0, 0);
-    for m in mu {
-        if m.norm() <= 1.0 {
-            continue;
-        }
-        if m.im.abs() <= REAL_TOL * m.norm() {
-            if m.re > 0.0 {
-                n.0 += 1;
-            } else {
-                n.1 += 1;
-            }
-        } else if m.im > 0.0 {
-            n.2 += 1;
-        }
-    }
-    n
+/// What the bifurcation tests read from a point's multipliers: how many lie
+/// outside the unit circle (conjugates counted apart), and the signs of
+/// det(M − I) = Π(μ − 1) and det(M + I) = Π(μ + 1). Something crossed the
+/// circle where the count changes; a real multiplier crossed +1 where the
+/// first sign changes (a fold), −1 where the second does (a period
+/// doubling), and a complex pair where neither does (Neimark–Sacker). Two
+/// real multipliers outside the circle that meet and turn complex change
+/// none of these: no bifurcation.
+fn tests_of(mu: &[Complex<f64>]) -> (usize, bool, bool) {
+    let one = Complex::new(1.0, 0.0);
+    let outside = mu.iter().filter(|m| m.norm() > 1.0).count();
+    let minus: Complex<f64> = mu.iter().map(|m| m - one).product();
+    let plus: Complex<f64> = mu.iter().map(|m| m + one).product();
+    (outside, minus.re > 0.0, plus.re > 0.0)
 }
 
 impl ContinuationRequest {
@@ -443,11 +457,11 @@ impl ContinuationRequest {
         (p_lo, (p_hi, c_hi)): (BranchPoint, (BranchPoint, Corrected)),
     ) -> Option<Bifurcation> {
         let count = |p: &BranchPoint| {
-            let (a, b, c) = outside(&p.multipliers);
+            let (outside, minus, plus) = tests_of(&p.multipliers);
             match kind {
-                Kind::Fold => a,
-                Kind::PeriodDoubling => b,
-                Kind::NeimarkSacker => c,
+                Kind::Fold => usize::from(minus),
+                Kind::PeriodDoubling => usize::from(plus),
+                Kind::NeimarkSacker => outside,
             }
         };
         let at = |s: f64| -> Option<(BranchPoint, Corrected)> {
@@ -482,15 +496,18 @@ impl ContinuationRequest {
 
 /// The kinds whose counts outside the unit circle differ between `a` and `b`.
 fn crossings(a: &BranchPoint, b: &BranchPoint) -> Vec<Kind> {
-    let (x, y) = (outside(&a.multipliers), outside(&b.multipliers));
+    let (x, y) = (tests_of(&a.multipliers), tests_of(&b.multipliers));
+    if x.0 == y.0 {
+        return Vec::new();
+    }
     let mut out = Vec::new();
-    if x.0 != y.0 {
+    if x.1 != y.1 {
         out.push(Kind::Fold);
     }
-    if x.1 != y.1 {
+    if x.2 != y.2 {
         out.push(Kind::PeriodDoubling);
     }
-    if x.2 != y.2 {
+    if out.is_empty() {
         out.push(Kind::NeimarkSacker);
     }
     out

@@ -224,6 +224,7 @@ fn branch_json(index: usize, f: &Followed, args: &ContinueArgs) -> serde_json::V
             "type": x.kind.name(),
             "value": x.value,
             "bracket_width": x.width,
+            "critical_multiplier": [x.critical().re, x.critical().im],
             "state": x.point.state,
             "multipliers": x.point.multipliers.iter().map(|m| json!([m.re, m.im])).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
@@ -244,9 +245,9 @@ fn report(key: &str, args: &ContinueArgs, f: &Followed) {
         end_text(&b.end, f.range, args)
     );
     for x in &b.bifurcations {
-        let m = x.point.multipliers[0];
+        let m = x.critical();
         println!(
-            "  {:<15} at {key} = {:.7} (bracket {:.1e}); leading multiplier {:+.4} {:+.4}i",
+            "  {:<15} at {key} = {:.7} (bracket {:.1e}); crossing multiplier {:+.4} {:+.4}i",
             x.kind.name(),
             x.value,
             x.width,
