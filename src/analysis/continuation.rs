@@ -109,6 +109,8 @@ pub struct Bifurcation {
     pub width: f64,
     /// The point there (its multipliers include the critical one).
     pub point: BranchPoint,
+    /// It lies between the branch's points `index` and `index + 1`.
+    pub index: usize,
 }
 
 impl Bifurcation {
@@ -415,7 +417,10 @@ impl ContinuationRequest {
                     for kind in crossings(previous, &point) {
                         let ends = (previous.clone(), (point.clone(), c.clone()));
                         if let Some(b) = self.locate(kind, &x, &tangent, &scale, ds, ends) {
-                            bifurcations.push(b);
+                            bifurcations.push(Bifurcation {
+                                index: points.len() - 1,
+                                ..b
+                            });
                         }
                     }
                     let value = point.value;
@@ -490,6 +495,7 @@ impl ContinuationRequest {
             value: 0.5 * (p_lo.value + p_hi.value),
             width: (p_hi.value - p_lo.value).abs(),
             point: self.point(&c_hi, true).ok()?,
+            index: 0,
         })
     }
 }

@@ -186,6 +186,9 @@ fn reproduce_writes_every_figure_and_a_summary() {
         "fig2_sweep.jumps.csv",
         "fig2_sweep.bands.csv",
         "fig2_sweep.png",
+        "fig2_branches.csv",
+        "fig2_branches.points.json",
+        "fig2_branches.png",
         "fig3_poincare.csv",
         "fig3_poincare.png",
         "fig4_bifurcation.csv",
@@ -203,11 +206,13 @@ fn reproduce_writes_every_figure_and_a_summary() {
     // The run record names every file written, and they verify.
     let record: serde_json::Value =
         serde_json::from_slice(&std::fs::read(Path::new(&out).join("run.json")).unwrap()).unwrap();
-    assert_eq!(record["files"].as_array().unwrap().len(), 14);
+    assert_eq!(record["files"].as_array().unwrap().len(), 17);
     ok(&["verify", &format!("{out}/run.json")]);
     let summary = std::fs::read_to_string(Path::new(&out).join("summary.txt")).unwrap();
     for needle in [
         "jumps up",
+        "continued through their folds",
+        "fold            3.8386",
         "paper 4.00 Hz",
         "unstable region",
         "beats",
@@ -238,6 +243,7 @@ fn reproduce_writes_every_figure_and_a_summary() {
         json["sweep"]["paper_comparison"].as_array().unwrap().len(),
         4
     );
+    assert!(json["sweep"]["explanations"].is_array());
     assert!(text.contains("Fig. 4"));
 }
 

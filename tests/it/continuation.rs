@@ -249,3 +249,68 @@ fn the_period_two_branch_is_followed_from_the_doubling() {
     assert!(far <= allowed, "{far:e} (allowed {allowed:e})");
     assert_eq!(shot.stability, Stability::Stable);
 }
+
+/// A sweep's jumps and band edges named by the branches' bifurcations
+/// (`explain`), against the sweep at the same settings: the up sweep's jump
+/// at 3.83-3.84 Hz is the fold at 3.8386 Hz; the down sweep's period-2 band
+/// begins and ends at the branch's two period doublings (4.9365 and 4.3826
+/// Hz, measured); the down sweep's chaotic band begins at a loss of
+/// stability within one sweep step of its first row.
+#[test]
+fn explain_names_the_fold_and_the_doublings_that_bound_the_sweeps_bands() {
+    use fullcar::analysis::branches::follow;
+    use fullcar::analysis::explain::{explain, Edge};
+    use fullcar::analysis::sweep::{detect_bands, detect_jumps};
+    let step = 0.01;
+    let p = at(3.0);
+    let family = follow(
+        ContinuationRequest {
+            base: p,
+            key: "frequency",
+            range: (3.0, 5.2),
+            start: orbit(p, 200),
+            period: 1,
+            dt_max: 1e-3,
+            min_steps: 100,
+            ds: (0.005, 1e-6, 0.05),
+            max_points: 2000,
+        },
+        0,
+    )
+    .unwrap();
+    let rows = SweepRequest::new(
+        Params::default(),
+        frequency_steps(3.0, 5.2, step).unwrap(),
+        policy(Steps::default(), MAX_PERIODS),
+    )
+    .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
+    .unwrap();
+    let (jumps, bands) = (detect_jumps(&rows), detect_bands(&rows));
+    let all = explain(&rows, &jumps, &bands, &family);
+    let cause = |edge: Edge, d: Direction, near: f64| {
+        let e = all
+            .iter()
+            .find(|e| e.edge == edge && e.direction == d && (e.last - near).abs() <= 2.0 * step)
+            .unwrap_or_else(|| panic!("no {edge:?} {d:?} near {near}: {all:#?}"));
+        assert_eq!(e.causes.len(), 1, "{e:#?}");
+        e.causes[0]
+    };
+    let fold = cause(Edge::Jump, Direction::Up, 3.83);
+    assert_eq!(fold.kind, Kind::Fold);
+    assert!((fold.value - 3.8386).abs() < 1e-3, "{fold:?}");
+    let start = cause(Edge::BandStart, Direction::Down, 4.94);
+    let end = cause(Edge::BandEnd, Direction::Down, 4.39);
+    for (c, f) in [(start, 4.9365), (end, 4.3826)] {
+        assert_eq!(c.kind, Kind::PeriodDoubling, "{c:?}");
+        assert!((c.value - f).abs() < 1e-3, "{c:?}");
+    }
+    let chaotic = bands
+        .iter()
+        .find(|b| b.direction == Direction::Down && b.label() == "chaotic")
+        .expect("the down sweep's chaotic band");
+    let c = cause(Edge::BandStart, Direction::Down, chaotic.from + step);
+    assert!(
+        (c.value - chaotic.from).abs() <= step,
+        "{c:?} for {chaotic:?}"
+    );
+}

@@ -8,7 +8,8 @@ use crate::cli::args::{CommonArgs, ContinueArgs};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
-use fullcar::analysis::continuation::{Branch, ContinuationRequest, End, Kind};
+use fullcar::analysis::branches::{follow, Followed};
+use fullcar::analysis::continuation::{Branch, ContinuationRequest, End};
 use fullcar::analysis::grid::param_key;
 use fullcar::analysis::orbit::{OrbitRequest, Stability};
 use fullcar::model::params::Value;
@@ -84,12 +85,16 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         ds: (args.ds_max / 10.0, args.ds_max * 1e-5, args.ds_max),
         max_points: args.max_points,
     };
-    let branches = follow(request, args.follow_doublings)?;
+    let family = follow(request, args.follow_doublings)?;
+    for s in &family.skipped {
+        eprintln!("{}", s.describe());
+    }
+    let branches = family.branches;
     run.write(&args.out, |w| write_branches(w, key, &branches))?;
     run.write(&json_path, |w| {
         Ok(serde_json::to_writer_pretty(
             w,
-            &points_json(key, args, &branches),
+            &points_json(key, (args.from, args.to), args.max_points, &branches),
         )?)
     })?;
     if let Some(png) = &args.plot {
@@ -107,57 +112,16 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     }
     run.commit()?;
     for b in &branches {
-        report(key, args, b);
+        report(key, args.max_points, b);
     }
     eprintln!("wrote {} and {}", args.out.display(), json_path.display());
     Ok(())
 }
 
-/// A continued branch, its period, and the doubling it was born at.
-struct Followed {
-    period: u32,
-    born_at: Option<f64>,
-    range: (f64, f64),
-    branch: Branch,
-}
-
-/// The branch of `request`, and those born at its period doublings, `depth`
-/// doublings deep, in the order found.
-fn follow(request: ContinuationRequest, depth: u32) -> Result<Vec<Followed>> {
-    let mut queue = vec![(request, None, 0)];
-    let mut out = Vec::new();
-    while let Some((req, born_at, level)) = queue.pop() {
-        let branch = req.run()?;
-        if level < depth {
-            for pd in branch
-                .bifurcations
-                .iter()
-                .filter(|b| b.kind == Kind::PeriodDoubling)
-            {
-                match req.doubled(pd) {
-                    Some(next) => queue.push((next, Some(pd.value), level + 1)),
-                    None => eprintln!(
-                        "no period-{} orbit found next to the doubling at {} (a subcritical doubling's cycle repels)",
-                        2 * req.period,
-                        pd.value
-                    ),
-                }
-            }
-        }
-        out.push(Followed {
-            period: req.period,
-            born_at,
-            range: req.range,
-            branch,
-        });
-    }
-    Ok(out)
-}
-
-fn end_text(end: &End, range: (f64, f64), args: &ContinueArgs) -> String {
+fn end_text(end: &End, range: (f64, f64), max_points: usize) -> String {
     match end {
         End::RangeEnd => format!("reached the end of the range {} to {}", range.0, range.1),
-        End::MaxPoints => format!("stopped at --max-points {}", args.max_points),
+        End::MaxPoints => format!("stopped at --max-points {max_points}"),
         End::NoConvergence { residual } => {
             format!("the corrector did not converge at the smallest step (residual {residual:.3e})")
         }
@@ -165,7 +129,9 @@ fn end_text(end: &End, range: (f64, f64), args: &ContinueArgs) -> String {
     }
 }
 
-fn write_branches(w: &mut dyn Write, key: &str, branches: &[Followed]) -> Result<()> {
+/// The branches' points as CSV (branch, period, point, the parameter,
+/// stability, max |q| per degree of freedom, the 14 multipliers).
+pub fn write_branches(w: &mut dyn Write, key: &str, branches: &[Followed]) -> Result<()> {
     let mut c = ::csv::Writer::from_writer(w);
     let mut header = vec![
         "branch".to_string(),
@@ -201,17 +167,24 @@ fn write_branches(w: &mut dyn Write, key: &str, branches: &[Followed]) -> Result
     Ok(())
 }
 
-fn points_json(key: &str, args: &ContinueArgs, branches: &[Followed]) -> serde_json::Value {
+/// The bifurcation points of `branches`, continued over `range` with at
+/// most `max_points` points each, as JSON.
+pub fn points_json(
+    key: &str,
+    range: (f64, f64),
+    max_points: usize,
+    branches: &[Followed],
+) -> serde_json::Value {
     use serde_json::json;
     json!({
         "param": key,
-        "from": args.from,
-        "to": args.to,
-        "branches": branches.iter().enumerate().map(|(k, b)| branch_json(k, b, args)).collect::<Vec<_>>(),
+        "from": range.0,
+        "to": range.1,
+        "branches": branches.iter().enumerate().map(|(k, b)| branch_json(k, b, max_points)).collect::<Vec<_>>(),
     })
 }
 
-fn branch_json(index: usize, f: &Followed, args: &ContinueArgs) -> serde_json::Value {
+fn branch_json(index: usize, f: &Followed, max_points: usize) -> serde_json::Value {
     use serde_json::json;
     let b = &f.branch;
     json!({
@@ -219,11 +192,12 @@ fn branch_json(index: usize, f: &Followed, args: &ContinueArgs) -> serde_json::V
         "period": f.period,
         "born_at_doubling": f.born_at,
         "points": b.points.len(),
-        "end": end_text(&b.end, f.range, args),
+        "end": end_text(&b.end, f.range, max_points),
         "bifurcations": b.bifurcations.iter().map(|x| json!({
             "type": x.kind.name(),
             "value": x.value,
             "bracket_width": x.width,
+            "stable_side": b.stable_below(x).map(|below| if below { "below" } else { "above" }),
             "critical_multiplier": [x.critical().re, x.critical().im],
             "state": x.point.state,
             "multipliers": x.point.multipliers.iter().map(|m| json!([m.re, m.im])).collect::<Vec<_>>(),
@@ -231,7 +205,7 @@ fn branch_json(index: usize, f: &Followed, args: &ContinueArgs) -> serde_json::V
     })
 }
 
-fn report(key: &str, args: &ContinueArgs, f: &Followed) {
+fn report(key: &str, max_points: usize, f: &Followed) {
     let b = &f.branch;
     let count = |s: Stability| b.points.iter().filter(|p| p.stability == s).count();
     let (unstable, undecided) = (count(Stability::Unstable), count(Stability::Undecided));
@@ -242,7 +216,7 @@ fn report(key: &str, args: &ContinueArgs, f: &Followed) {
             " (born at the doubling at {v:.7})"
         )),
         b.points.len(),
-        end_text(&b.end, f.range, args)
+        end_text(&b.end, f.range, max_points)
     );
     for x in &b.bifurcations {
         let m = x.critical();

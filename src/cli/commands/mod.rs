@@ -4,6 +4,7 @@
 mod basin;
 mod bench;
 mod bifurcation;
+mod causes;
 mod chaos_map;
 mod continuation;
 mod info;

@@ -1,6 +1,9 @@
 //! `fullcar reproduce`: the paper's Figs. 2–4 at its settings — sweeps up and
-//! down over 0.01–15 Hz, the Poincaré map at 3.4 Hz, the bifurcation diagram
-//! over D_N — every point settled, as CSV and PNG; a check of how far ±10 %
+//! down over 0.01–15 Hz over the period-1 branch continued through its folds
+//! (and the period-2 branches born at its doublings), the Poincaré map at
+//! 3.4 Hz, the bifurcation diagram over D_N — every point settled, as CSV and
+//! PNG; each jump and band edge of the sweeps named by the bifurcation that
+//! causes it (`analysis::explain`), or said to have none; a check of how far ±10 %
 //! suspension stiffness moves the jumps; which parameter removes the chaos
 //! at 3.4 Hz (Fig. 5, beyond the paper); and a summary (text and JSON) that
 //! states the science beside the paper's own figures.
@@ -13,8 +16,12 @@ use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params, main_targets, require_positive, Targets};
 use anyhow::{bail, Context, Result};
 use fullcar::analysis::bifurcation::BifurcationRequest;
+use fullcar::analysis::branches::{follow, Family};
 use fullcar::analysis::chaos::{exponent_of, exponents_of, MAX_PERIODS};
+use fullcar::analysis::continuation::ContinuationRequest;
+use fullcar::analysis::explain::explain;
 use fullcar::analysis::grid::{frequency_steps, Linspace};
+use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
 use fullcar::analysis::poincare::PoincareRequest;
 use fullcar::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
 use fullcar::analysis::sweep::{Direction, SweepRequest};
@@ -40,6 +47,47 @@ pub const BEAT_CHECK: [f64; 3] = [7.6, 7.8, 8.0];
 /// Scale factors per parameter in reproduce's sensitivity figure (the
 /// `sensitivity` command's default is 101).
 pub const SENSITIVITY_COUNT: usize = 21;
+/// Periods run at 0.01 Hz before the first orbit of the branch is shot for:
+/// a period lasts 100 s there and the car follows the road quasi-statically
+/// (its slowest free mode decays in about a second), so a few suffice.
+pub const BRANCH_TRANSIENT: u32 = 20;
+/// Period doublings followed from the period-1 branch: one level, the
+/// period-2 branches whose folds end the sweep's period-2 band.
+pub const BRANCH_DOUBLINGS: u32 = 1;
+/// The continuation's largest arclength step (`continue --ds-max`'s default)
+/// and its point budget per branch (the period-1 branch takes about 1,100).
+pub const BRANCH_DS_MAX: f64 = 0.05;
+pub const BRANCH_MAX_POINTS: usize = 5000;
+
+/// The period-1 branch over the sweep's range from the orbit at its start,
+/// and the period-2 branches born at its doublings.
+fn continue_branches(base: Params, common: &CommonArgs) -> Result<Family> {
+    let params = Params {
+        frequency: SWEEP_FROM,
+        ..base
+    };
+    let start = OrbitRequest {
+        params,
+        initial: [0.0; 14],
+        steps: crate::cli::settings::steps(common, BRANCH_TRANSIENT),
+        period: 1,
+        max_iterations: MAX_ITERATIONS,
+    }
+    .run()
+    .map_err(|e| anyhow::anyhow!("the period-1 orbit at {SWEEP_FROM} Hz: {e}"))?;
+    let request = ContinuationRequest {
+        base: params,
+        key: "frequency",
+        range: (SWEEP_FROM, SWEEP_TO),
+        start: start.fixed_point,
+        period: 1,
+        dt_max: common.dt_max,
+        min_steps: common.min_steps,
+        ds: (BRANCH_DS_MAX / 10.0, BRANCH_DS_MAX * 1e-5, BRANCH_DS_MAX),
+        max_points: BRANCH_MAX_POINTS,
+    };
+    Ok(follow(request, BRANCH_DOUBLINGS)?)
+}
 
 fn sweep_request(
     base: Params,
@@ -170,10 +218,16 @@ fn targets(dir: &Path) -> Result<Targets> {
         )
     };
     let (s, sp) = fig("fig2_sweep");
+    let (c, cp) = fig("fig2_branches");
     let (p, pp) = fig("fig3_poincare");
     let (b, bp) = fig("fig4_bifurcation");
     let (f, fp) = fig("fig5_sensitivity");
     let mut t = sweep::targets(&s, Some(&sp), false)?;
+    t.extend(main_targets(&c, "csv", Some(&cp))?);
+    t.push((
+        super::continuation::points_path(&c),
+        "the bifurcation points file".into(),
+    ));
     t.extend(main_targets(&p, "csv", Some(&pp))?);
     t.extend(main_targets(&b, "csv", Some(&bp))?);
     t.extend(sensitivity::targets(&f, Some(&fp))?);
@@ -200,14 +254,31 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
     let mut timing = Vec::new();
 
     let started = Instant::now();
+    let family = continue_branches(base, common)?;
+    write_branches(&mut run, dir, &family, base)?;
+    timing.push(("fig2_branches", started.elapsed().as_secs_f64()));
+
+    let started = Instant::now();
     let swept = sweep::execute(
         sweep_req,
         &args.engine,
         &dir.join("fig2_sweep.csv"),
-        Some(&dir.join("fig2_sweep.png")),
+        None,
         None,
         &mut run,
     )?;
+    let drawn: Vec<_> = family
+        .branches
+        .iter()
+        .map(|b| (b.period, &b.branch))
+        .collect();
+    sweep::draw(
+        &run.temp(&dir.join("fig2_sweep.png"))?,
+        sweep_req,
+        &swept.rows,
+        &drawn,
+    )?;
+    let explained = explain(&swept.rows, &swept.jumps, &swept.bands, &family);
     timing.push(("fig2_sweep", started.elapsed().as_secs_f64()));
 
     let started = Instant::now();
@@ -289,6 +360,8 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         min_steps: common.min_steps,
         step: args.step,
         swept: &swept,
+        family: &family,
+        explained: &explained,
         at_3_4: at_3_4_cell,
         beats: BEAT_CHECK.iter().copied().zip(beats).collect(),
         classes: &classes,
@@ -317,5 +390,40 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         "wrote Figs. 2-5, summary.txt, summary.json and run.json to {}",
         dir.display()
     );
+    Ok(())
+}
+
+/// The continued branches as `fig2_branches.csv`, `.points.json` and `.png`.
+fn write_branches(run: &mut Run, dir: &Path, family: &Family, base: Params) -> Result<()> {
+    let csv = dir.join("fig2_branches.csv");
+    let branches = &family.branches;
+    run.write(&csv, |w| {
+        super::continuation::write_branches(w, "frequency", branches)
+    })?;
+    let json = super::continuation::points_json(
+        "frequency",
+        (SWEEP_FROM, SWEEP_TO),
+        BRANCH_MAX_POINTS,
+        branches,
+    );
+    run.write(&super::continuation::points_path(&csv), |w| {
+        Ok(serde_json::to_writer_pretty(w, &json)?)
+    })?;
+    let drawn: Vec<_> = branches.iter().map(|b| (b.period, &b.branch)).collect();
+    let title = format!(
+        "the period-1 branch over {SWEEP_FROM}-{SWEEP_TO} Hz and the period-2 branches of its doublings: A = {} m",
+        base.amplitude
+    );
+    fullcar::output::plot::plot_branch(
+        &run.temp(&dir.join("fig2_branches.png"))?,
+        "frequency [Hz]",
+        &drawn,
+        &title,
+    )?;
+    for b in branches {
+        for p in &b.branch.points {
+            run.count(format!("fig2 branch {}", p.stability.name()), 1);
+        }
+    }
     Ok(())
 }

@@ -5,9 +5,12 @@
 //! (measured: how far ±10 % suspension stiffness moves the jumps), and which
 //! parameter removes the chaos.
 
+use super::causes;
 use super::sweep::Swept;
 use fullcar::analysis::bifurcation::Classes;
+use fullcar::analysis::branches::Family;
 use fullcar::analysis::chaos::Cell;
+use fullcar::analysis::explain::{Edge, Explanation};
 use fullcar::analysis::paper::{
     self, counterpart, extent, match_nearest, transitions, Match, Transition,
 };
@@ -33,6 +36,10 @@ pub struct Findings<'a> {
     pub min_steps: u32,
     pub step: f64,
     pub swept: &'a Swept,
+    /// The period-1 branch over the sweep's range and its doublings' branches.
+    pub family: &'a Family,
+    /// The sweep's jumps and band edges, explained by the branches.
+    pub explained: &'a [Explanation],
     pub at_3_4: Cell,
     /// Exponent runs at frequencies inside the paper's beat ranges.
     pub beats: Vec<(f64, Cell)>,
@@ -192,6 +199,13 @@ pub fn text(f: &Findings) -> String {
         "Fig. 2, frequency response 0.01-15 Hz, step {} Hz, up and down:",
         f.step
     );
+    let _ = writeln!(
+        s,
+        "  the periodic orbits, continued through their folds (fig2_branches.csv; stability by the Floquet multipliers):"
+    );
+    for line in causes::branch_lines(f.family) {
+        let _ = writeln!(s, "    {line}");
+    }
     let matches = f.matches();
     for d in [Direction::Up, Direction::Down] {
         let _ = writeln!(s, "  jumps {}:", dir_name(d));
@@ -201,6 +215,11 @@ pub fn text(f: &Findings) -> String {
         }
         for j in mine {
             let _ = writeln!(s, "    {}", jump_line(j));
+            if let Some(e) = causes::find(f.explained, Edge::Jump, d, j.f_before, j.f_after) {
+                for line in causes::lines(e) {
+                    let _ = writeln!(s, "      {line}");
+                }
+            }
         }
         for m in matches.iter().filter(|m| m.what.ends_with(dir_name(d))) {
             match m.fullcar {
@@ -233,6 +252,13 @@ pub fn text(f: &Findings) -> String {
     let short = down.iter().filter(|b| b.rows() < SHORT_BAND).count();
     for b in down.iter().filter(|b| b.rows() >= SHORT_BAND) {
         let _ = writeln!(s, "    {}", band_line(b));
+        for (edge, row) in [(Edge::BandStart, b.from), (Edge::BandEnd, b.to)] {
+            if let Some(e) = causes::of_band(f.explained, b.direction, edge, row) {
+                for line in causes::lines(e) {
+                    let _ = writeln!(s, "      {line}");
+                }
+            }
+        }
     }
     if short > 0 {
         let _ = writeln!(
@@ -507,6 +533,8 @@ pub fn json(f: &Findings) -> Value {
                 })).collect::<Vec<_>>(),
             },
             "paper_comparison": matches,
+            "explanations": f.explained.iter().map(causes::json).collect::<Vec<_>>(),
+            "branches_file": "fig2_branches.points.json",
             "unstable_region_down": {
                 "paper_hz": [paper::UNSTABLE_DOWN.0, paper::UNSTABLE_DOWN.1],
                 "fullcar": unstable.map(band_json),

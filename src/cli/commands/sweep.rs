@@ -189,7 +189,7 @@ pub fn execute(
         })?;
     }
     if let Some(png) = plot {
-        draw(&run.temp(png)?, req, &rows)?;
+        draw(&run.temp(png)?, req, &rows, &[])?;
     }
     report(&rows, &jumps, &bands, key);
     eprintln!(
@@ -241,14 +241,20 @@ fn summary_json(
     })
 }
 
-fn draw(path: &Path, req: &SweepRequest, rows: &[SweepRow]) -> Result<()> {
+/// The sweep's figure (response curves over `branches`, or heat maps with `--vary`).
+pub fn draw(
+    path: &Path,
+    req: &SweepRequest,
+    rows: &[SweepRow],
+    branches: &[(u32, &fullcar::analysis::continuation::Branch)],
+) -> Result<()> {
     let p = &req.base;
     let title = format!(
         "frequency response: A = {} m, alpha = {} deg, beta = {} deg",
         p.amplitude, p.alpha, p.beta
     );
     let Some((key, values)) = &req.vary else {
-        return plot_sweep(path, rows, &format!("{title}, D_N = {}", p.d_n));
+        return plot_sweep(path, rows, &format!("{title}, D_N = {}", p.d_n), branches);
     };
     // Rows come track by track (direction-major, then value), each track in
     // sweep order: cell (value, frequency) of a direction is found by index.

@@ -20,7 +20,8 @@ const LINES: [RGBColor; 4] = [
     RGBColor(120, 120, 120),
 ];
 
-fn marker(kind: Kind) -> RGBColor {
+/// The colour of a bifurcation point of `kind`.
+pub(super) fn marker(kind: Kind) -> RGBColor {
     match kind {
         Kind::Fold => RGBColor(200, 30, 30),
         Kind::PeriodDoubling => RGBColor(20, 140, 60),
@@ -39,7 +40,7 @@ pub fn plot_branch(path: &Path, key: &str, branches: &[(u32, &Branch)], title: &
         let name = STATE_NAMES[dof];
         let mut chart = panel(area, name, x, y, key, &format!("max|{name}| [{unit}]"))?;
         for (i, (_, branch)) in branches.iter().enumerate() {
-            draw_one(&mut chart, branch, dof, LINES[i % LINES.len()])?;
+            draw_one(&mut chart, branch, dof, LINES[i % LINES.len()], 6)?;
         }
         if dof == 0 {
             legend(&mut chart, branches)?;
@@ -49,11 +50,14 @@ pub fn plot_branch(path: &Path, key: &str, branches: &[(u32, &Branch)], title: &
     Ok(())
 }
 
-fn draw_one<'a, 'b: 'a>(
+/// One branch's degree of freedom `dof`: stable stretches solid, the rest
+/// dashed, in `line`; its bifurcation points as discs of radius `marker`.
+pub(super) fn draw_one<'a, 'b: 'a>(
     chart: &mut super::Chart<'a, 'b>,
     branch: &Branch,
     dof: usize,
     line: RGBColor,
+    marker_size: i32,
 ) -> Result<()> {
     {
         for pair in branch.points.windows(2) {
@@ -77,7 +81,7 @@ fn draw_one<'a, 'b: 'a>(
             chart
                 .draw_series(std::iter::once(Circle::new(
                     (b.value, b.point.max_abs[dof]),
-                    6,
+                    marker_size,
                     c.filled(),
                 )))
                 .map_err(plot_err)?;

@@ -1,10 +1,12 @@
 //! Frequency-response figure like the paper's Fig. 2: max |z_s|, |φ|, |θ|,
 //! |z_ufl| against frequency, sweep up and sweep down. Settled periodic
 //! stretches are lines; rows that are not periodic are dots, since their
-//! maxima do not form a curve.
+//! maxima do not form a curve. Continued branches may lie beneath, in grey:
+//! stable solid, unstable dashed, their bifurcation points marked.
 
 use super::{figure, legend, padded_range, panel, plot_err, COLOURS};
-use crate::analysis::sweep::{Direction, SweepRow};
+use crate::analysis::continuation::{Branch, Kind};
+use crate::analysis::sweep::{detect_jumps, Direction, SweepRow};
 use crate::analysis::verdict::Class;
 use crate::model::state::{DOF_UNITS, STATE_NAMES};
 use anyhow::Result;
@@ -15,11 +17,22 @@ fn ok(r: &SweepRow) -> bool {
     !matches!(r.class, Class::Failed(_))
 }
 
-/// Contiguous runs of periodic rows of one direction, as (f, value) lines.
+/// Contiguous runs of periodic rows of one direction, as (f, value) lines,
+/// broken at the sweep's jumps (a jump is no part of a curve; it is drawn
+/// as a thin dashed connector).
 fn segments(rows: &[SweepRow], direction: Direction, dof: usize) -> Vec<Vec<(f64, f64)>> {
+    let jumps = detect_jumps(rows);
+    let lands = |r: &SweepRow| {
+        jumps
+            .iter()
+            .any(|j| j.direction == direction && j.f_after == r.frequency)
+    };
     let mut out = Vec::new();
     let mut current = Vec::new();
     for r in rows.iter().filter(|r| r.direction == direction) {
+        if lands(r) && !current.is_empty() {
+            out.push(std::mem::take(&mut current));
+        }
         if r.class.is_periodic() {
             current.push((r.frequency, r.max_abs[dof]));
         } else if !current.is_empty() {
@@ -35,12 +48,29 @@ fn segments(rows: &[SweepRow], direction: Direction, dof: usize) -> Vec<Vec<(f64
     out
 }
 
-/// Draws the four response curves of a single sweep (no `--vary`).
-pub fn plot_sweep(path: &Path, rows: &[SweepRow], title: &str) -> Result<()> {
+/// The continued branches' colours beneath a sweep: the first branch grey,
+/// those born at its doublings darker.
+const UNDER: [RGBColor; 2] = [RGBColor(150, 150, 150), RGBColor(90, 90, 90)];
+
+/// Draws the four response curves of a single sweep (no `--vary`) over the
+/// continued `branches` (each with its period; none to draw the sweep alone).
+pub fn plot_sweep(
+    path: &Path,
+    rows: &[SweepRow],
+    title: &str,
+    branches: &[(u32, &Branch)],
+) -> Result<()> {
     let (root, body) = figure(path, (1400, 1000), title)?;
     let f = padded_range(rows.iter().map(|r| r.frequency));
     for (area, dof) in body.split_evenly((2, 2)).iter().zip([0usize, 1, 2, 3]) {
         let (_, hi) = padded_range(rows.iter().filter(|r| ok(r)).map(|r| r.max_abs[dof]));
+        let in_range =
+            |p: &crate::analysis::continuation::BranchPoint| f.0 <= p.value && p.value <= f.1;
+        let branch_hi = branches
+            .iter()
+            .flat_map(|(_, b)| b.points.iter().filter(|p| in_range(p)))
+            .fold(0.0f64, |m, p| m.max(p.max_abs[dof]));
+        let hi = hi.max(branch_hi * 1.05);
         let name = format!("max |{}|", STATE_NAMES[dof]);
         let unit = DOF_UNITS[dof];
         let mut chart = panel(
@@ -51,6 +81,36 @@ pub fn plot_sweep(path: &Path, rows: &[SweepRow], title: &str) -> Result<()> {
             "frequency [Hz]",
             &format!("{name} [{unit}]"),
         )?;
+        for (i, (period, branch)) in branches.iter().enumerate() {
+            let grey = UNDER[usize::from(*period != branches[0].0)];
+            super::branch::draw_one(&mut chart, branch, dof, grey, 3)?;
+            if branches.iter().position(|(k, _)| k == period) == Some(i) {
+                chart
+                    .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                    .map_err(plot_err)?
+                    .label(format!(
+                        "period-{period} orbit: stable solid, unstable dashed"
+                    ))
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 24, y)], grey.stroke_width(2))
+                    });
+            }
+        }
+        if dof == 0 && !branches.is_empty() {
+            for kind in [Kind::Fold, Kind::PeriodDoubling, Kind::NeimarkSacker] {
+                if branches
+                    .iter()
+                    .any(|(_, b)| b.bifurcations.iter().any(|x| x.kind == kind))
+                {
+                    let c = super::branch::marker(kind);
+                    chart
+                        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                        .map_err(plot_err)?
+                        .label(kind.name().to_string())
+                        .legend(move |(x, y)| Circle::new((x + 12, y), 4, c.filled()));
+                }
+            }
+        }
         for (direction, colour) in [(Direction::Up, COLOURS[0]), (Direction::Down, COLOURS[3])] {
             let mut first = true;
             for seg in segments(rows, direction, dof) {
@@ -64,6 +124,26 @@ pub fn plot_sweep(path: &Path, rows: &[SweepRow], title: &str) -> Result<()> {
                             PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3))
                         });
                     first = false;
+                }
+            }
+            for j in detect_jumps(rows)
+                .iter()
+                .filter(|j| j.direction == direction)
+            {
+                let at = |f: f64| {
+                    rows.iter()
+                        .find(|r| r.direction == direction && r.frequency == f)
+                };
+                if let (Some(a), Some(b)) = (at(j.f_before), at(j.f_after)) {
+                    let connector = [(a.frequency, a.max_abs[dof]), (b.frequency, b.max_abs[dof])];
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            connector,
+                            4,
+                            4,
+                            colour.stroke_width(1),
+                        ))
+                        .map_err(plot_err)?;
                 }
             }
             let scattered = rows
