@@ -354,3 +354,138 @@ impl OrbitRequest {
         })
     }
 }
+
+/// The period-1 orbit a member's Poincaré section winds around.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Enclosed {
+    /// Its stability by the stated test.
+    pub stability: Stability,
+    /// Its fixed point.
+    pub fixed_point: State,
+    /// Its largest multiplier's modulus.
+    pub leading: f64,
+}
+
+/// A section around a stable orbit is a torus only if it keeps its distance
+/// from the orbit: the mean distance over the window's second half at least
+/// this fraction of the first half's (tori at 3.4 Hz: 0.94–1.03, as
+/// [`CONTRACTION`](crate::analysis::verdict::CONTRACTION) measures) …
+pub const TORUS_STEADY: f64 = 0.9;
+/// … while the orbit's own leading multiplier would have shrunk a spiral
+/// into it to below this fraction over the same half window — else the run
+/// cannot tell a torus from a slowly converging focus.
+pub const FOCUS_SHRINK: f64 = 0.5;
+
+/// The period-1 orbit a member's Poincaré section winds around, or None
+/// where none is found inside it. A torus born at a Neimark–Sacker point
+/// winds around an *unstable* orbit; a section that looks like a closed
+/// curve around a *stable* one (or one within its error of the unit
+/// circle) is, unless [`keeps_away`], a slowly converging focus — with
+/// |μ| = 0.9996 its returns shrink by only 5 % over 128 periods — not a
+/// torus. Newton shoots from the section's centroid; the orbit counts as
+/// inside when it lies within the section's span of the centroid.
+pub fn enclosed_orbit(params: &Params, steps: &Steps, points: &[State]) -> Option<Enclosed> {
+    if points.is_empty() {
+        return None;
+    }
+    let n = points.len() as f64;
+    let centroid: State = std::array::from_fn(|i| points.iter().map(|p| p[i]).sum::<f64>() / n);
+    let span = (0..STATE_LEN).fold(0.0f64, |m, i| {
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[i]), h.max(p[i]))
+            });
+        m.max(hi - lo)
+    });
+    let v = Vehicle::new(params);
+    let grid = steps.grid(params.frequency).ok()?;
+    let shot = shoot(&v, &grid, 1, centroid, MAX_ITERATIONS).ok()?;
+    let off: State = std::array::from_fn(|i| shot.fixed[i] - centroid[i]);
+    if sup(&off) > span {
+        return None;
+    }
+    let judged = judge(&v, steps, params.frequency, 1, &shot.fixed, &shot.monodromy).ok()?;
+    Some(Enclosed {
+        stability: judged.stability,
+        fixed_point: shot.fixed,
+        leading: judged.multipliers.first().map_or(0.0, |m| m.modulus),
+    })
+}
+
+/// Whether the section `points` keeps away from the stable orbit `e` it
+/// winds around, by the test of [`TORUS_STEADY`] and [`FOCUS_SHRINK`]: a
+/// torus around a stable focus (outside its basin), not a spiral into it.
+pub fn keeps_away(e: &Enclosed, points: &[State]) -> bool {
+    let half = points.len() / 2;
+    if half == 0 || e.stability == Stability::Unstable {
+        return e.stability == Stability::Unstable;
+    }
+    let mean = |ps: &[State]| {
+        ps.iter()
+            .map(|p| {
+                let d: State = std::array::from_fn(|i| p[i] - e.fixed_point[i]);
+                sup(&d)
+            })
+            .sum::<f64>()
+            / ps.len() as f64
+    };
+    let (first, second) = (mean(&points[..half]), mean(&points[points.len() - half..]));
+    let spiral = e.leading.powi(half as i32);
+    first > 0.0 && second >= TORUS_STEADY * first && spiral <= FOCUS_SHRINK
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sections winding around the origin: radius `r0 · shrink^j` at return j.
+    fn section(n: usize, shrink: f64) -> Vec<State> {
+        (0..n)
+            .map(|j| {
+                let (r, a) = (1e-2 * shrink.powi(j as i32), 0.4 * j as f64);
+                let mut y = [0.0; STATE_LEN];
+                (y[0], y[7]) = (r * a.cos(), r * a.sin());
+                y
+            })
+            .collect()
+    }
+
+    fn around(stability: Stability, leading: f64) -> Enclosed {
+        Enclosed {
+            stability,
+            fixed_point: [0.0; STATE_LEN],
+            leading,
+        }
+    }
+
+    #[test]
+    fn a_section_keeps_away_only_where_a_spiral_would_have_closed_in() {
+        // A steady curve around a focus that would have shrunk a spiral to
+        // 0.99^128 = 0.28: a torus outside the focus's basin.
+        assert!(keeps_away(
+            &around(Stability::Stable, 0.99),
+            &section(256, 1.0)
+        ));
+        // The spiral itself closes in: no torus.
+        assert!(!keeps_away(
+            &around(Stability::Stable, 0.99),
+            &section(256, 0.99)
+        ));
+        // Around a focus of |μ| = 0.9996 a spiral shrinks by 5 % only: the
+        // window cannot tell, so no torus either.
+        assert!(!keeps_away(
+            &around(Stability::Stable, 0.9996),
+            &section(256, 1.0)
+        ));
+        assert!(!keeps_away(
+            &around(Stability::Undecided, 1.0),
+            &section(256, 1.0)
+        ));
+        // Around an unstable orbit any closed curve may be a torus.
+        assert!(keeps_away(
+            &around(Stability::Unstable, 1.01),
+            &section(256, 1.0)
+        ));
+    }
+}

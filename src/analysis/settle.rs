@@ -12,6 +12,7 @@
 //! call, so the engine (CPU lanes or GPU) sees them together.
 
 use super::journal::Resume;
+use super::orbit::{enclosed_orbit, keeps_away, Enclosed};
 use super::steps::Steps;
 use super::verdict::{
     aperiodic_class, block_returns, candidate, contraction, period_test, Class, Groups, PeriodTest,
@@ -227,6 +228,9 @@ struct Member<'a> {
     error: Option<(usize, Groups)>,
     /// A settled class waiting for its exponent's sign.
     settled: Option<Class>,
+    /// The stability of the period-1 orbit the section winds around (None
+    /// inside: none found), once a torus candidate asked for it at this point.
+    enclosed: Option<Option<Enclosed>>,
     start: Start,
     verdicts: Vec<Verdict>,
 }
@@ -253,6 +257,7 @@ impl<'a> Member<'a> {
             lyap: None,
             error: None,
             settled: None,
+            enclosed: None,
             start: Start::Initial,
             verdicts: Vec::with_capacity(track.points.len()),
         };
@@ -277,6 +282,7 @@ impl<'a> Member<'a> {
         self.lyap = (policy.exponents == Exponents::Always).then_some(0);
         self.error = None;
         self.settled = None;
+        self.enclosed = None;
     }
 
     /// Takes in member `i` of a call's result.
@@ -370,10 +376,23 @@ impl<'a> Member<'a> {
         if self.lyap.is_none() && (full || (k.is_none() && points.len() >= 3 * MAX_PERIOD / 2)) {
             self.lyap = Some(0);
         } else if full {
-            match aperiodic_class(points, exponent.as_ref()) {
+            let class = aperiodic_class(points, exponent.as_ref());
+            // A closed curve around a stable orbit (or one within its error
+            // of the unit circle) that does not keep away from it is a
+            // slowly converging focus, not a torus.
+            let slow_focus = class == Some(Class::QuasiPeriodic) && {
+                let enclosed = self
+                    .enclosed
+                    .unwrap_or_else(|| enclosed_orbit(self.params(), &policy.steps, points));
+                self.enclosed = Some(enclosed);
+                enclosed.is_some_and(|e| !keeps_away(&e, points))
+            };
+            match class {
                 // Chaos may be a transient that ends in a cycle: it needs
                 // the point to have run CHAOS_MIN_PERIODS.
                 Some(Class::Chaotic) if self.periods < policy.chaos_min_periods => {}
+                // The focus runs on: it settles, or the budget ends.
+                Some(Class::QuasiPeriodic) if slow_focus => {}
                 // A torus whose exponent must be decided runs on (its class
                 // tested again at each check) until the sign is, or the budget ends.
                 Some(_)

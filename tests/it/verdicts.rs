@@ -293,3 +293,56 @@ fn no_jump_lies_inside_a_band_and_the_chaotic_band_is_found() {
         }
     }
 }
+
+/// Next to a Neimark–Sacker point a stable focus converges so slowly that
+/// its section looks like a closed curve. Up the sweep from 5.40 Hz the
+/// period-1 orbit is stable up to the point at 5.4724 Hz (|μ| = 0.99963 at
+/// 5.47 Hz, 1.0011 at 5.48, measured by `fullcar orbit`): 5.47 Hz must not
+/// be called quasi-periodic (it was, before the enclosed orbit was judged),
+/// the tori beyond the point still are, and a plain run of 20,000 periods at
+/// 5.47 Hz from 1 mm off the orbit comes back to it: a focus, not a torus.
+#[test]
+fn a_slow_focus_next_to_a_neimark_sacker_point_is_no_torus() {
+    use fullcar::analysis::orbit::{OrbitRequest, Stability};
+    let rows = sweep_rows(Params::default(), 5.40, 5.52, 0.01, vec![Direction::Up]);
+    let class = |f: f64| {
+        rows.iter()
+            .find(|r| (r.frequency - f).abs() < 1e-9)
+            .unwrap()
+            .class
+    };
+    assert_ne!(class(5.47), Class::QuasiPeriodic, "{rows:#?}");
+    for f in [5.50, 5.51, 5.52] {
+        assert_eq!(class(f), Class::QuasiPeriodic, "{f} Hz");
+    }
+    let p = Params {
+        frequency: 5.47,
+        ..Params::default()
+    };
+    let orbit = OrbitRequest {
+        params: p,
+        initial: [0.0; 14],
+        steps: Steps::new(1e-3, 100, 200),
+        period: 1,
+        max_iterations: 40,
+    }
+    .run()
+    .unwrap();
+    assert_eq!(orbit.stability, Stability::Stable);
+    let (v, grid) = (Vehicle::new(&p), StepGrid::new(5.47, 1e-3, 100).unwrap());
+    let mut y = orbit.fixed_point;
+    y[0] += 1e-3;
+    let mut off = Vec::new();
+    for _ in 0..2 {
+        for _ in 0..10_000 {
+            rk4_period(&v, &grid, &mut y, |_, _| {});
+        }
+        off.push((0..14).fold(0.0f64, |m, i| m.max((y[i] - orbit.fixed_point[i]).abs())));
+    }
+    // A torus keeps its distance; the focus keeps closing in (measured:
+    // 1.3e-5 after 20,000 periods).
+    assert!(
+        off[1] < 1e-4 && off[1] < 0.5 * off[0],
+        "off the orbit by {off:?} after 10,000 and 20,000 periods"
+    );
+}
