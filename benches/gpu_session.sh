@@ -96,6 +96,12 @@ step 180 "bench f32 (gpu, $LONG_PERIODS periods)" "$bin" bench --backend gpu \
   --members "$LONG_SIZES" --periods "$LONG_PERIODS" --repeat "$REPEAT" \
   --json "$OUT/bench_f32_long.json"
 cp "$cache/crossover.toml" "$OUT/" 2>/dev/null || echo "(no crossover saved)" >> "$log"
+# Continuation (issue 15): 32 branches, each Newton iteration of all of them
+# one f64 GPU ensemble, against the same on the host's CPU.
+for b in gpu cpu; do
+  step 90 "continue --vary d_n=0.5:2:32 on the $b" sh -c "time '$bin' continue -q --from 3 --to 4.2 \
+    --vary d_n=0.5:2:32 --backend $b --out '$(mktemp -d)/vary.csv'"
+done
 cd benches/peers
 for peer in jax cupy; do
   if python3 -c "import $peer" 2>/dev/null; then

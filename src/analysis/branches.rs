@@ -12,7 +12,8 @@
 use super::continuation::{
     Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, Kind,
 };
-use super::orbit::Stability;
+use super::maps::{ExactMaps, PeriodMaps};
+use super::orbit::{OrbitRequest, Stability};
 
 /// A continued branch, its period, the doubling it was born at, and the
 /// range it was followed over.
@@ -122,12 +123,37 @@ impl Branch {
 }
 
 /// The branch of `request`, and those born at its period doublings with a
-/// stable side, `depth` doublings deep.
+/// stable side, `depth` doublings deep, on the f64 reference.
 pub fn follow(request: ContinuationRequest, depth: u32) -> Result<Family, ContinuationError> {
+    follow_with(request, depth, &ExactMaps)
+}
+
+/// The start orbit of `orbit` (its fixed point replaces `request.start`),
+/// then [`follow_with`]: one branch of a `continue --vary` run.
+pub fn start_and_follow(
+    orbit: &OrbitRequest,
+    request: ContinuationRequest,
+    depth: u32,
+    maps: &dyn PeriodMaps,
+) -> Result<Family, ContinuationError> {
+    let start = orbit.run_with(maps).map_err(ContinuationError::Start)?;
+    let request = ContinuationRequest {
+        start: start.fixed_point,
+        ..request
+    };
+    follow_with(request, depth, maps)
+}
+
+/// [`follow`] with the maps integrated by `maps`.
+pub fn follow_with(
+    request: ContinuationRequest,
+    depth: u32,
+    maps: &dyn PeriodMaps,
+) -> Result<Family, ContinuationError> {
     let mut queue = vec![(request, None, 0)];
     let mut family = Family::default();
     while let Some((req, born_at, level)) = queue.pop() {
-        let branch = req.run()?;
+        let branch = req.run_with(maps)?;
         if level < depth {
             for pd in branch
                 .bifurcations
@@ -143,7 +169,7 @@ pub fn follow(request: ContinuationRequest, depth: u32) -> Result<Family, Contin
                     family.skipped.push(skip(SkipReason::UnstableBothSides));
                     continue;
                 }
-                match req.doubled(pd) {
+                match req.doubled_with(maps, pd) {
                     Some(next) => queue.push((next, Some(pd.value), level + 1)),
                     None => family.skipped.push(skip(SkipReason::NoCycle)),
                 }

@@ -16,15 +16,13 @@
 //! period doubling, and neither a Neimark–Sacker point. Each is then located by bisection in arclength until the
 //! parameter is known to [`LOCATE_REL`] relative.
 
-use super::orbit::{
-    eigenvalues, judge, period_map, shoot, sup, Stability, MAX_ITERATIONS, NEWTON_TOL,
-};
+use super::maps::{ExactMaps, Job, PeriodMaps};
+use super::orbit::{eigenvalues, judge, shoot, sup, Stability, MAX_ITERATIONS, NEWTON_TOL};
 use super::steps::Steps;
-use crate::ensemble::{Schedule, Status};
-use crate::integrate::{rk4_period, StepGrid};
+use crate::ensemble::Status;
 use crate::model::jacobian::Jacobian;
 use crate::model::params::Value;
-use crate::model::{Params, State, Vehicle, STATE_LEN};
+use crate::model::{Params, State, STATE_LEN};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Relative step of the central difference ∂P/∂λ.
@@ -172,12 +170,9 @@ pub enum ContinuationError {
     /// The orbit's trajectory failed at the start.
     #[error("the trajectory became {} at the start", .0.name())]
     Failed(Status),
-}
-
-/// The system at one parameter value.
-struct At {
-    vehicle: Vehicle,
-    grid: StepGrid,
+    /// The orbit to start from was not found by shooting.
+    #[error("the orbit to start from: {0}")]
+    Start(super::orbit::OrbitError),
 }
 
 /// What the bifurcation tests read from a point's multipliers: how many lie
@@ -197,52 +192,60 @@ fn tests_of(mu: &[Complex<f64>]) -> (usize, bool, bool) {
 }
 
 impl ContinuationRequest {
-    fn at(&self, value: f64) -> Result<At, ContinuationError> {
+    /// The step rule (no transient).
+    fn steps(&self) -> Steps {
+        Steps::new(self.dt_max, self.min_steps, 0)
+    }
+
+    /// The parameters at `value` of the key.
+    fn params_at(&self, value: f64) -> Result<Params, ContinuationError> {
         let mut p = self.base;
         p.set(self.key, &Value::Number(value))
             .map_err(|e| ContinuationError::Invalid(e.to_string()))?;
-        let grid = StepGrid::new(p.frequency, self.dt_max, self.min_steps)
+        self.steps()
+            .grid(p.frequency)
             .map_err(|e| ContinuationError::Invalid(e.to_string()))?;
-        Ok(At {
-            vehicle: Vehicle::new(&p),
-            grid,
-        })
-    }
-
-    /// P^k(y) and its monodromy at `value`.
-    fn map(&self, value: f64, y: &State) -> Result<(State, Jacobian), Status> {
-        let at = self.at(value).map_err(|_| Status::NonFinite)?;
-        period_map(&at.vehicle, &at.grid, self.period, y)
+        Ok(p)
     }
 
     /// P^k(y) at `value`, without the tangent.
-    fn plain(&self, value: f64, y: &State) -> Result<State, Status> {
-        let at = self.at(value).map_err(|_| Status::NonFinite)?;
-        let mut y = *y;
-        for _ in 0..self.period {
-            rk4_period(&at.vehicle, &at.grid, &mut y, |_, _| {});
-        }
-        match Status::of_state(&y, Schedule::DEFAULT_RUNAWAY) {
-            Status::Ok => Ok(y),
-            s => Err(s),
-        }
+    fn plain(&self, maps: &dyn PeriodMaps, value: f64, y: &State) -> Result<State, Status> {
+        let p = self.params_at(value).map_err(|_| Status::NonFinite)?;
+        Ok(maps.plain(&p, &self.steps(), self.period, y)?.0)
     }
 
-    /// G = P(y) − y, ∂G/∂y = M − I and ∂G/∂λ at (y, λ).
-    fn system(&self, x: &DVector<f64>) -> Result<(DVector<f64>, DMatrix<f64>, Jacobian), Status> {
+    /// G = P(y) − y, ∂G/∂y = M − I and ∂G/∂λ at (y, λ): the map with its
+    /// monodromy and the two maps of the central difference, run together.
+    fn system(
+        &self,
+        maps: &dyn PeriodMaps,
+        x: &DVector<f64>,
+    ) -> Result<(DVector<f64>, DMatrix<f64>, Jacobian), Status> {
         let (y, value) = split(x);
-        let (end, m) = self.map(value, &y)?;
         let h = PARAM_STEP * value.abs().max(1e-3);
-        let (up, down) = (self.plain(value + h, &y)?, self.plain(value - h, &y)?);
+        let at = |v: f64| self.params_at(v).map_err(|_| Status::NonFinite);
+        let (p, p_up, p_down) = (at(value)?, at(value + h)?, at(value - h)?);
+        let (steps, k) = (self.steps(), self.period);
+        let out = maps.run(&[
+            Job::tangent(&p, &steps, k, &y),
+            Job::plain(&p_up, &steps, k, &y),
+            Job::plain(&p_down, &steps, k, &y),
+        ]);
+        let [Ok(m), Ok(up), Ok(down)] = <[_; 3]>::try_from(out).map_err(|_| Status::NonFinite)?
+        else {
+            return Err(Status::NonFinite);
+        };
+        let (end, mono) = (m.end, m.monodromy.ok_or(Status::NonFinite)?);
+        let (up, down) = (up.end, down.end);
         let g = DVector::from_fn(STATE_LEN, |i, _| end[i] - y[i]);
         let jac = DMatrix::from_fn(STATE_LEN, STATE_LEN + 1, |i, j| {
             if j < STATE_LEN {
-                m[i][j] - f64::from(u8::from(i == j))
+                mono[i][j] - f64::from(u8::from(i == j))
             } else {
                 (up[i] - down[i]) / (2.0 * h)
             }
         });
-        Ok((g, jac, m))
+        Ok((g, jac, mono))
     }
 
     /// Newton on G = 0 and the arclength condition t·(x − x̂) = 0 from the
@@ -251,6 +254,7 @@ impl ContinuationRequest {
     /// reached).
     fn correct(
         &self,
+        maps: &dyn PeriodMaps,
         predicted: &DVector<f64>,
         tangent: &DVector<f64>,
         scale: &DVector<f64>,
@@ -259,7 +263,7 @@ impl ContinuationRequest {
         let mut x = predicted.clone();
         let mut best = f64::INFINITY;
         for it in 0..MAX_CORRECTOR {
-            let (g, jac, monodromy) = self.system(&x).map_err(|_| best)?;
+            let (g, jac, monodromy) = self.system(maps, &x).map_err(|_| best)?;
             let r = g.amax();
             best = best.min(r);
             let (y, _) = split(&x);
@@ -290,22 +294,18 @@ impl ContinuationRequest {
     /// orbit's stated test (the dt/2 grid's multipliers as their error; a
     /// failed fine-grid shot is undecided); else Undecided, for bisection
     /// points that only count multipliers.
-    fn point(&self, c: &Corrected, judged: bool) -> Result<BranchPoint, Status> {
+    fn point(
+        &self,
+        maps: &dyn PeriodMaps,
+        c: &Corrected,
+        judged: bool,
+    ) -> Result<BranchPoint, Status> {
         let (y, value) = split(&c.x);
         let multipliers = eigenvalues(&c.monodromy);
+        let p = self.params_at(value).map_err(|_| Status::NonFinite)?;
         let stability = if judged {
-            let at = self.at(value).map_err(|_| Status::NonFinite)?;
-            let steps = Steps::new(self.dt_max, self.min_steps, 0);
-            let frequency = at.vehicle.params.frequency;
-            judge(
-                &at.vehicle,
-                &steps,
-                frequency,
-                self.period,
-                &y,
-                &c.monodromy,
-            )
-            .map_or(Stability::Undecided, |j| j.stability)
+            judge(maps, &p, &self.steps(), self.period, &y, &c.monodromy)
+                .map_or(Stability::Undecided, |j| j.stability)
         } else {
             Stability::Undecided
         };
@@ -314,21 +314,8 @@ impl ContinuationRequest {
             state: y,
             multipliers,
             stability,
-            max_abs: self.max_abs(value, &y)?,
+            max_abs: maps.plain(&p, &self.steps(), self.period, &y)?.1,
         })
-    }
-
-    fn max_abs(&self, value: f64, y: &State) -> Result<[f64; 7], Status> {
-        let at = self.at(value).map_err(|_| Status::NonFinite)?;
-        let (mut y, mut max) = (*y, [0.0f64; 7]);
-        for _ in 0..self.period {
-            rk4_period(&at.vehicle, &at.grid, &mut y, |_, s| {
-                for (m, q) in max.iter_mut().zip(s) {
-                    *m = m.max(q.abs());
-                }
-            });
-        }
-        Ok(max)
     }
 
     /// The unit tangent of the branch in scaled coordinates (the null
@@ -352,8 +339,14 @@ impl ContinuationRequest {
     }
 
     /// Follows the branch from `start` at the base value upward in the
-    /// parameter (or downward when the range lies below it).
+    /// parameter (or downward when the range lies below it), on the f64
+    /// reference with the exact monodromy.
     pub fn run(&self) -> Result<Branch, ContinuationError> {
+        self.run_with(&ExactMaps)
+    }
+
+    /// [`ContinuationRequest::run`] with the maps integrated by `maps`.
+    pub fn run_with(&self, maps: &dyn PeriodMaps) -> Result<Branch, ContinuationError> {
         let (from, to) = self.range;
         let increasing = from < to && from.is_finite() && to.is_finite();
         let period_ok = (1..=2 * super::orbit::MAX_ORBIT_PERIOD).contains(&self.period);
@@ -389,13 +382,15 @@ impl ContinuationRequest {
         // The first point: correct at fixed λ (the arclength condition with
         // the tangent along λ holds it there).
         let c0 = self
-            .correct(&x, &tangent, &scale)
+            .correct(maps, &x, &tangent, &scale)
             .map_err(ContinuationError::NoStart)?;
         // The tangent is kept in real units between steps (each step scales it anew).
         let mut real_tangent = Self::tangent(&c0.jac, &tangent, &scale)
             .ok_or(ContinuationError::NoStart(0.0))?
             .component_mul(&scale);
-        let first = self.point(&c0, true).map_err(ContinuationError::Failed)?;
+        let first = self
+            .point(maps, &c0, true)
+            .map_err(ContinuationError::Failed)?;
         x = c0.x;
         let mut points = vec![first];
         let mut bifurcations = Vec::new();
@@ -407,16 +402,16 @@ impl ContinuationRequest {
             let scale = scale_at(&x);
             let tangent = real_tangent.component_div(&scale).normalize();
             let predicted = &x + tangent.component_mul(&scale) * ds;
-            match self.correct(&predicted, &tangent, &scale) {
+            match self.correct(maps, &predicted, &tangent, &scale) {
                 Ok(c) => {
-                    let point = match self.point(&c, true) {
+                    let point = match self.point(maps, &c, true) {
                         Ok(p) => p,
                         Err(s) => break End::Failed(s),
                     };
                     let previous = points.last().expect("a first point");
                     for kind in crossings(previous, &point) {
                         let ends = (previous.clone(), (point.clone(), c.clone()));
-                        if let Some(b) = self.locate(kind, &x, &tangent, &scale, ds, ends) {
+                        if let Some(b) = self.locate(maps, kind, &x, &tangent, &scale, ds, ends) {
                             bifurcations.push(Bifurcation {
                                 index: points.len() - 1,
                                 ..b
@@ -452,8 +447,10 @@ impl ContinuationRequest {
     /// Locates a `kind` crossing between the point at `x` and the one an
     /// arclength `ds` along `tangent` (`ends`: those two points, already
     /// corrected), by bisection in arclength.
+    #[allow(clippy::too_many_arguments)]
     fn locate(
         &self,
+        maps: &dyn PeriodMaps,
         kind: Kind,
         x: &DVector<f64>,
         tangent: &DVector<f64>,
@@ -471,8 +468,8 @@ impl ContinuationRequest {
         };
         let at = |s: f64| -> Option<(BranchPoint, Corrected)> {
             let predicted = x + tangent.component_mul(scale) * s;
-            let c = self.correct(&predicted, tangent, scale).ok()?;
-            Some((self.point(&c, false).ok()?, c))
+            let c = self.correct(maps, &predicted, tangent, scale).ok()?;
+            Some((self.point(maps, &c, false).ok()?, c))
         };
         let (mut lo, mut hi) = (0.0, ds);
         let (mut p_lo, mut p_hi, mut c_hi) = (p_lo, p_hi, c_hi);
@@ -494,7 +491,7 @@ impl ContinuationRequest {
             kind,
             value: 0.5 * (p_lo.value + p_hi.value),
             width: (p_hi.value - p_lo.value).abs(),
-            point: self.point(&c_hi, true).ok()?,
+            point: self.point(maps, &c_hi, true).ok()?,
             index: 0,
         })
     }
@@ -572,12 +569,23 @@ impl ContinuationRequest {
     /// 2k-cycle of a supercritical doubling; None where no such orbit is
     /// found (a subcritical doubling's cycle repels).
     pub fn doubled(&self, b: &Bifurcation) -> Option<ContinuationRequest> {
+        self.doubled_with(&ExactMaps, b)
+    }
+
+    /// [`ContinuationRequest::doubled`] with the maps integrated by `maps`.
+    pub fn doubled_with(
+        &self,
+        maps: &dyn PeriodMaps,
+        b: &Bifurcation,
+    ) -> Option<ContinuationRequest> {
         if b.kind != Kind::PeriodDoubling {
             return None;
         }
         let (y, value) = (b.point.state, b.value);
-        let at = self.at(value).ok()?;
-        let (_, m) = period_map(&at.vehicle, &at.grid, self.period, &y).ok()?;
+        let steps = self.steps();
+        let (_, m) = maps
+            .tangent(&self.params_at(value).ok()?, &steps, self.period, &y)
+            .ok()?;
         let critical = b
             .point
             .multipliers
@@ -595,39 +603,33 @@ impl ContinuationRequest {
                 if !(from..=to).contains(&lambda) {
                     continue;
                 }
-                let at = self.at(lambda).ok()?;
+                let p = self.params_at(lambda).ok()?;
                 for sign in [1.0, -1.0] {
-                    let mut guess: State =
-                        std::array::from_fn(|i| y[i] + sign * 1e-2 * size * v[i]);
+                    let guess: State = std::array::from_fn(|i| y[i] + sign * 1e-2 * size * v[i]);
                     // Newton from next to the period-k orbit goes back to it
                     // (it is a fixed point of the 2k-map too): let the
                     // trajectory leave it first, towards an attracting 2k-cycle.
-                    for _ in 0..DOUBLING_TRANSIENT {
-                        rk4_period(&at.vehicle, &at.grid, &mut guess, |_, _| {});
-                    }
-                    if Status::of_state(&guess, Schedule::DEFAULT_RUNAWAY) != Status::Ok {
+                    let Ok((guess, _)) = maps.plain(&p, &steps, DOUBLING_TRANSIENT, &guess) else {
                         continue;
-                    }
-                    let Ok(shot) = shoot(&at.vehicle, &at.grid, k, guess, MAX_ITERATIONS) else {
+                    };
+                    let Ok(shot) = shoot(maps, &p, &steps, k, guess, MAX_ITERATIONS) else {
                         continue;
                     };
                     let fixed = shot.fixed;
-                    let Ok(once) = self.plain(lambda, &fixed) else {
+                    let Ok(once) = self.plain(maps, lambda, &fixed) else {
                         continue;
                     };
                     let split: State = std::array::from_fn(|i| once[i] - fixed[i]);
                     if sup(&split) <= 1e-6 * size {
                         continue; // Newton went back to the period-k orbit
                     }
-                    let mut base = self.base;
-                    base.set(self.key, &Value::Number(lambda)).ok()?;
                     let range = if side > 0.0 {
                         (lambda, to)
                     } else {
                         (from, lambda)
                     };
                     return Some(ContinuationRequest {
-                        base,
+                        base: p,
                         range,
                         start: fixed,
                         period: k,

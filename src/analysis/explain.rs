@@ -12,6 +12,11 @@
 //!    max |z_s| at `last` matches the row's within [`MATCH_REL`] — the
 //!    sweep really was on this branch.
 //!
+//! At a band's edge the bracket runs from the periodic row outside it to
+//! the band's first (or last) row whose verdict is decided: unsettled rows
+//! next to a bifurcation (multipliers near the unit circle converge too
+//! slowly to settle) do not show where the sweep left the orbit.
+//!
 //! A band's end (the sweep arriving on a periodic orbit at `first`) is
 //! caused by a landmark in the bracket whose stable side faces the other
 //! way and whose stretch matches the row at `first`. Where a sweep lands on
@@ -278,31 +283,22 @@ pub fn explain(
             let (Some(s), Some(e)) = (at(band.from), at(band.to)) else {
                 continue;
             };
+            // Unsettled rows do not show where the sweep left (or reached)
+            // the orbit: the bracket runs to the band's first (last) decided row.
+            let decided = |i: &usize| t[*i].class != Class::Unsettled;
+            let between = |edge, a: usize, b: usize| Between {
+                direction,
+                edge,
+                a: t[a],
+                b: t[b],
+            };
             if s > 0 {
-                let edge = Edge::BandStart;
-                edges.push((
-                    s - 1,
-                    Between {
-                        direction,
-                        edge,
-                        a: t[s - 1],
-                        b: t[s],
-                    },
-                    Some(band),
-                ));
+                let b = (s..=e).find(decided).unwrap_or(s);
+                edges.push((s - 1, between(Edge::BandStart, s - 1, b), Some(band)));
             }
             if e + 1 < t.len() {
-                let edge = Edge::BandEnd;
-                edges.push((
-                    e,
-                    Between {
-                        direction,
-                        edge,
-                        a: t[e],
-                        b: t[e + 1],
-                    },
-                    Some(band),
-                ));
+                let a = (s..=e).rev().find(decided).unwrap_or(e);
+                edges.push((e, between(Edge::BandEnd, a, e + 1), Some(band)));
             }
         }
         edges.sort_by_key(|e| e.0);
@@ -490,6 +486,35 @@ mod tests {
         assert_eq!(
             e[1].causes.iter().map(|c| c.value).collect::<Vec<_>>(),
             [1.2]
+        );
+    }
+
+    #[test]
+    fn unsettled_rows_at_a_band_edge_widen_its_bracket() {
+        // The fold at 2.0 lies past the band's first row (1.95, unsettled)
+        // but before its first decided one (2.05): the band begins there.
+        let rows = vec![
+            row(Direction::Up, 1.9, 0.46),
+            SweepRow {
+                class: Class::Unsettled,
+                ..row(Direction::Up, 1.95, 0.47)
+            },
+            SweepRow {
+                class: Class::Chaotic,
+                ..row(Direction::Up, 2.05, 0.3)
+            },
+            row(Direction::Up, 2.1, 0.05),
+        ];
+        let band = Band {
+            from: 1.95,
+            to: 2.05,
+            ..e_band()
+        };
+        let e = explain(&rows, &[], &[band], &family());
+        assert_eq!((e[0].edge, e[0].first), (Edge::BandStart, 2.05));
+        assert_eq!(
+            e[0].causes.iter().map(|c| c.value).collect::<Vec<_>>(),
+            [2.0]
         );
     }
 

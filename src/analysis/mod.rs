@@ -3,6 +3,7 @@
 
 pub mod attractor;
 pub mod basin;
+pub mod batched;
 pub mod bench;
 pub mod bifurcation;
 pub mod branches;
@@ -12,6 +13,7 @@ pub mod explain;
 pub mod grid;
 pub mod identity;
 pub mod journal;
+pub mod maps;
 pub mod orbit;
 pub mod paper;
 pub mod poincare;

@@ -12,12 +12,11 @@
 //! more than that error, unstable when one is above 1 by more; otherwise
 //! undecided.
 
+use super::maps::{ExactMaps, PeriodMaps};
 use super::steps::Steps;
 use crate::ensemble::Status;
-use crate::integrate::tangent::rk4_period_tangent;
-use crate::integrate::{rk4_period, StepGrid};
-use crate::model::jacobian::{identity, mat_mul, Jacobian};
-use crate::model::{Params, State, Vehicle, STATE_LEN};
+use crate::model::jacobian::Jacobian;
+use crate::model::{Params, State, STATE_LEN};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Newton has converged when the residual |P^k(y) − y|∞ is below this many
@@ -136,25 +135,6 @@ pub enum OrbitError {
     Singular(u32),
 }
 
-/// The k-period map and its Jacobian at `y`, or the status of a failed member.
-pub(crate) fn period_map(
-    v: &Vehicle,
-    grid: &StepGrid,
-    k: u32,
-    y: &State,
-) -> Result<(State, Jacobian), Status> {
-    let (mut y, mut m) = (*y, identity());
-    for _ in 0..k {
-        let (end, mp) = rk4_period_tangent(v, grid, &y);
-        let status = Status::of_state(&end, crate::ensemble::Schedule::DEFAULT_RUNAWAY);
-        if status != Status::Ok {
-            return Err(status);
-        }
-        (y, m) = (end, mat_mul(&mp, &m));
-    }
-    Ok((y, m))
-}
-
 pub(crate) fn sup(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
@@ -168,19 +148,22 @@ pub(crate) struct Shot {
     pub residual: f64,
 }
 
-/// Newton on P^k(y) − y from `y`, on `grid`.
+/// Newton on P^k(y) − y from `y`, at `params` on the grid of `steps`, the
+/// maps integrated by `maps`.
 pub(crate) fn shoot(
-    v: &Vehicle,
-    grid: &StepGrid,
+    maps: &dyn PeriodMaps,
+    params: &Params,
+    steps: &Steps,
     k: u32,
     mut y: State,
     max_iterations: u32,
 ) -> Result<Shot, OrbitError> {
+    let period_map = |y: &State| maps.tangent(params, steps, k, y);
     let failed = |status, it: u32| OrbitError::Failed {
         status,
         when: format!("in Newton iteration {it}"),
     };
-    let (mut end, mut m) = period_map(v, grid, k, &y).map_err(|s| failed(s, 0))?;
+    let (mut end, mut m) = period_map(&y).map_err(|s| failed(s, 0))?;
     let residual = |y: &State, end: &State| {
         let d: State = std::array::from_fn(|i| end[i] - y[i]);
         sup(&d)
@@ -208,7 +191,7 @@ pub(crate) fn shoot(
         let mut taken = None;
         for _ in 0..8 {
             let trial: State = std::array::from_fn(|i| y[i] + scale * step[i]);
-            if let Ok((e, mt)) = period_map(v, grid, k, &trial) {
+            if let Ok((e, mt)) = period_map(&trial) {
                 let rt = residual(&trial, &e);
                 if rt < r {
                     taken = Some((trial, e, mt, rt));
@@ -221,7 +204,7 @@ pub(crate) fn shoot(
             Some(t) => t,
             None => {
                 let trial: State = std::array::from_fn(|i| y[i] + step[i]);
-                let (e, mt) = period_map(v, grid, k, &trial).map_err(|s| failed(s, it))?;
+                let (e, mt) = period_map(&trial).map_err(|s| failed(s, it))?;
                 let rt = residual(&trial, &e);
                 (trial, e, mt, rt)
             }
@@ -264,22 +247,18 @@ pub(crate) struct Judged {
 }
 
 /// The stability test of the module's header for the fixed point `fixed` of
-/// P^k (monodromy `m`) on the grid of `steps` at `frequency`: the orbit is
-/// shot for again on the grid of half the step, and each multiplier's
-/// modulus carries twice the two grids' difference as its error.
+/// P^k (monodromy `m`) at `params` on the grid of `steps`: the orbit is shot
+/// for again on the grid of half the step, and each multiplier's modulus
+/// carries twice the two grids' difference as its error.
 pub(crate) fn judge(
-    v: &Vehicle,
+    maps: &dyn PeriodMaps,
+    params: &Params,
     steps: &Steps,
-    frequency: f64,
     k: u32,
     fixed: &State,
     m: &Jacobian,
 ) -> Result<Judged, OrbitError> {
-    let fine_grid = steps
-        .halved()
-        .grid(frequency)
-        .map_err(|e| OrbitError::Invalid(e.to_string()))?;
-    let fine = shoot(v, &fine_grid, k, *fixed, MAX_ITERATIONS)?;
+    let fine = shoot(maps, params, &steps.halved(), k, *fixed, MAX_ITERATIONS)?;
     let (coarse_mu, fine_mu) = (eigenvalues(m), eigenvalues(&fine.monodromy));
     let multipliers: Vec<Multiplier> = coarse_mu
         .iter()
@@ -306,8 +285,13 @@ pub(crate) fn judge(
 }
 
 impl OrbitRequest {
-    /// Finds the orbit and its multipliers.
+    /// Finds the orbit and its multipliers on the f64 reference.
     pub fn run(&self) -> Result<Orbit, OrbitError> {
+        self.run_with(&ExactMaps)
+    }
+
+    /// Finds the orbit and its multipliers, the maps integrated by `maps`.
+    pub fn run_with(&self, maps: &dyn PeriodMaps) -> Result<Orbit, OrbitError> {
         if self.period == 0 || self.period > MAX_ORBIT_PERIOD {
             return Err(OrbitError::Invalid(format!(
                 "the period {} must be 1 to {MAX_ORBIT_PERIOD}",
@@ -317,28 +301,30 @@ impl OrbitRequest {
         self.params
             .validate()
             .map_err(|e| OrbitError::Invalid(e.to_string()))?;
-        let v = Vehicle::new(&self.params);
-        let grid = self
-            .steps
+        self.steps
             .grid(self.params.frequency)
             .map_err(|e| OrbitError::Invalid(e.to_string()))?;
-        let mut y = self.initial;
-        for _ in 0..self.steps.transient {
-            rk4_period(&v, &grid, &mut y, |_, _| {});
-            let status = Status::of_state(&y, crate::ensemble::Schedule::DEFAULT_RUNAWAY);
-            if status != Status::Ok {
-                return Err(OrbitError::Failed {
-                    status,
-                    when: "during the transient".into(),
-                });
-            }
-        }
+        let y = if self.steps.transient == 0 {
+            self.initial
+        } else {
+            maps.plain(
+                &self.params,
+                &self.steps,
+                self.steps.transient,
+                &self.initial,
+            )
+            .map_err(|status| OrbitError::Failed {
+                status,
+                when: "during the transient".into(),
+            })?
+            .0
+        };
         let k = self.period;
-        let shot = shoot(&v, &grid, k, y, self.max_iterations)?;
+        let shot = shoot(maps, &self.params, &self.steps, k, y, self.max_iterations)?;
         let judged = judge(
-            &v,
+            maps,
+            &self.params,
             &self.steps,
-            self.params.frequency,
             k,
             &shot.fixed,
             &shot.monodromy,
@@ -398,14 +384,12 @@ pub fn enclosed_orbit(params: &Params, steps: &Steps, points: &[State]) -> Optio
             });
         m.max(hi - lo)
     });
-    let v = Vehicle::new(params);
-    let grid = steps.grid(params.frequency).ok()?;
-    let shot = shoot(&v, &grid, 1, centroid, MAX_ITERATIONS).ok()?;
+    let shot = shoot(&ExactMaps, params, steps, 1, centroid, MAX_ITERATIONS).ok()?;
     let off: State = std::array::from_fn(|i| shot.fixed[i] - centroid[i]);
     if sup(&off) > span {
         return None;
     }
-    let judged = judge(&v, steps, params.frequency, 1, &shot.fixed, &shot.monodromy).ok()?;
+    let judged = judge(&ExactMaps, params, steps, 1, &shot.fixed, &shot.monodromy).ok()?;
     Some(Enclosed {
         stability: judged.stability,
         fixed_point: shot.fixed,

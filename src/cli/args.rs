@@ -636,9 +636,15 @@ pub struct ContinueArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     #[serde(skip)]
-    /// PNG of max |q| per degree of freedom along the branch: stable solid, unstable dashed, bifurcation points marked
+    /// PNG of max |q| per degree of freedom along the branch: stable solid, unstable dashed, bifurcation points marked (with --vary: the two-parameter diagram of the bifurcation points)
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Continue COUNT branches at once, one per value of another key (e.g. d_n=0.5:2:16), each Newton iteration of all of them one ensemble on --backend (monodromy by central differences, f64 only); one CSV with the key's value in its first column
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
+    pub vary: Option<String>,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub engine: EngineArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]

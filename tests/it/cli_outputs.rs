@@ -529,6 +529,53 @@ fn continue_writes_the_branch_and_its_period_doubling() {
     assert!(b["bracket_width"].as_f64().unwrap() <= 1e-6 * 4.4);
 }
 
+/// `continue --vary`: one CSV led by the varied key, every value's points
+/// in the JSON, and the two-parameter figure; the folds at D_N = 1 are the
+/// single continuation's (3.8386 Hz, measured).
+#[test]
+fn continue_vary_writes_every_value_and_the_two_parameter_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, png) = (p(dir.path(), "v.csv"), p(dir.path(), "v.png"));
+    let said = ok(&[
+        "continue",
+        "--from",
+        "3",
+        "--to",
+        "3.9",
+        "--vary",
+        "d_n=1:1.1:2",
+        "--backend",
+        "cpu",
+        "--out",
+        &out,
+        "--plot",
+        &png,
+    ]);
+    check_figure(Path::new(&png), (1400, 900));
+    assert!(
+        said.contains("d_n = 1: 1 branch") && said.contains("fold 3.8386"),
+        "{said}"
+    );
+    assert!(said.contains("d_n = 1.1: 1 branch"), "{said}");
+    let (header, rows) = read_csv(Path::new(&out));
+    assert_eq!(
+        header[..6],
+        ["d_n", "branch", "period", "point", "frequency", "stability"]
+    );
+    for v in ["1", "1.1"] {
+        assert!(rows.iter().any(|r| r[0] == v), "no rows of d_n = {v}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("v.points.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["vary"], "d_n");
+    assert_eq!(json["values"].as_array().unwrap().len(), 2);
+    let b = &json["values"][0]["result"]["branches"][0]["bifurcations"][0];
+    assert_eq!(b["type"], "fold");
+    assert!((b["value"].as_f64().unwrap() - 3.8386).abs() < 1e-3, "{b}");
+    assert_eq!(b["stable_side"], "below");
+}
+
 /// Off a terminal (here a pipe) a long run writes a progress line every
 /// `--progress-every` seconds and one at the end; `--quiet` writes none.
 #[test]

@@ -314,3 +314,93 @@ fn explain_names_the_fold_and_the_doublings_that_bound_the_sweeps_bands() {
         "{c:?} for {chaotic:?}"
     );
 }
+
+/// Branches continued together through one backend (`continue --vary`),
+/// their monodromy from central differences, give the bifurcation points
+/// of the exact monodromy's single continuations.
+fn batched_matches_exact(
+    backend: &mut dyn fullcar::ensemble::Backend,
+    range: (f64, f64),
+    d_n: &[f64],
+) {
+    use fullcar::analysis::batched::run_tasks;
+    use fullcar::analysis::branches::{follow, start_and_follow};
+    let request = |d_n: f64| {
+        let p = Params { d_n, ..at(range.0) };
+        let orbit = OrbitRequest {
+            params: p,
+            initial: [0.0; STATE_LEN],
+            steps: Steps::new(1e-3, 100, 200),
+            period: 1,
+            max_iterations: 40,
+        };
+        let req = ContinuationRequest {
+            base: p,
+            key: "frequency",
+            range,
+            start: [0.0; STATE_LEN],
+            period: 1,
+            dt_max: 1e-3,
+            min_steps: 100,
+            ds: (0.005, 1e-6, 0.05),
+            max_points: 2000,
+        };
+        (orbit, req)
+    };
+    let tasks: Vec<_> = d_n
+        .iter()
+        .map(|&v| {
+            let (orbit, req) = request(v);
+            move |maps: &dyn fullcar::analysis::maps::PeriodMaps| {
+                start_and_follow(&orbit, req, 0, maps).unwrap()
+            }
+        })
+        .collect();
+    let batched = run_tasks(backend, &NoProgress, tasks).unwrap();
+    for (&v, family) in d_n.iter().zip(&batched) {
+        let (orbit, req) = request(v);
+        let exact = follow(
+            ContinuationRequest {
+                start: orbit.run().unwrap().fixed_point,
+                ..req
+            },
+            0,
+        )
+        .unwrap();
+        let points = |f: &fullcar::analysis::branches::Family| {
+            f.branches[0]
+                .branch
+                .bifurcations
+                .iter()
+                .map(|b| (b.kind, b.value))
+                .collect::<Vec<_>>()
+        };
+        let (a, b) = (points(family), points(&exact));
+        assert!(!b.is_empty(), "d_n = {v}: no bifurcation in {range:?}");
+        assert_eq!(a.len(), b.len(), "d_n = {v}: {a:?} against {b:?}");
+        for ((ka, va), (kb, vb)) in a.iter().zip(&b) {
+            assert_eq!(ka, kb);
+            assert!(
+                (va - vb).abs() <= 1e-5 * vb,
+                "d_n = {v}: {ka:?} at {va} batched, {vb} exact"
+            );
+        }
+    }
+}
+
+#[test]
+fn branches_continued_together_on_the_cpu_find_the_exact_bifurcations() {
+    batched_matches_exact(&mut CpuBackend::new(0).unwrap(), (3.0, 4.0), &[1.0, 1.1]);
+}
+
+/// The same through the f64 GPU kernel (lavapipe in CI) over 3.0-3.9 Hz,
+/// the up sweep's fold and the points beyond it: every Newton iteration of
+/// the branch one GPU ensemble.
+#[test]
+fn a_branch_continued_on_the_gpu_finds_the_exact_fold() {
+    use fullcar::ensemble::Precision;
+    let Some(mut g) = super::gpu_common::gpu(Precision::F64) else {
+        return;
+    };
+    batched_matches_exact(&mut g, (3.0, 3.9), &[1.0]);
+}

@@ -4,7 +4,7 @@
 
 use fullcar::analysis::branches::Family;
 use fullcar::analysis::explain::{Cited, Edge, Explanation};
-use fullcar::analysis::sweep::Direction;
+use fullcar::analysis::sweep::{Band, Direction};
 use serde_json::{json, Value};
 
 fn side(c: &Cited) -> &'static str {
@@ -37,20 +37,15 @@ pub fn find(
         .find(|e| e.edge == edge && e.direction == direction && e.last == last && e.first == first)
 }
 
-/// The explanation of `edge` of a band (from its first or last row).
-pub fn of_band(
-    list: &[Explanation],
-    direction: Direction,
-    edge: Edge,
-    row: f64,
-) -> Option<&Explanation> {
+/// The explanation of `edge` of the band `band`.
+pub fn of_band<'a>(list: &'a [Explanation], band: &Band, edge: Edge) -> Option<&'a Explanation> {
+    let (lo, hi) = (band.from.min(band.to), band.from.max(band.to));
     list.iter().find(|e| {
-        e.direction == direction
-            && e.edge == edge
-            && match edge {
-                Edge::BandStart => e.first == row,
-                _ => e.last == row,
-            }
+        let row = match edge {
+            Edge::BandStart => e.first,
+            _ => e.last,
+        };
+        e.direction == band.direction && e.edge == edge && (lo..=hi).contains(&row)
     })
 }
 

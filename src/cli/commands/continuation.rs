@@ -4,7 +4,7 @@
 //! period-doubling and Neimark–Sacker points as JSON, and a summary that
 //! says why the branch ended.
 
-use crate::cli::args::{CommonArgs, ContinueArgs};
+use crate::cli::args::{BackendArg, CommonArgs, ContinueArgs};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
@@ -50,6 +50,13 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     for v in [args.to, args.from] {
         base.set(key, &Value::Number(v))
             .map_err(|e| anyhow::anyhow!("--from/--to: {e}"))?;
+    }
+    if let Some(text) = &args.vary {
+        return super::continue_vary::run(common, args, key, base, text);
+    }
+    let e = &args.engine;
+    if e.backend != BackendArg::Auto || e.precision.is_some() || e.threads != 0 {
+        bail!("--backend, --precision and --threads apply to `continue --vary`; one branch runs on the f64 reference with the exact monodromy");
     }
     let mut targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
     let json_path = points_path(&args.out);
@@ -133,28 +140,40 @@ fn end_text(end: &End, range: (f64, f64), max_points: usize) -> String {
 /// stability, max |q| per degree of freedom, the 14 multipliers).
 pub fn write_branches(w: &mut dyn Write, key: &str, branches: &[Followed]) -> Result<()> {
     let mut c = ::csv::Writer::from_writer(w);
-    let mut header = vec![
-        "branch".to_string(),
-        "period".into(),
-        "point".into(),
-        key.to_string(),
-        "stability".into(),
-    ];
-    header.extend(STATE_NAMES[..DOF].iter().map(|n| format!("max_abs_{n}")));
-    for i in 1..=14 {
-        header.push(format!("mu{i}_re"));
-        header.push(format!("mu{i}_im"));
+    write_rows(&mut c, key, branches, None, true)?;
+    c.flush()?;
+    Ok(())
+}
+
+/// The rows of `branches` (after the header, if `header`), each led by the
+/// varied key's value where `vary` gives one.
+pub fn write_rows<W: Write>(
+    c: &mut ::csv::Writer<W>,
+    key: &str,
+    branches: &[Followed],
+    vary: Option<(&str, f64)>,
+    header: bool,
+) -> Result<()> {
+    if header {
+        let mut h: Vec<String> = vary.iter().map(|(k, _)| k.to_string()).collect();
+        h.extend(["branch", "period", "point", key, "stability"].map(String::from));
+        h.extend(STATE_NAMES[..DOF].iter().map(|n| format!("max_abs_{n}")));
+        for i in 1..=14 {
+            h.push(format!("mu{i}_re"));
+            h.push(format!("mu{i}_im"));
+        }
+        c.write_record(&h)?;
     }
-    c.write_record(&header)?;
     for (k, b) in branches.iter().enumerate() {
         for (i, p) in b.branch.points.iter().enumerate() {
-            let mut row = vec![
+            let mut row: Vec<String> = vary.iter().map(|(_, v)| v.to_string()).collect();
+            row.extend([
                 k.to_string(),
                 b.period.to_string(),
                 i.to_string(),
                 p.value.to_string(),
                 p.stability.name().into(),
-            ];
+            ]);
             row.extend(p.max_abs.iter().map(|x| x.to_string()));
             for m in &p.multipliers {
                 row.push(m.re.to_string());
@@ -163,7 +182,6 @@ pub fn write_branches(w: &mut dyn Write, key: &str, branches: &[Followed]) -> Re
             c.write_record(&row)?;
         }
     }
-    c.flush()?;
     Ok(())
 }
 

@@ -7,6 +7,7 @@ mod bifurcation;
 mod causes;
 mod chaos_map;
 mod continuation;
+mod continue_vary;
 mod info;
 mod lyapunov;
 mod merge;

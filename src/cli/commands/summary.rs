@@ -252,8 +252,8 @@ pub fn text(f: &Findings) -> String {
     let short = down.iter().filter(|b| b.rows() < SHORT_BAND).count();
     for b in down.iter().filter(|b| b.rows() >= SHORT_BAND) {
         let _ = writeln!(s, "    {}", band_line(b));
-        for (edge, row) in [(Edge::BandStart, b.from), (Edge::BandEnd, b.to)] {
-            if let Some(e) = causes::of_band(f.explained, b.direction, edge, row) {
+        for edge in [Edge::BandStart, Edge::BandEnd] {
+            if let Some(e) = causes::of_band(f.explained, b, edge) {
                 for line in causes::lines(e) {
                     let _ = writeln!(s, "      {line}");
                 }

@@ -10,6 +10,7 @@ mod heatmap;
 mod poincare;
 mod sweep;
 mod trajectory;
+mod two_parameter;
 
 pub use basin::plot_basin;
 pub use bifurcation::plot_bifurcation;
@@ -19,6 +20,7 @@ pub use heatmap::{plot_heatmap, Heatmap};
 pub use poincare::plot_poincare;
 pub use sweep::plot_sweep;
 pub use trajectory::plot_trajectory;
+pub use two_parameter::{plot_two_parameter, TwoParameterPoint};
 
 use anyhow::{anyhow, Result};
 use plotters::coord::types::RangedCoordf64;
