@@ -346,3 +346,38 @@ fn a_slow_focus_next_to_a_neimark_sacker_point_is_no_torus() {
         "off the orbit by {off:?} after 10,000 and 20,000 periods"
     );
 }
+
+/// Next to a period doubling the period-1 orbit's flip multiplier is near
+/// −1, and a trajectory converging to it alternates slowly. Down the sweep
+/// over 4.392-4.376 Hz the period-1 orbit is stable below the doubling at
+/// 4.3826 Hz (multiplier −0.9988 at 4.382 Hz, by shooting): no row there
+/// is called period 2 (the settled-distance test sees the flip's slow
+/// contraction), and the period-2 rows above it stay.
+#[test]
+fn a_slow_flip_below_a_period_doubling_is_no_period_two_orbit() {
+    use fullcar::analysis::orbit::{OrbitRequest, Stability};
+    let orbit = OrbitRequest {
+        params: Params {
+            frequency: 4.382,
+            ..Params::default()
+        },
+        initial: [0.0; 14],
+        steps: Steps::new(1e-3, 100, 300),
+        period: 1,
+        max_iterations: 40,
+    }
+    .run()
+    .unwrap();
+    let lead = orbit.multipliers[0];
+    assert_eq!(orbit.stability, Stability::Stable, "{lead:?}");
+    assert!(lead.value.re < -0.998 && lead.value.im.abs() < 1e-9, "{lead:?}");
+    let rows = sweep_rows(Params::default(), 4.376, 4.392, 0.001, vec![Direction::Down]);
+    for r in &rows {
+        if r.frequency <= 4.3825 {
+            assert_ne!(r.class, Class::Periodic(2), "{} Hz: {rows:#?}", r.frequency);
+        }
+        if r.frequency >= 4.386 {
+            assert_eq!(r.class, Class::Periodic(2), "{} Hz", r.frequency);
+        }
+    }
+}
