@@ -37,6 +37,11 @@ use super::verdict::Class;
 /// more (tens of per cent on this car's folded branches).
 pub const MATCH_REL: f64 = 0.05;
 
+/// Where nothing passes, the nearest landmark facing the right way is named
+/// if it lies within this fraction of the edge's frequency of its bracket
+/// (farther ones belong to other parts of the response).
+pub const NEAREST_REL: f64 = 0.05;
+
 /// What a sweep does between two of its rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Edge {
@@ -98,7 +103,8 @@ pub struct Explanation {
     /// Landmarks in the bracket that fail it, each with the reason.
     pub rejected: Vec<(Cited, &'static str)>,
     /// Where nothing passes: the nearest landmark facing the right way on
-    /// an orbit of the row's period, and its distance from the bracket (Hz).
+    /// an orbit of the row's period within [`NEAREST_REL`], and its
+    /// distance from the bracket (Hz).
     pub nearest: Option<(Cited, f64)>,
     /// The stable orbit the sweep arrives on (jumps and band ends).
     pub lands_on: Option<Landing>,
@@ -184,7 +190,7 @@ impl Between<'_> {
                 }
             } else if self.faces(m) && same_period {
                 let d = (lo - m.value()).max(m.value() - hi);
-                if nearest.is_none_or(|(_, e)| d < e) {
+                if d <= NEAREST_REL * hi && nearest.is_none_or(|(_, e)| d < e) {
                     nearest = Some((c, d));
                 }
             }

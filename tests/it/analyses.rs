@@ -219,3 +219,42 @@ fn a_streamed_bifurcation_equals_the_whole_one() {
         }
     }
 }
+
+/// A `--vary` track whose member runs away at one frequency is not lost for
+/// the rest of the sweep: the next frequency starts from the track's initial
+/// state, flagged `restarted`, and settles where the car can (up from
+/// 3.0 Hz at A = 0.1 m the member runs away at 4.2 Hz and recovers at
+/// 4.3 Hz; at A = 0.5 m it runs away from 3.8 Hz on, measured).
+#[test]
+fn a_runaway_vary_member_restarts_at_the_next_frequency() {
+    use fullcar::analysis::settle::Start;
+    let rows = SweepRequest::new(
+        Params::default(),
+        frequency_steps(3.0, 4.5, 0.1).unwrap(),
+        sweep::policy(Steps::new(1e-3, 100, 0), sweep::MAX_PERIODS),
+    )
+    .directions(vec![Direction::Up])
+    .vary("amplitude", vec![0.1, 0.5])
+    .unwrap()
+    .run(&mut CpuBackend::new(0).unwrap(), &NoProgress)
+    .unwrap();
+    let failed = |r: &SweepRow| matches!(r.class, Class::Failed(_));
+    let mut recovered = 0;
+    for a in [0.1, 0.5] {
+        let track: Vec<&SweepRow> = rows.iter().filter(|r| r.vary == Some(a)).collect();
+        assert_eq!(track.len(), 16, "A = {a}: every frequency has its row");
+        assert!(track.iter().any(|r| failed(r)), "A = {a}: a runaway");
+        for w in track.windows(2) {
+            if failed(w[0]) {
+                assert_eq!(
+                    w[1].start,
+                    Start::Restarted,
+                    "A = {a}, {} Hz",
+                    w[1].frequency
+                );
+                recovered += usize::from(!failed(w[1]));
+            }
+        }
+    }
+    assert!(recovered >= 1, "no restarted member settled: {rows:#?}");
+}

@@ -370,8 +370,17 @@ fn a_slow_flip_below_a_period_doubling_is_no_period_two_orbit() {
     .unwrap();
     let lead = orbit.multipliers[0];
     assert_eq!(orbit.stability, Stability::Stable, "{lead:?}");
-    assert!(lead.value.re < -0.998 && lead.value.im.abs() < 1e-9, "{lead:?}");
-    let rows = sweep_rows(Params::default(), 4.376, 4.392, 0.001, vec![Direction::Down]);
+    assert!(
+        lead.value.re < -0.998 && lead.value.im.abs() < 1e-9,
+        "{lead:?}"
+    );
+    let rows = sweep_rows(
+        Params::default(),
+        4.376,
+        4.392,
+        0.001,
+        vec![Direction::Down],
+    );
     for r in &rows {
         if r.frequency <= 4.3825 {
             assert_ne!(r.class, Class::Periodic(2), "{} Hz: {rows:#?}", r.frequency);
