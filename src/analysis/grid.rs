@@ -239,12 +239,11 @@ fn parse_count(what: &str, text: &str) -> Result<usize, GridSpecError> {
     }
 }
 
-/// A numeric parameter key, or the nearest one in the error.
+/// A numeric parameter key (or a spelling of one, see
+/// [`resolve`](crate::model::params::resolve)), or the nearest one in the error.
 pub fn param_key(key: &str) -> Result<&'static str, GridSpecError> {
-    TABLE
-        .iter()
-        .map(|s| s.key)
-        .find(|k| *k == key)
+    crate::model::params::resolve(key)
+        .filter(|k| TABLE.iter().any(|s| s.key == *k))
         .ok_or_else(|| GridSpecError::Key {
             key: key.to_string(),
             suggestion: nearest(key, TABLE.iter().map(|s| s.key)),

@@ -256,6 +256,34 @@ pub fn all_keys() -> impl Iterator<Item = &'static str> {
         .chain(std::iter::once(TireContact::KEY))
 }
 
+/// Spellings the paper and the docs use for keys: the paper's symbols
+/// (D_N, A, f, α, β) and ASCII forms of them.
+pub const ALIASES: [(&str, &str); 8] = [
+    ("D_N", "d_n"),
+    ("DN", "d_n"),
+    ("A", "amplitude"),
+    ("f", "frequency"),
+    ("freq", "frequency"),
+    ("α", "alpha"),
+    ("β", "beta"),
+    ("contact", "tire_contact"),
+];
+
+/// The key `key` names: a key itself, an alias of [`ALIASES`], or a key
+/// written in other case (`I_phi`, `K_sf`; keys of one letter — a, b, s, g —
+/// only as written, since `A` is the paper's road amplitude, not `a`).
+pub fn resolve(key: &str) -> Option<&'static str> {
+    let key = key.trim();
+    all_keys()
+        .find(|k| *k == key)
+        .or_else(|| ALIASES.iter().find(|(a, _)| *a == key).map(|(_, k)| *k))
+        .or_else(|| {
+            (key.chars().count() > 1)
+                .then(|| all_keys().find(|k| k.eq_ignore_ascii_case(key)))
+                .flatten()
+        })
+}
+
 fn spec(key: &str) -> Option<&'static ParamSpec> {
     TABLE.iter().find(|s| s.key == key)
 }
@@ -263,6 +291,7 @@ fn spec(key: &str) -> Option<&'static ParamSpec> {
 impl Params {
     /// Assigns one key; the value is checked against the key's rule.
     pub fn set(&mut self, key: &str, value: &Value) -> Result<(), ParamError> {
+        let key = resolve(key).unwrap_or(key);
         if key == TireContact::KEY {
             let text = match value {
                 Value::Text(s) => s.clone(),
@@ -343,6 +372,26 @@ impl Params {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_papers_spellings_name_their_keys_and_one_letter_keys_keep_their_case() {
+        for (text, key) in [
+            ("D_N", Some("d_n")),
+            ("A", Some("amplitude")),
+            ("a", Some("a")),
+            ("I_PHI", Some("i_phi")),
+            ("K_sf", Some("k_sf")),
+            ("β", Some("beta")),
+            ("S", None),
+            ("dn2", None),
+        ] {
+            assert_eq!(resolve(text), key, "{text}");
+        }
+        let mut p = Params::default();
+        p.set("D_N", &Value::Number(1.2)).unwrap();
+        p.set("A", &Value::Number(0.05)).unwrap();
+        assert_eq!((p.d_n, p.amplitude), (1.2, 0.05));
+    }
 
     #[test]
     fn table_defaults_are_valid_and_complete() {

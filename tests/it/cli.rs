@@ -1,7 +1,7 @@
 //! The real `fullcar` binary: good runs write what they promise; bad input
 //! exits non-zero with a message naming the problem and writes nothing.
 
-use super::cli_common::fullcar;
+use super::cli_common::{fullcar, ok};
 use std::path::Path;
 
 /// Runs `args` expecting failure; returns stderr. Checks no panic and that
@@ -289,5 +289,24 @@ fn a_missing_gpu_is_a_clear_error() {
     assert!(
         stderr.contains("needs a GPU adapter") && stderr.contains("no GPU adapter found"),
         "{stderr}"
+    );
+}
+
+/// The paper's spellings of keys are accepted where a key is asked for.
+#[test]
+fn the_papers_spellings_are_keys() {
+    let table = ok(&["--set", "D_N=1.2", "--set", "A=0.05", "params"]);
+    let value = |key: &str| {
+        table
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(key))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .unwrap_or_default()
+            .to_string()
+    };
+    assert_eq!(
+        (value("d_n"), value("amplitude")),
+        ("1.2".into(), "0.05".into()),
+        "{table}"
     );
 }
