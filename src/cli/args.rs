@@ -79,43 +79,62 @@ pub use fullcar::integrate::grid::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Integrate one vehicle and write its trajectory as CSV (and optionally a PNG)
+    #[command(after_long_help = crate::cli::examples::text("simulate"))]
     Simulate(SimulateArgs),
     /// Print the effective parameter table: key, value, unit, meaning
+    #[command(after_long_help = crate::cli::examples::text("params"))]
     Params,
     /// List the GPU adapters found and which one `--backend auto` would use
+    #[command(after_long_help = crate::cli::examples::text("info"))]
     Info,
     /// Run a built-in ensemble of periodic and chaotic members on the CPU and the GPU and compare
+    #[command(after_long_help = crate::cli::examples::text("validate"))]
     Validate(ValidateArgs),
     /// Frequency-response sweep up and/or down as a continuation (the paper's Fig. 2)
+    #[command(after_long_help = crate::cli::examples::text("sweep"))]
     Sweep(SweepArgs),
     /// Poincaré map: the state once per period after transients (the paper's Fig. 3)
+    #[command(after_long_help = crate::cli::examples::text("poincare"))]
     Poincare(PoincareArgs),
     /// Bifurcation diagram: Poincaré points against a parameter (the paper's Fig. 4)
+    #[command(after_long_help = crate::cli::examples::text("bifurcation"))]
     Bifurcation(BifurcationArgs),
     /// Regenerate the paper's Figs. 2-4 at its settings, with CSVs and a summary
+    #[command(after_long_help = crate::cli::examples::text("reproduce"))]
     Reproduce(ReproduceArgs),
     /// Largest Lyapunov exponent of one member and the verdict
+    #[command(after_long_help = crate::cli::examples::text("lyapunov"))]
     Lyapunov(LyapunovArgs),
     /// A period-k orbit by Newton shooting, its 14 Floquet multipliers and its stability
+    #[command(after_long_help = crate::cli::examples::text("orbit"))]
     Orbit(OrbitArgs),
     /// Pseudo-arclength continuation of a period-k orbit over a parameter, through folds, with its bifurcation points
+    #[command(after_long_help = crate::cli::examples::text("continue"))]
     Continue(ContinueArgs),
     /// Print a shell completion script (e.g. `fullcar completions bash > ~/.local/share/bash-completion/completions/fullcar`)
+    #[command(after_long_help = crate::cli::examples::text("completions"))]
     Completions(CompletionsArgs),
     /// Print the manual page (roff), generated from the same definitions as --help
+    #[command(after_long_help = crate::cli::examples::text("man"))]
     Man,
     /// The exponent over a grid of two parameters: a chaos map
     #[command(name = "chaos-map")]
+    #[command(after_long_help = crate::cli::examples::text("chaos-map"))]
     ChaosMap(ChaosMapArgs),
     /// Basins of attraction over a grid of two initial-state entries
+    #[command(after_long_help = crate::cli::examples::text("basin"))]
     Basin(BasinArgs),
     /// Time the same ensemble on one CPU thread, all CPU threads and the GPU
+    #[command(after_long_help = crate::cli::examples::text("bench"))]
     Bench(BenchArgs),
     /// Join the CSVs of --shard runs into the file one run would have written
+    #[command(after_long_help = crate::cli::examples::text("merge"))]
     Merge(MergeArgs),
     /// Which parameter removes the chaos: every parameter scaled, each member classified
+    #[command(after_long_help = crate::cli::examples::text("sensitivity"))]
     Sensitivity(SensitivityArgs),
     /// Check the files a run record (NAME.run.json) names against their hashes
+    #[command(after_long_help = crate::cli::examples::text("verify"))]
     Verify(VerifyArgs),
 }
 

@@ -5,6 +5,7 @@ pub mod args;
 pub mod commands;
 pub mod engines;
 pub mod env;
+pub mod examples;
 pub mod guard;
 pub mod pipeline;
 pub mod progress;
