@@ -30,6 +30,24 @@ pub fn write_trajectory(w: &mut dyn Write, traj: &Trajectory) -> Result<()> {
     Ok(())
 }
 
+/// A value an engine of `precision` computed, with the digits that
+/// precision has: an f32 result as the shortest f32 that reads back to it
+/// (not 17 digits of an f64 that only holds an f32).
+pub fn fmt_value(v: f64, precision: crate::ensemble::Precision) -> String {
+    match precision {
+        crate::ensemble::Precision::F64 => fmt_f64(v),
+        crate::ensemble::Precision::F32 => {
+            let x = v as f32;
+            let a = x.abs();
+            if a == 0.0 || (1e-5..1e16).contains(&a) || !a.is_finite() {
+                format!("{x}")
+            } else {
+                format!("{x:e}")
+            }
+        }
+    }
+}
+
 /// Shortest representation that reads back to the same f64: plain decimals
 /// for ordinary magnitudes, scientific notation for tiny and huge ones.
 pub fn fmt_f64(v: f64) -> String {
@@ -183,12 +201,23 @@ pub fn write_bands(w: &mut dyn Write, key: Option<&str>, bands: &[Band]) -> Resu
     Ok(())
 }
 
-/// Poincaré points: the 14 state columns.
-pub fn write_points(w: &mut dyn Write, points: &[State]) -> Result<()> {
+/// Poincaré points: `period` (the forcing period at whose end the point was
+/// taken, counted from the start; the first is `first_period`), then the 14
+/// state columns with the digits of the engine's `precision`.
+pub fn write_points(
+    w: &mut dyn Write,
+    points: &[State],
+    first_period: u64,
+    precision: crate::ensemble::Precision,
+) -> Result<()> {
     let mut out = csv::Writer::from_writer(w);
-    out.write_record(STATE_NAMES)?;
-    for p in points {
-        out.write_record(p.iter().map(|v| fmt_f64(*v)))?;
+    let mut header = vec!["period"];
+    header.extend(STATE_NAMES);
+    out.write_record(&header)?;
+    for (p, period) in points.iter().zip(first_period..) {
+        let mut rec = vec![period.to_string()];
+        rec.extend(p.iter().map(|v| fmt_value(*v, precision)));
+        out.write_record(&rec)?;
     }
     out.flush()?;
     Ok(())
@@ -205,8 +234,13 @@ pub fn bifurcation_header<W: Write>(out: &mut csv::Writer<W>, key: &str) -> Resu
 }
 
 /// Bifurcation points, long format, one row per point with the value's
-/// verdict. A failed value has one row with empty k and displacements.
-pub fn bifurcation_rows<W: Write>(out: &mut csv::Writer<W>, b: &Bifurcation) -> Result<()> {
+/// verdict, the displacements with the digits of the engine's `precision`.
+/// A failed value has one row with empty k and displacements.
+pub fn bifurcation_rows<W: Write>(
+    out: &mut csv::Writer<W>,
+    b: &Bifurcation,
+    precision: crate::ensemble::Precision,
+) -> Result<()> {
     for (v, verdict) in b.values.iter().zip(&b.verdicts) {
         let e = verdict.exponent.as_ref();
         let tail = [
@@ -225,7 +259,7 @@ pub fn bifurcation_rows<W: Write>(out: &mut csv::Writer<W>, b: &Bifurcation) -> 
         }
         for (k, p) in verdict.points.iter().enumerate() {
             let mut rec = vec![fmt_f64(*v), k.to_string()];
-            rec.extend(p[..DOF].iter().map(|x| fmt_f64(*x)));
+            rec.extend(p[..DOF].iter().map(|x| fmt_value(*x, precision)));
             rec.extend(tail.iter().cloned());
             out.write_record(&rec)?;
         }
@@ -391,4 +425,19 @@ pub fn write_ranking(w: &mut dyn Write, ranking: &[Change]) -> Result<()> {
     }
     out.flush()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_f32_result_is_written_with_f32_digits() {
+        use crate::ensemble::Precision;
+        let v = f64::from(0.1f32);
+        assert_eq!(fmt_f64(v), "0.10000000149011612");
+        assert_eq!(fmt_value(v, Precision::F32), "0.1");
+        assert_eq!(fmt_value(v, Precision::F64), "0.10000000149011612");
+        assert_eq!(fmt_value(f64::from(3e-7f32), Precision::F32), "3e-7");
+    }
 }

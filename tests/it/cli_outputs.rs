@@ -101,8 +101,11 @@ fn poincare_and_bifurcation_outputs() {
         &pp,
     ]);
     let (header, rows) = read_csv(Path::new(&pc));
-    assert_eq!(header, fullcar::model::STATE_NAMES);
+    assert_eq!(header[0], "period");
+    assert_eq!(header[1..], fullcar::model::STATE_NAMES);
     assert_eq!(rows.len(), 50);
+    // The first point is the end of the first period after the transient.
+    assert_eq!((rows[0][0].as_str(), rows[49][0].as_str()), ("21", "70"));
     check_figure(Path::new(&pp), (1600, 900));
 
     let (bc, bp) = (p(dir.path(), "b.csv"), p(dir.path(), "b.png"));

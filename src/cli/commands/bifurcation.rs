@@ -95,6 +95,9 @@ pub fn execute(
     )?;
     guard::check_disk(out, rows * 200.0, hint)?;
     let mut chosen = engine(engine_args, members)?;
+    // The digits written are the engine's at the start (a GPU that falls
+    // back to the CPU mid-run keeps them).
+    let precision = chosen.backend.precision();
     let stride = total_points.div_ceil(PLOT_MAX_POINTS).max(1);
     let mut drawn: Vec<(f64, [f64; 7])> = Vec::new();
     let mut classes = Classes::default();
@@ -107,7 +110,7 @@ pub fn execute(
         with_points_bar(req.values.len() as u64, "bifurcation", |bar| {
             Ok(
                 req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal, |b| {
-                    if let Err(e) = csv::bifurcation_rows(&mut writer, b) {
+                    if let Err(e) = csv::bifurcation_rows(&mut writer, b, precision) {
                         write_err = Some(e);
                         return Err(fullcar::ensemble::BackendError::Shape(
                             "cannot write the CSV".into(),

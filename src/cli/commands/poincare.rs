@@ -54,7 +54,9 @@ pub fn execute(
             map.points.len()
         );
     }
-    run.write(out, |w| csv::write_points(w, &map.points))?;
+    let precision = chosen.backend.precision();
+    let first = u64::from(req.steps.transient) + 1;
+    run.write(out, |w| csv::write_points(w, &map.points, first, precision))?;
     if let Some(png) = plot {
         let p = &req.params;
         let title = format!(
