@@ -173,8 +173,8 @@ pub struct SensitivityArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     #[serde(skip)]
-    /// Class map: one row per parameter, the scale across
-    #[arg(long, value_name = "FILE.png")]
+    /// Class map: one row per parameter, the scale across (PNG, SVG or PDF by the extension)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     #[serde(skip)]
     #[command(flatten)]
@@ -300,9 +300,9 @@ pub struct ChaosMapArgs {
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
-    /// PNG heat map of the exponent, diverging about zero (grey: cells without one)
+    /// Heat map of the exponent (PNG, SVG or PDF by the extension), diverging about zero (grey: cells without one)
     #[serde(skip)]
-    #[arg(long, value_name = "FILE.png")]
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     #[serde(skip)]
     #[command(flatten)]
@@ -353,9 +353,9 @@ pub struct BasinArgs {
     /// CSV of each cell's attractor label and class
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
-    /// PNG basin map, one colour per attractor, with its legend
+    /// Basin map (PNG, SVG or PDF by the extension), one colour per attractor, with its legend
     #[serde(skip)]
-    #[arg(long, value_name = "FILE.png")]
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     #[serde(skip)]
     #[command(flatten)]
@@ -417,8 +417,8 @@ pub struct SweepArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     #[serde(skip)]
-    /// Response curves (or, with --vary, heat maps per direction)
-    #[arg(long, value_name = "FILE.png")]
+    /// Response curves (or, with --vary, heat maps per direction); PNG, SVG or PDF by the extension
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     #[serde(skip)]
     #[command(flatten)]
@@ -450,9 +450,9 @@ pub struct PoincareArgs {
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
-    /// PNG of each degree of freedom's (q, q̇) points
+    /// Figure of each degree of freedom's (q, q̇) points (PNG, SVG or PDF by the extension)
     #[serde(skip)]
-    #[arg(long, value_name = "FILE.png")]
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     #[serde(skip)]
     #[command(flatten)]
@@ -493,9 +493,9 @@ pub struct BifurcationArgs {
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
-    /// PNG of the points against the parameter, one panel per displacement
+    /// Figure of the points against the parameter, one panel per displacement (PNG, SVG or PDF by the extension)
     #[serde(skip)]
-    #[arg(long, value_name = "FILE.png")]
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     #[serde(skip)]
     #[command(flatten)]
@@ -655,8 +655,8 @@ pub struct ContinueArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     #[serde(skip)]
-    /// PNG of max |q| per degree of freedom along the branch: stable solid, unstable dashed, bifurcation points marked (with --vary: the two-parameter diagram of the bifurcation points)
-    #[arg(long, value_name = "FILE.png")]
+    /// Figure (PNG, SVG or PDF by the extension) of max |q| per degree of freedom along the branch: stable solid, unstable dashed, bifurcation points marked (with --vary: the two-parameter diagram of the bifurcation points)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     /// Continue COUNT branches at once, one per value of another key (e.g. d_n=0.5:2:16), each Newton iteration of all of them one ensemble on --backend (monodromy by central differences, f64 only); one CSV with the key's value in its first column
     #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
@@ -716,8 +716,8 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     #[serde(skip)]
-    /// PNG figure of the seven displacements against time
-    #[arg(long, value_name = "FILE.png")]
+    /// Figure of the seven displacements against time (PNG, SVG or PDF by the extension)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
 }
 

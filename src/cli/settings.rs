@@ -70,6 +70,22 @@ pub fn require_extension(path: &Path, flag: &str, ext: &str) -> Result<()> {
     }
 }
 
+/// `--plot`'s name, ending in .png, .svg or .pdf (the figure's format).
+pub fn require_figure(path: &Path) -> Result<()> {
+    let exts = fullcar::output::plot::EXTENSIONS;
+    if fullcar::output::plot::Format::of(path).is_none() {
+        bail!(
+            "--plot {} must end in .{} (the figure's format)",
+            path.display(),
+            exts.join(", .")
+        );
+    }
+    let ext = path
+        .extension()
+        .map_or(String::new(), |e| e.to_string_lossy().to_string());
+    require_extension(path, "--plot", &ext)
+}
+
 /// Refuses a settling budget (`--max-periods`) that leaves no room for the
 /// first test after the transient.
 pub fn check_budget(policy: &fullcar::analysis::settle::Policy) -> Result<()> {
@@ -135,12 +151,12 @@ pub type ShardRange = (fullcar::analysis::shard::Shard, std::ops::Range<usize>);
 /// jumps file"), all reserved before any work.
 pub type Targets = Vec<(std::path::PathBuf, String)>;
 
-/// `--out` (ending in `.ext`) and `--plot` (`.png`), checked.
+/// `--out` (ending in `.ext`) and `--plot` (`.png`, `.svg` or `.pdf`), checked.
 pub fn main_targets(out: &Path, ext: &str, plot: Option<&Path>) -> Result<Targets> {
     require_extension(out, "--out", ext)?;
     let mut t = vec![(out.to_path_buf(), "--out".to_string())];
     if let Some(p) = plot {
-        require_extension(p, "--plot", "png")?;
+        require_figure(p)?;
         t.push((p.to_path_buf(), "--plot".to_string()));
     }
     Ok(t)

@@ -642,3 +642,31 @@ fn completions_and_the_man_page_come_from_the_definitions() {
         "a roff page"
     );
 }
+
+/// `--plot` writes the format its extension names: SVG and PDF besides PNG.
+#[test]
+fn figures_come_in_the_format_of_their_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    for ext in ["svg", "pdf"] {
+        let (out, fig) = (
+            p(dir.path(), &format!("p{ext}.csv")),
+            p(dir.path(), &format!("p.{ext}")),
+        );
+        ok(&[
+            "poincare",
+            "--frequency",
+            "3.4",
+            "--transient",
+            "5",
+            "--points",
+            "20",
+            "--out",
+            &out,
+            "--plot",
+            &fig,
+        ]);
+        let bytes = std::fs::read(&fig).unwrap();
+        let head: &[u8] = if ext == "svg" { b"<svg" } else { b"%PDF-" };
+        assert!(bytes.starts_with(head), "{fig} is no {ext}");
+    }
+}

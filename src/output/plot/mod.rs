@@ -1,7 +1,9 @@
-//! PNG figures drawn with plotters' bitmap backend and a bundled open font, so
-//! they render on any machine without system font libraries. Shared pieces
+//! Figures in PNG, SVG or PDF (by the file's extension, `backend`) drawn
+//! with plotters and a bundled open font, so they render on any machine
+//! without system font libraries. Shared pieces
 //! live here; each figure kind has its own module.
 
+mod backend;
 mod basin;
 mod bifurcation;
 mod branch;
@@ -12,6 +14,7 @@ mod sweep;
 mod trajectory;
 mod two_parameter;
 
+pub use backend::{AnyBackend, Format, EXTENSIONS};
 pub use basin::plot_basin;
 pub use bifurcation::plot_bifurcation;
 pub use branch::plot_branch;
@@ -84,16 +87,17 @@ pub(crate) fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing the figure failed: {e:?}")
 }
 
-/// A bitmap drawing area.
-pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-/// A chart with f64 axes on a bitmap.
+/// A drawing area of a figure in any format.
+pub type Area<'a> = DrawingArea<AnyBackend<'a>, Shift>;
+/// A chart with f64 axes.
 pub type Chart<'a, 'b> =
-    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+    ChartContext<'a, AnyBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// A white figure of `size` pixels with a title; returns the root and the area below the title.
+/// A white figure of `size` pixels with a title, in the format of `path`'s
+/// extension (PNG, SVG or PDF); returns the root and the area below the title.
 pub fn figure<'a>(path: &'a Path, size: (u32, u32), title: &str) -> Result<(Area<'a>, Area<'a>)> {
     ensure_font();
-    let root = BitMapBackend::new(path, size).into_drawing_area();
+    let root = AnyBackend::new(path, size)?.into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let (head, body) = root.split_vertically(50);
     head.titled(title, (FONT_FAMILY, 26)).map_err(plot_err)?;
