@@ -397,6 +397,10 @@ pub struct SweepArgs {
     /// Sweep direction: up (increasing frequency), down, or both as separate tracks
     #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
     pub direction: DirectionArg,
+    #[serde(skip)]
+    /// Panels of the response figure, comma separated: any of z_s, phi, theta, z_ufl, z_ufr, z_url, z_urr, or `all` (default: the paper's z_s,phi,theta,z_ufl)
+    #[arg(long, value_delimiter = ',', value_name = "NAME,NAME,...")]
+    pub vars: Vec<String>,
     /// Periods run at each frequency before the first test (each frequency
     /// then runs until its verdict is decided)
     #[arg(long, allow_hyphen_values = true, default_value_t = 0)]

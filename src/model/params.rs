@@ -240,11 +240,22 @@ pub fn nearest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> 
         .map(|(_, _, c)| c)
 }
 
-/// An axis label for a key: `frequency [Hz]`, or the bare key when unitless.
+/// An axis label for a key, with the paper's symbol and the unit:
+/// `frequency [Hz]`, `D_N [–]`, `α [deg]`.
 pub fn axis_label(key: &str) -> String {
+    let symbol = match key {
+        "d_n" => "D_N",
+        "amplitude" => "A",
+        "alpha" => "α",
+        "beta" => "β",
+        "i_phi" => "I_φ",
+        "i_theta" => "I_θ",
+        k => k,
+    };
     match spec(key) {
-        Some(s) if s.unit != "-" => format!("{key} [{}]", s.unit),
-        _ => key.to_string(),
+        Some(s) if s.unit == "-" => format!("{symbol} [–]"),
+        Some(s) => format!("{symbol} [{}]", s.unit),
+        None => symbol.to_string(),
     }
 }
 

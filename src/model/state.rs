@@ -29,6 +29,27 @@ pub const STATE_NAMES: [&str; STATE_LEN] = [
 /// Unit of each displacement, for axis labels.
 pub const DOF_UNITS: [&str; DOF] = ["m", "rad", "rad", "m", "m", "m", "m"];
 
+/// The symbol of each displacement in figures (φ roll, θ pitch).
+pub const DOF_SYMBOLS: [&str; DOF] = ["z_s", "φ", "θ", "z_ufl", "z_ufr", "z_url", "z_urr"];
+
+/// The symbol of state entry `i` in figures: a displacement's, or d…/dt of one.
+pub fn symbol(i: usize) -> String {
+    if i < DOF {
+        DOF_SYMBOLS[i].to_string()
+    } else {
+        format!("d{}/dt", DOF_SYMBOLS[i - DOF])
+    }
+}
+
+/// The unit of state entry `i`: a displacement's, or it per second.
+pub fn unit(i: usize) -> String {
+    if i < DOF {
+        DOF_UNITS[i].to_string()
+    } else {
+        format!("{}/s", DOF_UNITS[i - DOF])
+    }
+}
+
 /// Index of a state entry by its name, or the nearest valid name for the error.
 pub fn state_index(name: &str) -> Result<usize, Option<&'static str>> {
     STATE_NAMES

@@ -670,3 +670,21 @@ fn figures_come_in_the_format_of_their_extension() {
         assert!(bytes.starts_with(head), "{fig} is no {ext}");
     }
 }
+
+/// `--vars` chooses a sweep figure's panels: `all` draws the seven
+/// displacements, two across.
+#[test]
+fn a_sweep_figure_draws_the_panels_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, png) = (p(dir.path(), "s.csv"), p(dir.path(), "s.png"));
+    ok(&[
+        "sweep", "--from", "3", "--to", "3.2", "--step", "0.1", "--vars", "all", "--out", &out,
+        "--plot", &png,
+    ]);
+    check_figure(Path::new(&png), (1400, 50 + 475 * 4));
+    ok(&[
+        "sweep", "--from", "3", "--to", "3.2", "--step", "0.1", "--vars", "z_s", "--out", &out,
+        "--plot", &png,
+    ]);
+    check_figure(Path::new(&png), (900, 50 + 475));
+}

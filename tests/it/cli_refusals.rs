@@ -288,6 +288,33 @@ fn the_spectrum_refuses_the_gpu_and_stray_trace_flags() {
 }
 
 #[test]
+fn sweep_panels_are_displacements_of_a_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, png) = (p(dir.path(), "s.csv"), p(dir.path(), "s.png"));
+    let line = |vars: &str, plot: bool| {
+        let mut v: Vec<String> = "sweep --from 3 --to 3.2 --step 0.1 --vars"
+            .split(' ')
+            .map(String::from)
+            .collect();
+        v.extend([vars.to_string(), "--out".into(), out.clone()]);
+        if plot {
+            v.extend(["--plot".to_string(), png.clone()]);
+        }
+        v
+    };
+    let cases = [
+        (line("thta", true), vec!["thta", "theta"]),
+        (line("z_s_dot", true), vec!["not rates"]),
+        (line("z_s", false), vec!["--vars", "--plot"]),
+    ];
+    let refused: Vec<(Vec<&str>, &[&str])> = cases
+        .iter()
+        .map(|(v, says)| (v.iter().map(String::as_str).collect(), says.as_slice()))
+        .collect();
+    check_refused(dir.path(), &refused);
+}
+
+#[test]
 fn continue_refuses_bad_ranges_and_keys() {
     let dir = tempfile::tempdir().unwrap();
     let out = p(dir.path(), "b.csv");

@@ -277,6 +277,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         sweep_req,
         &swept.rows,
         &drawn,
+        &fullcar::output::plot::PAPER_PANELS,
     )?;
     let explained = explain(&swept.rows, &swept.jumps, &swept.bands, &family);
     timing.push(("fig2_sweep", started.elapsed().as_secs_f64()));

@@ -164,7 +164,7 @@ pub fn execute(
     req: &SweepRequest,
     engine_args: &EngineArgs,
     out: &Path,
-    plot: Option<&Path>,
+    plot: Option<(&Path, &[usize])>,
     journal: Option<&Journal>,
     run: &mut Run,
 ) -> Result<Swept> {
@@ -188,8 +188,8 @@ pub fn execute(
             Ok(serde_json::to_writer_pretty(w, &json)?)
         })?;
     }
-    if let Some(png) = plot {
-        draw(&run.temp(png)?, req, &rows, &[])?;
+    if let Some((png, panels)) = plot {
+        draw(&run.temp(png)?, req, &rows, &[], panels)?;
     }
     report(&rows, &jumps, &bands, key);
     eprintln!(
@@ -247,6 +247,7 @@ pub fn draw(
     req: &SweepRequest,
     rows: &[SweepRow],
     branches: &[(u32, &fullcar::analysis::continuation::Branch)],
+    panels: &[usize],
 ) -> Result<()> {
     let p = &req.base;
     let title = format!(
@@ -254,7 +255,13 @@ pub fn draw(
         p.amplitude, p.alpha, p.beta
     );
     let Some((key, values)) = &req.vary else {
-        return plot_sweep(path, rows, &format!("{title}, D_N = {}", p.d_n), branches);
+        return plot_sweep(
+            path,
+            rows,
+            &format!("{title}, D_N = {}", p.d_n),
+            branches,
+            panels,
+        );
     };
     // Rows come track by track (direction-major, then value), each track in
     // sweep order: cell (value, frequency) of a direction is found by index.
@@ -345,7 +352,35 @@ fn report(rows: &[SweepRow], jumps: &[Jump], bands: &[Band], key: Option<&str>) 
     }
 }
 
+/// `--vars`: the figure's panels by name (the paper's four without it).
+pub fn panels(names: &[String]) -> Result<Vec<usize>> {
+    if names.is_empty() {
+        return Ok(fullcar::output::plot::PAPER_PANELS.to_vec());
+    }
+    if names.len() == 1 && names[0].trim() == "all" {
+        return Ok((0..fullcar::model::state::DOF).collect());
+    }
+    names
+        .iter()
+        .map(|n| {
+            let n = n.trim();
+            match fullcar::model::state::state_index(n) {
+                Ok(i) if i < fullcar::model::state::DOF => Ok(i),
+                Ok(_) => bail!("--vars {n}: the panels show displacements (z_s, phi, theta, z_ufl, z_ufr, z_url, z_urr), not rates"),
+                Err(near) => bail!(
+                    "--vars {n} is no displacement{}",
+                    near.map_or(String::new(), |k| format!(" (did you mean `{k}`?)"))
+                ),
+            }
+        })
+        .collect()
+}
+
 pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
+    if !args.vars.is_empty() && (args.plot.is_none() || args.vary.is_some()) {
+        bail!("--vars chooses the panels of a single sweep's --plot (with --vary the heat maps show max |z_s|)");
+    }
+    let panels = panels(&args.vars)?;
     let mut req = request(common, args)?;
     let total = req.total_members();
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
@@ -368,6 +403,13 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
         &args.checkpoint,
     )?;
     let (run, journal) = pipe.run_and_journal();
-    let swept = execute(&req, &args.engine, out, plot, journal, run)?;
+    let swept = execute(
+        &req,
+        &args.engine,
+        out,
+        plot.map(|p| (p, panels.as_slice())),
+        journal,
+        run,
+    )?;
     pipe.commit(swept.rows.iter().map(|r| r.class.to_string()), None)
 }

@@ -3,7 +3,7 @@
 //! at thousands of values × hundreds of points.
 
 use super::{figure, padded_range, panel, plot_err};
-use crate::model::state::{DOF, DOF_UNITS, STATE_NAMES};
+use crate::model::state::{symbol, unit, DOF};
 use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
@@ -20,14 +20,13 @@ pub fn plot_bifurcation(
     let alpha = (2000.0 / points.len().max(1) as f64).clamp(0.08, 0.8);
     for (dof, area) in body.split_evenly((4, 2)).iter().enumerate().take(DOF) {
         let y = padded_range(points.iter().map(|p| p.1[dof]));
-        let unit = DOF_UNITS[dof];
         let mut chart = panel(
             area,
-            STATE_NAMES[dof],
+            &symbol(dof),
             x,
             y,
             key,
-            &format!("{} [{unit}]", STATE_NAMES[dof]),
+            &format!("{} [{}]", symbol(dof), unit(dof)),
         )?;
         let colour = RGBColor(20, 40, 120).mix(alpha);
         chart

@@ -6,7 +6,7 @@
 use super::{figure, padded_range, panel, plot_err, FONT_FAMILY};
 use crate::analysis::continuation::{Branch, Kind};
 use crate::analysis::orbit::Stability;
-use crate::model::state::{DOF, DOF_UNITS, STATE_NAMES};
+use crate::model::state::{symbol, unit, DOF};
 use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
@@ -36,9 +36,8 @@ pub fn plot_branch(path: &Path, key: &str, branches: &[(u32, &Branch)], title: &
     let x = padded_range(all().map(|p| p.value));
     for (dof, area) in body.split_evenly((4, 2)).iter().enumerate().take(DOF) {
         let y = padded_range(all().map(|p| p.max_abs[dof]));
-        let unit = DOF_UNITS[dof];
-        let name = STATE_NAMES[dof];
-        let mut chart = panel(area, name, x, y, key, &format!("max|{name}| [{unit}]"))?;
+        let (name, unit) = (symbol(dof), unit(dof));
+        let mut chart = panel(area, &name, x, y, key, &format!("max |{name}| [{unit}]"))?;
         for (i, (_, branch)) in branches.iter().enumerate() {
             draw_one(&mut chart, branch, dof, LINES[i % LINES.len()], 6)?;
         }

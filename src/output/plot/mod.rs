@@ -21,7 +21,7 @@ pub use branch::plot_branch;
 pub use classes::{class_colour, plot_class_map, ClassMap};
 pub use heatmap::{plot_heatmap, Heatmap};
 pub use poincare::plot_poincare;
-pub use sweep::plot_sweep;
+pub use sweep::{plot_sweep, PAPER_PANELS};
 pub use trajectory::plot_trajectory;
 pub use two_parameter::{plot_two_parameter, TwoParameterPoint};
 

@@ -2,7 +2,7 @@
 //! of freedom.
 
 use super::{figure, padded_range, panel, plot_err, COLOURS};
-use crate::model::state::{State, DOF, DOF_UNITS, STATE_NAMES};
+use crate::model::state::{symbol, unit, State, DOF};
 use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
@@ -15,14 +15,13 @@ pub fn plot_poincare(path: &Path, points: &[State], title: &str) -> Result<()> {
     for (dof, area) in areas.iter().enumerate().take(DOF) {
         let x = padded_range(points.iter().map(|p| p[dof]));
         let y = padded_range(points.iter().map(|p| p[DOF + dof]));
-        let unit = DOF_UNITS[dof];
         let mut chart = panel(
             area,
-            STATE_NAMES[dof],
+            &symbol(dof),
             x,
             y,
-            &format!("{} [{unit}]", STATE_NAMES[dof]),
-            &format!("{} [{unit}/s]", STATE_NAMES[DOF + dof]),
+            &format!("{} [{}]", symbol(dof), unit(dof)),
+            &format!("{} [{}]", symbol(DOF + dof), unit(DOF + dof)),
         )?;
         let colour = COLOURS[dof].mix(0.6);
         chart

@@ -1,14 +1,16 @@
 //! Frequency-response figure like the paper's Fig. 2: max |z_s|, |φ|, |θ|,
 //! |z_ufl| against frequency, sweep up and sweep down. Settled periodic
 //! stretches are lines; rows that are not periodic are dots, since their
-//! maxima do not form a curve. Continued branches may lie beneath, in grey:
+//! maxima do not form a curve; jumps are thin dashed connectors. Where the
+//! sweeps coincide, the down sweep's thin line runs inside the up sweep's
+//! wide translucent one. Continued branches may lie beneath, in grey:
 //! stable solid, unstable dashed, their bifurcation points marked.
 
 use super::{figure, legend, padded_range, panel, plot_err, COLOURS};
 use crate::analysis::continuation::{Branch, Kind};
 use crate::analysis::sweep::{detect_jumps, Direction, SweepRow};
 use crate::analysis::verdict::Class;
-use crate::model::state::{DOF_UNITS, STATE_NAMES};
+use crate::model::state::{symbol, unit, DOF};
 use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
@@ -52,17 +54,26 @@ fn segments(rows: &[SweepRow], direction: Direction, dof: usize) -> Vec<Vec<(f64
 /// those born at its doublings darker.
 const UNDER: [RGBColor; 2] = [RGBColor(150, 150, 150), RGBColor(90, 90, 90)];
 
-/// Draws the four response curves of a single sweep (no `--vary`) over the
-/// continued `branches` (each with its period; none to draw the sweep alone).
+/// The paper's four panels: z_s, φ, θ and z_ufl.
+pub const PAPER_PANELS: [usize; 4] = [0, 1, 2, 3];
+
+/// Draws the response curves of a single sweep (no `--vary`), one panel per
+/// degree of freedom in `dofs` (two across), over the continued `branches`
+/// (each with its period; none to draw the sweep alone).
 pub fn plot_sweep(
     path: &Path,
     rows: &[SweepRow],
     title: &str,
     branches: &[(u32, &Branch)],
+    dofs: &[usize],
 ) -> Result<()> {
-    let (root, body) = figure(path, (1400, 1000), title)?;
+    let dofs: Vec<usize> = dofs.iter().copied().filter(|d| *d < DOF).collect();
+    let cols = if dofs.len() > 1 { 2 } else { 1 };
+    let grid = (dofs.len().div_ceil(cols).max(1), cols);
+    let size = (if cols == 1 { 900 } else { 1400 }, 50 + 475 * grid.0 as u32);
+    let (root, body) = figure(path, size, title)?;
     let f = padded_range(rows.iter().map(|r| r.frequency));
-    for (area, dof) in body.split_evenly((2, 2)).iter().zip([0usize, 1, 2, 3]) {
+    for (area, &dof) in body.split_evenly(grid).iter().zip(&dofs) {
         let (_, hi) = padded_range(rows.iter().filter(|r| ok(r)).map(|r| r.max_abs[dof]));
         let in_range =
             |p: &crate::analysis::continuation::BranchPoint| f.0 <= p.value && p.value <= f.1;
@@ -71,15 +82,14 @@ pub fn plot_sweep(
             .flat_map(|(_, b)| b.points.iter().filter(|p| in_range(p)))
             .fold(0.0f64, |m, p| m.max(p.max_abs[dof]));
         let hi = hi.max(branch_hi * 1.05);
-        let name = format!("max |{}|", STATE_NAMES[dof]);
-        let unit = DOF_UNITS[dof];
+        let name = format!("max |{}|", symbol(dof));
         let mut chart = panel(
             area,
             &name,
             f,
             (0.0, hi.max(1e-12)),
             "frequency [Hz]",
-            &format!("{name} [{unit}]"),
+            &format!("{name} [{}]", unit(dof)),
         )?;
         for (i, (period, branch)) in branches.iter().enumerate() {
             let grey = UNDER[usize::from(*period != branches[0].0)];
@@ -96,7 +106,7 @@ pub fn plot_sweep(
                     });
             }
         }
-        if dof == 0 && !branches.is_empty() {
+        if dof == dofs[0] && !branches.is_empty() {
             for kind in [Kind::Fold, Kind::PeriodDoubling, Kind::NeimarkSacker] {
                 if branches
                     .iter()
@@ -111,18 +121,22 @@ pub fn plot_sweep(
                 }
             }
         }
-        for (direction, colour) in [(Direction::Up, COLOURS[0]), (Direction::Down, COLOURS[3])] {
+        // Where the two sweeps coincide the down sweep's thin line runs
+        // inside the up sweep's wide translucent one, so both stay visible.
+        for (direction, colour, width, alpha) in [
+            (Direction::Up, COLOURS[0], 5, 0.45),
+            (Direction::Down, COLOURS[3], 2, 1.0),
+        ] {
             let mut first = true;
+            let style = colour.mix(alpha).stroke_width(width);
             for seg in segments(rows, direction, dof) {
                 let series = chart
-                    .draw_series(LineSeries::new(seg, colour.stroke_width(2)))
+                    .draw_series(LineSeries::new(seg, style))
                     .map_err(plot_err)?;
                 if first {
                     series
                         .label(format!("sweep {}", direction.name()))
-                        .legend(move |(x, y)| {
-                            PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3))
-                        });
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
                     first = false;
                 }
             }
@@ -149,7 +163,7 @@ pub fn plot_sweep(
             let scattered = rows
                 .iter()
                 .filter(|r| r.direction == direction && ok(r) && !r.class.is_periodic())
-                .map(|r| Circle::new((r.frequency, r.max_abs[dof]), 1, colour.filled()));
+                .map(|r| Circle::new((r.frequency, r.max_abs[dof]), 2, colour.filled()));
             chart.draw_series(scattered).map_err(plot_err)?;
         }
         legend(&mut chart)?;

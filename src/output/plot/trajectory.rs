@@ -1,7 +1,7 @@
 //! Trajectory figure: the seven displacements against time.
 
 use super::{figure, legend, padded_range, panel, plot_err, Area, COLOURS};
-use crate::model::state::{State, DOF_UNITS, STATE_NAMES};
+use crate::model::state::{symbol, unit, State};
 use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
@@ -33,14 +33,13 @@ fn draw_time_panel(
     let (t0, t1) = (t[0], *t.last().unwrap());
     let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
     let y = padded_range(states.iter().flat_map(|y| dofs.iter().map(move |&i| y[i])));
-    let unit = DOF_UNITS[dofs[0]];
     let mut chart = panel(
         area,
         name,
         (t0, t1),
         y,
         "t [s]",
-        &format!("displacement [{unit}]"),
+        &format!("displacement [{}]", unit(dofs[0])),
     )?;
     for &i in dofs {
         let colour = COLOURS[i];
@@ -48,7 +47,7 @@ fn draw_time_panel(
         chart
             .draw_series(LineSeries::new(line, colour.stroke_width(2)))
             .map_err(plot_err)?
-            .label(format!("{} [{}]", STATE_NAMES[i], DOF_UNITS[i]))
+            .label(format!("{} [{}]", symbol(i), unit(i)))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
     }
     legend(&mut chart)
