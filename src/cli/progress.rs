@@ -71,6 +71,29 @@ impl Lines {
     }
 }
 
+/// The bar's time left: unknown ("?") until some work is done and a second
+/// has passed, since a rate from nothing says nothing (indicatif shows 0 s).
+fn eta_known(state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write) {
+    let _ = if state.pos() == 0 || state.elapsed() < Duration::from_secs(1) {
+        write!(w, "?")
+    } else {
+        let left = Duration::from_secs(state.eta().as_secs());
+        write!(w, "{}", humantime::format_duration(left))
+    };
+}
+
+/// The bar's rate per second, in a few significant digits.
+fn rate(state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write) {
+    let per_sec = state.per_sec();
+    let _ = if !per_sec.is_finite() || state.pos() == 0 {
+        write!(w, "?/s")
+    } else if per_sec >= 1e4 {
+        write!(w, "{per_sec:.3e}/s")
+    } else {
+        write!(w, "{per_sec:.2}/s")
+    };
+}
+
 /// A bar counting member-steps, or (for settling runs, whose work per
 /// member is not known in advance) the points decided.
 pub struct Bar {
@@ -84,7 +107,7 @@ impl Bar {
         Bar::styled(
             total,
             label,
-            "{prefix:>12} [{bar:40}] {percent:>3}% {human_pos}/{human_len} member-steps, eta {eta}",
+            "{prefix:>12} [{bar:40}] {percent:>3}% {human_pos}/{human_len} member-steps, {rate}, eta {eta_known}",
             false,
         )
     }
@@ -94,7 +117,7 @@ impl Bar {
         Bar::styled(
             total,
             label,
-            "{prefix:>12} [{bar:40}] {percent:>3}% {human_pos}/{human_len} decided, eta {eta}",
+            "{prefix:>12} [{bar:40}] {percent:>3}% {human_pos}/{human_len} decided, {rate}, eta {eta_known}",
             true,
         )
     }
@@ -124,6 +147,8 @@ impl Bar {
         bar.set_style(
             ProgressStyle::with_template(template)
                 .expect("valid template")
+                .with_key("eta_known", eta_known)
+                .with_key("rate", rate)
                 .progress_chars("=> "),
         );
         bar.set_prefix(label.to_string());
