@@ -376,6 +376,16 @@ pub enum DirectionArg {
     Both,
 }
 
+/// Which state entries a bifurcation CSV writes per point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StatesArg {
+    /// The seven displacements
+    Displacements,
+    /// All 14 entries: the displacements and their rates
+    All,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContinuationArg {
@@ -489,6 +499,9 @@ pub struct BifurcationArgs {
     /// Start each value from where the previous one ended, in this order
     #[arg(long, value_enum)]
     pub continuation: Option<ContinuationArg>,
+    /// State entries written per point: the seven displacements, or all 14 with their rates
+    #[arg(long, value_enum, default_value_t = StatesArg::Displacements)]
+    pub states: StatesArg,
     #[serde(skip)]
     /// Initial state entry by column name (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]

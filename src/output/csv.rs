@@ -63,7 +63,7 @@ use crate::analysis::bifurcation::Bifurcation;
 use crate::analysis::sweep::{Band, Jump, SweepRow};
 use crate::analysis::verdict::{Class, Sign};
 use crate::integrate::lyapunov::Estimate;
-use crate::model::DOF;
+use crate::model::{DOF, STATE_LEN};
 
 /// Column names `max_z_s … max_z_urr`.
 pub fn max_columns() -> Vec<String> {
@@ -224,23 +224,31 @@ pub fn write_points(
 }
 
 /// Header of the bifurcation CSV: `KEY,k,z_s,…,z_urr,class,periods,lyapunov,
-/// lyapunov_se,status`.
-pub fn bifurcation_header<W: Write>(out: &mut csv::Writer<W>, key: &str) -> Result<()> {
+/// lyapunov_se,status`, with the rates `z_s_dot,…,z_urr_dot` after the
+/// displacements where `entries` is 14.
+pub fn bifurcation_header<W: Write>(
+    out: &mut csv::Writer<W>,
+    key: &str,
+    entries: usize,
+) -> Result<()> {
     let mut header = vec![key, "k"];
-    header.extend(&STATE_NAMES[..DOF]);
+    header.extend(&STATE_NAMES[..entries.clamp(DOF, STATE_LEN)]);
     header.extend(["class", "periods", "lyapunov", "lyapunov_se", "status"]);
     out.write_record(&header)?;
     Ok(())
 }
 
 /// Bifurcation points, long format, one row per point with the value's
-/// verdict, the displacements with the digits of the engine's `precision`.
+/// verdict, its first `entries` state entries (7 or 14) with the digits of
+/// the engine's `precision`.
 /// A failed value has one row with empty k and displacements.
 pub fn bifurcation_rows<W: Write>(
     out: &mut csv::Writer<W>,
     b: &Bifurcation,
     precision: crate::ensemble::Precision,
+    entries: usize,
 ) -> Result<()> {
+    let entries = entries.clamp(DOF, STATE_LEN);
     for (v, verdict) in b.values.iter().zip(&b.verdicts) {
         let e = verdict.exponent.as_ref();
         let tail = [
@@ -252,14 +260,14 @@ pub fn bifurcation_rows<W: Write>(
         ];
         if matches!(verdict.class, Class::Failed(_)) || verdict.points.is_empty() {
             let mut rec = vec![fmt_f64(*v), String::new()];
-            rec.extend(std::iter::repeat_n(String::new(), DOF));
+            rec.extend(std::iter::repeat_n(String::new(), entries));
             rec.extend(tail.iter().cloned());
             out.write_record(&rec)?;
             continue;
         }
         for (k, p) in verdict.points.iter().enumerate() {
             let mut rec = vec![fmt_f64(*v), k.to_string()];
-            rec.extend(p[..DOF].iter().map(|x| fmt_value(*x, precision)));
+            rec.extend(p[..entries].iter().map(|x| fmt_value(*x, precision)));
             rec.extend(tail.iter().cloned());
             out.write_record(&rec)?;
         }

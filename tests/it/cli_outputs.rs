@@ -138,6 +138,32 @@ fn poincare_and_bifurcation_outputs() {
         .iter()
         .all(|r| fullcar::analysis::verdict::Class::parse(&r[9]).is_some()));
     check_figure(Path::new(&bp), (1600, 1100));
+    // --states all adds the seven rates after the displacements; the
+    // displacements are the same numbers.
+    let all = p(dir.path(), "all.csv");
+    ok(&[
+        "bifurcation",
+        "--from",
+        "0.8",
+        "--to",
+        "1.6",
+        "--count",
+        "5",
+        "--transient",
+        "20",
+        "--points",
+        "10",
+        "--states",
+        "all",
+        "--out",
+        &all,
+    ]);
+    let (h_all, r_all) = read_csv(Path::new(&all));
+    assert_eq!(h_all.len(), header.len() + 7);
+    assert_eq!(h_all[9], "z_s_dot");
+    assert_eq!(h_all[16], "class");
+    assert_eq!(r_all.len(), rows.len());
+    assert_eq!(r_all[7][..9], rows[7][..9]);
 
     let cont = p(dir.path(), "c.csv");
     ok(&[

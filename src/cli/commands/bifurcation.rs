@@ -2,7 +2,7 @@
 //! parameter key.
 
 use super::with_points_bar;
-use crate::cli::args::{BifurcationArgs, CommonArgs, ContinuationArg, EngineArgs};
+use crate::cli::args::{BifurcationArgs, CommonArgs, ContinuationArg, EngineArgs, StatesArg};
 use crate::cli::engines::engine;
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -77,6 +77,7 @@ pub fn execute(
     plot: Option<&Path>,
     journal: Option<&Journal>,
     run: &mut Run,
+    entries: usize,
 ) -> Result<Classes> {
     let chunk = chunk_values(req.policy.window);
     let members = if req.continuation.is_some() {
@@ -105,12 +106,12 @@ pub fn execute(
     let mut seen = 0usize;
     run.write(out, |w| {
         let mut writer = ::csv::Writer::from_writer(w);
-        csv::bifurcation_header(&mut writer, req.key)?;
+        csv::bifurcation_header(&mut writer, req.key, entries)?;
         let mut write_err = None;
         with_points_bar(req.values.len() as u64, "bifurcation", |bar| {
             Ok(
                 req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal, |b| {
-                    if let Err(e) = csv::bifurcation_rows(&mut writer, b, precision) {
+                    if let Err(e) = csv::bifurcation_rows(&mut writer, b, precision, entries) {
                         write_err = Some(e);
                         return Err(fullcar::ensemble::BackendError::Shape(
                             "cannot write the CSV".into(),
@@ -190,7 +191,11 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         &args.checkpoint,
     )?;
     let (run, journal) = pipe.run_and_journal();
-    let classes = execute(&req, &args.engine, out, plot, journal, run)?;
+    let entries = match args.states {
+        StatesArg::Displacements => fullcar::model::DOF,
+        StatesArg::All => fullcar::model::STATE_LEN,
+    };
+    let classes = execute(&req, &args.engine, out, plot, journal, run, entries)?;
     pipe.commit(classes.classes.iter().map(|c| c.to_string()), None)
 }
 

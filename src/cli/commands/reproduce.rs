@@ -337,6 +337,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         Some(&dir.join("fig4_bifurcation.png")),
         None,
         &mut run,
+        fullcar::model::DOF,
     )?;
     timing.push(("fig4_bifurcation", started.elapsed().as_secs_f64()));
 
