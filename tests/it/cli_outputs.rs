@@ -225,6 +225,7 @@ fn reproduce_writes_every_figure_and_a_summary() {
         "fig5_sensitivity.csv",
         "fig5_sensitivity.ranking.csv",
         "fig5_sensitivity.png",
+        "overview.png",
         "summary.txt",
         "summary.json",
         "fig2_sweep.summary.json",
@@ -235,7 +236,8 @@ fn reproduce_writes_every_figure_and_a_summary() {
     // The run record names every file written, and they verify.
     let record: serde_json::Value =
         serde_json::from_slice(&std::fs::read(Path::new(&out).join("run.json")).unwrap()).unwrap();
-    assert_eq!(record["files"].as_array().unwrap().len(), 17);
+    assert_eq!(record["files"].as_array().unwrap().len(), 18);
+    check_figure(&Path::new(&out).join("overview.png"), (2100, 650));
     ok(&["verify", &format!("{out}/run.json")]);
     let summary = std::fs::read_to_string(Path::new(&out).join("summary.txt")).unwrap();
     for needle in [

@@ -67,6 +67,9 @@ fn chunk_values(window: u32) -> usize {
     ((256usize << 20) / per_value).clamp(1, 65_536)
 }
 
+/// A point drawn in the figure: the parameter's value and the displacements.
+pub type Drawn = (f64, [f64; 7]);
+
 /// Most points drawn in the figure (evenly thinned beyond that).
 pub const PLOT_MAX_POINTS: usize = 2_000_000;
 
@@ -78,7 +81,7 @@ pub fn execute(
     journal: Option<&Journal>,
     run: &mut Run,
     entries: usize,
-) -> Result<Classes> {
+) -> Result<(Classes, Vec<Drawn>)> {
     let chunk = chunk_values(req.policy.window);
     let members = if req.continuation.is_some() {
         1
@@ -159,7 +162,7 @@ pub fn execute(
         println!("{} {from} .. {to} ({n} values): {class}", req.key);
     }
     eprintln!("wrote {} values to {}", classes.values.len(), out.display());
-    Ok(classes)
+    Ok((classes, drawn))
 }
 
 pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
@@ -195,7 +198,7 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         StatesArg::Displacements => fullcar::model::DOF,
         StatesArg::All => fullcar::model::STATE_LEN,
     };
-    let classes = execute(&req, &args.engine, out, plot, journal, run, entries)?;
+    let (classes, _) = execute(&req, &args.engine, out, plot, journal, run, entries)?;
     pipe.commit(classes.classes.iter().map(|c| c.to_string()), None)
 }
 

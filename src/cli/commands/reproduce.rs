@@ -231,6 +231,7 @@ fn targets(dir: &Path) -> Result<Targets> {
     t.extend(main_targets(&p, "csv", Some(&pp))?);
     t.extend(main_targets(&b, "csv", Some(&bp))?);
     t.extend(sensitivity::targets(&f, Some(&fp))?);
+    t.push((dir.join("overview.png"), "the overview".into()));
     t.push((dir.join("summary.txt"), "the summary".into()));
     t.push((dir.join("summary.json"), "the JSON summary".into()));
     Ok(t)
@@ -289,7 +290,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         steps: crate::cli::settings::steps(common, 300),
         points: args.points,
     };
-    poincare::execute(
+    let map = poincare::execute(
         &poincare_req,
         &args.engine,
         &dir.join("fig3_poincare.csv"),
@@ -330,7 +331,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
     timing.push(("beat_check", started.elapsed().as_secs_f64()));
 
     let started = Instant::now();
-    let classes = bifurcation::execute(
+    let (classes, bif_points) = bifurcation::execute(
         bif_req,
         &args.engine,
         &dir.join("fig4_bifurcation.csv"),
@@ -340,6 +341,27 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         fullcar::model::DOF,
     )?;
     timing.push(("fig4_bifurcation", started.elapsed().as_secs_f64()));
+    let overview = fullcar::output::plot::Overview {
+        rows: &swept.rows,
+        branches: &drawn,
+        poincare: (
+            &map.points,
+            format!("Poincare map at {POINCARE_FREQUENCY} Hz"),
+        ),
+        bifurcation: (
+            &bif_points,
+            fullcar::model::params::axis_label("d_n"),
+            format!("bifurcation over D_N at {POINCARE_FREQUENCY} Hz"),
+        ),
+    };
+    fullcar::output::plot::plot_overview(
+        &run.temp(&dir.join("overview.png"))?,
+        &overview,
+        &format!(
+            "Figs. 2-4 at A = {} m, alpha = {} deg, beta = {} deg",
+            base.amplitude, base.alpha, base.beta
+        ),
+    )?;
 
     let started = Instant::now();
     let stiffness = stiffness_check(base, common, args)?;
