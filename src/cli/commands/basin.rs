@@ -96,7 +96,17 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
             "basins of attraction: f = {} Hz, A = {} m, D_N = {}",
             params.frequency, params.amplitude, params.d_n
         );
-        plot_basin(&run.temp(png)?, &basin, names, &title)?;
+        let label = |name: &str| {
+            fullcar::model::state::state_index(name).map_or(name.to_string(), |i| {
+                format!(
+                    "{} [{}]",
+                    fullcar::model::state::symbol(i),
+                    fullcar::model::state::unit(i)
+                )
+            })
+        };
+        let axes = (label(names.0), label(names.1));
+        plot_basin(&run.temp(png)?, &basin, (&axes.0, &axes.1), &title)?;
     }
     let meta = match &shard {
         Some(s) => {
