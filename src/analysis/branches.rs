@@ -323,7 +323,7 @@ fn stretch_to(b: &Branch, x: &Bifurcation, stable: usize) -> Vec<(f64, f64)> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::analysis::continuation::End;
     use nalgebra::Complex;

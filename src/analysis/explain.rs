@@ -320,22 +320,11 @@ pub fn explain(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::branches::tests::point;
     use crate::analysis::branches::Followed;
-    use crate::analysis::continuation::BranchPoint;
     use crate::analysis::continuation::{Bifurcation, Branch, End};
     use crate::analysis::orbit::Stability;
     use crate::analysis::settle::Start;
-    use nalgebra::Complex;
-
-    fn point(value: f64, stability: Stability, z: f64) -> BranchPoint {
-        BranchPoint {
-            value,
-            state: [0.0; 14],
-            multipliers: vec![Complex::new(0.5, 0.0); 14],
-            stability,
-            max_abs: [z; 7],
-        }
-    }
 
     /// Stable from 1.0 to a fold at 2.0 (max |z_s| 0.1 → 0.5), back unstable
     /// to a fold at 1.2, then stable again, small, up to 3.0.

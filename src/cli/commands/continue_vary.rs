@@ -22,6 +22,9 @@ use fullcar::output::plot::{plot_two_parameter, TwoParameterPoint};
 use fullcar::output::run::record_path;
 use serde_json::json;
 
+/// Most branches one `--vary` run follows: each has its own thread.
+pub const MAX_BRANCHES: usize = 1024;
+
 /// The `--vary` run: `key` is continued from `base` (at `--from`).
 pub fn run(
     common: &CommonArgs,
@@ -44,6 +47,12 @@ pub fn run(
         bail!("--vary {vary}: that is the key continued (--param); vary another key");
     }
     let values = range.values();
+    if values.len() > MAX_BRANCHES {
+        bail!(
+            "--vary {vary}: {} values; `continue --vary` follows at most {MAX_BRANCHES} branches at once (one thread each)",
+            values.len()
+        );
+    }
     let mut bases = Vec::with_capacity(values.len());
     for &v in &values {
         let mut p = base;
