@@ -183,6 +183,8 @@ impl Between<'_> {
                     rejected.push((c, "its stable side faces away from the sweep"));
                 } else if !same_period {
                     rejected.push((c, "it lies on an orbit of another period"));
+                } else if c.amplitude.is_none() {
+                    rejected.push((c, "its stable stretch does not reach the sweep's row"));
                 } else if !matches(c.amplitude, row.max_abs[0]) {
                     rejected.push((c, "its orbit is not the one the sweep was on"));
                 } else {
