@@ -268,16 +268,14 @@ pub fn all_keys() -> impl Iterator<Item = &'static str> {
 }
 
 /// Spellings the paper and the docs use for keys: the paper's symbols
-/// (D_N, A, f, α, β) and ASCII forms of them.
-pub const ALIASES: [(&str, &str); 8] = [
+/// (D_N, A, f, α, β). Other near misses (`dn`, `freq`) are refused with the
+/// key suggested.
+pub const ALIASES: [(&str, &str); 5] = [
     ("D_N", "d_n"),
-    ("DN", "d_n"),
     ("A", "amplitude"),
     ("f", "frequency"),
-    ("freq", "frequency"),
     ("α", "alpha"),
     ("β", "beta"),
-    ("contact", "tire_contact"),
 ];
 
 /// The key `key` names: a key itself, an alias of [`ALIASES`], or a key
