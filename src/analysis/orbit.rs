@@ -2,7 +2,7 @@
 //! multipliers. A period-k orbit is a fixed point of the k-period map P^k of
 //! the RK4 grid (the map every engine integrates); Newton's method solves
 //! P^k(y) − y = 0 with the exact Jacobian of the discrete map (the monodromy
-//! matrix M from [`rk4_period_tangent`]), and the multipliers are M's
+//! matrix M from [`rk4_period_tangent`](crate::integrate::tangent::rk4_period_tangent)), and the multipliers are M's
 //! eigenvalues.
 //!
 //! The stability verdict rests on a stated test tied to the integration
