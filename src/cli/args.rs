@@ -64,6 +64,10 @@ pub struct CommonArgs {
         allow_hyphen_values = true
     )]
     pub progress_every: f64,
+    #[serde(skip)]
+    /// Size of every --plot figure, in pixels (PNG) or points (SVG, PDF), e.g. 2400x1600 (default: each figure's own)
+    #[arg(long, global = true, value_name = "WxH")]
+    pub size: Option<String>,
 }
 
 impl CommonArgs {

@@ -715,4 +715,10 @@ fn a_sweep_figure_draws_the_panels_asked_for() {
         "--plot", &png,
     ]);
     check_figure(Path::new(&png), (900, 50 + 475));
+    // --size draws any figure at the size asked for.
+    ok(&[
+        "--size", "800x600", "sweep", "--from", "3", "--to", "3.2", "--step", "0.1", "--out", &out,
+        "--plot", &png,
+    ]);
+    check_figure(Path::new(&png), (800, 600));
 }

@@ -306,6 +306,14 @@ fn sweep_panels_are_displacements_of_a_figure() {
         (line("thta", true), vec!["thta", "theta"]),
         (line("z_s_dot", true), vec!["not rates"]),
         (line("z_s", false), vec!["--vars", "--plot"]),
+        (
+            ["--size", "10x10", "params"].map(String::from).to_vec(),
+            vec!["--size 10x10", "200 to 20000"],
+        ),
+        (
+            ["--size", "big", "params"].map(String::from).to_vec(),
+            vec!["--size big", "WIDTHxHEIGHT"],
+        ),
     ];
     let refused: Vec<(Vec<&str>, &[&str])> = cases
         .iter()

@@ -66,6 +66,16 @@ pub fn run(cli: Cli) -> Result<()> {
         anyhow::bail!("--progress-every = {every} must be a number of seconds above 0");
     }
     crate::cli::progress::configure(c.quiet, std::time::Duration::from_secs_f64(every));
+    if let Some(text) = &c.size {
+        let parsed = text.split_once(['x', 'X']).and_then(|(w, h)| {
+            Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?))
+        });
+        let Some(size) = parsed else {
+            anyhow::bail!("--size {text} is not WIDTHxHEIGHT, e.g. 2400x1600");
+        };
+        fullcar::output::plot::set_size(Some(size))
+            .map_err(|e| anyhow::anyhow!("--size {text}: {e}"))?;
+    }
     match &cli.command {
         Command::Params => refuse_ignored(c, "params", true, false)?,
         Command::Info => refuse_ignored(c, "info", false, false)?,

@@ -17,7 +17,10 @@ pub fn plot_bifurcation(
 ) -> Result<()> {
     let (root, body) = figure(path, (1600, 1100), title)?;
     let x = padded_range(points.iter().map(|p| p.0));
+    // Point size and opacity from the density: thousands of values ×
+    // hundreds of points stay readable as a cloud, a few hundred as dots.
     let alpha = (2000.0 / points.len().max(1) as f64).clamp(0.08, 0.8);
+    let radius = if points.len() > 20_000 { 1 } else { 2 };
     for (dof, area) in body.split_evenly((4, 2)).iter().enumerate().take(DOF) {
         let y = padded_range(points.iter().map(|p| p.1[dof]));
         let mut chart = panel(
@@ -33,7 +36,7 @@ pub fn plot_bifurcation(
             .draw_series(
                 points
                     .iter()
-                    .map(|p| Circle::new((p.0, p.1[dof]), 1, colour.filled())),
+                    .map(|p| Circle::new((p.0, p.1[dof]), radius, colour.filled())),
             )
             .map_err(plot_err)?;
     }

@@ -95,10 +95,37 @@ pub type Area<'a> = DrawingArea<AnyBackend<'a>, Shift>;
 pub type Chart<'a, 'b> =
     ChartContext<'a, AnyBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// A white figure of `size` pixels with a title, in the format of `path`'s
-/// extension (PNG, SVG or PDF); returns the root and the area below the title.
+/// The size every figure is drawn at instead of its own (the program's
+/// `--size`), or None.
+static SIZE: std::sync::Mutex<Option<(u32, u32)>> = std::sync::Mutex::new(None);
+
+/// Figures smaller or larger than these (pixels or points) are refused.
+pub const SIZE_RANGE: (u32, u32) = (200, 20_000);
+
+/// Draws every later figure at `size` (None: each at its own), as the
+/// program's `--size` asks; refused outside [`SIZE_RANGE`].
+pub fn set_size(size: Option<(u32, u32)>) -> Result<()> {
+    if let Some((w, h)) = size {
+        let (lo, hi) = SIZE_RANGE;
+        if !((lo..=hi).contains(&w) && (lo..=hi).contains(&h)) {
+            return Err(anyhow!(
+                "a figure of {w}x{h} is outside {lo} to {hi} on each side"
+            ));
+        }
+    }
+    *SIZE.lock().unwrap_or_else(|e| e.into_inner()) = size;
+    Ok(())
+}
+
+/// A white figure of `size` pixels (or the size set by [`set_size`]) with a
+/// title, in the format of `path`'s extension (PNG, SVG or PDF); returns the
+/// root and the area below the title.
 pub fn figure<'a>(path: &'a Path, size: (u32, u32), title: &str) -> Result<(Area<'a>, Area<'a>)> {
     ensure_font();
+    let size = SIZE
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .unwrap_or(size);
     let root = AnyBackend::new(path, size)?.into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let (head, body) = root.split_vertically(50);
