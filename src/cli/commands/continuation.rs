@@ -125,7 +125,8 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     Ok(())
 }
 
-fn end_text(end: &End, range: (f64, f64), max_points: usize) -> String {
+/// Why a branch ended, for the user.
+pub fn end_text(end: &End, range: (f64, f64), max_points: usize) -> String {
     match end {
         End::RangeEnd => format!("reached the end of the range {} to {}", range.0, range.1),
         End::MaxPoints => format!("stopped at --max-points {max_points}"),

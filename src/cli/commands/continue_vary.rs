@@ -163,7 +163,7 @@ pub fn run(
         }
     }
     run.commit()?;
-    report(key, vary, &done);
+    report(key, vary, args.max_points, &done);
     eprintln!("wrote {} and {}", args.out.display(), json_path.display());
     Ok(())
 }
@@ -187,8 +187,13 @@ fn two_parameter_points(done: &[(f64, &Family)]) -> Vec<TwoParameterPoint> {
     out
 }
 
-fn report(key: &str, vary: &str, done: &[(f64, &Family)]) {
+fn report(key: &str, vary: &str, max_points: usize, done: &[(f64, &Family)]) {
     for (v, f) in done {
+        let ends: Vec<String> = f
+            .branches
+            .iter()
+            .map(|b| super::continuation::end_text(&b.branch.end, b.range, max_points))
+            .collect();
         let points: usize = f.branches.iter().map(|b| b.branch.points.len()).sum();
         let marks: Vec<String> = f
             .landmarks()
@@ -197,13 +202,14 @@ fn report(key: &str, vary: &str, done: &[(f64, &Family)]) {
             .collect();
         let n = f.branches.len();
         println!(
-            "{vary} = {v}: {n} branch{}, {points} points; where stability changes over {key}: {}",
+            "{vary} = {v}: {n} branch{}, {points} points; where stability changes over {key}: {}; {}",
             if n == 1 { "" } else { "es" },
             if marks.is_empty() {
                 "nowhere".to_string()
             } else {
                 marks.join(", ")
-            }
+            },
+            ends.join("; ")
         );
     }
 }
