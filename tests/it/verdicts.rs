@@ -299,21 +299,51 @@ fn no_jump_lies_inside_a_band_and_the_chaotic_band_is_found() {
 /// period-1 orbit is stable up to the point at 5.4724 Hz (|μ| = 0.99963 at
 /// 5.47 Hz, 1.0011 at 5.48, measured by `fullcar orbit`): 5.47 Hz must not
 /// be called quasi-periodic (it was, before the enclosed orbit was judged),
-/// the tori beyond the point still are, and a plain run of 20,000 periods at
+/// the tori at 5.50-5.52 Hz still are (and keep a zero exponent and no
+/// repetition over ten times their periods), and a plain run of 20,000 periods at
 /// 5.47 Hz from 1 mm off the orbit comes back to it: a focus, not a torus.
 #[test]
 fn a_slow_focus_next_to_a_neimark_sacker_point_is_no_torus() {
     use fullcar::analysis::orbit::{OrbitRequest, Stability};
-    let rows = sweep_rows(Params::default(), 5.40, 5.52, 0.01, vec![Direction::Up]);
-    let class = |f: f64| {
-        rows.iter()
-            .find(|r| (r.frequency - f).abs() < 1e-9)
-            .unwrap()
-            .class
+    // The up sweep's track, settled as the sweep settles it, so the tori's
+    // final states can be run on.
+    let frequencies = fullcar::analysis::grid::frequency_steps(5.40, 5.52, 0.01).unwrap();
+    let track = Track {
+        points: frequencies
+            .iter()
+            .map(|&frequency| Params {
+                frequency,
+                ..Params::default()
+            })
+            .collect(),
+        initial: [0.0; 14],
     };
-    assert_ne!(class(5.47), Class::QuasiPeriodic, "{rows:#?}");
+    let policy = fullcar::analysis::sweep::policy(
+        Steps::new(1e-3, 100, 0),
+        fullcar::analysis::sweep::MAX_PERIODS,
+    );
+    let verdicts = fullcar::analysis::settle::settle_with(
+        &mut CpuBackend::new(0).unwrap(),
+        &[track.clone()],
+        &policy,
+        &NoProgress,
+        None,
+    )
+    .unwrap()
+    .remove(0);
+    let at = |f: f64| {
+        frequencies
+            .iter()
+            .position(|g| (g - f).abs() < 1e-9)
+            .unwrap()
+    };
+    assert_ne!(verdicts[at(5.47)].class, Class::QuasiPeriodic);
     for f in [5.50, 5.51, 5.52] {
-        assert_eq!(class(f), Class::QuasiPeriodic, "{f} Hz");
+        let v = &verdicts[at(f)];
+        assert_eq!(v.class, Class::QuasiPeriodic, "{f} Hz");
+        // Each torus keeps an exponent near zero and no repetition over
+        // ten times its periods.
+        check_longer(&track.points[at(f)], v);
     }
     let p = Params {
         frequency: 5.47,
