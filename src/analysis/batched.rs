@@ -163,7 +163,8 @@ struct Placed {
     steps: Option<[f64; STATE_LEN]>,
 }
 
-/// The members of a tangent job: y, then y ± h_j e_j for each j.
+/// The central-difference steps h_j of a tangent job at `y`, whose members
+/// are y, then y ± h_j e_j for each j.
 fn shadow_steps(y: &State) -> [f64; STATE_LEN] {
     let size = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     std::array::from_fn(|j| FD_REL * y[j].abs().max(1e-3 * size).max(1e-12))

@@ -170,7 +170,10 @@ pub(crate) fn shoot(
     };
     let mut r = residual(&y, &end);
     let (start, mut best, mut history) = (r, r, Vec::new());
-    for it in 1..=max_iterations {
+    // Converged is tested before the first step and after each one.
+    let mut it = 0;
+    loop {
+        it += 1;
         let tol = NEWTON_TOL * sup(&y).max(1.0);
         if r <= tol {
             return Ok(Shot {
@@ -178,6 +181,15 @@ pub(crate) fn shoot(
                 monodromy: m,
                 history,
                 residual: r,
+            });
+        }
+        if it > max_iterations {
+            return Err(OrbitError::NoConvergence {
+                period: k,
+                iterations: max_iterations,
+                start,
+                best,
+                tol,
             });
         }
         let a = DMatrix::from_fn(STATE_LEN, STATE_LEN, |i, j| {
@@ -213,22 +225,6 @@ pub(crate) fn shoot(
         best = best.min(r);
         history.push(r);
     }
-    let tol = NEWTON_TOL * sup(&y).max(1.0);
-    if r <= tol {
-        return Ok(Shot {
-            fixed: y,
-            monodromy: m,
-            history,
-            residual: r,
-        });
-    }
-    Err(OrbitError::NoConvergence {
-        period: k,
-        iterations: max_iterations,
-        start,
-        best,
-        tol,
-    })
 }
 
 /// Eigenvalues of `m`, largest modulus first.
