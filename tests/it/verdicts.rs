@@ -324,7 +324,7 @@ fn a_slow_focus_next_to_a_neimark_sacker_point_is_no_torus() {
     );
     let verdicts = fullcar::analysis::settle::settle_with(
         &mut CpuBackend::new(0).unwrap(),
-        &[track.clone()],
+        std::slice::from_ref(&track),
         &policy,
         &NoProgress,
         None,
