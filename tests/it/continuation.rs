@@ -298,6 +298,21 @@ fn explain_names_the_fold_and_the_doublings_that_bound_the_sweeps_bands() {
     let fold = cause(Edge::Jump, Direction::Up, 3.83);
     assert_eq!(fold.kind, Kind::Fold);
     assert!((fold.value - 3.8386).abs() < 1e-3, "{fold:?}");
+    // The sweep lands on a stable stretch of the continued branch: the
+    // sweep's settled row and the branch agree on max |z_s|.
+    let jump = all
+        .iter()
+        .find(|e| {
+            e.edge == Edge::Jump
+                && e.direction == Direction::Up
+                && (e.last - 3.83).abs() <= 2.0 * step
+        })
+        .unwrap();
+    let landing = jump.lands_on.expect("a landing");
+    assert!(
+        (landing.amplitude - jump.after).abs() <= 0.01 * jump.after,
+        "{jump:#?}"
+    );
     let start = cause(Edge::BandStart, Direction::Down, 4.94);
     let end = cause(Edge::BandEnd, Direction::Down, 4.39);
     for (c, f) in [(start, 4.9365), (end, 4.3826)] {
