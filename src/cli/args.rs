@@ -12,68 +12,102 @@ use std::path::PathBuf;
     propagate_version = true
 )]
 pub struct Cli {
-    #[command(flatten)]
-    pub common: CommonArgs,
     #[command(subcommand)]
     pub command: Command,
 }
 
-/// Options every command accepts, before or after the command name.
-#[derive(Debug, Args, Clone, serde::Serialize)]
-pub struct CommonArgs {
-    #[serde(skip)]
+/// The parameter table's options, on every command that reads it.
+#[derive(Debug, Args, Clone, Default)]
+#[command(next_help_heading = "Parameters")]
+pub struct ParamArgs {
     /// TOML file of parameter assignments (any subset of the keys of `fullcar params`)
-    #[arg(long, global = true, value_name = "FILE")]
+    #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    #[serde(skip)]
     /// Override one parameter, e.g. --set d_n=1.2 (repeatable; later wins, and wins over --config)
-    #[arg(
-        long = "set",
-        global = true,
-        value_name = "KEY=VALUE",
-        allow_hyphen_values = true
-    )]
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
     pub sets: Vec<String>,
+}
+
+/// The options of every command that integrates: the parameters and the
+/// rest ([`RunArgs`]).
+#[derive(Debug, Args, Clone)]
+pub struct CommonArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// The step rule and how progress is shown: the options of every command
+/// that integrates, with or without the parameter table.
+#[derive(Debug, Args, Clone)]
+pub struct RunArgs {
     /// Largest RK4 step in seconds
     #[arg(
         long,
-        global = true,
         default_value_t = DEFAULT_DT_MAX,
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        help_heading = "Integration"
     )]
     pub dt_max: f64,
     /// Fewest RK4 steps per forcing period
     #[arg(
         long,
         allow_hyphen_values = true,
-        global = true,
-        default_value_t = DEFAULT_MIN_STEPS
+        default_value_t = DEFAULT_MIN_STEPS,
+        help_heading = "Integration"
     )]
     pub min_steps: u32,
-    #[serde(skip)]
+    #[command(flatten)]
+    pub log: LogArgs,
+}
+
+/// How a long run reports its progress on stderr.
+#[derive(Debug, Args, Clone)]
+#[command(next_help_heading = "Progress")]
+pub struct LogArgs {
     /// No progress bar or progress lines (warnings and results still print)
-    #[arg(long, short, global = true)]
+    #[arg(long, short, conflicts_with = "verbose")]
     pub quiet: bool,
-    #[serde(skip)]
+    /// Also say each ensemble stage as it ends: members, periods, member-steps, engine, seconds and rate
+    #[arg(long, short)]
+    pub verbose: bool,
     /// When stderr is not a terminal (a batch log, a pipe): seconds between progress lines
     #[arg(
         long,
-        global = true,
         value_name = "SECONDS",
         default_value_t = 60.0,
         allow_hyphen_values = true
     )]
     pub progress_every: f64,
-    #[serde(skip)]
-    /// Size of every --plot figure, in pixels (PNG) or points (SVG, PDF), e.g. 2400x1600 (default: each figure's own)
-    #[arg(long, global = true, value_name = "WxH")]
-    pub size: Option<String>,
 }
 
-impl CommonArgs {
-    /// The defaults of --dt-max and --min-steps.
-    pub fn default_schedule() -> (f64, u32) {
-        (DEFAULT_DT_MAX, DEFAULT_MIN_STEPS)
+/// How every figure of a command with `--plot` is drawn.
+#[derive(Debug, Args, Clone, Default)]
+#[command(next_help_heading = "Figures")]
+pub struct FigureArgs {
+    /// Size of every figure, in pixels at 100 dpi (PNG) or points (SVG, PDF), e.g. 2400x1600 (default: each figure's own)
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<String>,
+    /// Resolution of PNG figures: the same figure (text, lines, layout) drawn with DPI/100 times the pixels, and the resolution recorded in the file (SVG and PDF are vector graphics and ignore it)
+    #[arg(
+        long,
+        value_name = "DPI",
+        default_value_t = 100,
+        allow_hyphen_values = true
+    )]
+    pub dpi: u32,
+}
+
+impl AsRef<ParamArgs> for ParamArgs {
+    fn as_ref(&self) -> &ParamArgs {
+        self
+    }
+}
+
+impl AsRef<ParamArgs> for CommonArgs {
+    fn as_ref(&self) -> &ParamArgs {
+        &self.params
     }
 }
 
@@ -87,7 +121,7 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Print the effective parameter table: key, value, unit, meaning
     #[command(after_long_help = crate::cli::examples::text("params"))]
-    Params,
+    Params(ParamsArgs),
     /// List the GPU adapters found and which one `--backend auto` would use
     #[command(after_long_help = crate::cli::examples::text("info"))]
     Info,
@@ -143,6 +177,12 @@ pub enum Command {
 }
 
 #[derive(Debug, Args)]
+pub struct ParamsArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+#[derive(Debug, Args)]
 pub struct VerifyArgs {
     /// The run record written beside a run's main output
     #[arg(value_name = "NAME.run.json")]
@@ -183,6 +223,12 @@ pub struct SensitivityArgs {
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
@@ -191,10 +237,14 @@ pub struct MergeArgs {
     /// Shard outputs (each with its .shard.json manifest beside it), any order
     #[arg(required = true, value_name = "SHARD.csv")]
     pub shards: Vec<PathBuf>,
-    /// CSV file to write: the merged output, byte for byte the unsharded run's
+    /// Table to write: the merged output, byte for byte the unsharded run's CSV (or that CSV as Parquet)
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    /// Format of the merged --out table (its name ends in .csv or .parquet to match)
+    #[serde(skip)]
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
@@ -280,6 +330,9 @@ pub struct LyapunovArgs {
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
@@ -300,7 +353,7 @@ pub struct ChaosMapArgs {
     /// Most periods a cell may take before its verdict is "undecided"
     #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = fullcar::analysis::chaos::MAP_MAX_PERIODS)]
     pub max_periods: u32,
-    /// CSV file to write: each cell's class, exponent and its sign
+    /// Table to write: each cell's class, exponent and its sign
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
@@ -308,6 +361,10 @@ pub struct ChaosMapArgs {
     #[serde(skip)]
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
     #[serde(skip)]
     #[command(flatten)]
     pub shard: ShardArgs,
@@ -317,6 +374,12 @@ pub struct ChaosMapArgs {
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
@@ -354,7 +417,7 @@ pub struct BasinArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::MAX_PERIODS)]
     pub max_periods: u32,
     #[serde(skip)]
-    /// CSV of each cell's attractor label and class
+    /// Table of each cell's attractor label and class (the attractor table beside it, as CSV)
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     /// Basin map (PNG, SVG or PDF by the extension), one colour per attractor, with its legend
@@ -365,11 +428,40 @@ pub struct BasinArgs {
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
     #[serde(skip)]
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+    #[serde(skip)]
     #[command(flatten)]
     pub shard: ShardArgs,
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+/// The format of a command's main table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Comma-separated text
+    Csv,
+    /// Apache Parquet: typed columns (text, integers, 64-bit floats; empty fields null), snappy, loads directly in pandas, polars, pyarrow
+    Parquet,
+}
+
+impl FormatArg {
+    /// The library's format.
+    pub fn table(self) -> fullcar::output::parquet::TableFormat {
+        match self {
+            FormatArg::Csv => fullcar::output::parquet::TableFormat::Csv,
+            FormatArg::Parquet => fullcar::output::parquet::TableFormat::Parquet,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
@@ -430,7 +522,7 @@ pub struct SweepArgs {
     /// Run COUNT sweeps at once, one per value of KEY: KEY=FROM:TO:COUNT
     #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
     pub vary: Option<String>,
-    /// CSV file to write: one row per track and frequency (jumps and bands beside it)
+    /// Table to write: one row per track and frequency (jumps and bands beside it, as CSV)
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
@@ -438,6 +530,10 @@ pub struct SweepArgs {
     /// Response curves (or, with --vary, heat maps per direction); PNG, SVG or PDF by the extension
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
     #[serde(skip)]
     #[command(flatten)]
     pub shard: ShardArgs,
@@ -447,6 +543,12 @@ pub struct SweepArgs {
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
@@ -475,6 +577,12 @@ pub struct PoincareArgs {
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
@@ -510,7 +618,7 @@ pub struct BifurcationArgs {
     /// Initial state entry by column name (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub initial: Vec<String>,
-    /// CSV file to write: the settled points and class of each value
+    /// Table to write: the settled points and class of each value
     #[serde(skip)]
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
@@ -518,6 +626,10 @@ pub struct BifurcationArgs {
     #[serde(skip)]
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
     #[serde(skip)]
     #[command(flatten)]
     pub shard: ShardArgs,
@@ -527,6 +639,12 @@ pub struct BifurcationArgs {
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
@@ -550,6 +668,12 @@ pub struct ReproduceArgs {
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
@@ -616,6 +740,9 @@ pub struct ValidateArgs {
     /// Most periods a member may take before it is "unsettled"
     #[arg(long, allow_hyphen_values = true, default_value_t = fullcar_defaults::MAX_PERIODS)]
     pub max_periods: u32,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 mod fullcar_defaults {
@@ -685,6 +812,12 @@ pub struct ContinueArgs {
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
@@ -709,6 +842,9 @@ pub struct OrbitArgs {
     /// JSON file to write (the multipliers also as CSV beside it: NAME.multipliers.csv)
     #[arg(long, value_name = "FILE.json")]
     pub out: PathBuf,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
@@ -740,6 +876,12 @@ pub struct SimulateArgs {
     /// Figure of the seven displacements against time (PNG, SVG or PDF by the extension)
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[cfg(test)]

@@ -11,7 +11,10 @@ use fullcar::backend::select::{choose, plan, BackendChoice, Chosen, Kind};
 pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
     let choice = backend_choice(args);
     let settings = super::env::engine_settings(args.threads)?;
-    let chosen = choose(choice, args.precision.map(precision), members, &settings)?;
+    let mut chosen = choose(choice, args.precision.map(precision), members, &settings)?;
+    if super::progress::verbose() {
+        chosen.backend = Box::new(super::progress::Verbose::new(chosen.backend));
+    }
     eprintln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
     fullcar::output::record::note_engine(chosen.backend.describe());
     Ok(chosen)
@@ -53,10 +56,13 @@ pub fn cpu_engines(
                 threads: total / n + usize::from(i < total % n),
                 ..settings.clone()
             };
-            Ok(
-                Box::new(fullcar::backend::CpuBackend::from_settings(&mine)?)
-                    as Box<dyn fullcar::ensemble::Backend + Send>,
-            )
+            let cpu: Box<dyn fullcar::ensemble::Backend + Send> =
+                Box::new(fullcar::backend::CpuBackend::from_settings(&mine)?);
+            Ok(if super::progress::verbose() {
+                Box::new(super::progress::Verbose::new(cpu)) as Box<_>
+            } else {
+                cpu
+            })
         })
         .collect()
 }

@@ -11,7 +11,7 @@ pub fn of(name: &str) -> &'static [(&'static str, &'static str)] {
         ],
         "params" => &[
             ("the defaults", "fullcar params"),
-            ("with a config file and an override (the later --set wins)", "fullcar --config car.toml --set D_N=0.8 params"),
+            ("with a config file and an override (the later --set wins)", "fullcar params --config car.toml --set D_N=0.8"),
         ],
         "info" => &[("the GPU adapters found", "fullcar info")],
         "validate" => &[

@@ -173,14 +173,14 @@ pub fn identify(
     args: &impl serde::Serialize,
     more: serde_json::Value,
 ) -> Result<()> {
-    if let Some(c) = &common.config {
+    if let Some(c) = &common.params.config {
         run.input(c, "--config")?;
     }
     let determinants = serde_json::json!({
         "fullcar": env!("CARGO_PKG_VERSION"),
         "params": params_json(params),
-        "dt_max": common.dt_max,
-        "min_steps": common.min_steps,
+        "dt_max": common.run.dt_max,
+        "min_steps": common.run.min_steps,
         "engine": engine.map(Kind::name),
         "args": serde_json::to_value(args)?,
         "more": more,

@@ -1,25 +1,45 @@
 //! Progress of long runs on stderr: an indicatif bar on a terminal; where
 //! stderr is not one (a batch log, a pipe), a line every `--progress-every`
 //! seconds with the percentage, the rate and the time left, and one at the
-//! end; nothing with `--quiet`.
+//! end; nothing with `--quiet`. With `--verbose`, every ensemble stage is
+//! said as it ends ([`Verbose`]).
 
-use fullcar::ensemble::Progress;
+use fullcar::ensemble::{Backend, BackendError, EnsembleResult, Progress, Stage, Status};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-/// How progress is shown: (quiet, seconds between lines off a terminal).
-static SETTINGS: OnceLock<(bool, Duration)> = OnceLock::new();
-
-/// Fixes how progress is shown, from `--quiet` and `--progress-every`.
-pub fn configure(quiet: bool, every: Duration) {
-    let _ = SETTINGS.set((quiet, every));
+/// How progress is shown.
+#[derive(Debug, Clone, Copy)]
+pub struct Settings {
+    /// `--quiet`: nothing.
+    pub quiet: bool,
+    /// `--verbose`: every ensemble stage said too.
+    pub verbose: bool,
+    /// `--progress-every`: time between lines off a terminal.
+    pub every: Duration,
 }
 
-fn settings() -> (bool, Duration) {
-    *SETTINGS.get_or_init(|| (false, Duration::from_secs(60)))
+static SETTINGS: OnceLock<Settings> = OnceLock::new();
+
+/// Fixes how progress is shown, from `--quiet`, `--verbose` and `--progress-every`.
+pub fn configure(settings: Settings) {
+    let _ = SETTINGS.set(settings);
+}
+
+fn settings() -> Settings {
+    *SETTINGS.get_or_init(|| Settings {
+        quiet: false,
+        verbose: false,
+        every: Duration::from_secs(60),
+    })
+}
+
+/// Whether `--verbose` was given.
+pub fn verbose() -> bool {
+    settings().verbose
 }
 
 /// Progress lines for a log: the count so far, when the last line was
@@ -123,7 +143,7 @@ impl Bar {
     }
 
     fn styled(total: u64, label: &str, template: &str, points: bool) -> Bar {
-        let (quiet, every) = settings();
+        let Settings { quiet, every, .. } = settings();
         let terminal = std::io::stderr().is_terminal();
         let target = if quiet {
             ProgressDrawTarget::hidden()
@@ -186,4 +206,77 @@ impl Progress for Bar {
     fn notice(&self, message: &str) {
         self.bar.suspend(|| eprintln!("{message}"));
     }
+}
+
+/// An engine that says each stage it runs as the stage ends (`--verbose`):
+/// its number, the members, the longest member's periods, the member-steps,
+/// the engine, the seconds and the rate, and how many members failed. The
+/// line goes through [`Progress::notice`], so it prints above a bar.
+pub struct Verbose<B: ?Sized> {
+    inner: Box<B>,
+    stages: usize,
+}
+
+impl<B: ?Sized + Backend> Verbose<B> {
+    /// `inner`, saying its stages.
+    pub fn new(inner: Box<B>) -> Verbose<B> {
+        Verbose { inner, stages: 0 }
+    }
+}
+
+impl<B: ?Sized + Backend> Backend for Verbose<B> {
+    fn describe(&self) -> String {
+        self.inner.describe()
+    }
+
+    fn precision(&self) -> fullcar::ensemble::Precision {
+        self.inner.precision()
+    }
+
+    fn run(
+        &mut self,
+        stage: &Stage,
+        progress: &dyn Progress,
+    ) -> Result<EnsembleResult, BackendError> {
+        let start = Instant::now();
+        let out = self.inner.run(stage, progress);
+        self.stages += 1;
+        progress.notice(&stage_line(
+            self.stages,
+            stage,
+            &self.describe(),
+            start.elapsed(),
+            &out,
+        ));
+        out
+    }
+}
+
+/// One `--verbose` line for a stage that took `took`.
+fn stage_line(
+    number: usize,
+    stage: &Stage,
+    engine: &str,
+    took: Duration,
+    out: &Result<EnsembleResult, BackendError>,
+) -> String {
+    let steps = fullcar::ensemble::member_steps(stage);
+    let seconds = took.as_secs_f64();
+    let longest = (0..stage.params.len())
+        .map(|m| stage.length(m))
+        .max()
+        .unwrap_or(0);
+    let outcome = match out {
+        Ok(r) => {
+            let failed = r.status.iter().filter(|s| **s != Status::Ok).count();
+            format!("{failed} failed")
+        }
+        Err(e) => format!("error: {e}"),
+    };
+    format!(
+        "stage {number}: {} members, {} + up to {longest} periods, {steps:.3e} member-steps on {engine}, {seconds:.3} s ({:.3e} member-steps/s), {outcome}",
+        stage.params.len(),
+        stage.schedule.transient,
+        steps as f64 / seconds.max(1e-9),
+    )
 }

@@ -2,7 +2,7 @@
 //! effective parameter set, the step grid, initial states — with messages that
 //! name the offending value.
 
-use super::args::{CommonArgs, PrecisionArg};
+use super::args::{CommonArgs, ParamArgs, PrecisionArg};
 use anyhow::{bail, Result};
 use fullcar::ensemble::Precision;
 use fullcar::integrate::StepGrid;
@@ -10,18 +10,19 @@ use fullcar::model::config::{apply_override, load_config};
 use fullcar::model::{Params, State};
 use std::path::Path;
 
-/// Defaults, then the config file, then each `--set` in order.
 /// The step rule of `--dt-max` and `--min-steps`, after `transient` periods.
 pub fn steps(common: &CommonArgs, transient: u32) -> fullcar::analysis::Steps {
-    fullcar::analysis::Steps::new(common.dt_max, common.min_steps, transient)
+    fullcar::analysis::Steps::new(common.run.dt_max, common.run.min_steps, transient)
 }
 
-pub fn effective_params(common: &CommonArgs) -> Result<Params> {
+/// Defaults, then the config file, then each `--set` in order.
+pub fn effective_params(options: &impl AsRef<ParamArgs>) -> Result<Params> {
+    let options = options.as_ref();
     let mut params = Params::default();
-    if let Some(path) = &common.config {
+    if let Some(path) = &options.config {
         load_config(path, &mut params)?;
     }
-    for text in &common.sets {
+    for text in &options.sets {
         apply_override(text, &mut params)?;
     }
     params.validate()?;
@@ -30,7 +31,11 @@ pub fn effective_params(common: &CommonArgs) -> Result<Params> {
 
 /// The step grid at `frequency` from `--dt-max` and `--min-steps`.
 pub fn step_grid(common: &CommonArgs, frequency: f64) -> Result<StepGrid> {
-    Ok(StepGrid::new(frequency, common.dt_max, common.min_steps)?)
+    Ok(StepGrid::new(
+        frequency,
+        common.run.dt_max,
+        common.run.min_steps,
+    )?)
 }
 
 /// The index of a state entry named on the command line by `flag`, or an
@@ -150,6 +155,20 @@ pub type ShardRange = (fullcar::analysis::shard::Shard, std::ops::Range<usize>);
 /// What a command writes: each target with what names it (a flag, or "the
 /// jumps file"), all reserved before any work.
 pub type Targets = Vec<(std::path::PathBuf, String)>;
+
+/// The format of `--format` for the table `--out`, refused with shards in
+/// Parquet (shards are CSV, joined byte for byte by `fullcar merge`, which
+/// writes Parquet itself).
+pub fn table_format(
+    format: super::args::FormatArg,
+    sharded: bool,
+) -> Result<fullcar::output::parquet::TableFormat> {
+    let table = format.table();
+    if sharded && table == fullcar::output::parquet::TableFormat::Parquet {
+        bail!("--format parquet cannot be used with --shard: write the shards as CSV and give `fullcar merge --format parquet`");
+    }
+    Ok(table)
+}
 
 /// `--out` (ending in `.ext`) and `--plot` (`.png`, `.svg` or `.pdf`), checked.
 pub fn main_targets(out: &Path, ext: &str, plot: Option<&Path>) -> Result<Targets> {

@@ -1,11 +1,13 @@
-//! Writing results: CSV exporters (pure functions over `impl Write`), PNG
-//! figures, atomic all-or-nothing commits of a run's files with the run
+//! Writing results: CSV exporters (pure functions over `impl Write`), the
+//! same tables as Parquet, PNG/SVG/PDF figures, atomic all-or-nothing commits of a run's files with the run
 //! record that says how they were made, and the run identity that resumes
 //! and merges check.
 
 pub mod atomic;
 pub mod csv;
 pub mod manifest;
+#[cfg(feature = "parquet")]
+pub mod parquet;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod record;

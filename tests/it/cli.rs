@@ -295,7 +295,7 @@ fn a_missing_gpu_is_a_clear_error() {
 /// The paper's spellings of keys are accepted where a key is asked for.
 #[test]
 fn the_papers_spellings_are_keys() {
-    let table = ok(&["--set", "D_N=1.2", "--set", "A=0.05", "params"]);
+    let table = ok(&["params", "--set", "D_N=1.2", "--set", "A=0.05"]);
     let value = |key: &str| {
         table
             .lines()

@@ -643,6 +643,27 @@ fn piped_runs_log_progress_lines_at_the_set_interval() {
         "a line as often as asked"
     );
     assert_eq!(lines(&["--quiet"]), 0);
+    // -v says each ensemble stage: numbered, with its members and rate.
+    let said = ok(&[
+        "sweep",
+        "--from",
+        "3.0",
+        "--to",
+        "3.1",
+        "--step",
+        "0.05",
+        "--direction",
+        "up",
+        "--out",
+        &out,
+        "-v",
+    ]);
+    let stages: Vec<&str> = said.lines().filter(|l| l.starts_with("stage ")).collect();
+    assert!(stages.len() >= 2, "{said}");
+    assert!(stages[0].starts_with("stage 1: 1 members,"), "{said}");
+    assert!(stages
+        .iter()
+        .all(|l| l.contains("member-steps/s") && l.ends_with("0 failed")));
 }
 
 #[test]
@@ -717,8 +738,22 @@ fn a_sweep_figure_draws_the_panels_asked_for() {
     check_figure(Path::new(&png), (900, 50 + 475));
     // --size draws any figure at the size asked for.
     ok(&[
-        "--size", "800x600", "sweep", "--from", "3", "--to", "3.2", "--step", "0.1", "--out", &out,
-        "--plot", &png,
+        "sweep", "--from", "3", "--to", "3.2", "--step", "0.1", "--out", &out, "--plot", &png,
+        "--size", "800x600",
     ]);
     check_figure(Path::new(&png), (800, 600));
+    // --dpi draws the same figure with dpi/100 times the pixels and says so
+    // in the file (pixels per metre).
+    ok(&[
+        "sweep", "--from", "3", "--to", "3.2", "--step", "0.1", "--out", &out, "--plot", &png,
+        "--size", "800x600", "--dpi", "250",
+    ]);
+    check_figure(Path::new(&png), (2000, 1500));
+    let bytes = std::fs::read(&png).unwrap();
+    let at = bytes
+        .windows(4)
+        .position(|w| w == b"pHYs")
+        .expect("a pHYs chunk");
+    let per_metre = u32::from_be_bytes(bytes[at + 4..at + 8].try_into().unwrap());
+    assert_eq!(per_metre, (250.0f64 / 0.0254).round() as u32);
 }

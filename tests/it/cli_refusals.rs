@@ -307,12 +307,16 @@ fn sweep_panels_are_displacements_of_a_figure() {
         (line("z_s_dot", true), vec!["not rates"]),
         (line("z_s", false), vec!["--vars", "--plot"]),
         (
-            ["--size", "10x10", "params"].map(String::from).to_vec(),
+            [line("z_s", true), vec!["--size".into(), "10x10".into()]].concat(),
             vec!["--size 10x10", "200 to 20000"],
         ),
         (
-            ["--size", "big", "params"].map(String::from).to_vec(),
+            [line("z_s", true), vec!["--size".into(), "big".into()]].concat(),
             vec!["--size big", "WIDTHxHEIGHT"],
+        ),
+        (
+            [line("z_s", true), vec!["--dpi".into(), "5".into()]].concat(),
+            vec!["--dpi 5", "25 to 1200"],
         ),
     ];
     let refused: Vec<(Vec<&str>, &[&str])> = cases
@@ -418,7 +422,7 @@ fn continue_refuses_bad_ranges_and_keys() {
 #[test]
 fn a_flag_of_another_command_points_there() {
     let out = fullcar()
-        .args(["--dt-max", "1e-3", "sweep", "--frequency", "3"])
+        .args(["sweep", "--dt-max", "1e-3", "--frequency", "3"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));

@@ -205,13 +205,14 @@ fn global_cases() -> Vec<Case> {
             out.push(case(&with(b, "--min-steps", v), code, "--min-steps"));
         }
         if name == "validate" {
+            // A built-in ensemble: it has no parameter options.
             for s in ["d_n=1.2", "x"] {
-                out.push(case(&with(b, "--set", s), 1, "do not apply"));
+                out.push(case(&with(b, "--set", s), 2, "unexpected argument '--set'"));
             }
             out.push(case(
                 &with(b, "--config", "{d}/good.toml"),
-                1,
-                "do not apply",
+                2,
+                "unexpected argument '--config'",
             ));
             continue;
         }
@@ -560,25 +561,36 @@ fn misc_cases() -> Vec<Case> {
         ("merge {d}/old.csv --out {d}/x.txt", 1, "must end in .csv"),
         (
             "merge --set d_n=1 {d}/old.csv --out {d}/new.csv",
-            1,
-            "does not use --set",
+            2,
+            "unexpected argument '--set'",
         ),
         (
             "merge --config {d}/good.toml {d}/old.csv --out {d}/new.csv",
-            1,
-            "does not use --config",
+            2,
+            "unexpected argument '--config'",
         ),
-        ("info --dt-max 1e-4", 1, "does not use --dt-max"),
-        ("info --set d_n=1", 1, "does not use --set"),
-        ("params --min-steps 50", 1, "does not use --min-steps"),
+        ("info --dt-max 1e-4", 2, "`--dt-max` is an option of"),
+        ("info --set d_n=1", 2, "unexpected argument '--set'"),
+        (
+            "params --min-steps 50",
+            2,
+            "unexpected argument '--min-steps'",
+        ),
+        ("params --size 800x600", 2, "not of `params`"),
+        ("validate --set d_n=1", 2, "unexpected argument '--set'"),
+        ("orbit --plot {d}/o.png", 2, "unexpected argument '--plot'"),
         ("params --set d_n=x", 1, "d_n"),
         ("params --config {d}/missing.toml", 1, "missing.toml"),
         ("verify", 2, "NAME.run.json"),
         ("verify {d}/old.json", 1, "not a fullcar run record"),
         ("verify {d}/missing.run.json", 1, "missing.run.json"),
         ("verify {d}/dir.csv", 1, "dir.csv"),
-        ("verify --set d_n=1 {d}/old.json", 1, "does not use --set"),
-        ("bench --set d_n=1", 1, "does not use --set"),
+        (
+            "verify --set d_n=1 {d}/old.json",
+            2,
+            "unexpected argument '--set'",
+        ),
+        ("bench --set d_n=1", 2, "unexpected argument '--set'"),
         ("bench --members 0 --no-save", 1, "--members"),
         ("bench --members 4,x --no-save", 2, "--members"),
         ("bench --periods 0 --no-save", 1, "--periods"),
@@ -962,9 +974,9 @@ fn a_resume_refuses_an_edited_config_and_accepts_reordered_flags_and_other_threa
     std::fs::write(&cfg, "amplitude = 0.08\n").unwrap();
     // The same run with its flags in another order and on one thread.
     let mut reordered: Vec<&str> = vec![
+        "bifurcation",
         "--config",
         &cfg,
-        "bifurcation",
         "--checkpoint",
         &ckpt,
         "--threads",

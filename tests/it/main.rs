@@ -18,6 +18,7 @@ mod hostile;
 mod integrators;
 mod lyapunov;
 mod orbit;
+mod parquet;
 mod physics;
 mod reference;
 mod robustness;

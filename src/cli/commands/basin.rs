@@ -7,7 +7,7 @@ use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
     check_budget, effective_params, grid_cells, initial_state, main_targets, require_positive,
-    shard_range, state_entry,
+    shard_range, state_entry, table_format,
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::basin::BasinRequest;
@@ -18,6 +18,7 @@ use fullcar::model::params::Value;
 use fullcar::model::state::STATE_NAMES;
 use fullcar::output::csv;
 use fullcar::output::manifest::{raw_path, BasinShard};
+use fullcar::output::parquet::write_table;
 use fullcar::output::plot::plot_basin;
 use fullcar::output::run::Run;
 
@@ -49,7 +50,8 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     check_budget(&policy)?;
     let total = grid_cells(x.1.count, y.1.count)?;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
-    let mut targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
+    let format = table_format(args.format, args.shard.shard.is_some())?;
+    let mut targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
     targets.push((attractors_path(&args.out), "the attractor table".into()));
     if shard.is_some() {
         targets.push((raw_path(&args.out), "the shard's raw file".into()));
@@ -87,7 +89,9 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     let shard = pipe.shard().cloned();
     let run = &mut pipe.run;
     let names = (STATE_NAMES[x.0], STATE_NAMES[y.0]);
-    run.write(&args.out, |w| csv::write_basin(w, names, &basin))?;
+    run.write(&args.out, |w| {
+        write_table(format, w, |w| csv::write_basin(w, names, &basin))
+    })?;
     run.write(&attractors_path(&args.out), |w| {
         csv::write_attractors(w, &basin)
     })?;

@@ -8,7 +8,7 @@ use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
     check_budget, effective_params, initial_state, main_targets, require_positive, shard_range,
-    ShardRange,
+    table_format, ShardRange,
 };
 use anyhow::Result;
 use fullcar::analysis::bifurcation::{policy, BifurcationRequest, Classes};
@@ -18,6 +18,7 @@ use fullcar::analysis::sweep::Direction;
 use fullcar::analysis::verdict::Class;
 use fullcar::model::params::{axis_label, Value};
 use fullcar::output::csv;
+use fullcar::output::parquet::{write_table, TableFormat};
 use fullcar::output::plot::plot_bifurcation;
 use fullcar::output::run::Run;
 use std::path::Path;
@@ -73,6 +74,15 @@ pub type Drawn = (f64, [f64; 7]);
 /// Most points drawn in the figure (evenly thinned beyond that).
 pub const PLOT_MAX_POINTS: usize = 2_000_000;
 
+/// What the bifurcation table holds and how it is written.
+#[derive(Debug, Clone, Copy)]
+pub struct Table {
+    /// State entries per point: 7 (displacements) or 14 (with the rates).
+    pub entries: usize,
+    /// CSV or Parquet.
+    pub format: TableFormat,
+}
+
 pub fn execute(
     req: &BifurcationRequest,
     engine_args: &EngineArgs,
@@ -80,8 +90,9 @@ pub fn execute(
     plot: Option<&Path>,
     journal: Option<&Journal>,
     run: &mut Run,
-    entries: usize,
+    table: Table,
 ) -> Result<(Classes, Vec<Drawn>)> {
+    let Table { entries, format } = table;
     let chunk = chunk_values(req.policy.window);
     let members = if req.continuation.is_some() {
         1
@@ -91,9 +102,15 @@ pub fn execute(
     let hint = "record fewer --points or fewer --count values";
     let rows = (req.values.len() * req.points as usize) as f64;
     let total_points = rows as usize;
+    // A Parquet table is converted from the whole CSV held in memory.
+    let table_bytes = match format {
+        TableFormat::Csv => 0.0,
+        TableFormat::Parquet => rows * 400.0,
+    };
     guard::check_memory(
         guard::ensemble_bytes(members, 2 * req.policy.window as usize, 0)
-            + total_points.min(PLOT_MAX_POINTS) as f64 * 64.0,
+            + total_points.min(PLOT_MAX_POINTS) as f64 * 64.0
+            + table_bytes,
         "this bifurcation diagram",
         hint,
     )?;
@@ -108,39 +125,41 @@ pub fn execute(
     let mut failed = 0;
     let mut seen = 0usize;
     run.write(out, |w| {
-        let mut writer = ::csv::Writer::from_writer(w);
-        csv::bifurcation_header(&mut writer, req.key, entries)?;
-        let mut write_err = None;
-        with_points_bar(req.values.len() as u64, "bifurcation", |bar| {
-            Ok(
-                req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal, |b| {
-                    if let Err(e) = csv::bifurcation_rows(&mut writer, b, precision, entries) {
-                        write_err = Some(e);
-                        return Err(fullcar::ensemble::BackendError::Shape(
-                            "cannot write the CSV".into(),
-                        ));
-                    }
-                    failed += b
-                        .verdicts
-                        .iter()
-                        .filter(|v| matches!(v.class, Class::Failed(_)))
-                        .count();
-                    classes.extend(b);
-                    for (v, verdict) in b.values.iter().zip(&b.verdicts) {
-                        for p in &verdict.points {
-                            if seen.is_multiple_of(stride) {
-                                drawn.push((*v, std::array::from_fn(|i| p[i])));
-                            }
-                            seen += 1;
+        write_table(format, w, |w| {
+            let mut writer = ::csv::Writer::from_writer(w);
+            csv::bifurcation_header(&mut writer, req.key, entries)?;
+            let mut write_err = None;
+            with_points_bar(req.values.len() as u64, "bifurcation", |bar| {
+                Ok(
+                    req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal, |b| {
+                        if let Err(e) = csv::bifurcation_rows(&mut writer, b, precision, entries) {
+                            write_err = Some(e);
+                            return Err(fullcar::ensemble::BackendError::Shape(
+                                "cannot write the CSV".into(),
+                            ));
                         }
-                    }
-                    Ok(())
-                })?,
-            )
+                        failed += b
+                            .verdicts
+                            .iter()
+                            .filter(|v| matches!(v.class, Class::Failed(_)))
+                            .count();
+                        classes.extend(b);
+                        for (v, verdict) in b.values.iter().zip(&b.verdicts) {
+                            for p in &verdict.points {
+                                if seen.is_multiple_of(stride) {
+                                    drawn.push((*v, std::array::from_fn(|i| p[i])));
+                                }
+                                seen += 1;
+                            }
+                        }
+                        Ok(())
+                    })?,
+                )
+            })
+            .map_err(|e| write_err.take().unwrap_or(e))?;
+            writer.flush()?;
+            Ok(())
         })
-        .map_err(|e| write_err.take().unwrap_or(e))?;
-        writer.flush()?;
-        Ok(())
     })?;
     if let Some(png) = plot {
         let p = &req.base;
@@ -176,7 +195,8 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         req.values = req.values[range.clone()].to_vec();
     }
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let targets = main_targets(out, "csv", plot)?;
+    let format = table_format(args.format, shard.is_some())?;
+    let targets = main_targets(out, format.extension(), plot)?;
     let mut pipe = Pipeline::start(out, &targets, &[out], shard, total)?;
     let members = if req.continuation.is_some() {
         1
@@ -198,7 +218,15 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         StatesArg::Displacements => fullcar::model::DOF,
         StatesArg::All => fullcar::model::STATE_LEN,
     };
-    let (classes, _) = execute(&req, &args.engine, out, plot, journal, run, entries)?;
+    let (classes, _) = execute(
+        &req,
+        &args.engine,
+        out,
+        plot,
+        journal,
+        run,
+        Table { entries, format },
+    )?;
     pipe.commit(classes.classes.iter().map(|c| c.to_string()), None)
 }
 

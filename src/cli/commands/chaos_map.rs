@@ -7,6 +7,7 @@ use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
     check_budget, effective_params, grid_cells, main_targets, require_positive, shard_range,
+    table_format,
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::chaos::{policy, ChaosMapRequest};
@@ -14,6 +15,7 @@ use fullcar::analysis::grid::{param_key, parse_axis};
 use fullcar::analysis::verdict::{Class, Sign};
 use fullcar::model::params::{axis_label, Value};
 use fullcar::output::csv;
+use fullcar::output::parquet::write_table;
 use fullcar::output::plot::{plot_heatmap, Heatmap};
 
 /// Host bytes per settled cell kept until the CSV is written (its verdict
@@ -42,7 +44,8 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     check_budget(&p)?;
     let total = grid_cells(x.1.count, y.1.count)?;
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
-    let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
+    let format = table_format(args.format, args.shard.shard.is_some())?;
+    let targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
     let mut pipe = Pipeline::start(&args.out, &targets, &[&args.out], shard, total)?;
     let mut req = ChaosMapRequest::new(base, x, y, p);
     if let Some((_, cells)) = pipe.shard() {
@@ -75,7 +78,9 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         |b, bar, j| Ok(req.run(b, bar, j)?),
     )?;
     let run = &mut pipe.run;
-    run.write(&args.out, |w| csv::write_chaos_map(w, (x.0, y.0), &map))?;
+    run.write(&args.out, |w| {
+        write_table(format, w, |w| csv::write_chaos_map(w, (x.0, y.0), &map))
+    })?;
     if let Some(png) = &args.plot {
         let panel = Heatmap {
             caption: format!(

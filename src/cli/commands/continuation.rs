@@ -87,8 +87,8 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         range: (args.from, args.to),
         start: start.fixed_point,
         period: args.period,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
+        dt_max: common.run.dt_max,
+        min_steps: common.run.min_steps,
         ds: (args.ds_max / 10.0, args.ds_max * 1e-5, args.ds_max),
         max_points: args.max_points,
     };

@@ -1,18 +1,20 @@
 //! `fullcar merge`: the shards of one run joined into the file a single run
 //! would have written, byte for byte, each shard verified against its
-//! manifest first; the run record names every shard read.
+//! manifest first (then, with `--format parquet`, converted); the run
+//! record names every shard read.
 
 use crate::cli::args::MergeArgs;
 use crate::cli::pipeline::start_run;
 use crate::cli::settings::main_targets;
 use anyhow::Result;
 use fullcar::output::manifest::{manifest_path, merge, raw_path};
+use fullcar::output::parquet::write_table;
 use fullcar::output::run::record_path;
 
 pub fn run(args: &MergeArgs) -> Result<()> {
     let mut run = start_run(
         &record_path(&args.out),
-        &main_targets(&args.out, "csv", None)?,
+        &main_targets(&args.out, args.format.table().extension(), None)?,
     )?;
     for shard in &args.shards {
         run.input(shard, "a shard")?;
@@ -23,7 +25,9 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     }
     let (bytes, identity) = merge(&args.shards)?;
     run.identify(identity);
-    run.write(&args.out, |w| Ok(w.write_all(&bytes)?))?;
+    run.write(&args.out, |w| {
+        write_table(args.format.table(), w, |w| Ok(w.write_all(&bytes)?))
+    })?;
     run.count("shards", args.shards.len() as u64);
     run.commit()?;
     eprintln!(

@@ -25,48 +25,53 @@ mod verify;
 
 pub use reproduce::SENSITIVITY_COUNT;
 
-use super::args::{Cli, Command, CommonArgs};
+use super::args::{Cli, Command, CommonArgs, FigureArgs, LogArgs, RunArgs};
 use crate::cli::progress::Bar;
 use anyhow::Result;
 
-/// Refuses the options every command accepts where `command` would ignore
-/// them: `params` (whether it reads the parameter options) and `schedule`
-/// (whether it reads --dt-max and --min-steps).
-fn refuse_ignored(common: &CommonArgs, command: &str, params: bool, schedule: bool) -> Result<()> {
-    let defaults = CommonArgs::default_schedule();
-    let mut ignored = Vec::new();
-    if !params && common.config.is_some() {
-        ignored.push("--config");
+/// The shared options of the command `command` runs, where it has them:
+/// those of every integrating command, and those of its figures.
+fn shared(command: &Command) -> (Option<&RunArgs>, Option<&FigureArgs>) {
+    match command {
+        Command::Simulate(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Validate(a) => (Some(&a.run), None),
+        Command::Sweep(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Poincare(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Bifurcation(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Reproduce(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Lyapunov(a) => (Some(&a.common.run), None),
+        Command::Orbit(a) => (Some(&a.common.run), None),
+        Command::Continue(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::ChaosMap(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Basin(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Sensitivity(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Params(_)
+        | Command::Info
+        | Command::Completions(_)
+        | Command::Man
+        | Command::Bench(_)
+        | Command::Merge(_)
+        | Command::Verify(_) => (None, None),
     }
-    if !params && !common.sets.is_empty() {
-        ignored.push("--set");
-    }
-    if !schedule && common.dt_max != defaults.0 {
-        ignored.push("--dt-max");
-    }
-    if !schedule && common.min_steps != defaults.1 {
-        ignored.push("--min-steps");
-    }
-    if !ignored.is_empty() {
-        anyhow::bail!(
-            "`fullcar {command}` does not use {}; leave {} out",
-            ignored.join(", "),
-            if ignored.len() == 1 { "it" } else { "them" }
-        );
-    }
-    Ok(())
 }
 
-/// Runs the parsed command line.
-pub fn run(cli: Cli) -> Result<()> {
-    crate::cli::env::engine_settings(0)?;
-    let c = &cli.common;
-    let every = c.progress_every;
+/// Applies the progress options (refused where out of range).
+fn configure_progress(log: &LogArgs) -> Result<()> {
+    let every = log.progress_every;
     if !(every.is_finite() && every > 0.0 && every <= 1e7) {
         anyhow::bail!("--progress-every = {every} must be a number of seconds above 0");
     }
-    crate::cli::progress::configure(c.quiet, std::time::Duration::from_secs_f64(every));
-    if let Some(text) = &c.size {
+    crate::cli::progress::configure(crate::cli::progress::Settings {
+        quiet: log.quiet,
+        verbose: log.verbose,
+        every: std::time::Duration::from_secs_f64(every),
+    });
+    Ok(())
+}
+
+/// Applies `--size` and `--dpi` to every later figure (refused where malformed).
+fn configure_figures(figures: &FigureArgs) -> Result<()> {
+    if let Some(text) = &figures.size {
         let parsed = text.split_once(['x', 'X']).and_then(|(w, h)| {
             Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?))
         });
@@ -76,31 +81,40 @@ pub fn run(cli: Cli) -> Result<()> {
         fullcar::output::plot::set_size(Some(size))
             .map_err(|e| anyhow::anyhow!("--size {text}: {e}"))?;
     }
-    match &cli.command {
-        Command::Params => refuse_ignored(c, "params", true, false)?,
-        Command::Info => refuse_ignored(c, "info", false, false)?,
-        Command::Bench(_) => refuse_ignored(c, "bench", false, false)?,
-        Command::Merge(_) => refuse_ignored(c, "merge", false, false)?,
-        Command::Verify(_) => refuse_ignored(c, "verify", false, false)?,
-        Command::Completions(_) => refuse_ignored(c, "completions", false, false)?,
-        Command::Man => refuse_ignored(c, "man", false, false)?,
-        // Every command that integrates: the schedule refused before any work.
-        _ => {
-            fullcar::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)?;
-        }
+    fullcar::output::plot::set_dpi(figures.dpi)
+        .map_err(|e| anyhow::anyhow!("--dpi {}: {e}", figures.dpi))
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    crate::cli::env::engine_settings(0)?;
+    let (common, figures) = shared(&cli.command);
+    if let Some(c) = common {
+        configure_progress(&c.log)?;
+        // The schedule refused before any work.
+        fullcar::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)?;
+    }
+    if let Some(f) = figures {
+        configure_figures(f)?;
     }
     match cli.command {
-        Command::Simulate(args) => simulate::run(&cli.common, &args),
-        Command::Params => params::run(&cli.common),
+        Command::Simulate(args) => simulate::run(&args.common, &args),
+        Command::Params(args) => params::run(&args.params),
         Command::Info => info::run(),
-        Command::Validate(args) => validate::run(&cli.common, &args),
-        Command::Sweep(args) => sweep::run(&cli.common, &args),
-        Command::Poincare(args) => poincare::run(&cli.common, &args),
-        Command::Bifurcation(args) => bifurcation::run(&cli.common, &args),
-        Command::Reproduce(args) => reproduce::run(&cli.common, &args),
-        Command::Lyapunov(args) => lyapunov::run(&cli.common, &args),
-        Command::Orbit(args) => orbit::run(&cli.common, &args),
-        Command::Continue(args) => continuation::run(&cli.common, &args),
+        Command::Validate(args) => {
+            let common = CommonArgs {
+                params: Default::default(),
+                run: args.run.clone(),
+            };
+            validate::run(&common, &args)
+        }
+        Command::Sweep(args) => sweep::run(&args.common, &args),
+        Command::Poincare(args) => poincare::run(&args.common, &args),
+        Command::Bifurcation(args) => bifurcation::run(&args.common, &args),
+        Command::Reproduce(args) => reproduce::run(&args.common, &args),
+        Command::Lyapunov(args) => lyapunov::run(&args.common, &args),
+        Command::Orbit(args) => orbit::run(&args.common, &args),
+        Command::Continue(args) => continuation::run(&args.common, &args),
         Command::Completions(args) => {
             use clap::CommandFactory;
             let mut cmd = Cli::command();
@@ -112,11 +126,11 @@ pub fn run(cli: Cli) -> Result<()> {
             clap_mangen::Man::new(Cli::command()).render(&mut std::io::stdout())?;
             Ok(())
         }
-        Command::ChaosMap(args) => chaos_map::run(&cli.common, &args),
-        Command::Basin(args) => basin::run(&cli.common, &args),
+        Command::ChaosMap(args) => chaos_map::run(&args.common, &args),
+        Command::Basin(args) => basin::run(&args.common, &args),
         Command::Bench(args) => bench::run(&args),
         Command::Merge(args) => merge::run(&args),
-        Command::Sensitivity(args) => sensitivity::run(&cli.common, &args),
+        Command::Sensitivity(args) => sensitivity::run(&args.common, &args),
         Command::Verify(args) => verify::run(&args),
     }
 }

@@ -1,12 +1,12 @@
 //! `fullcar params`: the effective parameter table after config and overrides.
 
-use crate::cli::args::CommonArgs;
+use crate::cli::args::ParamArgs;
 use crate::cli::settings::effective_params;
 use anyhow::Result;
 use std::io::Write;
 
-pub fn run(common: &CommonArgs) -> Result<()> {
-    let params = effective_params(common)?;
+pub fn run(options: &ParamArgs) -> Result<()> {
+    let params = effective_params(options)?;
     let rows = params.rows();
     let width = |f: fn(&(&str, String, &str, &str)) -> usize| rows.iter().map(f).max().unwrap_or(0);
     let (wk, wv, wu) = (

@@ -26,6 +26,7 @@ use fullcar::analysis::poincare::PoincareRequest;
 use fullcar::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
 use fullcar::analysis::sweep::{Direction, SweepRequest};
 use fullcar::model::Params;
+use fullcar::output::parquet::TableFormat;
 use fullcar::output::run::Run;
 use std::path::Path;
 use std::time::Instant;
@@ -81,8 +82,8 @@ fn continue_branches(base: Params, common: &CommonArgs) -> Result<Family> {
         range: (SWEEP_FROM, SWEEP_TO),
         start: start.fixed_point,
         period: 1,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
+        dt_max: common.run.dt_max,
+        min_steps: common.run.min_steps,
         ds: (BRANCH_DS_MAX / 10.0, BRANCH_DS_MAX * 1e-5, BRANCH_DS_MAX),
         max_points: BRANCH_MAX_POINTS,
     };
@@ -222,7 +223,7 @@ fn targets(dir: &Path) -> Result<Targets> {
     let (p, pp) = fig("fig3_poincare");
     let (b, bp) = fig("fig4_bifurcation");
     let (f, fp) = fig("fig5_sensitivity");
-    let mut t = sweep::targets(&s, Some(&sp), false)?;
+    let mut t = sweep::targets(&s, TableFormat::Csv, Some(&sp), false)?;
     t.extend(main_targets(&c, "csv", Some(&cp))?);
     t.push((
         super::continuation::points_path(&c),
@@ -267,6 +268,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         None,
         None,
         &mut run,
+        TableFormat::Csv,
     )?;
     let drawn: Vec<_> = family
         .branches
@@ -338,7 +340,10 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         Some(&dir.join("fig4_bifurcation.png")),
         None,
         &mut run,
-        fullcar::model::DOF,
+        bifurcation::Table {
+            entries: fullcar::model::DOF,
+            format: TableFormat::Csv,
+        },
     )?;
     timing.push(("fig4_bifurcation", started.elapsed().as_secs_f64()));
     let overview = fullcar::output::plot::Overview {
@@ -380,8 +385,8 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
 
     let findings = Findings {
         base,
-        dt_max: common.dt_max,
-        min_steps: common.min_steps,
+        dt_max: common.run.dt_max,
+        min_steps: common.run.min_steps,
         step: args.step,
         swept: &swept,
         family: &family,

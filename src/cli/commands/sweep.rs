@@ -8,7 +8,8 @@ use crate::cli::engines::{cpu_engines, engine};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
-    check_budget, effective_params, main_targets, require_positive, shard_range, Targets,
+    check_budget, effective_params, main_targets, require_positive, shard_range, table_format,
+    Targets,
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::grid::{frequency_steps, parse_vary};
@@ -19,6 +20,7 @@ use fullcar::analysis::sweep::{
 use fullcar::analysis::verdict::Class;
 use fullcar::model::params::axis_label;
 use fullcar::output::csv;
+use fullcar::output::parquet::{write_table, TableFormat};
 use fullcar::output::plot::{plot_heatmap, plot_sweep, Heatmap};
 use fullcar::output::run::Run;
 use std::path::{Path, PathBuf};
@@ -141,8 +143,13 @@ fn settle_rows(
 
 /// What a sweep writes: CSV, jumps and bands beside it, figure; and, when
 /// not a shard, the jumps and bands as JSON.
-pub fn targets(out: &Path, plot: Option<&Path>, sharded: bool) -> Result<Targets> {
-    let mut t = main_targets(out, "csv", plot)?;
+pub fn targets(
+    out: &Path,
+    format: TableFormat,
+    plot: Option<&Path>,
+    sharded: bool,
+) -> Result<Targets> {
+    let mut t = main_targets(out, format.extension(), plot)?;
     t.push((jumps_path(out), "the jumps file".into()));
     t.push((bands_path(out), "the bands file".into()));
     if !sharded {
@@ -167,6 +174,7 @@ pub fn execute(
     plot: Option<(&Path, &[usize])>,
     journal: Option<&Journal>,
     run: &mut Run,
+    format: TableFormat,
 ) -> Result<Swept> {
     let hint = "use a larger --step or fewer --vary values";
     let rows = (req.member_count() * req.frequencies.len()) as f64;
@@ -179,7 +187,9 @@ pub fn execute(
     guard::check_disk(out, rows * 300.0, hint)?;
     let Swept { rows, jumps, bands } = settle(req, engine_args, journal)?;
     let key = req.vary.as_ref().map(|(k, _)| *k);
-    run.write(out, |w| csv::write_sweep(w, key, &rows))?;
+    run.write(out, |w| {
+        write_table(format, w, |w| csv::write_sweep(w, key, &rows))
+    })?;
     run.write(&jumps_path(out), |w| csv::write_jumps(w, key, &jumps))?;
     run.write(&bands_path(out), |w| csv::write_bands(w, key, &bands))?;
     if run.has(&summary_path(out)) {
@@ -388,7 +398,8 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
         req = req.slice(tracks.clone());
     }
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let targets = targets(out, plot, shard.is_some())?;
+    let format = table_format(args.format, shard.is_some())?;
+    let targets = targets(out, format, plot, shard.is_some())?;
     let (jumps, bands) = (jumps_path(out), bands_path(out));
     let sharded = [out.as_path(), jumps.as_path(), bands.as_path()];
     let mut pipe = Pipeline::start(out, &targets, &sharded, shard, total)?;
@@ -410,6 +421,7 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
         plot.map(|p| (p, panels.as_slice())),
         journal,
         run,
+        format,
     )?;
     pipe.commit(swept.rows.iter().map(|r| r.class.to_string()), None)
 }

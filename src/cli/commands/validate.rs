@@ -50,9 +50,6 @@ fn print_table(rows: &[ClassRow]) {
 }
 
 pub fn run(common: &CommonArgs, args: &ValidateArgs) -> Result<()> {
-    if common.config.is_some() || !common.sets.is_empty() {
-        bail!("validate runs a built-in ensemble; --config and --set do not apply");
-    }
     require_positive("--max-periods", args.max_periods)?;
     if args.per_set == 0 {
         bail!("--per-set = 0 must be at least 1");

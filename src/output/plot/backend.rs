@@ -2,7 +2,11 @@
 //! extension: PNG through plotters' bitmap backend, SVG through its SVG
 //! backend, PDF as that SVG converted by svg2pdf (text embedded with the
 //! bundled font) when the figure is presented. Every figure module draws on
-//! [`AnyBackend`] and so writes all three.
+//! [`AnyBackend`] and so writes all three. A PNG at a resolution other than
+//! [`BASE_DPI`] is the same figure drawn with dpi/100 times the pixels: the
+//! figure modules draw in the logical size, and [`Raster`] scales every
+//! coordinate, line width, radius and font size, then records the
+//! resolution in the file's `pHYs` chunk.
 
 use plotters::prelude::*;
 use plotters_backend::{
@@ -42,10 +46,26 @@ impl Format {
 #[error("{0}")]
 pub struct FigureError(String);
 
+/// The resolution figure sizes are given at: a PNG of `--size 1600x900`
+/// at this dpi has 1600 × 900 pixels.
+pub const BASE_DPI: u32 = 100;
+
+/// The resolutions a PNG may be drawn at.
+pub const DPI_RANGE: (u32, u32) = (25, 1200);
+
+/// A PNG: plotters' bitmap backend at `scale` times the logical size.
+pub struct Raster<'a> {
+    inner: BitMapBackend<'a>,
+    path: &'a Path,
+    logical: (u32, u32),
+    scale: f64,
+    dpi: u32,
+}
+
 /// The backend a figure draws on (see the module's header).
 pub enum AnyBackend<'a> {
     /// PNG.
-    Bitmap(BitMapBackend<'a>),
+    Bitmap(Raster<'a>),
     /// SVG.
     Svg(SVGBackend<'a>),
     /// SVG written to `path`, replaced there by its PDF when presented.
@@ -56,8 +76,17 @@ impl<'a> AnyBackend<'a> {
     /// The backend for `path` (its format by extension) of `size` pixels
     /// (points for SVG and PDF).
     pub fn new(path: &'a Path, size: (u32, u32)) -> Result<AnyBackend<'a>, FigureError> {
+        AnyBackend::with_dpi(path, size, BASE_DPI)
+    }
+
+    /// As [`AnyBackend::new`], a PNG drawn at `dpi` (see the module's header).
+    pub fn with_dpi(
+        path: &'a Path,
+        size: (u32, u32),
+        dpi: u32,
+    ) -> Result<AnyBackend<'a>, FigureError> {
         Ok(match Format::of(path) {
-            Some(Format::Png) => AnyBackend::Bitmap(BitMapBackend::new(path, size)),
+            Some(Format::Png) => AnyBackend::Bitmap(Raster::new(path, size, dpi)?),
             Some(Format::Svg) => AnyBackend::Svg(SVGBackend::new(path, size)),
             Some(Format::Pdf) => AnyBackend::Pdf(SVGBackend::new(path, size), path),
             None => {
@@ -81,11 +110,153 @@ fn lift<E: std::error::Error + Send + Sync>(
     }
 }
 
+impl<'a> Raster<'a> {
+    fn new(path: &'a Path, logical: (u32, u32), dpi: u32) -> Result<Raster<'a>, FigureError> {
+        let (lo, hi) = DPI_RANGE;
+        if !(lo..=hi).contains(&dpi) {
+            return Err(FigureError(format!(
+                "a resolution of {dpi} dpi is outside {lo} to {hi}"
+            )));
+        }
+        let scale = dpi as f64 / BASE_DPI as f64;
+        let pixels = |n: u32| ((n as f64 * scale).round() as u32).max(1);
+        let (w, h) = (pixels(logical.0), pixels(logical.1));
+        if w as u64 * h as u64 > 400_000_000 {
+            return Err(FigureError(format!(
+                "{} × {} pixels ({}x{} at {dpi} dpi) is too large a PNG; lower --dpi or --size",
+                w, h, logical.0, logical.1
+            )));
+        }
+        Ok(Raster {
+            inner: BitMapBackend::new(path, (w, h)),
+            path,
+            logical,
+            scale,
+            dpi,
+        })
+    }
+
+    fn unscaled(&self) -> bool {
+        self.scale == 1.0
+    }
+
+    fn at(&self, (x, y): BackendCoord) -> BackendCoord {
+        if self.unscaled() {
+            return (x, y);
+        }
+        let s = self.scale;
+        ((x as f64 * s).round() as i32, (y as f64 * s).round() as i32)
+    }
+
+    fn stroke<S: BackendStyle>(&self, style: &S) -> Stroke {
+        let width = style.stroke_width() as f64 * self.scale;
+        Stroke {
+            color: style.color(),
+            width: (width.round() as u32).max(u32::from(style.stroke_width() > 0)),
+        }
+    }
+
+    fn draw_text<T: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &T,
+        pos: BackendCoord,
+    ) -> Result<(), DrawingErrorKind<FigureError>> {
+        if self.unscaled() {
+            return self.inner.draw_text(text, style, pos).map_err(lift);
+        }
+        let font = FontDesc::new(style.family(), style.size() * self.scale, style.style())
+            .transform(style.transform());
+        let scaled = TextStyle {
+            font,
+            color: style.color(),
+            pos: style.anchor(),
+        };
+        let at = self.at(pos);
+        self.inner.draw_text(text, &scaled, at).map_err(lift)
+    }
+
+    /// `src` (RGB, `size` pixels) enlarged by the scale, nearest neighbour.
+    fn blit(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), DrawingErrorKind<FigureError>> {
+        if self.unscaled() {
+            return self.inner.blit_bitmap(pos, size, src).map_err(lift);
+        }
+        let (x0, y0) = self.at(pos);
+        let (x1, y1) = self.at((pos.0 + size.0 as i32, pos.1 + size.1 as i32));
+        let (w, h) = ((x1 - x0).max(0) as u32, (y1 - y0).max(0) as u32);
+        let mut big = Vec::with_capacity(3 * w as usize * h as usize);
+        for y in 0..h {
+            let sy = ((y as f64 / self.scale) as u32).min(size.1.saturating_sub(1));
+            for x in 0..w {
+                let sx = ((x as f64 / self.scale) as u32).min(size.0.saturating_sub(1));
+                let i = 3 * (sy as usize * size.0 as usize + sx as usize);
+                big.extend_from_slice(src.get(i..i + 3).unwrap_or(&[0, 0, 0]));
+            }
+        }
+        self.inner.blit_bitmap((x0, y0), (w, h), &big).map_err(lift)
+    }
+
+    fn present(&mut self) -> Result<(), DrawingErrorKind<FigureError>> {
+        self.inner.present().map_err(lift)?;
+        record_dpi(self.path, self.dpi).map_err(DrawingErrorKind::DrawingError)
+    }
+}
+
+/// A line style at the device's scale.
+struct Stroke {
+    color: BackendColor,
+    width: u32,
+}
+
+impl BackendStyle for Stroke {
+    fn color(&self) -> BackendColor {
+        self.color
+    }
+
+    fn stroke_width(&self) -> u32 {
+        self.width
+    }
+}
+
+/// The PNG at `path` given a `pHYs` chunk saying `dpi` (pixels per metre,
+/// as PNG counts them), right after its header chunk.
+fn record_dpi(path: &Path, dpi: u32) -> Result<(), FigureError> {
+    let fail = |e: &dyn std::fmt::Display| {
+        FigureError(format!(
+            "cannot record the resolution of {}: {e}",
+            path.display()
+        ))
+    };
+    let mut png = std::fs::read(path).map_err(|e| fail(&e))?;
+    const AFTER_HEADER: usize = 8 + 4 + 4 + 13 + 4;
+    if png.len() < AFTER_HEADER || &png[12..16] != b"IHDR" {
+        return Err(fail(&"not a PNG with its header first"));
+    }
+    let per_metre = (dpi as f64 / 0.0254).round() as u32;
+    let mut chunk = Vec::with_capacity(21);
+    chunk.extend_from_slice(&9u32.to_be_bytes());
+    let mut body = b"pHYs".to_vec();
+    body.extend_from_slice(&per_metre.to_be_bytes());
+    body.extend_from_slice(&per_metre.to_be_bytes());
+    body.push(1); // the unit is the metre
+    chunk.extend_from_slice(&body);
+    chunk.extend_from_slice(&crc32fast::hash(&body).to_be_bytes());
+    png.splice(AFTER_HEADER..AFTER_HEADER, chunk);
+    std::fs::write(path, png).map_err(|e| fail(&e))
+}
+
 /// Calls `$method` on whichever backend `$self` holds.
+/// `$raster` for a PNG (on the [`Raster`] itself), `$call` on the SVG
+/// backend otherwise.
 macro_rules! each {
-    ($self:expr, $b:ident => $call:expr) => {
+    ($self:expr, $r:ident => $raster:expr, $b:ident => $call:expr) => {
         match $self {
-            AnyBackend::Bitmap($b) => $call.map_err(lift),
+            AnyBackend::Bitmap($r) => $raster,
             AnyBackend::Svg($b) | AnyBackend::Pdf($b, _) => $call.map_err(lift),
         }
     };
@@ -96,17 +267,17 @@ impl DrawingBackend for AnyBackend<'_> {
 
     fn get_size(&self) -> (u32, u32) {
         match self {
-            AnyBackend::Bitmap(b) => b.get_size(),
+            AnyBackend::Bitmap(r) => r.logical,
             AnyBackend::Svg(b) | AnyBackend::Pdf(b, _) => b.get_size(),
         }
     }
 
     fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.ensure_prepared())
+        each!(self, r => r.inner.ensure_prepared().map_err(lift), b => b.ensure_prepared())
     }
 
     fn present(&mut self) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.present())?;
+        each!(self, r => r.present(), b => b.present())?;
         if let AnyBackend::Pdf(_, path) = self {
             to_pdf(path).map_err(DrawingErrorKind::DrawingError)?;
         }
@@ -118,7 +289,15 @@ impl DrawingBackend for AnyBackend<'_> {
         point: BackendCoord,
         color: BackendColor,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.draw_pixel(point, color))
+        each!(self, r => {
+            if r.unscaled() {
+                r.inner.draw_pixel(point, color).map_err(lift)
+            } else {
+                // Filled areas cover [from, to) in plotters' bitmap.
+                let (from, to) = (r.at(point), r.at((point.0 + 1, point.1 + 1)));
+                r.inner.draw_rect(from, to, &color, true).map_err(lift)
+            }
+        }, b => b.draw_pixel(point, color))
     }
 
     fn draw_line<S: BackendStyle>(
@@ -127,7 +306,10 @@ impl DrawingBackend for AnyBackend<'_> {
         to: BackendCoord,
         style: &S,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.draw_line(from, to, style))
+        each!(self, r => {
+            let (a, z, stroke) = (r.at(from), r.at(to), r.stroke(style));
+            r.inner.draw_line(a, z, &stroke).map_err(lift)
+        }, b => b.draw_line(from, to, style))
     }
 
     fn draw_rect<S: BackendStyle>(
@@ -137,7 +319,12 @@ impl DrawingBackend for AnyBackend<'_> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.draw_rect(upper_left, bottom_right, style, fill))
+        each!(self, r => {
+            let a = r.at(upper_left);
+            let z = r.at(bottom_right);
+            let stroke = r.stroke(style);
+            r.inner.draw_rect(a, z, &stroke, fill).map_err(lift)
+        }, b => b.draw_rect(upper_left, bottom_right, style, fill))
     }
 
     fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -145,7 +332,11 @@ impl DrawingBackend for AnyBackend<'_> {
         path: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.draw_path(path, style))
+        each!(self, r => {
+            let points: Vec<BackendCoord> = path.into_iter().map(|p| r.at(p)).collect();
+            let stroke = r.stroke(style);
+            r.inner.draw_path(points, &stroke).map_err(lift)
+        }, b => b.draw_path(path, style))
     }
 
     fn draw_circle<S: BackendStyle>(
@@ -155,7 +346,12 @@ impl DrawingBackend for AnyBackend<'_> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.draw_circle(center, radius, style, fill))
+        each!(self, r => {
+            let c = r.at(center);
+            let radius = (radius as f64 * r.scale).round() as u32;
+            let stroke = r.stroke(style);
+            r.inner.draw_circle(c, radius, &stroke, fill).map_err(lift)
+        }, b => b.draw_circle(center, radius, style, fill))
     }
 
     fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -163,7 +359,11 @@ impl DrawingBackend for AnyBackend<'_> {
         vert: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.fill_polygon(vert, style))
+        each!(self, r => {
+            let points: Vec<BackendCoord> = vert.into_iter().map(|p| r.at(p)).collect();
+            let stroke = r.stroke(style);
+            r.inner.fill_polygon(points, &stroke).map_err(lift)
+        }, b => b.fill_polygon(vert, style))
     }
 
     fn draw_text<T: BackendTextStyle>(
@@ -172,7 +372,7 @@ impl DrawingBackend for AnyBackend<'_> {
         style: &T,
         pos: BackendCoord,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.draw_text(text, style, pos))
+        each!(self, r => r.draw_text(text, style, pos), b => b.draw_text(text, style, pos))
     }
 
     fn estimate_text_size<T: BackendTextStyle>(
@@ -181,7 +381,8 @@ impl DrawingBackend for AnyBackend<'_> {
         style: &T,
     ) -> Result<(u32, u32), DrawingErrorKind<FigureError>> {
         match self {
-            AnyBackend::Bitmap(b) => b.estimate_text_size(text, style).map_err(lift),
+            // At the logical size, in which the figure is laid out.
+            AnyBackend::Bitmap(r) => r.inner.estimate_text_size(text, style).map_err(lift),
             AnyBackend::Svg(b) | AnyBackend::Pdf(b, _) => {
                 b.estimate_text_size(text, style).map_err(lift)
             }
@@ -194,7 +395,7 @@ impl DrawingBackend for AnyBackend<'_> {
         size: (u32, u32),
         src: &[u8],
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, b => b.blit_bitmap(pos, size, src))
+        each!(self, r => r.blit(pos, size, src), b => b.blit_bitmap(pos, size, src))
     }
 }
 
@@ -266,6 +467,42 @@ mod tests {
             }
         }
         assert_eq!(Format::of(Path::new("x.PDF")), Some(Format::Pdf));
+        assert!(AnyBackend::with_dpi(Path::new("x.png"), (10, 10), 5).is_err());
+    }
+
+    /// At 150 dpi a PNG has 1.5 times the pixels, filled cells side by side
+    /// still tile (no gap between them), and the file records 150 dpi.
+    #[test]
+    fn a_png_at_another_dpi_is_the_same_figure_scaled() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.png");
+        let mut b = AnyBackend::with_dpi(&path, (40, 20), 150).unwrap();
+        assert_eq!(b.get_size(), (40, 20), "figures draw in the logical size");
+        let red = BackendColor {
+            alpha: 1.0,
+            rgb: (255, 0, 0),
+        };
+        // A filled rectangle covers [upper left, lower right) in plotters.
+        b.draw_rect((0, 0), (10, 10), &red, true).unwrap();
+        b.draw_rect((10, 0), (20, 10), &red, true).unwrap();
+        b.draw_pixel((20, 0), red).unwrap();
+        b.present().unwrap();
+        drop(b);
+        let img = image::open(&path).unwrap().to_rgb8();
+        assert_eq!(img.dimensions(), (60, 30));
+        for x in 0..30 {
+            for y in 0..15 {
+                assert_eq!(img.get_pixel(x, y).0, [255, 0, 0], "({x}, {y})");
+            }
+        }
+        assert_eq!(img.get_pixel(31, 1).0, [255, 0, 0], "a pixel is 1.5 wide");
+        assert_ne!(img.get_pixel(32, 0).0, [255, 0, 0]);
+        assert_ne!(img.get_pixel(0, 15).0, [255, 0, 0]);
+        let bytes = std::fs::read(&path).unwrap();
+        let at = bytes.windows(4).position(|w| w == b"pHYs").unwrap();
+        assert_eq!(at, 8 + 25 + 4, "right after the header");
+        let per_metre = u32::from_be_bytes(bytes[at + 4..at + 8].try_into().unwrap());
+        assert_eq!(per_metre, 5906);
         assert!(AnyBackend::new(Path::new("x.jpg"), (10, 10)).is_err());
     }
 }

@@ -15,7 +15,7 @@ mod sweep;
 mod trajectory;
 mod two_parameter;
 
-pub use backend::{AnyBackend, Format, EXTENSIONS};
+pub use backend::{AnyBackend, Format, BASE_DPI, DPI_RANGE, EXTENSIONS};
 pub use basin::plot_basin;
 pub use bifurcation::plot_bifurcation;
 pub use branch::plot_branch;
@@ -117,6 +117,20 @@ pub fn set_size(size: Option<(u32, u32)>) -> Result<()> {
     Ok(())
 }
 
+/// The resolution of every later PNG, as the program's `--dpi` asks.
+static DPI: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(BASE_DPI);
+
+/// Draws every later PNG at `dpi` (the same figure with dpi/100 times the
+/// pixels, the resolution recorded in the file); refused outside [`DPI_RANGE`].
+pub fn set_dpi(dpi: u32) -> Result<()> {
+    let (lo, hi) = DPI_RANGE;
+    if !(lo..=hi).contains(&dpi) {
+        return Err(anyhow!("a resolution of {dpi} dpi is outside {lo} to {hi}"));
+    }
+    DPI.store(dpi, std::sync::atomic::Ordering::Relaxed);
+    Ok(())
+}
+
 /// A white figure of `size` pixels (or the size set by [`set_size`]) with a
 /// title, in the format of `path`'s extension (PNG, SVG or PDF); returns the
 /// root and the area below the title.
@@ -126,7 +140,8 @@ pub fn figure<'a>(path: &'a Path, size: (u32, u32), title: &str) -> Result<(Area
         .lock()
         .unwrap_or_else(|e| e.into_inner())
         .unwrap_or(size);
-    let root = AnyBackend::new(path, size)?.into_drawing_area();
+    let dpi = DPI.load(std::sync::atomic::Ordering::Relaxed);
+    let root = AnyBackend::with_dpi(path, size, dpi)?.into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let (head, body) = root.split_vertically(50);
     head.titled(title, (FONT_FAMILY, 26)).map_err(plot_err)?;

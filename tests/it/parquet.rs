@@ -1,0 +1,150 @@
+//! `--format parquet`: each large table written as Parquet holds what the
+//! same run writes as CSV, read back with the arrow reader, with typed
+//! columns; shards are refused in Parquet and `merge` converts instead.
+
+use crate::cli_common::{check_refused, ok, p};
+use arrow_schema::DataType;
+use fullcar::output::parquet::parquet_to_csv;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use std::path::Path;
+
+/// Runs `args` (without `--out`) once into CSV and once into Parquet, and
+/// checks the Parquet reads back as the CSV, field for field; returns the
+/// Parquet file's column types.
+fn round_trip(dir: &Path, name: &str, args: &[&str]) -> Vec<(String, DataType)> {
+    let csv = p(dir, &format!("{name}.csv"));
+    let pq = p(dir, &format!("{name}.parquet"));
+    ok(&[args, &["--out", &csv]].concat());
+    ok(&[args, &["--format", "parquet", "--out", &pq]].concat());
+    let want = std::fs::read_to_string(&csv).unwrap();
+    let got = parquet_to_csv(Path::new(&pq)).unwrap();
+    assert!(want.lines().count() > 1, "{name}: the CSV has rows");
+    assert_eq!(got, want, "{name}: Parquet and CSV differ");
+    let file = std::fs::File::open(&pq).unwrap();
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
+    builder
+        .schema()
+        .fields()
+        .iter()
+        .map(|f| (f.name().clone(), f.data_type().clone()))
+        .collect()
+}
+
+fn type_of<'a>(types: &'a [(String, DataType)], name: &str) -> &'a DataType {
+    &types.iter().find(|(n, _)| n == name).unwrap().1
+}
+
+#[test]
+fn every_large_table_round_trips_through_parquet() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let engine = ["--backend", "cpu"];
+    let sweep = round_trip(
+        d,
+        "sweep",
+        &[
+            &["sweep", "--from", "3.3", "--to", "3.5", "--step", "0.05"][..],
+            &["--vary", "d_n=0.9:1.1:2"],
+            &engine,
+        ]
+        .concat(),
+    );
+    assert_eq!(type_of(&sweep, "frequency"), &DataType::Float64);
+    assert_eq!(type_of(&sweep, "d_n"), &DataType::Float64);
+    assert_eq!(type_of(&sweep, "class"), &DataType::Utf8);
+    assert_eq!(type_of(&sweep, "periods"), &DataType::Int64);
+    let bif = round_trip(
+        d,
+        "bif",
+        &[
+            &[
+                "bifurcation",
+                "--from",
+                "0.8",
+                "--to",
+                "1.0",
+                "--count",
+                "3",
+            ][..],
+            &["--points", "5", "--transient", "50", "--states", "all"],
+            &engine,
+        ]
+        .concat(),
+    );
+    assert_eq!(type_of(&bif, "k"), &DataType::Int64);
+    assert_eq!(type_of(&bif, "z_s_dot"), &DataType::Float64);
+    let chaos = round_trip(
+        d,
+        "chaos",
+        &[
+            &["chaos-map", "--x", "frequency:3:4:2", "--y", "d_n:0.9:1:2"][..],
+            &["--transient", "20", "--max-periods", "200"],
+            &engine,
+        ]
+        .concat(),
+    );
+    assert_eq!(type_of(&chaos, "exponent_sign"), &DataType::Utf8);
+    let basin = round_trip(
+        d,
+        "basin",
+        &[
+            &["basin", "--x", "z_s:-0.1:0.1:2", "--y", "z_s_dot:-1:1:2"][..],
+            &["--transient", "30", "--points", "16"],
+            &engine,
+        ]
+        .concat(),
+    );
+    assert_eq!(type_of(&basin, "attractor"), &DataType::Int64);
+}
+
+#[test]
+fn shards_stay_csv_and_merge_writes_parquet() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sweep = [
+        "sweep",
+        "--from",
+        "3.3",
+        "--to",
+        "3.4",
+        "--step",
+        "0.05",
+        "--backend",
+        "cpu",
+    ];
+    let whole = p(d, "whole.csv");
+    ok(&[&sweep[..], &["--out", &whole]].concat());
+    let mut shards = Vec::new();
+    for k in 1..=2 {
+        let s = p(d, &format!("s{k}.csv"));
+        ok(&[&sweep[..], &["--shard", &format!("{k}/2"), "--out", &s]].concat());
+        shards.push(s);
+    }
+    let merged = p(d, "merged.parquet");
+    ok(&[
+        "merge", &shards[0], &shards[1], "--format", "parquet", "--out", &merged,
+    ]);
+    let want = std::fs::read_to_string(&whole).unwrap();
+    assert_eq!(parquet_to_csv(Path::new(&merged)).unwrap(), want);
+    let refused = tempfile::tempdir().unwrap();
+    let (csv_name, pq_name) = (p(refused.path(), "x.csv"), p(refused.path(), "x.parquet"));
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (
+            [
+                &sweep[..],
+                &["--shard", "1/2", "--format", "parquet", "--out", &pq_name],
+            ]
+            .concat(),
+            &["--shard", "merge --format parquet"],
+        ),
+        (
+            [&sweep[..], &["--format", "parquet", "--out", &csv_name]].concat(),
+            &["must end in .parquet"],
+        ),
+        (
+            [&sweep[..], &["--out", &pq_name]].concat(),
+            &["must end in .csv"],
+        ),
+    ];
+    check_refused(refused.path(), &cases);
+}
