@@ -111,6 +111,7 @@ pub mod ensemble;
 pub mod integrate;
 pub mod model;
 pub mod output;
+pub mod signal;
 
 pub use backend::CpuBackend;
 pub use ensemble::{Backend, EnsembleResult, Initial, Record, Schedule, Stage, Status};

@@ -17,6 +17,7 @@ pub mod maps;
 pub mod orbit;
 pub mod paper;
 pub mod poincare;
+pub mod ride;
 pub mod sensitivity;
 pub mod settle;
 pub mod shard;

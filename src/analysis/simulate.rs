@@ -1,11 +1,12 @@
 //! One trajectory of the vehicle: transient periods skipped, then a row every K
 //! steps and at every period end, by RK4 on the period grid or the adaptive
-//! reference on the same output times.
+//! reference on the same output times; or, on any other road
+//! ([`RoadSimulation`]), a row every K steps of a fixed step over a time.
 
 use crate::ensemble::{Schedule, Status};
 use crate::integrate::dopri5::AdaptiveError;
 use crate::integrate::{rk4_period, Dopri5, StepGrid, Tolerances};
-use crate::model::{State, Vehicle};
+use crate::model::{RoadInput, State, Vehicle};
 
 /// Which integrator produces the trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -137,6 +138,94 @@ impl SimulateRequest {
                         return Ok(out);
                     }
                 }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The vehicle driving a road other than the paper's sinusoid.
+#[derive(Debug, Clone, Copy)]
+pub struct OnRoad<'a> {
+    /// The vehicle.
+    pub vehicle: &'a Vehicle,
+    /// Its road.
+    pub road: &'a RoadInput,
+}
+
+impl crate::integrate::Ode<14> for OnRoad<'_> {
+    fn rhs(&self, t: f64, y: &State, dy: &mut State) {
+        let (r, rd) = self.road.wheels(t);
+        self.vehicle.derivative_on(&r, &rd, y, dy);
+    }
+}
+
+/// One trajectory on a road (`sine-speed`, `iso8608`, `bump`, `profile`):
+/// steps of `dt` from t = 0, a row every `every` steps up to `duration`
+/// (cut where a sampled road ends).
+#[derive(Debug, Clone)]
+pub struct RoadSimulation {
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// Its road.
+    pub road: RoadInput,
+    /// The step (s), and the adaptive method's output spacing.
+    pub dt: f64,
+    /// Seconds simulated.
+    pub duration: f64,
+    /// A row every this many steps.
+    pub every: u32,
+    /// The state at t = 0.
+    pub initial: State,
+    /// The integrator.
+    pub method: Method,
+}
+
+impl RoadSimulation {
+    /// Steps simulated: `duration`, or as far as the road goes.
+    pub fn steps(&self) -> u64 {
+        let time = self
+            .road
+            .longest_time()
+            .map_or(self.duration, |t| t.min(self.duration));
+        (time / self.dt).floor() as u64
+    }
+
+    /// Runs the simulation.
+    pub fn run(&self) -> Result<Trajectory, SimulateError> {
+        let sys = OnRoad {
+            vehicle: &self.vehicle,
+            road: &self.road,
+        };
+        let mut solver = Dopri5::new(Tolerances::REFERENCE);
+        let mut y = self.initial;
+        let mut out = Trajectory::default();
+        out.push(0.0, &y);
+        if out.check(0.0, &y) {
+            return Ok(out);
+        }
+        for n in 1..=self.steps() {
+            let (t0, t) = ((n - 1) as f64 * self.dt, n as f64 * self.dt);
+            match self.method {
+                Method::Rk4 => crate::integrate::rk4::rk4_step(&sys, t0, self.dt, &mut y),
+                Method::Adaptive => {
+                    if n % self.every as u64 == 0 {
+                        solver.integrate(
+                            &sys,
+                            t0 - (self.every as f64 - 1.0) * self.dt,
+                            t,
+                            &mut y,
+                        )?;
+                    } else {
+                        continue;
+                    }
+                }
+            }
+            if n % self.every as u64 == 0 {
+                out.push(t, &y);
+            }
+            if out.check(t, &y) {
+                break;
             }
         }
         Ok(out)

@@ -89,6 +89,21 @@ impl CpuBackend {
 }
 
 impl Backend for CpuBackend {
+    fn ride(
+        &mut self,
+        stage: &crate::ensemble::RideStage,
+        progress: &dyn Progress,
+    ) -> Result<Vec<crate::ensemble::RideRecord>, BackendError> {
+        super::ride::check(stage)?;
+        Ok(self.pool.install(|| {
+            stage
+                .members
+                .par_iter()
+                .map(|m| super::ride::drive(m, &stage.schedule, progress))
+                .collect()
+        }))
+    }
+
     fn describe(&self) -> String {
         format!("cpu f64 ({} threads, {})", self.threads(), self.unit.name())
     }

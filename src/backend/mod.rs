@@ -8,6 +8,7 @@ pub mod crossover;
 pub mod gpu;
 pub(crate) mod lanes;
 pub mod peak;
+pub mod ride;
 pub mod select;
 mod settings;
 mod units;

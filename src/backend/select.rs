@@ -258,4 +258,15 @@ impl Backend for WithFallback {
         }
         self.cpu.as_mut().unwrap().run(stage, progress)
     }
+
+    fn ride(
+        &mut self,
+        stage: &crate::ensemble::RideStage,
+        progress: &dyn Progress,
+    ) -> Result<Vec<crate::ensemble::RideRecord>, BackendError> {
+        match &mut self.cpu {
+            Some(cpu) => cpu.ride(stage, progress),
+            None => self.primary.ride(stage, progress),
+        }
+    }
 }

@@ -82,6 +82,57 @@ pub struct LogArgs {
     pub progress_every: f64,
 }
 
+/// Which tracks a bump lies across.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BumpSideArg {
+    Both,
+    Left,
+    Right,
+}
+
+/// The road a car drives (`simulate`, `ride`): flags over the config
+/// file's `[road]` table.
+#[derive(Debug, Args, Clone, Default)]
+#[command(next_help_heading = "Road")]
+pub struct RoadArgs {
+    /// The road: sine (the paper's, in time), sine-speed (that sinusoid in space, driven at --speed), iso8608 (a random profile), bump (a half-sine bump) or profile (a measured one from --profile)
+    #[arg(long, value_name = "KIND")]
+    pub road: Option<String>,
+    /// iso8608: the class, A (very good) to H (very poor); sets --gd to the class's geometric mean [default: C]
+    #[arg(long, value_name = "A-H", conflicts_with = "gd")]
+    pub class: Option<String>,
+    /// iso8608: G_d(n0), the displacement density at n0 = 0.1 cycles/m [m³]
+    #[arg(long, value_name = "M3", allow_hyphen_values = true)]
+    pub gd: Option<f64>,
+    /// iso8608: waviness w of G_d(n) = G_d(n0)·(n/n0)^-w [–] [default: 2]
+    #[arg(long, allow_hyphen_values = true)]
+    pub waviness: Option<f64>,
+    /// iso8608: coherence of the left and right tracks, 0 (independent) to 1 (identical) [default: 0]
+    #[arg(long, allow_hyphen_values = true)]
+    pub coherence: Option<f64>,
+    /// iso8608: the seed of the (first) realization [default: 0]
+    #[arg(long)]
+    pub seed: Option<u32>,
+    /// sine-speed: the wavelength [m] (amplitude and left/right phase are the parameters' amplitude and beta) [default: 10]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub wavelength: Option<f64>,
+    /// bump: height [m] [default: 0.1]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub bump_height: Option<f64>,
+    /// bump: length along the road [m] [default: 0.5]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub bump_length: Option<f64>,
+    /// bump: distance from the front wheels to the bump at the start [m] [default: 5]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub bump_at: Option<f64>,
+    /// bump: the tracks it lies across [default: both]
+    #[arg(long, value_enum)]
+    pub bump_side: Option<BumpSideArg>,
+    /// profile: CSV of distance [m], left and right height [m] (a header row is skipped)
+    #[arg(long, value_name = "FILE.csv")]
+    pub profile: Option<PathBuf>,
+}
+
 /// How every figure of a command with `--plot` is drawn.
 #[derive(Debug, Args, Clone, Default)]
 #[command(next_help_heading = "Figures")]
@@ -171,6 +222,9 @@ pub enum Command {
     /// Which parameter removes the chaos: every parameter scaled, each member classified
     #[command(after_long_help = crate::cli::examples::text("sensitivity"))]
     Sensitivity(SensitivityArgs),
+    /// Ride comfort over speeds × road realizations × a parameter: ISO 2631-1 weighted accelerations, suspension travel, tire loads
+    #[command(after_long_help = crate::cli::examples::text("ride"))]
+    Ride(RideArgs),
     /// Check the files a run record (NAME.run.json) names against their hashes
     #[command(after_long_help = crate::cli::examples::text("verify"))]
     Verify(VerifyArgs),
@@ -180,6 +234,116 @@ pub enum Command {
 pub struct ParamsArgs {
     #[command(flatten)]
     pub params: ParamArgs,
+}
+
+/// A ride metric a figure shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MetricArg {
+    /// W_k-weighted RMS vertical acceleration at the seat [m/s²]
+    WkSeat,
+    /// W_k-weighted RMS vertical acceleration at the centre of gravity [m/s²]
+    WkCg,
+    /// Unweighted RMS vertical acceleration at the centre of gravity [m/s²]
+    RmsCg,
+    /// W_e-weighted RMS roll acceleration [rad/s²]
+    WeRoll,
+    /// W_e-weighted RMS pitch acceleration [rad/s²]
+    WePitch,
+    /// Vibration dose value at the seat [m/s^1.75]
+    VdvSeat,
+    /// Largest W_k-weighted acceleration at the seat [m/s²]
+    PeakSeat,
+    /// Largest suspension travel over the corners [m]
+    TravelMax,
+    /// RMS dynamic tire load over static load, the largest corner [–]
+    LoadRms,
+    /// Fraction of the time off the ground, the largest corner [–]
+    OffGround,
+}
+
+#[derive(Debug, Args, serde::Serialize)]
+pub struct RideArgs {
+    /// Speeds [m/s]: one value, or FROM:TO:COUNT (default: the road's speed, 20)
+    #[arg(long, value_name = "V|FROM:TO:COUNT", allow_hyphen_values = true)]
+    pub speed: Option<String>,
+    /// Road realizations per speed and value: seeds --seed, --seed + 1, … (iso8608 only) [default: 8]
+    #[arg(long)]
+    pub realizations: Option<u32>,
+    /// Vary one parameter over COUNT values: KEY=FROM:TO:COUNT
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
+    pub vary: Option<String>,
+    /// The seat: metres ahead of and to the left of the centre of gravity, X,Y
+    #[arg(
+        long,
+        value_name = "X,Y",
+        default_value = "0.3,0.35",
+        allow_hyphen_values = true
+    )]
+    pub seat: String,
+    /// Seconds driven before recording, discarding the start from rest [default: 5; a bump: 0, its whole pass recorded]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        conflicts_with = "settle_distance",
+        allow_hyphen_values = true
+    )]
+    pub settle: Option<f64>,
+    /// Metres driven before recording, instead of --settle
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub settle_distance: Option<f64>,
+    /// Most seconds recorded per member
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 300.0,
+        allow_hyphen_values = true
+    )]
+    pub max_time: f64,
+    /// Seconds per batch of the convergence test
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 5.0,
+        allow_hyphen_values = true
+    )]
+    pub batch: f64,
+    /// Stop a member once the batch-means relative standard error of its seat's mean-square W_k acceleration is below this (about half of it on the RMS); 0 records --max-time whole
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+    pub tolerance: f64,
+    /// RK4 step [s]
+    #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_DT_MAX, allow_hyphen_values = true)]
+    pub dt: f64,
+    #[serde(skip)]
+    /// Table to write: one row per member (speed, realization, value, metrics); the spread per speed and value beside it (NAME.summary.csv)
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    #[serde(skip)]
+    /// Format of the --out table (its name ends in .csv or .parquet to match)
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+    #[serde(skip)]
+    /// Comfort against speed (mean and spread over realizations, ISO 2631-1's comfort bands), with --vary a heat map over speed × value beside it (NAME.map.EXT)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    #[serde(skip)]
+    /// The metric --plot shows [default: wk-seat; a bump: vdv-seat]
+    #[arg(long, value_enum, requires = "plot")]
+    pub metric: Option<MetricArg>,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub road: RoadArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub params: ParamArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub log: LogArgs,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub figures: FigureArgs,
 }
 
 #[derive(Debug, Args)]
@@ -876,6 +1040,23 @@ pub struct SimulateArgs {
     /// Figure of the seven displacements against time (PNG, SVG or PDF by the extension)
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
+    /// Speed on a road other than sine [m/s] [default: the config's [road] speed, else 20]
+    #[arg(long, value_name = "M/S", allow_hyphen_values = true)]
+    pub speed: Option<f64>,
+    /// Seconds simulated on a road other than sine (which counts --periods)
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        allow_hyphen_values = true,
+        default_value_t = 10.0
+    )]
+    pub duration: f64,
+    /// Also write the road height under each wheel, the body's accelerations, the suspension forces and the tire loads
+    #[arg(long)]
+    pub derived: bool,
+    #[serde(skip)]
+    #[command(flatten)]
+    pub road: RoadArgs,
     #[serde(skip)]
     #[command(flatten)]
     pub common: CommonArgs,

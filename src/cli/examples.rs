@@ -8,6 +8,12 @@ pub fn of(name: &str) -> &'static [(&'static str, &'static str)] {
         "simulate" => &[
             ("34 periods at the paper's chaotic 3.4 Hz after 300, every 10th step written, with a figure", "fullcar simulate --frequency 3.4 --transient 300 --periods 34 --every 10 --out run.csv --plot run.png"),
             ("the same with the adaptive Dormand-Prince reference", "fullcar simulate --frequency 3.4 --transient 300 --periods 34 --method adaptive --out ref.csv"),
+            ("20 s on a class D road at 25 m/s, with the road heights, accelerations, forces and tire loads", "fullcar simulate --road iso8608 --class D --speed 25 --duration 20 --every 10 --derived --out rough.csv --plot rough.png"),
+        ],
+        "ride" => &[
+            ("comfort on a class C road at 5-40 m/s over 64 realizations, for 16 damping scales", "fullcar ride --road iso8608 --class C --speed 5:40:36 --realizations 64 --vary d_n=0.5:2:16 --out ride.csv --plot ride.png"),
+            ("a 10 cm speed bump at 8 m/s", "fullcar ride --road bump --bump-height 0.1 --bump-length 0.4 --speed 8 --out bump.csv"),
+            ("a measured profile", "fullcar ride --road profile --profile road.csv --speed 15 --out measured.csv"),
         ],
         "params" => &[
             ("the defaults", "fullcar params"),

@@ -15,9 +15,27 @@ pub fn steps(common: &CommonArgs, transient: u32) -> fullcar::analysis::Steps {
     fullcar::analysis::Steps::new(common.run.dt_max, common.run.min_steps, transient)
 }
 
-/// Defaults, then the config file, then each `--set` in order.
+/// Defaults, then the config file, then each `--set` in order; a config
+/// file whose `[road]` is not the paper's sinusoid is refused, since every
+/// command but `simulate` and `ride` integrates that sinusoid.
 pub fn effective_params(options: &impl AsRef<ParamArgs>) -> Result<Params> {
     let options = options.as_ref();
+    if let Some(path) = &options.config {
+        if let Some(road) = fullcar::model::config::load_road(path)? {
+            if road.kind != fullcar::model::RoadKind::Sine {
+                bail!(
+                    "config file {}: [road] kind = \"{}\" applies to `simulate` and `ride`; this command integrates the paper's sinusoid (kind = \"sine\")",
+                    path.display(),
+                    road.kind.name()
+                );
+            }
+        }
+    }
+    effective_params_on_road(options)
+}
+
+/// [`effective_params`] for a command that drives any road.
+pub fn effective_params_on_road(options: &ParamArgs) -> Result<Params> {
     let mut params = Params::default();
     if let Some(path) = &options.config {
         load_config(path, &mut params)?;
@@ -168,6 +186,114 @@ pub fn table_format(
         bail!("--format parquet cannot be used with --shard: write the shards as CSV and give `fullcar merge --format parquet`");
     }
     Ok(table)
+}
+
+/// The road of the config file's `[road]` table (or the default of kind
+/// `kind`) with the flags of `road` over it, and `speed` where given.
+pub fn road_spec(
+    options: &ParamArgs,
+    road: &super::args::RoadArgs,
+    kind: fullcar::model::RoadKind,
+    speed: Option<f64>,
+) -> Result<fullcar::model::RoadSpec> {
+    use fullcar::model::road::{BumpSide, RoadKind, RoadSpec};
+    let from_config = match &options.config {
+        Some(path) => fullcar::model::config::load_road(path)?,
+        None => None,
+    };
+    let mut spec = from_config.unwrap_or(RoadSpec {
+        kind,
+        ..RoadSpec::default()
+    });
+    if let Some(k) = &road.road {
+        spec.kind =
+            RoadKind::parse(k).ok_or_else(|| fullcar::model::road::RoadError::Kind(k.clone()))?;
+    }
+    if let Some(c) = &road.class {
+        spec.set_class(c)?;
+    }
+    if let Some(g) = road.gd {
+        spec.gd = g;
+        spec.class = None;
+    }
+    let set = |slot: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *slot = v;
+        }
+    };
+    set(&mut spec.waviness, road.waviness);
+    set(&mut spec.coherence, road.coherence);
+    set(&mut spec.wavelength, road.wavelength);
+    set(&mut spec.bump_height, road.bump_height);
+    set(&mut spec.bump_length, road.bump_length);
+    set(&mut spec.bump_at, road.bump_at);
+    set(&mut spec.speed, speed);
+    if let Some(seed) = road.seed {
+        spec.seed = seed as u64;
+    }
+    if let Some(side) = road.bump_side {
+        spec.bump_side = match side {
+            super::args::BumpSideArg::Both => BumpSide::Both,
+            super::args::BumpSideArg::Left => BumpSide::Left,
+            super::args::BumpSideArg::Right => BumpSide::Right,
+        };
+    }
+    if let Some(p) = &road.profile {
+        spec.profile = Some(p.clone());
+    }
+    // Settings of another kind are refused rather than ignored.
+    let given = |name: &str, on: bool| on.then(|| name.to_string());
+    let foreign: Vec<String> = match spec.kind {
+        RoadKind::Iso8608 => vec![],
+        _ => [
+            given("--class", road.class.is_some()),
+            given("--gd", road.gd.is_some()),
+            given("--waviness", road.waviness.is_some()),
+            given("--coherence", road.coherence.is_some()),
+            given("--seed", road.seed.is_some()),
+        ]
+        .into_iter()
+        .flatten()
+        .collect(),
+    }
+    .into_iter()
+    .chain(
+        (spec.kind != RoadKind::SineSpeed)
+            .then(|| given("--wavelength", road.wavelength.is_some()))
+            .flatten(),
+    )
+    .chain(if spec.kind == RoadKind::Bump {
+        vec![]
+    } else {
+        [
+            given("--bump-height", road.bump_height.is_some()),
+            given("--bump-length", road.bump_length.is_some()),
+            given("--bump-at", road.bump_at.is_some()),
+            given("--bump-side", road.bump_side.is_some()),
+        ]
+        .into_iter()
+        .flatten()
+        .collect()
+    })
+    .chain(
+        (spec.kind != RoadKind::Profile)
+            .then(|| given("--profile", road.profile.is_some()))
+            .flatten(),
+    )
+    .collect();
+    if !foreign.is_empty() {
+        bail!(
+            "{} {} not apply to road {}",
+            foreign.join(", "),
+            if foreign.len() == 1 { "does" } else { "do" },
+            spec.kind.name()
+        );
+    }
+    if spec.kind == RoadKind::Profile && spec.profile.is_none() {
+        bail!("road profile needs its measured profile: --profile FILE.csv (distance, left, right in metres)");
+    }
+    spec.validate()?;
+    Ok(spec)
 }
 
 /// `--out` (ending in `.ext`) and `--plot` (`.png`, `.svg` or `.pdf`), checked.

@@ -3,9 +3,11 @@
 //! [`Backend`] trait is the only door from analyses to the engines.
 
 mod result;
+pub mod ride;
 mod schedule;
 
 pub use result::{EnsembleResult, Status};
+pub use ride::{RideMember, RideRecord, RideSchedule, RideStage};
 pub use schedule::{lyapunov_separation, Record, Schedule};
 
 use crate::model::{Params, State};
@@ -271,6 +273,18 @@ pub trait Backend {
         stage: &Stage,
         progress: &dyn Progress,
     ) -> Result<EnsembleResult, BackendError>;
+    /// Runs a ride stage (members driving roads, see [`ride`]); engines
+    /// without a ride path refuse it, naming themselves.
+    fn ride(
+        &mut self,
+        _stage: &RideStage,
+        _progress: &dyn Progress,
+    ) -> Result<Vec<RideRecord>, BackendError> {
+        Err(BackendError::Unsupported(format!(
+            "{} has no ride path: ride stages run on the f64 CPU engine (--backend cpu)",
+            self.describe()
+        )))
+    }
 }
 
 /// Member-steps one member takes through a schedule, recording `recorded` periods.

@@ -1,6 +1,8 @@
-//! Reading parameter assignments from TOML config files and `KEY=VALUE` overrides.
+//! Reading parameter assignments from TOML config files and `KEY=VALUE`
+//! overrides; a file's `[road]` table is the road ([`load_road`]).
 
 use super::params::{ParamError, Params, Value};
+use super::road::RoadSpec;
 use std::path::{Path, PathBuf};
 
 /// Why a config file or an override could not be applied.
@@ -40,6 +42,14 @@ pub enum ConfigError {
         /// Why.
         source: ParamError,
     },
+    /// The `[road]` table cannot be read as a road.
+    #[error("config file {}: [road]: {message}", .path.display())]
+    Road {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
     /// A `--set` that is not `KEY=VALUE`.
     #[error("override `{0}` is not of the form KEY=VALUE")]
     NotAnAssignment(String),
@@ -71,6 +81,9 @@ pub fn apply_toml(text: &str, path: &Path, params: &mut Params) -> Result<(), Co
             message: e.to_string().trim_end().replace('\n', "\n  "),
         })?;
     for (key, item) in &table {
+        if key == ROAD_TABLE && item.is_table() {
+            continue; // read by `load_road`
+        }
         let value = match item {
             toml::Value::Integer(i) => Value::Number(*i as f64),
             toml::Value::Float(f) => Value::Number(*f),
@@ -93,6 +106,60 @@ pub fn apply_toml(text: &str, path: &Path, params: &mut Params) -> Result<(), Co
     Ok(())
 }
 
+/// The name of a config file's road table.
+pub const ROAD_TABLE: &str = "road";
+
+/// The road of the config file at `path`'s `[road]` table, if it has one:
+/// the keys of [`RoadSpec`] (`kind`, `speed`, `class` or `gd`, …), the rest
+/// at their defaults.
+pub fn load_road(path: &Path) -> Result<Option<RoadSpec>, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    road_of_toml(&text, path)
+}
+
+/// The road of the TOML text `text`'s `[road]` table (read from `path`).
+pub fn road_of_toml(text: &str, path: &Path) -> Result<Option<RoadSpec>, ConfigError> {
+    let fail = |message: String| ConfigError::Road {
+        path: path.to_path_buf(),
+        message,
+    };
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Syntax {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().replace('\n', "\n  "),
+        })?;
+    let Some(item) = table.get(ROAD_TABLE) else {
+        return Ok(None);
+    };
+    let Some(road) = item.as_table() else {
+        return Err(fail(
+            "`road` must be a table ([road]), with `kind = \"…\"` and its settings".into(),
+        ));
+    };
+    let class = road.get("class").cloned();
+    if class.is_some() && road.contains_key("gd") {
+        return Err(fail("give `class` or `gd`, not both".into()));
+    }
+    let mut rest = road.clone();
+    rest.remove("class");
+    let mut spec: RoadSpec = rest
+        .try_into()
+        .map_err(|e: toml::de::Error| fail(e.to_string().trim_end().to_string()))?;
+    if let Some(c) = class {
+        let text = c
+            .as_str()
+            .map(String::from)
+            .unwrap_or_else(|| c.to_string());
+        spec.set_class(&text).map_err(|e| fail(e.to_string()))?;
+    }
+    spec.validate().map_err(|e| fail(e.to_string()))?;
+    Ok(Some(spec))
+}
+
 /// Applies one `KEY=VALUE` override from the command line.
 pub fn apply_override(text: &str, params: &mut Params) -> Result<(), ConfigError> {
     let (key, value) = text
@@ -107,6 +174,38 @@ pub fn apply_override(text: &str, params: &mut Params) -> Result<(), ConfigError
             text: text.to_string(),
             source,
         })
+}
+
+#[cfg(test)]
+mod road_tests {
+    use super::*;
+    use crate::model::road::RoadKind;
+
+    #[test]
+    fn a_road_table_is_read_and_left_out_of_the_parameters() {
+        let text = "d_n = 1.5\n[road]\nkind = \"iso8608\"\nclass = \"D\"\nspeed = 30\nseed = 4\n";
+        let path = Path::new("car.toml");
+        let mut p = Params::default();
+        apply_toml(text, path, &mut p).unwrap();
+        assert_eq!(p.d_n, 1.5);
+        let road = road_of_toml(text, path).unwrap().unwrap();
+        assert_eq!(
+            (road.kind, road.class, road.gd),
+            (RoadKind::Iso8608, Some('D'), 1024e-6)
+        );
+        assert_eq!((road.speed, road.seed), (30.0, 4));
+        assert!(road_of_toml("d_n = 1\n", path).unwrap().is_none());
+        for (bad, says) in [
+            ("[road]\nkind = \"gravel\"\n", "gravel"),
+            ("[road]\nkind = \"bump\"\nbump_lenght = 1\n", "bump_lenght"),
+            ("[road]\nclass = \"C\"\ngd = 1e-4\n", "not both"),
+            ("[road]\nkind = \"iso8608\"\ncoherence = 2\n", "coherence"),
+            ("road = 3\n", "must be a table"),
+        ] {
+            let err = road_of_toml(bad, path).unwrap_err().to_string();
+            assert!(err.contains(says), "{bad}: {err}");
+        }
+    }
 }
 
 #[cfg(test)]

@@ -194,6 +194,12 @@ impl Vehicle {
     #[inline(always)]
     pub fn tire_forces(&self, phase: (f64, f64), y: &State) -> [f64; 4] {
         let (r, r_dot) = self.road(phase);
+        self.tire_forces_on(&r, &r_dot, y)
+    }
+
+    /// Tire forces T on a road of heights `r` and rates `r_dot` under the wheels.
+    #[inline(always)]
+    pub fn tire_forces_on(&self, r: &[f64; 4], r_dot: &[f64; 4], y: &State) -> [f64; 4] {
         let mut tf = [0.0; 4];
         for c in 0..4 {
             let spring = self.kt[c] * signed_pow(y[3 + c] - r[c] - self.delta_t[c], self.nt[c]);
@@ -210,16 +216,69 @@ impl Vehicle {
     /// The state derivative: MODEL.md's equations of motion.
     #[inline(always)]
     pub fn derivative(&self, t: f64, y: &State, dy: &mut State) {
+        let (r, r_dot) = self.road(self.road_phase(t));
+        self.derivative_on(&r, &r_dot, y, dy);
+    }
+
+    /// The state derivative on a road of heights `r` and rates `r_dot`
+    /// under the wheels (any road: [`super::road::RoadInput::wheels`]);
+    /// returns the suspension and tire forces it used.
+    #[inline(always)]
+    pub fn derivative_on(
+        &self,
+        r: &[f64; 4],
+        r_dot: &[f64; 4],
+        y: &State,
+        dy: &mut State,
+    ) -> ([f64; 4], [f64; 4]) {
         let p = &self.params;
         let trig = BodyTrig::of(y);
         let f = self.suspension_forces(&trig, y);
-        let tf = self.tire_forces(self.road_phase(t), y);
+        let tf = self.tire_forces_on(r, r_dot, y);
         dy[..DOF].copy_from_slice(&y[DOF..]);
         dy[7] = -(f[0] + f[1] + f[2] + f[3]) / p.m_s - p.g;
         dy[8] = self.half_s * trig.cos_phi * ((-f[0] + f[1]) + (-f[2] + f[3])) / p.i_phi;
         dy[9] = trig.cos_theta * (p.a * (f[0] + f[1]) - p.b * (f[2] + f[3])) / p.i_theta;
         for c in 0..4 {
             dy[10 + c] = (f[c] - tf[c]) / self.mu[c] - p.g;
+        }
+        (f, tf)
+    }
+
+    /// The static load each tire carries (N): its share of the body's
+    /// weight and its wheel's.
+    pub fn static_loads(&self) -> [f64; 4] {
+        let p = &self.params;
+        let front = p.m_s * p.b / (2.0 * (p.a + p.b));
+        let rear = p.m_s * p.a / (2.0 * (p.a + p.b));
+        let share = [front, front, rear, rear];
+        std::array::from_fn(|c| p.g * (share[c] + self.mu[c]))
+    }
+}
+
+/// What the car feels at one instant, beside its state (`simulate --derived`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derived {
+    /// The road height under each wheel (m).
+    pub road: [f64; 4],
+    /// The body's accelerations z̈_s (m/s²), φ̈ and θ̈ (rad/s²).
+    pub accel: [f64; 3],
+    /// The suspension forces F (N, positive pulls the body down).
+    pub suspension: [f64; 4],
+    /// The tire loads −T (N, positive pushes the wheel up; 0 or less: off the ground).
+    pub tire_load: [f64; 4],
+}
+
+impl Vehicle {
+    /// [`Derived`] at state `y` on a road of heights `r` and rates `r_dot`.
+    pub fn derived(&self, r: &[f64; 4], r_dot: &[f64; 4], y: &State) -> Derived {
+        let mut dy = [0.0; 14];
+        let (f, tf) = self.derivative_on(r, r_dot, y, &mut dy);
+        Derived {
+            road: *r,
+            accel: [dy[7], dy[8], dy[9]],
+            suspension: f,
+            tire_load: tf.map(|t| -t),
         }
     }
 }

@@ -30,6 +30,48 @@ pub fn write_trajectory(w: &mut dyn Write, traj: &Trajectory) -> Result<()> {
     Ok(())
 }
 
+/// The columns `--derived` adds to a trajectory, after the states.
+pub fn derived_columns() -> Vec<String> {
+    let corners = crate::model::rhs::CORNERS;
+    let mut c: Vec<String> = corners.iter().map(|k| format!("road_{k}")).collect();
+    c.extend(["z_s_ddot", "phi_ddot", "theta_ddot"].map(String::from));
+    c.extend(corners.iter().map(|k| format!("suspension_force_{k}")));
+    c.extend(corners.iter().map(|k| format!("tire_load_{k}")));
+    c
+}
+
+/// A trajectory with [`derived_columns`] after the states, from `derive`
+/// at each row's time and state.
+pub fn write_trajectory_derived(
+    w: &mut dyn Write,
+    traj: &Trajectory,
+    derive: impl Fn(f64, &State) -> crate::model::rhs::Derived,
+) -> Result<()> {
+    let mut out = csv::Writer::from_writer(w);
+    let mut header = vec!["t".to_string()];
+    header.extend(STATE_NAMES.map(String::from));
+    header.extend(derived_columns());
+    header.push("status".into());
+    out.write_record(&header)?;
+    let last = traj.t.len().saturating_sub(1);
+    for (i, (ti, y)) in traj.t.iter().zip(&traj.states).enumerate() {
+        let d = derive(*ti, y);
+        let mut rec: Vec<String> = vec![fmt_f64(*ti)];
+        let values = y
+            .iter()
+            .chain(&d.road)
+            .chain(&d.accel)
+            .chain(&d.suspension)
+            .chain(&d.tire_load);
+        rec.extend(values.map(|v| fmt_f64(*v)));
+        let status = if i == last { traj.status } else { Status::Ok };
+        rec.push(status.name().into());
+        out.write_record(&rec)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
 /// A value an engine of `precision` computed, with the digits that
 /// precision has: an f32 result as the shortest f32 that reads back to it
 /// (not 17 digits of an f64 that only holds an f32).
@@ -74,7 +116,7 @@ pub fn max_columns() -> Vec<String> {
 }
 
 /// A number, or an empty field where there is none.
-fn opt(v: Option<f64>) -> String {
+pub(crate) fn opt(v: Option<f64>) -> String {
     v.filter(|x| x.is_finite()).map_or(String::new(), fmt_f64)
 }
 

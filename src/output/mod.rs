@@ -11,4 +11,5 @@ pub mod parquet;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod record;
+pub mod ride;
 pub mod run;

@@ -1,4 +1,4 @@
-//! The large tables (sweep, bifurcation, chaos map, basin) as Parquet: the
+//! The large tables (sweep, bifurcation, chaos map, basin, ride) as Parquet: the
 //! CSV a writer of [`super::csv`] produced, column for column and row for
 //! row, with each column's type fixed by its name (so every run of a
 //! command has one schema, whatever its values): the text columns of
@@ -19,10 +19,27 @@ use std::io::Write;
 use std::sync::Arc;
 
 /// Columns holding words: directions, classes, signs, starts, statuses.
-pub const TEXT_COLUMNS: [&str; 5] = ["direction", "class", "exponent_sign", "start", "status"];
+pub const TEXT_COLUMNS: [&str; 7] = [
+    "direction",
+    "class",
+    "exponent_sign",
+    "start",
+    "status",
+    "converged",
+    "comfort",
+];
 
 /// Columns holding counts and indices.
-pub const INTEGER_COLUMNS: [&str; 4] = ["periods", "k", "attractor", "period"];
+pub const INTEGER_COLUMNS: [&str; 8] = [
+    "periods",
+    "k",
+    "attractor",
+    "period",
+    "realization",
+    "seed",
+    "steps",
+    "members",
+];
 
 /// Rows converted at a time (one record batch).
 const BATCH_ROWS: usize = 65_536;

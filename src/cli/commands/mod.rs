@@ -15,6 +15,7 @@ mod orbit;
 mod params;
 mod poincare;
 mod reproduce;
+mod ride;
 mod sensitivity;
 mod simulate;
 mod spectrum;
@@ -33,6 +34,8 @@ use anyhow::Result;
 /// those of every integrating command, and those of its figures.
 fn shared(command: &Command) -> (Option<&RunArgs>, Option<&FigureArgs>) {
     match command {
+        // A ride has no period grid: only its progress options.
+        Command::Ride(_) => (None, None),
         Command::Simulate(a) => (Some(&a.common.run), Some(&a.figures)),
         Command::Validate(a) => (Some(&a.run), None),
         Command::Sweep(a) => (Some(&a.common.run), Some(&a.figures)),
@@ -89,6 +92,10 @@ fn configure_figures(figures: &FigureArgs) -> Result<()> {
 pub fn run(cli: Cli) -> Result<()> {
     crate::cli::env::engine_settings(0)?;
     let (common, figures) = shared(&cli.command);
+    if let Command::Ride(a) = &cli.command {
+        configure_progress(&a.log)?;
+        configure_figures(&a.figures)?;
+    }
     if let Some(c) = common {
         configure_progress(&c.log)?;
         // The schedule refused before any work.
@@ -132,6 +139,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Merge(args) => merge::run(&args),
         Command::Sensitivity(args) => sensitivity::run(&args.common, &args),
         Command::Verify(args) => verify::run(&args),
+        Command::Ride(args) => ride::run(&args),
     }
 }
 

@@ -4,14 +4,17 @@ use crate::cli::args::{CommonArgs, MethodArg, SimulateArgs};
 use crate::cli::guard;
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{
-    effective_params, initial_state, main_targets, require_positive, step_grid,
+    effective_params_on_road, initial_state, main_targets, require_positive, road_spec, step_grid,
 };
-use anyhow::Result;
+use anyhow::{bail, Result};
+use fullcar::analysis::simulate::RoadSimulation;
 use fullcar::analysis::simulate::{Method, SimulateRequest};
 use fullcar::ensemble::Status;
+use fullcar::model::road::{Profile, RoadInput, RoadKind, RoadSpec};
 use fullcar::model::Vehicle;
 use fullcar::output::run::record_path;
 use fullcar::output::{csv, plot};
+use std::sync::Arc;
 
 /// Host bytes per recorded row (time, state, and the figure's copy) and
 /// bytes per CSV row.
@@ -19,7 +22,14 @@ const ROW_BYTES: f64 = 3.0 * 15.0 * 8.0;
 const CSV_ROW_BYTES: f64 = 16.0 * 22.0;
 
 pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
-    let mut params = effective_params(common)?;
+    let road = road_spec(&common.params, &args.road, RoadKind::Sine, args.speed)?;
+    if road.kind != RoadKind::Sine {
+        return run_on_road(common, args, road);
+    }
+    if args.speed.is_some() {
+        bail!("--speed drives a road other than sine (the paper's sinusoid in time has none); give --road sine-speed, iso8608, bump or profile");
+    }
+    let mut params = effective_params_on_road(&common.params)?;
     if let Some(f) = args.frequency {
         params.set("frequency", &fullcar::model::params::Value::Number(f))?;
     }
@@ -54,7 +64,17 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
         serde_json::json!({ "initial": request.initial }),
     )?;
     let traj = request.run()?;
-    run.write(&args.out, |w| csv::write_trajectory(w, &traj))?;
+    let vehicle = request.vehicle;
+    run.write(&args.out, |w| {
+        if args.derived {
+            csv::write_trajectory_derived(w, &traj, |t, y| {
+                let (r, rd) = vehicle.road(vehicle.road_phase(t));
+                vehicle.derived(&r, &rd, y)
+            })
+        } else {
+            csv::write_trajectory(w, &traj)
+        }
+    })?;
     if let Some(png) = &args.plot {
         let title = format!(
             "fullcar simulate: f = {} Hz, A = {} m, D_N = {}",
@@ -77,6 +97,101 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
         traj.t.len(),
         request.grid.steps_per_period,
         request.grid.dt,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// `simulate` on a road other than the paper's sinusoid: a row every
+/// `--every` steps of `--dt-max` for `--duration` seconds.
+fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Result<()> {
+    let params = effective_params_on_road(&common.params)?;
+    if args.frequency.is_some() || args.transient != 0 {
+        bail!("--frequency and --transient belong to the sine road; road {} is driven at --speed for --duration seconds", road.kind.name());
+    }
+    require_positive("--every", args.every)?;
+    if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 1e5) {
+        bail!(
+            "--duration {} must be above 0 and at most 1e5 s",
+            args.duration
+        );
+    }
+    let dt = common.run.dt_max;
+    let surface = match road.kind {
+        RoadKind::Iso8608 => Some(Arc::new(fullcar::model::iso8608::generate(
+            &road,
+            road.speed * args.duration + params.a + params.b + 10.0,
+        )?)),
+        RoadKind::Profile => Some(Arc::new(Profile::from_csv(
+            road.profile.as_deref().expect("checked by road_spec"),
+        )?)),
+        _ => None,
+    };
+    let sim = RoadSimulation {
+        vehicle: Vehicle::new(&params),
+        road: RoadInput::build(&road, &params, surface)?,
+        dt,
+        duration: args.duration,
+        every: args.every,
+        initial: initial_state(&args.initial)?,
+        method: match args.method {
+            MethodArg::Rk4 => Method::Rk4,
+            MethodArg::Adaptive => Method::Adaptive,
+        },
+    };
+    let rows = sim.steps() as f64 / args.every as f64 + 1.0;
+    let hint = "simulate a shorter --duration or write every more steps (--every)";
+    guard::check_memory(rows * ROW_BYTES, "this trajectory", hint)?;
+    guard::check_disk(&args.out, rows * CSV_ROW_BYTES * 2.0, hint)?;
+    let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
+    let mut run = start_run(&record_path(&args.out), &targets)?;
+    if let Some(p) = &road.profile {
+        run.input(p, "--profile")?;
+    }
+    identify(
+        &mut run,
+        "simulate",
+        common,
+        &params,
+        None,
+        args,
+        serde_json::json!({ "initial": sim.initial, "road": road }),
+    )?;
+    let traj = sim.run()?;
+    run.write(&args.out, |w| {
+        if args.derived {
+            csv::write_trajectory_derived(w, &traj, |t, y| {
+                let (r, rd) = sim.road.wheels(t);
+                sim.vehicle.derived(&r, &rd, y)
+            })
+        } else {
+            csv::write_trajectory(w, &traj)
+        }
+    })?;
+    if let Some(png) = &args.plot {
+        let title = format!(
+            "fullcar simulate: {}, D_N = {}",
+            road.describe(),
+            params.d_n
+        );
+        plot::plot_trajectory(&run.temp(png)?, &traj.t, &traj.states, &title)?;
+    }
+    run.count("rows", traj.t.len() as u64);
+    run.count(traj.status.name(), 1);
+    if traj.status != Status::Ok {
+        eprintln!(
+            "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column)",
+            traj.status.name(),
+            traj.end()
+        );
+    }
+    run.commit()?;
+    let cut = sim.steps() as f64 * dt < args.duration - dt;
+    eprintln!(
+        "wrote {} rows (dt = {dt:.4e} s, {} s{}) to {}",
+        traj.t.len(),
+        sim.steps() as f64 * dt,
+        if cut { ", where the profile ends" } else { "" },
         args.out.display()
     );
     Ok(())

@@ -11,6 +11,7 @@ mod classes;
 mod heatmap;
 mod overview;
 mod poincare;
+mod ride;
 mod sweep;
 mod trajectory;
 mod two_parameter;
@@ -23,6 +24,7 @@ pub use classes::{class_colour, plot_class_map, ClassMap};
 pub use heatmap::{plot_heatmap, Heatmap};
 pub use overview::{plot_overview, Overview};
 pub use poincare::plot_poincare;
+pub use ride::{plot_ride, RideCurve};
 pub use sweep::{plot_sweep, PAPER_PANELS};
 pub use trajectory::plot_trajectory;
 pub use two_parameter::{plot_two_parameter, TwoParameterPoint};
@@ -195,9 +197,17 @@ fn chart_on<'a, 'b>(
 
 /// Draws the legend of a chart whose series carry labels.
 pub fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<()> {
+    legend_at(chart, SeriesLabelPosition::UpperRight)
+}
+
+/// [`legend`] at `position`.
+pub fn legend_at<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    position: SeriesLabelPosition,
+) -> Result<()> {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .label_font((FONT_FAMILY, 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)

@@ -1,0 +1,466 @@
+//! `fullcar ride`: ride comfort over speeds × road realizations × one
+//! parameter's values, on the f64 CPU engine; one row per member, the
+//! groups' spread beside it, comfort against speed and (with --vary) a heat
+//! map over speed × value.
+
+use crate::cli::args::{BackendArg, CommonArgs, MetricArg, RideArgs, RunArgs};
+use crate::cli::commands::with_bar;
+use crate::cli::pipeline::{identify, start_run};
+use crate::cli::settings::{effective_params_on_road, main_targets, road_spec, table_format};
+use anyhow::{bail, Result};
+use fullcar::analysis::grid::{parse_range, parse_vary};
+use fullcar::analysis::ride::{comfort, groups, RideRequest, RideRow, Settle, COMFORT_BANDS};
+use fullcar::ensemble::{Backend, RideRecord, RideSchedule, Status};
+use fullcar::model::params::axis_label;
+use fullcar::model::road::{Profile, RoadKind};
+use fullcar::output::parquet::write_table;
+use fullcar::output::plot::{plot_heatmap, plot_ride, Heatmap, RideCurve};
+use fullcar::output::run::record_path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Most members one ride may have.
+pub const MAX_MEMBERS: usize = 1_000_000;
+
+/// Fewest batches before the convergence test may stop a member.
+pub const MIN_BATCHES: u32 = 4;
+
+/// `run.csv` → `run.summary.csv`.
+fn summary_path(out: &Path) -> PathBuf {
+    beside(out, "summary", "csv")
+}
+
+/// `run.csv` + `ride.png` → `ride.map.png`.
+fn map_path(plot: &Path) -> PathBuf {
+    let ext = plot
+        .extension()
+        .map_or("png".into(), |e| e.to_string_lossy().to_string());
+    beside(plot, "map", &ext)
+}
+
+fn beside(path: &Path, what: &str, ext: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or("ride".into(), |s| s.to_string_lossy().to_string());
+    path.with_file_name(format!("{stem}.{what}.{ext}"))
+}
+
+/// The speeds of `--speed`: one value or FROM:TO:COUNT, each above 0.
+fn speeds(text: Option<&str>, default: f64) -> Result<Vec<f64>> {
+    let values = match text {
+        None => vec![default],
+        Some(t) if t.contains(':') => parse_range("--speed", t)?.values(),
+        Some(t) => vec![t
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| anyhow::anyhow!("--speed {t} is neither a number nor FROM:TO:COUNT"))?],
+    };
+    if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        bail!("--speed {v} must be above 0 m/s");
+    }
+    Ok(values)
+}
+
+/// The seat of `--seat X,Y` (metres ahead of and left of the centre of gravity).
+fn seat(text: &str) -> Result<(f64, f64)> {
+    let parsed = text
+        .split_once(',')
+        .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)));
+    match parsed {
+        Some((x, y)) if x.is_finite() && y.is_finite() && x.abs() <= 10.0 && y.abs() <= 10.0 => {
+            Ok((x, y))
+        }
+        _ => bail!("--seat {text} is not X,Y in metres (e.g. 0.3,0.35), each within 10 m"),
+    }
+}
+
+/// The request `args` ask for.
+fn request(args: &RideArgs) -> Result<RideRequest> {
+    let base = effective_params_on_road(&args.params)?;
+    let road = road_spec(&args.params, &args.road, RoadKind::Iso8608, None)?;
+    if road.kind == RoadKind::Sine {
+        bail!("ride drives a road at a speed; the paper's sinusoid in time has none: give --road sine-speed (the same sinusoid in space), iso8608, bump or profile");
+    }
+    let speeds = speeds(args.speed.as_deref(), road.speed)?;
+    let random = road.kind == RoadKind::Iso8608;
+    let realizations = match args.realizations {
+        Some(n) if !random && n != 1 => bail!(
+            "--realizations {n}: road {} is the same every time; only iso8608 roads have realizations",
+            road.kind.name()
+        ),
+        Some(0) => bail!("--realizations 0 must be at least 1"),
+        Some(n) => n,
+        None if random => 8,
+        None => 1,
+    };
+    let vary = match &args.vary {
+        None => None,
+        Some(text) => {
+            let (key, range) = parse_vary(text)?;
+            Some((key, range.values()))
+        }
+    };
+    let bump = road.kind == RoadKind::Bump;
+    let settle = match (args.settle, args.settle_distance) {
+        (_, Some(d)) if !(d.is_finite() && d >= 0.0) => {
+            bail!("--settle-distance {d} must be >= 0 m")
+        }
+        (_, Some(d)) => Settle::Distance(d),
+        (Some(t), None) if !(t.is_finite() && t >= 0.0) => bail!("--settle {t} must be >= 0 s"),
+        (Some(t), None) => Settle::Time(t),
+        (None, None) => Settle::Time(if bump { 0.0 } else { 5.0 }),
+    };
+    if !(args.dt > 0.0 && args.dt <= 0.01) {
+        bail!("--dt {} must be above 0 and at most 0.01 s", args.dt);
+    }
+    if !(args.max_time.is_finite() && args.max_time >= args.batch * MIN_BATCHES as f64) {
+        bail!(
+            "--max-time {} s must allow {MIN_BATCHES} batches of --batch {} s",
+            args.max_time,
+            args.batch
+        );
+    }
+    if !(args.batch.is_finite() && args.batch >= args.dt) {
+        bail!("--batch {} s must be at least one step", args.batch);
+    }
+    if !(args.tolerance.is_finite() && (0.0..1.0).contains(&args.tolerance)) {
+        bail!(
+            "--tolerance {} must be from 0 to below 1 (0: record --max-time whole)",
+            args.tolerance
+        );
+    }
+    let measured = match (&road.kind, &road.profile) {
+        (RoadKind::Profile, Some(path)) => Some(Arc::new(Profile::from_csv(path)?)),
+        _ => None,
+    };
+    let req = RideRequest {
+        base,
+        road,
+        speeds,
+        realizations,
+        vary,
+        seat: seat(&args.seat)?,
+        settle,
+        max_time: args.max_time,
+        schedule: RideSchedule {
+            dt: args.dt,
+            batch: args.batch,
+            min_batches: MIN_BATCHES,
+            tolerance: (args.tolerance > 0.0 && !bump).then_some(args.tolerance),
+        },
+        measured,
+    };
+    if req.member_count() > MAX_MEMBERS {
+        bail!(
+            "{} members (speeds × realizations × values) is more than {MAX_MEMBERS}",
+            req.member_count()
+        );
+    }
+    Ok(req)
+}
+
+/// The f64 CPU engine (ride has no GPU path), said on stderr.
+fn engine(args: &RideArgs) -> Result<Box<dyn Backend>> {
+    if args.engine.backend == BackendArg::Gpu {
+        bail!("ride runs on the f64 CPU engine only for now (the GPU kernel drives the paper's sinusoid); give --backend cpu or auto");
+    }
+    if args.engine.precision.is_some() {
+        bail!("--precision chooses the GPU's arithmetic; ride runs in f64 on the CPU");
+    }
+    let settings = crate::cli::env::engine_settings(args.engine.threads)?;
+    let cpu = fullcar::backend::CpuBackend::from_settings(&settings)?;
+    let mut backend: Box<dyn Backend> = Box::new(cpu);
+    if crate::cli::progress::verbose() {
+        backend = Box::new(crate::cli::progress::Verbose::new(backend));
+    }
+    eprintln!(
+        "backend: {} (ride runs on the f64 CPU engine)",
+        backend.describe()
+    );
+    fullcar::output::record::note_engine(backend.describe());
+    Ok(backend)
+}
+
+pub fn run(args: &RideArgs) -> Result<()> {
+    let req = request(args)?;
+    let format = table_format(args.format, false)?;
+    let mut targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
+    targets.push((summary_path(&args.out), "the summary table".into()));
+    if let (Some(p), Some(_)) = (&args.plot, &req.vary) {
+        targets.push((map_path(p), "the heat map".into()));
+    }
+    let mut run = start_run(&record_path(&args.out), &targets)?;
+    if let Some(p) = &req.road.profile {
+        run.input(p, "--profile")?;
+    }
+    let common = CommonArgs {
+        params: args.params.clone(),
+        run: RunArgs {
+            dt_max: args.dt,
+            min_steps: fullcar::integrate::grid::DEFAULT_MIN_STEPS,
+            log: args.log.clone(),
+        },
+    };
+    identify(
+        &mut run,
+        "ride",
+        &common,
+        &req.base,
+        Some(fullcar::backend::select::Kind::Cpu),
+        args,
+        serde_json::json!({ "road": req.road, "settle": req.settle, "seat": req.seat }),
+    )?;
+    crate::cli::guard::check_memory(
+        req.member_count() as f64 * 2000.0 + road_bytes(&req),
+        "this ride",
+        "fewer speeds, realizations or values",
+    )?;
+    let mut backend = engine(args)?;
+    let rows = with_bar(req.member_steps(), "ride", |bar| {
+        Ok(req.run(backend.as_mut(), bar)?)
+    })?;
+    let key = req.vary.as_ref().map(|(k, _)| *k);
+    run.write(&args.out, |w| {
+        write_table(format, w, |w| {
+            fullcar::output::ride::write_ride(w, key, &rows)
+        })
+    })?;
+    let sustained = req.road.kind != RoadKind::Bump;
+    run.write(&summary_path(&args.out), |w| {
+        fullcar::output::ride::write_ride_summary(w, key, &rows, sustained)
+    })?;
+    if let Some(p) = &args.plot {
+        let metric = metric(args, req.road.kind);
+        draw(&run.temp(p)?, &req, &rows, &metric)?;
+        if req.vary.is_some() {
+            draw_map(&run.temp(&map_path(p))?, &req, &rows, &metric)?;
+        }
+    }
+    let failed = rows
+        .iter()
+        .filter(|r| r.record.status != Status::Ok)
+        .count();
+    run.count("members", rows.len() as u64);
+    run.count("failed", failed as u64);
+    run.count(
+        "converged",
+        rows.iter().filter(|r| r.record.converged).count() as u64,
+    );
+    report(&req, &rows);
+    if failed > 0 {
+        eprintln!(
+            "warning: {failed} of {} members failed (status column); their metrics are empty",
+            rows.len()
+        );
+    }
+    run.commit()?;
+    eprintln!(
+        "wrote {} members to {} and their groups to {}",
+        rows.len(),
+        args.out.display(),
+        summary_path(&args.out).display()
+    );
+    Ok(())
+}
+
+/// Host bytes of the generated or measured surfaces.
+fn road_bytes(req: &RideRequest) -> f64 {
+    let fastest = req.speeds.iter().copied().fold(0.0, f64::max);
+    match req.road.kind {
+        RoadKind::Iso8608 => {
+            let metres = fastest * (req.settle.seconds(fastest) + req.max_time) * 2.0;
+            req.realizations as f64 * 2.0 * 8.0 * metres / fullcar::model::iso8608::DX
+        }
+        _ => 0.0,
+    }
+}
+
+/// A group's label: the varied key's value, or nothing.
+fn label(req: &RideRequest, vary: Option<f64>) -> String {
+    match (&req.vary, vary) {
+        (Some((k, _)), Some(v)) => {
+            format!("{} = {v}", axis_label(k).split(" [").next().unwrap_or(k))
+        }
+        _ => String::new(),
+    }
+}
+
+/// One line per group on stdout: the seat's W_k RMS, its spread and ISO
+/// 2631-1's words for it.
+fn report(req: &RideRequest, rows: &[RideRow]) {
+    let bump = req.road.kind == RoadKind::Bump;
+    let metric = |m: &fullcar::ensemble::RideRecord| if bump { m.vdv_seat } else { m.wk_seat };
+    for (speed, vary, s) in groups(rows, metric) {
+        let what = label(req, vary);
+        let head = if what.is_empty() {
+            format!("{speed} m/s")
+        } else {
+            format!("{speed} m/s, {what}")
+        };
+        match s {
+            Some(s) if bump => println!(
+                "{head}: seat VDV = {:.3} m/s^1.75 over the pass ({} members)",
+                s.mean, s.members
+            ),
+            Some(s) => println!(
+                "{head}: seat a_w = {:.3} m/s² (sd {:.3}, {} members): {}",
+                s.mean,
+                s.sd,
+                s.members,
+                comfort(s.mean)
+            ),
+            None => println!("{head}: every member failed: undecided"),
+        }
+    }
+}
+
+fn title(req: &RideRequest) -> String {
+    let mut surface = req.road.surface();
+    if req.realizations > 1 {
+        let first = req.road.seed;
+        surface = surface.replace(
+            &format!("seed {first}"),
+            &format!("seeds {first}–{}", first + req.realizations as u64 - 1),
+        );
+    }
+    format!(
+        "ride: {surface}, seat at ({}, {}) m, {} realization{}",
+        req.seat.0,
+        req.seat.1,
+        req.realizations,
+        if req.realizations == 1 { "" } else { "s" }
+    )
+}
+
+/// The metric a figure shows: its value of a record, its axis, and
+/// whether ISO 2631-1's comfort bands apply to it.
+struct Metric {
+    of: fn(&RideRecord) -> f64,
+    axis: &'static str,
+    comfort: bool,
+}
+
+fn largest(v: &[f64; 4]) -> f64 {
+    v.iter().copied().fold(0.0, f64::max)
+}
+
+/// The metric of `--metric` (or the road's default).
+fn metric(args: &RideArgs, kind: RoadKind) -> Metric {
+    let chosen = args.metric.unwrap_or(if kind == RoadKind::Bump {
+        MetricArg::VdvSeat
+    } else {
+        MetricArg::WkSeat
+    });
+    let m = |of: fn(&RideRecord) -> f64, axis, comfort| Metric { of, axis, comfort };
+    match chosen {
+        MetricArg::WkSeat => m(|r| r.wk_seat, "seat a_w, W_k-weighted RMS [m/s²]", true),
+        MetricArg::WkCg => m(
+            |r| r.wk_cg,
+            "a_w at the centre of gravity, W_k-weighted RMS [m/s²]",
+            true,
+        ),
+        MetricArg::RmsCg => m(
+            |r| r.rms_cg,
+            "RMS z̈_s at the centre of gravity, unweighted [m/s²]",
+            false,
+        ),
+        MetricArg::WeRoll => m(
+            |r| r.we_roll,
+            "roll acceleration, W_e-weighted RMS [rad/s²]",
+            false,
+        ),
+        MetricArg::WePitch => m(
+            |r| r.we_pitch,
+            "pitch acceleration, W_e-weighted RMS [rad/s²]",
+            false,
+        ),
+        MetricArg::VdvSeat => m(|r| r.vdv_seat, "seat VDV [m/s^1.75]", false),
+        MetricArg::PeakSeat => m(|r| r.peak_seat, "seat peak |a_w| [m/s²]", false),
+        MetricArg::TravelMax => m(
+            |r| largest(&r.travel_max),
+            "largest suspension travel [m]",
+            false,
+        ),
+        MetricArg::LoadRms => m(
+            |r| largest(&r.load_rms),
+            "RMS dynamic tire load / static, largest corner [–]",
+            false,
+        ),
+        MetricArg::OffGround => m(
+            |r| largest(&r.off_ground),
+            "time off the ground, largest corner [–]",
+            false,
+        ),
+    }
+}
+
+/// The metric against speed, a curve per value (at most 8, evenly chosen),
+/// the band the realizations' range.
+fn draw(path: &Path, req: &RideRequest, rows: &[RideRow], metric: &Metric) -> Result<()> {
+    let all = groups(rows, metric.of);
+    let mut values: Vec<Option<f64>> = Vec::new();
+    for (_, v, _) in &all {
+        if !values.contains(v) {
+            values.push(*v);
+        }
+    }
+    let shown: Vec<Option<f64>> = if values.len() > 8 {
+        (0..8).map(|i| values[i * (values.len() - 1) / 7]).collect()
+    } else {
+        values
+    };
+    let curves: Vec<RideCurve> = shown
+        .iter()
+        .map(|v| RideCurve {
+            label: label(req, *v),
+            points: all
+                .iter()
+                .filter(|(_, g, _)| g == v)
+                .filter_map(|(speed, _, s)| s.map(|s| (*speed, s.mean, s.min, s.max)))
+                .collect(),
+        })
+        .collect();
+    // A bump is one event: Annex C rates sustained vibration.
+    let bands: &[(f64, &str)] = if metric.comfort && req.road.kind != RoadKind::Bump {
+        &COMFORT_BANDS
+    } else {
+        &[]
+    };
+    let axis = if req.realizations > 1 {
+        format!("{} (band: realizations' range)", metric.axis)
+    } else {
+        metric.axis.to_string()
+    };
+    plot_ride(path, &title(req), &curves, &axis, bands)
+}
+
+/// The metric's mean over speed × the varied value.
+fn draw_map(path: &Path, req: &RideRequest, rows: &[RideRow], metric: &Metric) -> Result<()> {
+    let Some((key, values)) = &req.vary else {
+        return Ok(());
+    };
+    let all = groups(rows, metric.of);
+    let cells: Vec<Option<f64>> = values
+        .iter()
+        .flat_map(|v| req.speeds.iter().map(move |s| (*s, *v)))
+        .map(|(s, v)| {
+            all.iter()
+                .find(|(speed, g, _)| *speed == s && *g == Some(v))
+                .and_then(|(_, _, sp)| sp.map(|sp| sp.mean))
+        })
+        .collect();
+    let panel = Heatmap {
+        caption: "the mean over realizations (grey: every member failed)".into(),
+        x: req.speeds.clone(),
+        y: values.clone(),
+        values: cells,
+    };
+    plot_heatmap(
+        path,
+        &title(req),
+        &[panel],
+        ("speed [m/s]", &axis_label(key)),
+        metric.axis,
+        false,
+    )
+}
