@@ -95,13 +95,27 @@ impl Backend for CpuBackend {
         progress: &dyn Progress,
     ) -> Result<Vec<crate::ensemble::RideRecord>, BackendError> {
         super::ride::check(stage)?;
-        Ok(self.pool.install(|| {
-            stage
-                .members
+        // Full batches of LANES members on the lanes, the rest one lane each.
+        let n = stage.members.len();
+        let full = n - n % LANES;
+        let unit = self.unit;
+        let (s, members) = (&stage.schedule, &stage.members);
+        let mut parts: Vec<(usize, usize)> = (0..full).step_by(LANES).map(|b| (b, LANES)).collect();
+        parts.extend((full..n).map(|b| (b, 1)));
+        let records: Vec<Vec<crate::ensemble::RideRecord>> = self.pool.install(|| {
+            parts
                 .par_iter()
-                .map(|m| super::ride::drive(m, &stage.schedule, progress))
+                .map(|&(b, size)| {
+                    let chunk = &members[b..b + size];
+                    if size == LANES {
+                        super::units::ride_batch::<LANES>(chunk, s, progress, unit)
+                    } else {
+                        super::units::ride_batch::<1>(chunk, s, progress, unit)
+                    }
+                })
                 .collect()
-        }))
+        });
+        Ok(records.into_iter().flatten().collect())
     }
 
     fn describe(&self) -> String {

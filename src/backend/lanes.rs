@@ -156,6 +156,28 @@ impl<const L: usize> VehicleLanes<L> {
         }
     }
 
+    /// Whether every lane has the default exponents (the specialised
+    /// right-hand side applies).
+    pub fn default_exponents(&self) -> bool {
+        self.default_exponents
+    }
+
+    /// What a road of heights `r` and rates `r_dot` (corner by corner, lane
+    /// by lane) contributes under each wheel: any road, not only the
+    /// sinusoid of [`VehicleLanes::road`].
+    #[inline(always)]
+    pub fn road_of(&self, r: &[[f64; L]; 4], r_dot: &[[f64; L]; 4]) -> Road<L> {
+        let mut road = Road {
+            r_delta: [V::ZERO; 4],
+            minus_ct_r_dot: [V::ZERO; 4],
+        };
+        unrolled!(c in [0, 1, 2, 3] {
+            road.r_delta[c] = V(r[c]) + self.delta_t[c];
+            road.minus_ct_r_dot[c] = -(self.ct[c] * V(r_dot[c]));
+        });
+        road
+    }
+
     /// What the road contributes under each wheel at forcing phase (sin ωt,
     /// cos ωt).
     #[inline(always)]

@@ -1,23 +1,29 @@
-//! The CPU's ride path: each member driven on the f64 scalar right-hand
-//! side with fixed-step RK4 (the first stage of each step is the
-//! derivative the metrics read at the step's start, so nothing is
-//! evaluated twice), its ISO 2631-1 filters run from the start, the metrics
-//! summed once the settling time is past, and the member stopped by the
-//! batch-means convergence test or the time limit. Members are independent,
-//! so rayon spreads them over the engine's threads.
+//! The CPU's ride path. Members are integrated `LANES` at a time by the
+//! vector right-hand side of `backend::lanes` (the road under each wheel
+//! evaluated per lane at each step's middle and end, its start the last
+//! step's end), and each lane's metrics kept by a [`Meter`]: its ISO 2631-1
+//! filters run from the start, the sums once the settling time is past,
+//! the member stopped by the batch-means convergence test or its time
+//! limit. [`drive`] is the same on the scalar f64 model, one member at a
+//! time: the reference the lanes are held to (tested).
 
+// Lane loops index several arrays by the same lane, as in `batch`.
+#![allow(clippy::needless_range_loop)]
+
+use super::lanes::{lane_of, LaneState, StepSizes, Unit, VehicleLanes};
+use super::vector::V;
 use crate::ensemble::{
-    BackendError, Progress, RideMember, RideRecord, RideSchedule, Schedule, Status,
+    BackendError, Progress, RideMember, RideRecord, RideSchedule, RideStage, Schedule, Status,
 };
 use crate::model::rhs::BodyTrig;
-use crate::model::{State, Vehicle, DOF};
+use crate::model::{State, Vehicle, DOF, STATE_LEN};
 use crate::signal::weighting::{WeightingFilter, W_E, W_K};
 
 /// Member-steps between progress reports.
 const REPORT_EVERY: u64 = 4096;
 
 /// Refuses a stage no member can run.
-pub fn check(stage: &crate::ensemble::RideStage) -> Result<(), BackendError> {
+pub fn check(stage: &RideStage) -> Result<(), BackendError> {
     let s = &stage.schedule;
     let bad = |what: &str| Err(BackendError::Shape(format!("ride schedule: {what}")));
     if !(s.dt > 0.0 && s.dt <= 0.01) {
@@ -65,14 +71,6 @@ struct Sums {
     off: [u64; 4],
 }
 
-/// The member's filters, one per weighted signal.
-struct Filters {
-    wk_cg: WeightingFilter,
-    wk_seat: WeightingFilter,
-    we_roll: WeightingFilter,
-    we_pitch: WeightingFilter,
-}
-
 /// The batch-means test: the seat's mean square per batch.
 #[derive(Default)]
 struct Batches {
@@ -108,12 +106,160 @@ impl Batches {
     }
 }
 
+/// One member's measurement: its filters, sums, batches and limits.
+pub struct Meter {
+    vehicle: Vehicle,
+    static_load: [f64; 4],
+    filters: [WeightingFilter; 4],
+    sums: Sums,
+    batches: Batches,
+    seat: (f64, f64),
+    settle: u64,
+    last: u64,
+    per_batch: u64,
+    min_batches: usize,
+    tolerance: Option<f64>,
+    steps: u64,
+    speed: f64,
+    dt: f64,
+    status: Status,
+    converged: bool,
+    done: bool,
+}
+
+impl Meter {
+    /// The meter of member `m` under schedule `s`.
+    pub fn new(m: &RideMember, s: &RideSchedule) -> Meter {
+        let vehicle = Vehicle::new(&m.params);
+        let dt = s.dt;
+        let settle = (m.settle / dt).round() as u64;
+        let mut last = settle + (m.max_time / dt).round().max(1.0) as u64;
+        if let Some(longest) = m.road.longest_time() {
+            last = last.min((longest / dt).floor() as u64);
+        }
+        Meter {
+            static_load: vehicle.static_loads(),
+            vehicle,
+            filters: [
+                WeightingFilter::new(&W_K, dt),
+                WeightingFilter::new(&W_K, dt),
+                WeightingFilter::new(&W_E, dt),
+                WeightingFilter::new(&W_E, dt),
+            ],
+            sums: Sums::default(),
+            batches: Batches::default(),
+            seat: m.seat,
+            settle,
+            last,
+            per_batch: ((s.batch / dt).round() as u64).max(1),
+            min_batches: s.min_batches.max(2) as usize,
+            tolerance: s.tolerance,
+            steps: 0,
+            speed: m.road.speed,
+            dt,
+            status: Status::Ok,
+            converged: false,
+            done: last == 0,
+        }
+    }
+
+    /// Whether the member has stopped.
+    pub fn done(&self) -> bool {
+        self.done
+    }
+
+    /// Takes the state `y` at the end of a step, the body's accelerations
+    /// (z̈_s, φ̈, θ̈) there and the road `(r, ṙ)` under the wheels; stops
+    /// the member where it failed, converged or ran out of time.
+    pub fn observe(&mut self, y: &State, accel: [f64; 3], road: &([f64; 4], [f64; 4])) {
+        self.steps += 1;
+        if y.iter().any(|v| !v.is_finite()) {
+            (self.status, self.done) = (Status::NonFinite, true);
+            return;
+        }
+        if y[..DOF].iter().any(|q| q.abs() > Schedule::DEFAULT_RUNAWAY) {
+            (self.status, self.done) = (Status::Runaway, true);
+            return;
+        }
+        let trig = BodyTrig::of(y);
+        let (lon, lat) = (-self.seat.0, self.seat.1);
+        let seat = accel[0]
+            + lat * (trig.cos_phi * accel[1] - trig.sin_phi * y[8] * y[8])
+            + lon * (trig.cos_theta * accel[2] - trig.sin_theta * y[9] * y[9]);
+        let [cg_filter, seat_filter, roll_filter, pitch_filter] = &mut self.filters;
+        let w_cg = cg_filter.step(accel[0]);
+        let w_seat = seat_filter.step(seat);
+        let w_roll = roll_filter.step(accel[1]);
+        let w_pitch = pitch_filter.step(accel[2]);
+        if self.steps >= self.last {
+            self.done = true;
+        }
+        if self.steps <= self.settle {
+            return;
+        }
+        let (travel, _) = self.vehicle.deflections(&trig, y);
+        let tire = self.vehicle.tire_forces_on(&road.0, &road.1, y);
+        let sq = &mut self.sums;
+        sq.n += 1;
+        sq.cg += accel[0] * accel[0];
+        sq.wk_cg += w_cg * w_cg;
+        sq.wk_seat += w_seat * w_seat;
+        sq.we_roll += w_roll * w_roll;
+        sq.we_pitch += w_pitch * w_pitch;
+        sq.fourth += w_seat.powi(4);
+        sq.peak = sq.peak.max(w_seat.abs());
+        for c in 0..4 {
+            sq.travel[c] += travel[c] * travel[c];
+            sq.travel_max[c] = sq.travel_max[c].max(travel[c].abs());
+            // The tire's load is −T; its dynamic part over the static load.
+            let load = -tire[c];
+            let ratio = (load - self.static_load[c]) / self.static_load[c];
+            sq.load[c] += ratio * ratio;
+            sq.off[c] += u64::from(load <= 0.0);
+        }
+        self.batches.add(w_seat * w_seat, self.per_batch);
+        if let (Some(tol), true) = (self.tolerance, sq.n.is_multiple_of(self.per_batch)) {
+            let enough = self.batches.means.len() >= self.min_batches;
+            if enough && self.batches.rel_se().is_some_and(|e| e < tol) {
+                (self.converged, self.done) = (true, true);
+            }
+        }
+    }
+
+    /// The record of what was measured.
+    pub fn record(&self) -> RideRecord {
+        let s = &self.sums;
+        let k = s.n.max(1) as f64;
+        let rms = |x: f64| (x / k).sqrt();
+        let recorded = s.n as f64 * self.dt;
+        RideRecord {
+            status: self.status,
+            recorded,
+            distance: recorded * self.speed,
+            rms_cg: rms(s.cg),
+            wk_cg: rms(s.wk_cg),
+            wk_seat: rms(s.wk_seat),
+            we_roll: rms(s.we_roll),
+            we_pitch: rms(s.we_pitch),
+            vdv_seat: (s.fourth * self.dt).powf(0.25),
+            peak_seat: s.peak,
+            travel_rms: s.travel.map(rms),
+            travel_max: s.travel_max,
+            load_rms: s.load.map(rms),
+            off_ground: s.off.map(|o| o as f64 / k),
+            rel_se: self.batches.rel_se(),
+            converged: self.converged,
+            steps: self.steps,
+        }
+    }
+}
+
 /// Each wheel's road height and rate at one time.
 type Wheels = ([f64; 4], [f64; 4]);
 
-/// One RK4 step from (t, y) with k1 = f(t, y) given; returns y(t + dt) and
-/// the road at t + dt (for the next step's k1). The road is evaluated twice
-/// a step: at the middle (k2 and k3) and at the end (k4, and k1 next).
+/// One scalar RK4 step from (t, y) with k1 = f(t, y) given; returns y(t +
+/// dt) and the road at t + dt. The road is evaluated twice a step: at the
+/// middle (k2 and k3) and at the end (k4, and k1 next).
 fn step(v: &Vehicle, m: &RideMember, t: f64, y: &State, k1: &State, dt: f64) -> (State, Wheels) {
     let f = |road: &Wheels, y: &State| {
         let mut dy = [0.0; 14];
@@ -130,133 +276,91 @@ fn step(v: &Vehicle, m: &RideMember, t: f64, y: &State, k1: &State, dt: f64) -> 
     (next, end)
 }
 
-/// The member's state is no longer finite, or ran away.
-fn failed(y: &State) -> Option<Status> {
-    if y.iter().any(|v| !v.is_finite()) {
-        Some(Status::NonFinite)
-    } else if y[..DOF].iter().any(|q| q.abs() > Schedule::DEFAULT_RUNAWAY) {
-        Some(Status::Runaway)
-    } else {
-        None
-    }
-}
-
-/// Drives one member through the schedule.
+/// Drives one member on the scalar f64 model (the reference of the lanes).
 pub fn drive(m: &RideMember, s: &RideSchedule, progress: &dyn Progress) -> RideRecord {
+    let mut meter = Meter::new(m, s);
     let v = Vehicle::new(&m.params);
-    let static_load = v.static_loads();
     let dt = s.dt;
-    let mut filters = Filters {
-        wk_cg: WeightingFilter::new(&W_K, dt),
-        wk_seat: WeightingFilter::new(&W_K, dt),
-        we_roll: WeightingFilter::new(&W_E, dt),
-        we_pitch: WeightingFilter::new(&W_E, dt),
-    };
-    let settle = (m.settle / dt).round() as u64;
-    let mut last = settle + (m.max_time / dt).round().max(1.0) as u64;
-    if let Some(longest) = m.road.longest_time() {
-        last = last.min((longest / dt).floor() as u64);
-    }
-    let per_batch = ((s.batch / dt).round() as u64).max(1);
-    let (lon, lat) = (-m.seat.0, m.seat.1);
-    let mut y: State = [0.0; 14];
-    let mut k1: State = [0.0; 14];
+    let mut y: State = [0.0; STATE_LEN];
+    let mut k1: State = [0.0; STATE_LEN];
     let (r, rd) = m.road.wheels(0.0);
     v.derivative_on(&r, &rd, &y, &mut k1);
-    let mut sums = Sums::default();
-    let mut batches = Batches::default();
-    let mut status = Status::Ok;
-    let mut converged = false;
     let mut unreported = 0u64;
     let mut n = 0u64;
-    while n < last {
-        let t = n as f64 * dt;
-        let (next, end) = step(&v, m, t, &y, &k1, dt);
+    while !meter.done() {
+        let (next, end) = step(&v, m, n as f64 * dt, &y, &k1, dt);
         y = next;
         n += 1;
+        v.derivative_on(&end.0, &end.1, &y, &mut k1);
+        meter.observe(&y, [k1[7], k1[8], k1[9]], &end);
         unreported += 1;
         if unreported == REPORT_EVERY {
             progress.advance(unreported);
             unreported = 0;
         }
-        if let Some(f) = failed(&y) {
-            status = f;
-            break;
-        }
-        let forces = v.derivative_on(&end.0, &end.1, &y, &mut k1);
-        let trig = BodyTrig::of(&y);
-        let seat = k1[7]
-            + lat * (trig.cos_phi * k1[8] - trig.sin_phi * y[8] * y[8])
-            + lon * (trig.cos_theta * k1[9] - trig.sin_theta * y[9] * y[9]);
-        let w_cg = filters.wk_cg.step(k1[7]);
-        let w_seat = filters.wk_seat.step(seat);
-        let w_roll = filters.we_roll.step(k1[8]);
-        let w_pitch = filters.we_pitch.step(k1[9]);
-        if n <= settle {
-            continue;
-        }
-        let (travel, _) = v.deflections(&trig, &y);
-        let sq = &mut sums;
-        sq.n += 1;
-        sq.cg += k1[7] * k1[7];
-        sq.wk_cg += w_cg * w_cg;
-        sq.wk_seat += w_seat * w_seat;
-        sq.we_roll += w_roll * w_roll;
-        sq.we_pitch += w_pitch * w_pitch;
-        sq.fourth += w_seat.powi(4);
-        sq.peak = sq.peak.max(w_seat.abs());
-        for c in 0..4 {
-            sq.travel[c] += travel[c] * travel[c];
-            sq.travel_max[c] = sq.travel_max[c].max(travel[c].abs());
-            // The tire's load is −T; its dynamic part over the static load.
-            let load = -forces.1[c];
-            let ratio = (load - static_load[c]) / static_load[c];
-            sq.load[c] += ratio * ratio;
-            sq.off[c] += u64::from(load <= 0.0);
-        }
-        batches.add(w_seat * w_seat, per_batch);
-        if let (Some(tol), true) = (s.tolerance, sq.n % per_batch == 0) {
-            let enough = batches.means.len() >= s.min_batches.max(2) as usize;
-            if enough && batches.rel_se().is_some_and(|e| e < tol) {
-                converged = true;
-                break;
+    }
+    progress.advance(unreported);
+    meter.record()
+}
+
+/// Up to `L` members driven together on the lane right-hand side compiled
+/// for `U` (padding lanes repeat the last member and are not measured).
+#[inline(always)]
+pub(super) fn ride_loop<const L: usize, U: Unit>(
+    members: &[RideMember],
+    s: &RideSchedule,
+    progress: &dyn Progress,
+) -> Vec<RideRecord> {
+    let m = members.len();
+    let pad = |l: usize| &members[l.min(m - 1)];
+    let vehicles: Vec<Vehicle> = (0..L).map(|l| Vehicle::new(&pad(l).params)).collect();
+    let lanes = VehicleLanes::<L>::new(&vehicles);
+    let mut meters: Vec<Meter> = members.iter().map(|mm| Meter::new(mm, s)).collect();
+    let dt = s.dt;
+    let sizes = StepSizes::new(&[dt; L]);
+    let mut y: LaneState<L> = [V::ZERO; STATE_LEN];
+    let wheels_at = |t: f64| {
+        let (mut r, mut rd) = ([[0.0; L]; 4], [[0.0; L]; 4]);
+        let mut each = [([0.0; 4], [0.0; 4]); L];
+        for l in 0..L {
+            each[l] = pad(l).road.wheels(t);
+            for c in 0..4 {
+                r[c][l] = each[l].0[c];
+                rd[c][l] = each[l].1[c];
             }
+        }
+        (lanes.road_of(&r, &rd), each)
+    };
+    let (mut start, _) = wheels_at(0.0);
+    let mut unreported = 0u64;
+    let mut n = 0u64;
+    while meters.iter().any(|mt| !mt.done()) {
+        let t = n as f64 * dt;
+        let (middle, _) = wheels_at(t + 0.5 * dt);
+        let (end, each) = wheels_at(t + dt);
+        let roads = [start, middle, end];
+        lanes.step::<U>(&roads, &sizes, &mut y);
+        let [_, _, end] = roads;
+        n += 1;
+        let accel = if lanes.default_exponents() {
+            U::derivative::<L, true>(&lanes, &end, &y)
+        } else {
+            U::derivative::<L, false>(&lanes, &end, &y)
+        };
+        start = end;
+        for (l, meter) in meters.iter_mut().enumerate() {
+            if meter.done() {
+                continue;
+            }
+            let a = [accel[0].0[l], accel[1].0[l], accel[2].0[l]];
+            meter.observe(&lane_of(&y, l), a, &each[l]);
+            unreported += 1;
+        }
+        if unreported >= REPORT_EVERY {
+            progress.advance(unreported);
+            unreported = 0;
         }
     }
     progress.advance(unreported);
-    record(&sums, &batches, status, converged, n, dt, m.road.speed)
-}
-
-/// The record of a member's sums.
-fn record(
-    s: &Sums,
-    b: &Batches,
-    status: Status,
-    converged: bool,
-    steps: u64,
-    dt: f64,
-    speed: f64,
-) -> RideRecord {
-    let k = s.n.max(1) as f64;
-    let rms = |x: f64| (x / k).sqrt();
-    let recorded = s.n as f64 * dt;
-    RideRecord {
-        status,
-        recorded,
-        distance: recorded * speed,
-        rms_cg: rms(s.cg),
-        wk_cg: rms(s.wk_cg),
-        wk_seat: rms(s.wk_seat),
-        we_roll: rms(s.we_roll),
-        we_pitch: rms(s.we_pitch),
-        vdv_seat: (s.fourth * dt).powf(0.25),
-        peak_seat: s.peak,
-        travel_rms: s.travel.map(rms),
-        travel_max: s.travel_max,
-        load_rms: s.load.map(rms),
-        off_ground: s.off.map(|o| o as f64 / k),
-        rel_se: b.rel_se(),
-        converged,
-        steps,
-    }
+    meters.iter().map(Meter::record).collect()
 }

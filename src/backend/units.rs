@@ -6,6 +6,8 @@
 
 use super::batch::{batch_loop, Batch, BatchResult};
 use super::lanes::{Accelerations, LaneState, Road, Unit, VehicleLanes};
+use super::ride::ride_loop;
+use crate::ensemble::{Progress, RideMember, RideRecord, RideSchedule};
 
 /// The vector instructions the batch loop is compiled for. Every unit
 /// rounds alike (one FMA per `mul_add`; the portable build calls the C
@@ -71,7 +73,7 @@ impl VectorUnit {
 /// `derivative` is reached only through its batch function), the
 /// right-hand side and the batch loop compiled with `$features`.
 macro_rules! x86_unit {
-    ($unit:ident, $features:literal, $batch:ident, $kernel:ident) => {
+    ($unit:ident, $features:literal, $batch:ident, $ride:ident, $kernel:ident) => {
         #[cfg(target_arch = "x86_64")]
         struct $unit;
 
@@ -105,11 +107,27 @@ macro_rules! x86_unit {
         fn $batch<const L: usize>(batch: Batch) -> BatchResult {
             batch_loop::<L, $unit>(batch)
         }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        fn $ride<const L: usize>(
+            members: &[RideMember],
+            schedule: &RideSchedule,
+            progress: &dyn Progress,
+        ) -> Vec<RideRecord> {
+            ride_loop::<L, $unit>(members, schedule, progress)
+        }
     };
 }
 
-x86_unit!(Avx512, "avx512f,fma", batch_avx512, derivative_avx512);
-x86_unit!(Avx2, "avx2,fma", batch_avx2, derivative_avx2);
+x86_unit!(
+    Avx512,
+    "avx512f,fma",
+    batch_avx512,
+    ride_avx512,
+    derivative_avx512
+);
+x86_unit!(Avx2, "avx2,fma", batch_avx2, ride_avx2, derivative_avx2);
 
 /// Whatever the compiler's baseline target has.
 struct Portable;
@@ -137,4 +155,22 @@ pub(super) fn integrate_batch<const L: usize>(batch: Batch, unit: VectorUnit) ->
         VectorUnit::Portable => {}
     }
     batch_loop::<L, Portable>(batch)
+}
+
+/// Drives up to `L` ride members together, compiled for `unit`.
+pub(super) fn ride_batch<const L: usize>(
+    members: &[RideMember],
+    schedule: &RideSchedule,
+    progress: &dyn Progress,
+    unit: VectorUnit,
+) -> Vec<RideRecord> {
+    #[cfg(target_arch = "x86_64")]
+    match unit {
+        // SAFETY: a `CpuBackend` holds only a unit this processor has.
+        VectorUnit::Avx512 => return unsafe { ride_avx512::<L>(members, schedule, progress) },
+        // SAFETY: as above.
+        VectorUnit::Avx2 => return unsafe { ride_avx2::<L>(members, schedule, progress) },
+        VectorUnit::Portable => {}
+    }
+    ride_loop::<L, Portable>(members, schedule, progress)
 }

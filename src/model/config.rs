@@ -72,14 +72,18 @@ pub fn load_config(path: &Path, params: &mut Params) -> Result<(), ConfigError> 
     apply_toml(&text, path, params)
 }
 
-/// Applies the TOML text `text` (read from `path`, named in errors) to `params`.
-pub fn apply_toml(text: &str, path: &Path, params: &mut Params) -> Result<(), ConfigError> {
-    let table: toml::Table = text
-        .parse()
+/// The TOML text `text` (read from `path`) as a table, or its syntax error.
+fn parse_table(text: &str, path: &Path) -> Result<toml::Table, ConfigError> {
+    text.parse()
         .map_err(|e: toml::de::Error| ConfigError::Syntax {
             path: path.to_path_buf(),
             message: e.to_string().trim_end().replace('\n', "\n  "),
-        })?;
+        })
+}
+
+/// Applies the TOML text `text` (read from `path`, named in errors) to `params`.
+pub fn apply_toml(text: &str, path: &Path, params: &mut Params) -> Result<(), ConfigError> {
+    let table = parse_table(text, path)?;
     for (key, item) in &table {
         if key == ROAD_TABLE && item.is_table() {
             continue; // read by `load_road`
@@ -126,12 +130,7 @@ pub fn road_of_toml(text: &str, path: &Path) -> Result<Option<RoadSpec>, ConfigE
         path: path.to_path_buf(),
         message,
     };
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| ConfigError::Syntax {
-            path: path.to_path_buf(),
-            message: e.to_string().trim_end().replace('\n', "\n  "),
-        })?;
+    let table = parse_table(text, path)?;
     let Some(item) = table.get(ROAD_TABLE) else {
         return Ok(None);
     };

@@ -20,15 +20,7 @@ use std::sync::Arc;
 const RMS_REL: f64 = 5e-4;
 
 fn linear_car() -> Params {
-    Params {
-        n_sf: 1.0,
-        n_sr: 1.0,
-        n_usf: 1.0,
-        n_usr: 1.0,
-        c_sdf: 1000.0,
-        c_sdr: 1000.0,
-        ..Params::default()
-    }
+    crate::common::linear_params()
 }
 
 fn road(seed: u64, speed: f64) -> RoadSpec {
@@ -272,4 +264,64 @@ fn a_bump_is_recorded_through_its_pass() {
         "no bump, no shake: {}",
         flat.peak_seat
     );
+}
+
+/// The lanes (eight members per vector, and one lane for the rest) measure
+/// what the scalar f64 model measures, member by member: other exponents,
+/// unilateral tires, other dampings and seeds among them.
+#[test]
+fn the_lanes_measure_what_the_scalar_model_measures() {
+    let mut members = Vec::new();
+    for i in 0..9u64 {
+        let mut params = Params {
+            d_n: 0.6 + 0.1 * i as f64,
+            ..Params::default()
+        };
+        if i == 3 {
+            params.n_sf = 1.3;
+        }
+        if i == 5 {
+            params.tire_contact = fullcar::model::TireContact::Unilateral;
+        }
+        let spec = road(20 + i, 15.0 + i as f64);
+        let profile = Arc::new(iso8608::generate(&spec, 400.0).unwrap());
+        members.push(RideMember {
+            params,
+            road: RoadInput::build(&spec, &params, Some(profile)).unwrap(),
+            seat: (0.3, 0.35),
+            settle: 2.0,
+            max_time: 10.0 + i as f64,
+        });
+    }
+    let stage = RideStage {
+        members,
+        schedule: RideSchedule {
+            dt: 1e-3,
+            batch: 2.0,
+            min_batches: 3,
+            tolerance: Some(0.2),
+        },
+    };
+    let lanes = CpuBackend::new(0)
+        .unwrap()
+        .ride(&stage, &NoProgress)
+        .unwrap();
+    for (m, got) in stage.members.iter().zip(&lanes) {
+        let want = fullcar::backend::ride::drive(m, &stage.schedule, &NoProgress);
+        assert_eq!(
+            (got.status, got.steps, got.converged),
+            (want.status, want.steps, want.converged)
+        );
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * b.abs().max(1e-3);
+        for (a, b, what) in [
+            (got.wk_seat, want.wk_seat, "wk_seat"),
+            (got.we_roll, want.we_roll, "we_roll"),
+            (got.vdv_seat, want.vdv_seat, "vdv"),
+            (got.travel_max[2], want.travel_max[2], "travel"),
+            (got.load_rms[1], want.load_rms[1], "load"),
+            (got.off_ground[3], want.off_ground[3], "off ground"),
+        ] {
+            assert!(close(a, b), "{what}: lanes {a}, scalar {b}");
+        }
+    }
 }

@@ -450,14 +450,23 @@ fn draw_map(path: &Path, req: &RideRequest, rows: &[RideRow], metric: &Metric) -
         })
         .collect();
     let panel = Heatmap {
-        caption: "the mean over realizations (grey: every member failed)".into(),
+        caption: title(req)
+            .trim_start_matches("ride: ")
+            .split(", seat at")
+            .next()
+            .unwrap_or("")
+            .to_string(),
         x: req.speeds.clone(),
         y: values.clone(),
         values: cells,
     };
     plot_heatmap(
         path,
-        &title(req),
+        &format!(
+            "ride: the mean over {} realization{} (grey: every member failed)",
+            req.realizations,
+            if req.realizations == 1 { "" } else { "s" }
+        ),
         &[panel],
         ("speed [m/s]", &axis_label(key)),
         metric.axis,

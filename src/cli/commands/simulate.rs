@@ -75,23 +75,11 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
             csv::write_trajectory(w, &traj)
         }
     })?;
-    if let Some(png) = &args.plot {
-        let title = format!(
-            "fullcar simulate: f = {} Hz, A = {} m, D_N = {}",
-            params.frequency, params.amplitude, params.d_n
-        );
-        plot::plot_trajectory(&run.temp(png)?, &traj.t, &traj.states, &title)?;
-    }
-    run.count("rows", traj.t.len() as u64);
-    run.count(traj.status.name(), 1);
-    if traj.status != Status::Ok {
-        eprintln!(
-            "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column); try a smaller --dt-max or gentler parameters",
-            traj.status.name(),
-            traj.end()
-        );
-    }
-    run.commit()?;
+    let title = format!(
+        "fullcar simulate: f = {} Hz, A = {} m, D_N = {}",
+        params.frequency, params.amplitude, params.d_n
+    );
+    finish(run, &traj, args, &title)?;
     eprintln!(
         "wrote {} rows ({} steps per period, dt = {:.4e} s) to {}",
         traj.t.len(),
@@ -168,24 +156,12 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
             csv::write_trajectory(w, &traj)
         }
     })?;
-    if let Some(png) = &args.plot {
-        let title = format!(
-            "fullcar simulate: {}, D_N = {}",
-            road.describe(),
-            params.d_n
-        );
-        plot::plot_trajectory(&run.temp(png)?, &traj.t, &traj.states, &title)?;
-    }
-    run.count("rows", traj.t.len() as u64);
-    run.count(traj.status.name(), 1);
-    if traj.status != Status::Ok {
-        eprintln!(
-            "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column)",
-            traj.status.name(),
-            traj.end()
-        );
-    }
-    run.commit()?;
+    let title = format!(
+        "fullcar simulate: {}, D_N = {}",
+        road.describe(),
+        params.d_n
+    );
+    finish(run, &traj, args, &title)?;
     let cut = sim.steps() as f64 * dt < args.duration - dt;
     eprintln!(
         "wrote {} rows (dt = {dt:.4e} s, {} s{}) to {}",
@@ -195,4 +171,26 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         args.out.display()
     );
     Ok(())
+}
+
+/// The figure (titled `title`), the counts, a failure said, the commit.
+fn finish(
+    mut run: fullcar::output::run::Run,
+    traj: &fullcar::analysis::simulate::Trajectory,
+    args: &SimulateArgs,
+    title: &str,
+) -> Result<()> {
+    if let Some(png) = &args.plot {
+        plot::plot_trajectory(&run.temp(png)?, &traj.t, &traj.states, title)?;
+    }
+    run.count("rows", traj.t.len() as u64);
+    run.count(traj.status.name(), 1);
+    if traj.status != Status::Ok {
+        eprintln!(
+            "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column); try a smaller --dt-max or gentler parameters",
+            traj.status.name(),
+            traj.end()
+        );
+    }
+    run.commit()
 }
