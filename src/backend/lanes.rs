@@ -76,6 +76,22 @@ pub struct Road<const L: usize> {
     minus_ct_r_dot: [V<L>; 4],
 }
 
+/// What the ride meter reads in every lane ([`VehicleLanes::meter_parts`]).
+pub struct MeterParts<const L: usize> {
+    /// sin φ.
+    pub sin_phi: V<L>,
+    /// cos φ.
+    pub cos_phi: V<L>,
+    /// sin θ.
+    pub sin_theta: V<L>,
+    /// cos θ.
+    pub cos_theta: V<L>,
+    /// Suspension deflection Δ of each corner.
+    pub travel: [V<L>; 4],
+    /// Tire force T of each corner.
+    pub tire: [V<L>; 4],
+}
+
 /// Sine and cosine of the body's roll and pitch in every lane.
 #[derive(Clone, Copy)]
 struct BodyTrig<const L: usize> {
@@ -160,6 +176,35 @@ impl<const L: usize> VehicleLanes<L> {
     /// right-hand side applies).
     pub fn default_exponents(&self) -> bool {
         self.default_exponents
+    }
+
+    /// What the ride meter reads at state `y` on `road`, in every lane: the
+    /// body's sines and cosines, the suspension deflections Δ (as
+    /// `Vehicle::deflections`) and the tire forces T.
+    #[inline(always)]
+    pub fn meter_parts(&self, road: &Road<L>, y: &LaneState<L>) -> MeterParts<L> {
+        let (sin_phi, cos_phi) = sin_cos_v(y[1]);
+        let (sin_theta, cos_theta) = sin_cos_v(y[2]);
+        let roll = self.half_s * sin_phi;
+        let side = [roll, -roll];
+        let pitch = [-(self.a * sin_theta), self.b * sin_theta];
+        let mut travel = [V::ZERO; 4];
+        unrolled!(c in [0, 1, 2, 3] {
+            travel[c] = side[c % 2] + pitch[c / 2] + y[0] - y[3 + c];
+        });
+        let tire = if self.default_exponents {
+            self.tires::<true>(road, y)
+        } else {
+            self.tires::<false>(road, y)
+        };
+        MeterParts {
+            sin_phi,
+            cos_phi,
+            sin_theta,
+            cos_theta,
+            travel,
+            tire,
+        }
     }
 
     /// What a road of heights `r` and rates `r_dot` (corner by corner, lane

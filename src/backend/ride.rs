@@ -172,6 +172,46 @@ impl Meter {
     /// (z̈_s, φ̈, θ̈) there and the road `(r, ṙ)` under the wheels; stops
     /// the member where it failed, converged or ran out of time.
     pub fn observe(&mut self, y: &State, accel: [f64; 3], road: &([f64; 4], [f64; 4])) {
+        let trig = BodyTrig::of(y);
+        let seat = self.seat_accel(
+            y,
+            accel,
+            (trig.sin_phi, trig.cos_phi),
+            (trig.sin_theta, trig.cos_theta),
+        );
+        let (travel, _) = self.vehicle.deflections(&trig, y);
+        let tire = self.vehicle.tire_forces_on(&road.0, &road.1, y);
+        let [cg_filter, seat_filter, roll_filter, pitch_filter] = &mut self.filters;
+        let weighted = [
+            cg_filter.step(accel[0]),
+            seat_filter.step(seat),
+            roll_filter.step(accel[1]),
+            pitch_filter.step(accel[2]),
+        ];
+        self.take(y, accel, weighted, &travel, &tire);
+    }
+
+    /// The seat's vertical acceleration, from the body's at state `y` and
+    /// the sines and cosines of its roll and pitch.
+    #[inline]
+    fn seat_accel(&self, y: &State, accel: [f64; 3], phi: (f64, f64), theta: (f64, f64)) -> f64 {
+        let (lon, lat) = (-self.seat.0, self.seat.1);
+        accel[0]
+            + lat * (phi.1 * accel[1] - phi.0 * y[8] * y[8])
+            + lon * (theta.1 * accel[2] - theta.0 * y[9] * y[9])
+    }
+
+    /// Takes one step's quantities: the state, the body's accelerations,
+    /// the weighted ones (W_k at the centre of gravity and the seat, W_e of
+    /// roll and pitch), each corner's suspension deflection and tire force.
+    fn take(
+        &mut self,
+        y: &State,
+        accel: [f64; 3],
+        [w_cg, w_seat, w_roll, w_pitch]: [f64; 4],
+        travel: &[f64; 4],
+        tire: &[f64; 4],
+    ) {
         self.steps += 1;
         if y.iter().any(|v| !v.is_finite()) {
             (self.status, self.done) = (Status::NonFinite, true);
@@ -181,24 +221,12 @@ impl Meter {
             (self.status, self.done) = (Status::Runaway, true);
             return;
         }
-        let trig = BodyTrig::of(y);
-        let (lon, lat) = (-self.seat.0, self.seat.1);
-        let seat = accel[0]
-            + lat * (trig.cos_phi * accel[1] - trig.sin_phi * y[8] * y[8])
-            + lon * (trig.cos_theta * accel[2] - trig.sin_theta * y[9] * y[9]);
-        let [cg_filter, seat_filter, roll_filter, pitch_filter] = &mut self.filters;
-        let w_cg = cg_filter.step(accel[0]);
-        let w_seat = seat_filter.step(seat);
-        let w_roll = roll_filter.step(accel[1]);
-        let w_pitch = pitch_filter.step(accel[2]);
         if self.steps >= self.last {
             self.done = true;
         }
         if self.steps <= self.settle {
             return;
         }
-        let (travel, _) = self.vehicle.deflections(&trig, y);
-        let tire = self.vehicle.tire_forces_on(&road.0, &road.1, y);
         let sq = &mut self.sums;
         sq.n += 1;
         sq.cg += accel[0] * accel[0];
@@ -251,6 +279,36 @@ impl Meter {
             converged: self.converged,
             steps: self.steps,
         }
+    }
+}
+
+/// A weighting's biquad cascade on every lane at once (transposed direct
+/// form II, as `signal::weighting`; the coefficients the same in every lane).
+struct LaneFilter<const L: usize> {
+    sections: Vec<([f64; 3], [f64; 2], [V<L>; 2])>,
+}
+
+impl<const L: usize> LaneFilter<L> {
+    fn new(filter: &WeightingFilter) -> LaneFilter<L> {
+        LaneFilter {
+            sections: filter
+                .coefficients()
+                .into_iter()
+                .map(|(b, a)| (b, a, [V::ZERO; 2]))
+                .collect(),
+        }
+    }
+
+    #[inline(always)]
+    fn step(&mut self, x: V<L>) -> V<L> {
+        let mut v = x;
+        for (b, a, z) in &mut self.sections {
+            let y = V::splat(b[0]) * v + z[0];
+            z[0] = V::splat(b[1]) * v - V::splat(a[0]) * y + z[1];
+            z[1] = V::splat(b[2]) * v - V::splat(a[1]) * y;
+            v = y;
+        }
+        v
     }
 }
 
@@ -321,23 +379,35 @@ pub(super) fn ride_loop<const L: usize, U: Unit>(
     let mut y: LaneState<L> = [V::ZERO; STATE_LEN];
     let wheels_at = |t: f64| {
         let (mut r, mut rd) = ([[0.0; L]; 4], [[0.0; L]; 4]);
-        let mut each = [([0.0; 4], [0.0; 4]); L];
         for l in 0..L {
-            each[l] = pad(l).road.wheels(t);
+            let (h, rate) = pad(l).road.wheels(t);
             for c in 0..4 {
-                r[c][l] = each[l].0[c];
-                rd[c][l] = each[l].1[c];
+                r[c][l] = h[c];
+                rd[c][l] = rate[c];
             }
         }
-        (lanes.road_of(&r, &rd), each)
+        lanes.road_of(&r, &rd)
     };
-    let (mut start, _) = wheels_at(0.0);
+    let mut start = wheels_at(0.0);
+    let (mut seat_lat, mut seat_lon) = (V::<L>::ZERO, V::<L>::ZERO);
+    for l in 0..L {
+        (seat_lat.0[l], seat_lon.0[l]) = (pad(l).seat.1, -pad(l).seat.0);
+    }
+    let mut filters: [LaneFilter<L>; 4] = {
+        let f = &meters[0].filters;
+        [
+            LaneFilter::new(&f[0]),
+            LaneFilter::new(&f[1]),
+            LaneFilter::new(&f[2]),
+            LaneFilter::new(&f[3]),
+        ]
+    };
     let mut unreported = 0u64;
     let mut n = 0u64;
     while meters.iter().any(|mt| !mt.done()) {
         let t = n as f64 * dt;
-        let (middle, _) = wheels_at(t + 0.5 * dt);
-        let (end, each) = wheels_at(t + dt);
+        let middle = wheels_at(t + 0.5 * dt);
+        let end = wheels_at(t + dt);
         let roads = [start, middle, end];
         lanes.step::<U>(&roads, &sizes, &mut y);
         let [_, _, end] = roads;
@@ -347,13 +417,34 @@ pub(super) fn ride_loop<const L: usize, U: Unit>(
         } else {
             U::derivative::<L, false>(&lanes, &end, &y)
         };
+        let parts = lanes.meter_parts(&end, &y);
         start = end;
+        // The seat's acceleration and the weighted signals, in every lane.
+        let (sp, cp, st, ct) = (
+            parts.sin_phi,
+            parts.cos_phi,
+            parts.sin_theta,
+            parts.cos_theta,
+        );
+        let seat = accel[0]
+            + seat_lat * (cp * accel[1] - sp * y[8] * y[8])
+            + seat_lon * (ct * accel[2] - st * y[9] * y[9]);
+        let weighted = [
+            filters[0].step(accel[0]),
+            filters[1].step(seat),
+            filters[2].step(accel[1]),
+            filters[3].step(accel[2]),
+        ];
         for (l, meter) in meters.iter_mut().enumerate() {
             if meter.done() {
                 continue;
             }
+            let yl = lane_of(&y, l);
             let a = [accel[0].0[l], accel[1].0[l], accel[2].0[l]];
-            meter.observe(&lane_of(&y, l), a, &each[l]);
+            let w = weighted.map(|v| v.0[l]);
+            let travel = parts.travel.map(|v| v.0[l]);
+            let tire = parts.tire.map(|v| v.0[l]);
+            meter.take(&yl, a, w, &travel, &tire);
             unreported += 1;
         }
         if unreported >= REPORT_EVERY {

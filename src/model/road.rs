@@ -310,6 +310,44 @@ impl Profile {
         self.x0 + (self.left.len() - 1) as f64 * self.dx
     }
 
+    /// Height and slope of the left and the right track at `x` (what
+    /// [`Profile::at`] gives for each, the interpolation weights formed once
+    /// for both away from the ends).
+    #[inline]
+    pub fn at_both(&self, x: f64) -> [(f64, f64); 2] {
+        let n = self.left.len();
+        let u = (x - self.x0) / self.dx;
+        if !(u >= 1.0 && u < (n - 2) as f64) {
+            return [self.at(&self.left, x), self.at(&self.right, x)];
+        }
+        let i = u.floor() as usize;
+        let s = u - i as f64;
+        let (s2, s3) = (s * s, s * s * s);
+        // Hermite basis with m0 = (y1 − y₋₁)/2 and m1 = (y2 − y0)/2 folded in.
+        let (h00, h10, h01, h11) = (
+            2.0 * s3 - 3.0 * s2 + 1.0,
+            s3 - 2.0 * s2 + s,
+            -2.0 * s3 + 3.0 * s2,
+            s3 - s2,
+        );
+        let (d00, d10, d01, d11) = (
+            6.0 * s2 - 6.0 * s,
+            3.0 * s2 - 4.0 * s + 1.0,
+            -6.0 * s2 + 6.0 * s,
+            3.0 * s2 - 2.0 * s,
+        );
+        let w = [-0.5 * h10, h00 - 0.5 * h11, h01 + 0.5 * h10, 0.5 * h11];
+        let dw = [-0.5 * d10, d00 - 0.5 * d11, d01 + 0.5 * d10, 0.5 * d11];
+        let inv_dx = 1.0 / self.dx;
+        let eval = |t: &[f64]| {
+            let y = [t[i - 1], t[i], t[i + 1], t[i + 2]];
+            let h = w[0] * y[0] + w[1] * y[1] + w[2] * y[2] + w[3] * y[3];
+            let dh = dw[0] * y[0] + dw[1] * y[1] + dw[2] * y[2] + dw[3] * y[3];
+            (h, dh * inv_dx)
+        };
+        [eval(&self.left), eval(&self.right)]
+    }
+
     /// Height and slope of `track` at distance `x`.
     #[inline]
     pub fn at(&self, track: &[f64], x: f64) -> (f64, f64) {
@@ -563,6 +601,14 @@ impl RoadInput {
     pub fn wheels(&self, t: f64) -> ([f64; 4], [f64; 4]) {
         let front = self.start + self.speed * t;
         let rear = front - self.wheelbase;
+        if let Surface::Table(p) = &self.surface {
+            let ([fl, fr], [rl, rr]) = (p.at_both(front), p.at_both(rear));
+            let v = self.speed;
+            return (
+                [fl.0, fr.0, rl.0, rr.0],
+                [v * fl.1, v * fr.1, v * rl.1, v * rr.1],
+            );
+        }
         let mut r = [0.0; 4];
         let mut r_dot = [0.0; 4];
         for (c, (x, side)) in [(front, 0), (front, 1), (rear, 0), (rear, 1)]
@@ -685,6 +731,25 @@ mod tests {
             let (h, _) = p.at(&p.left, x);
             let want = (2.0 * PI * x / span).sin();
             assert!((h - want).abs() < 2e-3, "{x}: {h} vs {want}");
+        }
+    }
+
+    /// Both tracks at once are each track alone, to rounding.
+    #[test]
+    fn both_tracks_at_once_are_each_alone() {
+        let p = Profile {
+            periodic: false,
+            x0: 0.0,
+            dx: 0.05,
+            left: (0..200).map(|i| (i as f64 * 0.37).sin()).collect(),
+            right: (0..200).map(|i| (i as f64 * 0.11).cos()).collect(),
+        };
+        for x in [-1.0, 0.01, 0.07, 3.333, 9.93, 9.99, 12.0] {
+            let [l, r] = p.at_both(x);
+            let (el, er) = (p.at(&p.left, x), p.at(&p.right, x));
+            for (a, b) in [(l.0, el.0), (l.1, el.1), (r.0, er.0), (r.1, er.1)] {
+                assert!((a - b).abs() < 1e-12 * b.abs().max(1.0), "{x}: {a} vs {b}");
+            }
         }
     }
 

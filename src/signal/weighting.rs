@@ -213,6 +213,13 @@ impl WeightingFilter {
         }
     }
 
+    /// Each section's coefficients ([b0, b1, b2], [a1, a2], a0 = 1), for
+    /// engines that run the same cascade on their own number types (the
+    /// CPU's lanes run it on every lane at once).
+    pub fn coefficients(&self) -> Vec<([f64; 3], [f64; 2])> {
+        self.sections.iter().map(|s| (s.b, s.a)).collect()
+    }
+
     /// The weighted value of the next sample `x`.
     #[inline]
     pub fn step(&mut self, x: f64) -> f64 {

@@ -211,6 +211,10 @@ fn ride_and_road_refusals_name_the_value() {
         (ride(&["--settle", "-1"]), vec!["--settle -1"]),
         (ride(&["--seat", "nan,0"]), vec!["--seat nan,0"]),
         (ride(&["--vary", "dn=1:2:3"]), vec!["did you mean `d_n`"]),
+        (
+            ride(&["--vary", "speed=5:10:2"]),
+            vec!["--speed FROM:TO:COUNT"],
+        ),
         (ride(&["--metric", "wk-seat"]), vec!["--plot"]),
         (
             vec![

@@ -95,6 +95,9 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
     };
     let vary = match &args.vary {
         None => None,
+        Some(text) if text.trim_start().to_ascii_lowercase().starts_with("speed") => {
+            bail!("--vary {text}: the speeds are ride's own axis, --speed FROM:TO:COUNT; --vary takes a parameter of `fullcar params`")
+        }
         Some(text) => {
             let (key, range) = parse_vary(text)?;
             Some((key, range.values()))
