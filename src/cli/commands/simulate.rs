@@ -42,10 +42,7 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
         periods: args.periods,
         every: args.every,
         initial: initial_state(&args.initial)?,
-        method: match args.method {
-            MethodArg::Rk4 => Method::Rk4,
-            MethodArg::Adaptive => Method::Adaptive,
-        },
+        method: method(args.method),
     };
     let per_period = request.grid.steps_per_period as f64 / args.every as f64 + 1.0;
     let rows = per_period * args.periods as f64 + 1.0;
@@ -122,10 +119,7 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         duration: args.duration,
         every: args.every,
         initial: initial_state(&args.initial)?,
-        method: match args.method {
-            MethodArg::Rk4 => Method::Rk4,
-            MethodArg::Adaptive => Method::Adaptive,
-        },
+        method: method(args.method),
     };
     let rows = sim.steps() as f64 / args.every as f64 + 1.0;
     let hint = "simulate a shorter --duration or write every more steps (--every)";
@@ -193,4 +187,12 @@ fn finish(
         );
     }
     run.commit()
+}
+
+/// The integrator `--method` names.
+fn method(arg: MethodArg) -> Method {
+    match arg {
+        MethodArg::Rk4 => Method::Rk4,
+        MethodArg::Adaptive => Method::Adaptive,
+    }
 }
