@@ -54,30 +54,48 @@ fn suspension_forces(m: Member, trig: vec4<fp>, y: State) -> vec4<fp> {
     return m.ks * spring + damping * d_dot;
 }
 
-// Tire forces T (positive pulls the wheel down) at forcing phase
-// phase = (sin ωt, cos ωt): the road r = A·sin(ωt + ψ) and its rate.
-fn tire_forces(m: Member, phase: vec2<fp>, y: State) -> vec4<fp> {
-    let r = phase.x * m.amp_cos + phase.y * m.amp_sin;
-    let r_dot = phase.y * m.rate_cos - phase.x * m.rate_sin;
-    let w = y.qw - r - m.delta_t;
+// Road displacement r and rate ṙ under each wheel.
+struct WheelRoad {
+    r: vec4<fp>,
+    r_dot: vec4<fp>,
+}
+
+// The road at forcing phase phase = (sin ωt, cos ωt): r = A·sin(ωt + ψ)
+// and its rate.
+fn road(m: Member, phase: vec2<fp>) -> WheelRoad {
+    return WheelRoad(
+        phase.x * m.amp_cos + phase.y * m.amp_sin,
+        phase.y * m.rate_cos - phase.x * m.rate_sin,
+    );
+}
+
+// Tire forces T (positive pulls the wheel down) on the road `rd`.
+fn tire_forces_on(m: Member, rd: WheelRoad, y: State) -> vec4<fp> {
+    let w = y.qw - rd.r - m.delta_t;
     var spring: vec4<fp>;
     if DEFAULT_EXPONENTS {
         spring = w * sqrt(sqrt(fabs4(w)));
     } else {
         spring = signed_pow4(w, m.nt);
     }
-    let force = m.kt * spring + m.ct * (y.vw - r_dot);
+    let force = m.kt * spring + m.ct * (y.vw - rd.r_dot);
     let pull = (force > vec4<fp>(0.0)) & vec4<bool>(m.geometry.w > fp(0.5));
     return select(force, vec4<fp>(0.0), pull);
 }
 
-// The state derivative: MODEL.md's equations of motion, divisions by masses
-// and inertias as products with the `gains` and `inv_mu` the host formed.
+// The state derivative at forcing phase `phase`.
 fn derivative(m: Member, phase: vec2<fp>, y: State) -> State {
+    return derivative_on(m, road(m, phase), y);
+}
+
+// The state derivative on the road `rd`: MODEL.md's equations of motion,
+// divisions by masses and inertias as products with the `gains` and
+// `inv_mu` the host formed.
+fn derivative_on(m: Member, rd: WheelRoad, y: State) -> State {
     let g = m.drive.w;
     let trig = body_trig(y);
     let f = suspension_forces(m, trig, y);
-    let tf = tire_forces(m, phase, y);
+    let tf = tire_forces_on(m, rd, y);
     var dy: State;
     dy.qb = y.vb;
     dy.qw = y.vw;
