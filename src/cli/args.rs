@@ -315,7 +315,7 @@ pub struct RideArgs {
     pub dt: f64,
     #[serde(skip)]
     /// Table to write: one row per member (speed, realization, value, metrics); the spread per speed and value beside it (NAME.summary.csv)
-    #[arg(long, value_name = "FILE.csv")]
+    #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
     #[serde(skip)]
     /// Format of the --out table (its name ends in .csv or .parquet to match)
@@ -403,7 +403,7 @@ pub struct MergeArgs {
     pub shards: Vec<PathBuf>,
     /// Table to write: the merged output, byte for byte the unsharded run's CSV (or that CSV as Parquet)
     #[serde(skip)]
-    #[arg(long, value_name = "FILE.csv")]
+    #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
     /// Format of the merged --out table (its name ends in .csv or .parquet to match)
     #[serde(skip)]
@@ -519,7 +519,7 @@ pub struct ChaosMapArgs {
     pub max_periods: u32,
     /// Table to write: each cell's class, exponent and its sign
     #[serde(skip)]
-    #[arg(long, value_name = "FILE.csv")]
+    #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
     /// Heat map of the exponent (PNG, SVG or PDF by the extension), diverging about zero (grey: cells without one)
     #[serde(skip)]
@@ -582,7 +582,7 @@ pub struct BasinArgs {
     pub max_periods: u32,
     #[serde(skip)]
     /// Table of each cell's attractor label and class (the attractor table beside it, as CSV)
-    #[arg(long, value_name = "FILE.csv")]
+    #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
     /// Basin map (PNG, SVG or PDF by the extension), one colour per attractor, with its legend
     #[serde(skip)]
@@ -688,7 +688,7 @@ pub struct SweepArgs {
     pub vary: Option<String>,
     /// Table to write: one row per track and frequency (jumps and bands beside it, as CSV)
     #[serde(skip)]
-    #[arg(long, value_name = "FILE.csv")]
+    #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
     #[serde(skip)]
     /// Response curves (or, with --vary, heat maps per direction); PNG, SVG or PDF by the extension
@@ -784,7 +784,7 @@ pub struct BifurcationArgs {
     pub initial: Vec<String>,
     /// Table to write: the settled points and class of each value
     #[serde(skip)]
-    #[arg(long, value_name = "FILE.csv")]
+    #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
     /// Figure of the points against the parameter, one panel per displacement (PNG, SVG or PDF by the extension)
     #[serde(skip)]
