@@ -17,7 +17,7 @@
 #
 # Each step has its own time limit, so one that hangs costs its limit and
 # the others still run. A quick trial (on llvmpipe, say):
-#   SIZES=1000,4000 PEER_MEMBERS=2000 LONG_SIZES=4000 LONG_PERIODS=4 benches/gpu_session.sh
+#   SIZES=1000,4000 PEER_MEMBERS=2000 LONG_SIZES=4000 LONG_PERIODS=4 RIDE_REALIZATIONS=2 benches/gpu_session.sh
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -26,6 +26,7 @@ SIZES=${SIZES:-256,1000,4096,16000,65536,262144,1048576}
 PEER_MEMBERS=${PEER_MEMBERS:-262144}
 LONG_SIZES=${LONG_SIZES:-262144,1048576}
 LONG_PERIODS=${LONG_PERIODS:-20}
+RIDE_REALIZATIONS=${RIDE_REALIZATIONS:-1024}
 # One timed run per row keeps the session within its device time (the
 # default of three is for shared machines).
 REPEAT=${REPEAT:-1}
@@ -101,6 +102,15 @@ cp "$cache/crossover.toml" "$OUT/" 2>/dev/null || echo "(no crossover saved)" >>
 for b in gpu cpu; do
   step 90 "continue --vary d_n=0.5:2:32 on the $b" sh -c "time '$bin' continue -q --from 3 --to 4.2 \
     --vary d_n=0.5:2:32 --backend $b --out '$(mktemp -d)/vary.csv'"
+done
+# Ride (issue 17): one ride ensemble (36 speeds x RIDE_REALIZATIONS class C
+# realizations, 20 s each, every metric) on the GPU's f64 ride kernel and on
+# the host's CPU; the -v line gives each its member-steps/s, to set beside
+# the sinusoidal road's f64 rate in bench_f64.json.
+for b in gpu cpu; do
+  step 120 "ride on the $b" "$bin" ride -v --speed 5:40:36 \
+    --realizations "$RIDE_REALIZATIONS" --max-time 20 --settle 0 --tolerance 0 \
+    --backend "$b" --out "$(mktemp -d)/ride.csv"
 done
 cd benches/peers
 for peer in jax cupy; do

@@ -6,24 +6,9 @@
 // `growth_at` and `status_at`, are emitted into the prelude from Rust
 // (src/backend/gpu/bindings.rs and layout.rs).
 
-fn axpy(y: State, h: fp, k: State) -> State {
-    return State(y.qb + h * k.qb, y.qw + h * k.qw, y.vb + h * k.vb, y.vw + h * k.vw);
-}
-
 // One RK4 step; phases at the step's start, middle and end.
 fn rk4_step(m: Member, p0: vec2<fp>, p_half: vec2<fp>, p1: vec2<fp>, dt: fp, y: State) -> State {
-    let h2 = fp(0.5) * dt;
-    let k1 = derivative(m, p0, y);
-    let k2 = derivative(m, p_half, axpy(y, h2, k1));
-    let k3 = derivative(m, p_half, axpy(y, h2, k2));
-    let k4 = derivative(m, p1, axpy(y, dt, k3));
-    let h6 = dt / fp(6.0);
-    return State(
-        y.qb + h6 * (k1.qb + fp(2.0) * (k2.qb + k3.qb) + k4.qb),
-        y.qw + h6 * (k1.qw + fp(2.0) * (k2.qw + k3.qw) + k4.qw),
-        y.vb + h6 * (k1.vb + fp(2.0) * (k2.vb + k3.vb) + k4.vb),
-        y.vw + h6 * (k1.vw + fp(2.0) * (k2.vw + k3.vw) + k4.vw),
-    );
+    return rk4_on(m, road(m, p0), road(m, p_half), road(m, p1), dt, y);
 }
 
 // Forcing phase (sin, cos) at half-step j of the period: the angle j·(π/n)
@@ -91,10 +76,6 @@ fn renormalize(y: State, ys: ptr<function, State>, d0: fp) -> fp {
                     y.vb + ((*ys).vb - y.vb) * s, y.vw + ((*ys).vw - y.vw) * s);
     }
     return d / d0;
-}
-
-fn vmax4(a: vec4<fp>, b: vec4<fp>) -> vec4<fp> {
-    return select(a, b, b > a);
 }
 
 // Status of a state at a period end (twin of `Status::of_state`).

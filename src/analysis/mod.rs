@@ -25,6 +25,7 @@ pub mod simulate;
 pub mod steps;
 pub mod sweep;
 pub mod validate;
+pub mod validate_ride;
 pub mod verdict;
 
 pub use steps::Steps;

@@ -16,6 +16,7 @@ use crate::ensemble::{
     BackendError, Progress, RideMember, RideRecord, RideSchedule, RideStage, Schedule, Status,
 };
 use crate::model::rhs::BodyTrig;
+use crate::model::road::Wheels;
 use crate::model::{State, Vehicle, DOF, STATE_LEN};
 use crate::signal::weighting::{WeightingFilter, W_E, W_K};
 
@@ -132,11 +133,7 @@ impl Meter {
     pub fn new(m: &RideMember, s: &RideSchedule) -> Meter {
         let vehicle = Vehicle::new(&m.params);
         let dt = s.dt;
-        let settle = (m.settle / dt).round() as u64;
-        let mut last = settle + (m.max_time / dt).round().max(1.0) as u64;
-        if let Some(longest) = m.road.longest_time() {
-            last = last.min((longest / dt).floor() as u64);
-        }
+        let (settle, last) = m.step_limits(dt);
         Meter {
             static_load: vehicle.static_loads(),
             vehicle,
@@ -311,9 +308,6 @@ impl<const L: usize> LaneFilter<L> {
         v
     }
 }
-
-/// Each wheel's road height and rate at one time.
-type Wheels = ([f64; 4], [f64; 4]);
 
 /// One scalar RK4 step from (t, y) with k1 = f(t, y) given; returns y(t +
 /// dt) and the road at t + dt. The road is evaluated twice a step: at the

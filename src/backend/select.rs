@@ -264,9 +264,26 @@ impl Backend for WithFallback {
         stage: &crate::ensemble::RideStage,
         progress: &dyn Progress,
     ) -> Result<Vec<crate::ensemble::RideRecord>, BackendError> {
-        match &mut self.cpu {
-            Some(cpu) => cpu.ride(stage, progress),
-            None => self.primary.ride(stage, progress),
+        if self.cpu.is_none() {
+            match self.primary.ride(stage, progress) {
+                Err(BackendError::Gpu(msg)) => {
+                    progress.notice(&format!(
+                        "warning: the GPU failed ({msg}); driving the ride stage again on the CPU"
+                    ));
+                    self.cpu = Some(CpuBackend::from_settings(&self.settings)?);
+                }
+                // `auto` did not insist on the GPU: a stage its ride kernel
+                // cannot drive (say, exponents it has no power for) runs on
+                // the CPU, as said.
+                Err(BackendError::Unsupported(why)) => {
+                    progress.notice(&format!(
+                        "note: the GPU cannot drive this ride stage ({why}); driving it on the CPU"
+                    ));
+                    return CpuBackend::from_settings(&self.settings)?.ride(stage, progress);
+                }
+                other => return other,
+            }
         }
+        self.cpu.as_mut().expect("set above").ride(stage, progress)
     }
 }

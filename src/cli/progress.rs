@@ -4,7 +4,9 @@
 //! end; nothing with `--quiet`. With `--verbose`, every ensemble stage is
 //! said as it ends ([`Verbose`]).
 
-use fullcar::ensemble::{Backend, BackendError, EnsembleResult, Progress, Stage, Status};
+use fullcar::ensemble::{
+    Backend, BackendError, EnsembleResult, Progress, RideRecord, RideStage, Stage, Status,
+};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -250,6 +252,52 @@ impl<B: ?Sized + Backend> Backend for Verbose<B> {
         ));
         out
     }
+
+    fn ride(
+        &mut self,
+        stage: &RideStage,
+        progress: &dyn Progress,
+    ) -> Result<Vec<RideRecord>, BackendError> {
+        let start = Instant::now();
+        let out = self.inner.ride(stage, progress);
+        self.stages += 1;
+        progress.notice(&ride_line(
+            self.stages,
+            stage,
+            &self.describe(),
+            start.elapsed(),
+            &out,
+        ));
+        out
+    }
+}
+
+/// One `--verbose` line for a ride stage that took `took`.
+fn ride_line(
+    number: usize,
+    stage: &RideStage,
+    engine: &str,
+    took: Duration,
+    out: &Result<Vec<RideRecord>, BackendError>,
+) -> String {
+    let seconds = took.as_secs_f64();
+    let outcome = match out {
+        Ok(records) => {
+            let steps: u64 = records.iter().map(|r| r.steps).sum();
+            let failed = records.iter().filter(|r| r.status != Status::Ok).count();
+            let converged = records.iter().filter(|r| r.converged).count();
+            format!(
+                "{steps:.3e} member-steps on {engine}, {seconds:.3} s ({:.3e} member-steps/s), {converged} converged, {failed} failed",
+                steps as f64 / seconds.max(1e-9)
+            )
+        }
+        Err(e) => format!("on {engine}, {seconds:.3} s, error: {e}"),
+    };
+    format!(
+        "ride stage {number}: {} members, step {} s, {outcome}",
+        stage.members.len(),
+        stage.schedule.dt
+    )
 }
 
 /// One `--verbose` line for a stage that took `took`.

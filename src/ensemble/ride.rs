@@ -21,6 +21,20 @@ pub struct RideMember {
     pub max_time: f64,
 }
 
+impl RideMember {
+    /// At step `dt`: the steps of its settling, and the step at which it
+    /// stops at the latest (its settling and most recorded time, or
+    /// where the front wheels leave a sampled surface that ends).
+    pub fn step_limits(&self, dt: f64) -> (u64, u64) {
+        let settle = (self.settle / dt).round() as u64;
+        let mut last = settle + (self.max_time / dt).round().max(1.0) as u64;
+        if let Some(longest) = self.road.longest_time() {
+            last = last.min((longest / dt).floor() as u64);
+        }
+        (settle, last)
+    }
+}
+
 /// How long members run and when they stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RideSchedule {

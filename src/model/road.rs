@@ -475,21 +475,36 @@ impl Profile {
     }
 }
 
-/// The surface of a built road.
+/// The surface of a built road, as the engines evaluate it (the GPU's ride
+/// kernel packs it into its member record).
 #[derive(Debug, Clone)]
-enum Surface {
-    /// A sin(k x + phase) with the left track's phase β.
-    Sine { amp: f64, k: f64, beta: f64 },
+pub enum Surface {
+    /// amp·sin(k x + phase), the left track's phase β, the right's 0.
+    Sine {
+        /// Amplitude (m).
+        amp: f64,
+        /// Wavenumber 2π/λ (rad/m).
+        k: f64,
+        /// The left track's phase (rad).
+        beta: f64,
+    },
     /// A half-sine bump over [at, at + length] on the chosen tracks.
     Bump {
+        /// Height (m).
         height: f64,
+        /// Length along the road (m).
         length: f64,
+        /// Distance of its start (m).
         at: f64,
+        /// Whether it lies under the left and the right track.
         tracks: [bool; 2],
     },
-    /// A sampled surface.
+    /// A sampled surface (shared by the members that drive it).
     Table(Arc<Profile>),
 }
+
+/// Each wheel's road height (m) and its rate (m/s), corners fl, fr, rl, rr.
+pub type Wheels = ([f64; 4], [f64; 4]);
 
 /// A road ready to drive: its surface, the speed and the wheelbase.
 #[derive(Debug, Clone)]
@@ -559,6 +574,11 @@ impl RoadInput {
         })
     }
 
+    /// Its surface.
+    pub fn surface(&self) -> &Surface {
+        &self.surface
+    }
+
     /// The longest time the road can be driven before the front wheels
     /// leave a sampled surface (None: without end, or periodic).
     pub fn longest_time(&self) -> Option<f64> {
@@ -598,7 +618,7 @@ impl RoadInput {
 
     /// Each wheel's road height and its rate at time `t`.
     #[inline]
-    pub fn wheels(&self, t: f64) -> ([f64; 4], [f64; 4]) {
+    pub fn wheels(&self, t: f64) -> Wheels {
         let front = self.start + self.speed * t;
         let rear = front - self.wheelbase;
         if let Surface::Table(p) = &self.surface {

@@ -273,6 +273,17 @@ fn validate_passes_on_the_available_gpu() {
         stdout.contains("period-1") && stdout.contains("verdict: PASS"),
         "{stdout}"
     );
+    assert!(stdout.contains("roads: "), "{stdout}");
+    if super::gpu_common::require_gpu() {
+        for road in ["sine-speed", "iso8608", "bump", "profile"] {
+            assert!(
+                stdout
+                    .lines()
+                    .any(|l| l.starts_with(road) && l.ends_with("pass")),
+                "{road}: {stdout}"
+            );
+        }
+    }
 }
 
 #[test]

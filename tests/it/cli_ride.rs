@@ -196,7 +196,10 @@ fn ride_and_road_refusals_name_the_value() {
         (ride(&["--coherence", "1.5"]), vec!["coherence", "1.5"]),
         (ride(&["--speed", "-3"]), vec!["--speed -3"]),
         (ride(&["--seat", "0.3"]), vec!["--seat 0.3"]),
-        (ride(&["--backend", "gpu"]), vec!["--backend cpu"]),
+        (
+            ride(&["--precision", "f32"]),
+            vec!["--precision f32", "f64"],
+        ),
         (ride(&["--road", "profile"]), vec!["--profile"]),
         (
             ride(&["--road", "profile", "--profile", &p(d, "missing.csv")]),
@@ -313,4 +316,59 @@ fn sine_road_outputs_are_unchanged_bit_for_bit() {
         let got = format!("{:x}", Sha256::digest(std::fs::read(&out).unwrap()));
         assert_eq!(got, want, "{args:?}: the output changed");
     }
+}
+
+/// `ride --backend gpu` drives the GPU's f64 ride kernel and writes what
+/// the CPU writes, to the kernel's agreement (2e-10 relative measured on
+/// lavapipe); the run record names the GPU engine.
+#[test]
+fn a_ride_on_the_gpu_writes_what_the_cpu_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let ride = |backend: &str, out: &str| {
+        fullcar()
+            .args([
+                "ride",
+                "--speed",
+                "12:24:2",
+                "--realizations",
+                "2",
+                "--vary",
+                "d_n=0.8:1.2:2",
+                "--max-time",
+                "20",
+                "--backend",
+                backend,
+                "--out",
+                out,
+            ])
+            .output()
+            .unwrap()
+    };
+    let (cpu, gpu) = (p(d, "cpu.csv"), p(d, "gpu.csv"));
+    assert!(ride("cpu", &cpu).status.success());
+    let out = ride("gpu", &gpu);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() && !crate::gpu_common::require_gpu() {
+        crate::gpu_common::skip_notice(&stderr);
+        return;
+    }
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("backend: gpu f64"), "{stderr}");
+    let (h1, want) = read_csv(Path::new(&cpu));
+    let (h2, got) = read_csv(Path::new(&gpu));
+    assert_eq!((h1.clone(), want.len()), (h2, got.len()));
+    for (a, b) in got.iter().zip(&want) {
+        for ((x, y), name) in a.iter().zip(b).zip(&h1) {
+            match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(x), Ok(y)) => assert!(
+                    (x - y).abs() <= 1e-7 * y.abs().max(1e-6),
+                    "{name}: gpu {x}, cpu {y}"
+                ),
+                _ => assert_eq!(x, y, "{name}"),
+            }
+        }
+    }
+    let record = std::fs::read_to_string(p(d, "gpu.run.json")).unwrap();
+    assert!(record.contains("\"gpu f64\""), "{record}");
 }

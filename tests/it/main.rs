@@ -14,6 +14,7 @@ mod ensemble;
 mod fuzz;
 mod gpu;
 mod gpu_common;
+mod gpu_ride;
 #[cfg(unix)]
 mod hostile;
 mod integrators;

@@ -1,8 +1,11 @@
 //! Every kernel parses and validates with naga (no GPU needed), and the WGSL
 //! struct layouts are exactly the Rust ones.
 
-use fullcar::backend::gpu::bindings::{index_of, BindingKind, Element, BINDINGS};
+use fullcar::backend::gpu::bindings::{
+    index_of, Binding, BindingKind, Element, BINDINGS, RIDE_BINDINGS,
+};
 use fullcar::backend::gpu::layout::{float_bytes, kernel_source, soa, Job, Member};
+use fullcar::backend::gpu::ride_layout::{ride_kernel_source, Ride, RideJob};
 use fullcar::ensemble::Precision;
 use fullcar::model::{Params, Vehicle};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
@@ -97,17 +100,17 @@ fn job_uniform_layout_matches_rust() {
     assert_eq!(wgsl, rust);
 }
 
-/// What the composed kernel's bindings disagree with [`BINDINGS`] on, read
-/// back with naga: each binding's number, name, address space and element
-/// type, and any declared binding the kernel lacks.
-fn binding_mismatches(source: &str, precision: Precision) -> Vec<String> {
+/// What the composed kernel's bindings disagree with its declared list on,
+/// read back with naga: each binding's number, name, address space and
+/// element type, and any declared binding the kernel lacks.
+fn binding_mismatches(source: &str, precision: Precision, list: &[Binding]) -> Vec<String> {
     let m = naga::front::wgsl::parse_str(source).expect("kernel parses");
-    let mut found = vec![false; BINDINGS.len()];
+    let mut found = vec![false; list.len()];
     let mut out = Vec::new();
     for (_, g) in m.global_variables.iter() {
         let Some(rb) = &g.binding else { continue };
         let name = g.name.clone().unwrap_or_default();
-        let Some(want) = BINDINGS.get(rb.binding as usize).filter(|_| rb.group == 0) else {
+        let Some(want) = list.get(rb.binding as usize).filter(|_| rb.group == 0) else {
             out.push(format!(
                 "`{name}` at @group({}) @binding({}) is not declared",
                 rb.group, rb.binding
@@ -142,9 +145,11 @@ fn binding_mismatches(source: &str, precision: Precision) -> Vec<String> {
         let ty = &m.types[g.ty];
         let element = match (&ty.inner, ty.name.as_deref()) {
             (naga::TypeInner::Struct { .. }, Some("Job")) => Some(Element::Job),
+            (naga::TypeInner::Struct { .. }, Some("RideJob")) => Some(Element::RideJob),
             (naga::TypeInner::Array { base, .. }, _) => {
                 match (&m.types[*base].inner, m.types[*base].name.as_deref()) {
                     (naga::TypeInner::Struct { .. }, Some("Member")) => Some(Element::Member),
+                    (naga::TypeInner::Struct { .. }, Some("Ride")) => Some(Element::Ride),
                     (naga::TypeInner::Scalar(s), _)
                         if s.kind == naga::ScalarKind::Float
                             && u64::from(s.width) == float_bytes(precision) =>
@@ -168,7 +173,7 @@ fn binding_mismatches(source: &str, precision: Precision) -> Vec<String> {
             ));
         }
     }
-    for (b, seen) in BINDINGS.iter().zip(found) {
+    for (b, seen) in list.iter().zip(found) {
         if !seen {
             out.push(format!(
                 "`{}` is declared but not bound in the kernel",
@@ -182,9 +187,59 @@ fn binding_mismatches(source: &str, precision: Precision) -> Vec<String> {
 #[test]
 fn kernel_bindings_are_the_declared_list() {
     for p in [Precision::F32, Precision::F64] {
-        let bad = binding_mismatches(&kernel_source(p), p);
+        let bad = binding_mismatches(&kernel_source(p), p, &BINDINGS);
         assert!(bad.is_empty(), "{} kernel: {bad:#?}", p.name());
     }
+}
+
+/// The ride kernel (f64) parses, and its bindings are its declared list,
+/// none written by hand.
+#[test]
+fn ride_kernel_bindings_are_the_declared_list() {
+    let source = ride_kernel_source();
+    let m = naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| {
+        panic!(
+            "the ride kernel does not parse: {}",
+            e.emit_to_string(&source)
+        )
+    });
+    Validator::new(ValidationFlags::all(), Capabilities::FLOAT64)
+        .validate(&m)
+        .unwrap_or_else(|e| panic!("the ride kernel does not validate: {e:?}"));
+    for entry in ["ride", "probe_road"] {
+        assert!(m.entry_points.iter().any(|e| e.name == entry), "{entry}");
+    }
+    let (fields, span) = struct_layout(&m, "Ride");
+    assert_eq!(span as usize, Ride::LEN * 8);
+    let names: Vec<&str> = fields.iter().map(|f| f.0.as_str()).collect();
+    assert_eq!(names, Ride::FIELDS);
+    assert!(fields
+        .iter()
+        .enumerate()
+        .all(|(i, f)| f.1 as usize == i * 32));
+    let (fields, span) = struct_layout(&m, "RideJob");
+    assert_eq!(span as usize, std::mem::size_of::<RideJob>());
+    let offsets: Vec<usize> = fields.iter().map(|f| f.1 as usize).collect();
+    assert_eq!(
+        offsets,
+        [
+            offset_of!(RideJob, count),
+            offset_of!(RideJob, steps),
+            offset_of!(RideJob, _pad0),
+            offset_of!(RideJob, _pad1)
+        ]
+    );
+    let bad = binding_mismatches(&source, Precision::F64, &RIDE_BINDINGS);
+    assert!(bad.is_empty(), "ride kernel: {bad:#?}");
+    let hand_written = include_str!("../../shaders/ride.wgsl");
+    assert!(
+        !hand_written.contains("@binding("),
+        "bindings are declared in Rust only"
+    );
+    assert!(
+        !hand_written.contains("* job.count"),
+        "index arithmetic is emitted from Rust only"
+    );
 }
 
 /// The reflection check fails when two bindings are swapped: of different
@@ -201,7 +256,7 @@ fn swapped_bindings_fail_the_check() {
             .replace(&format!("@binding({ib}) "), &format!("@binding({ia}) "))
             .replace("@binding(SWAP) ", &format!("@binding({ib}) "));
         assert_ne!(swapped, source);
-        let bad = binding_mismatches(&swapped, p);
+        let bad = binding_mismatches(&swapped, p, &BINDINGS);
         assert!(
             bad.iter().any(|m| m.contains(a)) && bad.iter().any(|m| m.contains(b)),
             "{a} and {b}: {bad:#?}"

@@ -1,9 +1,10 @@
-//! The kernel's bindings, declared once: the WGSL `@group/@binding`
-//! declarations are emitted from [`BINDINGS`] into the shader prelude, the
-//! bind-group layout is built from it, and the host binds each buffer by
-//! name. A reflection test (tests/it/shaders.rs) reads the composed kernel
+//! The kernels' bindings, declared once: the WGSL `@group/@binding`
+//! declarations are emitted from [`BINDINGS`] (the ensemble kernel) and
+//! [`RIDE_BINDINGS`] (the ride kernel) into the shader preludes, the
+//! bind-group layouts are built from them, and the host binds each buffer by
+//! name. A reflection test (tests/it/shaders.rs) reads each composed kernel
 //! back with naga and checks every binding's number, name, address space and
-//! element type against this list.
+//! element type against its list.
 
 /// How a binding is accessed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -23,6 +24,10 @@ pub enum Element {
     Job,
     /// Member records ([`super::layout::Member`]).
     Member,
+    /// The ride job uniform ([`super::ride_layout::RideJob`]), one value.
+    RideJob,
+    /// Ride records ([`super::ride_layout::Ride`]).
+    Ride,
     /// Floats of the kernel's precision (`fp`).
     Float,
     /// 32-bit words.
@@ -60,12 +65,29 @@ pub const BINDINGS: [Binding; 8] = [
     binding("growth", BindingKind::ReadWrite, Element::Float),
 ];
 
-/// The binding number of `name`; None if the kernel has no such binding.
+/// The ride kernel's bindings in order (`shaders/ride.wgsl`): the vehicle
+/// and ride records, the sampled surfaces' heights, the ISO 2631-1
+/// biquads' coefficients, and the states, meters and words it keeps.
+pub const RIDE_BINDINGS: [Binding; 8] = [
+    binding("job", BindingKind::Uniform, Element::RideJob),
+    binding("members", BindingKind::ReadOnly, Element::Member),
+    binding("rides", BindingKind::ReadOnly, Element::Ride),
+    binding("profile", BindingKind::ReadOnly, Element::Float),
+    binding("coeffs", BindingKind::ReadOnly, Element::Float),
+    binding("states", BindingKind::ReadWrite, Element::Float),
+    binding("meter", BindingKind::ReadWrite, Element::Float),
+    binding("words", BindingKind::ReadWrite, Element::Word),
+];
+
+/// The binding number of `name` in the ensemble kernel; None if it has no
+/// such binding.
 pub fn index_of(name: &str) -> Option<u32> {
-    BINDINGS
-        .iter()
-        .position(|b| b.name == name)
-        .map(|i| i as u32)
+    index_in(&BINDINGS, name)
+}
+
+/// The binding number of `name` in `list`.
+pub fn index_in(list: &[Binding], name: &str) -> Option<u32> {
+    list.iter().position(|b| b.name == name).map(|i| i as u32)
 }
 
 impl Binding {
@@ -79,6 +101,8 @@ impl Binding {
         let ty = match self.element {
             Element::Job => "Job",
             Element::Member => "array<Member>",
+            Element::RideJob => "RideJob",
+            Element::Ride => "array<Ride>",
             Element::Float => "array<fp>",
             Element::Word => "array<u32>",
         };
@@ -89,13 +113,14 @@ impl Binding {
     }
 }
 
-/// Every binding's WGSL declaration, in order.
+/// Every ensemble-kernel binding's WGSL declaration, in order.
 pub fn wgsl_declarations() -> String {
-    BINDINGS
-        .iter()
-        .enumerate()
-        .map(|(i, b)| b.wgsl(i))
-        .collect()
+    wgsl_declarations_of(&BINDINGS)
+}
+
+/// Every binding of `list` as WGSL, in order.
+pub fn wgsl_declarations_of(list: &[Binding]) -> String {
+    list.iter().enumerate().map(|(i, b)| b.wgsl(i)).collect()
 }
 
 #[cfg(test)]
@@ -106,6 +131,14 @@ mod tests {
     fn names_are_unique_and_found() {
         for (i, b) in BINDINGS.iter().enumerate() {
             assert_eq!(index_of(b.name), Some(i as u32), "{}", b.name);
+        }
+        for (i, b) in RIDE_BINDINGS.iter().enumerate() {
+            assert_eq!(
+                index_in(&RIDE_BINDINGS, b.name),
+                Some(i as u32),
+                "{}",
+                b.name
+            );
         }
         assert_eq!(index_of("nothing"), None);
     }

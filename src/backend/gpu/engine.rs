@@ -12,7 +12,8 @@ use super::pipeline::{Entry, Kernel};
 use super::planning::{self, Plan, Records, Slots, FIRST_DISPATCH_STEPS};
 use crate::ensemble::lyapunov_separation;
 use crate::ensemble::{
-    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Stage, Status,
+    Backend, BackendError, EnsembleResult, Initial, Precision, Progress, RideRecord, RideStage,
+    Stage, Status,
 };
 use crate::integrate::lyapunov::{direction, log_growth, shadow_along};
 use crate::model::{State, DOF, STATE_LEN};
@@ -73,6 +74,8 @@ pub struct GpuBackend {
     chunks: Vec<Chunk>,
     previous: Option<Vec<State>>,
     phases: RunPhases,
+    /// The ride kernel, compiled when a ride stage first needs it.
+    pub(super) ride: Option<super::ride_kernel::RideKernel>,
 }
 
 impl GpuBackend {
@@ -88,6 +91,7 @@ impl GpuBackend {
             chunks: Vec::new(),
             previous: None,
             phases: RunPhases::default(),
+            ride: None,
         })
     }
 
@@ -289,6 +293,15 @@ impl Backend for GpuBackend {
 
     fn precision(&self) -> Precision {
         self.options.precision
+    }
+
+    /// Ride stages run on the ride kernel, in f64 (refused at f32).
+    fn ride(
+        &mut self,
+        stage: &RideStage,
+        progress: &dyn Progress,
+    ) -> Result<Vec<RideRecord>, BackendError> {
+        self.run_ride(stage, progress)
     }
 
     fn run(

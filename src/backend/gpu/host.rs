@@ -14,7 +14,7 @@ const PER_TASK: usize = 4096;
 
 /// Writes `values` into `out` as floats of `precision`, in native byte
 /// order (the device's, as wgpu's buffer writes assume).
-fn put(out: &mut [u8], values: &[f64], precision: Precision) {
+pub(super) fn put(out: &mut [u8], values: &[f64], precision: Precision) {
     match precision {
         Precision::F32 => {
             for (o, v) in out.chunks_exact_mut(4).zip(values) {

@@ -7,7 +7,7 @@ use super::layout::kernel_source;
 use crate::ensemble::{BackendError, GpuError, Precision};
 use std::cell::OnceCell;
 
-fn layout_entry(binding: u32, kind: BindingKind) -> wgpu::BindGroupLayoutEntry {
+pub(super) fn layout_entry(binding: u32, kind: BindingKind) -> wgpu::BindGroupLayoutEntry {
     let ty = match kind {
         BindingKind::Uniform => wgpu::BufferBindingType::Uniform,
         BindingKind::ReadOnly => wgpu::BufferBindingType::Storage { read_only: true },
@@ -122,7 +122,10 @@ impl Kernel {
 }
 
 /// The validation error a shader or pipeline raised inside `scope`, if any.
-fn compile_check(scope: wgpu::ErrorScopeGuard, precision: Precision) -> Result<(), BackendError> {
+pub(super) fn compile_check(
+    scope: wgpu::ErrorScopeGuard,
+    precision: Precision,
+) -> Result<(), BackendError> {
     match pollster::block_on(scope.pop()) {
         Some(e) => Err(GpuError::Compile {
             precision: precision.name(),

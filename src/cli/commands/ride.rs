@@ -1,16 +1,16 @@
 //! `fullcar ride`: ride comfort over speeds × road realizations × one
-//! parameter's values, on the f64 CPU engine; one row per member, the
+//! parameter's values, on the f64 CPU engine or the GPU's f64 ride kernel; one row per member, the
 //! groups' spread beside it, comfort against speed and (with --vary) a heat
 //! map over speed × value.
 
-use crate::cli::args::{BackendArg, CommonArgs, MetricArg, RideArgs, RunArgs};
+use crate::cli::args::{CommonArgs, EngineArgs, MetricArg, PrecisionArg, RideArgs, RunArgs};
 use crate::cli::commands::with_bar;
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params_on_road, main_targets, road_spec, table_format};
 use anyhow::{bail, Result};
 use fullcar::analysis::grid::{parse_range, parse_vary};
 use fullcar::analysis::ride::{comfort, groups, RideRequest, RideRow, Settle, COMFORT_BANDS};
-use fullcar::ensemble::{Backend, RideRecord, RideSchedule, Status};
+use fullcar::ensemble::{RideRecord, RideSchedule, Status};
 use fullcar::model::params::axis_label;
 use fullcar::model::road::{Profile, RoadKind};
 use fullcar::output::parquet::write_table;
@@ -162,26 +162,16 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
     Ok(req)
 }
 
-/// The f64 CPU engine (ride has no GPU path), said on stderr.
-fn engine(args: &RideArgs) -> Result<Box<dyn Backend>> {
-    if args.engine.backend == BackendArg::Gpu {
-        bail!("ride runs on the f64 CPU engine only for now (the GPU kernel drives the paper's sinusoid); give --backend cpu or auto");
+/// The engine arguments a ride runs on: those given, in f64 (both engines'
+/// ride paths compute in f64; the GPU's ride kernel needs SHADER_F64).
+fn ride_engine_args(args: &RideArgs) -> Result<EngineArgs> {
+    if args.engine.precision == Some(PrecisionArg::F32) {
+        bail!("--precision f32: ride computes in f64 on either engine (its ISO 2631-1 filters and kilometres of road need it); the GPU's ride kernel needs an adapter with SHADER_F64");
     }
-    if args.engine.precision.is_some() {
-        bail!("--precision chooses the GPU's arithmetic; ride runs in f64 on the CPU");
-    }
-    let settings = crate::cli::env::engine_settings(args.engine.threads)?;
-    let cpu = fullcar::backend::CpuBackend::from_settings(&settings)?;
-    let mut backend: Box<dyn Backend> = Box::new(cpu);
-    if crate::cli::progress::verbose() {
-        backend = Box::new(crate::cli::progress::Verbose::new(backend));
-    }
-    eprintln!(
-        "backend: {} (ride runs on the f64 CPU engine)",
-        backend.describe()
-    );
-    fullcar::output::record::note_engine(backend.describe());
-    Ok(backend)
+    Ok(EngineArgs {
+        precision: Some(PrecisionArg::F64),
+        ..args.engine.clone()
+    })
 }
 
 pub fn run(args: &RideArgs) -> Result<()> {
@@ -196,6 +186,7 @@ pub fn run(args: &RideArgs) -> Result<()> {
     if let Some(p) = &req.road.profile {
         run.input(p, "--profile")?;
     }
+    let engine_args = ride_engine_args(args)?;
     let common = CommonArgs {
         params: args.params.clone(),
         run: RunArgs {
@@ -209,7 +200,10 @@ pub fn run(args: &RideArgs) -> Result<()> {
         "ride",
         &common,
         &req.base,
-        Some(fullcar::backend::select::Kind::Cpu),
+        Some(crate::cli::engines::engine_kind(
+            &engine_args,
+            req.member_count(),
+        )?),
         args,
         serde_json::json!({ "road": req.road, "settle": req.settle, "seat": req.seat }),
     )?;
@@ -218,7 +212,7 @@ pub fn run(args: &RideArgs) -> Result<()> {
         "this ride",
         "fewer speeds, realizations or values",
     )?;
-    let mut backend = engine(args)?;
+    let mut backend = crate::cli::engines::engine(&engine_args, req.member_count())?.backend;
     let rows = with_bar(req.member_steps(), "ride", |bar| {
         Ok(req.run(backend.as_mut(), bar)?)
     })?;

@@ -2,14 +2,15 @@
 //! on the GPU, a table of deviations by the reference's member classes, each
 //! against its tolerance with its margin, and a verdict.
 
-use super::with_points_bar;
+use super::{with_bar, with_points_bar};
 use crate::cli::args::{CommonArgs, ValidateArgs};
 use crate::cli::settings::{check_budget, precision, require_positive};
 use anyhow::{bail, Context, Result};
 use fullcar::analysis::validate::{builtin_cases, compare, policy, settle_cases, ClassRow, KS_TOL};
+use fullcar::analysis::validate_ride::{compare_rides, ride_cases, RIDE_REL};
 use fullcar::backend::gpu::{GpuBackend, GpuOptions};
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::Backend;
+use fullcar::ensemble::{Backend, Precision, RideRecord};
 use fullcar::integrate::lyapunov::CONFIDENCE_SIGMAS;
 
 fn cell(v: Option<f64>, tol: Option<f64>) -> String {
@@ -95,10 +96,63 @@ pub fn run(common: &CommonArgs, args: &ValidateArgs) -> Result<()> {
     );
     let rows = compare(&cases, &reference, &tested, tested_precision);
     print_table(&rows);
-    if rows.iter().all(|r| r.pass) {
+    let rides = validate_rides(&mut cpu, gpu, tested_precision)?;
+    if rows.iter().all(|r| r.pass) && rides {
         println!("verdict: PASS");
         Ok(())
     } else {
         bail!("validation FAILED: the GPU differs from the CPU reference beyond tolerance")
     }
+}
+
+/// The built-in ride stage on the CPU and on the GPU's ride kernel (f64:
+/// `gpu` itself where it was opened in f64, else one opened so), a row per
+/// road kind; whether all passed. An adapter without f64 has no ride path,
+/// and is said to have none.
+fn validate_rides(cpu: &mut CpuBackend, gpu: GpuBackend, precision: Precision) -> Result<bool> {
+    let (names, stage) = ride_cases()?;
+    let mut gpu = if precision == Precision::F64 {
+        gpu
+    } else {
+        drop(gpu);
+        match GpuBackend::new(GpuOptions {
+            precision: Precision::F64,
+            ..Default::default()
+        }) {
+            Ok(g) => g,
+            Err(e) => {
+                println!("roads: not compared: the GPU's ride kernel runs in f64 and this adapter cannot ({e})");
+                return Ok(true);
+            }
+        }
+    };
+    let dt = stage.schedule.dt;
+    let steps: u64 = stage.members.iter().map(|m| m.step_limits(dt).1).sum();
+    let drive = |b: &mut dyn Backend, label: &str| -> Result<Vec<RideRecord>> {
+        with_bar(steps, label, |bar| Ok(b.ride(&stage, bar)?))
+    };
+    let reference = drive(cpu, "ride cpu f64")?;
+    let tested = drive(&mut gpu, "ride gpu f64")?;
+    println!(
+        "roads: {} members driven on {} and {}, every metric within {RIDE_REL:.0e} relative, the same status, steps and convergence",
+        stage.members.len(),
+        cpu.describe(),
+        gpu.describe()
+    );
+    println!(
+        "{:<12} {:>7} {:>9}  {:>16}  verdict",
+        "road", "members", "same run", "worst rel. diff"
+    );
+    let rows = compare_rides(&names, &reference, &tested);
+    for r in &rows {
+        println!(
+            "{:<12} {:>7} {:>9}  {:>16.2e}  {}",
+            r.road,
+            r.members,
+            r.same_run,
+            r.worst,
+            if r.pass { "pass" } else { "FAIL" }
+        );
+    }
+    Ok(rows.iter().all(|r| r.pass))
 }

@@ -1,0 +1,284 @@
+//! The ride kernel's device side: its module and pipelines (per entry
+//! point, general and for the default exponents, each built on first use),
+//! and one chunk's buffers, named as its bindings, uploaded, dispatched and
+//! read back.
+
+use super::bindings::RIDE_BINDINGS;
+use super::device::GpuContext;
+use super::host::put;
+use super::layout::Member;
+use super::pipeline::{compile_check, layout_entry};
+use super::planning;
+use super::ride_layout::{self as rl, meter, words, Ride, RideJob};
+use crate::ensemble::{BackendError, GpuError, Precision};
+use crate::model::STATE_LEN;
+use std::cell::OnceCell;
+
+/// The ride kernel's entry points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum RideEntry {
+    Ride = 0,
+    ProbeRoad = 1,
+}
+
+/// The ride kernel: its module, layouts and pipelines (per entry, general
+/// and for the default exponents), built when first used.
+pub(super) struct RideKernel {
+    module: wgpu::ShaderModule,
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: [OnceCell<wgpu::ComputePipeline>; 4],
+}
+
+impl RideKernel {
+    pub(super) fn new(ctx: &GpuContext) -> Result<RideKernel, BackendError> {
+        let device = &ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ride"),
+            source: wgpu::ShaderSource::Wgsl(rl::ride_kernel_source().into()),
+        });
+        let entries: Vec<_> = RIDE_BINDINGS
+            .iter()
+            .enumerate()
+            .map(|(i, b)| layout_entry(i as u32, b.kind))
+            .collect();
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ride"),
+            entries: &entries,
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ride"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        compile_check(scope, Precision::F64)?;
+        Ok(RideKernel {
+            module,
+            layout,
+            pipeline_layout,
+            pipelines: Default::default(),
+        })
+    }
+
+    pub(super) fn pipeline(
+        &self,
+        ctx: &GpuContext,
+        entry: RideEntry,
+        default_exponents: bool,
+    ) -> Result<&wgpu::ComputePipeline, BackendError> {
+        let cell = &self.pipelines[2 * entry as usize + usize::from(default_exponents)];
+        if let Some(p) = cell.get() {
+            return Ok(p);
+        }
+        let device = &ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let constants = [("DEFAULT_EXPONENTS", f64::from(u8::from(default_exponents)))];
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("ride"),
+            layout: Some(&self.pipeline_layout),
+            module: &self.module,
+            entry_point: Some(match entry {
+                RideEntry::Ride => "ride",
+                RideEntry::ProbeRoad => "probe_road",
+            }),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
+            cache: None,
+        });
+        compile_check(scope, Precision::F64)?;
+        Ok(cell.get_or_init(|| pipeline))
+    }
+}
+
+/// A chunk's device buffers, named as the ride kernel's bindings.
+pub(super) struct RideBuffers {
+    pub(super) count: usize,
+    job: wgpu::Buffer,
+    /// The buffers only the kernel reads or writes, held while it may run.
+    _held: [wgpu::Buffer; 5],
+    meter: wgpu::Buffer,
+    words: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+fn f64_bytes(values: &[f64]) -> Vec<u8> {
+    let mut out = vec![0u8; values.len() * 8];
+    put(&mut out, values, Precision::F64);
+    out
+}
+
+/// Structure-of-arrays floats: entry `s` of member `i` at `s * count + i`.
+fn soa_floats<const N: usize>(rows: &[[f64; N]]) -> Vec<f64> {
+    let count = rows.len();
+    let mut out = vec![0.0; N * count];
+    for (i, row) in rows.iter().enumerate() {
+        for (s, v) in row.iter().enumerate() {
+            out[rl::soa(s, i, count)] = *v;
+        }
+    }
+    out
+}
+
+impl RideBuffers {
+    /// Uploads `rides` and `vehicles` (the chunk's members), the profile
+    /// samples and coefficients, and states, meters and words at rest.
+    pub(super) fn upload(
+        ctx: &GpuContext,
+        kernel: &RideKernel,
+        records: (&[Member], &[Ride]),
+        profile: &[f64],
+        coeffs: &[f64],
+        initial: &[[f64; STATE_LEN]],
+    ) -> RideBuffers {
+        let (vehicles, rides) = records;
+        let count = rides.len();
+        let device = &ctx.device;
+        let storage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC;
+        let filled = |label: &str, bytes: &[u8], usage| {
+            let b = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: (bytes.len() as u64).max(16),
+                usage,
+                mapped_at_creation: false,
+            });
+            ctx.queue.write_buffer(&b, 0, bytes);
+            b
+        };
+        let members: Vec<f64> = vehicles.iter().flat_map(|m| m.values()).collect();
+        let ride_values: Vec<f64> = rides.iter().flat_map(|r| r.values()).collect();
+        let mut word_rows = vec![[0u32; words::LEN]; count];
+        for (w, r) in word_rows.iter_mut().zip(rides) {
+            w[words::DONE] = u32::from(r.limits[1] == 0.0);
+        }
+        let mut word_soa = vec![0u32; words::LEN * count];
+        for (i, row) in word_rows.iter().enumerate() {
+            for (s, v) in row.iter().enumerate() {
+                word_soa[rl::soa(s, i, count)] = *v;
+            }
+        }
+        let job = filled(
+            "ride job",
+            bytemuck::bytes_of(&RideJob::default()),
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let members = filled("ride members", &f64_bytes(&members), storage);
+        let rides_b = filled("rides", &f64_bytes(&ride_values), storage);
+        let profile = filled("profile", &f64_bytes(profile), storage);
+        let coeffs = filled("coefficients", &f64_bytes(coeffs), storage);
+        let states = filled("ride states", &f64_bytes(&soa_floats(initial)), storage);
+        let meter = filled("meter", &f64_bytes(&vec![0.0; meter::LEN * count]), storage);
+        let words_b = filled("words", bytemuck::cast_slice(&word_soa), storage);
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ride readback"),
+            size: ((meter::LEN * 8 + words::LEN * 4) * count) as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let named = |name: &str| match name {
+            "job" => &job,
+            "members" => &members,
+            "rides" => &rides_b,
+            "profile" => &profile,
+            "coeffs" => &coeffs,
+            "states" => &states,
+            "meter" => &meter,
+            "words" => &words_b,
+            other => unreachable!("the ride kernel binds `{other}`, which no ride chunk has"),
+        };
+        let entries: Vec<_> = RIDE_BINDINGS
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: named(b.name).as_entire_binding(),
+            })
+            .collect();
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ride"),
+            layout: &kernel.layout,
+            entries: &entries,
+        });
+        RideBuffers {
+            count,
+            job,
+            _held: [members, rides_b, profile, coeffs, states],
+            meter,
+            words: words_b,
+            readback,
+            bind_group,
+        }
+    }
+
+    /// Reads back the words, and the meter where `with_meter`.
+    pub(super) fn read(
+        &self,
+        ctx: &GpuContext,
+        with_meter: bool,
+    ) -> Result<(Vec<u32>, Vec<u8>), BackendError> {
+        let word_bytes = (words::LEN * 4 * self.count) as u64;
+        let meter_bytes = if with_meter {
+            (meter::LEN * 8 * self.count) as u64
+        } else {
+            0
+        };
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&self.words, 0, &self.readback, 0, word_bytes);
+        if with_meter {
+            encoder.copy_buffer_to_buffer(&self.meter, 0, &self.readback, word_bytes, meter_bytes);
+        }
+        ctx.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        let end = word_bytes + meter_bytes;
+        self.readback
+            .map_async(wgpu::MapMode::Read, 0..end, move |r| {
+                let _ = tx.send(r);
+            });
+        ctx.wait()?;
+        rx.recv()
+            .map_err(|_| GpuError::Readback("the mapping callback was dropped".into()))?
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        let view = self
+            .readback
+            .get_mapped_range(0..end)
+            .map_err(|e| GpuError::Readback(format!("cannot map ride results: {e}")))?;
+        let w: Vec<u32> = bytemuck::pod_collect_to_vec(&view[..word_bytes as usize]);
+        let m = view[word_bytes as usize..].to_vec();
+        drop(view);
+        self.readback.unmap();
+        Ok((w, m))
+    }
+
+    pub(super) fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        pipeline: &wgpu::ComputePipeline,
+        steps: u32,
+    ) -> Result<(), BackendError> {
+        let job = RideJob {
+            count: self.count as u32,
+            steps,
+            ..RideJob::default()
+        };
+        ctx.queue
+            .write_buffer(&self.job, 0, bytemuck::bytes_of(&job));
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            let (gx, gy) = planning::dispatch_size(
+                self.count,
+                ctx.limits.max_compute_workgroups_per_dimension,
+            );
+            pass.dispatch_workgroups(gx, gy, 1);
+        }
+        ctx.queue.submit([encoder.finish()]);
+        ctx.wait()
+    }
+}
