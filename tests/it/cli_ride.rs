@@ -372,3 +372,21 @@ fn a_ride_on_the_gpu_writes_what_the_cpu_writes() {
     let record = std::fs::read_to_string(p(d, "gpu.run.json")).unwrap();
     assert!(record.contains("\"gpu f64\""), "{record}");
 }
+
+/// `ride -v` says its stage (members, member-steps, engine, rate) as it
+/// ends; before the line existed, the verbose engine had no ride path.
+#[test]
+fn a_verbose_ride_says_its_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = fullcar()
+        .args(["ride", "-v", "--max-time", "20", "--realizations", "2"])
+        .args(["--backend", "cpu", "--out", &p(dir.path(), "v.csv")])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("ride stage 1: 2 members") && stderr.contains("member-steps/s"),
+        "{stderr}"
+    );
+}

@@ -305,6 +305,9 @@ fn auto_drives_on_the_cpu_what_the_gpu_cannot() {
         schedule: schedule(None),
     };
     let got = auto.ride(&stage, &NoProgress).unwrap();
-    let want = CpuBackend::new(0).unwrap().ride(&stage, &NoProgress).unwrap();
+    let want = CpuBackend::new(0)
+        .unwrap()
+        .ride(&stage, &NoProgress)
+        .unwrap();
     assert_eq!(got, want);
 }
