@@ -240,17 +240,11 @@ impl<B: ?Sized + Backend> Backend for Verbose<B> {
         stage: &Stage,
         progress: &dyn Progress,
     ) -> Result<EnsembleResult, BackendError> {
-        let start = Instant::now();
-        let out = self.inner.run(stage, progress);
-        self.stages += 1;
-        progress.notice(&stage_line(
-            self.stages,
-            stage,
-            &self.describe(),
-            start.elapsed(),
-            &out,
-        ));
-        out
+        self.said(
+            progress,
+            |b| b.run(stage, progress),
+            |n, engine, took, out| stage_line(n, stage, engine, took, out),
+        )
     }
 
     fn ride(
@@ -258,16 +252,27 @@ impl<B: ?Sized + Backend> Backend for Verbose<B> {
         stage: &RideStage,
         progress: &dyn Progress,
     ) -> Result<Vec<RideRecord>, BackendError> {
+        self.said(
+            progress,
+            |b| b.ride(stage, progress),
+            |n, engine, took, out| ride_line(n, stage, engine, took, out),
+        )
+    }
+}
+
+impl<B: ?Sized + Backend> Verbose<B> {
+    /// Runs `work` on the inner engine, then says its `line` (the stage's
+    /// number, the engine, the time it took and the outcome).
+    fn said<T>(
+        &mut self,
+        progress: &dyn Progress,
+        work: impl FnOnce(&mut B) -> Result<T, BackendError>,
+        line: impl FnOnce(usize, &str, Duration, &Result<T, BackendError>) -> String,
+    ) -> Result<T, BackendError> {
         let start = Instant::now();
-        let out = self.inner.ride(stage, progress);
+        let out = work(&mut self.inner);
         self.stages += 1;
-        progress.notice(&ride_line(
-            self.stages,
-            stage,
-            &self.describe(),
-            start.elapsed(),
-            &out,
-        ));
+        progress.notice(&line(self.stages, &self.describe(), start.elapsed(), &out));
         out
     }
 }

@@ -4,31 +4,9 @@
 use super::bindings::BINDINGS;
 use super::device::GpuContext;
 use super::layout::Job;
-use super::pipeline::Kernel;
+use super::pipeline::{Entry, Kernel};
 use super::planning::{readback_layout, Plan, Records};
 use crate::ensemble::{BackendError, GpuError};
-
-/// Binds each of the kernel's bindings to the buffer `named` gives for its
-/// name.
-fn bind<'a>(
-    ctx: &GpuContext,
-    kernel: &Kernel,
-    named: impl Fn(&str) -> &'a wgpu::Buffer,
-) -> wgpu::BindGroup {
-    let entries: Vec<_> = BINDINGS
-        .iter()
-        .enumerate()
-        .map(|(i, b)| wgpu::BindGroupEntry {
-            binding: i as u32,
-            resource: named(b.name).as_entire_binding(),
-        })
-        .collect();
-    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("ensemble"),
-        layout: &kernel.layout,
-        entries: &entries,
-    })
-}
 
 /// Device buffers of one chunk of members.
 pub struct Chunk {
@@ -53,7 +31,7 @@ impl Chunk {
     /// Allocates the buffers of members `begin..begin + count` under `plan`.
     pub fn allocate(
         ctx: &GpuContext,
-        kernel: &Kernel,
+        kernel: &Kernel<Entry>,
         begin: usize,
         count: usize,
         plan: &Plan,
@@ -94,7 +72,7 @@ impl Chunk {
             readback_bytes,
             wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         );
-        let bind_group = bind(ctx, kernel, |name| match name {
+        let bind_group = kernel.bind(ctx, &BINDINGS, |name| match name {
             "job" => &job,
             "members" => &members,
             "states" => &records.states,
@@ -138,24 +116,34 @@ impl Chunk {
             }
         }
         ctx.queue.submit([encoder.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        self.readback.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        ctx.wait()?;
-        rx.recv()
-            .map_err(|_| GpuError::Readback("the mapping callback was dropped".into()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        let view = self
-            .readback
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Readback(format!("cannot map results: {e}")))?;
-        let out = self
+        let bytes = read_mapped(ctx, &self.readback, self.readback.size())?;
+        Ok(self
             .offsets
             .zip(self.sizes)
-            .map(|(at, size)| view[at as usize..(at + size) as usize].to_vec());
-        drop(view);
-        self.readback.unmap();
-        Ok(out)
+            .map(|(at, size)| bytes[at as usize..(at + size) as usize].to_vec()))
     }
+}
+
+/// The first `len` bytes of `readback` (a MAP_READ buffer whose copies have
+/// been submitted), once the device is done with them.
+pub(super) fn read_mapped(
+    ctx: &GpuContext,
+    readback: &wgpu::Buffer,
+    len: u64,
+) -> Result<Vec<u8>, BackendError> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    readback.map_async(wgpu::MapMode::Read, 0..len, move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.wait()?;
+    rx.recv()
+        .map_err(|_| GpuError::Readback("the mapping callback was dropped".into()))?
+        .map_err(|e| GpuError::Readback(e.to_string()))?;
+    let view = readback
+        .get_mapped_range(0..len)
+        .map_err(|e| GpuError::Readback(format!("cannot map results: {e}")))?;
+    let out = view.to_vec();
+    drop(view);
+    readback.unmap();
+    Ok(out)
 }

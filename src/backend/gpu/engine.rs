@@ -68,7 +68,7 @@ fn timed<T>(slot: &mut Duration, f: impl FnOnce() -> T) -> T {
 /// The wgpu engine. Build once; run many stages.
 pub struct GpuBackend {
     pub(super) ctx: GpuContext,
-    pub(super) kernel: Kernel,
+    pub(super) kernel: Kernel<Entry>,
     pub(super) options: GpuOptions,
     plan: Option<Plan>,
     chunks: Vec<Chunk>,

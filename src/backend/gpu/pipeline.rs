@@ -1,13 +1,13 @@
 //! The compute pipeline and its bind-group layout, built from a declared list
 //! of bindings rather than written out per shader.
 
-use super::bindings::{BindingKind, BINDINGS};
+use super::bindings::{Binding, BindingKind, BINDINGS};
 use super::device::GpuContext;
 use super::layout::kernel_source;
 use crate::ensemble::{BackendError, GpuError, Precision};
 use std::cell::OnceCell;
 
-pub(super) fn layout_entry(binding: u32, kind: BindingKind) -> wgpu::BindGroupLayoutEntry {
+fn layout_entry(binding: u32, kind: BindingKind) -> wgpu::BindGroupLayoutEntry {
     let ty = match kind {
         BindingKind::Uniform => wgpu::BufferBindingType::Uniform,
         BindingKind::ReadOnly => wgpu::BufferBindingType::Storage { read_only: true },
@@ -25,7 +25,17 @@ pub(super) fn layout_entry(binding: u32, kind: BindingKind) -> wgpu::BindGroupLa
     }
 }
 
-/// The kernel's entry points.
+/// A kernel's entry points: each a WGSL function with its pipelines.
+pub trait EntryPoint: Copy {
+    /// How many entry points the kernel has.
+    const COUNT: usize;
+    /// This one's place among them.
+    fn index(self) -> usize;
+    /// The WGSL function's name.
+    fn name(self) -> &'static str;
+}
+
+/// The ensemble kernel's entry points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Entry {
     /// `integrate`: the ensemble's RK4 dispatch.
@@ -35,9 +45,14 @@ pub enum Entry {
     ProbeRhs = 1,
 }
 
-impl Entry {
-    /// The WGSL function's name.
-    pub fn name(self) -> &'static str {
+impl EntryPoint for Entry {
+    const COUNT: usize = 2;
+
+    fn index(self) -> usize {
+        self as usize
+    }
+
+    fn name(self) -> &'static str {
         match self {
             Entry::Integrate => "integrate",
             Entry::ProbeRhs => "probe_rhs",
@@ -45,48 +60,72 @@ impl Entry {
     }
 }
 
-/// The ensemble kernel for one precision: its module and bind-group layout,
-/// and its pipelines, each built when first used: per entry point, the
-/// general one and one specialised for members that all have the default
-/// exponents (the WGSL override `DEFAULT_EXPONENTS`; same bits, no branches
-/// on exponents).
-pub struct Kernel {
+/// A compiled kernel for one precision: its module and the bind-group
+/// layout built from its binding list, and its pipelines, each built when
+/// first used: per entry point, the general one and one specialised for
+/// members that all have the default exponents (the WGSL override
+/// `DEFAULT_EXPONENTS`; same bits, no branches on exponents).
+pub struct Kernel<E: EntryPoint> {
+    label: &'static str,
     precision: Precision,
     module: wgpu::ShaderModule,
     pipeline_layout: wgpu::PipelineLayout,
     pub layout: wgpu::BindGroupLayout,
-    pipelines: [OnceCell<wgpu::ComputePipeline>; 4],
+    pipelines: Vec<OnceCell<wgpu::ComputePipeline>>,
+    entries: std::marker::PhantomData<E>,
 }
 
-impl Kernel {
-    pub fn new(ctx: &GpuContext, precision: Precision) -> Result<Kernel, BackendError> {
+impl Kernel<Entry> {
+    /// The ensemble kernel.
+    pub fn new(ctx: &GpuContext, precision: Precision) -> Result<Kernel<Entry>, BackendError> {
+        Kernel::build(
+            ctx,
+            "ensemble",
+            kernel_source(precision),
+            &BINDINGS,
+            precision,
+        )
+    }
+}
+
+impl<E: EntryPoint> Kernel<E> {
+    /// Compiles `source`, whose bindings are `bindings`.
+    pub fn build(
+        ctx: &GpuContext,
+        label: &'static str,
+        source: String,
+        bindings: &[Binding],
+        precision: Precision,
+    ) -> Result<Kernel<E>, BackendError> {
         let device = &ctx.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ensemble"),
-            source: wgpu::ShaderSource::Wgsl(kernel_source(precision).into()),
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let entries: Vec<_> = BINDINGS
+        let entries: Vec<_> = bindings
             .iter()
             .enumerate()
             .map(|(i, b)| layout_entry(i as u32, b.kind))
             .collect();
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ensemble"),
+            label: Some(label),
             entries: &entries,
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("ensemble"),
+            label: Some(label),
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
         compile_check(scope, precision)?;
         Ok(Kernel {
+            label,
             precision,
             module,
             pipeline_layout,
             layout,
-            pipelines: Default::default(),
+            pipelines: (0..2 * E::COUNT).map(|_| OnceCell::new()).collect(),
+            entries: std::marker::PhantomData,
         })
     }
 
@@ -95,10 +134,10 @@ impl Kernel {
     pub fn pipeline(
         &self,
         ctx: &GpuContext,
-        entry: Entry,
+        entry: E,
         default_exponents: bool,
     ) -> Result<&wgpu::ComputePipeline, BackendError> {
-        let cell = &self.pipelines[2 * entry as usize + default_exponents as usize];
+        let cell = &self.pipelines[2 * entry.index() + usize::from(default_exponents)];
         if let Some(p) = cell.get() {
             return Ok(p);
         }
@@ -106,7 +145,7 @@ impl Kernel {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let constants = [("DEFAULT_EXPONENTS", f64::from(u8::from(default_exponents)))];
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("ensemble"),
+            label: Some(self.label),
             layout: Some(&self.pipeline_layout),
             module: &self.module,
             entry_point: Some(entry.name()),
@@ -119,13 +158,33 @@ impl Kernel {
         compile_check(scope, self.precision)?;
         Ok(cell.get_or_init(|| pipeline))
     }
+
+    /// Binds binding i of `bindings` (this kernel's list) to the buffer
+    /// `named` gives for its name.
+    pub fn bind<'a>(
+        &self,
+        ctx: &GpuContext,
+        bindings: &[Binding],
+        named: impl Fn(&str) -> &'a wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        let entries: Vec<_> = bindings
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: named(b.name).as_entire_binding(),
+            })
+            .collect();
+        ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(self.label),
+            layout: &self.layout,
+            entries: &entries,
+        })
+    }
 }
 
 /// The validation error a shader or pipeline raised inside `scope`, if any.
-pub(super) fn compile_check(
-    scope: wgpu::ErrorScopeGuard,
-    precision: Precision,
-) -> Result<(), BackendError> {
+fn compile_check(scope: wgpu::ErrorScopeGuard, precision: Precision) -> Result<(), BackendError> {
     match pollster::block_on(scope.pop()) {
         Some(e) => Err(GpuError::Compile {
             precision: precision.name(),

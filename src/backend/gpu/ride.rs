@@ -9,7 +9,7 @@ use super::engine::GpuBackend;
 use super::host::Floats;
 use super::layout::Member;
 use super::planning::{self, FIRST_DISPATCH_STEPS};
-use super::ride_kernel::{RideBuffers, RideEntry, RideKernel};
+use super::ride_kernel::{ride_kernel, RideBuffers, RideEntry, RideKernel};
 use super::ride_layout::{self as rl, meter, words, Ride};
 use crate::ensemble::{
     BackendError, Precision, Progress, RideMember, RideRecord, RideSchedule, RideStage, Status,
@@ -220,7 +220,7 @@ impl GpuBackend {
             ));
         }
         if self.ride.is_none() {
-            self.ride = Some(RideKernel::new(&self.ctx)?);
+            self.ride = Some(ride_kernel(&self.ctx)?);
         }
         Ok(self.ride.as_ref().expect("built above"))
     }

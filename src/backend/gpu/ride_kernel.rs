@@ -1,96 +1,54 @@
-//! The ride kernel's device side: its module and pipelines (per entry
-//! point, general and for the default exponents, each built on first use),
-//! and one chunk's buffers, named as its bindings, uploaded, dispatched and
+//! The ride kernel's device side: its entry points, its compilation, and
+//! one chunk's buffers, named as its bindings, uploaded, dispatched and
 //! read back.
 
 use super::bindings::RIDE_BINDINGS;
+use super::buffers::read_mapped;
 use super::device::GpuContext;
 use super::host::put;
 use super::layout::Member;
-use super::pipeline::{compile_check, layout_entry};
+use super::pipeline::{EntryPoint, Kernel};
 use super::planning;
 use super::ride_layout::{self as rl, meter, words, Ride, RideJob};
-use crate::ensemble::{BackendError, GpuError, Precision};
+use crate::ensemble::{BackendError, Precision};
 use crate::model::STATE_LEN;
-use std::cell::OnceCell;
 
 /// The ride kernel's entry points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum RideEntry {
+    /// `ride`: members driven by up to `job.steps` steps.
     Ride = 0,
+    /// `probe_road`: the road at given times, for the test against the CPU's.
     ProbeRoad = 1,
 }
 
-/// The ride kernel: its module, layouts and pipelines (per entry, general
-/// and for the default exponents), built when first used.
-pub(super) struct RideKernel {
-    module: wgpu::ShaderModule,
-    layout: wgpu::BindGroupLayout,
-    pipeline_layout: wgpu::PipelineLayout,
-    pipelines: [OnceCell<wgpu::ComputePipeline>; 4],
+impl EntryPoint for RideEntry {
+    const COUNT: usize = 2;
+
+    fn index(self) -> usize {
+        self as usize
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            RideEntry::Ride => "ride",
+            RideEntry::ProbeRoad => "probe_road",
+        }
+    }
 }
 
-impl RideKernel {
-    pub(super) fn new(ctx: &GpuContext) -> Result<RideKernel, BackendError> {
-        let device = &ctx.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ride"),
-            source: wgpu::ShaderSource::Wgsl(rl::ride_kernel_source().into()),
-        });
-        let entries: Vec<_> = RIDE_BINDINGS
-            .iter()
-            .enumerate()
-            .map(|(i, b)| layout_entry(i as u32, b.kind))
-            .collect();
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ride"),
-            entries: &entries,
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("ride"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        compile_check(scope, Precision::F64)?;
-        Ok(RideKernel {
-            module,
-            layout,
-            pipeline_layout,
-            pipelines: Default::default(),
-        })
-    }
+/// The ride kernel (f64).
+pub(super) type RideKernel = Kernel<RideEntry>;
 
-    pub(super) fn pipeline(
-        &self,
-        ctx: &GpuContext,
-        entry: RideEntry,
-        default_exponents: bool,
-    ) -> Result<&wgpu::ComputePipeline, BackendError> {
-        let cell = &self.pipelines[2 * entry as usize + usize::from(default_exponents)];
-        if let Some(p) = cell.get() {
-            return Ok(p);
-        }
-        let device = &ctx.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let constants = [("DEFAULT_EXPONENTS", f64::from(u8::from(default_exponents)))];
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("ride"),
-            layout: Some(&self.pipeline_layout),
-            module: &self.module,
-            entry_point: Some(match entry {
-                RideEntry::Ride => "ride",
-                RideEntry::ProbeRoad => "probe_road",
-            }),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &constants,
-                ..Default::default()
-            },
-            cache: None,
-        });
-        compile_check(scope, Precision::F64)?;
-        Ok(cell.get_or_init(|| pipeline))
-    }
+/// Compiles the ride kernel.
+pub(super) fn ride_kernel(ctx: &GpuContext) -> Result<RideKernel, BackendError> {
+    Kernel::build(
+        ctx,
+        "ride",
+        rl::ride_kernel_source(),
+        &RIDE_BINDINGS,
+        Precision::F64,
+    )
 }
 
 /// A chunk's device buffers, named as the ride kernel's bindings.
@@ -191,19 +149,7 @@ impl RideBuffers {
             "words" => &words_b,
             other => unreachable!("the ride kernel binds `{other}`, which no ride chunk has"),
         };
-        let entries: Vec<_> = RIDE_BINDINGS
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: named(b.name).as_entire_binding(),
-            })
-            .collect();
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ride"),
-            layout: &kernel.layout,
-            entries: &entries,
-        });
+        let bind_group = kernel.bind(ctx, &RIDE_BINDINGS, named);
         RideBuffers {
             count,
             job,
@@ -233,24 +179,9 @@ impl RideBuffers {
             encoder.copy_buffer_to_buffer(&self.meter, 0, &self.readback, word_bytes, meter_bytes);
         }
         ctx.queue.submit([encoder.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        let end = word_bytes + meter_bytes;
-        self.readback
-            .map_async(wgpu::MapMode::Read, 0..end, move |r| {
-                let _ = tx.send(r);
-            });
-        ctx.wait()?;
-        rx.recv()
-            .map_err(|_| GpuError::Readback("the mapping callback was dropped".into()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        let view = self
-            .readback
-            .get_mapped_range(0..end)
-            .map_err(|e| GpuError::Readback(format!("cannot map ride results: {e}")))?;
-        let w: Vec<u32> = bytemuck::pod_collect_to_vec(&view[..word_bytes as usize]);
-        let m = view[word_bytes as usize..].to_vec();
-        drop(view);
-        self.readback.unmap();
+        let bytes = read_mapped(ctx, &self.readback, word_bytes + meter_bytes)?;
+        let w: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[..word_bytes as usize]);
+        let m = bytes[word_bytes as usize..].to_vec();
         Ok((w, m))
     }
 
