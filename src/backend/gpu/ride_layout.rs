@@ -166,7 +166,7 @@ fn ride_prelude() -> String {
     s
 }
 
-/// The complete ride kernel source (f64 only: see [`check`]).
+/// The complete ride kernel source, in f64 only (a GPU opened in f32 refuses ride stages).
 pub fn ride_kernel_source() -> String {
     common_prelude(Precision::F64)
         + &ride_prelude()
