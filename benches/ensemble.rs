@@ -10,19 +10,8 @@ use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{member_steps, Backend, NoProgress};
 use std::time::Duration;
 
-fn quick() -> bool {
-    std::env::var_os("FULLCAR_BENCH_QUICK").is_some()
-}
-
-fn config() -> Criterion {
-    let c = Criterion::default().sample_size(10);
-    if quick() {
-        c.warm_up_time(Duration::from_millis(200))
-            .measurement_time(Duration::from_millis(800))
-    } else {
-        c.measurement_time(Duration::from_secs(5))
-    }
-}
+mod common;
+use common::{config, quick};
 
 fn run_sizes(c: &mut Criterion, name: &str, backend: &mut dyn Backend, sizes: &[usize]) {
     let mut group = c.benchmark_group(name);
@@ -63,5 +52,5 @@ fn gpu(c: &mut Criterion) {
     run_sizes(c, "gpu_f32", &mut gpu, sizes);
 }
 
-criterion_group! { name = benches; config = config(); targets = cpu, gpu }
+criterion_group! { name = benches; config = config(Duration::from_secs(5)); targets = cpu, gpu }
 criterion_main!(benches);

@@ -3,6 +3,8 @@
 //! (20 s at dt = 1 ms) — a class C ISO 8608 road at 20 m/s with every ride
 //! metric recorded, against the paper's sinusoid at 2 Hz for 40 periods of
 //! 500 steps with max |q| and Poincaré points. Throughput in member-steps.
+//! Then the same on the GPU in f64 with 16,384 members, where an adapter
+//! with f64 exists (skipped with a notice elsewhere).
 //! `FULLCAR_BENCH_QUICK=1` keeps runs short (64 members).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -16,25 +18,14 @@ use fullcar::model::road::{RoadKind, RoadSpec};
 use fullcar::model::Params;
 use std::time::Duration;
 
-fn quick() -> bool {
-    std::env::var_os("FULLCAR_BENCH_QUICK").is_some()
-}
+mod common;
+use common::{config, quick};
 
 fn members() -> usize {
     if quick() {
         64
     } else {
         256
-    }
-}
-
-fn config() -> Criterion {
-    let c = Criterion::default().sample_size(10);
-    if quick() {
-        c.warm_up_time(Duration::from_millis(200))
-            .measurement_time(Duration::from_millis(800))
-    } else {
-        c.measurement_time(Duration::from_secs(8))
     }
 }
 
@@ -91,23 +82,54 @@ fn sine_stage(n: usize) -> Stage {
     }
 }
 
-fn ride_vs_sine(c: &mut Criterion) {
-    let n = members();
-    let mut cpu = CpuBackend::new(0).unwrap();
-    let mut group = c.benchmark_group("cpu_all_threads_road");
+/// The ride stage and the sinusoidal ensemble of `n` members on `engine`,
+/// side by side in one group.
+fn ride_and_sine(c: &mut Criterion, name: &str, engine: &mut dyn Backend, n: usize) {
+    let mut group = c.benchmark_group(name);
     let (stage, _) = ride_request(n).stage().unwrap();
     group.throughput(Throughput::Elements(n as u64 * 20_000));
     group.bench_function("iso8608_ride", |b| {
-        b.iter(|| cpu.ride(&stage, &NoProgress).unwrap())
+        b.iter(|| engine.ride(&stage, &NoProgress).unwrap())
     });
     let sine = sine_stage(n);
     assert_eq!(member_steps(&sine), n as u64 * 20_000);
     group.throughput(Throughput::Elements(member_steps(&sine)));
     group.bench_function("sine_ensemble", |b| {
-        b.iter(|| cpu.run(&sine, &NoProgress).unwrap())
+        b.iter(|| engine.run(&sine, &NoProgress).unwrap())
     });
     group.finish();
 }
 
-criterion_group! { name = benches; config = config(); targets = ride_vs_sine }
+fn cpu(c: &mut Criterion) {
+    let mut cpu = CpuBackend::new(0).unwrap();
+    ride_and_sine(c, "cpu_all_threads_road", &mut cpu, members());
+}
+
+/// The same on the GPU in f64 (its ride kernel's precision), with more
+/// members to fill a card; skipped with a notice where no f64 adapter is.
+fn gpu(c: &mut Criterion) {
+    #[cfg(feature = "gpu")]
+    {
+        use fullcar::backend::gpu::{GpuBackend, GpuOptions};
+        use fullcar::ensemble::Precision;
+        let options = GpuOptions {
+            precision: Precision::F64,
+            ..GpuOptions::default()
+        };
+        match GpuBackend::new(options) {
+            Ok(mut gpu) => {
+                let n = if quick() { 64 } else { 16_384 };
+                ride_and_sine(c, "gpu_f64_road", &mut gpu, n);
+            }
+            Err(e) => eprintln!("notice: skipping the GPU ride bench: {e}"),
+        }
+    }
+    #[cfg(not(feature = "gpu"))]
+    {
+        let _ = c;
+        eprintln!("notice: skipping the GPU ride bench: built without the `gpu` feature");
+    }
+}
+
+criterion_group! { name = benches; config = config(Duration::from_secs(8)); targets = cpu, gpu }
 criterion_main!(benches);
