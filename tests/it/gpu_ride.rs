@@ -311,3 +311,20 @@ fn auto_drives_on_the_cpu_what_the_gpu_cannot() {
         .unwrap();
     assert_eq!(got, want);
 }
+
+/// An exponent the f64 kernel has no power for is refused by name, with
+/// the engine that can drive it.
+#[test]
+fn the_ride_kernel_refuses_exponents_it_cannot_raise_to() {
+    let Some(mut g) = gpu(Precision::F64) else {
+        return;
+    };
+    let mut ms = members();
+    ms[1].params.n_sf = 1.3;
+    let stage = RideStage {
+        members: ms,
+        schedule: schedule(None),
+    };
+    let e = g.ride(&stage, &NoProgress).unwrap_err().to_string();
+    assert!(e.contains("n_sf = 1.3") && e.contains("--backend cpu"), "{e}");
+}

@@ -229,28 +229,37 @@ pub fn status_words(totals: &[u64]) -> Result<Vec<u32>, BackendError> {
     Ok(words)
 }
 
-/// What the f64 kernel can do: exponents must be multiples of 1/4 up to 16
-/// (it raises powers by square roots and products, as there is no f64 pow).
-pub fn check_supported(params: &[Params], precision: Precision) -> Result<(), BackendError> {
-    if precision != Precision::F64 {
-        return Ok(());
-    }
-    for (i, p) in params.iter().enumerate() {
-        for (key, n) in [
+/// The first exponent the f64 kernels cannot raise to: exponents must be
+/// multiples of 1/4 up to 16 (powers are taken by square roots and
+/// products, as there is no f64 pow on the GPU). Its member, key and value.
+pub fn unsupported_exponent(params: &[Params]) -> Option<(usize, &'static str, f64)> {
+    params.iter().enumerate().find_map(|(i, p)| {
+        [
             ("n_sf", p.n_sf),
             ("n_sr", p.n_sr),
             ("n_usf", p.n_usf),
             ("n_usr", p.n_usr),
-        ] {
+        ]
+        .into_iter()
+        .find(|(_, n)| {
             let k = n * 4.0;
-            if k.fract() != 0.0 || !(1.0..=64.0).contains(&k) {
-                return Err(BackendError::Unsupported(format!(
-                    "member {i}: {key} = {n}: the f64 GPU kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU); use --precision f32 or --backend cpu"
-                )));
-            }
-        }
+            k.fract() != 0.0 || !(1.0..=64.0).contains(&k)
+        })
+        .map(|(key, n)| (i, key, n))
+    })
+}
+
+/// What the f64 kernel can do (see [`unsupported_exponent`]).
+pub fn check_supported(params: &[Params], precision: Precision) -> Result<(), BackendError> {
+    if precision != Precision::F64 {
+        return Ok(());
     }
-    Ok(())
+    match unsupported_exponent(params) {
+        Some((i, key, n)) => Err(BackendError::Unsupported(format!(
+            "member {i}: {key} = {n}: the f64 GPU kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU); use --precision f32 or --backend cpu"
+        ))),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]

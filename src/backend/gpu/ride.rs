@@ -241,7 +241,11 @@ impl GpuBackend {
     ) -> Result<Vec<RideRecord>, BackendError> {
         crate::backend::ride::check(stage)?;
         let params: Vec<_> = stage.members.iter().map(|m| m.params).collect();
-        planning::check_supported(&params, Precision::F64)?;
+        if let Some((i, key, n)) = planning::unsupported_exponent(&params) {
+            return Err(BackendError::Unsupported(format!(
+                "member {i}: {key} = {n}: the GPU's f64 ride kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU); drive this ride with --backend cpu"
+            )));
+        }
         self.ride_kernel()?;
         let s = &stage.schedule;
         let coeffs = rl::coefficients(s.dt);
