@@ -326,5 +326,8 @@ fn the_ride_kernel_refuses_exponents_it_cannot_raise_to() {
         schedule: schedule(None),
     };
     let e = g.ride(&stage, &NoProgress).unwrap_err().to_string();
-    assert!(e.contains("n_sf = 1.3") && e.contains("--backend cpu"), "{e}");
+    assert!(
+        e.contains("n_sf = 1.3") && e.contains("--backend cpu"),
+        "{e}"
+    );
 }
