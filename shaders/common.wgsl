@@ -12,8 +12,13 @@ fn axpy(y: State, h: fp, k: State) -> State {
 }
 
 fn rk4_on(m: Member, r0: WheelRoad, r_half: WheelRoad, r1: WheelRoad, dt: fp, y: State) -> State {
+    return rk4_from(m, derivative_on(m, r0, y), r_half, r1, dt, y);
+}
+
+// The same from k1, the derivative at the step's start (a ride has it from
+// the last step's end).
+fn rk4_from(m: Member, k1: State, r_half: WheelRoad, r1: WheelRoad, dt: fp, y: State) -> State {
     let h2 = fp(0.5) * dt;
-    let k1 = derivative_on(m, r0, y);
     let k2 = derivative_on(m, r_half, axpy(y, h2, k1));
     let k3 = derivative_on(m, r_half, axpy(y, h2, k2));
     let k4 = derivative_on(m, r1, axpy(y, dt, k3));

@@ -254,7 +254,9 @@ fn ride(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     var y = load_ride_state(i);
     // The road at the step's start is the last step's end (its time t + dt).
-    var start = wheels(rd, select(fp(0.0), fp(steps - 1u) * dt + dt, steps > 0u));
+    let start = wheels(rd, select(fp(0.0), fp(steps - 1u) * dt + dt, steps > 0u));
+    // The derivative at each step's start is the last one's at its end.
+    var k = derivative_on(m, start, y);
     var status = STATUS_OK;
     var done = false;
     var converged = 0u;
@@ -262,9 +264,8 @@ fn ride(@builtin(global_invocation_id) gid: vec3<u32>,
         let t = fp(steps) * dt;
         let middle = wheels(rd, t + fp(0.5) * dt);
         let end = wheels(rd, t + dt);
-        y = rk4_on(m, start, middle, end, dt, y);
-        start = end;
-        let k = derivative_on(m, end, y);
+        y = rk4_from(m, k, middle, end, dt, y);
+        k = derivative_on(m, end, y);
         steps += 1u;
         if !finite_state(y) {
             status = STATUS_NON_FINITE;

@@ -172,12 +172,6 @@ impl<const L: usize> VehicleLanes<L> {
         }
     }
 
-    /// Whether every lane has the default exponents (the specialised
-    /// right-hand side applies).
-    pub fn default_exponents(&self) -> bool {
-        self.default_exponents
-    }
-
     /// What the ride meter reads at state `y` on `road`, in every lane: the
     /// body's sines and cosines, the suspension deflections Δ (as
     /// `Vehicle::deflections`) and the tire forces T.
@@ -325,35 +319,38 @@ impl<const L: usize> VehicleLanes<L> {
         dv
     }
 
+    /// One RK4 step from the accelerations `a` at its start (the rest of
+    /// the derivative there is the state's rates); `roads` at its middle
+    /// and end.
     #[inline(always)]
-    fn rk4<U: Unit, const D: bool>(
+    fn rk4_from<U: Unit, const D: bool>(
         &self,
-        roads: &[Road<L>; 3],
+        a: &Accelerations<L>,
+        [middle, end]: [&Road<L>; 2],
         h: &StepSizes<L>,
         y: &mut LaneState<L>,
     ) {
         let mut inc = [V::ZERO; STATE_LEN];
         let mut tmp = [V::ZERO; STATE_LEN];
-        let a = U::derivative::<L, D>(self, &roads[0], y);
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
-            let k = slope(y, &a, i);
+            let k = slope(y, a, i);
             inc[i] = h.sixth * k;
             tmp[i] = k.mul_add(h.half, y[i]);
         });
-        let a = U::derivative::<L, D>(self, &roads[1], &tmp);
+        let a = U::derivative::<L, D>(self, middle, &tmp);
         let mut next = [V::ZERO; STATE_LEN];
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
             let k = slope(&tmp, &a, i);
             inc[i] = k.mul_add(h.third, inc[i]);
             next[i] = k.mul_add(h.half, y[i]);
         });
-        let a = U::derivative::<L, D>(self, &roads[1], &next);
+        let a = U::derivative::<L, D>(self, middle, &next);
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
             let k = slope(&next, &a, i);
             inc[i] = k.mul_add(h.third, inc[i]);
             tmp[i] = k.mul_add(h.full, y[i]);
         });
-        let a = U::derivative::<L, D>(self, &roads[2], &tmp);
+        let a = U::derivative::<L, D>(self, end, &tmp);
         unrolled!(i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
             let k = slope(&tmp, &a, i);
             y[i] = y[i] + k.mul_add(h.sixth, inc[i]);
@@ -363,10 +360,43 @@ impl<const L: usize> VehicleLanes<L> {
     /// One RK4 step in every lane; `roads` at the step's start, middle and end.
     #[inline(always)]
     pub fn step<U: Unit>(&self, roads: &[Road<L>; 3], h: &StepSizes<L>, y: &mut LaneState<L>) {
+        let [start, middle, end] = roads;
         if self.default_exponents {
-            self.rk4::<U, true>(roads, h, y)
+            let a = U::derivative::<L, true>(self, start, y);
+            self.rk4_from::<U, true>(&a, [middle, end], h, y)
         } else {
-            self.rk4::<U, false>(roads, h, y)
+            let a = U::derivative::<L, false>(self, start, y);
+            self.rk4_from::<U, false>(&a, [middle, end], h, y)
+        }
+    }
+
+    /// One RK4 step in every lane from the accelerations `a` at its start
+    /// (as [`VehicleLanes::accelerations`] gave them at the last step's
+    /// end, so a ride evaluates them once a step); `roads` at its middle
+    /// and end.
+    #[inline(always)]
+    pub fn step_from<U: Unit>(
+        &self,
+        a: &Accelerations<L>,
+        roads: [&Road<L>; 2],
+        h: &StepSizes<L>,
+        y: &mut LaneState<L>,
+    ) {
+        if self.default_exponents {
+            self.rk4_from::<U, true>(a, roads, h, y)
+        } else {
+            self.rk4_from::<U, false>(a, roads, h, y)
+        }
+    }
+
+    /// The accelerations in every lane on `road` at `y`, by the unit's
+    /// compiled right-hand side.
+    #[inline(always)]
+    pub fn accelerations<U: Unit>(&self, road: &Road<L>, y: &LaneState<L>) -> Accelerations<L> {
+        if self.default_exponents {
+            U::derivative::<L, true>(self, road, y)
+        } else {
+            U::derivative::<L, false>(self, road, y)
         }
     }
 }

@@ -382,7 +382,7 @@ pub(super) fn ride_loop<const L: usize, U: Unit>(
         }
         lanes.road_of(&r, &rd)
     };
-    let mut start = wheels_at(0.0);
+    let mut accel = lanes.accelerations::<U>(&wheels_at(0.0), &y);
     let (mut seat_lat, mut seat_lon) = (V::<L>::ZERO, V::<L>::ZERO);
     for l in 0..L {
         (seat_lat.0[l], seat_lon.0[l]) = (pad(l).seat.1, -pad(l).seat.0);
@@ -402,17 +402,12 @@ pub(super) fn ride_loop<const L: usize, U: Unit>(
         let t = n as f64 * dt;
         let middle = wheels_at(t + 0.5 * dt);
         let end = wheels_at(t + dt);
-        let roads = [start, middle, end];
-        lanes.step::<U>(&roads, &sizes, &mut y);
-        let [_, _, end] = roads;
+        lanes.step_from::<U>(&accel, [&middle, &end], &sizes, &mut y);
         n += 1;
-        let accel = if lanes.default_exponents() {
-            U::derivative::<L, true>(&lanes, &end, &y)
-        } else {
-            U::derivative::<L, false>(&lanes, &end, &y)
-        };
+        // The accelerations at the step's end: the meter's, and the next
+        // step's first slope.
+        accel = lanes.accelerations::<U>(&end, &y);
         let parts = lanes.meter_parts(&end, &y);
-        start = end;
         // The seat's acceleration and the weighted signals, in every lane.
         let (sp, cp, st, ct) = (
             parts.sin_phi,
