@@ -8,12 +8,13 @@ use crate::cli::settings::{
 };
 use anyhow::{bail, Result};
 use fullcar::analysis::simulate::RoadSimulation;
-use fullcar::analysis::simulate::{Method, SimulateRequest};
+use fullcar::analysis::simulate::{Method, SimulateRequest, Trajectory};
 use fullcar::ensemble::Status;
-use fullcar::model::road::{Profile, RoadInput, RoadKind, RoadSpec};
-use fullcar::model::Vehicle;
-use fullcar::output::run::record_path;
+use fullcar::model::road::{Profile, RoadInput, RoadKind, RoadSpec, Wheels};
+use fullcar::model::{Params, Vehicle};
+use fullcar::output::run::{record_path, Run};
 use fullcar::output::{csv, plot};
+use std::path::Path;
 use std::sync::Arc;
 
 /// Host bytes per recorded row (time, state, and the figure's copy) and
@@ -46,31 +47,18 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     };
     let per_period = request.grid.steps_per_period as f64 / args.every as f64 + 1.0;
     let rows = per_period * args.periods as f64 + 1.0;
-    let hint = "record fewer --periods or a larger --every";
-    guard::check_memory(rows * ROW_BYTES, "this trajectory", hint)?;
-    guard::check_disk(&args.out, rows * CSV_ROW_BYTES, hint)?;
-    let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
-    let mut run = start_run(&record_path(&args.out), &targets)?;
-    identify(
-        &mut run,
-        "simulate",
+    let mut run = begin(
         common,
-        &params,
-        None,
         args,
+        &params,
+        (rows, "record fewer --periods or a larger --every"),
+        None,
         serde_json::json!({ "initial": request.initial }),
     )?;
     let traj = request.run()?;
-    let vehicle = request.vehicle;
-    run.write(&args.out, |w| {
-        if args.derived {
-            csv::write_trajectory_derived(w, &traj, |t, y| {
-                let (r, rd) = vehicle.road(vehicle.road_phase(t));
-                vehicle.derived(&r, &rd, y)
-            })
-        } else {
-            csv::write_trajectory(w, &traj)
-        }
+    let vehicle = &request.vehicle;
+    write(&mut run, args, &traj, vehicle, |t| {
+        vehicle.road(vehicle.road_phase(t))
     })?;
     let title = format!(
         "fullcar simulate: f = {} Hz, A = {} m, D_N = {}",
@@ -122,34 +110,19 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         method: method(args.method),
     };
     let rows = sim.steps() as f64 / args.every as f64 + 1.0;
-    let hint = "simulate a shorter --duration or write every more steps (--every)";
-    guard::check_memory(rows * ROW_BYTES, "this trajectory", hint)?;
-    guard::check_disk(&args.out, rows * CSV_ROW_BYTES * 2.0, hint)?;
-    let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
-    let mut run = start_run(&record_path(&args.out), &targets)?;
-    if let Some(p) = &road.profile {
-        run.input(p, "--profile")?;
-    }
-    identify(
-        &mut run,
-        "simulate",
+    let mut run = begin(
         common,
-        &params,
-        None,
         args,
+        &params,
+        (
+            rows,
+            "simulate a shorter --duration or write every more steps (--every)",
+        ),
+        road.profile.as_deref(),
         serde_json::json!({ "initial": sim.initial, "road": road }),
     )?;
     let traj = sim.run()?;
-    run.write(&args.out, |w| {
-        if args.derived {
-            csv::write_trajectory_derived(w, &traj, |t, y| {
-                let (r, rd) = sim.road.wheels(t);
-                sim.vehicle.derived(&r, &rd, y)
-            })
-        } else {
-            csv::write_trajectory(w, &traj)
-        }
-    })?;
+    write(&mut run, args, &traj, &sim.vehicle, |t| sim.road.wheels(t))?;
     let title = format!(
         "fullcar simulate: {}, D_N = {}",
         road.describe(),
@@ -167,13 +140,53 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
     Ok(())
 }
 
-/// The figure (titled `title`), the counts, a failure said, the commit.
-fn finish(
-    mut run: fullcar::output::run::Run,
-    traj: &fullcar::analysis::simulate::Trajectory,
+/// Checks a trajectory of `rows` rows against memory and disk (the hint
+/// says how to shorten it), reserves its targets, reads a measured
+/// `profile` in and identifies the run.
+fn begin(
+    common: &CommonArgs,
     args: &SimulateArgs,
-    title: &str,
+    params: &Params,
+    (rows, hint): (f64, &str),
+    profile: Option<&Path>,
+    more: serde_json::Value,
+) -> Result<Run> {
+    // The derived columns about double a row.
+    let row_bytes = CSV_ROW_BYTES * if args.derived { 2.0 } else { 1.0 };
+    guard::check_memory(rows * ROW_BYTES, "this trajectory", hint)?;
+    guard::check_disk(&args.out, rows * row_bytes, hint)?;
+    let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
+    let mut run = start_run(&record_path(&args.out), &targets)?;
+    if let Some(p) = profile {
+        run.input(p, "--profile")?;
+    }
+    identify(&mut run, "simulate", common, params, None, args, more)?;
+    Ok(run)
+}
+
+/// Writes the trajectory; with `--derived`, what `vehicle` feels on the
+/// road `wheels` gives at each row's time beside it.
+fn write(
+    run: &mut Run,
+    args: &SimulateArgs,
+    traj: &Trajectory,
+    vehicle: &Vehicle,
+    wheels: impl Fn(f64) -> Wheels,
 ) -> Result<()> {
+    run.write(&args.out, |w| {
+        if args.derived {
+            csv::write_trajectory_derived(w, traj, |t, y| {
+                let (r, rd) = wheels(t);
+                vehicle.derived(&r, &rd, y)
+            })
+        } else {
+            csv::write_trajectory(w, traj)
+        }
+    })
+}
+
+/// The figure (titled `title`), the counts, a failure said, the commit.
+fn finish(mut run: Run, traj: &Trajectory, args: &SimulateArgs, title: &str) -> Result<()> {
     if let Some(png) = &args.plot {
         plot::plot_trajectory(&run.temp(png)?, &traj.t, &traj.states, title)?;
     }
