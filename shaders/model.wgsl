@@ -88,10 +88,22 @@ fn derivative(m: Member, phase: vec2<fp>, y: State) -> State {
     return derivative_on(m, road(m, phase), y);
 }
 
-// The state derivative on the road `rd`: MODEL.md's equations of motion,
-// divisions by masses and inertias as products with the `gains` and
-// `inv_mu` the host formed.
+// The state derivative on the road `rd`.
 fn derivative_on(m: Member, rd: WheelRoad, y: State) -> State {
+    return derivative_parts(m, rd, y).dy;
+}
+
+// The derivative and what it was formed from that a ride's meter reads
+// too: the body's sines and cosines and the tire forces.
+struct Parts {
+    dy: State,
+    trig: vec4<fp>,
+    tire: vec4<fp>,
+}
+
+// MODEL.md's equations of motion on the road `rd`, divisions by masses and
+// inertias as products with the `gains` and `inv_mu` the host formed.
+fn derivative_parts(m: Member, rd: WheelRoad, y: State) -> Parts {
     let g = m.drive.w;
     let trig = body_trig(y);
     let f = suspension_forces(m, trig, y);
@@ -106,5 +118,5 @@ fn derivative_on(m: Member, rd: WheelRoad, y: State) -> State {
         fp(0.0),
     );
     dy.vw = (f - tf) * m.inv_mu - g;
-    return dy;
+    return Parts(dy, trig, tf);
 }

@@ -265,7 +265,8 @@ fn ride(@builtin(global_invocation_id) gid: vec3<u32>,
         let middle = wheels(rd, t + fp(0.5) * dt);
         let end = wheels(rd, t + dt);
         y = rk4_from(m, k, middle, end, dt, y);
-        k = derivative_on(m, end, y);
+        let parts = derivative_parts(m, end, y);
+        k = parts.dy;
         steps += 1u;
         if !finite_state(y) {
             status = STATUS_NON_FINITE;
@@ -283,7 +284,7 @@ fn ride(@builtin(global_invocation_id) gid: vec3<u32>,
             done = true;
         }
         // The filters run from the start; the sums once the settling is past.
-        let trig = body_trig(y);
+        let trig = parts.trig;
         let a = k.vb;
         let seat = a.x + rd.seat.x * (trig.y * a.y - trig.x * y.vb.y * y.vb.y)
             + rd.seat.y * (trig.w * a.z - trig.z * y.vb.z * y.vb.z);
@@ -304,7 +305,7 @@ fn ride(@builtin(global_invocation_id) gid: vec3<u32>,
             let la = lat(m);
             let lo = lon(m);
             let travel = la * trig.x + lo * trig.z + y.qb.x - y.qw;
-            let load = -tire_forces_on(m, end, y);
+            let load = -parts.tire;
             let ratio = (load - rd.static_load) / rd.static_load;
             sums.travel += travel * travel;
             sums.travel_max = vmax4(sums.travel_max, fabs4(travel));
