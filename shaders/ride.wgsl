@@ -3,7 +3,7 @@
 // member still running by up to `job.steps` RK4 steps from its own step count;
 // its state, filter states, sums and words stay in the device buffers between
 // dispatches. The Ride record, the bindings, the index functions
-// `ride_state_at`, `meter_at` and `word_at`, the road kinds and the meter's
+// `state_at`, `meter_at` and `word_at`, the road kinds and the meter's
 // layout are emitted into the prelude from Rust (src/backend/gpu/ride_layout.rs).
 
 // ⌊x⌋ by integer conversion (no f64 floor on every driver).
@@ -183,7 +183,7 @@ fn finite_state(y: State) -> bool {
 fn load_ride_state(i: u32) -> State {
     var v: array<fp, 14>;
     for (var s = 0u; s < STATE_LEN; s++) {
-        v[s] = states[ride_state_at(s, i)];
+        v[s] = states[state_at(0u, s, i)];
     }
     return State(
         vec4<fp>(v[0], v[1], v[2], fp(0.0)),
@@ -197,7 +197,7 @@ fn store_ride_state(i: u32, y: State) {
     let v = array<fp, 14>(y.qb.x, y.qb.y, y.qb.z, y.qw.x, y.qw.y, y.qw.z, y.qw.w,
                           y.vb.x, y.vb.y, y.vb.z, y.vw.x, y.vw.y, y.vw.z, y.vw.w);
     for (var s = 0u; s < STATE_LEN; s++) {
-        states[ride_state_at(s, i)] = v[s];
+        states[state_at(0u, s, i)] = v[s];
     }
 }
 
@@ -219,7 +219,7 @@ struct Sums {
 fn ride(@builtin(global_invocation_id) gid: vec3<u32>,
         @builtin(num_workgroups) groups: vec3<u32>) {
     let i = gid.x + gid.y * groups.x * WORKGROUP_SIZE;
-    if i >= job.count || words[word_at(WORD_DONE, i)] != 0u {
+    if i >= job.count || words[word_at(0u, WORD_DONE, i)] != 0u {
         return;
     }
     let m = members[i];
@@ -230,27 +230,27 @@ fn ride(@builtin(global_invocation_id) gid: vec3<u32>,
     let last = u32(rd.limits.y);
     let per_batch = u32(rd.limits.z);
     let min_batches = u32(rd.limits.w);
-    var steps = words[word_at(WORD_STEPS, i)];
-    var recorded = words[word_at(WORD_RECORDED, i)];
-    var batch_n = words[word_at(WORD_BATCH_N, i)];
-    var batches = words[word_at(WORD_BATCHES, i)];
-    var off = vec4<u32>(words[word_at(WORD_OFF, i)], words[word_at(WORD_OFF + 1u, i)],
-                        words[word_at(WORD_OFF + 2u, i)], words[word_at(WORD_OFF + 3u, i)]);
+    var steps = words[word_at(0u, WORD_STEPS, i)];
+    var recorded = words[word_at(0u, WORD_RECORDED, i)];
+    var batch_n = words[word_at(0u, WORD_BATCH_N, i)];
+    var batches = words[word_at(0u, WORD_BATCHES, i)];
+    var off = vec4<u32>(words[word_at(0u, WORD_OFF, i)], words[word_at(0u, WORD_OFF + 1u, i)],
+                        words[word_at(0u, WORD_OFF + 2u, i)], words[word_at(0u, WORD_OFF + 3u, i)]);
     var fs: Filters;
     for (var j = 0u; j < 32u; j++) {
-        fs.z[j] = meter[meter_at(METER_FILTERS + j, i)];
+        fs.z[j] = meter[meter_at(0u, METER_FILTERS + j, i)];
     }
     var sums: Sums;
     for (var j = 0u; j < 7u; j++) {
-        sums.sq[j] = meter[meter_at(METER_SQUARES + j, i)];
+        sums.sq[j] = meter[meter_at(0u, METER_SQUARES + j, i)];
     }
     for (var c = 0u; c < 4u; c++) {
-        sums.travel[c] = meter[meter_at(METER_TRAVEL + c, i)];
-        sums.travel_max[c] = meter[meter_at(METER_TRAVEL_MAX + c, i)];
-        sums.load[c] = meter[meter_at(METER_LOAD + c, i)];
+        sums.travel[c] = meter[meter_at(0u, METER_TRAVEL + c, i)];
+        sums.travel_max[c] = meter[meter_at(0u, METER_TRAVEL_MAX + c, i)];
+        sums.load[c] = meter[meter_at(0u, METER_LOAD + c, i)];
     }
     for (var j = 0u; j < 3u; j++) {
-        sums.batch[j] = meter[meter_at(METER_BATCH + j, i)];
+        sums.batch[j] = meter[meter_at(0u, METER_BATCH + j, i)];
     }
     var y = load_ride_state(i);
     // The road at the step's start is the last step's end (its time t + dt).
@@ -340,29 +340,29 @@ fn ride(@builtin(global_invocation_id) gid: vec3<u32>,
         }
     }
     store_ride_state(i, y);
-    words[word_at(WORD_STATUS, i)] = status;
-    words[word_at(WORD_STEPS, i)] = steps;
-    words[word_at(WORD_RECORDED, i)] = recorded;
-    words[word_at(WORD_BATCH_N, i)] = batch_n;
-    words[word_at(WORD_BATCHES, i)] = batches;
-    words[word_at(WORD_CONVERGED, i)] = converged;
-    words[word_at(WORD_DONE, i)] = select(0u, 1u, done);
+    words[word_at(0u, WORD_STATUS, i)] = status;
+    words[word_at(0u, WORD_STEPS, i)] = steps;
+    words[word_at(0u, WORD_RECORDED, i)] = recorded;
+    words[word_at(0u, WORD_BATCH_N, i)] = batch_n;
+    words[word_at(0u, WORD_BATCHES, i)] = batches;
+    words[word_at(0u, WORD_CONVERGED, i)] = converged;
+    words[word_at(0u, WORD_DONE, i)] = select(0u, 1u, done);
     for (var c = 0u; c < 4u; c++) {
-        words[word_at(WORD_OFF + c, i)] = off[c];
+        words[word_at(0u, WORD_OFF + c, i)] = off[c];
     }
     for (var j = 0u; j < 32u; j++) {
-        meter[meter_at(METER_FILTERS + j, i)] = fs.z[j];
+        meter[meter_at(0u, METER_FILTERS + j, i)] = fs.z[j];
     }
     for (var j = 0u; j < 7u; j++) {
-        meter[meter_at(METER_SQUARES + j, i)] = sums.sq[j];
+        meter[meter_at(0u, METER_SQUARES + j, i)] = sums.sq[j];
     }
     for (var c = 0u; c < 4u; c++) {
-        meter[meter_at(METER_TRAVEL + c, i)] = sums.travel[c];
-        meter[meter_at(METER_TRAVEL_MAX + c, i)] = sums.travel_max[c];
-        meter[meter_at(METER_LOAD + c, i)] = sums.load[c];
+        meter[meter_at(0u, METER_TRAVEL + c, i)] = sums.travel[c];
+        meter[meter_at(0u, METER_TRAVEL_MAX + c, i)] = sums.travel_max[c];
+        meter[meter_at(0u, METER_LOAD + c, i)] = sums.load[c];
     }
     for (var j = 0u; j < 3u; j++) {
-        meter[meter_at(METER_BATCH + j, i)] = sums.batch[j];
+        meter[meter_at(0u, METER_BATCH + j, i)] = sums.batch[j];
     }
 }
 
@@ -376,9 +376,9 @@ fn probe_road(@builtin(global_invocation_id) gid: vec3<u32>,
     if i >= job.count {
         return;
     }
-    let r = wheels(rides[i], states[ride_state_at(0u, i)]);
+    let r = wheels(rides[i], states[state_at(0u, 0u, i)]);
     for (var c = 0u; c < 4u; c++) {
-        meter[meter_at(c, i)] = r.r[c];
-        meter[meter_at(4u + c, i)] = r.r_dot[c];
+        meter[meter_at(0u, c, i)] = r.r[c];
+        meter[meter_at(0u, 4u + c, i)] = r.r_dot[c];
     }
 }

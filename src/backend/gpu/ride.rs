@@ -207,8 +207,8 @@ fn member_rows(
 ) -> ([u32; words::LEN], [f64; meter::LEN]) {
     let floats = Floats::new(m, Precision::F64);
     (
-        std::array::from_fn(|s| w[rl::soa(s, i, count)]),
-        std::array::from_fn(|s| floats.get(rl::soa(s, i, count))),
+        std::array::from_fn(|s| w[rl::WORDS.index(0, s, i, count)]),
+        std::array::from_fn(|s| floats.get(rl::METER.index(0, s, i, count))),
     )
 }
 
@@ -274,11 +274,11 @@ impl GpuBackend {
                 let (w, _) = buffers.read(&self.ctx, false)?;
                 let c = buffers.count;
                 let taken: u64 = (0..c)
-                    .map(|i| u64::from(w[rl::soa(words::STEPS, i, c)]))
+                    .map(|i| u64::from(w[rl::WORDS.index(0, words::STEPS, i, c)]))
                     .sum();
                 progress.advance(taken - reported);
                 reported = taken;
-                if (0..c).all(|i| w[rl::soa(words::DONE, i, c)] != 0) {
+                if (0..c).all(|i| w[rl::WORDS.index(0, words::DONE, i, c)] != 0) {
                     break buffers.read(&self.ctx, true)?;
                 }
                 steps = planning::next_steps(steps, per_step, target);

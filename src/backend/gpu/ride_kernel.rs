@@ -5,7 +5,7 @@
 use super::bindings::RIDE_BINDINGS;
 use super::buffers::read_mapped;
 use super::device::GpuContext;
-use super::host::put;
+use super::host::{put, soa_states};
 use super::layout::Member;
 use super::pipeline::{EntryPoint, Kernel};
 use super::planning;
@@ -69,18 +69,6 @@ fn f64_bytes(values: &[f64]) -> Vec<u8> {
     out
 }
 
-/// Structure-of-arrays floats: entry `s` of member `i` at `s * count + i`.
-fn soa_floats<const N: usize>(rows: &[[f64; N]]) -> Vec<f64> {
-    let count = rows.len();
-    let mut out = vec![0.0; N * count];
-    for (i, row) in rows.iter().enumerate() {
-        for (s, v) in row.iter().enumerate() {
-            out[rl::soa(s, i, count)] = *v;
-        }
-    }
-    out
-}
-
 impl RideBuffers {
     /// Uploads `rides` and `vehicles` (the chunk's members), the profile
     /// samples and coefficients, and states, meters and words at rest.
@@ -110,15 +98,10 @@ impl RideBuffers {
         };
         let members: Vec<f64> = vehicles.iter().flat_map(|m| m.values()).collect();
         let ride_values: Vec<f64> = rides.iter().flat_map(|r| r.values()).collect();
-        let mut word_rows = vec![[0u32; words::LEN]; count];
-        for (w, r) in word_rows.iter_mut().zip(rides) {
-            w[words::DONE] = u32::from(r.limits[1] == 0.0);
-        }
+        // Every word starts at 0 but `done`, set for a ride of no steps.
         let mut word_soa = vec![0u32; words::LEN * count];
-        for (i, row) in word_rows.iter().enumerate() {
-            for (s, v) in row.iter().enumerate() {
-                word_soa[rl::soa(s, i, count)] = *v;
-            }
+        for (i, r) in rides.iter().enumerate() {
+            word_soa[rl::WORDS.index(0, words::DONE, i, count)] = u32::from(r.limits[1] == 0.0);
         }
         let job = filled(
             "ride job",
@@ -129,7 +112,7 @@ impl RideBuffers {
         let rides_b = filled("rides", &f64_bytes(&ride_values), storage);
         let profile = filled("profile", &f64_bytes(profile), storage);
         let coeffs = filled("coefficients", &f64_bytes(coeffs), storage);
-        let states = filled("ride states", &f64_bytes(&soa_floats(initial)), storage);
+        let states = filled("ride states", &soa_states(initial, Precision::F64), storage);
         let meter = filled("meter", &f64_bytes(&vec![0.0; meter::LEN * count]), storage);
         let words_b = filled("words", bytemuck::cast_slice(&word_soa), storage);
         let readback = device.create_buffer(&wgpu::BufferDescriptor {

@@ -5,6 +5,7 @@
 //! ISO 2631-1 biquads' coefficients in the order the kernel reads them.
 
 use super::bindings::{wgsl_declarations_of, RIDE_BINDINGS};
+use super::layout::soa::{self, Soa};
 use super::layout::{common_prelude, vec4_record};
 use crate::ensemble::{BackendError, Precision, RideMember, RideSchedule, Schedule};
 use crate::model::road::Surface;
@@ -115,11 +116,17 @@ pub mod words {
     pub const LEN: usize = 11;
 }
 
-/// Index of entry `s` of member `i` of `count` in a structure-of-arrays
-/// buffer (the kernel's `ride_state_at`, `meter_at`, `word_at`).
-pub const fn soa(s: usize, i: usize, count: usize) -> usize {
-    s * count + i
-}
+/// The meter's floats, structure-of-arrays as every record (the kernel's
+/// `meter_at`); the states are the ensemble's layout ([`soa::STATES`]).
+pub const METER: Soa = Soa {
+    name: "meter",
+    entries: meter::LEN,
+};
+/// The meter's words (the kernel's `word_at`).
+pub const WORDS: Soa = Soa {
+    name: "word",
+    entries: words::LEN,
+};
 
 /// The ride kernel's generated prelude, after the common one.
 fn ride_prelude() -> String {
@@ -131,9 +138,8 @@ fn ride_prelude() -> String {
     }
     s += "}\n";
     s += &wgsl_declarations_of(&RIDE_BINDINGS);
-    for name in ["ride_state", "meter", "word"] {
-        s +=
-            &format!("fn {name}_at(s: u32, i: u32) -> u32 {{\n    return s * job.count + i;\n}}\n");
+    for layout in [soa::STATES, METER, WORDS] {
+        s += &layout.wgsl();
     }
     let consts: [(&str, usize); 18] = [
         ("ROAD_SINE_SPEED", ROAD_SINE_SPEED as usize),
