@@ -1,7 +1,22 @@
 // What the ensemble and ride kernels share: RK4 on given roads (the twin
 // of one step of src/integrate/rk4.rs, the road under each wheel at the
 // step's start, middle and end given, the middle one serving k2 and k3),
-// and the lane-wise maximum.
+// a state to and from its entries, and the lane-wise maximum.
+
+// A state from its 14 entries in the order of src/model/state.rs, and back.
+fn state_of(v: array<fp, 14>) -> State {
+    return State(
+        vec4<fp>(v[0], v[1], v[2], fp(0.0)),
+        vec4<fp>(v[3], v[4], v[5], v[6]),
+        vec4<fp>(v[7], v[8], v[9], fp(0.0)),
+        vec4<fp>(v[10], v[11], v[12], v[13]),
+    );
+}
+
+fn entries_of(y: State) -> array<fp, 14> {
+    return array<fp, 14>(y.qb.x, y.qb.y, y.qb.z, y.qw.x, y.qw.y, y.qw.z, y.qw.w,
+                         y.vb.x, y.vb.y, y.vb.z, y.vw.x, y.vw.y, y.vw.z, y.vw.w);
+}
 
 fn vmax4(a: vec4<fp>, b: vec4<fp>) -> vec4<fp> {
     return select(a, b, b > a);

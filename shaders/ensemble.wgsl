@@ -34,19 +34,13 @@ fn load_state(dest: u32, i: u32) -> State {
     for (var s = 0u; s < STATE_LEN; s++) {
         v[s] = load_entry(dest, state_at(0u, s, i));
     }
-    return State(
-        vec4<fp>(v[0], v[1], v[2], fp(0.0)),
-        vec4<fp>(v[3], v[4], v[5], v[6]),
-        vec4<fp>(v[7], v[8], v[9], fp(0.0)),
-        vec4<fp>(v[10], v[11], v[12], v[13]),
-    );
+    return state_of(v);
 }
 
 // Writes the 14 state entries of member i: its state or shadow, or its
 // Poincaré point of recorded period j.
 fn store_state(dest: u32, j: u32, i: u32, y: State) {
-    let v = array<fp, 14>(y.qb.x, y.qb.y, y.qb.z, y.qw.x, y.qw.y, y.qw.z, y.qw.w,
-                          y.vb.x, y.vb.y, y.vb.z, y.vw.x, y.vw.y, y.vw.z, y.vw.w);
+    let v = entries_of(y);
     for (var s = 0u; s < STATE_LEN; s++) {
         if dest == TO_POINTS {
             poincare[point_at(j, s, i)] = v[s];
