@@ -154,7 +154,8 @@ fn pack_chunk(
         let v = Vehicle::new(&m.params);
         out.default_exponents &= v.default_exponents();
         out.vehicles.push(Member::pack(&v, s.dt, 1));
-        out.rides.push(rl::pack(m, s, stage.of[i].map(|t| at[&t]))?);
+        out.rides
+            .push(rl::pack(m, &v, s, stage.of[i].map(|t| at[&t]))?);
     }
     Ok(out)
 }

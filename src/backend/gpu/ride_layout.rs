@@ -202,10 +202,15 @@ pub fn coefficients(dt: f64) -> Vec<f64> {
 /// track's first sample (the right track's follows it).
 pub type TableAt = Option<usize>;
 
-/// Member `m`'s ride record under schedule `s`, its table at `table`.
-pub fn pack(m: &RideMember, s: &RideSchedule, table: TableAt) -> Result<Ride, BackendError> {
+/// Member `m`'s ride record under schedule `s` (its car precomputed as
+/// `vehicle`), its table at `table`.
+pub fn pack(
+    m: &RideMember,
+    vehicle: &Vehicle,
+    s: &RideSchedule,
+    table: TableAt,
+) -> Result<Ride, BackendError> {
     let dt = s.dt;
-    let vehicle = Vehicle::new(&m.params);
     let road = &m.road;
     let (settle, last) = m.step_limits(dt);
     if last > u64::from(u32::MAX) {
