@@ -48,11 +48,12 @@ pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 /// The PNG has this size and is not blank: many distinct colours, and pixels
 /// other than white in the middle of the figure.
 pub fn check_figure(path: &Path, size: (u32, u32)) {
-    let img = image::open(path).unwrap().to_rgb8();
-    assert_eq!(img.dimensions(), size, "{}", path.display());
+    let (dimensions, rgb) = read_png(path);
+    assert_eq!(dimensions, size, "{}", path.display());
+    let pixels: Vec<[u8; 3]> = rgb.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
     let mut colours = std::collections::HashSet::new();
-    for p in img.pixels() {
-        colours.insert(p.0);
+    for p in &pixels {
+        colours.insert(*p);
     }
     assert!(
         colours.len() > 20,
@@ -60,12 +61,23 @@ pub fn check_figure(path: &Path, size: (u32, u32)) {
         path.display(),
         colours.len()
     );
-    let inked = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    let inked = pixels.iter().filter(|p| **p != [255, 255, 255]).count();
     assert!(
         inked * 50 > (size.0 * size.1) as usize,
         "{} is nearly blank",
         path.display()
     );
+}
+
+/// A PNG's size and RGB pixels (fullcar writes 8-bit RGB).
+pub fn read_png(path: &Path) -> ((u32, u32), Vec<u8>) {
+    let file = std::fs::File::open(path).unwrap();
+    let mut reader = png::Decoder::new(file).read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
+    buf.truncate(info.buffer_size());
+    ((info.width, info.height), buf)
 }
 
 /// `dir/name` as a string argument.

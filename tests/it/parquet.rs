@@ -1,17 +1,15 @@
 //! `--format parquet`: each large table written as Parquet holds what the
-//! same run writes as CSV, read back with the arrow reader, with typed
+//! same run writes as CSV, read back with the parquet crate's reader, with typed
 //! columns; shards are refused in Parquet and `merge` converts instead.
 
 use crate::cli_common::{check_refused, ok, p};
-use arrow_schema::DataType;
-use fullcar::output::parquet::parquet_to_csv;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use fullcar::output::parquet::{parquet_columns, parquet_to_csv, ColumnType};
 use std::path::Path;
 
 /// Runs `args` (without `--out`) once into CSV and once into Parquet, and
 /// checks the Parquet reads back as the CSV, field for field; returns the
 /// Parquet file's column types.
-fn round_trip(dir: &Path, name: &str, args: &[&str]) -> Vec<(String, DataType)> {
+fn round_trip(dir: &Path, name: &str, args: &[&str]) -> Vec<(String, ColumnType)> {
     let csv = p(dir, &format!("{name}.csv"));
     let pq = p(dir, &format!("{name}.parquet"));
     ok(&[args, &["--out", &csv]].concat());
@@ -20,17 +18,10 @@ fn round_trip(dir: &Path, name: &str, args: &[&str]) -> Vec<(String, DataType)> 
     let got = parquet_to_csv(Path::new(&pq)).unwrap();
     assert!(want.lines().count() > 1, "{name}: the CSV has rows");
     assert_eq!(got, want, "{name}: Parquet and CSV differ");
-    let file = std::fs::File::open(&pq).unwrap();
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file).unwrap();
-    builder
-        .schema()
-        .fields()
-        .iter()
-        .map(|f| (f.name().clone(), f.data_type().clone()))
-        .collect()
+    parquet_columns(Path::new(&pq)).unwrap()
 }
 
-fn type_of<'a>(types: &'a [(String, DataType)], name: &str) -> &'a DataType {
+fn type_of<'a>(types: &'a [(String, ColumnType)], name: &str) -> &'a ColumnType {
     &types.iter().find(|(n, _)| n == name).unwrap().1
 }
 
@@ -49,10 +40,10 @@ fn every_large_table_round_trips_through_parquet() {
         ]
         .concat(),
     );
-    assert_eq!(type_of(&sweep, "frequency"), &DataType::Float64);
-    assert_eq!(type_of(&sweep, "d_n"), &DataType::Float64);
-    assert_eq!(type_of(&sweep, "class"), &DataType::Utf8);
-    assert_eq!(type_of(&sweep, "periods"), &DataType::Int64);
+    assert_eq!(type_of(&sweep, "frequency"), &ColumnType::Float);
+    assert_eq!(type_of(&sweep, "d_n"), &ColumnType::Float);
+    assert_eq!(type_of(&sweep, "class"), &ColumnType::Text);
+    assert_eq!(type_of(&sweep, "periods"), &ColumnType::Integer);
     let bif = round_trip(
         d,
         "bif",
@@ -71,8 +62,8 @@ fn every_large_table_round_trips_through_parquet() {
         ]
         .concat(),
     );
-    assert_eq!(type_of(&bif, "k"), &DataType::Int64);
-    assert_eq!(type_of(&bif, "z_s_dot"), &DataType::Float64);
+    assert_eq!(type_of(&bif, "k"), &ColumnType::Integer);
+    assert_eq!(type_of(&bif, "z_s_dot"), &ColumnType::Float);
     let chaos = round_trip(
         d,
         "chaos",
@@ -83,7 +74,7 @@ fn every_large_table_round_trips_through_parquet() {
         ]
         .concat(),
     );
-    assert_eq!(type_of(&chaos, "exponent_sign"), &DataType::Utf8);
+    assert_eq!(type_of(&chaos, "exponent_sign"), &ColumnType::Text);
     let basin = round_trip(
         d,
         "basin",
@@ -94,7 +85,7 @@ fn every_large_table_round_trips_through_parquet() {
         ]
         .concat(),
     );
-    assert_eq!(type_of(&basin, "attractor"), &DataType::Int64);
+    assert_eq!(type_of(&basin, "attractor"), &ColumnType::Integer);
 }
 
 #[test]

@@ -1,14 +1,18 @@
 //! One drawing backend for every figure format, chosen by the file's
-//! extension: PNG through plotters' bitmap backend, SVG through its SVG
-//! backend, PDF as that SVG converted by svg2pdf (text embedded with the
-//! bundled font) when the figure is presented. Every figure module draws on
-//! [`AnyBackend`] and so writes all three. A PNG at a resolution other than
-//! [`BASE_DPI`] is the same figure drawn with dpi/100 times the pixels: the
-//! figure modules draw in the logical size, and [`Raster`] scales every
-//! coordinate, line width, radius and font size, then records the
-//! resolution in the file's `pHYs` chunk.
+//! extension. [`AnyBackend`] records what a figure draws (lines, rectangles,
+//! paths, circles, polygons, text, bitmaps) and writes it when the figure is
+//! presented: a PNG by replaying it onto plotters' bitmap backend
+//! ([`super::raster`]), an SVG or a PDF by writing it as vector paths with
+//! every text as the outlines of the bundled font ([`super::vector`]), so
+//! a figure reads the same in any viewer, with no font installed. Every
+//! figure module draws on [`AnyBackend`] and so writes all three. A PNG at a
+//! resolution other than [`BASE_DPI`] is the same figure drawn with dpi/100
+//! times the pixels: the figure modules draw in the logical size, the replay
+//! scales every coordinate, line width, radius and font size, and the file
+//! records the resolution.
 
 use plotters::prelude::*;
+use plotters_backend::text_anchor::Pos;
 use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
 };
@@ -41,10 +45,10 @@ impl Format {
     }
 }
 
-/// A figure failed to be drawn or converted.
+/// A figure failed to be drawn or written.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
-pub struct FigureError(String);
+pub struct FigureError(pub(super) String);
 
 /// The resolution figure sizes are given at: a PNG of `--size 1600x900`
 /// at this dpi has 1600 × 900 pixels.
@@ -53,23 +57,92 @@ pub const BASE_DPI: u32 = 100;
 /// The resolutions a PNG may be drawn at.
 pub const DPI_RANGE: (u32, u32) = (25, 1200);
 
-/// A PNG: plotters' bitmap backend at `scale` times the logical size.
-pub struct Raster<'a> {
-    inner: BitMapBackend<'a>,
-    path: &'a Path,
-    logical: (u32, u32),
-    scale: f64,
-    dpi: u32,
+/// Most pixels a PNG may have.
+const MAX_PIXELS: u64 = 400_000_000;
+
+/// A colour with its opacity, as drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Ink {
+    pub rgb: (u8, u8, u8),
+    pub alpha: f64,
+}
+
+impl From<BackendColor> for Ink {
+    fn from(c: BackendColor) -> Ink {
+        Ink {
+            rgb: c.rgb,
+            alpha: c.alpha,
+        }
+    }
+}
+
+impl Ink {
+    pub(super) fn color(self) -> BackendColor {
+        BackendColor {
+            rgb: self.rgb,
+            alpha: self.alpha,
+        }
+    }
+}
+
+/// A line style: its ink and width (in the figure's units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Pen {
+    pub ink: Ink,
+    pub width: u32,
+}
+
+impl Pen {
+    fn of<S: BackendStyle>(style: &S) -> Pen {
+        Pen {
+            ink: style.color().into(),
+            width: style.stroke_width(),
+        }
+    }
+}
+
+impl BackendStyle for Pen {
+    fn color(&self) -> BackendColor {
+        self.ink.color()
+    }
+
+    fn stroke_width(&self) -> u32 {
+        self.width
+    }
+}
+
+/// A text's font and placement, as plotters gave them.
+#[derive(Clone)]
+pub(super) struct Font {
+    pub family: String,
+    pub size: f64,
+    pub style: FontStyle,
+    pub transform: FontTransform,
+    pub anchor: Pos,
+    pub ink: Ink,
+}
+
+/// One thing a figure drew, in the figure's units (pixels at [`BASE_DPI`],
+/// points in SVG and PDF).
+#[derive(Clone)]
+pub(super) enum Op {
+    Pixel(BackendCoord, Ink),
+    Line(BackendCoord, BackendCoord, Pen),
+    Rect(BackendCoord, BackendCoord, Pen, bool),
+    Path(Vec<BackendCoord>, Pen),
+    Circle(BackendCoord, u32, Pen, bool),
+    Polygon(Vec<BackendCoord>, Ink),
+    Text(String, Font, BackendCoord),
+    Bitmap(BackendCoord, (u32, u32), Vec<u8>),
 }
 
 /// The backend a figure draws on (see the module's header).
-pub enum AnyBackend<'a> {
-    /// PNG.
-    Bitmap(Raster<'a>),
-    /// SVG.
-    Svg(SVGBackend<'a>),
-    /// SVG written to `path`, replaced there by its PDF when presented.
-    Pdf(SVGBackend<'a>, &'a Path),
+pub struct AnyBackend<'a> {
+    path: &'a Path,
+    format: Format,
+    size: (u32, u32),
+    dpi: u32,
+    ops: Vec<Op>,
 }
 
 impl<'a> AnyBackend<'a> {
@@ -85,203 +158,63 @@ impl<'a> AnyBackend<'a> {
         size: (u32, u32),
         dpi: u32,
     ) -> Result<AnyBackend<'a>, FigureError> {
-        Ok(match Format::of(path) {
-            Some(Format::Png) => AnyBackend::Bitmap(Raster::new(path, size, dpi)?),
-            Some(Format::Svg) => AnyBackend::Svg(SVGBackend::new(path, size)),
-            Some(Format::Pdf) => AnyBackend::Pdf(SVGBackend::new(path, size), path),
-            None => {
+        let format = Format::of(path).ok_or_else(|| {
+            FigureError(format!(
+                "{} is no figure format: give a name ending in .png, .svg or .pdf",
+                path.display()
+            ))
+        })?;
+        if format == Format::Png {
+            let (w, h) = pixels(size, dpi)?;
+            if w as u64 * h as u64 > MAX_PIXELS {
                 return Err(FigureError(format!(
-                    "{} is no figure format: give a name ending in .png, .svg or .pdf",
-                    path.display()
-                )))
+                    "{w} × {h} pixels ({}x{} at {dpi} dpi) is too large a PNG; lower --dpi or --size",
+                    size.0, size.1
+                )));
             }
-        })
-    }
-}
-
-fn lift<E: std::error::Error + Send + Sync>(
-    e: DrawingErrorKind<E>,
-) -> DrawingErrorKind<FigureError> {
-    match e {
-        DrawingErrorKind::DrawingError(e) => {
-            DrawingErrorKind::DrawingError(FigureError(e.to_string()))
         }
-        DrawingErrorKind::FontError(e) => DrawingErrorKind::FontError(e),
-    }
-}
-
-impl<'a> Raster<'a> {
-    fn new(path: &'a Path, logical: (u32, u32), dpi: u32) -> Result<Raster<'a>, FigureError> {
-        let (lo, hi) = DPI_RANGE;
-        if !(lo..=hi).contains(&dpi) {
-            return Err(FigureError(format!(
-                "a resolution of {dpi} dpi is outside {lo} to {hi}"
-            )));
-        }
-        let scale = dpi as f64 / BASE_DPI as f64;
-        let pixels = |n: u32| ((n as f64 * scale).round() as u32).max(1);
-        let (w, h) = (pixels(logical.0), pixels(logical.1));
-        if w as u64 * h as u64 > 400_000_000 {
-            return Err(FigureError(format!(
-                "{} × {} pixels ({}x{} at {dpi} dpi) is too large a PNG; lower --dpi or --size",
-                w, h, logical.0, logical.1
-            )));
-        }
-        Ok(Raster {
-            inner: BitMapBackend::new(path, (w, h)),
+        Ok(AnyBackend {
             path,
-            logical,
-            scale,
+            format,
+            size,
             dpi,
+            ops: Vec::new(),
         })
     }
-
-    fn unscaled(&self) -> bool {
-        self.scale == 1.0
-    }
-
-    fn at(&self, (x, y): BackendCoord) -> BackendCoord {
-        if self.unscaled() {
-            return (x, y);
-        }
-        let s = self.scale;
-        ((x as f64 * s).round() as i32, (y as f64 * s).round() as i32)
-    }
-
-    fn stroke<S: BackendStyle>(&self, style: &S) -> Stroke {
-        let width = style.stroke_width() as f64 * self.scale;
-        Stroke {
-            color: style.color(),
-            width: (width.round() as u32).max(u32::from(style.stroke_width() > 0)),
-        }
-    }
-
-    fn draw_text<T: BackendTextStyle>(
-        &mut self,
-        text: &str,
-        style: &T,
-        pos: BackendCoord,
-    ) -> Result<(), DrawingErrorKind<FigureError>> {
-        if self.unscaled() {
-            return self.inner.draw_text(text, style, pos).map_err(lift);
-        }
-        let font = FontDesc::new(style.family(), style.size() * self.scale, style.style())
-            .transform(style.transform());
-        let scaled = TextStyle {
-            font,
-            color: style.color(),
-            pos: style.anchor(),
-        };
-        let at = self.at(pos);
-        self.inner.draw_text(text, &scaled, at).map_err(lift)
-    }
-
-    /// `src` (RGB, `size` pixels) enlarged by the scale, nearest neighbour.
-    fn blit(
-        &mut self,
-        pos: BackendCoord,
-        size: (u32, u32),
-        src: &[u8],
-    ) -> Result<(), DrawingErrorKind<FigureError>> {
-        if self.unscaled() {
-            return self.inner.blit_bitmap(pos, size, src).map_err(lift);
-        }
-        let (x0, y0) = self.at(pos);
-        let (x1, y1) = self.at((pos.0 + size.0 as i32, pos.1 + size.1 as i32));
-        let (w, h) = ((x1 - x0).max(0) as u32, (y1 - y0).max(0) as u32);
-        let mut big = Vec::with_capacity(3 * w as usize * h as usize);
-        for y in 0..h {
-            let sy = ((y as f64 / self.scale) as u32).min(size.1.saturating_sub(1));
-            for x in 0..w {
-                let sx = ((x as f64 / self.scale) as u32).min(size.0.saturating_sub(1));
-                let i = 3 * (sy as usize * size.0 as usize + sx as usize);
-                big.extend_from_slice(src.get(i..i + 3).unwrap_or(&[0, 0, 0]));
-            }
-        }
-        self.inner.blit_bitmap((x0, y0), (w, h), &big).map_err(lift)
-    }
-
-    fn present(&mut self) -> Result<(), DrawingErrorKind<FigureError>> {
-        self.inner.present().map_err(lift)?;
-        record_dpi(self.path, self.dpi).map_err(DrawingErrorKind::DrawingError)
-    }
 }
 
-/// A line style at the device's scale.
-struct Stroke {
-    color: BackendColor,
-    width: u32,
-}
-
-impl BackendStyle for Stroke {
-    fn color(&self) -> BackendColor {
-        self.color
+/// The pixels of a PNG of logical `size` at `dpi`; refused outside [`DPI_RANGE`].
+pub(super) fn pixels(size: (u32, u32), dpi: u32) -> Result<(u32, u32), FigureError> {
+    let (lo, hi) = DPI_RANGE;
+    if !(lo..=hi).contains(&dpi) {
+        return Err(FigureError(format!(
+            "a resolution of {dpi} dpi is outside {lo} to {hi}"
+        )));
     }
-
-    fn stroke_width(&self) -> u32 {
-        self.width
-    }
-}
-
-/// The PNG at `path` given a `pHYs` chunk saying `dpi` (pixels per metre,
-/// as PNG counts them), right after its header chunk.
-fn record_dpi(path: &Path, dpi: u32) -> Result<(), FigureError> {
-    let fail = |e: &dyn std::fmt::Display| {
-        FigureError(format!(
-            "cannot record the resolution of {}: {e}",
-            path.display()
-        ))
-    };
-    let mut png = std::fs::read(path).map_err(|e| fail(&e))?;
-    const AFTER_HEADER: usize = 8 + 4 + 4 + 13 + 4;
-    if png.len() < AFTER_HEADER || &png[12..16] != b"IHDR" {
-        return Err(fail(&"not a PNG with its header first"));
-    }
-    let per_metre = (dpi as f64 / 0.0254).round() as u32;
-    let mut chunk = Vec::with_capacity(21);
-    chunk.extend_from_slice(&9u32.to_be_bytes());
-    let mut body = b"pHYs".to_vec();
-    body.extend_from_slice(&per_metre.to_be_bytes());
-    body.extend_from_slice(&per_metre.to_be_bytes());
-    body.push(1); // the unit is the metre
-    chunk.extend_from_slice(&body);
-    chunk.extend_from_slice(&crc32fast::hash(&body).to_be_bytes());
-    png.splice(AFTER_HEADER..AFTER_HEADER, chunk);
-    std::fs::write(path, png).map_err(|e| fail(&e))
-}
-
-/// Calls `$method` on whichever backend `$self` holds.
-/// `$raster` for a PNG (on the [`Raster`] itself), `$call` on the SVG
-/// backend otherwise.
-macro_rules! each {
-    ($self:expr, $r:ident => $raster:expr, $b:ident => $call:expr) => {
-        match $self {
-            AnyBackend::Bitmap($r) => $raster,
-            AnyBackend::Svg($b) | AnyBackend::Pdf($b, _) => $call.map_err(lift),
-        }
-    };
+    let scale = dpi as f64 / BASE_DPI as f64;
+    let px = |n: u32| ((n as f64 * scale).round() as u32).max(1);
+    Ok((px(size.0), px(size.1)))
 }
 
 impl DrawingBackend for AnyBackend<'_> {
     type ErrorType = FigureError;
 
     fn get_size(&self) -> (u32, u32) {
-        match self {
-            AnyBackend::Bitmap(r) => r.logical,
-            AnyBackend::Svg(b) | AnyBackend::Pdf(b, _) => b.get_size(),
-        }
+        self.size
     }
 
     fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => r.inner.ensure_prepared().map_err(lift), b => b.ensure_prepared())
+        Ok(())
     }
 
     fn present(&mut self) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => r.present(), b => b.present())?;
-        if let AnyBackend::Pdf(_, path) = self {
-            to_pdf(path).map_err(DrawingErrorKind::DrawingError)?;
-        }
-        Ok(())
+        let ops = std::mem::take(&mut self.ops);
+        let written = match self.format {
+            Format::Png => super::raster::write_png(self.path, self.size, self.dpi, &ops),
+            Format::Svg => super::vector::write_svg(self.path, self.size, &ops),
+            Format::Pdf => super::vector::write_pdf(self.path, self.size, &ops),
+        };
+        written.map_err(DrawingErrorKind::DrawingError)
     }
 
     fn draw_pixel(
@@ -289,15 +222,8 @@ impl DrawingBackend for AnyBackend<'_> {
         point: BackendCoord,
         color: BackendColor,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => {
-            if r.unscaled() {
-                r.inner.draw_pixel(point, color).map_err(lift)
-            } else {
-                // Filled areas cover [from, to) in plotters' bitmap.
-                let (from, to) = (r.at(point), r.at((point.0 + 1, point.1 + 1)));
-                r.inner.draw_rect(from, to, &color, true).map_err(lift)
-            }
-        }, b => b.draw_pixel(point, color))
+        self.ops.push(Op::Pixel(point, color.into()));
+        Ok(())
     }
 
     fn draw_line<S: BackendStyle>(
@@ -306,10 +232,8 @@ impl DrawingBackend for AnyBackend<'_> {
         to: BackendCoord,
         style: &S,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => {
-            let (a, z, stroke) = (r.at(from), r.at(to), r.stroke(style));
-            r.inner.draw_line(a, z, &stroke).map_err(lift)
-        }, b => b.draw_line(from, to, style))
+        self.ops.push(Op::Line(from, to, Pen::of(style)));
+        Ok(())
     }
 
     fn draw_rect<S: BackendStyle>(
@@ -319,12 +243,9 @@ impl DrawingBackend for AnyBackend<'_> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => {
-            let a = r.at(upper_left);
-            let z = r.at(bottom_right);
-            let stroke = r.stroke(style);
-            r.inner.draw_rect(a, z, &stroke, fill).map_err(lift)
-        }, b => b.draw_rect(upper_left, bottom_right, style, fill))
+        let op = Op::Rect(upper_left, bottom_right, Pen::of(style), fill);
+        self.ops.push(op);
+        Ok(())
     }
 
     fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -332,11 +253,9 @@ impl DrawingBackend for AnyBackend<'_> {
         path: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => {
-            let points: Vec<BackendCoord> = path.into_iter().map(|p| r.at(p)).collect();
-            let stroke = r.stroke(style);
-            r.inner.draw_path(points, &stroke).map_err(lift)
-        }, b => b.draw_path(path, style))
+        let op = Op::Path(path.into_iter().collect(), Pen::of(style));
+        self.ops.push(op);
+        Ok(())
     }
 
     fn draw_circle<S: BackendStyle>(
@@ -346,12 +265,9 @@ impl DrawingBackend for AnyBackend<'_> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => {
-            let c = r.at(center);
-            let radius = (radius as f64 * r.scale).round() as u32;
-            let stroke = r.stroke(style);
-            r.inner.draw_circle(c, radius, &stroke, fill).map_err(lift)
-        }, b => b.draw_circle(center, radius, style, fill))
+        self.ops
+            .push(Op::Circle(center, radius, Pen::of(style), fill));
+        Ok(())
     }
 
     fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -359,11 +275,9 @@ impl DrawingBackend for AnyBackend<'_> {
         vert: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => {
-            let points: Vec<BackendCoord> = vert.into_iter().map(|p| r.at(p)).collect();
-            let stroke = r.stroke(style);
-            r.inner.fill_polygon(points, &stroke).map_err(lift)
-        }, b => b.fill_polygon(vert, style))
+        let op = Op::Polygon(vert.into_iter().collect(), style.color().into());
+        self.ops.push(op);
+        Ok(())
     }
 
     fn draw_text<T: BackendTextStyle>(
@@ -372,21 +286,16 @@ impl DrawingBackend for AnyBackend<'_> {
         style: &T,
         pos: BackendCoord,
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => r.draw_text(text, style, pos), b => b.draw_text(text, style, pos))
-    }
-
-    fn estimate_text_size<T: BackendTextStyle>(
-        &self,
-        text: &str,
-        style: &T,
-    ) -> Result<(u32, u32), DrawingErrorKind<FigureError>> {
-        match self {
-            // At the logical size, in which the figure is laid out.
-            AnyBackend::Bitmap(r) => r.inner.estimate_text_size(text, style).map_err(lift),
-            AnyBackend::Svg(b) | AnyBackend::Pdf(b, _) => {
-                b.estimate_text_size(text, style).map_err(lift)
-            }
-        }
+        let font = Font {
+            family: style.family().as_str().to_string(),
+            size: style.size(),
+            style: style.style(),
+            transform: style.transform(),
+            anchor: style.anchor(),
+            ink: style.color().into(),
+        };
+        self.ops.push(Op::Text(text.to_string(), font, pos));
+        Ok(())
     }
 
     fn blit_bitmap(
@@ -395,44 +304,38 @@ impl DrawingBackend for AnyBackend<'_> {
         size: (u32, u32),
         src: &[u8],
     ) -> Result<(), DrawingErrorKind<FigureError>> {
-        each!(self, r => r.blit(pos, size, src), b => b.blit_bitmap(pos, size, src))
+        let want = 3 * size.0 as usize * size.1 as usize;
+        if src.len() < want {
+            return Err(DrawingErrorKind::DrawingError(FigureError(format!(
+                "a bitmap of {}x{} needs {want} bytes, got {}",
+                size.0,
+                size.1,
+                src.len()
+            ))));
+        }
+        self.ops.push(Op::Bitmap(pos, size, src[..want].to_vec()));
+        Ok(())
     }
-}
-
-/// The SVG at `path` replaced by its PDF: one page of the figure's size in
-/// points, text embedded with the bundled font (plotters names it
-/// `sans-serif`).
-fn to_pdf(path: &Path) -> Result<(), FigureError> {
-    use svg2pdf::usvg;
-    let fail = |what: &str, e: &dyn std::fmt::Display| {
-        FigureError(format!("{what} {}: {e}", path.display()))
-    };
-    let svg = std::fs::read_to_string(path).map_err(|e| fail("cannot read back", &e))?;
-    let mut options = usvg::Options {
-        font_family: "DejaVu Sans".into(),
-        ..usvg::Options::default()
-    };
-    let fonts = options.fontdb_mut();
-    fonts.load_font_data(super::FONT.to_vec());
-    fonts.set_sans_serif_family("DejaVu Sans");
-    let tree =
-        usvg::Tree::from_str(&svg, &options).map_err(|e| fail("cannot read the SVG of", &e))?;
-    let pdf = svg2pdf::to_pdf(
-        &tree,
-        svg2pdf::ConversionOptions::default(),
-        svg2pdf::PageOptions::default(),
-    )
-    .map_err(|e| fail("cannot convert to PDF", &e))?;
-    std::fs::write(path, pdf).map_err(|e| fail("cannot write", &e))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// Decodes a PNG: its size and RGB pixels.
+    pub(crate) fn read_png(path: &Path) -> ((u32, u32), Vec<u8>) {
+        let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        buf.truncate(info.buffer_size());
+        ((info.width, info.height), buf)
+    }
+
     /// A Poincaré figure in each format: the PNG has the figure's pixels,
-    /// the SVG parses, the PDF is one page of the figure's size in points
-    /// with the bundled font embedded.
+    /// the SVG is the figure's size with its text drawn as paths, the PDF
+    /// is one page of the figure's size in points.
     #[test]
     fn every_format_is_written_and_reads_back() {
         let dir = tempfile::tempdir().unwrap();
@@ -445,15 +348,16 @@ mod tests {
             let bytes = std::fs::read(&path).unwrap();
             match Format::of(&path).unwrap() {
                 Format::Png => {
-                    let img = image::load_from_memory(&bytes).unwrap();
-                    assert_eq!((img.width(), img.height()), (1600, 900));
+                    let (size, _) = read_png(&path);
+                    assert_eq!(size, (1600, 900));
                 }
                 Format::Svg => {
                     let text = String::from_utf8(bytes).unwrap();
-                    let tree =
-                        svg2pdf::usvg::Tree::from_str(&text, &svg2pdf::usvg::Options::default())
-                            .unwrap();
-                    assert_eq!(tree.size().width(), 1600.0);
+                    assert!(text.starts_with("<svg"), "{}", &text[..40]);
+                    assert!(text.contains(r#"width="1600" height="900""#));
+                    assert!(!text.contains("<text"), "text is drawn as outlines");
+                    assert!(text.contains(r#"aria-label="a test: z_s [m]""#));
+                    assert!(text.trim_end().ends_with("</svg>"));
                 }
                 Format::Pdf => {
                     assert!(bytes.starts_with(b"%PDF-"), "no PDF header");
@@ -462,7 +366,7 @@ mod tests {
                         text.matches("/Type /Page").count() - text.matches("/Type /Pages").count();
                     assert_eq!(pages, 1);
                     assert!(text.contains("/MediaBox [0 0 1600 900]"), "page size");
-                    assert!(text.contains("DejaVuSans"), "the bundled font embedded");
+                    assert!(text.contains("/FlateDecode"), "compressed content");
                 }
             }
         }
@@ -488,16 +392,20 @@ mod tests {
         b.draw_pixel((20, 0), red).unwrap();
         b.present().unwrap();
         drop(b);
-        let img = image::open(&path).unwrap().to_rgb8();
-        assert_eq!(img.dimensions(), (60, 30));
+        let ((w, h), rgb) = read_png(&path);
+        assert_eq!((w, h), (60, 30));
+        let at = |x: u32, y: u32| {
+            let i = 3 * (y * w + x) as usize;
+            [rgb[i], rgb[i + 1], rgb[i + 2]]
+        };
         for x in 0..30 {
             for y in 0..15 {
-                assert_eq!(img.get_pixel(x, y).0, [255, 0, 0], "({x}, {y})");
+                assert_eq!(at(x, y), [255, 0, 0], "({x}, {y})");
             }
         }
-        assert_eq!(img.get_pixel(31, 1).0, [255, 0, 0], "a pixel is 1.5 wide");
-        assert_ne!(img.get_pixel(32, 0).0, [255, 0, 0]);
-        assert_ne!(img.get_pixel(0, 15).0, [255, 0, 0]);
+        assert_eq!(at(31, 1), [255, 0, 0], "a pixel is 1.5 wide");
+        assert_ne!(at(32, 0), [255, 0, 0]);
+        assert_ne!(at(0, 15), [255, 0, 0]);
         let bytes = std::fs::read(&path).unwrap();
         let at = bytes.windows(4).position(|w| w == b"pHYs").unwrap();
         assert_eq!(at, 8 + 25 + 4, "right after the header");

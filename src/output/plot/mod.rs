@@ -1,6 +1,7 @@
 //! Figures in PNG, SVG or PDF (by the file's extension, `backend`) drawn
 //! with plotters and a bundled open font, so they render on any machine
-//! without system font libraries. Shared pieces
+//! without system font libraries (`raster` writes the PNG, `vector` the
+//! SVG and PDF, `glyphs` their text as the font's outlines). Shared pieces
 //! live here; each figure kind has its own module.
 
 mod backend;
@@ -8,13 +9,16 @@ mod basin;
 mod bifurcation;
 mod branch;
 mod classes;
+mod glyphs;
 mod heatmap;
 mod overview;
 mod poincare;
+mod raster;
 mod ride;
 mod sweep;
 mod trajectory;
 mod two_parameter;
+mod vector;
 
 pub use backend::{AnyBackend, Format, BASE_DPI, DPI_RANGE, EXTENSIONS};
 pub use basin::plot_basin;
