@@ -16,8 +16,9 @@
 //! period doubling, and neither a Neimark–Sacker point. Each is then located by bisection in arclength until the
 //! parameter is known to [`LOCATE_REL`] relative.
 
+use super::judging::{with_judges, Case, Judges, Slot};
 use super::maps::{ExactMaps, Job, PeriodMaps};
-use super::orbit::{eigenvalues, judge, shoot, sup, Stability, MAX_ITERATIONS, NEWTON_TOL};
+use super::orbit::{eigenvalues, shoot, sup, Stability, MAX_ITERATIONS, NEWTON_TOL};
 use super::steps::Steps;
 use crate::ensemble::Status;
 use crate::model::jacobian::Jacobian;
@@ -290,32 +291,47 @@ impl ContinuationRequest {
         Err(best)
     }
 
-    /// The branch point of a correction. `judged`: its stability by the
-    /// orbit's stated test (the dt/2 grid's multipliers as their error; a
-    /// failed fine-grid shot is undecided); else Undecided, for bisection
-    /// points that only count multipliers.
-    fn point(
-        &self,
-        maps: &dyn PeriodMaps,
-        c: &Corrected,
-        judged: bool,
-    ) -> Result<BranchPoint, Status> {
+    /// The branch point of a correction, its stability not yet judged
+    /// (Undecided): bisection points only count multipliers; the others
+    /// are judged by [`Self::case`].
+    fn point(&self, maps: &dyn PeriodMaps, c: &Corrected) -> Result<BranchPoint, Status> {
         let (y, value) = split(&c.x);
         let multipliers = eigenvalues(&c.monodromy);
         let p = self.params_at(value).map_err(|_| Status::NonFinite)?;
-        let stability = if judged {
-            judge(maps, &p, &self.steps(), self.period, &y, &c.monodromy)
-                .map_or(Stability::Undecided, |j| j.stability)
-        } else {
-            Stability::Undecided
-        };
         Ok(BranchPoint {
             value,
             state: y,
             multipliers,
-            stability,
+            stability: Stability::Undecided,
             max_abs: maps.plain(&p, &self.steps(), self.period, &y)?.1,
         })
+    }
+
+    /// What judging `point` (of correction `c`) by the orbit's stated test
+    /// needs: the dt/2 grid's multipliers as the error of its own.
+    fn case(&self, point: &BranchPoint, c: &Corrected) -> Result<Case, Status> {
+        Ok(Case {
+            params: self.params_at(point.value).map_err(|_| Status::NonFinite)?,
+            steps: self.steps(),
+            period: self.period,
+            state: point.state,
+            monodromy: c.monodromy,
+        })
+    }
+
+    /// `point`, judged into `slot` (a point that cannot be judged stays
+    /// Undecided).
+    fn judged(
+        &self,
+        judges: &dyn Judges,
+        slot: Slot,
+        point: BranchPoint,
+        c: &Corrected,
+    ) -> BranchPoint {
+        if let Ok(case) = self.case(&point, c) {
+            judges.ask(slot, case);
+        }
+        point
     }
 
     /// The unit tangent of the branch in scaled coordinates (the null
@@ -346,7 +362,29 @@ impl ContinuationRequest {
     }
 
     /// [`ContinuationRequest::run`] with the maps integrated by `maps`.
+    /// Each point is judged by the orbit's stated test beside the
+    /// continuation where `maps` allows (`super::judging`).
     pub fn run_with(&self, maps: &dyn PeriodMaps) -> Result<Branch, ContinuationError> {
+        let (traced, verdicts) = with_judges(maps, |judges| self.trace(maps, judges));
+        let mut branch = traced?;
+        for (slot, stability) in verdicts {
+            let point = match slot {
+                Slot::Point(i) => branch.points.get_mut(i),
+                Slot::Bifurcation(i) => branch.bifurcations.get_mut(i).map(|b| &mut b.point),
+            };
+            if let Some(point) = point {
+                point.stability = stability;
+            }
+        }
+        Ok(branch)
+    }
+
+    /// The branch, its points' verdicts asked of `judges`.
+    fn trace(
+        &self,
+        maps: &dyn PeriodMaps,
+        judges: &dyn Judges,
+    ) -> Result<Branch, ContinuationError> {
         let (from, to) = self.range;
         let increasing = from < to && from.is_finite() && to.is_finite();
         let period_ok = (1..=2 * super::orbit::MAX_ORBIT_PERIOD).contains(&self.period);
@@ -388,9 +426,8 @@ impl ContinuationRequest {
         let mut real_tangent = Self::tangent(&c0.jac, &tangent, &scale)
             .ok_or(ContinuationError::NoStart(0.0))?
             .component_mul(&scale);
-        let first = self
-            .point(maps, &c0, true)
-            .map_err(ContinuationError::Failed)?;
+        let first = self.point(maps, &c0).map_err(ContinuationError::Failed)?;
+        let first = self.judged(judges, Slot::Point(0), first, &c0);
         x = c0.x;
         let mut points = vec![first];
         let mut bifurcations = Vec::new();
@@ -404,16 +441,20 @@ impl ContinuationRequest {
             let predicted = &x + tangent.component_mul(&scale) * ds;
             match self.correct(maps, &predicted, &tangent, &scale) {
                 Ok(c) => {
-                    let point = match self.point(maps, &c, true) {
-                        Ok(p) => p,
+                    let point = match self.point(maps, &c) {
+                        Ok(p) => self.judged(judges, Slot::Point(points.len()), p, &c),
                         Err(s) => break End::Failed(s),
                     };
                     let previous = points.last().expect("a first point");
                     for kind in crossings(previous, &point) {
                         let ends = (previous.clone(), (point.clone(), c.clone()));
-                        if let Some(b) = self.locate(maps, kind, &x, &tangent, &scale, ds, ends) {
+                        if let Some((b, c)) =
+                            self.locate(maps, kind, &x, &tangent, &scale, ds, ends)
+                        {
+                            let slot = Slot::Bifurcation(bifurcations.len());
                             bifurcations.push(Bifurcation {
                                 index: points.len() - 1,
+                                point: self.judged(judges, slot, b.point, &c),
                                 ..b
                             });
                         }
@@ -457,7 +498,7 @@ impl ContinuationRequest {
         scale: &DVector<f64>,
         ds: f64,
         (p_lo, (p_hi, c_hi)): (BranchPoint, (BranchPoint, Corrected)),
-    ) -> Option<Bifurcation> {
+    ) -> Option<(Bifurcation, Corrected)> {
         let count = |p: &BranchPoint| {
             let (outside, minus, plus) = tests_of(&p.multipliers);
             match kind {
@@ -469,7 +510,7 @@ impl ContinuationRequest {
         let at = |s: f64| -> Option<(BranchPoint, Corrected)> {
             let predicted = x + tangent.component_mul(scale) * s;
             let c = self.correct(maps, &predicted, tangent, scale).ok()?;
-            Some((self.point(maps, &c, false).ok()?, c))
+            Some((self.point(maps, &c).ok()?, c))
         };
         let (mut lo, mut hi) = (0.0, ds);
         let (mut p_lo, mut p_hi, mut c_hi) = (p_lo, p_hi, c_hi);
@@ -487,13 +528,15 @@ impl ContinuationRequest {
                 (hi, p_hi, c_hi) = (mid, p, c);
             }
         }
-        Some(Bifurcation {
+        let point = self.point(maps, &c_hi).ok()?;
+        let b = Bifurcation {
             kind,
             value: 0.5 * (p_lo.value + p_hi.value),
             width: (p_hi.value - p_lo.value).abs(),
-            point: self.point(maps, &c_hi, true).ok()?,
+            point,
             index: 0,
-        })
+        };
+        Some((b, c_hi))
     }
 }
 

@@ -44,6 +44,12 @@ pub trait PeriodMaps: Sync {
     /// Each job's map, or the status of its failed trajectory.
     fn run(&self, jobs: &[Job]) -> Vec<Result<Mapped, Status>>;
 
+    /// Whether calls may come from several threads at once, each run on
+    /// its own (false where calls are gathered into rounds).
+    fn concurrent(&self) -> bool {
+        false
+    }
+
     /// One job's map.
     fn one(&self, job: Job) -> Result<Mapped, Status> {
         self.run(&[job]).pop().unwrap_or(Err(Status::NonFinite))
@@ -102,6 +108,10 @@ pub struct ExactMaps;
 impl PeriodMaps for ExactMaps {
     fn run(&self, jobs: &[Job]) -> Vec<Result<Mapped, Status>> {
         jobs.iter().map(exact).collect()
+    }
+
+    fn concurrent(&self) -> bool {
+        true
     }
 }
 

@@ -13,6 +13,7 @@ pub mod explain;
 pub mod grid;
 pub mod identity;
 pub mod journal;
+mod judging;
 pub mod maps;
 pub mod orbit;
 pub mod paper;

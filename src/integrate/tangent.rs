@@ -11,12 +11,29 @@ use super::{Ode, StepGrid};
 pub trait TangentOde<const N: usize>: Ode<N> {
     /// ∂f/∂y at (t, y), row-major: `j[i][k]` = ∂f_i/∂y_k.
     fn jacobian(&self, t: f64, y: &[f64; N]) -> [[f64; N]; N];
+
+    /// f(t, y) into `dy` and (∂f/∂y)·`m` into `out`: what [`Ode::rhs`] and
+    /// [`TangentOde::jacobian`] give, the product formed as [`times_into`]
+    /// forms it. A system may override it to share work between the two
+    /// or use its Jacobian's structure, to the same bits.
+    fn rhs_and_tangent(
+        &self,
+        t: f64,
+        y: &[f64; N],
+        dy: &mut [f64; N],
+        m: &[[f64; N]; N],
+        out: &mut [[f64; N]; N],
+    ) {
+        self.rhs(t, y, dy);
+        times_into(&self.jacobian(t, y), m, out);
+    }
 }
 
-/// `j · m`.
-fn times<const N: usize>(j: &[[f64; N]; N], m: &[[f64; N]; N]) -> [[f64; N]; N] {
-    let mut out = [[0.0; N]; N];
+/// `out` ← `j · m`: row by row, each row's terms added in column order from
+/// zero, the zero entries of `j` skipped.
+pub fn times_into<const N: usize>(j: &[[f64; N]; N], m: &[[f64; N]; N], out: &mut [[f64; N]; N]) {
     for (row, ji) in out.iter_mut().zip(j) {
+        *row = [0.0; N];
         for (k, &jik) in ji.iter().enumerate() {
             if jik != 0.0 {
                 for (o, mk) in row.iter_mut().zip(&m[k]) {
@@ -25,16 +42,11 @@ fn times<const N: usize>(j: &[[f64; N]; N], m: &[[f64; N]; N]) -> [[f64; N]; N] 
             }
         }
     }
-    out
-}
-
-/// `a + s · b`.
-fn plus<const N: usize>(a: &[[f64; N]; N], s: f64, b: &[[f64; N]; N]) -> [[f64; N]; N] {
-    std::array::from_fn(|i| std::array::from_fn(|k| a[i][k] + s * b[i][k]))
 }
 
 /// One RK4 step of size `dt` from time `t`: `y` as [`rk4_step`](super::rk4_step)
 /// advances it (the same arithmetic, so the same bits), and `m` ← (∂y₁/∂y₀)·`m`.
+#[inline(always)]
 pub fn rk4_step_tangent<const N: usize, S: TangentOde<N>>(
     sys: &S,
     t: f64,
@@ -44,22 +56,22 @@ pub fn rk4_step_tangent<const N: usize, S: TangentOde<N>>(
 ) {
     let mut k = [[0.0; N]; 4];
     let mut tmp = [0.0; N];
+    let mut stage = [[0.0; N]; N];
     let h2 = 0.5 * dt;
     let stages = [(t, 0.0), (t + h2, h2), (t + h2, h2), (t + dt, dt)];
     let mut dk: [[[f64; N]; N]; 4] = [[[0.0; N]; N]; 4];
-    for s in 0..4 {
+    sys.rhs_and_tangent(t, y, &mut k[0], m, &mut dk[0]);
+    for s in 1..4 {
         let (ts, h) = stages[s];
-        let dstage = if s == 0 {
-            *m
-        } else {
-            for i in 0..N {
-                tmp[i] = y[i] + h * k[s - 1][i];
+        for i in 0..N {
+            tmp[i] = y[i] + h * k[s - 1][i];
+        }
+        for (row, (a, b)) in stage.iter_mut().zip(m.iter().zip(&dk[s - 1])) {
+            for (x, (a, b)) in row.iter_mut().zip(a.iter().zip(b)) {
+                *x = a + h * b;
             }
-            plus(m, h, &dk[s - 1])
-        };
-        let at = if s == 0 { *y } else { tmp };
-        sys.rhs(ts, &at, &mut k[s]);
-        dk[s] = times(&sys.jacobian(ts, &at), &dstage);
+        }
+        sys.rhs_and_tangent(ts, &tmp, &mut k[s], &stage, &mut dk[s]);
     }
     let h6 = dt / 6.0;
     for i in 0..N {
@@ -75,6 +87,30 @@ pub fn rk4_step_tangent<const N: usize, S: TangentOde<N>>(
 /// One forcing period on `grid` from `y`: the state at its end and the
 /// monodromy matrix of the discrete period map, ∂y(T)/∂y(0).
 pub fn rk4_period_tangent<const N: usize, S: TangentOde<N>>(
+    sys: &S,
+    grid: &StepGrid,
+    y: &[f64; N],
+) -> ([f64; N], [[f64; N]; N]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (just checked).
+        return unsafe { period_avx2(sys, grid, y) };
+    }
+    period(sys, grid, y)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn period_avx2<const N: usize, S: TangentOde<N>>(
+    sys: &S,
+    grid: &StepGrid,
+    y: &[f64; N],
+) -> ([f64; N], [[f64; N]; N]) {
+    period(sys, grid, y)
+}
+
+#[inline(always)]
+fn period<const N: usize, S: TangentOde<N>>(
     sys: &S,
     grid: &StepGrid,
     y: &[f64; N],

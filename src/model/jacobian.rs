@@ -34,15 +34,29 @@ pub fn signed_pow_slope(w: f64, n: f64) -> f64 {
 impl Vehicle {
     /// ∂f/∂y at time `t` and state `y`.
     pub fn jacobian(&self, t: f64, y: &State) -> Jacobian {
+        let mut dy = [0.0; STATE_LEN];
+        self.derivative_and_jacobian(t, y, &mut dy)
+    }
+
+    /// The derivative at (`t`, `y`) into `dy`, and ∂f/∂y there, from one
+    /// evaluation of what they share (the forcing phase and road, the
+    /// body's sines and cosines, the deflections and the forces): the
+    /// values [`Vehicle::derivative`] and [`Vehicle::jacobian`] give apart.
+    #[inline(always)]
+    pub fn derivative_and_jacobian(&self, t: f64, y: &State, dy: &mut State) -> Jacobian {
         let p = &self.params;
+        let (r, r_dot) = self.road(self.road_phase(t));
         let trig = BodyTrig::of(y);
+        let (d, d_dot) = self.deflections(&trig, y);
+        let f = self.suspension_forces_of(&d, &d_dot);
+        let tf = self.tire_forces_on(&r, &r_dot, y);
+        self.accelerations(&trig, &f, &tf, y, dy);
         let mut j = [[0.0; STATE_LEN]; STATE_LEN];
         for (i, row) in j.iter_mut().enumerate().take(DOF) {
             row[DOF + i] = 1.0;
         }
-        let f = self.suspension_forces(&trig, y);
-        let df = self.suspension_gradients(&trig, y);
-        let dt = self.tire_gradients(self.road_phase(t), y);
+        let df = self.suspension_gradients(&trig, y, &d, &d_dot);
+        let dt = self.tire_gradients(&r, &r_dot, y);
         for k in 0..STATE_LEN {
             let sum: f64 = (0..4).map(|c| df[c][k]).sum();
             j[7][k] = -sum / p.m_s;
@@ -62,9 +76,16 @@ impl Vehicle {
         j
     }
 
-    /// ∂F_c/∂y for each corner's suspension force F_c.
-    fn suspension_gradients(&self, trig: &BodyTrig, y: &State) -> [State; 4] {
-        let (d, d_dot) = self.deflections(trig, y);
+    /// ∂F_c/∂y for each corner's suspension force F_c, at deflections `d`
+    /// and rates `d_dot`.
+    #[inline(always)]
+    fn suspension_gradients(
+        &self,
+        trig: &BodyTrig,
+        y: &State,
+        d: &[f64; 4],
+        d_dot: &[f64; 4],
+    ) -> [State; 4] {
         let mut g = [[0.0; STATE_LEN]; 4];
         for (c, gc) in g.iter_mut().enumerate() {
             let spring = self.ks[c] * signed_pow_slope(d[c] - self.delta_s[c], self.ns[c]);
@@ -87,9 +108,9 @@ impl Vehicle {
         g
     }
 
-    /// ∂T_c/∂y for each corner's tire force T_c at forcing phase `phase`.
-    fn tire_gradients(&self, phase: (f64, f64), y: &State) -> [State; 4] {
-        let (r, r_dot) = self.road(phase);
+    /// ∂T_c/∂y for each corner's tire force T_c on the road `r`, `r_dot`.
+    #[inline(always)]
+    fn tire_gradients(&self, r: &[f64; 4], r_dot: &[f64; 4], y: &State) -> [State; 4] {
         let mut g = [[0.0; STATE_LEN]; 4];
         for (c, gc) in g.iter_mut().enumerate() {
             let w = y[3 + c] - r[c] - self.delta_t[c];

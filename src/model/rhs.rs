@@ -160,6 +160,12 @@ impl Vehicle {
     #[inline(always)]
     pub fn suspension_forces(&self, trig: &BodyTrig, y: &State) -> [f64; 4] {
         let (d, d_dot) = self.deflections(trig, y);
+        self.suspension_forces_of(&d, &d_dot)
+    }
+
+    /// Suspension forces F from the deflections and their rates.
+    #[inline(always)]
+    pub fn suspension_forces_of(&self, d: &[f64; 4], d_dot: &[f64; 4]) -> [f64; 4] {
         let mut f = [0.0; 4];
         for c in 0..4 {
             let damping = if d_dot[c] >= 0.0 {
@@ -231,10 +237,25 @@ impl Vehicle {
         y: &State,
         dy: &mut State,
     ) -> ([f64; 4], [f64; 4]) {
-        let p = &self.params;
         let trig = BodyTrig::of(y);
         let f = self.suspension_forces(&trig, y);
         let tf = self.tire_forces_on(r, r_dot, y);
+        self.accelerations(&trig, &f, &tf, y, dy);
+        (f, tf)
+    }
+
+    /// The state derivative from the body's trig and the forces: the rates
+    /// the state holds, and the accelerations the forces give.
+    #[inline(always)]
+    pub fn accelerations(
+        &self,
+        trig: &BodyTrig,
+        f: &[f64; 4],
+        tf: &[f64; 4],
+        y: &State,
+        dy: &mut State,
+    ) {
+        let p = &self.params;
         dy[..DOF].copy_from_slice(&y[DOF..]);
         dy[7] = -(f[0] + f[1] + f[2] + f[3]) / p.m_s - p.g;
         dy[8] = self.half_s * trig.cos_phi * ((-f[0] + f[1]) + (-f[2] + f[3])) / p.i_phi;
@@ -242,7 +263,6 @@ impl Vehicle {
         for c in 0..4 {
             dy[10 + c] = (f[c] - tf[c]) / self.mu[c] - p.g;
         }
-        (f, tf)
     }
 
     /// The static load each tire carries (N): its share of the body's
@@ -321,6 +341,35 @@ impl Ode<14> for Vehicle {
 impl crate::integrate::tangent::TangentOde<14> for Vehicle {
     fn jacobian(&self, t: f64, y: &State) -> super::jacobian::Jacobian {
         Vehicle::jacobian(self, t, y)
+    }
+
+    /// One evaluation of the derivative and the Jacobian together; the
+    /// product's rows 0–6 are rows 7–13 of `m` (the Jacobian's first seven
+    /// rows are unit rows: the same bits as the general product, 0 + 1·x).
+    #[inline(always)]
+    fn rhs_and_tangent(
+        &self,
+        t: f64,
+        y: &State,
+        dy: &mut State,
+        m: &super::jacobian::Jacobian,
+        out: &mut super::jacobian::Jacobian,
+    ) {
+        let j = self.derivative_and_jacobian(t, y, dy);
+        for i in 0..DOF {
+            out[i] = m[DOF + i].map(|x| 0.0 + x);
+        }
+        for i in DOF..2 * DOF {
+            let row = &mut out[i];
+            *row = [0.0; 2 * DOF];
+            for (k, &jik) in j[i].iter().enumerate() {
+                if jik != 0.0 {
+                    for (o, mk) in row.iter_mut().zip(&m[k]) {
+                        *o += jik * mk;
+                    }
+                }
+            }
+        }
     }
 }
 

@@ -55,8 +55,12 @@ pub const BRANCH_TRANSIENT: u32 = 20;
 /// Period doublings followed from the period-1 branch: one level, the
 /// period-2 branches whose folds end the sweep's period-2 band.
 pub const BRANCH_DOUBLINGS: u32 = 1;
-/// The continuation's largest arclength step (`continue --ds-max`'s default)
-/// and its point budget per branch (the period-1 branch takes about 1,100).
+/// The continuation's largest arclength step (`continue --ds-max`'s default),
+/// also its first: the branch starts from a quasi-static orbit at 0.01 Hz,
+/// where a period is 100,000 steps and the branch is straight, so ramping
+/// the step up from a tenth would cost five points of the dearest kind (a
+/// step too long for the corrector halves anyway); and its point budget per
+/// branch (the period-1 branch takes about 1,100).
 pub const BRANCH_DS_MAX: f64 = 0.05;
 pub const BRANCH_MAX_POINTS: usize = 5000;
 
@@ -84,7 +88,7 @@ fn continue_branches(base: Params, common: &CommonArgs) -> Result<Family> {
         period: 1,
         dt_max: common.run.dt_max,
         min_steps: common.run.min_steps,
-        ds: (BRANCH_DS_MAX / 10.0, BRANCH_DS_MAX * 1e-5, BRANCH_DS_MAX),
+        ds: (BRANCH_DS_MAX, BRANCH_DS_MAX * 1e-5, BRANCH_DS_MAX),
         max_points: BRANCH_MAX_POINTS,
     };
     Ok(follow(request, BRANCH_DOUBLINGS)?)
