@@ -674,7 +674,7 @@ fn settle_batch(
             let member = &mut members[m];
             let next = member.test(Status::Ok, policy, floor);
             let again = act(member, ids[m], next)?;
-            debug_assert!(
+            assert!(
                 again.is_none(),
                 "the error of this period was just measured"
             );

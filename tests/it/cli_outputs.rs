@@ -197,10 +197,14 @@ fn poincare_and_bifurcation_outputs() {
 fn reproduce_writes_every_figure_and_a_summary() {
     let dir = tempfile::tempdir().unwrap();
     let out = p(dir.path(), "paper");
+    // At twice the default step (and a coarse sweep) the run takes the
+    // same paths at half the cost; the fold at 3.8386 Hz moves by 7e-6 Hz.
     let text = ok(&[
         "reproduce",
         "--out",
         &out,
+        "--dt-max",
+        "2e-3",
         "--step",
         "0.1",
         "--count",

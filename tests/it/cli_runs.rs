@@ -61,9 +61,9 @@ fn shards_merge_into_the_whole_run_byte_for_byte() {
         &[
             "bifurcation",
             "--from",
-            "0.8",
+            "1.4",
             "--to",
-            "1.2",
+            "2",
             "--count",
             "7",
             "--transient",
@@ -170,14 +170,16 @@ fn killed_runs_resume_to_the_same_output() {
         "--max-periods",
         "400",
     ]);
+    // Period-1, chaotic and quasi-periodic values: verdicts decided over
+    // a few hundred to a few thousand periods, so the kill lands mid-run.
     check_resume(&[
         "bifurcation",
         "--from",
-        "0.8",
+        "0.3",
         "--to",
-        "1.2",
+        "2",
         "--count",
-        "48",
+        "12",
         "--transient",
         "300",
         "--points",

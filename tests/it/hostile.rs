@@ -901,6 +901,22 @@ const LONG: [&str; 9] = [
     "300",
 ];
 
+/// A run whose verdicts come out one after another over a second or two:
+/// its period-1 values decide within a few hundred periods, its chaotic
+/// ones after 4096. A kill after its first checkpoint lines catches it
+/// mid-run, and resuming it costs a fraction of [`LONG`].
+const TRICKLE: [&str; 9] = [
+    "bifurcation",
+    "--from",
+    "0.3",
+    "--to",
+    "2",
+    "--count",
+    "12",
+    "--transient",
+    "300",
+];
+
 #[test]
 fn sigint_and_sigterm_leave_no_temporary_files_and_sigkill_leftovers_are_cleared() {
     let dir = tempfile::tempdir().unwrap();
@@ -959,7 +975,7 @@ fn a_resume_refuses_an_edited_config_and_accepts_reordered_flags_and_other_threa
         at(d, "resumed.csv"),
     );
     std::fs::write(&cfg, "amplitude = 0.08\n").unwrap();
-    let base: Vec<&str> = [&LONG[..], &["--config", &cfg, "--points", "50"]].concat();
+    let base: Vec<&str> = [&TRICKLE[..], &["--config", &cfg, "--points", "50"]].concat();
     ok(&[&base[..], &["--out", &whole]].concat());
     let run: Vec<String> = [&base[..], &["--out", &resumed, "--checkpoint", &ckpt]]
         .concat()
@@ -986,7 +1002,7 @@ fn a_resume_refuses_an_edited_config_and_accepts_reordered_flags_and_other_threa
         "--points",
         "50",
     ];
-    reordered.extend(&LONG[1..]);
+    reordered.extend(&TRICKLE[1..]);
     let said = ok(&reordered);
     assert!(said.contains("resuming from"), "{said}");
     assert_eq!(
@@ -1075,7 +1091,7 @@ fn forged_checkpoint_lines_are_refused_or_harmless_never_a_panic() {
             "--max-periods",
             "400",
         ],
-        &LONG,
+        &TRICKLE,
     ];
     for command in commands {
         let dir = tempfile::tempdir().unwrap();
