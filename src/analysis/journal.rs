@@ -32,6 +32,10 @@ pub struct VerdictRecord {
     max_abs: Vec<u64>,
     points: Vec<u64>,
     final_state: Vec<u64>,
+    /// The Lyapunov separation's direction (empty in journals written
+    /// before it was kept: zeros).
+    #[serde(default)]
+    separation: Vec<u64>,
     #[serde(default)]
     start: String,
 }
@@ -58,6 +62,7 @@ impl VerdictRecord {
             max_abs: bits(v.max_abs),
             points: bits(v.points.iter().flatten().copied()),
             final_state: bits(v.final_state),
+            separation: bits(v.separation),
             start: v.start.name().into(),
         }
     }
@@ -97,6 +102,10 @@ impl VerdictRecord {
             max_abs: std::array::from_fn(|i| f64::from_bits(self.max_abs[i])),
             points: self.points.chunks(STATE_LEN).filter_map(state_of).collect(),
             final_state: state_of(&self.final_state).ok_or("a final state of the wrong length")?,
+            separation: match self.separation.len() {
+                0 => [0.0; STATE_LEN],
+                _ => state_of(&self.separation).ok_or("a separation of the wrong length")?,
+            },
             start,
         })
     }
@@ -368,6 +377,7 @@ mod tests {
             max_abs: [z; DOF],
             points: vec![[z; STATE_LEN]; 3],
             final_state: [z; STATE_LEN],
+            separation: [z / 2.0; STATE_LEN],
             start: Start::Predicted,
         }
     }

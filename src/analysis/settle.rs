@@ -192,6 +192,9 @@ pub struct Verdict {
     pub points: Vec<State>,
     /// The state at the end of the point's last period (where the next point starts).
     pub final_state: State,
+    /// The direction of the Lyapunov separation there, from which the next
+    /// point's exponent goes on (zeros where none was carried yet).
+    pub separation: State,
     /// Where this point's integration started.
     pub start: Start,
 }
@@ -489,6 +492,7 @@ impl<'a> Member<'a> {
             max_abs,
             points: points[points.len() - keep..].to_vec(),
             final_state: self.y,
+            separation: self.separation,
             start: self.start,
         });
         self.begin_next(policy);
@@ -499,6 +503,7 @@ impl<'a> Member<'a> {
     fn begin_next(&mut self, policy: &Policy) {
         let last = self.verdicts.last().expect("a verdict to go on from");
         self.y = last.final_state;
+        self.separation = last.separation;
         self.start = Start::Continued;
         if matches!(last.class, Class::Failed(_)) {
             // A failed state cannot be continued: the next point starts afresh.
@@ -547,14 +552,39 @@ pub fn settle_with(
     resume: Option<Resume>,
 ) -> Result<Vec<Vec<Verdict>>, BackendError> {
     let ids: Vec<usize> = (0..tracks.len()).collect();
-    settle_ids(backend, tracks, &ids, policy, progress, resume)
+    settle_ids(backend, tracks, &ids, &[], policy, progress, resume)
 }
 
-/// `tracks[i]` is run track `ids[i]` (its place in the journal).
+/// Settles `tracks`, each taken up after the verdicts `done[i]` of its
+/// first points, as a journal's are taken up: the track goes on from the
+/// last of them (its state, its exponent's direction, the secant through
+/// the last two) exactly as it would have. Returns each track's verdicts,
+/// `done[i]` first.
+pub fn settle_after(
+    backend: &mut dyn Backend,
+    tracks: &[Track],
+    done: &[Vec<Verdict>],
+    policy: &Policy,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<Verdict>>, BackendError> {
+    if done.len() != tracks.len() {
+        return Err(BackendError::Shape(format!(
+            "{} tracks, {} lists of their decided points",
+            tracks.len(),
+            done.len()
+        )));
+    }
+    let ids: Vec<usize> = (0..tracks.len()).collect();
+    settle_ids(backend, tracks, &ids, done, policy, progress, None)
+}
+
+/// `tracks[i]` is run track `ids[i]` (its place in the journal), taken up
+/// after `done[i]` where `done` is not empty.
 fn settle_ids(
     backend: &mut dyn Backend,
     tracks: &[Track],
     ids: &[usize],
+    done: &[Vec<Verdict>],
     policy: &Policy,
     progress: &dyn Progress,
     resume: Option<Resume>,
@@ -566,9 +596,16 @@ fn settle_ids(
     let per_track = policy.window as usize * (STATE_LEN + DOF) * 8;
     let batch = (TRACK_BYTES / per_track.max(1)).max(1);
     let mut out = Vec::with_capacity(tracks.len());
-    for (part, part_ids) in tracks.chunks(batch).zip(ids.chunks(batch)) {
+    for (i, (part, part_ids)) in tracks.chunks(batch).zip(ids.chunks(batch)).enumerate() {
+        let part_done = done.get(i * batch..(i * batch + part.len()).min(done.len()));
         out.extend(settle_batch(
-            backend, part, part_ids, policy, progress, resume,
+            backend,
+            part,
+            part_ids,
+            part_done.unwrap_or(&[]),
+            policy,
+            progress,
+            resume,
         )?);
     }
     Ok(out)
@@ -599,7 +636,7 @@ pub fn settle_parallel(
             .into_iter()
             .zip(&groups)
             .map(|(mut b, (g, ids))| {
-                s.spawn(move || settle_ids(b.as_mut(), g, ids, policy, progress, resume))
+                s.spawn(move || settle_ids(b.as_mut(), g, ids, &[], policy, progress, resume))
             })
             .collect();
         handles
@@ -620,11 +657,15 @@ fn settle_batch(
     backend: &mut dyn Backend,
     tracks: &[Track],
     ids: &[usize],
+    done: &[Vec<Verdict>],
     policy: &Policy,
     progress: &dyn Progress,
     resume: Option<Resume>,
 ) -> Result<Vec<Vec<Verdict>>, BackendError> {
     let mut members: Vec<Member> = tracks.iter().map(|t| Member::new(t, policy)).collect();
+    for (m, done) in members.iter_mut().zip(done) {
+        m.restore(done.clone(), policy);
+    }
     if let Some(r) = resume {
         for (m, &id) in members.iter_mut().zip(ids) {
             let done = r.decided(id);
@@ -654,18 +695,21 @@ fn settle_batch(
         if active.is_empty() {
             break;
         }
-        let r = integrate(backend, &members, &active, policy, progress)?;
         let mut checks = Vec::new();
-        for (i, &m) in active.iter().enumerate() {
-            let member = &mut members[m];
-            member.absorb(&r, i, policy);
-            if r.status[i] != Status::Ok || member.periods >= member.next_check {
-                let next = member.test(r.status[i], policy, floor);
-                if let Some(k) = act(member, ids[m], next)? {
-                    checks.push((m, k));
+        for (r, group) in integrate(backend, &members, &active, policy, progress)? {
+            for (i, &at) in group.iter().enumerate() {
+                let m = active[at];
+                let member = &mut members[m];
+                member.absorb(&r, i, policy);
+                if r.status[i] != Status::Ok || member.periods >= member.next_check {
+                    let next = member.test(r.status[i], policy, floor);
+                    if let Some(k) = act(member, ids[m], next)? {
+                        checks.push((m, k));
+                    }
                 }
             }
         }
+        checks.sort_unstable();
         if checks.is_empty() {
             continue;
         }
@@ -683,25 +727,70 @@ fn settle_batch(
     Ok(members.into_iter().map(|m| m.verdicts).collect())
 }
 
-/// One call: every active member runs to its next check (or as far as the
-/// call's memory allows).
+/// Periods one call runs, at most, when its members want `wanted` periods
+/// to their next checks: a call lasts as long as its longest member, and
+/// the others wait in their lanes once at their checks, so members that
+/// want more than the median (and [`MIN_CALL`]) go on in the next calls,
+/// where the members decided meanwhile have made room for the rest. The
+/// periods a member runs, its checks and its records are those of one long
+/// call (a trajectory cut between calls is carried on exactly).
+fn call_length(wanted: &[u32]) -> u32 {
+    let mut sorted = wanted.to_vec();
+    sorted.sort_unstable();
+    sorted[sorted.len() / 2].max(MIN_CALL)
+}
+
+/// The fewest periods a call runs for its members that want more.
+pub const MIN_CALL: u32 = 16;
+
+/// One call: every active member runs towards its next check (or as far as
+/// the call's memory and [`call_length`] allow). Members that compute their
+/// exponent (and so integrate a shadow beside themselves) run as a stage of
+/// their own, so the others do not integrate shadows for nothing; returns
+/// each stage's result with the members of `active` (by position) it holds.
 fn integrate(
     backend: &mut dyn Backend,
     members: &[Member],
     active: &[usize],
     policy: &Policy,
     progress: &dyn Progress,
+) -> Result<Vec<(EnsembleResult, Vec<usize>)>, BackendError> {
+    let (with, without): (Vec<usize>, Vec<usize>) =
+        (0..active.len()).partition(|&i| members[active[i]].lyap.is_some());
+    let mut out = Vec::with_capacity(2);
+    for group in [without, with] {
+        if group.is_empty() {
+            continue;
+        }
+        let chosen: Vec<usize> = group.iter().map(|&i| active[i]).collect();
+        out.push((
+            stage_of(backend, members, &chosen, policy, progress)?,
+            group,
+        ));
+    }
+    Ok(out)
+}
+
+/// One stage of `chosen` members, each towards its next check.
+fn stage_of(
+    backend: &mut dyn Backend,
+    members: &[Member],
+    chosen: &[usize],
+    policy: &Policy,
+    progress: &dyn Progress,
 ) -> Result<EnsembleResult, BackendError> {
-    let cap = (CALL_BYTES / (SLOT_BYTES * active.len())).max(1) as u32;
-    let lengths: Vec<u32> = active
+    let memory = (CALL_BYTES / (SLOT_BYTES * chosen.len())).max(1) as u32;
+    let wanted: Vec<u32> = chosen
         .iter()
-        .map(|&m| (members[m].next_check - members[m].periods).clamp(1, cap))
+        .map(|&m| (members[m].next_check - members[m].periods).max(1))
         .collect();
-    let longest = *lengths.iter().max().expect("active members");
-    let lyapunov = active.iter().any(|&m| members[m].lyap.is_some());
+    let cap = memory.min(call_length(&wanted));
+    let lengths: Vec<u32> = wanted.iter().map(|&w| w.min(cap)).collect();
+    let longest = *lengths.iter().max().expect("members to run");
+    let lyapunov = chosen.iter().any(|&m| members[m].lyap.is_some());
     let stage = Stage {
-        params: active.iter().map(|&m| *members[m].params()).collect(),
-        initial: Initial::Given(active.iter().map(|&m| members[m].y).collect()),
+        params: chosen.iter().map(|&m| *members[m].params()).collect(),
+        initial: Initial::Given(chosen.iter().map(|&m| members[m].y).collect()),
         schedule: policy.steps.with_transient(0).schedule(longest),
         record: Record {
             max_abs: true,
@@ -709,7 +798,7 @@ fn integrate(
             lyapunov,
         },
         lengths: Some(lengths),
-        separation: lyapunov.then(|| active.iter().map(|&m| members[m].separation).collect()),
+        separation: lyapunov.then(|| chosen.iter().map(|&m| members[m].separation).collect()),
     };
     backend.run(&stage, progress)
 }

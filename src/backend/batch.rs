@@ -12,7 +12,7 @@ use super::lanes::{
 };
 use super::vector::{sin_cos_v, unrolled, Mask, V};
 use crate::ensemble::{lyapunov_separation, BackendError, Precision, Record, Schedule, Status};
-use crate::integrate::lyapunov::{direction, log_growth, renormalize, shadow_along};
+use crate::integrate::lyapunov::{direction, log_growth, separation, shadow_along};
 use crate::model::{Params, State, Vehicle, DOF, STATE_LEN};
 
 /// One member's summary (its per-period records are written in place).
@@ -175,7 +175,8 @@ fn set_max_abs<const L: usize>(max_abs: &mut [V<L>; DOF], l: usize, y: &State) {
     }
 }
 
-/// Lane `l` has completed a period: renormalise its shadow, check its status,
+/// Lane `l` has completed a period: renormalise its shadow (and keep the
+/// separation's direction as the member's), check its status,
 /// write its records. Returns whether the lane goes on.
 fn end_period<const L: usize>(
     batch: &mut Batch,
@@ -191,9 +192,17 @@ fn end_period<const L: usize>(
     let slot = l * batch.out.periods + p.saturating_sub(transient) as usize;
     let recording = p >= transient;
     if batch.record.lyapunov {
-        let mut shadow = lane_of(&lane.shadow, l);
-        let g = renormalize(&yl, &mut shadow, d0);
-        set_lane(&mut lane.shadow, l, &shadow);
+        // The next period's shadow lies d0 along the separation's direction,
+        // made as a later stage makes it from that direction: a run cut
+        // between stages goes on with the same bits.
+        let shadow = lane_of(&lane.shadow, l);
+        let g = separation(&yl, &shadow) / d0;
+        s.separation = direction(&yl, &shadow);
+        set_lane(
+            &mut lane.shadow,
+            l,
+            &shadow_along(&yl, Some(&s.separation), d0),
+        );
         if recording {
             batch.out.growth[slot] = log_growth(g);
         }
@@ -219,9 +228,6 @@ fn end_period<const L: usize>(
     let done = p + 1 == total;
     if done {
         s.final_state = yl;
-        if batch.record.lyapunov {
-            s.separation = direction(&yl, &lane_of(&lane.shadow, l));
-        }
         lane.n[l] = u32::MAX;
         set_mask(&mut lane.recording, l, false);
     } else if p + 1 >= transient && batch.record.max_abs {

@@ -1,9 +1,13 @@
 //! The CPU backend: f64 RK4 on each member's period grid, rayon across batches
-//! of `LANES` members that are integrated together (see `backend::lanes`).
-//! Batches are fixed by member index, so results are bit-identical for any
-//! thread count, and every vector unit rounds alike (see `backend::units`).
+//! of up to `LANES` members that are integrated together (see
+//! `backend::lanes`). Members are packed into batches by their work (steps
+//! to run), dearest first, so the members of one batch end together and
+//! few-member stages still fill every thread; a lane's result never depends
+//! on its batch (the same arithmetic in every lane, padding lanes repeat a
+//! member), so results are bit-identical for any packing and thread count,
+//! and every vector unit rounds alike (see `backend::units`).
 
-use super::batch::{Batch, Records};
+use super::batch::{Batch, Records, Summary};
 use super::lanes::LANES;
 use super::settings::EngineSettings;
 use super::units::integrate_batch;
@@ -13,6 +17,60 @@ use crate::ensemble::{
 };
 use crate::model::{State, DOF};
 use rayon::prelude::*;
+
+/// Members a batch of [`LANES`] needs to outrun as many one-lane batches:
+/// an eight-lane batch costs what its dearest lane does, about 3.5 times a
+/// one-lane member's step on the same thread (AVX-512, measured: 1.39e7
+/// member-steps/s for eight lanes, 4.0e6 for one).
+const FULL_ENOUGH: usize = 3;
+
+/// The batches of a stage of members with `work` each, on `threads`
+/// threads: dearest first, in batches of [`LANES`] (fewer where the stage
+/// has fewer than `threads` full batches, so every thread has one), and
+/// one lane each where a batch would hold fewer than [`FULL_ENOUGH`].
+fn pack(work: &[u64], threads: usize) -> Vec<Vec<usize>> {
+    let n = work.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&m| (std::cmp::Reverse(work[m]), m));
+    let count = n.div_ceil(LANES).max(n.min(threads.max(1)));
+    let size = n.div_ceil(count.max(1)).max(1);
+    let mut batches = Vec::with_capacity(count);
+    for chunk in order.chunks(size) {
+        if chunk.len() >= FULL_ENOUGH {
+            batches.push(chunk.to_vec());
+        } else {
+            batches.extend(chunk.iter().map(|&m| vec![m]));
+        }
+    }
+    batches
+}
+
+/// A batch's own record buffers, copied into the stage's afterwards.
+struct Buffers {
+    points: Vec<State>,
+    max_abs: Vec<[f64; DOF]>,
+    growth: Vec<f64>,
+}
+
+impl Buffers {
+    fn new(members: usize, periods: usize, record: crate::ensemble::Record) -> Buffers {
+        let slots = |on: bool| if on { members * periods } else { 0 };
+        Buffers {
+            points: vec![[0.0; 14]; slots(record.poincare)],
+            max_abs: vec![[0.0; DOF]; slots(record.max_abs)],
+            growth: vec![0.0; slots(record.lyapunov)],
+        }
+    }
+
+    fn records(&mut self, periods: usize) -> Records<'_> {
+        Records {
+            periods,
+            points: &mut self.points,
+            max_abs: &mut self.max_abs,
+            growth: &mut self.growth,
+        }
+    }
+}
 
 /// f64 reference engine; keeps the last stage's final states for continuations.
 pub struct CpuBackend {
@@ -143,63 +201,66 @@ impl Backend for CpuBackend {
         };
         let lengths: Vec<u32> = (0..n).map(|m| stage.length(m)).collect();
         let periods = stage.schedule.recorded as usize;
+        let work: Vec<u64> = (0..n)
+            .map(|m| member_steps_of(&stage.params[m], &stage.schedule, lengths[m]))
+            .collect();
+        let batches = pack(&work, self.threads());
+        let run_batch = |members: &Vec<usize>| -> Result<(Vec<Summary>, Buffers), BackendError> {
+            let pick = |v: &[State]| members.iter().map(|&m| v[m]).collect::<Vec<_>>();
+            let params: Vec<_> = members.iter().map(|&m| stage.params[m]).collect();
+            let y0 = pick(initial);
+            let sep = separation.map(pick);
+            let lens: Vec<u32> = members.iter().map(|&m| lengths[m]).collect();
+            let mut buf = Buffers::new(members.len(), periods, stage.record);
+            let batch = Batch {
+                params: &params,
+                y0: &y0,
+                separation: sep.as_deref(),
+                lengths: &lens,
+                schedule: &stage.schedule,
+                record: stage.record,
+                out: buf.records(periods),
+            };
+            let s = if members.len() == 1 {
+                integrate_batch::<1>(batch, self.unit)?
+            } else {
+                integrate_batch::<LANES>(batch, self.unit)?
+            };
+            progress.advance(members.iter().map(|&m| work[m]).sum());
+            Ok((s, buf))
+        };
+        let done: Vec<Result<(Vec<Summary>, Buffers), BackendError>> = self
+            .pool
+            .install(|| batches.par_iter().with_max_len(1).map(run_batch).collect());
+        // Back into member order.
         let slots = |on: bool| if on { n * periods } else { 0 };
         let mut points = vec![[0.0; 14]; slots(stage.record.poincare)];
         let mut max_abs = vec![[0.0; DOF]; slots(stage.record.max_abs)];
         let mut growth = vec![0.0; slots(stage.record.lyapunov)];
-        // Full batches of LANES members run vectorised; the remainder one lane
-        // per member (the same arithmetic, so grouping never changes a result).
-        let mut units: Vec<(std::ops::Range<usize>, Records)> = Vec::new();
-        let (mut p, mut q, mut g) = (&mut points[..], &mut max_abs[..], &mut growth[..]);
-        let mut begin = 0;
-        while begin < n {
-            let size = if n - begin >= LANES { LANES } else { 1 };
-            let take = |on: bool| if on { size * periods } else { 0 };
-            let (p1, p2) = std::mem::take(&mut p).split_at_mut(take(stage.record.poincare));
-            let (q1, q2) = std::mem::take(&mut q).split_at_mut(take(stage.record.max_abs));
-            let (g1, g2) = std::mem::take(&mut g).split_at_mut(take(stage.record.lyapunov));
-            let records = Records {
-                periods,
-                points: p1,
-                max_abs: q1,
-                growth: g1,
-            };
-            units.push((begin..begin + size, records));
-            (p, q, g) = (p2, q2, g2);
-            begin += size;
+        let mut summaries: Vec<Option<Summary>> = vec![None; n];
+        for (members, out) in batches.iter().zip(done) {
+            let (s, buf) = out?;
+            for (i, (&m, s)) in members.iter().zip(s).enumerate() {
+                let (from, to) = (
+                    i * periods..(i + 1) * periods,
+                    m * periods..(m + 1) * periods,
+                );
+                if stage.record.poincare {
+                    points[to.clone()].copy_from_slice(&buf.points[from.clone()]);
+                }
+                if stage.record.max_abs {
+                    max_abs[to.clone()].copy_from_slice(&buf.max_abs[from.clone()]);
+                }
+                if stage.record.lyapunov {
+                    growth[to].copy_from_slice(&buf.growth[from]);
+                }
+                summaries[m] = Some(s);
+            }
         }
-        let mut batches = Vec::with_capacity(units.len());
-        let work = |(members, out): (std::ops::Range<usize>, Records)| {
-            let batch = Batch {
-                params: &stage.params[members.clone()],
-                y0: &initial[members.clone()],
-                separation: separation.map(|s| &s[members.clone()]),
-                lengths: &lengths[members.clone()],
-                schedule: &stage.schedule,
-                record: stage.record,
-                out,
-            };
-            let s = if members.len() == LANES {
-                integrate_batch::<LANES>(batch, self.unit)
-            } else {
-                integrate_batch::<1>(batch, self.unit)
-            };
-            let steps: u64 = members
-                .map(|m| member_steps_of(&stage.params[m], &stage.schedule, lengths[m]))
-                .sum();
-            progress.advance(steps);
-            s
-        };
-        self.pool.install(|| {
-            units
-                .into_par_iter()
-                .map(work)
-                .collect_into_vec(&mut batches)
-        });
-        let mut summaries = Vec::with_capacity(n);
-        for b in batches {
-            summaries.extend(b?);
-        }
+        let summaries: Vec<Summary> = summaries
+            .into_iter()
+            .map(|s| s.expect("every member in one batch"))
+            .collect();
         let final_state: Vec<State> = summaries.iter().map(|s| s.final_state).collect();
         let final_separation: Vec<State> = if stage.record.lyapunov {
             summaries.iter().map(|s| s.separation).collect()
