@@ -28,5 +28,6 @@ pub mod sweep;
 pub mod validate;
 pub mod validate_ride;
 pub mod verdict;
+pub mod windows;
 
 pub use steps::Steps;

@@ -10,6 +10,7 @@ use super::journal::{Journal, Resume};
 use super::settle::{settle_parallel, settle_with, Exponents, Policy, Start, Track, Verdict};
 use super::steps::Steps;
 use super::verdict::Class;
+use super::windows::{settle_windowed, WindowReport};
 use crate::ensemble::{Backend, BackendError, Progress};
 use crate::integrate::lyapunov::Estimate;
 use crate::model::params::Value;
@@ -323,6 +324,57 @@ impl SweepRequest {
         let (members, tracks) = self.tracks()?;
         let verdicts = settle_with(backend, &tracks, &self.policy, progress, resume(journal))?;
         Ok(self.rows(&members, verdicts))
+    }
+
+    /// Settles every track in windows side by side on one engine
+    /// ([`super::windows`]): the serial sweep's verdicts (periodic rows within
+    /// the settling tolerance, aperiodic ones in class and statistics) at
+    /// the width of many windows; rows as [`SweepRequest::run`] orders them.
+    pub fn run_windowed(
+        &self,
+        backend: &mut dyn Backend,
+        progress: &dyn Progress,
+        journal: Option<&Journal>,
+    ) -> Result<(Vec<SweepRow>, WindowReport), BackendError> {
+        let (members, tracks) = self.tracks()?;
+        let (verdicts, report) =
+            settle_windowed(backend, &tracks, &self.policy, progress, resume(journal))?;
+        Ok((self.rows(&members, verdicts), report))
+    }
+
+    /// Settles the tracks of several sweeps as windows together on one
+    /// engine: each sweep's rows are those [`SweepRequest::run_windowed`]
+    /// gives it alone (a track's windows depend on that track only), and
+    /// one report covers them all. The sweeps must share their policy.
+    pub fn run_windowed_together(
+        requests: &[SweepRequest],
+        backend: &mut dyn Backend,
+        progress: &dyn Progress,
+    ) -> Result<(Vec<Vec<SweepRow>>, WindowReport), BackendError> {
+        let Some(first) = requests.first() else {
+            return Ok((Vec::new(), WindowReport::default()));
+        };
+        if let Some(other) = requests.iter().find(|r| r.policy != first.policy) {
+            return Err(BackendError::Shape(format!(
+                "sweeps settled together share one policy: {:?} and {:?}",
+                first.policy, other.policy
+            )));
+        }
+        let mut parts = Vec::with_capacity(requests.len());
+        let mut tracks = Vec::new();
+        for r in requests {
+            let (members, t) = r.tracks()?;
+            parts.push((members, t.len()));
+            tracks.extend(t);
+        }
+        let (verdicts, report) = settle_windowed(backend, &tracks, &first.policy, progress, None)?;
+        let mut verdicts = verdicts.into_iter();
+        let rows = requests
+            .iter()
+            .zip(parts)
+            .map(|(r, (members, n))| r.rows(&members, verdicts.by_ref().take(n).collect()))
+            .collect();
+        Ok((rows, report))
     }
 
     /// Settles the tracks split over several engines at once, one thread

@@ -683,6 +683,11 @@ pub struct SweepArgs {
     /// period-1 states
     #[arg(long)]
     pub no_predictor: bool,
+    /// Settle each sweep one frequency after another, as one track, instead
+    /// of as windows side by side whose junctions are checked (the serial
+    /// procedure; the windowed one gives its verdicts, docs/VERDICTS.md)
+    #[arg(long)]
+    pub serial: bool,
     /// Run COUNT sweeps at once, one per value of KEY: KEY=FROM:TO:COUNT
     #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
     pub vary: Option<String>,
@@ -829,6 +834,9 @@ pub struct ReproduceArgs {
     /// Scale factors per parameter in Fig. 5 (the sensitivity study)
     #[arg(long, allow_hyphen_values = true, default_value_t = crate::cli::commands::SENSITIVITY_COUNT)]
     pub sensitivity_count: usize,
+    /// Settle the sweeps one frequency after another (`sweep --serial`)
+    #[arg(long)]
+    pub serial: bool,
     #[serde(skip)]
     #[command(flatten)]
     pub engine: EngineArgs,

@@ -170,6 +170,19 @@ fn killed_runs_resume_to_the_same_output() {
         "--max-periods",
         "400",
     ]);
+    // A sweep settled as windows: its verdicts reach the journal as their
+    // junctions are resolved, and the resumed run resolves them alike.
+    check_resume(&[
+        "sweep",
+        "--from",
+        "3",
+        "--to",
+        "4",
+        "--step",
+        "0.01",
+        "--direction",
+        "up",
+    ]);
     // Period-1, chaotic and quasi-periodic values: verdicts decided over
     // a few hundred to a few thousand periods, so the kill lands mid-run.
     check_resume(&[

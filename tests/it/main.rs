@@ -29,3 +29,4 @@ mod shaders;
 mod spectrum;
 mod tangent;
 mod verdicts;
+mod windows;

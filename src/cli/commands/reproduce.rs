@@ -118,7 +118,7 @@ fn stiffness_check(
     args: &ReproduceArgs,
 ) -> Result<Vec<StiffnessRun>> {
     let step = STIFFNESS_STEP.max(args.step);
-    STIFFNESS_SCALES
+    let reqs = STIFFNESS_SCALES
         .iter()
         .map(|&scale| {
             let p = Params {
@@ -126,16 +126,21 @@ fn stiffness_check(
                 k_sr: base.k_sr * scale,
                 ..base
             };
-            let req = sweep_request(p, common, STIFFNESS_RANGE.0, STIFFNESS_RANGE.1, step)?;
-            let s = sweep::settle(&req, &args.engine, None)?;
-            Ok(StiffnessRun {
-                scale,
-                step,
-                jumps: s.jumps,
-                bands: s.bands,
-            })
+            sweep_request(p, common, STIFFNESS_RANGE.0, STIFFNESS_RANGE.1, step)
         })
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    // The three scales' sweeps as one ensemble of windows.
+    let swept = sweep::settle_together(&reqs, &args.engine, sweep::Mode::of(args.serial))?;
+    Ok(STIFFNESS_SCALES
+        .iter()
+        .zip(swept)
+        .map(|(&scale, s)| StiffnessRun {
+            scale,
+            step,
+            jumps: s.jumps,
+            bands: s.bands,
+        })
+        .collect())
 }
 
 pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
@@ -265,9 +270,13 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
     timing.push(("fig2_branches", started.elapsed().as_secs_f64()));
 
     let started = Instant::now();
+    let how = sweep::Settling {
+        engine: &args.engine,
+        mode: sweep::Mode::of(args.serial),
+    };
     let swept = sweep::execute(
         sweep_req,
-        &args.engine,
+        how,
         &dir.join("fig2_sweep.csv"),
         None,
         None,

@@ -199,6 +199,13 @@ pub fn text(f: &Findings) -> String {
         "Fig. 2, frequency response 0.01-15 Hz, step {} Hz, up and down:",
         f.step
     );
+    if let Some(w) = &f.swept.windows {
+        let _ = writeln!(
+            s,
+            "  settled as {} windows side by side (docs/VERDICTS.md, Sweeps as windows): {} junctions on one periodic orbit, {} statistical (inside aperiodic bands: their rows have the band's class and statistics, not the serial sweep's trajectory, so an escape from such a band can lie a few rows from the serial sweep's; --serial gives it), {} windows run again from the serial state",
+            w.windows, w.held, w.statistical, w.rerun
+        );
+    }
     let _ = writeln!(
         s,
         "  the periodic orbits, continued through their folds (fig2_branches.csv; stability by the Floquet multipliers):"
@@ -516,6 +523,7 @@ pub fn json(f: &Findings) -> Value {
             "dt_max_s": f.dt_max, "min_steps": f.min_steps, "sweep_step_hz": f.step,
         },
         "sweep": {
+            "windows": f.swept.windows,
             "jumps": f.swept.jumps.iter().map(jump_json).collect::<Vec<_>>(),
             "bands": f.swept.bands.iter().map(band_json).collect::<Vec<_>>(),
             "beats": {

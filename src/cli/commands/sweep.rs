@@ -18,6 +18,7 @@ use fullcar::analysis::sweep::{
     detect_bands, detect_jumps, policy, Band, Direction, Jump, SweepRequest, SweepRow,
 };
 use fullcar::analysis::verdict::Class;
+use fullcar::analysis::windows::{self, WindowReport};
 use fullcar::model::params::axis_label;
 use fullcar::output::csv;
 use fullcar::output::parquet::{write_table, TableFormat};
@@ -94,6 +95,28 @@ pub struct Swept {
     pub rows: Vec<SweepRow>,
     pub jumps: Vec<Jump>,
     pub bands: Vec<Band>,
+    /// How its windows went (None: settled serially).
+    pub windows: Option<WindowReport>,
+}
+
+/// How a sweep's tracks are settled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// As windows side by side, junctions checked (`analysis::windows`).
+    Windows,
+    /// One frequency after another (`--serial`).
+    Serial,
+}
+
+impl Mode {
+    /// `--serial` or not.
+    pub fn of(serial: bool) -> Mode {
+        if serial {
+            Mode::Serial
+        } else {
+            Mode::Windows
+        }
+    }
 }
 
 /// Settles the sweep and reads its jumps and bands, writing no output (but
@@ -102,11 +125,84 @@ pub fn settle(
     req: &SweepRequest,
     engine_args: &EngineArgs,
     journal: Option<&Journal>,
+    mode: Mode,
 ) -> Result<Swept> {
-    let rows = settle_rows(req, engine_args, journal)?;
+    let (rows, windows) = match mode {
+        Mode::Serial => (settle_rows(req, engine_args, journal)?, None),
+        Mode::Windows => {
+            let (rows, report) = settle_windows(req, engine_args, journal)?;
+            (rows, Some(report))
+        }
+    };
     let jumps = detect_jumps(&rows);
     let bands = detect_bands(&rows);
-    Ok(Swept { rows, jumps, bands })
+    Ok(Swept {
+        rows,
+        jumps,
+        bands,
+        windows,
+    })
+}
+
+/// Settles several sweeps (one policy) as windows together on the chosen
+/// engine, or one after another with `Mode::Serial`; what each found.
+pub fn settle_together(
+    reqs: &[SweepRequest],
+    engine_args: &EngineArgs,
+    mode: Mode,
+) -> Result<Vec<Swept>> {
+    if mode == Mode::Serial {
+        return reqs
+            .iter()
+            .map(|r| settle(r, engine_args, None, mode))
+            .collect();
+    }
+    let points: u64 = reqs.iter().map(SweepRequest::total_points).sum();
+    let width = (points as usize / windows::MIN_WINDOW_POINTS).min(windows::MAX_WINDOWS);
+    let mut chosen = engine(engine_args, width)?;
+    let (rows, report) = with_points_bar(points, "sweeps", |bar| {
+        Ok(SweepRequest::run_windowed_together(
+            reqs,
+            chosen.backend.as_mut(),
+            bar,
+        )?)
+    })?;
+    eprintln!("{}", windows_line(&report));
+    Ok(rows
+        .into_iter()
+        .map(|rows| Swept {
+            jumps: detect_jumps(&rows),
+            bands: detect_bands(&rows),
+            rows,
+            windows: Some(report),
+        })
+        .collect())
+}
+
+/// Settles the sweep's tracks as windows on the chosen engine, and says
+/// how its junctions went.
+fn settle_windows(
+    req: &SweepRequest,
+    engine_args: &EngineArgs,
+    journal: Option<&Journal>,
+) -> Result<(Vec<SweepRow>, WindowReport)> {
+    let width =
+        (req.total_points() as usize / windows::MIN_WINDOW_POINTS).min(windows::MAX_WINDOWS);
+    let mut chosen = engine(engine_args, width)?;
+    let (rows, report) = with_points_bar(req.total_points(), "sweep", |bar| {
+        Ok(req.run_windowed(chosen.backend.as_mut(), bar, journal)?)
+    })?;
+    eprintln!("{}", windows_line(&report));
+    Ok((rows, report))
+}
+
+/// "1024 windows after a coarse pass of 246 points; junctions: 980 on one
+/// orbit, 30 statistical, 13 windows run again (4 rounds)".
+pub fn windows_line(r: &WindowReport) -> String {
+    format!(
+        "settled as {} windows after a coarse pass of {} points; junctions: {} on one orbit, {} aperiodic by their statistics, {} windows run again from the serial state ({} rounds)",
+        r.windows, r.coarse_points, r.held, r.statistical, r.rerun, r.rounds
+    )
 }
 
 /// Settles the sweep's tracks: on one CPU engine per track (up to the
@@ -166,10 +262,16 @@ pub fn summary_path(out: &Path) -> PathBuf {
     out.with_file_name(format!("{stem}.summary.json"))
 }
 
+/// How a sweep is settled: on which engine, and as windows or serially.
+pub struct Settling<'a> {
+    pub engine: &'a EngineArgs,
+    pub mode: Mode,
+}
+
 /// Runs the sweep and writes the files of [`targets`] (reserved in `run`).
 pub fn execute(
     req: &SweepRequest,
-    engine_args: &EngineArgs,
+    how: Settling,
     out: &Path,
     plot: Option<(&Path, &[usize])>,
     journal: Option<&Journal>,
@@ -185,7 +287,12 @@ pub fn execute(
         hint,
     )?;
     guard::check_disk(out, rows * 300.0, hint)?;
-    let Swept { rows, jumps, bands } = settle(req, engine_args, journal)?;
+    let Swept {
+        rows,
+        jumps,
+        bands,
+        windows,
+    } = settle(req, how.engine, journal, how.mode)?;
     let key = req.vary.as_ref().map(|(k, _)| *k);
     run.write(out, |w| {
         write_table(format, w, |w| csv::write_sweep(w, key, &rows))
@@ -193,7 +300,8 @@ pub fn execute(
     run.write(&jumps_path(out), |w| csv::write_jumps(w, key, &jumps))?;
     run.write(&bands_path(out), |w| csv::write_bands(w, key, &bands))?;
     if run.has(&summary_path(out)) {
-        let json = summary_json(key, &rows, &jumps, &bands);
+        let mut json = summary_json(key, &rows, &jumps, &bands);
+        json["windows"] = serde_json::to_value(windows)?;
         run.write(&summary_path(out), |w| {
             Ok(serde_json::to_writer_pretty(w, &json)?)
         })?;
@@ -211,7 +319,12 @@ pub fn execute(
         bands.len(),
         bands_path(out).display()
     );
-    Ok(Swept { rows, jumps, bands })
+    Ok(Swept {
+        rows,
+        jumps,
+        bands,
+        windows,
+    })
 }
 
 /// The jumps, bands and rows per class, as JSON.
@@ -414,9 +527,13 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
         &args.checkpoint,
     )?;
     let (run, journal) = pipe.run_and_journal();
+    let how = Settling {
+        engine: &args.engine,
+        mode: Mode::of(args.serial),
+    };
     let swept = execute(
         &req,
-        &args.engine,
+        how,
         out,
         plot.map(|p| (p, panels.as_slice())),
         journal,
