@@ -72,8 +72,15 @@ pub fn check_figure(path: &Path, size: (u32, u32)) {
 /// A PNG's size and RGB pixels (fullcar writes 8-bit RGB).
 pub fn read_png(path: &Path) -> ((u32, u32), Vec<u8>) {
     let file = std::fs::File::open(path).unwrap();
-    let mut reader = png::Decoder::new(file).read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![
+        0;
+        reader
+            .output_buffer_size()
+            .expect("a frame that fits in memory")
+    ];
     let info = reader.next_frame(&mut buf).unwrap();
     assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
     buf.truncate(info.buffer_size());

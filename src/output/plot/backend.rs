@@ -324,9 +324,15 @@ mod tests {
 
     /// Decodes a PNG: its size and RGB pixels.
     pub(crate) fn read_png(path: &Path) -> ((u32, u32), Vec<u8>) {
-        let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+        let decoder =
+            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
         let mut reader = decoder.read_info().unwrap();
-        let mut buf = vec![0; reader.output_buffer_size()];
+        let mut buf = vec![
+            0;
+            reader
+                .output_buffer_size()
+                .expect("a frame that fits in memory")
+        ];
         let info = reader.next_frame(&mut buf).unwrap();
         assert_eq!(info.color_type, png::ColorType::Rgb);
         buf.truncate(info.buffer_size());
