@@ -158,9 +158,26 @@ pub fn merge(shards: &[PathBuf]) -> Result<(Vec<u8>, Identity)> {
     parts.sort_by_key(|p| p.0.shard.k);
     let ks: Vec<usize> = parts.iter().map(|p| p.0.shard.k).collect();
     if ks != (1..=first.shard.n).collect::<Vec<_>>() {
+        let n = first.shard.n;
+        let missing: Vec<String> = (1..=n)
+            .filter(|k| !ks.contains(k))
+            .map(|k| format!("{k}/{n}"))
+            .collect();
+        let twice: Vec<String> = ks
+            .windows(2)
+            .filter(|w| w[0] == w[1])
+            .map(|w| format!("{}/{n}", w[0]))
+            .collect();
+        let mut what = Vec::new();
+        if !missing.is_empty() {
+            what.push(format!("shard {} missing", missing.join(", ")));
+        }
+        if !twice.is_empty() {
+            what.push(format!("shard {} given twice", twice.join(", ")));
+        }
         bail!(
-            "shards {ks:?} given; a complete set is 1..={} exactly once each",
-            first.shard.n
+            "{} (shards {ks:?} given; a complete set is 1..={n} exactly once each)",
+            what.join("; ")
         );
     }
     if let Some(meta) = &first.basin {

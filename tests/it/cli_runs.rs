@@ -32,12 +32,21 @@ fn check_shards(args: &[&str], n: usize, files: &[&str]) {
             "{args:?}: merged {suffix} differs from the whole run"
         );
     }
-    // An incomplete or mixed set is refused.
-    let out = fullcar()
-        .args(["merge", "--out", &p(dir.path(), "bad.csv"), &shards[0]])
-        .output()
-        .unwrap();
-    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("complete set"));
+    // An incomplete or mixed set is refused, naming what is missing or
+    // given twice (shards[0] is shard n/n).
+    let refusal = |parts: &[&str]| {
+        let out = fullcar()
+            .args([&["merge", "--out", &p(dir.path(), "bad.csv")][..], parts].concat())
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        String::from_utf8_lossy(&out.stderr).to_string()
+    };
+    let missing = refusal(&[&shards[0]]);
+    assert!(missing.contains("complete set"), "{missing}");
+    assert!(missing.contains(&format!("shard 1/{n}")), "{missing}");
+    let twice = refusal(&[&shards[0], &shards[0]]);
+    assert!(twice.contains("given twice"), "{twice}");
 }
 
 #[test]
