@@ -1,6 +1,9 @@
 //! Basins of attraction: a grid of initial states in two state entries, every
 //! member settled and classified, attractors deduplicated, fractions counted.
 
+/// The frequency `basin` maps unless told otherwise (Hz): 3.2 Hz, where the up and down sweeps disagree.
+pub const FREQUENCY: f64 = 3.2;
+
 use super::attractor::{deduplicate, Attractor};
 use super::grid::Linspace;
 use super::journal::{Journal, Resume, VerdictRecord};

@@ -55,6 +55,21 @@ impl Identity {
         }
     }
 
+    /// This identity with one more determinant `key` (what a file's content
+    /// depends on beyond the run's: a checkpoint journal of one shard holds
+    /// that shard's members only, so the shard is part of its identity while
+    /// the shards of one run share the run's).
+    pub fn with(&self, key: &str, value: Value) -> Identity {
+        let mut d = self.determinants.clone();
+        if let Value::Object(m) = &mut d {
+            m.insert(key.to_string(), value);
+        }
+        Identity {
+            hash: sha256_hex(d.to_string().as_bytes()),
+            determinants: d,
+        }
+    }
+
     /// What differs between `self` (this run) and `other` (a file's), one
     /// "key: value here, value there" each; empty when they are the same run.
     pub fn differences(&self, other: &Identity) -> Vec<String> {

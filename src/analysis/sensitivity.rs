@@ -3,6 +3,9 @@
 //! each member settled and classified, as one ensemble; and for each
 //! parameter the smallest change that makes the response non-chaotic.
 
+/// The frequency `sensitivity` studies unless told otherwise: the paper's chaotic 3.4 Hz (Hz).
+pub const FREQUENCY: f64 = 3.4;
+
 use super::settle::{settle, Policy, Track, Verdict};
 use super::verdict::Class;
 use crate::ensemble::{Backend, BackendError, Progress};

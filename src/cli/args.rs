@@ -351,13 +351,18 @@ pub struct VerifyArgs {
     /// The run record written beside a run's main output
     #[arg(value_name = "NAME.run.json")]
     pub record: PathBuf,
+    /// Also read files the record names outside its folder (an absolute
+    /// path, `..`, a link out of it); without it they are listed, not read
+    #[arg(long)]
+    pub anywhere: bool,
 }
 
 #[derive(Debug, Args, serde::Serialize)]
 pub struct SensitivityArgs {
-    /// Road frequency in Hz whose response is studied (the paper's chaotic 3.4 Hz)
-    #[arg(long, default_value_t = 3.4, allow_hyphen_values = true)]
-    pub frequency: f64,
+    /// Road frequency in Hz whose response is studied (default: the config's
+    /// or --set's frequency, else the paper's chaotic 3.4 Hz)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
     /// Smallest scale factor of each parameter
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub scale_from: f64,
@@ -564,9 +569,10 @@ pub struct BasinArgs {
         allow_hyphen_values = true
     )]
     pub y: String,
-    /// Road frequency in Hz; the default 3.2 Hz lies where up and down sweeps disagree
-    #[arg(long, default_value_t = 3.2, allow_hyphen_values = true)]
-    pub frequency: f64,
+    /// Road frequency in Hz (default: the config's or --set's frequency,
+    /// else 3.2 Hz, where up and down sweeps disagree)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
     #[serde(skip)]
     /// The other initial-state entries (repeatable; others at rest)
     #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]

@@ -15,7 +15,7 @@ pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
     if super::progress::verbose() {
         chosen.backend = Box::new(super::progress::Verbose::new(chosen.backend));
     }
-    eprintln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
+    errln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
     fullcar::output::record::note_engine(chosen.backend.describe());
     Ok(chosen)
 }

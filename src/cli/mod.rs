@@ -1,18 +1,21 @@
 //! The command line: clap definitions ([`args`]), validation of raw arguments
 //! into analysis requests ([`settings`]), and the commands themselves.
 
+#[macro_use]
+pub mod say;
 pub mod args;
 pub mod commands;
 pub mod engines;
 pub mod env;
 pub mod examples;
+pub mod given;
 pub mod guard;
 pub mod pipeline;
 pub mod progress;
 pub mod settings;
 pub mod signals;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use std::process::ExitCode;
 
 /// Parses the command line, runs the command and maps errors to exit codes:
@@ -20,8 +23,14 @@ use std::process::ExitCode;
 pub fn main() -> ExitCode {
     signals::install();
     env::configure_gpu();
-    let cli = match args::Cli::try_parse() {
-        Ok(cli) => cli,
+    let parsed = args::Cli::command()
+        .try_get_matches()
+        .and_then(|m| args::Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+    let cli = match parsed {
+        Ok((cli, matches)) => {
+            given::remember(matches);
+            cli
+        }
         Err(e) if e.use_stderr() => {
             // A malformed command line: clap's message, user text escaped.
             let mut text = e.to_string();
@@ -29,26 +38,28 @@ pub fn main() -> ExitCode {
                 text = format!("{}\n{hint}\n", text.trim_end());
             }
             let lines: Vec<String> = text.lines().map(escape_controls).collect();
-            eprintln!("{}", lines.join("\n"));
+            errln!("{}", lines.join("\n"));
             return ExitCode::from(2);
         }
         Err(e) => e.exit(),
     };
-    match commands::run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(err) => {
-            for line in error_lines(&err) {
-                eprintln!("{line}");
-            }
-            ExitCode::FAILURE
+    let result = commands::run(cli);
+    let stream = say::finish();
+    if let Err(err) = &result {
+        for line in error_lines(err) {
+            errln!("{line}");
         }
+    }
+    match (result, stream) {
+        (_, Some(code)) => ExitCode::from(code),
+        (Ok(()), None) => ExitCode::SUCCESS,
+        (Err(_), None) => ExitCode::FAILURE,
     }
 }
 
 /// For a flag the command does not have: which commands do have it.
 fn other_commands_hint(e: &clap::Error) -> Option<String> {
     use clap::error::{ContextKind, ContextValue};
-    use clap::CommandFactory;
     if e.kind() != clap::error::ErrorKind::UnknownArgument {
         return None;
     }

@@ -82,7 +82,7 @@ impl Pipeline {
             args,
             more,
         )?;
-        self.journal = journal(checkpoint, &mut self.run)?;
+        self.journal = journal(checkpoint, &mut self.run, self.shard.as_ref())?;
         Ok(())
     }
 
@@ -189,24 +189,38 @@ pub fn identify(
     Ok(())
 }
 
+/// What a measured input (`--profile FILE`) adds to a run's identity: its
+/// content's SHA-256, so that a resume or merge over an edited profile is
+/// refused (its path is not a determinant; its content is).
+pub fn content_of(path: &Path) -> Result<serde_json::Value> {
+    let (bytes, sha256) = fullcar::output::record::sha256_file(path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(serde_json::json!({ "bytes": bytes, "sha256": sha256 }))
+}
+
 /// The journal of `--checkpoint FILE`, if given (claimed in `run`): the
 /// verdicts of an earlier run with the same identity are taken up, new ones
 /// written down as they come; one of another run is refused with what differs.
 pub fn journal(
     args: &super::args::CheckpointArgs,
     run: &mut Run,
+    shard: Option<&ShardRange>,
 ) -> Result<Option<fullcar::analysis::journal::Journal>> {
     let Some(path) = &args.checkpoint else {
         return Ok(None);
     };
     run.claim(path, "--checkpoint")?;
-    let identity = run
+    let mut identity = run
         .identity()
         .context("internal error: a journal before the run's identity")?
         .clone();
+    if let Some((s, _)) = shard {
+        // A shard's journal holds its members only: another shard's is not its.
+        identity = identity.with("shard", serde_json::json!(format!("{}/{}", s.k, s.n)));
+    }
     let j = fullcar::analysis::journal::Journal::open(path.clone(), identity)?;
     if j.resumed() > 0 {
-        eprintln!(
+        errln!(
             "resuming from {}: {} verdicts already decided",
             path.display(),
             j.resumed()

@@ -63,7 +63,7 @@ impl Lines {
         let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
         if now.duration_since(*last) >= self.every {
             *last = now;
-            eprintln!("{}", self.line(done, now));
+            errln!("{}", self.line(done, now));
         }
     }
 
@@ -181,7 +181,7 @@ impl Bar {
     pub fn finish(&self) {
         self.bar.finish_and_clear();
         if let Some(l) = &self.lines {
-            eprintln!("{}", l.line(l.done.load(Ordering::Relaxed), Instant::now()));
+            errln!("{}", l.line(l.done.load(Ordering::Relaxed), Instant::now()));
         }
     }
 }
@@ -206,7 +206,7 @@ impl Progress for Bar {
     }
 
     fn notice(&self, message: &str) {
-        self.bar.suspend(|| eprintln!("{message}"));
+        self.bar.suspend(|| errln!("{message}"));
     }
 }
 

@@ -47,6 +47,74 @@ pub fn effective_params_on_road(options: &ParamArgs) -> Result<Params> {
     Ok(params)
 }
 
+/// Where parameter `key` got a value before the command's own flags: the
+/// config file (named) or a `--set` (as typed), the last that set it.
+pub fn given(options: &ParamArgs, key: &str) -> Result<Option<String>> {
+    let mut source = None;
+    if let Some(path) = &options.config {
+        if fullcar::model::config::config_keys(path)?.contains(&key) {
+            source = Some(format!("config file {}", path.display()));
+        }
+    }
+    for text in &options.sets {
+        let named = text.split_once('=').map(|(k, _)| k.trim());
+        if named.and_then(fullcar::model::params::resolve) == Some(key) {
+            source = Some(format!("--set {text}"));
+        }
+    }
+    Ok(source)
+}
+
+/// A command's own value of parameter `key` (its flag `flag`), met with the
+/// config file and `--set` by one rule: the flag, when given, wins, and a
+/// different value given before it is said on stderr; without the flag, the
+/// config's or `--set`'s value holds; without either, the command's
+/// `default` (none: the parameter table's).
+pub fn own_value(
+    params: &mut Params,
+    options: &ParamArgs,
+    (key, flag): (&str, &str),
+    value: Option<f64>,
+    default: Option<f64>,
+) -> Result<()> {
+    use fullcar::model::params::Value;
+    let source = given(options, key)?;
+    let chosen = match (value, &source) {
+        (Some(v), Some(src)) => {
+            let before = params.get(key).unwrap_or(f64::NAN);
+            if before != v {
+                errln!("note: {flag} {v} is used for {key}, not {before} of {src}");
+            }
+            Some(v)
+        }
+        (Some(v), None) => Some(v),
+        (None, Some(_)) => None,
+        (None, None) => default,
+    };
+    if let Some(v) = chosen {
+        params
+            .set(key, &Value::Number(v))
+            .map_err(|e| anyhow::anyhow!("{flag} {v}: {e}"))?;
+    }
+    Ok(())
+}
+
+/// For a parameter `key` the command varies itself (`how`, e.g. "sweep
+/// varies frequency from --from to --to"): a `--set` of it is refused, since
+/// it could not apply; a config file's value of it is not used, and said so.
+pub fn varied_key(options: &ParamArgs, key: &str, how: &str) -> Result<()> {
+    match given(options, key)? {
+        Some(src) if src.starts_with("--set") => {
+            bail!("{src}: {how}, so a fixed {key} cannot apply; drop the --set")
+        }
+        Some(src) => {
+            errln!("note: {key} of {src} is not used: {how}");
+            Ok(())
+        }
+        None => Ok(()),
+    }
+}
+
 /// The step grid at `frequency` from `--dt-max` and `--min-steps`.
 pub fn step_grid(common: &CommonArgs, frequency: f64) -> Result<StepGrid> {
     Ok(StepGrid::new(

@@ -22,9 +22,7 @@ pub fn install() {
         std::thread::spawn(move || {
             if let Some(sig) = signals.forever().next() {
                 fullcar::output::atomic::remove_live_files();
-                eprintln!(
-                    "\ninterrupted (signal {sig}): temporary files removed, no output written"
-                );
+                errln!("\ninterrupted (signal {sig}): temporary files removed, no output written");
                 std::process::exit(128 + sig);
             }
         });

@@ -16,6 +16,26 @@ pub enum ConfigError {
         /// Why.
         source: std::io::Error,
     },
+    /// The file is not a regular file of a config's size.
+    #[error("config file {} {why}; give a TOML file of `key = value` lines", .path.display())]
+    NotAConfig {
+        /// The file.
+        path: PathBuf,
+        /// What it is instead.
+        why: String,
+    },
+    /// One key given twice, under two spellings (`d_n` and `D_N`).
+    #[error("config file {} sets `{key}` twice (as `{first}` and as `{second}`); keep one", .path.display())]
+    Duplicate {
+        /// The file.
+        path: PathBuf,
+        /// The key both spellings name.
+        key: String,
+        /// The first spelling.
+        first: String,
+        /// The second.
+        second: String,
+    },
     /// The file is not TOML.
     #[error("config file {} is not valid TOML: {message}", .path.display())]
     Syntax {
@@ -65,11 +85,51 @@ pub enum ConfigError {
 
 /// Applies every key of the TOML file at `path` to `params`.
 pub fn load_config(path: &Path, params: &mut Params) -> Result<(), ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+    apply_toml(&read_config(path)?, path, params)
+}
+
+/// The largest config file read (a config is a few dozen lines).
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// The text of the config file at `path`: a regular file of at most
+/// [`MAX_CONFIG_BYTES`] (a device, a FIFO or a huge file is refused, not read).
+pub fn read_config(path: &Path) -> Result<String, ConfigError> {
+    use std::io::Read;
+    let read_err = |source| ConfigError::Read {
         path: path.to_path_buf(),
         source,
-    })?;
-    apply_toml(&text, path, params)
+    };
+    let meta = std::fs::metadata(path).map_err(read_err)?;
+    let not = |why: String| ConfigError::NotAConfig {
+        path: path.to_path_buf(),
+        why,
+    };
+    if !meta.is_file() {
+        return Err(not("is not a regular file".into()));
+    }
+    if meta.len() > MAX_CONFIG_BYTES {
+        return Err(not(format!(
+            "is {} bytes, more than a config's {MAX_CONFIG_BYTES}",
+            meta.len()
+        )));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_CONFIG_BYTES).read_to_end(&mut bytes))
+        .map_err(read_err)?;
+    String::from_utf8(bytes).map_err(|_| not("is not UTF-8 text".into()))
+}
+
+/// The parameter keys the config file at `path` sets, each as the
+/// parameter table names it (aliases resolved).
+pub fn config_keys(path: &Path) -> Result<Vec<&'static str>, ConfigError> {
+    let text = read_config(path)?;
+    let table = parse_table(&text, path)?;
+    Ok(table
+        .keys()
+        .filter(|k| k.as_str() != ROAD_TABLE)
+        .filter_map(|k| crate::model::params::resolve(k))
+        .collect())
 }
 
 /// The TOML text `text` (read from `path`) as a table, or its syntax error.
@@ -84,9 +144,21 @@ fn parse_table(text: &str, path: &Path) -> Result<toml::Table, ConfigError> {
 /// Applies the TOML text `text` (read from `path`, named in errors) to `params`.
 pub fn apply_toml(text: &str, path: &Path, params: &mut Params) -> Result<(), ConfigError> {
     let table = parse_table(text, path)?;
+    let mut seen: Vec<(&str, &str)> = Vec::new();
     for (key, item) in &table {
         if key == ROAD_TABLE && item.is_table() {
             continue; // read by `load_road`
+        }
+        if let Some(name) = crate::model::params::resolve(key) {
+            if let Some((first, _)) = seen.iter().find(|(_, n)| *n == name) {
+                return Err(ConfigError::Duplicate {
+                    path: path.to_path_buf(),
+                    key: name.to_string(),
+                    first: first.to_string(),
+                    second: key.clone(),
+                });
+            }
+            seen.push((key, name));
         }
         let value = match item {
             toml::Value::Integer(i) => Value::Number(*i as f64),
@@ -117,11 +189,7 @@ pub const ROAD_TABLE: &str = "road";
 /// the keys of [`RoadSpec`] (`kind`, `speed`, `class` or `gd`, …), the rest
 /// at their defaults.
 pub fn load_road(path: &Path) -> Result<Option<RoadSpec>, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    road_of_toml(&text, path)
+    road_of_toml(&read_config(path)?, path)
 }
 
 /// The road of the TOML text `text`'s `[road]` table (read from `path`).

@@ -151,6 +151,22 @@ pub enum RoadError {
     /// A road kind name that is none of [`RoadKind::NAMES`].
     #[error("road `{0}` is none of sine, sine-speed, iso8608, bump, profile")]
     Kind(String),
+    /// A step too long for the road's shortest wave at its speed.
+    #[error("a step of {dt} s puts {steps:.1} steps in the road's shortest wave ({wave} m at {speed} m/s, {frequency:.4} Hz); at least {ROAD_STEPS_PER_WAVE} are needed: a step of at most {most:.3e} s, or a lower speed")]
+    StepTooLong {
+        /// The step (s).
+        dt: f64,
+        /// Steps per shortest wave.
+        steps: f64,
+        /// The shortest wave (m).
+        wave: f64,
+        /// The speed (m/s).
+        speed: f64,
+        /// The wave's frequency at the speed (Hz).
+        frequency: f64,
+        /// The longest step that resolves it (s).
+        most: f64,
+    },
     /// A measured profile that cannot be used.
     #[error("road profile {path}: {why}")]
     Profile {
@@ -161,7 +177,57 @@ pub enum RoadError {
     },
 }
 
+/// The fewest RK4 steps a step must put in the shortest wave a road holds
+/// at its speed. At 8 (ω·dt ≤ π/4) the forcing is sampled well inside its
+/// Nyquist limit and RK4's error on a wave is below 0.2 % a step; fewer
+/// alias it (a 999 Hz road at 1 ms steps reads as a slow one). The paper's
+/// sinusoid in time has its own, finer rule (whole steps per period).
+pub const ROAD_STEPS_PER_WAVE: f64 = 8.0;
+
 impl RoadSpec {
+    /// The shortest wave the road holds (m): `sine-speed`'s wavelength, the
+    /// top of ISO 8608's band, twice a bump's length (its half-sine), twice
+    /// a measured profile's sample spacing (its Nyquist wave); none for
+    /// the sinusoid in time, or a profile not yet read.
+    pub fn shortest_wave(&self, measured: Option<&Profile>) -> Option<f64> {
+        match self.kind {
+            RoadKind::Sine => None,
+            RoadKind::SineSpeed => Some(self.wavelength),
+            RoadKind::Iso8608 => Some(1.0 / iso8608::BAND.1),
+            RoadKind::Bump => Some(2.0 * self.bump_length),
+            RoadKind::Profile => measured.map(|p| 2.0 * p.dx),
+        }
+    }
+
+    /// Refuses a step `dt` that puts fewer than [`ROAD_STEPS_PER_WAVE`]
+    /// steps in the road's shortest wave at `speed`.
+    pub fn check_step(
+        &self,
+        dt: f64,
+        speed: f64,
+        measured: Option<&Profile>,
+    ) -> Result<(), RoadError> {
+        let Some(wave) = self.shortest_wave(measured) else {
+            return Ok(());
+        };
+        if !(speed > 0.0 && wave > 0.0) {
+            return Ok(());
+        }
+        let frequency = speed / wave;
+        let steps = 1.0 / (frequency * dt);
+        if steps >= ROAD_STEPS_PER_WAVE {
+            return Ok(());
+        }
+        Err(RoadError::StepTooLong {
+            dt,
+            steps,
+            wave,
+            speed,
+            frequency,
+            most: 1.0 / (frequency * ROAD_STEPS_PER_WAVE),
+        })
+    }
+
     /// Checks every setting the kind uses.
     pub fn validate(&self) -> Result<(), RoadError> {
         let check = |key, value: f64, ok: bool, rule| {
@@ -304,6 +370,9 @@ pub struct Profile {
     pub right: Vec<f64>,
 }
 
+/// The largest measured profile read (1 GiB: tens of millions of rows).
+pub const MAX_PROFILE_BYTES: u64 = 1 << 30;
+
 impl Profile {
     /// Distance of the last sample (m).
     pub fn end(&self) -> f64 {
@@ -402,12 +471,24 @@ impl Profile {
             path: path.display().to_string(),
             why,
         };
+        // Only a regular file of bounded size: a device or FIFO named as a
+        // profile is refused, not read forever.
+        let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+        if !meta.is_file() {
+            return Err(fail("not a regular file".into()));
+        }
+        if meta.len() > MAX_PROFILE_BYTES {
+            return Err(fail(format!(
+                "{} bytes, more than the {MAX_PROFILE_BYTES} a profile may have",
+                meta.len()
+            )));
+        }
+        let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
             .trim(csv::Trim::All)
-            .from_path(path)
-            .map_err(|e| fail(e.to_string()))?;
+            .from_reader(std::io::Read::take(file, MAX_PROFILE_BYTES));
         let mut rows: Vec<[f64; 3]> = Vec::new();
         for (line, record) in reader.records().enumerate() {
             let record = record.map_err(|e| fail(e.to_string()))?;
@@ -787,5 +868,36 @@ mod tests {
         assert_eq!((spec.class, spec.gd), (Some('D'), 1024e-6));
         assert_eq!(RoadKind::parse("ISO8608"), Some(RoadKind::Iso8608));
         assert_eq!(RoadKind::parse("gravel"), None);
+    }
+
+    #[test]
+    fn a_step_that_aliases_the_shortest_wave_is_refused_on_every_spatial_road() {
+        let sine = RoadSpec {
+            kind: RoadKind::SineSpeed,
+            wavelength: 20.0 / 999.0,
+            ..RoadSpec::default()
+        };
+        let err = sine.check_step(1e-3, 20.0, None).unwrap_err();
+        assert!(
+            matches!(err, RoadError::StepTooLong { steps, .. } if (steps - 1.001).abs() < 1e-3)
+        );
+        assert!(sine.check_step(1.0 / (999.0 * 8.0), 20.0, None).is_ok());
+        let iso = RoadSpec {
+            kind: RoadKind::Iso8608,
+            ..RoadSpec::default()
+        };
+        assert!(iso.check_step(1e-3, 20.0, None).is_ok());
+        assert!(iso.check_step(1e-3, 60.0, None).is_err());
+        let bump = RoadSpec {
+            kind: RoadKind::Bump,
+            bump_length: 0.02,
+            ..RoadSpec::default()
+        };
+        assert!(bump.check_step(1e-3, 20.0, None).is_err());
+        let time = RoadSpec::default();
+        assert!(
+            time.check_step(1.0, 1e3, None).is_ok(),
+            "the sinusoid in time has its own rule"
+        );
     }
 }

@@ -16,12 +16,20 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+use super::lock::{lock_path, TargetLock};
+
 /// Temporary files of this process not yet committed or removed: what a
 /// signal handler removes before the process exits.
 static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Whether this process has temporary files not yet committed or removed
+/// (outputs reserved and pending).
+pub fn has_live_files() -> bool {
+    !live().is_empty()
 }
 
 /// Removes every temporary file of this process (for the signal handler).
@@ -50,11 +58,16 @@ fn sibling(target: &Path, kind: &str, pid: u32) -> Result<PathBuf> {
         .file_name()
         .with_context(|| format!("output path {} has no file name", target.display()))?
         .to_string_lossy();
-    let ext = target
+    let ext = extension_of(target);
+    Ok(parent_dir(target).join(format!(".{name}.{kind}-{pid}{ext}")))
+}
+
+/// `.EXT` of `target`, or nothing.
+fn extension_of(target: &Path) -> String {
+    target
         .extension()
         .map(|e| format!(".{}", e.to_string_lossy()))
-        .unwrap_or_default();
-    Ok(parent_dir(target).join(format!(".{name}.{kind}-{pid}{ext}")))
+        .unwrap_or_default()
 }
 
 /// Whether process `pid` may be alive (a leftover of a live run is not
@@ -86,6 +99,7 @@ pub fn remove_leftovers(target: &Path) -> usize {
     let Ok(entries) = std::fs::read_dir(parent_dir(target)) else {
         return 0;
     };
+    let ext = extension_of(target);
     let mut removed = 0;
     for e in entries.flatten() {
         let file = e.file_name().to_string_lossy().to_string();
@@ -94,6 +108,10 @@ pub fn remove_leftovers(target: &Path) -> usize {
                 continue;
             };
             let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            // Exactly `.NAME.KIND-PID.EXT`: a user's `.NAME.partial-1-notes.txt` is not ours.
+            if rest[digits.len()..] != *ext {
+                continue;
+            }
             let Ok(pid) = digits.parse::<u32>() else {
                 continue;
             };
@@ -120,6 +138,7 @@ pub struct Staged {
     pub target: PathBuf,
     written: bool,
     committed: bool,
+    lock: Option<TargetLock>,
 }
 
 impl Staged {
@@ -139,6 +158,7 @@ impl Staged {
         if target.is_dir() {
             bail!("cannot write {}: it is a directory", target.display());
         }
+        let lock = TargetLock::take(target)?;
         remove_leftovers(target);
         let temp = sibling(target, "partial", std::process::id())?;
         File::create_new(&temp).map_err(|e| {
@@ -150,11 +170,15 @@ impl Staged {
             anyhow::anyhow!("cannot write {}: {why}", target.display())
         })?;
         live().push(temp.clone());
+        if lock.is_some() {
+            live().push(lock_path(target));
+        }
         Ok(Staged {
             temp,
             target: target.to_path_buf(),
             written: false,
             committed: false,
+            lock,
         })
     }
 
@@ -185,6 +209,14 @@ impl Staged {
     fn done(&mut self) {
         self.committed = true;
         forget(&self.temp);
+        self.release();
+    }
+
+    /// Lets go of the target's lock (its file removed with it).
+    fn release(&mut self) {
+        if self.lock.take().is_some() {
+            forget(&lock_path(&self.target));
+        }
     }
 }
 
@@ -194,10 +226,11 @@ impl Drop for Staged {
             let _ = std::fs::remove_file(&self.temp);
             forget(&self.temp);
         }
+        self.release();
     }
 }
 
-/// A target as a comparable key: its folder resolved, its name as given.
+/// A path as a comparable key: its folder resolved, its name as given.
 fn key(path: &Path) -> PathBuf {
     let dir = parent_dir(path);
     let dir = dir.canonicalize().unwrap_or(dir);
@@ -207,18 +240,46 @@ fn key(path: &Path) -> PathBuf {
     }
 }
 
+/// The file an existing path resolves to (device and inode, through every
+/// symlink), so that a link to a claimed file, or a second hard link, is
+/// that file.
+#[cfg(unix)]
+fn file_id(path: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+/// The file an existing path resolves to (elsewhere: its canonical path).
+#[cfg(not(unix))]
+fn file_id(path: &Path) -> Option<PathBuf> {
+    path.canonicalize().ok()
+}
+
 /// Paths a run reads or writes, each named by what it is, so that no two
-/// coincide (`--checkpoint a.csv --out a.csv` is refused, not a lost file).
+/// coincide (`--checkpoint a.csv --out a.csv` is refused, not a lost file):
+/// compared by the file they resolve to where it exists (`--profile
+/// link.csv --out pd.csv` with `link.csv → pd.csv` is refused), else by
+/// name in their resolved folder.
 #[derive(Debug, Default)]
 pub struct Claims {
-    paths: Vec<(PathBuf, String)>,
+    paths: Vec<Claim>,
 }
+
+/// One claimed path: its key, the file it resolves to, and what it is.
+#[cfg(unix)]
+type Claim = (PathBuf, Option<(u64, u64)>, String);
+
+/// One claimed path: its key, the file it resolves to, and what it is.
+#[cfg(not(unix))]
+type Claim = (PathBuf, Option<PathBuf>, String);
 
 impl Claims {
     /// Claims `path` for `what` (e.g. "--out"), refusing one already claimed.
     pub fn claim(&mut self, path: &Path, what: &str) -> Result<()> {
         let k = key(path);
-        if let Some((_, other)) = self.paths.iter().find(|(p, _)| *p == k) {
+        let id = file_id(path);
+        let same = |(p, i, _): &&(_, _, String)| *p == k || (id.is_some() && *i == id);
+        if let Some((_, _, other)) = self.paths.iter().find(same) {
             if other == what {
                 bail!("{what} {} is given twice", path.display());
             }
@@ -227,7 +288,7 @@ impl Claims {
                 path.display()
             );
         }
-        self.paths.push((k, what.to_string()));
+        self.paths.push((k, id, what.to_string()));
         Ok(())
     }
 }

@@ -5,6 +5,7 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod lock;
 pub mod manifest;
 #[cfg(feature = "parquet")]
 pub mod parquet;

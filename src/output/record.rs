@@ -118,11 +118,49 @@ pub enum Check {
     Changed,
     /// The file is gone.
     Missing,
+    /// The path names something other than a regular file (a folder, a
+    /// device, a FIFO): not read.
+    NotAFile,
+    /// The path leads outside the record's folder (absolute, `..`, or a link
+    /// out of it): not read unless asked.
+    Outside,
 }
 
-/// Reads a run record, refusing what is not one.
+/// The largest run record read (a record names a few dozen files; a bigger
+/// "record" is something else).
+pub const MAX_RECORD_BYTES: u64 = 16 << 20;
+
+/// Where verification may read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reach {
+    /// Only regular files inside the record's folder.
+    Folder,
+    /// Any regular file the record names.
+    Anywhere,
+}
+
+/// Reads a run record, refusing what is not one: only a regular file of at
+/// most [`MAX_RECORD_BYTES`] is read.
 pub fn read(path: &Path) -> anyhow::Result<RunRecord> {
-    let text = std::fs::read_to_string(path)
+    use std::io::Read;
+    let meta = std::fs::metadata(path)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    if !meta.is_file() {
+        anyhow::bail!(
+            "{} is not a regular file; give the NAME.run.json a run wrote",
+            path.display()
+        );
+    }
+    if meta.len() > MAX_RECORD_BYTES {
+        anyhow::bail!(
+            "{} is {} bytes, larger than any run record (at most {MAX_RECORD_BYTES})",
+            path.display(),
+            meta.len()
+        );
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_RECORD_BYTES).read_to_string(&mut text))
         .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
     let r: RunRecord = serde_json::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{} is not a fullcar run record: {e}", path.display()))?;
@@ -136,21 +174,48 @@ pub fn read(path: &Path) -> anyhow::Result<RunRecord> {
     Ok(r)
 }
 
-/// The files of record `path` checked against their sizes and hashes.
-pub fn verify(path: &Path) -> anyhow::Result<Vec<(PathBuf, Check)>> {
+/// The files of record `path` checked against their sizes and hashes: each
+/// path resolved against the record's folder; within `reach` and a regular
+/// file, read (at most one byte past its recorded size), else said why not.
+pub fn verify(path: &Path, reach: Reach) -> anyhow::Result<Vec<(PathBuf, Check)>> {
     let r = read(path)?;
     let dir = path.parent().unwrap_or(Path::new(""));
+    let here = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    let root = here.canonicalize().unwrap_or_else(|_| here.to_path_buf());
     Ok(r.files
         .iter()
         .chain(&r.inputs)
         .map(|f| {
             let p = dir.join(&f.path);
-            let check = match sha256_file(&p) {
-                Ok((n, h)) if n == f.bytes && h == f.sha256 => Check::Same,
-                Ok(_) => Check::Changed,
-                Err(_) => Check::Missing,
-            };
-            (p, check)
+            (p.clone(), check_one(&p, f, &root, reach))
         })
         .collect())
+}
+
+/// One recorded file checked (see [`verify`]).
+fn check_one(p: &Path, f: &FileRecord, root: &Path, reach: Reach) -> Check {
+    let Ok(meta) = std::fs::metadata(p) else {
+        return Check::Missing;
+    };
+    if reach == Reach::Folder {
+        let inside = p.canonicalize().is_ok_and(|c| c.starts_with(root));
+        if !inside {
+            return Check::Outside;
+        }
+    }
+    if !meta.is_file() {
+        return Check::NotAFile;
+    }
+    if meta.len() != f.bytes {
+        return Check::Changed;
+    }
+    match sha256_file(p) {
+        Ok((n, h)) if n == f.bytes && h == f.sha256 => Check::Same,
+        Ok(_) => Check::Changed,
+        Err(_) => Check::Missing,
+    }
 }

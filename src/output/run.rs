@@ -193,7 +193,7 @@ fn relative_to(record: &Path, path: &Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::record::{verify, Check};
+    use crate::output::record::{verify, Check, Reach};
 
     #[test]
     fn a_run_commits_its_files_with_a_record_that_verifies() {
@@ -217,11 +217,15 @@ mod tests {
         let names: Vec<&str> = r.files.iter().map(|f| f.path.as_str()).collect();
         assert_eq!(names, ["a.csv", "sub/a.png"]);
         assert_eq!(r.counts["period-1"], 2);
-        let checks = verify(&record).unwrap();
+        let checks = verify(&record, Reach::Folder).unwrap();
         assert!(checks.iter().all(|(_, c)| *c == Check::Same), "{checks:?}");
         std::fs::write(&out, "x,y\n1,3\n").unwrap();
         std::fs::remove_file(&png).unwrap();
-        let checks: Vec<Check> = verify(&record).unwrap().into_iter().map(|c| c.1).collect();
+        let checks: Vec<Check> = verify(&record, Reach::Folder)
+            .unwrap()
+            .into_iter()
+            .map(|c| c.1)
+            .collect();
         assert_eq!(checks, [Check::Changed, Check::Missing]);
     }
 }

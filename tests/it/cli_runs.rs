@@ -123,6 +123,12 @@ fn shards_merge_into_the_whole_run_byte_for_byte() {
 /// Starts `args`, kills it (SIGKILL) once its checkpoint exists, starts it
 /// again to the end, and compares the output with an uninterrupted run.
 fn check_resume(args: &[&str]) {
+    check_resume_at(args, 0);
+}
+
+/// [`check_resume`], killed once the checkpoint holds `lines` lines (so a
+/// track is cut in its middle, its exponent's state to be restored).
+fn check_resume_at(args: &[&str], lines: usize) {
     let dir = tempfile::tempdir().unwrap();
     let (whole, resumed, ckpt) = (
         p(dir.path(), "whole.csv"),
@@ -131,27 +137,17 @@ fn check_resume(args: &[&str]) {
     );
     ok(&[args, &["--out", &whole]].concat());
     let full: Vec<&str> = [args, &["--out", &resumed, "--checkpoint", &ckpt]].concat();
-    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("fullcar"))
-        .args(&full)
-        .stderr(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while !Path::new(&ckpt).exists() {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "{args:?} ended before its first checkpoint"
-        );
-        assert!(started.elapsed().as_secs() < 60, "no checkpoint written");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    // The kill must land mid-run; a run that ends first (a busy machine's
+    // timing) is tried again, at most three times.
+    let killed = (0..3).any(|_| {
+        let _ = std::fs::remove_file(&resumed);
+        let _ = std::fs::remove_file(&ckpt);
+        kill_when_journalled(&full, &ckpt, lines)
+    });
     assert!(
-        child.try_wait().unwrap().is_none(),
-        "{args:?} ended before it could be killed"
+        killed,
+        "{args:?} ended three times before it could be killed"
     );
-    child.kill().unwrap();
-    child.wait().unwrap();
     assert!(!Path::new(&resumed).exists(), "a killed run left an output");
     let text = ok(&full);
     assert!(text.contains("resuming from"), "{text}");
@@ -164,6 +160,30 @@ fn check_resume(args: &[&str]) {
         !Path::new(&ckpt).exists(),
         "the checkpoint outlived the finished run"
     );
+}
+
+/// Starts `full`, and kills it (SIGKILL) once `ckpt` holds `lines` lines;
+/// false if it ended first.
+fn kill_when_journalled(full: &[&str], ckpt: &str, lines: usize) -> bool {
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("fullcar"))
+        .args(full)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let journalled = || std::fs::read_to_string(ckpt).map(|t| t.lines().count());
+    while !journalled().is_ok_and(|n| n >= lines) {
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        assert!(started.elapsed().as_secs() < 60, "no checkpoint written");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    // Killed, not ended by itself.
+    !status.success()
 }
 
 #[test]
@@ -192,6 +212,27 @@ fn killed_runs_resume_to_the_same_output() {
         "--direction",
         "up",
     ]);
+    // One track each, cut in its middle: the resumed track carries on the
+    // state and the exponent's direction from its journalled verdicts.
+    check_resume_at(
+        &[
+            "sweep",
+            "--from",
+            "3",
+            "--to",
+            "4",
+            "--step",
+            "0.01",
+            "--direction",
+            "up",
+            "--serial",
+        ],
+        40,
+    );
+    check_resume_at(
+        &["bifurcation", "--continuation", "up", "--count", "120"],
+        40,
+    );
     // Period-1, chaotic and quasi-periodic values: verdicts decided over
     // a few hundred to a few thousand periods, so the kill lands mid-run.
     check_resume(&[

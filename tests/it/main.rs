@@ -17,6 +17,8 @@ mod gpu_common;
 mod gpu_ride;
 #[cfg(unix)]
 mod hostile;
+#[cfg(unix)]
+mod hostile_io;
 mod integrators;
 mod lyapunov;
 mod orbit;

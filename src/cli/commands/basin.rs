@@ -14,7 +14,6 @@ use fullcar::analysis::basin::BasinRequest;
 use fullcar::analysis::grid::parse_axis;
 use fullcar::analysis::journal::VerdictRecord;
 use fullcar::analysis::settle::{Exponents, Policy, Verdict};
-use fullcar::model::params::Value;
 use fullcar::model::state::STATE_NAMES;
 use fullcar::output::csv;
 use fullcar::output::manifest::{raw_path, BasinShard};
@@ -29,7 +28,13 @@ fn state_axis(flag: &str, text: &str) -> Result<(usize, fullcar::analysis::grid:
 
 pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     let mut params = effective_params(common)?;
-    params.set("frequency", &Value::Number(args.frequency))?;
+    crate::cli::settings::own_value(
+        &mut params,
+        &common.params,
+        ("frequency", "--frequency"),
+        args.frequency,
+        Some(fullcar::analysis::basin::FREQUENCY),
+    )?;
     let (x, y) = (state_axis("--x", &args.x)?, state_axis("--y", &args.y)?);
     if x.0 == y.0 {
         bail!(
@@ -114,21 +119,27 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     }
     let meta = match &shard {
         Some(s) => {
-            eprintln!(
+            errln!(
                 "shard {}/{}: attractor ids are local until `fullcar merge`",
-                s.0.k, s.0.n
+                s.0.k,
+                s.0.n
             );
             Some(write_basin_raw(run, &args.out, names, &basin, &raw)?)
         }
         None => None,
     };
     pipe.commit(basin.classes.iter().map(|c| c.to_string()), meta)?;
-    println!(
+    outln!(
         "{:>3}  {:<15} {:>6}  {:>14}  {:>11}  {:>8}",
-        "id", "class", "period", "exponent [1/s]", "max|z_s| [m]", "fraction"
+        "id",
+        "class",
+        "period",
+        "exponent [1/s]",
+        "max|z_s| [m]",
+        "fraction"
     );
     for a in &basin.attractors {
-        println!(
+        outln!(
             "{:>3}  {:<15} {:>6}  {:>14}  {:>11.4}  {:>8.3}",
             a.id,
             a.class.to_string(),
@@ -142,7 +153,7 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
             a.fraction(members)
         );
     }
-    eprintln!(
+    errln!(
         "wrote {} and the attractor table {}",
         args.out.display(),
         attractors_path(&args.out).display()

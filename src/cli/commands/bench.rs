@@ -17,7 +17,7 @@ use fullcar::ensemble::{Backend, Precision};
 const BASELINE_MEMBERS: usize = 2000;
 
 fn print_rows(rows: &[BenchRow]) {
-    println!(
+    outln!(
         "{:<7} {:<5} {:<34} {:>9} {:>12} {:>9} {:>15} {:>8} {:>6}",
         "backend",
         "prec",
@@ -30,7 +30,7 @@ fn print_rows(rows: &[BenchRow]) {
         "peak"
     );
     for r in rows {
-        println!(
+        outln!(
             "{:<7} {:<5} {:<34} {:>9} {:>12} {:>9.3} {:>15.3e} {:>7.1}x {:>6}",
             r.backend,
             r.precision,
@@ -62,7 +62,7 @@ fn print_crossover(rows: &[BenchRow]) -> Option<Crossover> {
         }
         Crossover::Mixed => "the gpu and cpu trade places more than once".into(),
     };
-    println!("{said}");
+    outln!("{said}");
     Some(c)
 }
 
@@ -122,15 +122,15 @@ fn save_crossover(args: &BenchArgs, gpu: &GpuRun, c: &Crossover, cpu: &str) -> R
     };
     let (adapter, prec) = (&gpu.adapter, gpu.precision.name());
     match saved {
-        Ok((from, path)) => println!(
+        Ok((from, path)) => outln!(
             "--backend auto now runs {adapter} ({prec}) from {from} members (saved in {})",
             path.display()
         ),
-        Err(why) if gpu.software => println!("crossover not saved: {why}"),
+        Err(why) if gpu.software => outln!("crossover not saved: {why}"),
         Err(why) => {
             let (from, how) =
                 crossover::auto_threshold(cache_dir().as_deref(), adapter, gpu.precision);
-            println!("crossover not saved ({why}); --backend auto runs {adapter} from {from} members ({how})");
+            outln!("crossover not saved ({why}); --backend auto runs {adapter} from {from} members ({how})");
         }
     }
     Ok(())
@@ -147,9 +147,9 @@ fn timed(
 ) -> Result<Timing> {
     let runs = args.repeat;
     let plural = if runs == 1 { "" } else { "s" };
-    eprint!("{backend}, {members} members, {runs} timed run{plural} ... ");
+    err!("{backend}, {members} members, {runs} timed run{plural} ... ");
     let (steps, wall) = time_backend(engine, members, args.periods, runs as usize)?;
-    eprintln!("{:.3e} member-steps/s (median)", steps as f64 / wall);
+    errln!("{:.3e} member-steps/s (median)", steps as f64 / wall);
     Ok(Timing {
         backend,
         precision,
@@ -164,7 +164,7 @@ fn timed(
 fn print_phases(p: &RunPhases) {
     let total = (p.host + p.upload + p.kernel + p.readback).as_secs_f64();
     let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() / total.max(1e-12);
-    eprintln!(
+    errln!(
         "  last run {total:.3} s: kernel {:.0}%, host {:.0}%, upload {:.0}%, readback {:.0}%",
         share(p.kernel),
         share(p.host),
@@ -273,14 +273,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                     precision: gpu.precision(),
                 });
             }
-            Err(e) if args.backend == BenchBackendArg::All => eprintln!("notice: no GPU run: {e}"),
+            Err(e) if args.backend == BenchBackendArg::All => errln!("notice: no GPU run: {e}"),
             Err(e) => return Err(e.into()),
         }
     }
     readings.extend(measured_peak_flops(cpu1.unit(), threads));
     let peak = machine_peak(&readings, threads);
     if let Some((p, how)) = &peak {
-        eprintln!(
+        errln!(
             "cpu f64 peak {:.1} GFLOP/s, the larger of: {how}; one RK4 step = {FLOPS_PER_RK4_STEP} flops",
             p / 1e9
         );

@@ -26,6 +26,11 @@ use std::path::Path;
 pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<BifurcationRequest> {
     let base = effective_params(common)?;
     let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
+    crate::cli::settings::varied_key(
+        &common.params,
+        key,
+        &format!("bifurcation varies {key} (--param)"),
+    )?;
     if args.count == 0 {
         anyhow::bail!("--count = 0 must be at least 1");
     }
@@ -172,15 +177,15 @@ pub fn execute(
         plot_bifurcation(&run.temp(png)?, &axis_label(req.key), &drawn, &title)?;
     }
     if failed > 0 {
-        eprintln!(
+        errln!(
             "warning: {failed} of {} values failed (status column)",
             classes.values.len()
         );
     }
     for (from, to, n, class) in classes.runs() {
-        println!("{} {from} .. {to} ({n} values): {class}", req.key);
+        outln!("{} {from} .. {to} ({n} values): {class}", req.key);
     }
-    eprintln!("wrote {} values to {}", classes.values.len(), out.display());
+    errln!("wrote {} values to {}", classes.values.len(), out.display());
     Ok((classes, drawn))
 }
 

@@ -27,6 +27,11 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     let axis = |flag: &str, text: &str| -> Result<(&'static str, _)> {
         let (key, range) = parse_axis(flag, "KEY:FROM:TO:N", text)?;
         let key = param_key(key).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+        crate::cli::settings::varied_key(
+            &common.params,
+            key,
+            &format!("chaos-map varies {key} ({flag})"),
+        )?;
         for v in [range.from, range.to] {
             base.clone().set(key, &Value::Number(v))?;
         }
@@ -105,7 +110,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     let count = |f: &dyn Fn(&fullcar::analysis::chaos::Cell) -> bool| {
         map.cells.iter().filter(|c| f(c)).count()
     };
-    println!(
+    outln!(
         "{members} cells: {} chaotic, {} quasi-periodic, {} periodic, {} unsettled, {} failed; exponent undecided in {}",
         count(&|c| c.class == Class::Chaotic),
         count(&|c| c.class == Class::QuasiPeriodic),
@@ -114,6 +119,6 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         count(&|c| matches!(c.class, Class::Failed(_))),
         count(&|c| c.sign() == Sign::Undecided),
     );
-    eprintln!("wrote {}", args.out.display());
+    errln!("wrote {}", args.out.display());
     Ok(())
 }

@@ -29,6 +29,11 @@ pub fn points_path(out: &Path) -> PathBuf {
 
 pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
+    crate::cli::settings::varied_key(
+        &common.params,
+        key,
+        &format!("continue follows {key} (--param)"),
+    )?;
     if !(args.from.is_finite() && args.to.is_finite()) || args.from >= args.to {
         bail!("--from {} must be below --to {}", args.from, args.to);
     }
@@ -94,7 +99,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     };
     let family = follow(request, args.follow_doublings)?;
     for s in &family.skipped {
-        eprintln!("{}", s.describe());
+        errln!("{}", s.describe());
     }
     let branches = family.branches;
     run.write(&args.out, |w| write_branches(w, key, &branches))?;
@@ -121,7 +126,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     for b in &branches {
         report(key, args.max_points, b);
     }
-    eprintln!("wrote {} and {}", args.out.display(), json_path.display());
+    errln!("wrote {} and {}", args.out.display(), json_path.display());
     Ok(())
 }
 
@@ -228,7 +233,7 @@ fn report(key: &str, max_points: usize, f: &Followed) {
     let b = &f.branch;
     let count = |s: Stability| b.points.iter().filter(|p| p.stability == s).count();
     let (unstable, undecided) = (count(Stability::Unstable), count(Stability::Undecided));
-    println!(
+    outln!(
         "period-{} branch over {key}{}: {} points ({unstable} unstable, {undecided} undecided); {}",
         f.period,
         f.born_at.map_or(String::new(), |v| format!(
@@ -239,7 +244,7 @@ fn report(key: &str, max_points: usize, f: &Followed) {
     );
     for x in &b.bifurcations {
         let m = x.critical();
-        println!(
+        outln!(
             "  {:<15} at {key} = {:.7} (bracket {:.1e}); crossing multiplier {:+.4} {:+.4}i",
             x.kind.name(),
             x.value,

@@ -43,6 +43,7 @@ pub fn run(
         ..args.engine.clone()
     };
     let (vary, range) = parse_vary(text)?;
+    crate::cli::settings::varied_key(&common.params, vary, &format!("--vary varies {vary}"))?;
     if vary == key {
         bail!("--vary {vary}: that is the key continued (--param); vary another key");
     }
@@ -123,7 +124,7 @@ pub fn run(
         .collect();
     for (v, f) in values.iter().zip(&families) {
         if let Err(e) = f {
-            eprintln!("{vary} = {v}: no branch: {e}");
+            errln!("{vary} = {v}: no branch: {e}");
         }
     }
     if done.is_empty() {
@@ -164,7 +165,7 @@ pub fn run(
     }
     run.commit()?;
     report(key, vary, args.max_points, &done);
-    eprintln!("wrote {} and {}", args.out.display(), json_path.display());
+    errln!("wrote {} and {}", args.out.display(), json_path.display());
     Ok(())
 }
 
@@ -201,7 +202,7 @@ fn report(key: &str, vary: &str, max_points: usize, done: &[(f64, &Family)]) {
             .map(|m| format!("{} {:.6}", m.kind().name(), m.value()))
             .collect();
         let n = f.branches.len();
-        println!(
+        outln!(
             "{vary} = {v}: {n} branch{}, {points} points; where stability changes over {key}: {}; {}",
             if n == 1 { "" } else { "es" },
             if marks.is_empty() {

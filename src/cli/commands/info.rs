@@ -10,21 +10,23 @@ pub fn run() -> Result<()> {
     let adapters = discover();
     let threads = fullcar::backend::cpu::cores();
     let unit = crate::cli::env::cpu_unit()?.unwrap_or_else(VectorUnit::detect);
-    println!(
+    outln!(
         "cpu: f64 reference, {threads} threads, {} vector unit",
         unit.name()
     );
     if adapters.is_empty() {
-        println!("no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers)");
+        outln!("no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers)");
     }
     for (i, a) in adapters.iter().enumerate() {
-        println!("adapter {i}: {}", a.name);
-        println!(
+        outln!("adapter {i}: {}", a.name);
+        outln!(
             "  backend: {}, type: {}, driver: {}",
-            a.backend, a.device_type, a.driver
+            a.backend,
+            a.device_type,
+            a.driver
         );
-        println!("  f64 in shaders: {}", if a.f64 { "yes" } else { "no" });
-        println!(
+        outln!("  f64 in shaders: {}", if a.f64 { "yes" } else { "no" });
+        outln!(
             "  max storage binding: {} MiB, max buffer: {} MiB, workgroups per dimension: {}, invocations per workgroup: {}",
             a.max_storage_binding >> 20,
             a.max_buffer >> 20,
@@ -37,18 +39,18 @@ pub fn run() -> Result<()> {
             for p in [Precision::F32, Precision::F64] {
                 let (from, how) =
                     auto_threshold(crate::cli::env::cache_dir().as_deref(), &a.name, p);
-                println!(
+                outln!(
                     "auto ({}): gpu on {} for ensembles of {from} members or more, cpu below ({how})",
                     p.name(),
                     a.name
                 );
             }
         }
-        Some(a) => println!(
+        Some(a) => outln!(
             "auto: cpu ({} is a software renderer; --backend gpu uses it anyway)",
             a.name
         ),
-        None => println!("auto: cpu"),
+        None => outln!("auto: cpu"),
     }
     Ok(())
 }

@@ -12,14 +12,17 @@ use anyhow::Result;
 use fullcar::analysis::chaos::{exponent_of, policy};
 use fullcar::analysis::verdict::{Class, Sign, EXPONENT_RESOLUTION};
 use fullcar::integrate::lyapunov::CONFIDENCE_SIGMAS;
-use fullcar::model::params::Value;
 use fullcar::output::run::record_path;
 
 pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     let mut params = effective_params(common)?;
-    if let Some(f) = args.frequency {
-        params.set("frequency", &Value::Number(f))?;
-    }
+    crate::cli::settings::own_value(
+        &mut params,
+        &common.params,
+        ("frequency", "--frequency"),
+        args.frequency,
+        None,
+    )?;
     if args.spectrum {
         return super::spectrum::run(common, args, params);
     }
@@ -56,17 +59,22 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
             bar,
         )?)
     })?;
-    print!(
+    out!(
         "f = {} Hz, D_N = {}, A = {} m: ",
-        params.frequency, params.d_n, params.amplitude
+        params.frequency,
+        params.d_n,
+        params.amplitude
     );
     match cell.exponent {
         Some(e) if e.value.is_finite() => {
-            println!(
+            outln!(
                 "largest Lyapunov exponent {:.4} ± {:.4} 1/s (batch means) over {} periods of {}",
-                e.value, e.se, e.intervals, cell.periods
+                e.value,
+                e.se,
+                e.intervals,
+                cell.periods
             );
-            println!(
+            outln!(
                 "convergence: second half minus first half {:+.4} ± {:.4} 1/s ({})",
                 e.drift,
                 e.drift_se,
@@ -77,16 +85,16 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
                 }
             );
         }
-        _ => println!(
+        _ => outln!(
             "no exponent (the member failed after {} periods)",
             cell.periods
         ),
     }
-    println!(
+    outln!(
         "exponent: {} (decided at {CONFIDENCE_SIGMAS} standard errors, resolution {EXPONENT_RESOLUTION} 1/s)",
         cell.sign().name()
     );
-    println!("class: {}", cell.class);
+    outln!("class: {}", cell.class);
     let verdict = match (&cell.class, cell.sign()) {
         (Class::Unsettled, _) => format!("undecided within --max-periods {}", args.max_periods),
         (class, Sign::Undecided) if !matches!(class, Class::Failed(_)) => format!(
@@ -95,7 +103,7 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         ),
         (class, _) => class.to_string(),
     };
-    println!("verdict: {verdict}");
+    outln!("verdict: {verdict}");
     if let (Some(mut run), Some(out)) = (run.take(), &args.out) {
         let e = cell.exponent.filter(|e| e.value.is_finite());
         let json = serde_json::json!({
@@ -118,7 +126,7 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         run.write(out, |w| Ok(serde_json::to_writer_pretty(w, &json)?))?;
         run.count(cell.class.to_string(), 1);
         run.commit()?;
-        eprintln!("wrote {}", out.display());
+        errln!("wrote {}", out.display());
     }
     Ok(())
 }

@@ -30,7 +30,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     })?;
     run.count("shards", args.shards.len() as u64);
     run.commit()?;
-    eprintln!(
+    errln!(
         "merged {} shards into {}",
         args.shards.len(),
         args.out.display()

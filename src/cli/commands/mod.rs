@@ -88,12 +88,22 @@ fn configure_figures(figures: &FigureArgs) -> Result<()> {
         .map_err(|e| anyhow::anyhow!("--dpi {}: {e}", figures.dpi))
 }
 
+/// Refuses `--size` or `--dpi` where no figure is drawn: a command with
+/// `--plot` draws only when it is given (`reproduce` always draws).
+fn figures_apply() -> Result<()> {
+    if crate::cli::given::has_flag("plot") && !crate::cli::given::typed("plot") {
+        crate::cli::given::refuse_typed(&["size", "dpi"], "no figure is drawn without --plot")?;
+    }
+    Ok(())
+}
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     crate::cli::env::engine_settings(0)?;
     let (common, figures) = shared(&cli.command);
     if let Command::Ride(a) = &cli.command {
         configure_progress(&a.log)?;
+        figures_apply()?;
         configure_figures(&a.figures)?;
     }
     if let Some(c) = common {
@@ -102,6 +112,7 @@ pub fn run(cli: Cli) -> Result<()> {
         fullcar::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)?;
     }
     if let Some(f) = figures {
+        figures_apply()?;
         configure_figures(f)?;
     }
     match cli.command {
@@ -125,12 +136,16 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Completions(args) => {
             use clap::CommandFactory;
             let mut cmd = Cli::command();
-            clap_complete::generate(args.shell, &mut cmd, "fullcar", &mut std::io::stdout());
+            let mut text = Vec::new();
+            clap_complete::generate(args.shell, &mut cmd, "fullcar", &mut text);
+            crate::cli::say::report_bytes(&text);
             Ok(())
         }
         Command::Man => {
             use clap::CommandFactory;
-            clap_mangen::Man::new(Cli::command()).render(&mut std::io::stdout())?;
+            let mut text = Vec::new();
+            clap_mangen::Man::new(Cli::command()).render(&mut text)?;
+            crate::cli::say::report_bytes(&text);
             Ok(())
         }
         Command::ChaosMap(args) => chaos_map::run(&args.common, &args),

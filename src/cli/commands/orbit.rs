@@ -12,7 +12,6 @@ use crate::cli::settings::{
 };
 use anyhow::Result;
 use fullcar::analysis::orbit::{Orbit, OrbitRequest};
-use fullcar::model::params::Value;
 use fullcar::model::STATE_NAMES;
 use fullcar::output::run::record_path;
 use std::io::Write;
@@ -28,9 +27,13 @@ pub fn multipliers_path(out: &Path) -> PathBuf {
 
 pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
     let mut params = effective_params(common)?;
-    if let Some(f) = args.frequency {
-        params.set("frequency", &Value::Number(f))?;
-    }
+    crate::cli::settings::own_value(
+        &mut params,
+        &common.params,
+        ("frequency", "--frequency"),
+        args.frequency,
+        None,
+    )?;
     require_positive("--period", args.period)?;
     if args.period > fullcar::analysis::orbit::MAX_ORBIT_PERIOD {
         anyhow::bail!(
@@ -68,7 +71,7 @@ pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
     run.count(orbit.stability.name(), 1);
     run.commit()?;
     report(&orbit, params.frequency);
-    eprintln!("wrote {} and {}", args.out.display(), csv_path.display());
+    errln!("wrote {} and {}", args.out.display(), csv_path.display());
     Ok(())
 }
 
@@ -112,7 +115,7 @@ fn write_multipliers(w: &mut dyn Write, o: &Orbit) -> Result<()> {
 }
 
 fn report(o: &Orbit, frequency: f64) {
-    println!(
+    outln!(
         "period-{} orbit at {frequency} Hz: {} (residual {:.2e} after {} Newton iterations; integration error of the fixed point {:.2e})",
         o.period,
         o.stability.name(),
@@ -121,13 +124,16 @@ fn report(o: &Orbit, frequency: f64) {
         o.fixed_point_error
     );
     for (n, v) in STATE_NAMES.iter().zip(o.fixed_point) {
-        println!("  {n:>9} = {v:+.6e}");
+        outln!("  {n:>9} = {v:+.6e}");
     }
-    println!("  multiplier (re, im)              |mu|      error");
+    outln!("  multiplier (re, im)              |mu|      error");
     for m in &o.multipliers {
-        println!(
+        outln!(
             "  ({:+.6}, {:+.6})  {:>9.6}  {:.1e}",
-            m.value.re, m.value.im, m.modulus, m.error
+            m.value.re,
+            m.value.im,
+            m.modulus,
+            m.error
         );
     }
 }

@@ -3,7 +3,6 @@
 use crate::cli::args::ParamArgs;
 use crate::cli::settings::effective_params;
 use anyhow::Result;
-use std::io::Write;
 
 pub fn run(options: &ParamArgs) -> Result<()> {
     let params = effective_params(options)?;
@@ -14,14 +13,9 @@ pub fn run(options: &ParamArgs) -> Result<()> {
         width(|r| r.1.len()).max(5),
         width(|r| r.2.len()).max(4),
     );
-    let mut out = std::io::stdout().lock();
-    writeln!(
-        out,
-        "{:wk$}  {:>wv$}  {:wu$}  meaning",
-        "key", "value", "unit"
-    )?;
+    outln!("{:wk$}  {:>wv$}  {:wu$}  meaning", "key", "value", "unit");
     for (key, value, unit, meaning) in rows {
-        writeln!(out, "{key:wk$}  {value:>wv$}  {unit:wu$}  {meaning}")?;
+        outln!("{key:wk$}  {value:>wv$}  {unit:wu$}  {meaning}");
     }
     Ok(())
 }

@@ -9,7 +9,6 @@ use crate::cli::settings::{effective_params, initial_state, main_targets, requir
 use anyhow::{bail, Result};
 use fullcar::analysis::poincare::{PoincareMap, PoincareRequest};
 use fullcar::ensemble::{member_steps, Status};
-use fullcar::model::params::Value;
 use fullcar::output::csv;
 use fullcar::output::plot::plot_poincare;
 use fullcar::output::run::{record_path, Run};
@@ -17,9 +16,13 @@ use std::path::Path;
 
 pub fn request(common: &CommonArgs, args: &PoincareArgs) -> Result<PoincareRequest> {
     let mut params = effective_params(common)?;
-    if let Some(f) = args.frequency {
-        params.set("frequency", &Value::Number(f))?;
-    }
+    crate::cli::settings::own_value(
+        &mut params,
+        &common.params,
+        ("frequency", "--frequency"),
+        args.frequency,
+        None,
+    )?;
     require_positive("--points", args.points)?;
     Ok(PoincareRequest::new(
         params,
@@ -66,7 +69,7 @@ pub fn execute(
         plot_poincare(&run.temp(png)?, &map.points, &title)?;
     }
     run.count("points", map.points.len() as u64);
-    eprintln!(
+    errln!(
         "wrote {} Poincare points to {}",
         map.points.len(),
         out.display()

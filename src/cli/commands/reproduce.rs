@@ -427,8 +427,8 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         run.count(format!("fig2 {}", row.class), 1);
     }
     run.commit()?;
-    print!("{text}");
-    eprintln!(
+    out!("{text}");
+    errln!(
         "wrote Figs. 2-5, summary.txt, summary.json and run.json to {}",
         dir.display()
     );

@@ -12,7 +12,7 @@ use fullcar::analysis::grid::{parse_range, parse_vary};
 use fullcar::analysis::ride::{comfort, groups, RideRequest, RideRow, Settle, COMFORT_BANDS};
 use fullcar::ensemble::{RideRecord, RideSchedule, Status};
 use fullcar::model::params::axis_label;
-use fullcar::model::road::{Profile, RoadKind};
+use fullcar::model::road::{Profile, RoadKind, RoadSpec};
 use fullcar::output::parquet::write_table;
 use fullcar::output::plot::{plot_heatmap, plot_ride, Heatmap, RideCurve};
 use fullcar::output::run::record_path;
@@ -74,6 +74,52 @@ fn seat(text: &str) -> Result<(f64, f64)> {
     }
 }
 
+/// Refuses a `--set` or `--vary` of a parameter this ride's road does not
+/// read (and says so of a config file's): every ride road lies in space, so
+/// `frequency` never applies; `amplitude` and `beta` shape only `sine-speed`.
+fn unused_road_keys(args: &RideArgs, kind: RoadKind) -> Result<()> {
+    let unused: &[&str] = if kind == RoadKind::SineSpeed {
+        &["frequency"]
+    } else {
+        &["frequency", "amplitude", "beta"]
+    };
+    for key in unused {
+        let how = format!("the {} road does not read {key}", kind.name());
+        crate::cli::settings::varied_key(&args.params, key, &how)?;
+        if let Some(text) = &args.vary {
+            let named = text.split_once('=').map(|(k, _)| k.trim());
+            if named.and_then(fullcar::model::params::resolve) == Some(key) {
+                bail!("--vary {text}: {how}; vary a parameter it reads");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A bump ride records the bump's pass and what follows it: `--max-time`
+/// and `--tolerance` (which end a steady ride) cannot apply, and a settling
+/// that carries the front wheels onto the bump would miss it.
+fn bump_ride_checks(road: &RoadSpec, settle: Settle, speeds: &[f64]) -> Result<()> {
+    crate::cli::given::refuse_typed(
+        &["max_time", "tolerance"],
+        &format!(
+            "a bump ride records from the end of --settle until the rear wheels are {} s past the bump",
+            fullcar::analysis::ride::AFTER_BUMP
+        ),
+    )?;
+    for &v in speeds {
+        let travelled = settle.seconds(v) * v;
+        if travelled >= road.bump_at {
+            bail!(
+                "the settling covers {travelled} m at {v} m/s, past the bump {} m ahead, which would go unrecorded: settle over less than {} m, or place the bump farther ahead",
+                road.bump_at,
+                road.bump_at
+            );
+        }
+    }
+    Ok(())
+}
+
 /// The request `args` ask for.
 fn request(args: &RideArgs) -> Result<RideRequest> {
     let base = effective_params_on_road(&args.params)?;
@@ -81,6 +127,7 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
     if road.kind == RoadKind::Sine {
         bail!("ride drives a road at a speed; the paper's sinusoid in time has none: give --road sine-speed (the same sinusoid in space), iso8608, bump or profile");
     }
+    unused_road_keys(args, road.kind)?;
     let speeds = speeds(args.speed.as_deref(), road.speed)?;
     let random = road.kind == RoadKind::Iso8608;
     let realizations = match args.realizations {
@@ -100,6 +147,7 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
         }
         Some(text) => {
             let (key, range) = parse_vary(text)?;
+            crate::cli::settings::varied_key(&args.params, key, &format!("--vary varies {key}"))?;
             Some((key, range.values()))
         }
     };
@@ -113,6 +161,9 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
         (Some(t), None) => Settle::Time(t),
         (None, None) => Settle::Time(if bump { 0.0 } else { 5.0 }),
     };
+    if bump {
+        bump_ride_checks(&road, settle, &speeds)?;
+    }
     if !(args.dt > 0.0 && args.dt <= 0.01) {
         bail!("--dt {} must be above 0 and at most 0.01 s", args.dt);
     }
@@ -136,6 +187,9 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
         (RoadKind::Profile, Some(path)) => Some(Arc::new(Profile::from_csv(path)?)),
         _ => None,
     };
+    let fastest = speeds.iter().copied().fold(0.0, f64::max);
+    road.check_step(args.dt, fastest, measured.as_deref())
+        .map_err(|e| anyhow::anyhow!("--dt {}: {e}", args.dt))?;
     let req = RideRequest {
         base,
         road,
@@ -183,8 +237,10 @@ pub fn run(args: &RideArgs) -> Result<()> {
         targets.push((map_path(p), "the heat map".into()));
     }
     let mut run = start_run(&record_path(&args.out), &targets)?;
+    let mut more = serde_json::json!({ "road": req.road, "settle": req.settle, "seat": req.seat });
     if let Some(p) = &req.road.profile {
         run.input(p, "--profile")?;
+        more["profile"] = crate::cli::pipeline::content_of(p)?;
     }
     let engine_args = ride_engine_args(args)?;
     let common = CommonArgs {
@@ -205,7 +261,7 @@ pub fn run(args: &RideArgs) -> Result<()> {
             req.member_count(),
         )?),
         args,
-        serde_json::json!({ "road": req.road, "settle": req.settle, "seat": req.seat }),
+        more,
     )?;
     crate::cli::guard::check_memory(
         req.member_count() as f64 * 2000.0 + road_bytes(&req),
@@ -245,13 +301,13 @@ pub fn run(args: &RideArgs) -> Result<()> {
     );
     report(&req, &rows);
     if failed > 0 {
-        eprintln!(
+        errln!(
             "warning: {failed} of {} members failed (status column); their metrics are empty",
             rows.len()
         );
     }
     run.commit()?;
-    eprintln!(
+    errln!(
         "wrote {} members to {} and their groups to {}",
         rows.len(),
         args.out.display(),
@@ -295,18 +351,19 @@ fn report(req: &RideRequest, rows: &[RideRow]) {
             format!("{speed} m/s, {what}")
         };
         match s {
-            Some(s) if bump => println!(
+            Some(s) if bump => outln!(
                 "{head}: seat VDV = {:.3} m/s^1.75 over the pass ({} members)",
-                s.mean, s.members
+                s.mean,
+                s.members
             ),
-            Some(s) => println!(
+            Some(s) => outln!(
                 "{head}: seat a_w = {:.3} m/s² (sd {:.3}, {} members): {}",
                 s.mean,
                 s.sd,
                 s.members,
                 comfort(s.mean)
             ),
-            None => println!("{head}: every member failed: undecided"),
+            None => outln!("{head}: every member failed: undecided"),
         }
     }
 }

@@ -16,7 +16,6 @@ use fullcar::analysis::bifurcation::policy;
 use fullcar::analysis::grid::param_key;
 use fullcar::analysis::sensitivity::{default_keys, scales, Sensitivity, SensitivityRequest};
 use fullcar::analysis::verdict::Class;
-use fullcar::model::params::Value;
 use fullcar::output::csv;
 use fullcar::output::plot::{plot_class_map, ClassMap};
 use fullcar::output::run::{record_path, Run};
@@ -32,7 +31,13 @@ pub fn ranking_path(out: &Path) -> PathBuf {
 
 pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<SensitivityRequest> {
     let mut base = effective_params(common)?;
-    base.set("frequency", &Value::Number(args.frequency))?;
+    crate::cli::settings::own_value(
+        &mut base,
+        &common.params,
+        ("frequency", "--frequency"),
+        args.frequency,
+        Some(fullcar::analysis::sensitivity::FREQUENCY),
+    )?;
     for (flag, v) in [
         ("--scale-from", args.scale_from),
         ("--scale-to", args.scale_to),
@@ -132,19 +137,20 @@ pub fn execute(
             },
         )?;
     }
-    println!(
+    outln!(
         "f = {} Hz, all parameters unscaled: {}",
-        req.base.frequency, s.baseline.class
+        req.base.frequency,
+        s.baseline.class
     );
-    println!("smallest change of each parameter that leaves the response non-chaotic:");
+    outln!("smallest change of each parameter that leaves the response non-chaotic:");
     for c in &ranking {
         match c.nearest {
-            Some((scale, class)) => println!(
+            Some((scale, class)) => outln!(
                 "  {:<10} x{scale:.3} ({:+.1}%): {class}",
                 c.key,
                 c.percent().unwrap_or(f64::NAN)
             ),
-            None => println!(
+            None => outln!(
                 "  {:<10} none within x{:.3}..x{:.3}",
                 c.key,
                 req.scales[0],
@@ -152,7 +158,7 @@ pub fn execute(
             ),
         }
     }
-    eprintln!(
+    errln!(
         "wrote {members} members to {} and the ranking to {}",
         out.display(),
         ranking_path(out).display()

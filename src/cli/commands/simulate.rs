@@ -30,10 +30,18 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     if args.speed.is_some() {
         bail!("--speed drives a road other than sine (the paper's sinusoid in time has none); give --road sine-speed, iso8608, bump or profile");
     }
+    crate::cli::given::refuse_typed(
+        &["duration"],
+        "the sine road is simulated for --periods forcing periods (after --transient)",
+    )?;
     let mut params = effective_params_on_road(&common.params)?;
-    if let Some(f) = args.frequency {
-        params.set("frequency", &fullcar::model::params::Value::Number(f))?;
-    }
+    crate::cli::settings::own_value(
+        &mut params,
+        &common.params,
+        ("frequency", "--frequency"),
+        args.frequency,
+        None,
+    )?;
     require_positive("--periods", args.periods)?;
     require_positive("--every", args.every)?;
     let request = SimulateRequest {
@@ -65,7 +73,7 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
         params.frequency, params.amplitude, params.d_n
     );
     finish(run, &traj, args, &title)?;
-    eprintln!(
+    errln!(
         "wrote {} rows ({} steps per period, dt = {:.4e} s) to {}",
         traj.t.len(),
         request.grid.steps_per_period,
@@ -82,6 +90,13 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
     if args.frequency.is_some() || args.transient != 0 {
         bail!("--frequency and --transient belong to the sine road; road {} is driven at --speed for --duration seconds", road.kind.name());
     }
+    crate::cli::given::refuse_typed(
+        &["periods", "min_steps"],
+        &format!(
+            "road {} is driven for --duration seconds at steps of --dt-max; periods belong to the sine road",
+            road.kind.name()
+        ),
+    )?;
     require_positive("--every", args.every)?;
     if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 1e5) {
         bail!(
@@ -100,6 +115,11 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         )?)),
         _ => None,
     };
+    let measured = surface
+        .as_deref()
+        .filter(|_| road.kind == RoadKind::Profile);
+    road.check_step(dt, road.speed, measured)
+        .map_err(|e| anyhow::anyhow!("--dt-max {dt}: {e}"))?;
     let sim = RoadSimulation {
         vehicle: Vehicle::new(&params),
         road: RoadInput::build(&road, &params, surface)?,
@@ -130,7 +150,7 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
     );
     finish(run, &traj, args, &title)?;
     let cut = sim.steps() as f64 * dt < args.duration - dt;
-    eprintln!(
+    errln!(
         "wrote {} rows (dt = {dt:.4e} s, {} s{}) to {}",
         traj.t.len(),
         sim.steps() as f64 * dt,
@@ -157,8 +177,10 @@ fn begin(
     guard::check_disk(&args.out, rows * row_bytes, hint)?;
     let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
     let mut run = start_run(&record_path(&args.out), &targets)?;
+    let mut more = more;
     if let Some(p) = profile {
         run.input(p, "--profile")?;
+        more["profile"] = crate::cli::pipeline::content_of(p)?;
     }
     identify(&mut run, "simulate", common, params, None, args, more)?;
     Ok(run)
@@ -193,7 +215,7 @@ fn finish(mut run: Run, traj: &Trajectory, args: &SimulateArgs, title: &str) -> 
     run.count("rows", traj.t.len() as u64);
     run.count(traj.status.name(), 1);
     if traj.status != Status::Ok {
-        eprintln!(
+        errln!(
             "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column); try a smaller --dt-max or gentler parameters",
             traj.status.name(),
             traj.end()

@@ -18,6 +18,10 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs, params: Params) -> Result<(
     if args.engine.backend == BackendArg::Gpu || args.engine.precision.is_some() {
         bail!("--spectrum runs on the f64 CPU reference; leave out --backend gpu and --precision");
     }
+    crate::cli::given::refuse_typed(
+        &["max_periods", "threads"],
+        "`lyapunov --spectrum` runs --spectrum-periods after --transient, on one thread of the f64 reference",
+    )?;
     require_positive("--spectrum-periods", args.spectrum_periods)?;
     // The convergence trace keeps 14 exponents a period.
     crate::cli::guard::check_memory(
@@ -87,7 +91,7 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs, params: Params) -> Result<(
             .into_iter()
             .flatten()
         {
-            eprintln!("wrote {}", Path::new(p).display());
+            errln!("wrote {}", Path::new(p).display());
         }
     }
     Ok(())
@@ -98,14 +102,14 @@ fn sum(s: &Spectrum) -> f64 {
 }
 
 fn report(s: &Spectrum, p: &Params, args: &LyapunovArgs) {
-    println!(
+    outln!(
         "f = {} Hz, D_N = {}, A = {} m: Lyapunov spectrum over {} periods after {} (1/s, ± batch-means error)",
         p.frequency, p.d_n, p.amplitude, args.spectrum_periods, args.transient
     );
     for (i, e) in s.exponents.iter().enumerate() {
-        println!("  {:>2}  {:+.5} ± {:.5}", i + 1, e.value, e.se);
+        outln!("  {:>2}  {:+.5} ± {:.5}", i + 1, e.value, e.se);
     }
-    println!(
+    outln!(
         "sum {:+.5} 1/s; time average of the Jacobian's trace {:+.5} 1/s (they must agree: phase volume)",
         sum(s),
         s.trace_mean

@@ -30,12 +30,18 @@ use std::path::{Path, PathBuf};
 pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
     let base = effective_params(common)?;
     require_positive("--max-periods", args.max_periods)?;
+    crate::cli::settings::varied_key(
+        &common.params,
+        "frequency",
+        "sweep varies frequency from --from to --to",
+    )?;
     let vary = match &args.vary {
         Some(text) => {
             let (key, range) = parse_vary(text)?;
             if key == "frequency" {
                 bail!("--vary frequency: the frequency is the sweep's own axis; vary another key");
             }
+            crate::cli::settings::varied_key(&common.params, key, &format!("--vary varies {key}"))?;
             for v in [range.from, range.to] {
                 base.clone()
                     .set(key, &fullcar::model::params::Value::Number(v))
@@ -167,7 +173,7 @@ pub fn settle_together(
             bar,
         )?)
     })?;
-    eprintln!("{}", windows_line(&report));
+    errln!("{}", windows_line(&report));
     Ok(rows
         .into_iter()
         .map(|rows| Swept {
@@ -192,7 +198,7 @@ fn settle_windows(
     let (rows, report) = with_points_bar(req.total_points(), "sweep", |bar| {
         Ok(req.run_windowed(chosen.backend.as_mut(), bar, journal)?)
     })?;
-    eprintln!("{}", windows_line(&report));
+    errln!("{}", windows_line(&report));
     Ok((rows, report))
 }
 
@@ -221,7 +227,7 @@ fn settle_rows(
     };
     let parallel = engines.len() > 1;
     if parallel {
-        eprintln!(
+        errln!(
             "settling {} sweeps on {} CPU engines at once",
             req.member_count(),
             engines.len()
@@ -310,7 +316,7 @@ pub fn execute(
         draw(&run.temp(png)?, req, &rows, &[], panels)?;
     }
     report(&rows, &jumps, &bands, key);
-    eprintln!(
+    errln!(
         "wrote {} rows to {}, {} jumps to {} and {} bands to {}",
         rows.len(),
         out.display(),
@@ -437,20 +443,20 @@ fn report(rows: &[SweepRow], jumps: &[Jump], bands: &[Band], key: Option<&str>) 
         .filter(|r| matches!(r.class, Class::Failed(_)))
         .count();
     if failed > 0 {
-        eprintln!(
+        errln!(
             "warning: {failed} of {} rows are from failed members (status column); the next frequency restarts from rest",
             rows.len()
         );
     }
     let unsettled = rows.iter().filter(|r| r.class == Class::Unsettled).count();
     if unsettled > 0 {
-        eprintln!(
+        errln!(
             "note: {unsettled} of {} rows are unsettled within --max-periods (class column)",
             rows.len()
         );
     }
     for j in jumps {
-        println!(
+        outln!(
             "jump ({}{}): {} Hz -> {} Hz, settled max |z_s| {:.4} m ({}) -> {:.4} m ({})",
             j.direction.name(),
             at(key, j.vary),
@@ -463,7 +469,7 @@ fn report(rows: &[SweepRow], jumps: &[Jump], bands: &[Band], key: Option<&str>) 
         );
     }
     for b in bands {
-        println!(
+        outln!(
             "band ({}{}): {} Hz -> {} Hz, {} ({})",
             b.direction.name(),
             at(key, b.vary),

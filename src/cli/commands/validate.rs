@@ -23,7 +23,7 @@ fn cell(v: Option<f64>, tol: Option<f64>) -> String {
 }
 
 fn print_table(rows: &[ClassRow]) {
-    println!(
+    outln!(
         "{:<28} {:>7} {:>10}  {:>24}  {:>16}  {:>10}  verdict",
         "class (reference)",
         "members",
@@ -33,7 +33,7 @@ fn print_table(rows: &[ClassRow]) {
         "KS dist"
     );
     for r in rows {
-        println!(
+        outln!(
             "{:<28} {:>7} {:>10}  {:>24}  {:>16}  {:>10}  {}",
             r.class,
             r.members,
@@ -85,20 +85,20 @@ pub fn run(common: &CommonArgs, args: &ValidateArgs) -> Result<()> {
     };
     let reference = run(&mut cpu, "cpu f64")?;
     let tested = run(&mut gpu, "gpu")?;
-    println!(
+    outln!(
         "{} members, each settled: reference {} vs {}",
         cases.len(),
         cpu.describe(),
         gpu.describe()
     );
-    println!(
+    outln!(
         "tolerances: periodic orbits point by point (per precision, below); aperiodic groups: the mean exponent within {CONFIDENCE_SIGMAS} combined standard errors, and the Poincare values' KS distance at most {KS_TOL}"
     );
     let rows = compare(&cases, &reference, &tested, tested_precision);
     print_table(&rows);
     let rides = validate_rides(&mut cpu, gpu, tested_precision)?;
     if rows.iter().all(|r| r.pass) && rides {
-        println!("verdict: PASS");
+        outln!("verdict: PASS");
         Ok(())
     } else {
         bail!("validation FAILED: the GPU differs from the CPU reference beyond tolerance")
@@ -121,7 +121,7 @@ fn validate_rides(cpu: &mut CpuBackend, gpu: GpuBackend, precision: Precision) -
         }) {
             Ok(g) => g,
             Err(e) => {
-                println!("roads: not compared: the GPU's ride kernel runs in f64 and this adapter cannot ({e})");
+                outln!("roads: not compared: the GPU's ride kernel runs in f64 and this adapter cannot ({e})");
                 return Ok(true);
             }
         }
@@ -133,19 +133,22 @@ fn validate_rides(cpu: &mut CpuBackend, gpu: GpuBackend, precision: Precision) -
     };
     let reference = drive(cpu, "ride cpu f64")?;
     let tested = drive(&mut gpu, "ride gpu f64")?;
-    println!(
+    outln!(
         "roads: {} members driven on {} and {}, every metric within {RIDE_REL:.0e} relative, the same status, steps and convergence",
         stage.members.len(),
         cpu.describe(),
         gpu.describe()
     );
-    println!(
+    outln!(
         "{:<12} {:>7} {:>9}  {:>16}  verdict",
-        "road", "members", "same run", "worst rel. diff"
+        "road",
+        "members",
+        "same run",
+        "worst rel. diff"
     );
     let rows = compare_rides(&names, &reference, &tested);
     for r in &rows {
-        println!(
+        outln!(
             "{:<12} {:>7} {:>9}  {:>16.2e}  {}",
             r.road,
             r.members,
