@@ -121,6 +121,20 @@ impl RideRequest {
             * self.vary.as_ref().map_or(1, |(_, v)| v.len())
     }
 
+    /// The most RK4 steps the whole ride takes (every member settling and
+    /// recording to its limit): the work its guard checks.
+    pub fn most_steps(&self) -> f64 {
+        let wheelbase = self.base.a + self.base.b;
+        let per_value: f64 = self
+            .speeds
+            .iter()
+            .map(|&v| (self.settle.seconds(v) + self.record_time(v, wheelbase)) / self.schedule.dt)
+            .sum();
+        per_value
+            * f64::from(self.realizations)
+            * self.vary.as_ref().map_or(1, |(_, v)| v.len()) as f64
+    }
+
     /// The seconds a member at `speed` of wheelbase `wheelbase` records at
     /// most: `max_time`, or for a bump its pass and [`AFTER_BUMP`].
     fn record_time(&self, speed: f64, wheelbase: f64) -> f64 {

@@ -5,6 +5,7 @@
 //! - `FULLCAR_CPU_UNIT` (`avx512`, `avx2`, `portable`): the CPU engine's vector unit.
 //! - `FULLCAR_CACHE_DIR`, else `$XDG_CACHE_HOME/fullcar`, else
 //!   `$HOME/.cache/fullcar`: where `fullcar bench` keeps measured crossovers.
+//! - `FULLCAR_MAX_WORK`: the work ceiling in member-steps (`cli/guard.rs`).
 //! - `FULLCAR_GPU_DEBUG`: keep the Vulkan loader's output while adapters are probed.
 //! - wgpu's own (`WGPU_BACKEND`, `WGPU_VALIDATION`…), passed to the GPU setup.
 
@@ -50,6 +51,19 @@ fn threads_from(flag: usize) -> Result<usize> {
         bail!("{from}: {e}");
     }
     Ok(n)
+}
+
+/// The work ceiling `FULLCAR_MAX_WORK` sets (member-steps), if it is set.
+pub fn max_work() -> Result<Option<f64>> {
+    match var("FULLCAR_MAX_WORK") {
+        None => Ok(None),
+        Some(text) => match text.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(Some(v)),
+            _ => bail!(
+                "FULLCAR_MAX_WORK={text:?} is not a number of member-steps above 0, e.g. 1e12"
+            ),
+        },
+    }
 }
 
 /// The unit `FULLCAR_CPU_UNIT` names, if it is set.

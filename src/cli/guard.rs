@@ -98,3 +98,57 @@ mod tests {
         assert_eq!(human(2048.0), "2.0 KiB");
     }
 }
+
+/// The most integration work (member-steps: one RK4 step of one member) a
+/// run may plan before it is refused: 1e11, about half an hour of this
+/// project's 2-core machine at `bench`'s rate, and hours on one core's
+/// scalar paths. `FULLCAR_MAX_WORK` raises or lowers it.
+pub const WORK_CEILING: f64 = 1e11;
+
+/// How much slower one trajectory on the scalar f64 reference (with its
+/// tangent: `orbit`, `continue`, `lyapunov`) runs than an ensemble's
+/// member-steps: its ceiling is [`WORK_CEILING`] over this, the same wall
+/// time.
+pub const SCALAR_SHARE: f64 = 20.0;
+
+/// Which engine path a run's work takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WorkPath {
+    /// Members side by side on the vector lanes and threads.
+    Ensemble,
+    /// One trajectory on the scalar f64 reference.
+    Scalar,
+}
+
+/// Refuses a run planning more than the work ceiling (`FULLCAR_MAX_WORK`,
+/// else [`WORK_CEILING`], over [`SCALAR_SHARE`] on the scalar path) in
+/// member-steps, at most (`steps`, an upper bound from its budgets), with
+/// what to change.
+pub fn check_work(steps: f64, path: WorkPath, what: &str, hint: &str) -> Result<()> {
+    let ceiling = super::env::max_work()?.unwrap_or(WORK_CEILING)
+        / if path == WorkPath::Scalar {
+            SCALAR_SHARE
+        } else {
+            1.0
+        };
+    if !(steps <= ceiling) {
+        bail!(
+            "{what} may take about {steps:.2e} member-steps, more than the work ceiling of {ceiling:.1e}; {hint} (or raise the ceiling with FULLCAR_MAX_WORK={:.0e})",
+            steps.max(ceiling) * 2.0
+        );
+    }
+    Ok(())
+}
+
+/// RK4 steps in one forcing period at `frequency` under `--dt-max` and
+/// `--min-steps` (for work estimates; a bad schedule is refused elsewhere).
+pub fn steps_per_period(common: &super::args::CommonArgs, frequency: f64) -> f64 {
+    fullcar::integrate::StepGrid::new(frequency, common.run.dt_max, common.run.min_steps)
+        .map_or(f64::INFINITY, |g| g.steps_per_period as f64)
+}
+
+/// Member-steps one Newton iteration of a period-`period` orbit costs: the
+/// orbit and its 14 tangent directions, at the step and at half of it.
+pub fn newton_steps(period: u32) -> f64 {
+    f64::from(period) * 15.0 * 3.0
+}

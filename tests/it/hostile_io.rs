@@ -588,3 +588,36 @@ fn a_step_that_cannot_resolve_the_road_is_refused_on_every_road_kind() {
         "past the bump",
     );
 }
+
+#[test]
+fn runs_of_unbounded_work_are_refused_before_they_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for args in [
+        &["ride", "--dt", "1e-12"][..],
+        &["orbit", "--frequency", "1e-4"],
+        &["continue", "--from", "0.001", "--to", "0.002"],
+        &["lyapunov", "--frequency", "1e-3", "--max-periods", "100000"],
+    ] {
+        let a: Vec<&str> = [args, &["--out", "x.json"]].concat();
+        refused(d, &a, "more than the work ceiling");
+    }
+    // The ceiling is the user's to move, and a malformed one is refused.
+    let o = fullcar()
+        .current_dir(d)
+        .env("FULLCAR_MAX_WORK", "1e3")
+        .args(["orbit", "--out", "o.json"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("work ceiling of 5.0e1"), "{err}");
+    let o = fullcar()
+        .current_dir(d)
+        .env("FULLCAR_MAX_WORK", "lots")
+        .args(["orbit", "--out", "o.json"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&o.stderr).contains("FULLCAR_MAX_WORK=\"lots\""));
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 0, "a refused run wrote");
+}

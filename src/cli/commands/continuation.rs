@@ -27,6 +27,22 @@ pub fn points_path(out: &Path) -> PathBuf {
     out.with_file_name(format!("{stem}.points.json"))
 }
 
+/// The corrector iterations a continuation point typically takes, for the
+/// work estimate.
+const TYPICAL_CORRECTOR: u32 = 4;
+
+/// Mean RK4 steps per forcing period over frequencies evenly spread from
+/// `from` to `to` Hz (the grid's whole steps per period never below
+/// `--min-steps`): 60 samples of the grid's own rule.
+fn mean_steps_per_period(common: &CommonArgs, from: f64, to: f64) -> f64 {
+    let n = 60;
+    (0..n)
+        .map(|i| from + (to - from) * (f64::from(i) + 0.5) / f64::from(n))
+        .map(|f| crate::cli::guard::steps_per_period(common, f))
+        .sum::<f64>()
+        / f64::from(n)
+}
+
 pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
     crate::cli::settings::varied_key(
@@ -56,6 +72,22 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         base.set(key, &Value::Number(v))
             .map_err(|e| anyhow::anyhow!("--from/--to: {e}"))?;
     }
+    // The branch's planned work: its points spread evenly over the range,
+    // each at the mean period length there, with a corrector's typical
+    // iterations (it stops at 2 to 4) and the dt/2 check — an estimate, not
+    // the worst case, that stops the runs no one means (0.001–0.002 Hz).
+    let mean_steps = if key == "frequency" {
+        mean_steps_per_period(common, args.from, args.to)
+    } else {
+        crate::cli::guard::steps_per_period(common, base.frequency)
+    };
+    let per_point = f64::from(TYPICAL_CORRECTOR + 3) * crate::cli::guard::newton_steps(args.period);
+    crate::cli::guard::check_work(
+        mean_steps * (f64::from(args.transient) + args.max_points as f64 * per_point),
+        crate::cli::guard::WorkPath::Scalar,
+        "this branch",
+        "continue over higher frequencies, with a larger --dt-max or fewer --max-points",
+    )?;
     if let Some(text) = &args.vary {
         return super::continue_vary::run(common, args, key, base, text);
     }

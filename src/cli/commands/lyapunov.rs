@@ -32,6 +32,14 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         args.max_periods,
     );
     check_budget(&p)?;
+    crate::cli::guard::check_work(
+        crate::cli::guard::steps_per_period(common, params.frequency)
+            * f64::from(args.max_periods)
+            * 2.0,
+        crate::cli::guard::WorkPath::Scalar,
+        "this exponent",
+        "give fewer --max-periods, a higher --frequency or a larger --dt-max",
+    )?;
     let initial = initial_state(&args.initial)?;
     let mut run = match &args.out {
         Some(out) => {

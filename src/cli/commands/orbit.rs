@@ -43,6 +43,15 @@ pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
         );
     }
     require_positive("--max-iterations", args.max_iterations)?;
+    use crate::cli::guard::{check_work, newton_steps, steps_per_period};
+    check_work(
+        steps_per_period(common, params.frequency)
+            * (f64::from(args.transient)
+                + f64::from(args.max_iterations) * newton_steps(args.period)),
+        crate::cli::guard::WorkPath::Scalar,
+        "this orbit",
+        "give a higher --frequency, a larger --dt-max or fewer --max-iterations",
+    )?;
     let request = OrbitRequest {
         params,
         initial: initial_state(&args.initial)?,

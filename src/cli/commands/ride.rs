@@ -207,6 +207,12 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
         },
         measured,
     };
+    crate::cli::guard::check_work(
+        req.most_steps(),
+crate::cli::guard::WorkPath::Ensemble,
+        "this ride",
+        "give a larger --dt, a shorter --max-time or --settle, or fewer speeds, realizations or values",
+    )?;
     if req.member_count() > MAX_MEMBERS {
         bail!(
             "{} members (speeds × realizations × values) is more than {MAX_MEMBERS}",

@@ -23,6 +23,13 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs, params: Params) -> Result<(
         "`lyapunov --spectrum` runs --spectrum-periods after --transient, on one thread of the f64 reference",
     )?;
     require_positive("--spectrum-periods", args.spectrum_periods)?;
+    crate::cli::guard::check_work(
+        crate::cli::guard::steps_per_period(common, params.frequency)
+            * (f64::from(args.transient) + f64::from(args.spectrum_periods) * 15.0),
+        crate::cli::guard::WorkPath::Scalar,
+        "this spectrum",
+        "give fewer --spectrum-periods, a higher --frequency or a larger --dt-max",
+    )?;
     // The convergence trace keeps 14 exponents a period.
     crate::cli::guard::check_memory(
         args.spectrum_periods as f64 * (14.0 * 8.0 + 24.0),
