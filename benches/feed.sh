@@ -5,12 +5,7 @@
 #   benches/feed.sh [BINARY]      (default: target/release/fullcar)
 # Each line: what ran, its wall time in seconds. reproduce's own summary
 # (summary.txt, "Run time") splits its time by figure.
-set -euo pipefail
-bin="${1:-target/release/fullcar}"
-out="$(mktemp -d)"
-trap 'rm -rf "$out"' EXIT
-cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')
-echo "machine: $(nproc) cores, $cpu; binary: $bin"
+. "$(dirname "$0")/prelude.sh"
 timed() {
   local what="$1"; shift
   local t0; t0=$(date +%s.%N)

@@ -16,6 +16,7 @@ pub mod journal;
 mod judging;
 pub mod maps;
 pub mod orbit;
+pub mod outlook;
 pub mod paper;
 pub mod poincare;
 pub mod ride;

@@ -18,8 +18,10 @@ use super::verdict::{
     aperiodic_class, block_returns, candidate, contraction, period_test, Class, Groups, PeriodTest,
     Sign, FLOOR_F32, FLOOR_F64, MAX_PERIOD, RICHARDSON_FACTOR,
 };
+use crate::analysis::outlook::Outlook;
 use crate::ensemble::{
     Backend, BackendError, EnsembleResult, Initial, Precision, Progress, Record, Stage, Status,
+    WorkLeft,
 };
 use crate::integrate::lyapunov::{Estimate, GrowthSeries};
 use crate::model::{Params, State, DOF, STATE_LEN};
@@ -674,6 +676,7 @@ fn settle_batch(
         }
     }
     let floor = floor(backend.precision());
+    let outlook = std::cell::RefCell::new(Outlook::default());
     // Acts on a test; returns the period whose error is still to be measured.
     let act = |member: &mut Member, id: usize, next: Next| -> Result<Option<usize>, BackendError> {
         match next {
@@ -681,6 +684,8 @@ fn settle_batch(
             Next::RunTo(t) => member.next_check = t,
             Next::Decide(c) => {
                 member.decide(c, policy);
+                let taken = member.verdicts.last().expect("just decided").periods;
+                outlook.borrow_mut().decided(taken);
                 progress.decided(1);
                 if let Some(r) = resume {
                     let last = member.verdicts.last().expect("just decided");
@@ -692,6 +697,8 @@ fn settle_batch(
     };
     loop {
         let active: Vec<usize> = (0..members.len()).filter(|&m| !members[m].done()).collect();
+        let left = work_left(&members, &active, &outlook.borrow(), policy);
+        outlook.borrow_mut().report(left, progress);
         if active.is_empty() {
             break;
         }
@@ -725,6 +732,41 @@ fn settle_batch(
         }
     }
     Ok(members.into_iter().map(|m| m.verdicts).collect())
+}
+
+/// Member-steps the `active` members have left, as `outlook` expects them
+/// (the rest of each one's current point and its track's points after it),
+/// the most they can take, and how many estimates are lower bounds.
+fn work_left(members: &[Member], active: &[usize], outlook: &Outlook, policy: &Policy) -> WorkLeft {
+    let budget = policy.max_periods;
+    let first = policy.steps.transient + policy.first;
+    let (mut estimate, mut most, mut unsure) = (0.0, 0.0, 0);
+    for &m in active {
+        let member = &members[m];
+        let per_period = policy
+            .steps
+            .grid(member.params().frequency)
+            .map_or(0.0, |g| g.steps_per_period as f64);
+        let after = (member.track.points.len() - member.at - 1) as f64;
+        let (now, a) = outlook.extra(member.periods, member.next_check, budget);
+        let (next, b) = outlook.fresh(first, budget);
+        unsure += i64::from(a || (after > 0.0 && b));
+        estimate += per_period * (now + after * next);
+        most += per_period
+            * (f64::from(budget.saturating_sub(member.periods)) + after * f64::from(budget));
+    }
+    let steps = |v: f64| {
+        if v.is_finite() {
+            v.max(0.0) as i64
+        } else {
+            i64::MAX / 4
+        }
+    };
+    WorkLeft {
+        estimate: steps(estimate),
+        most: steps(most),
+        unsure,
+    }
 }
 
 /// Periods one call runs, at most, when its members want `wanted` periods

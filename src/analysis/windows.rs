@@ -396,22 +396,51 @@ impl Progress for Capped<'_> {
         self.inner.decided(now.saturating_sub(before));
     }
 
+    fn work_left(&self, change: crate::ensemble::WorkLeft) {
+        self.inner.work_left(change);
+    }
+
     fn notice(&self, message: &str) {
         self.inner.notice(message);
     }
 }
 
-/// Progress that passes only member-steps and notices on (the coarse pass
-/// decides no point of the output).
-struct StepsOnly<'a>(&'a dyn Progress);
+/// Progress that passes only member-steps, the work left and notices on
+/// (the coarse pass decides no point of the output). While it lives, the
+/// work left is a lower bound: the windows after the coarse pass are not
+/// yet known.
+struct StepsOnly<'a>(&'a dyn Progress, std::sync::atomic::AtomicBool);
+
+impl<'a> StepsOnly<'a> {
+    fn new(inner: &'a dyn Progress) -> StepsOnly<'a> {
+        StepsOnly(inner, std::sync::atomic::AtomicBool::new(false))
+    }
+}
 
 impl Progress for StepsOnly<'_> {
     fn advance(&self, member_steps: u64) {
         self.0.advance(member_steps);
     }
 
+    fn work_left(&self, mut change: crate::ensemble::WorkLeft) {
+        let first = !self.1.swap(true, Ordering::Relaxed);
+        change.unsure += i64::from(first);
+        self.0.work_left(change);
+    }
+
     fn notice(&self, message: &str) {
         self.0.notice(message);
+    }
+}
+
+impl Drop for StepsOnly<'_> {
+    fn drop(&mut self) {
+        if self.1.load(Ordering::Relaxed) {
+            self.0.work_left(crate::ensemble::WorkLeft {
+                unsure: -1,
+                ..Default::default()
+            });
+        }
     }
 }
 
@@ -431,7 +460,7 @@ pub fn settle_windowed(
         return Err(BackendError::Shape(format!("track {t} has no points")));
     }
     let mut report = WindowReport::default();
-    let coarse = coarse_pass(backend, tracks, policy, &StepsOnly(progress))?;
+    let coarse = coarse_pass(backend, tracks, policy, &StepsOnly::new(progress))?;
     report.coarse_points = coarse.iter().map(Vec::len).sum();
     let mut windows = layout(tracks, &coarse, policy);
     report.windows = windows.len();

@@ -131,7 +131,7 @@ pub fn check_work(steps: f64, path: WorkPath, what: &str, hint: &str) -> Result<
         } else {
             1.0
         };
-    if !(steps <= ceiling) {
+    if steps.is_nan() || steps > ceiling {
         bail!(
             "{what} may take about {steps:.2e} member-steps, more than the work ceiling of {ceiling:.1e}; {hint} (or raise the ceiling with FULLCAR_MAX_WORK={:.0e})",
             steps.max(ceiling) * 2.0

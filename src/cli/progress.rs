@@ -5,7 +5,7 @@
 //! said as it ends ([`Verbose`]).
 
 use fullcar::ensemble::{
-    Backend, BackendError, EnsembleResult, Progress, RideRecord, RideStage, Stage, Status,
+    Backend, BackendError, EnsembleResult, Progress, RideRecord, RideStage, Stage, Status, WorkLeft,
 };
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -47,6 +47,8 @@ pub fn verbose() -> bool {
 /// Progress lines for a log: the count so far, when the last line was
 /// written, and what the count is of.
 struct Lines {
+    /// A settling run's work clock, whose time left the line says.
+    work: Option<std::sync::Arc<Work>>,
     label: String,
     unit: &'static str,
     total: u64,
@@ -71,7 +73,12 @@ impl Lines {
         let elapsed = now.duration_since(self.start).as_secs_f64();
         let rate = done as f64 / elapsed.max(1e-9);
         let pct = 100.0 * done as f64 / self.total.max(1) as f64;
-        let eta = if rate > 0.0 {
+        let eta = if let Some(work) = &self.work {
+            match work.eta() {
+                Some(_) => format!("{} (from the work left)", work.said()),
+                None => "unknown".into(),
+            }
+        } else if rate > 0.0 {
             let left = self.total.saturating_sub(done) as f64 / rate;
             humantime::format_duration(Duration::from_secs(left.round() as u64)).to_string()
         } else {
@@ -104,6 +111,59 @@ fn eta_known(state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write) {
     };
 }
 
+/// The clock of a settling run: member-steps done and the estimate of
+/// those left (`Progress::work_left`), so its time left counts work.
+#[derive(Debug)]
+struct Work {
+    done: AtomicU64,
+    left: std::sync::atomic::AtomicI64,
+    /// The most left (every undecided member to its budget).
+    most: std::sync::atomic::AtomicI64,
+    /// Members whose share of `left` is a lower bound.
+    unsure: std::sync::atomic::AtomicI64,
+    /// Whether the plan was said.
+    planned: std::sync::atomic::AtomicBool,
+    start: Instant,
+}
+
+impl Work {
+    /// Time for `steps` member-steps at the rate of the work done; None
+    /// until a second has passed and some work is done.
+    fn time_for(&self, steps: i64) -> Option<Duration> {
+        let elapsed = self.start.elapsed().as_secs_f64();
+        let done = self.done.load(Ordering::Relaxed) as f64;
+        if elapsed < 1.0 || done == 0.0 {
+            return None;
+        }
+        Some(Duration::from_secs_f64(
+            (steps.max(0) as f64 * elapsed / done).round().min(1e12),
+        ))
+    }
+
+    /// Time left by the estimate.
+    fn eta(&self) -> Option<Duration> {
+        self.time_for(self.left.load(Ordering::Relaxed))
+    }
+
+    /// The time left as said: the estimate; while some members' work is
+    /// bounded only below, the range from it to the most (every undecided
+    /// member to its budget); "?" while unknown.
+    fn said(&self) -> String {
+        let human = |d: Duration| humantime::format_duration(Duration::from_secs(d.as_secs()));
+        let Some(eta) = self.eta() else {
+            return "?".into();
+        };
+        if self.unsure.load(Ordering::Relaxed) > 0 {
+            let most = self
+                .time_for(self.most.load(Ordering::Relaxed))
+                .unwrap_or(eta);
+            format!("{} to {}", human(eta), human(most.max(eta)))
+        } else {
+            human(eta).to_string()
+        }
+    }
+}
+
 /// The bar's rate per second, in a few significant digits.
 fn rate(state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write) {
     let per_sec = state.per_sec();
@@ -122,6 +182,7 @@ pub struct Bar {
     bar: ProgressBar,
     points: bool,
     lines: Option<Lines>,
+    work: std::sync::Arc<Work>,
 }
 
 impl Bar {
@@ -139,7 +200,7 @@ impl Bar {
         Bar::styled(
             total,
             label,
-            "{prefix:>12} [{bar:40}] {percent:>3}% {human_pos}/{human_len} decided, {rate}, eta {eta_known}",
+            "{prefix:>12} [{bar:40}] {percent:>3}% {human_pos}/{human_len} decided, {rate}, eta {eta_work} (from the work left)",
             true,
         )
     }
@@ -152,7 +213,16 @@ impl Bar {
         } else {
             ProgressDrawTarget::stderr()
         };
+        let work = std::sync::Arc::new(Work {
+            done: AtomicU64::new(0),
+            left: std::sync::atomic::AtomicI64::new(0),
+            most: std::sync::atomic::AtomicI64::new(0),
+            unsure: std::sync::atomic::AtomicI64::new(0),
+            planned: std::sync::atomic::AtomicBool::new(false),
+            start: Instant::now(),
+        });
         let lines = (!quiet && !terminal).then(|| Lines {
+            work: points.then(|| work.clone()),
             label: label.trim().to_string(),
             unit: if points {
                 "points decided"
@@ -170,11 +240,22 @@ impl Bar {
             ProgressStyle::with_template(template)
                 .expect("valid template")
                 .with_key("eta_known", eta_known)
+                .with_key("eta_work", {
+                    let work = work.clone();
+                    move |_: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                        let _ = write!(w, "{}", work.said());
+                    }
+                })
                 .with_key("rate", rate)
                 .progress_chars("=> "),
         );
         bar.set_prefix(label.to_string());
-        Bar { bar, points, lines }
+        Bar {
+            bar,
+            points,
+            lines,
+            work,
+        }
     }
 
     /// Clears the bar; off a terminal, writes the last progress line.
@@ -188,11 +269,13 @@ impl Bar {
 
 impl Progress for Bar {
     fn advance(&self, member_steps: u64) {
+        self.work.done.fetch_add(member_steps, Ordering::Relaxed);
         if !self.points {
             self.bar.inc(member_steps);
-            if let Some(l) = &self.lines {
-                l.add(member_steps);
-            }
+        }
+        if let Some(l) = &self.lines {
+            // A settling run's line comes on time while no point is decided.
+            l.add(if self.points { 0 } else { member_steps });
         }
     }
 
@@ -203,6 +286,22 @@ impl Progress for Bar {
                 l.add(points);
             }
         }
+    }
+
+    fn work_left(&self, change: WorkLeft) {
+        if !self.work.planned.swap(true, Ordering::Relaxed) && !settings().quiet {
+            // The plan, said once before the work: a range, since settling decides.
+            self.notice(&format!(
+                "{}: {} points to decide, {:.2e} to {:.2e} member-steps as settling decides",
+                self.bar.prefix().trim(),
+                self.bar.length().unwrap_or(0),
+                change.estimate.max(0) as f64,
+                change.most.max(0) as f64,
+            ));
+        }
+        self.work.left.fetch_add(change.estimate, Ordering::Relaxed);
+        self.work.most.fetch_add(change.most, Ordering::Relaxed);
+        self.work.unsure.fetch_add(change.unsure, Ordering::Relaxed);
     }
 
     fn notice(&self, message: &str) {

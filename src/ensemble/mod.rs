@@ -248,10 +248,38 @@ pub trait Progress: Sync {
     fn advance(&self, member_steps: u64);
     /// `points` more points have their verdict.
     fn decided(&self, _points: u64) {}
+    /// The member-steps a settling run has left changed by `change` (see
+    /// `analysis::outlook`): the sums of all changes are what is left.
+    /// Dropped by default.
+    fn work_left(&self, _change: WorkLeft) {}
     /// Something the user should know that is not an error (an engine
     /// falling back to the CPU): the library prints nothing itself, so the
     /// program decides where it goes. Dropped by default.
     fn notice(&self, _message: &str) {}
+}
+
+/// Member-steps a settling run has left (or a change of them): the
+/// estimate, the most (every undecided member to its budget), and how many
+/// members' share of the estimate is only a lower bound.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct WorkLeft {
+    /// The estimate.
+    pub estimate: i64,
+    /// The most.
+    pub most: i64,
+    /// Members whose share of the estimate is a lower bound.
+    pub unsure: i64,
+}
+
+impl WorkLeft {
+    /// `self − other`, entry by entry.
+    pub fn minus(self, other: WorkLeft) -> WorkLeft {
+        WorkLeft {
+            estimate: self.estimate - other.estimate,
+            most: self.most - other.most,
+            unsure: self.unsure - other.unsure,
+        }
+    }
 }
 
 /// A progress sink that ignores everything.

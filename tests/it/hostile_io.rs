@@ -619,5 +619,9 @@ fn runs_of_unbounded_work_are_refused_before_they_start() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("FULLCAR_MAX_WORK=\"lots\""));
-    assert_eq!(std::fs::read_dir(d).unwrap().count(), 0, "a refused run wrote");
+    assert_eq!(
+        std::fs::read_dir(d).unwrap().count(),
+        0,
+        "a refused run wrote"
+    );
 }
