@@ -740,6 +740,9 @@ fn settle_batch(
 fn work_left(members: &[Member], active: &[usize], outlook: &Outlook, policy: &Policy) -> WorkLeft {
     let budget = policy.max_periods;
     let first = policy.steps.transient + policy.first;
+    let mut running: Vec<u32> = active.iter().map(|&m| members[m].periods).collect();
+    running.sort_unstable();
+    let past = |t: u32| running.len() - running.partition_point(|&p| p <= t);
     let (mut estimate, mut most, mut unsure) = (0.0, 0.0, 0);
     for &m in active {
         let member = &members[m];
@@ -748,8 +751,13 @@ fn work_left(members: &[Member], active: &[usize], outlook: &Outlook, policy: &P
             .grid(member.params().frequency)
             .map_or(0.0, |g| g.steps_per_period as f64);
         let after = (member.track.points.len() - member.at - 1) as f64;
-        let (now, a) = outlook.extra(member.periods, member.next_check, budget);
-        let (next, b) = outlook.fresh(first, budget);
+        let (now, a) = outlook.extra(
+            member.periods,
+            member.next_check,
+            budget,
+            past(member.periods),
+        );
+        let (next, b) = outlook.fresh(first, budget, running.len());
         unsure += i64::from(a || (after > 0.0 && b));
         estimate += per_period * (now + after * next);
         most += per_period

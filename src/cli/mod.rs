@@ -93,7 +93,7 @@ pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
     let mut said: Vec<String> = Vec::new();
     let mut lines = Vec::new();
     for (i, cause) in err.chain().enumerate() {
-        let text = escape_controls(&cause.to_string());
+        let text = escape_controls(&bounded(&cause.to_string()));
         if said.iter().any(|s| s.contains(&text)) {
             continue;
         }
@@ -105,6 +105,20 @@ pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
         said.push(text);
     }
     lines
+}
+
+/// The longest error message said whole (an echoed input can be any
+/// length); the rest is counted, not printed.
+pub const MAX_MESSAGE_CHARS: usize = 2000;
+
+/// `text`, cut at [`MAX_MESSAGE_CHARS`] with how much was left out.
+fn bounded(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= MAX_MESSAGE_CHARS {
+        return text.to_string();
+    }
+    let head: String = text.chars().take(MAX_MESSAGE_CHARS).collect();
+    format!("{head}… ({} more characters)", n - MAX_MESSAGE_CHARS)
 }
 
 /// `text` with every control character written as an escape (`\u{1b}`),
@@ -123,6 +137,23 @@ pub fn escape_controls(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_error_of_any_length_is_said_in_bounded_lines() {
+        let err = anyhow::anyhow!("--set {}=1", "k".repeat(1_000_000));
+        let lines = error_lines(&err);
+        assert_eq!(lines.len(), 1);
+        assert!(
+            lines[0].len() < MAX_MESSAGE_CHARS + 100,
+            "{}",
+            lines[0].len()
+        );
+        assert!(
+            lines[0].ends_with("(998008 more characters)"),
+            "{}",
+            &lines[0][2000..]
+        );
+    }
 
     #[test]
     fn errors_are_said_once_and_controls_escaped() {

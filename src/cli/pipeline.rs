@@ -210,6 +210,17 @@ pub fn journal(
         return Ok(None);
     };
     run.claim(path, "--checkpoint")?;
+    let folder = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !folder.is_dir() {
+        anyhow::bail!(
+            "--checkpoint {}: folder {} does not exist",
+            path.display(),
+            folder.display()
+        );
+    }
     let mut identity = run
         .identity()
         .context("internal error: a journal before the run's identity")?

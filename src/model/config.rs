@@ -2,7 +2,7 @@
 //! overrides; a file's `[road]` table is the road ([`load_road`]).
 
 use super::params::{ParamError, Params, Value};
-use super::road::RoadSpec;
+use super::road::{RoadKind, RoadSpec};
 use std::path::{Path, PathBuf};
 
 /// Why a config file or an override could not be applied.
@@ -213,6 +213,16 @@ pub fn road_of_toml(text: &str, path: &Path) -> Result<Option<RoadSpec>, ConfigE
     }
     let mut rest = road.clone();
     rest.remove("class");
+    // The kind by the same rule as `--road` (any case: "ISO8608" too).
+    if let Some(kind) = rest.get("kind").and_then(toml::Value::as_str) {
+        let named = RoadKind::parse(kind).ok_or_else(|| {
+            fail(format!(
+                "kind = {kind:?} is not one of {}",
+                RoadKind::NAMES.join(", ")
+            ))
+        })?;
+        rest.insert("kind".into(), toml::Value::String(named.name().into()));
+    }
     let mut spec: RoadSpec = rest
         .try_into()
         .map_err(|e: toml::de::Error| fail(e.to_string().trim_end().to_string()))?;

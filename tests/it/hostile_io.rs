@@ -625,3 +625,70 @@ fn runs_of_unbounded_work_are_refused_before_they_start() {
         "a refused run wrote"
     );
 }
+
+#[test]
+fn smaller_promises_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A config's road kind in any case, as --road takes it.
+    std::fs::write(
+        d.join("road.toml"),
+        "[road]\nkind = \"ISO8608\"\nspeed = 10\n",
+    )
+    .unwrap();
+    let (code, err) = run_with(
+        d,
+        &[
+            "simulate",
+            "--config",
+            "road.toml",
+            "--duration",
+            "0.5",
+            "--out",
+            "t.csv",
+        ],
+        Stdio::null(),
+    );
+    assert_eq!(code, Some(0), "{err}");
+    // A checkpoint in a folder that does not exist: refused before any work.
+    refused(
+        d,
+        &["chaos-map", "--checkpoint", "no/such/ck", "--out", "m.csv"],
+        "folder no/such does not exist",
+    );
+    // merge never writes over a shard's own run record.
+    let map = [
+        "chaos-map",
+        "--x",
+        "frequency:3:4:2",
+        "--y",
+        "d_n:1:1.5:2",
+        "--transient",
+        "5",
+    ];
+    for k in ["1/2", "2/2"] {
+        let out = format!("s{}.csv", &k[..1]);
+        let a: Vec<&str> = [
+            &map[..],
+            &["--max-periods", "64", "--shard", k, "--out", &out],
+        ]
+        .concat();
+        let (code, err) = run_with(d, &a, Stdio::null());
+        assert_eq!(code, Some(0), "{err}");
+    }
+    let before = std::fs::read(d.join("s1.run.json")).unwrap();
+    refused(
+        d,
+        &[
+            "merge",
+            "s1.csv",
+            "s2.csv",
+            "--format",
+            "parquet",
+            "--out",
+            "s1.parquet",
+        ],
+        "is the same file as",
+    );
+    assert_eq!(std::fs::read(d.join("s1.run.json")).unwrap(), before);
+}

@@ -18,6 +18,8 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     )?;
     for shard in &args.shards {
         run.input(shard, "a shard")?;
+        // A shard's own run record is the user's: merge never writes over it.
+        run.claim(&record_path(shard), "a shard's run record")?;
         run.input(&manifest_path(shard), "a shard manifest")?;
         if raw_path(shard).exists() {
             run.input(&raw_path(shard), "a shard's raw file")?;
