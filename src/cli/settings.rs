@@ -99,6 +99,24 @@ pub fn own_value(
     Ok(())
 }
 
+/// `--frequency` (`value`) met with the config's and `--set`'s frequency by
+/// [`own_value`]'s rule; `default` where neither gives one (none: the
+/// parameter table's).
+pub fn frequency_flag(
+    params: &mut Params,
+    options: &ParamArgs,
+    value: Option<f64>,
+    default: Option<f64>,
+) -> Result<()> {
+    own_value(
+        params,
+        options,
+        ("frequency", "--frequency"),
+        value,
+        default,
+    )
+}
+
 /// For a parameter `key` the command varies itself (`how`, e.g. "sweep
 /// varies frequency from --from to --to"): a `--set` of it is refused, since
 /// it could not apply; a config file's value of it is not used, and said so.

@@ -28,10 +28,9 @@ fn state_axis(flag: &str, text: &str) -> Result<(usize, fullcar::analysis::grid:
 
 pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     let mut params = effective_params(common)?;
-    crate::cli::settings::own_value(
+    crate::cli::settings::frequency_flag(
         &mut params,
         &common.params,
-        ("frequency", "--frequency"),
         args.frequency,
         Some(fullcar::analysis::basin::FREQUENCY),
     )?;

@@ -16,13 +16,7 @@ use fullcar::output::run::record_path;
 
 pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     let mut params = effective_params(common)?;
-    crate::cli::settings::own_value(
-        &mut params,
-        &common.params,
-        ("frequency", "--frequency"),
-        args.frequency,
-        None,
-    )?;
+    crate::cli::settings::frequency_flag(&mut params, &common.params, args.frequency, None)?;
     if args.spectrum {
         return super::spectrum::run(common, args, params);
     }

@@ -27,13 +27,7 @@ pub fn multipliers_path(out: &Path) -> PathBuf {
 
 pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
     let mut params = effective_params(common)?;
-    crate::cli::settings::own_value(
-        &mut params,
-        &common.params,
-        ("frequency", "--frequency"),
-        args.frequency,
-        None,
-    )?;
+    crate::cli::settings::frequency_flag(&mut params, &common.params, args.frequency, None)?;
     require_positive("--period", args.period)?;
     if args.period > fullcar::analysis::orbit::MAX_ORBIT_PERIOD {
         anyhow::bail!(

@@ -16,13 +16,7 @@ use std::path::Path;
 
 pub fn request(common: &CommonArgs, args: &PoincareArgs) -> Result<PoincareRequest> {
     let mut params = effective_params(common)?;
-    crate::cli::settings::own_value(
-        &mut params,
-        &common.params,
-        ("frequency", "--frequency"),
-        args.frequency,
-        None,
-    )?;
+    crate::cli::settings::frequency_flag(&mut params, &common.params, args.frequency, None)?;
     require_positive("--points", args.points)?;
     Ok(PoincareRequest::new(
         params,

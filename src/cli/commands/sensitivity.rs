@@ -31,10 +31,9 @@ pub fn ranking_path(out: &Path) -> PathBuf {
 
 pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<SensitivityRequest> {
     let mut base = effective_params(common)?;
-    crate::cli::settings::own_value(
+    crate::cli::settings::frequency_flag(
         &mut base,
         &common.params,
-        ("frequency", "--frequency"),
         args.frequency,
         Some(fullcar::analysis::sensitivity::FREQUENCY),
     )?;

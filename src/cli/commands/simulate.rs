@@ -35,13 +35,7 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
         "the sine road is simulated for --periods forcing periods (after --transient)",
     )?;
     let mut params = effective_params_on_road(&common.params)?;
-    crate::cli::settings::own_value(
-        &mut params,
-        &common.params,
-        ("frequency", "--frequency"),
-        args.frequency,
-        None,
-    )?;
+    crate::cli::settings::frequency_flag(&mut params, &common.params, args.frequency, None)?;
     require_positive("--periods", args.periods)?;
     require_positive("--every", args.every)?;
     let request = SimulateRequest {
