@@ -182,13 +182,17 @@ pub struct RoadSimulation {
 }
 
 impl RoadSimulation {
-    /// Steps simulated: `duration`, or as far as the road goes.
-    pub fn steps(&self) -> u64 {
-        let time = self
-            .road
+    /// The time the simulation ends at: `duration`, or where the road ends.
+    pub fn end(&self) -> f64 {
+        self.road
             .longest_time()
-            .map_or(self.duration, |t| t.min(self.duration));
-        (time / self.dt).floor() as u64
+            .map_or(self.duration, |t| t.min(self.duration))
+    }
+
+    /// Steps simulated to [`RoadSimulation::end`]: whole steps of `dt`, the
+    /// last one shortened to end there exactly.
+    pub fn steps(&self) -> u64 {
+        ((self.end() / self.dt) * (1.0 - 1e-12)).ceil().max(0.0) as u64
     }
 
     /// Runs the simulation.
@@ -204,25 +208,25 @@ impl RoadSimulation {
         if out.check(0.0, &y) {
             return Ok(out);
         }
-        for n in 1..=self.steps() {
-            let (t0, t) = ((n - 1) as f64 * self.dt, n as f64 * self.dt);
+        let (steps, end) = (self.steps(), self.end());
+        let mut written = 0.0;
+        for n in 1..=steps {
+            let t0 = (n - 1) as f64 * self.dt;
+            let t = if n == steps { end } else { n as f64 * self.dt };
+            // A row every `every` steps, and one at the end.
+            let row = n % self.every as u64 == 0 || n == steps;
             match self.method {
-                Method::Rk4 => crate::integrate::rk4::rk4_step(&sys, t0, self.dt, &mut y),
+                Method::Rk4 => crate::integrate::rk4::rk4_step(&sys, t0, t - t0, &mut y),
                 Method::Adaptive => {
-                    if n % self.every as u64 == 0 {
-                        solver.integrate(
-                            &sys,
-                            t0 - (self.every as f64 - 1.0) * self.dt,
-                            t,
-                            &mut y,
-                        )?;
-                    } else {
+                    if !row {
                         continue;
                     }
+                    solver.integrate(&sys, written, t, &mut y)?;
                 }
             }
-            if n % self.every as u64 == 0 {
+            if row {
                 out.push(t, &y);
+                written = t;
             }
             if out.check(t, &y) {
                 break;

@@ -650,6 +650,43 @@ fn smaller_promises_hold() {
         Stdio::null(),
     );
     assert_eq!(code, Some(0), "{err}");
+    // A road simulation ends at the duration asked, with a row there, for
+    // any --every and a duration that is not a whole number of steps.
+    for (every, duration) in [("7", "2.5"), ("1", "1.0005"), ("300", "0.2")] {
+        for method in ["rk4", "adaptive"] {
+            let a = [
+                "simulate",
+                "--road",
+                "iso8608",
+                "--speed",
+                "10",
+                "--duration",
+                duration,
+                "--every",
+                every,
+                "--method",
+                method,
+                "--out",
+                "end.csv",
+            ];
+            let (code, err) = run_with(d, &a, Stdio::null());
+            assert_eq!(code, Some(0), "{a:?}: {err}");
+            let text = std::fs::read_to_string(d.join("end.csv")).unwrap();
+            let last: f64 = text
+                .lines()
+                .last()
+                .unwrap()
+                .split(',')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert_eq!(last, duration.parse::<f64>().unwrap(), "{a:?}");
+        }
+    }
+    // The man page is plain troff: no character beyond ASCII.
+    let o = fullcar().arg("man").output().unwrap();
+    assert!(o.status.success() && o.stdout.is_ascii() && !o.stdout.is_empty());
     // A checkpoint in a folder that does not exist: refused before any work.
     refused(
         d,

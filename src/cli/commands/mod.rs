@@ -145,7 +145,7 @@ pub fn run(cli: Cli) -> Result<()> {
             use clap::CommandFactory;
             let mut text = Vec::new();
             clap_mangen::Man::new(Cli::command()).render(&mut text)?;
-            crate::cli::say::report_bytes(&text);
+            crate::cli::say::report_bytes(roff_ascii(&String::from_utf8_lossy(&text)).as_bytes());
             Ok(())
         }
         Command::ChaosMap(args) => chaos_map::run(&args.common, &args),
@@ -156,6 +156,21 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Verify(args) => verify::run(&args),
         Command::Ride(args) => ride::run(&args),
     }
+}
+
+/// A man page's text with every character beyond ASCII written as troff's
+/// escape (`×` → `\[u00D7]`), so groff reads it without a warning and
+/// without a `preconv` pass.
+fn roff_ascii(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_ascii() {
+                c.to_string()
+            } else {
+                format!("\\[u{:04X}]", u32::from(c))
+            }
+        })
+        .collect()
 }
 
 /// Runs `work` with a progress bar of `total` member-steps on stderr.

@@ -123,7 +123,7 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         initial: initial_state(&args.initial)?,
         method: method(args.method),
     };
-    let rows = sim.steps() as f64 / args.every as f64 + 1.0;
+    let rows = sim.steps() as f64 / args.every as f64 + 2.0;
     let mut run = begin(
         common,
         args,
@@ -143,11 +143,11 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         params.d_n
     );
     finish(run, &traj, args, &title)?;
-    let cut = sim.steps() as f64 * dt < args.duration - dt;
+    let cut = sim.end() < args.duration;
     errln!(
         "wrote {} rows (dt = {dt:.4e} s, {} s{}) to {}",
         traj.t.len(),
-        sim.steps() as f64 * dt,
+        sim.end(),
         if cut { ", where the profile ends" } else { "" },
         args.out.display()
     );
