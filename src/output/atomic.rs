@@ -32,10 +32,52 @@ pub fn has_live_files() -> bool {
     !live().is_empty()
 }
 
-/// Removes every temporary file of this process (for the signal handler).
+/// Folders this process made for outputs not yet committed, deepest first:
+/// removed with the temporary files if the run is interrupted (only if
+/// empty).
+static MADE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn made() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    MADE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Creates folder `dir` and any missing folders above it, each noted so that
+/// an interrupted run leaves none of them behind empty; returns those made,
+/// deepest first ([`forget_folders`] once the run's files are in place).
+pub fn make_folders(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut missing = Vec::new();
+    let mut at = Some(dir);
+    while let Some(d) = at.filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
+        missing.push(d.to_path_buf());
+        at = d.parent();
+    }
+    std::fs::create_dir_all(dir)?;
+    made().extend(missing.iter().cloned());
+    Ok(missing)
+}
+
+/// Folders made by [`make_folders`] that now hold the run's outputs: no
+/// longer removed on an interruption.
+pub fn forget_folders(dirs: &[PathBuf]) {
+    made().retain(|d| !dirs.contains(d));
+}
+
+/// Removes folders made by [`make_folders`], deepest first, where empty.
+pub fn remove_made_folders(dirs: &[PathBuf]) {
+    for d in dirs {
+        let _ = std::fs::remove_dir(d);
+    }
+    forget_folders(dirs);
+}
+
+/// Removes every temporary file of this process, and the empty folders it
+/// made for them (for the signal handler).
 pub fn remove_live_files() {
     for p in live().drain(..) {
         let _ = std::fs::remove_file(p);
+    }
+    for d in made().drain(..) {
+        let _ = std::fs::remove_dir(d);
     }
 }
 

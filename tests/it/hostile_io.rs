@@ -729,3 +729,37 @@ fn smaller_promises_hold() {
     );
     assert_eq!(std::fs::read(d.join("s1.run.json")).unwrap(), before);
 }
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_reproduce_leaves_no_folder_it_made() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("new/figures");
+    let mut child = fullcar()
+        .args(["reproduce", "-q", "--out", out.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !out.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "reproduce ended at once"
+        );
+        assert!(started.elapsed().as_secs() < 30, "no folder made");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    assert!(
+        !d.join("new").exists(),
+        "an interrupted reproduce left its folders"
+    );
+}

@@ -194,8 +194,7 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
             args.out.display()
         );
     }
-    let created = !args.out.exists();
-    std::fs::create_dir_all(&args.out)
+    let created = fullcar::output::atomic::make_folders(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let requests = Requests {
         sweep: sweep_req,
@@ -204,9 +203,11 @@ pub fn run(common: &CommonArgs, args: &ReproduceArgs) -> Result<()> {
         at_3_4,
     };
     let result = reproduce(common, args, base, &requests);
-    if result.is_err() && created {
-        // Nothing was written: the folder this run made goes too.
-        let _ = std::fs::remove_dir(&args.out);
+    if result.is_err() {
+        // Nothing was written: the folders this run made go too.
+        fullcar::output::atomic::remove_made_folders(&created);
+    } else {
+        fullcar::output::atomic::forget_folders(&created);
     }
     result
 }
