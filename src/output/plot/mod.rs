@@ -91,8 +91,8 @@ pub fn tick_label(v: f64, span: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-pub(crate) fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow!("drawing the figure failed: {e:?}")
+pub(crate) fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("drawing the figure failed: {e}")
 }
 
 /// A drawing area of a figure in any format.
