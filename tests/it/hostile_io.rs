@@ -417,6 +417,23 @@ fn a_configs_values_meet_the_flags_by_one_rule() {
         assert_eq!(code, Some(0), "{a:?}: {err}");
         assert_eq!(recorded(d, record, "frequency"), 2.5, "{a:?}");
         assert_eq!(recorded(d, record, "d_n"), 1.1, "{a:?}");
+        if out.ends_with(".csv") {
+            // The record's counts are the table's rows (sensitivity's baseline too).
+            let r: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(d.join(record)).unwrap()).unwrap();
+            let counted: u64 = r["counts"]
+                .as_object()
+                .unwrap()
+                .values()
+                .map(|v| v.as_u64().unwrap())
+                .sum();
+            let rows = std::fs::read_to_string(d.join(&out))
+                .unwrap()
+                .lines()
+                .count() as u64
+                - 1;
+            assert_eq!(counted, rows, "{a:?}: {}", r["counts"]);
+        }
     }
     let a: Vec<&str> = [
         &small_basin[..],

@@ -179,7 +179,8 @@ pub fn run(common: &CommonArgs, args: &SensitivityArgs) -> Result<()> {
         serde_json::Value::Null,
     )?;
     let s = execute(&req, &args.engine, out, plot, &mut run)?;
-    for v in &s.verdicts {
+    // One count per CSV row: the scaled members and the baseline.
+    for v in s.verdicts.iter().chain([&s.baseline]) {
         run.count(v.class.to_string(), 1);
     }
     run.commit()

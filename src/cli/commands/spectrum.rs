@@ -92,7 +92,14 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs, params: Params) -> Result<(
             run.write(trace, |w| write_trace(w, &s, grid.period))?;
         }
     }
-    if let Some(run) = run {
+    if let Some(mut run) = run {
+        // What the files hold: the exponents (and their signs), the trace's rows.
+        let positive = s.exponents.iter().filter(|e| e.value > 0.0).count();
+        run.count("exponents", s.exponents.len() as u64);
+        run.count("positive exponents", positive as u64);
+        if args.trace.is_some() {
+            run.count("trace rows", s.trace.len() as u64);
+        }
         run.commit()?;
         for p in [args.out.as_deref(), args.trace.as_deref()]
             .into_iter()
