@@ -432,3 +432,106 @@ fn stage_line(
         steps as f64 / seconds.max(1e-9),
     )
 }
+
+/// Progress of one trajectory's shooting or continuation (`orbit`,
+/// `continue`), whose work is not known in advance: the maps it integrates
+/// are watched as they pass, and a spinner on a terminal (a line every
+/// `--progress-every` seconds off one) says the parameter reached, the
+/// member-steps so far and the time.
+pub struct Watched<'a> {
+    inner: &'a dyn fullcar::analysis::maps::PeriodMaps,
+    key: &'static str,
+    label: String,
+    steps: AtomicU64,
+    at: Mutex<f64>,
+    spinner: ProgressBar,
+    lines: bool,
+    start: Instant,
+    last: Mutex<Instant>,
+    every: Duration,
+}
+
+impl<'a> Watched<'a> {
+    /// Watches `inner`'s maps for a run labelled `label`, saying where in
+    /// `key` it has got to.
+    pub fn new(
+        inner: &'a dyn fullcar::analysis::maps::PeriodMaps,
+        key: &'static str,
+        label: &str,
+    ) -> Watched<'a> {
+        let Settings { quiet, every, .. } = settings();
+        let terminal = std::io::stderr().is_terminal();
+        let spinner = if quiet || !terminal {
+            ProgressBar::hidden()
+        } else {
+            let s = ProgressBar::new_spinner();
+            s.enable_steady_tick(Duration::from_millis(200));
+            s
+        };
+        Watched {
+            inner,
+            key,
+            label: label.to_string(),
+            steps: AtomicU64::new(0),
+            at: Mutex::new(f64::NAN),
+            spinner,
+            lines: !quiet && !terminal,
+            start: Instant::now(),
+            last: Mutex::new(Instant::now()),
+            every,
+        }
+    }
+
+    fn said(&self) -> String {
+        let at = *self.at.lock().unwrap_or_else(|e| e.into_inner());
+        format!(
+            "{}: {} = {at:.6}, {:.3e} member-steps, {} elapsed",
+            self.label,
+            self.key,
+            self.steps.load(Ordering::Relaxed) as f64,
+            humantime::format_duration(Duration::from_secs(self.start.elapsed().as_secs()))
+        )
+    }
+
+    /// Clears the spinner; off a terminal, writes the last line.
+    pub fn finish(&self) {
+        self.spinner.finish_and_clear();
+        if self.lines {
+            errln!("{}", self.said());
+        }
+    }
+}
+
+impl fullcar::analysis::maps::PeriodMaps for Watched<'_> {
+    fn run(
+        &self,
+        jobs: &[fullcar::analysis::maps::Job],
+    ) -> Vec<Result<fullcar::analysis::maps::Mapped, Status>> {
+        let out = self.inner.run(jobs);
+        let mut steps = 0u64;
+        for job in jobs {
+            let per_period = job
+                .steps
+                .grid(job.params.frequency)
+                .map_or(0, |g| u64::from(g.steps_per_period));
+            let lanes = if job.tangent { 15 } else { 1 };
+            steps += per_period * u64::from(job.k) * lanes;
+        }
+        self.steps.fetch_add(steps, Ordering::Relaxed);
+        if let Some(v) = jobs.last().and_then(|j| j.params.get(self.key)) {
+            *self.at.lock().unwrap_or_else(|e| e.into_inner()) = v;
+        }
+        self.spinner.set_message(self.said());
+        let now = Instant::now();
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if self.lines && now.duration_since(*last) >= self.every {
+            *last = now;
+            errln!("{}", self.said());
+        }
+        out
+    }
+
+    fn concurrent(&self) -> bool {
+        self.inner.concurrent()
+    }
+}

@@ -8,7 +8,7 @@ use crate::cli::args::{BackendArg, CommonArgs, ContinueArgs};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
-use fullcar::analysis::branches::{follow, Followed};
+use fullcar::analysis::branches::{follow_with, Followed};
 use fullcar::analysis::continuation::{Branch, ContinuationRequest, End};
 use fullcar::analysis::grid::param_key;
 use fullcar::analysis::orbit::{OrbitRequest, Stability};
@@ -109,6 +109,8 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         args,
         serde_json::json!({ "initial": initial }),
     )?;
+    let watched =
+        crate::cli::progress::Watched::new(&fullcar::analysis::maps::ExactMaps, key, "continue");
     let start = OrbitRequest {
         params: base,
         initial,
@@ -116,7 +118,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         period: args.period,
         max_iterations: fullcar::analysis::orbit::MAX_ITERATIONS,
     }
-    .run()
+    .run_with(&watched)
     .map_err(|e| anyhow::anyhow!("the orbit at {key} = {}: {e}", args.from))?;
     let request = ContinuationRequest {
         base,
@@ -129,7 +131,9 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         ds: (args.ds_max / 10.0, args.ds_max * 1e-5, args.ds_max),
         max_points: args.max_points,
     };
-    let family = follow(request, args.follow_doublings)?;
+    let family = follow_with(request, args.follow_doublings, &watched);
+    watched.finish();
+    let family = family?;
     for s in &family.skipped {
         errln!("{}", s.describe());
     }

@@ -66,7 +66,14 @@ pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
         args,
         serde_json::json!({ "initial": request.initial }),
     )?;
-    let orbit = request.run()?;
+    let watched = crate::cli::progress::Watched::new(
+        &fullcar::analysis::maps::ExactMaps,
+        "frequency",
+        "orbit",
+    );
+    let orbit = request.run_with(&watched);
+    watched.finish();
+    let orbit = orbit?;
     run.write(&args.out, |w| {
         Ok(serde_json::to_writer_pretty(w, &orbit_json(&orbit))?)
     })?;
