@@ -125,6 +125,30 @@ fn check_shard(m: &Manifest, path: &Path, bytes: &[u8]) -> Result<()> {
 /// or repeated shard, differing headers, and any shard that is not the file
 /// its manifest describes. Returns the bytes and the run's identity.
 pub fn merge(shards: &[PathBuf]) -> Result<(Vec<u8>, Identity)> {
+    merge_all(shards).map(|m| (m.table, m.identity))
+}
+
+/// What merging shards gives: the table one run would have written, a basin
+/// run's attractor table (the merged ids: the shards' own are local), and
+/// the run's identity.
+#[derive(Debug)]
+pub struct Merged {
+    /// The table, byte for byte the unsharded run's.
+    pub table: Vec<u8>,
+    /// For basin shards: the attractor table of the merged run.
+    pub attractors: Option<Vec<u8>>,
+    /// The run's identity.
+    pub identity: Identity,
+}
+
+/// Whether the shard at `path` is a basin's (its merge writes an attractor
+/// table too); false where its manifest cannot be read (merge says why).
+pub fn is_basin_shard(path: &Path) -> bool {
+    read_manifest(path).is_ok_and(|m| m.basin.is_some())
+}
+
+/// [`merge`], with a basin run's attractor table.
+pub fn merge_all(shards: &[PathBuf]) -> Result<Merged> {
     let mut parts: Vec<(Manifest, Vec<u8>, &Path)> = Vec::new();
     for path in shards {
         let m = read_manifest(path)?;
@@ -182,7 +206,12 @@ pub fn merge(shards: &[PathBuf]) -> Result<(Vec<u8>, Identity)> {
     }
     if let Some(meta) = &first.basin {
         let ordered: Vec<&Path> = parts.iter().map(|p| p.2).collect();
-        return Ok((merge_basin(&ordered, meta, first.members)?, first.identity));
+        let (table, attractors) = merge_basin(&ordered, meta, first.members)?;
+        return Ok(Merged {
+            table,
+            attractors: Some(attractors),
+            identity: first.identity,
+        });
     }
     let mut out = Vec::new();
     let mut header: Option<&[u8]> = None;
@@ -205,12 +234,17 @@ pub fn merge(shards: &[PathBuf]) -> Result<(Vec<u8>, Identity)> {
         }
         out.extend_from_slice(body);
     }
-    Ok((out, first.identity))
+    Ok(Merged {
+        table: out,
+        attractors: None,
+        identity: first.identity,
+    })
 }
 
 /// Basin shards: the members' verdicts concatenated in shard order, then
-/// deduplicated exactly as a single run does.
-fn merge_basin(ordered: &[&Path], meta: &BasinShard, members: usize) -> Result<Vec<u8>> {
+/// deduplicated exactly as a single run does; the table and the attractor
+/// table.
+fn merge_basin(ordered: &[&Path], meta: &BasinShard, members: usize) -> Result<(Vec<u8>, Vec<u8>)> {
     use crate::analysis::basin::Basin;
     let mut shards = Vec::new();
     for path in ordered {
@@ -226,5 +260,7 @@ fn merge_basin(ordered: &[&Path], meta: &BasinShard, members: usize) -> Result<V
         .map_err(anyhow::Error::msg)?;
     let mut out = Vec::new();
     crate::output::csv::write_basin(&mut out, (&meta.names.0, &meta.names.1), &basin)?;
-    Ok(out)
+    let mut attractors = Vec::new();
+    crate::output::csv::write_attractors(&mut attractors, &basin)?;
+    Ok((out, attractors))
 }

@@ -31,6 +31,17 @@ fn check_shards(args: &[&str], n: usize, files: &[&str]) {
             a == b,
             "{args:?}: merged {suffix} differs from the whole run"
         );
+        // A basin's merge writes the merged run's attractor table too: the
+        // whole run's, byte for byte (the shards' ids are their own).
+        if args[0] == "basin" {
+            let table =
+                |stem: &str| std::fs::read(dir.path().join(format!("{stem}.attractors.csv")));
+            assert_eq!(
+                table("whole").unwrap(),
+                table("merged").expect("merge wrote no attractor table"),
+                "{args:?}: the merged attractor table differs from the whole run's"
+            );
+        }
     }
     // An incomplete or mixed set is refused, naming what is missing or
     // given twice (shards[0] is shard n/n).

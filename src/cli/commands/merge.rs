@@ -3,19 +3,23 @@
 //! manifest first (then, with `--format parquet`, converted); the run
 //! record names every shard read.
 
+use super::basin::attractors_path;
 use crate::cli::args::MergeArgs;
 use crate::cli::pipeline::start_run;
 use crate::cli::settings::main_targets;
 use anyhow::Result;
-use fullcar::output::manifest::{manifest_path, merge, raw_path};
+use fullcar::output::manifest::{is_basin_shard, manifest_path, merge_all, raw_path};
 use fullcar::output::parquet::write_table;
 use fullcar::output::run::record_path;
 
 pub fn run(args: &MergeArgs) -> Result<()> {
-    let mut run = start_run(
-        &record_path(&args.out),
-        &main_targets(&args.out, args.format.table().extension(), None)?,
-    )?;
+    let mut targets = main_targets(&args.out, args.format.table().extension(), None)?;
+    // Basin shards' ids are local: the merged run's attractor table is written.
+    let basin = args.shards.first().is_some_and(|s| is_basin_shard(s));
+    if basin {
+        targets.push((attractors_path(&args.out), "the attractor table".into()));
+    }
+    let mut run = start_run(&record_path(&args.out), &targets)?;
     for shard in &args.shards {
         run.input(shard, "a shard")?;
         // A shard's own run record is the user's: merge never writes over it.
@@ -25,11 +29,20 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             run.input(&raw_path(shard), "a shard's raw file")?;
         }
     }
-    let (bytes, identity) = merge(&args.shards)?;
-    run.identify(identity);
+    let merged = merge_all(&args.shards)?;
+    run.identify(merged.identity);
     run.write(&args.out, |w| {
-        write_table(args.format.table(), w, |w| Ok(w.write_all(&bytes)?))
+        write_table(args.format.table(), w, |w| Ok(w.write_all(&merged.table)?))
     })?;
+    match (basin, &merged.attractors) {
+        (true, Some(table)) => {
+            run.write(&attractors_path(&args.out), |w| Ok(w.write_all(table)?))?
+        }
+        (false, None) => {}
+        _ => anyhow::bail!(
+            "the shards are not all of one kind (basin or not); merge the shards of one run"
+        ),
+    }
     run.count("shards", args.shards.len() as u64);
     run.commit()?;
     errln!(
