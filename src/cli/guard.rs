@@ -152,3 +152,37 @@ pub fn steps_per_period(common: &super::args::CommonArgs, frequency: f64) -> f64
 pub fn newton_steps(period: u32) -> f64 {
     f64::from(period) * 15.0 * 3.0
 }
+
+/// Mean RK4 steps per forcing period over frequencies spread evenly from
+/// `from` to `to` Hz: the grid's own rule integrated over the range on
+/// geometrically spaced nodes (the steps grow as 1/f at low frequency, so an
+/// even sampling would miss the range's dear end).
+pub fn mean_steps_per_period(common: &super::args::CommonArgs, from: f64, to: f64) -> f64 {
+    let (lo, hi) = (from.min(to), from.max(to));
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return steps_per_period(common, hi.max(lo));
+    }
+    let n = 400;
+    let ratio = (hi / lo).powf(1.0 / f64::from(n));
+    let mut sum = 0.0;
+    let (mut f, mut s) = (lo, steps_per_period(common, lo));
+    for _ in 0..n {
+        let next = f * ratio;
+        let t = steps_per_period(common, next);
+        sum += 0.5 * (s + t) * (next - f);
+        (f, s) = (next, t);
+    }
+    sum / (hi - lo)
+}
+
+/// Refuses a settling ensemble whose every member, run to its budget, would
+/// take more than the work ceiling: `points` points of at most `max_periods`
+/// periods each, at `per_period` steps a period on average.
+pub fn check_settling(points: f64, max_periods: u32, per_period: f64, what: &str) -> Result<()> {
+    check_work(
+        points * f64::from(max_periods) * per_period,
+        WorkPath::Ensemble,
+        what,
+        "give fewer points or --max-periods, higher frequencies or a larger --dt-max",
+    )
+}

@@ -615,8 +615,20 @@ fn runs_of_unbounded_work_are_refused_before_they_start() {
         &["orbit", "--frequency", "1e-4"],
         &["continue", "--from", "0.001", "--to", "0.002"],
         &["lyapunov", "--frequency", "1e-3", "--max-periods", "100000"],
+        &["chaos-map", "--x", "frequency:0.001:1:64"],
+        &["basin", "--frequency", "0.001"],
+        &["bifurcation", "--set", "frequency=0.001"],
+        &["sensitivity", "--frequency", "0.0005"],
+        &[
+            "sweep", "--from", "0.00001", "--to", "0.1", "--step", "0.0001",
+        ],
     ] {
-        let a: Vec<&str> = [args, &["--out", "x.json"]].concat();
+        let out = if ["orbit", "lyapunov"].contains(&args[0]) {
+            "x.json"
+        } else {
+            "x.csv"
+        };
+        let a: Vec<&str> = [args, &["--out", out]].concat();
         refused(d, &a, "more than the work ceiling");
     }
     // The ceiling is the user's to move, and a malformed one is refused.

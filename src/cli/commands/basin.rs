@@ -73,6 +73,12 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         hint,
     )?;
     guard::check_disk(&args.out, members as f64 * 60.0, hint)?;
+    crate::cli::guard::check_settling(
+        members as f64,
+        args.max_periods,
+        crate::cli::guard::steps_per_period(common, params.frequency),
+        "this basin",
+    )?;
     pipe.identify(
         "basin",
         common,

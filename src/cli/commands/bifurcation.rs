@@ -120,6 +120,26 @@ pub fn execute(
         hint,
     )?;
     guard::check_disk(out, rows * 200.0, hint)?;
+    // Every value run to its budget, at its own steps per period.
+    let per_period = req
+        .values
+        .iter()
+        .map(|&v| {
+            let mut p = req.base;
+            let _ = p.set(req.key, &Value::Number(v));
+            req.policy
+                .steps
+                .grid(p.frequency)
+                .map_or(f64::INFINITY, |g| f64::from(g.steps_per_period))
+        })
+        .sum::<f64>()
+        / req.values.len().max(1) as f64;
+    guard::check_settling(
+        req.values.len() as f64,
+        req.policy.max_periods,
+        per_period,
+        "this bifurcation diagram",
+    )?;
     let mut chosen = engine(engine_args, members)?;
     // The digits written are the engine's at the start (a GPU that falls
     // back to the CPU mid-run keeps them).

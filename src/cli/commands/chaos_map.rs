@@ -48,6 +48,10 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     );
     check_budget(&p)?;
     let total = grid_cells(x.1.count, y.1.count)?;
+    let per_period = [&x, &y].iter().find(|a| a.0 == "frequency").map_or_else(
+        || crate::cli::guard::steps_per_period(common, base.frequency),
+        |a| crate::cli::guard::mean_steps_per_period(common, a.1.from, a.1.to),
+    );
     let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
     let format = table_format(args.format, args.shard.shard.is_some())?;
     let targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
@@ -65,6 +69,12 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         hint,
     )?;
     guard::check_disk(&args.out, members as f64 * 120.0, hint)?;
+    crate::cli::guard::check_settling(
+        members as f64,
+        args.max_periods,
+        per_period,
+        "this chaos map",
+    )?;
     pipe.identify(
         "chaos-map",
         common,

@@ -31,18 +31,6 @@ pub fn points_path(out: &Path) -> PathBuf {
 /// work estimate.
 const TYPICAL_CORRECTOR: u32 = 4;
 
-/// Mean RK4 steps per forcing period over frequencies evenly spread from
-/// `from` to `to` Hz (the grid's whole steps per period never below
-/// `--min-steps`): 60 samples of the grid's own rule.
-fn mean_steps_per_period(common: &CommonArgs, from: f64, to: f64) -> f64 {
-    let n = 60;
-    (0..n)
-        .map(|i| from + (to - from) * (f64::from(i) + 0.5) / f64::from(n))
-        .map(|f| crate::cli::guard::steps_per_period(common, f))
-        .sum::<f64>()
-        / f64::from(n)
-}
-
 pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
     crate::cli::settings::varied_key(
@@ -77,7 +65,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     // iterations (it stops at 2 to 4) and the dt/2 check — an estimate, not
     // the worst case, that stops the runs no one means (0.001–0.002 Hz).
     let mean_steps = if key == "frequency" {
-        mean_steps_per_period(common, args.from, args.to)
+        crate::cli::guard::mean_steps_per_period(common, args.from, args.to)
     } else {
         crate::cli::guard::steps_per_period(common, base.frequency)
     };

@@ -110,6 +110,15 @@ pub fn execute(
         hint,
     )?;
     guard::check_disk(out, members as f64 * 150.0, hint)?;
+    guard::check_settling(
+        members as f64,
+        req.policy.max_periods,
+        req.policy
+            .steps
+            .grid(req.base.frequency)
+            .map_or(f64::INFINITY, |g| f64::from(g.steps_per_period)),
+        "this sensitivity study",
+    )?;
     let mut chosen = engine(engine_args, members)?;
     let s = with_points_bar(members as u64, "sensitivity", |bar| {
         Ok(req.run(chosen.backend.as_mut(), bar)?)
