@@ -186,3 +186,20 @@ pub fn check_settling(points: f64, max_periods: u32, per_period: f64, what: &str
         "give fewer points or --max-periods, higher frequencies or a larger --dt-max",
     )
 }
+
+/// Mean RK4 steps per forcing period of `steps`' grid over the points at
+/// `frequencies` (each at its own whole steps per period).
+pub fn mean_grid_steps(
+    steps: &fullcar::analysis::Steps,
+    frequencies: impl ExactSizeIterator<Item = f64>,
+) -> f64 {
+    let n = frequencies.len().max(1) as f64;
+    frequencies
+        .map(|f| {
+            steps
+                .grid(f)
+                .map_or(f64::INFINITY, |g| f64::from(g.steps_per_period))
+        })
+        .sum::<f64>()
+        / n
+}

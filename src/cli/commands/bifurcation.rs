@@ -121,19 +121,13 @@ pub fn execute(
     )?;
     guard::check_disk(out, rows * 200.0, hint)?;
     // Every value run to its budget, at its own steps per period.
-    let per_period = req
-        .values
-        .iter()
-        .map(|&v| {
-            let mut p = req.base;
-            let _ = p.set(req.key, &Value::Number(v));
-            req.policy
-                .steps
-                .grid(p.frequency)
-                .map_or(f64::INFINITY, |g| f64::from(g.steps_per_period))
-        })
-        .sum::<f64>()
-        / req.values.len().max(1) as f64;
+    let frequency = |v: f64| {
+        let mut p = req.base;
+        let _ = p.set(req.key, &Value::Number(v));
+        p.frequency
+    };
+    let per_period =
+        guard::mean_grid_steps(&req.policy.steps, req.values.iter().map(|&v| frequency(v)));
     guard::check_settling(
         req.values.len() as f64,
         req.policy.max_periods,

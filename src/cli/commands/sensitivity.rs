@@ -113,10 +113,7 @@ pub fn execute(
     guard::check_settling(
         members as f64,
         req.policy.max_periods,
-        req.policy
-            .steps
-            .grid(req.base.frequency)
-            .map_or(f64::INFINITY, |g| f64::from(g.steps_per_period)),
+        guard::mean_grid_steps(&req.policy.steps, std::iter::once(req.base.frequency)),
         "this sensitivity study",
     )?;
     let mut chosen = engine(engine_args, members)?;

@@ -294,17 +294,7 @@ pub fn execute(
     )?;
     guard::check_disk(out, rows * 300.0, hint)?;
     // Every point run to its budget, at its own steps per period.
-    let per_period = req
-        .frequencies
-        .iter()
-        .map(|&f| {
-            req.policy
-                .steps
-                .grid(f)
-                .map_or(f64::INFINITY, |g| f64::from(g.steps_per_period))
-        })
-        .sum::<f64>()
-        / req.frequencies.len().max(1) as f64;
+    let per_period = guard::mean_grid_steps(&req.policy.steps, req.frequencies.iter().copied());
     guard::check_settling(rows, req.policy.max_periods, per_period, "this sweep")?;
     let Swept {
         rows,
