@@ -100,15 +100,16 @@ mod tests {
 }
 
 /// The most integration work (member-steps: one RK4 step of one member) a
-/// run may plan before it is refused: 1e11, about half an hour of this
-/// project's 2-core machine at `bench`'s rate, and hours on one core's
-/// scalar paths. `FULLCAR_MAX_WORK` raises or lowers it.
+/// run may plan before it is refused: 1e11, about 45 minutes of this
+/// project's 2-core Xeon at `bench --members 16000`'s 3.6e7 member-steps/s
+/// (measured 2026-12-18). `FULLCAR_MAX_WORK` raises or lowers it.
 pub const WORK_CEILING: f64 = 1e11;
 
-/// How much slower one trajectory on the scalar f64 reference (with its
-/// tangent: `orbit`, `continue`, `lyapunov`) runs than an ensemble's
-/// member-steps: its ceiling is [`WORK_CEILING`] over this, the same wall
-/// time.
+/// The share of [`WORK_CEILING`] one trajectory on the scalar f64
+/// reference (with its tangent: `orbit`, `continue`, `lyapunov`) may plan.
+/// That path ran 4.9e6 member-steps/s (an orbit at 0.01 Hz, its 14 tangent
+/// directions counted) beside the bench's 3.6e7, 7× slower; at a
+/// twentieth, its ceiling of 5e9 is about 17 minutes there.
 pub const SCALAR_SHARE: f64 = 20.0;
 
 /// Which engine path a run's work takes.
