@@ -175,7 +175,7 @@ fn check_resume_at(args: &[&str], lines: usize) {
 
 /// Starts `full`, and kills it (SIGKILL) once `ckpt` holds `lines` lines;
 /// false if it ended first.
-fn kill_when_journalled(full: &[&str], ckpt: &str, lines: usize) -> bool {
+pub fn kill_when_journalled(full: &[&str], ckpt: &str, lines: usize) -> bool {
     let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("fullcar"))
         .args(full)
         .stderr(std::process::Stdio::null())
@@ -212,7 +212,7 @@ fn killed_runs_resume_to_the_same_output() {
     ]);
     // A sweep settled as windows: its verdicts reach the journal as their
     // junctions are resolved, and the resumed run resolves them alike.
-    check_resume(&[
+    const SWEEP: [&str; 9] = [
         "sweep",
         "--from",
         "3",
@@ -222,24 +222,11 @@ fn killed_runs_resume_to_the_same_output() {
         "0.01",
         "--direction",
         "up",
-    ]);
+    ];
+    check_resume(&SWEEP);
     // One track each, cut in its middle: the resumed track carries on the
     // state and the exponent's direction from its journalled verdicts.
-    check_resume_at(
-        &[
-            "sweep",
-            "--from",
-            "3",
-            "--to",
-            "4",
-            "--step",
-            "0.01",
-            "--direction",
-            "up",
-            "--serial",
-        ],
-        40,
-    );
+    check_resume_at(&[&SWEEP[..], &["--serial"]].concat(), 40);
     check_resume_at(
         &["bifurcation", "--continuation", "up", "--count", "120"],
         40,

@@ -240,27 +240,13 @@ fn a_checkpoint_belongs_to_its_shard() {
         "--checkpoint",
         "map.ckpt",
     ];
-    let ckpt = d.join("map.ckpt");
-    // Shard 1 killed once its journal holds verdicts ...
-    let mut child = fullcar()
-        .current_dir(d)
-        .args(map)
-        .args(["--shard", "1/2", "--out", "s1.csv"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while std::fs::read_to_string(&ckpt).map_or(0, |t| t.lines().count()) < 3 {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "shard 1 ended before its kill"
-        );
-        assert!(started.elapsed().as_secs() < 60, "no verdict journalled");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    // Shard 1 killed once its journal holds verdicts (paths absolute: the
+    // killer runs it from the test's folder) ...
+    let (ckpt, s1) = (at(d, "map.ckpt"), at(d, "s1.csv"));
+    let mut first: Vec<&str> = map[..map.len() - 1].to_vec();
+    first.extend([ckpt.as_str(), "--shard", "1/2", "--out", &s1]);
+    let killed = (0..3).any(|_| crate::cli_runs::kill_when_journalled(&first, &ckpt, 3));
+    assert!(killed, "shard 1 ended three times before its kill");
     // ... is not shard 2's to take up (it would write shard 1's verdicts at
     // its own cells), nor an unsharded run's; shard 1 resumes from it.
     let two: Vec<&str> = [&map[..], &["--shard", "2/2", "--out", "s2.csv"]].concat();
