@@ -8,7 +8,7 @@
 //! verdicts, not with the integration.
 
 use super::identity::{sha256_hex, Identity, FORMAT};
-use super::settle::{Start, Verdict};
+use super::settle::member::{Start, Verdict};
 use super::verdict::Class;
 use crate::ensemble::BackendError;
 use crate::integrate::lyapunov::Estimate;

@@ -151,9 +151,9 @@ impl RideRequest {
     fn surface(&self, r: u32, longest: f64) -> Result<Option<Arc<Profile>>, RideError> {
         Ok(match self.road.kind {
             RoadKind::Iso8608 => {
-                let spec = RoadSpec {
+                let spec = iso8608::Realization {
                     seed: self.road.seed + r as u64,
-                    ..self.road.clone()
+                    ..self.road.realization()
                 };
                 Some(Arc::new(iso8608::generate(&spec, longest)?))
             }

@@ -48,7 +48,7 @@ pub fn ride_cases() -> Result<(Vec<String>, RideStage), RoadError> {
             ..RoadSpec::default()
         };
         spec.set_class("C")?;
-        let surface = Arc::new(iso8608::generate(&spec, 200.0)?);
+        let surface = Arc::new(iso8608::generate(&spec.realization(), 200.0)?);
         add("iso8608", &spec, Some(surface), 5.0)?;
     }
     let bump = RoadSpec {

@@ -14,7 +14,8 @@
 //! it is evaluated wrapped around; [`generate`] makes it at least as long
 //! as the drive, so no stretch of road is driven twice.
 
-use super::road::{Profile, RoadSpec};
+use super::road::error::RoadError;
+use super::road::profile::Profile;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::{num_complex::Complex, FftPlanner};
@@ -41,17 +42,62 @@ pub fn class_gd(class: char) -> Option<f64> {
     Some(16e-6 * 4f64.powi(i as i32))
 }
 
-/// G_d(n) for `spec`'s G_d(n0) and waviness (m³).
-pub fn density(spec: &RoadSpec, n: f64) -> f64 {
-    spec.gd * (n / N0).powf(-spec.waviness)
+/// What decides one ISO 8608 realization: the density's level and slope,
+/// the tracks' coherence and the phases' seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Realization {
+    /// G_d(n0) (m³).
+    pub gd: f64,
+    /// The waviness w.
+    pub waviness: f64,
+    /// Coherence of the left and right tracks, 0 to 1.
+    pub coherence: f64,
+    /// The phases' seed.
+    pub seed: u64,
 }
 
-/// The profile of `spec` (its seed, density and coherence) at least
-/// `length` metres long, starting at 0.
-pub fn generate(spec: &RoadSpec, length: f64) -> Result<Profile, super::road::RoadError> {
+impl Realization {
+    /// G_d(n) (m³).
+    pub fn density(&self, n: f64) -> f64 {
+        self.gd * (n / N0).powf(-self.waviness)
+    }
+
+    /// Checks each setting, by the road's names (`gd`, `waviness`, `coherence`).
+    pub fn validate(&self) -> Result<(), RoadError> {
+        let check = |key, value: f64, ok: bool, rule| {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(RoadError::Invalid { key, value, rule })
+            }
+        };
+        check(
+            "gd",
+            self.gd,
+            self.gd >= 0.0,
+            "must be finite and >= 0 (m^3)",
+        )?;
+        check(
+            "waviness",
+            self.waviness,
+            self.waviness > 0.0,
+            "must be finite and > 0",
+        )?;
+        check(
+            "coherence",
+            self.coherence,
+            (0.0..=1.0).contains(&self.coherence),
+            "must be from 0 to 1",
+        )
+    }
+}
+
+/// The profile of realization `spec` at least `length` metres long,
+/// starting at 0.
+pub fn generate(spec: &Realization, length: f64) -> Result<Profile, RoadError> {
     spec.validate()?;
     if !(length > 0.0 && length <= MAX_LENGTH) {
-        return Err(super::road::RoadError::Invalid {
+        return Err(RoadError::Invalid {
             key: "length",
             value: length,
             rule: "of a generated profile must be above 0 and at most 200 km (lower the speed or the time)",
@@ -73,7 +119,7 @@ pub fn generate(spec: &RoadSpec, length: f64) -> Result<Profile, super::road::Ro
         if n < BAND.0 || n > BAND.1 {
             continue;
         }
-        let a = (2.0 * density(spec, n) / span).sqrt();
+        let a = (2.0 * spec.density(n) / span).sqrt();
         let l = Complex::from_polar(a, phase());
         let own = Complex::from_polar(a, phase());
         left[k] = l;
@@ -94,18 +140,15 @@ pub fn generate(spec: &RoadSpec, length: f64) -> Result<Profile, super::road::Ro
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::road::RoadKind;
     use crate::signal::psd::welch;
 
-    fn spec(class: char, seed: u64, coherence: f64) -> RoadSpec {
-        let mut s = RoadSpec {
-            kind: RoadKind::Iso8608,
-            seed,
+    fn spec(class: char, seed: u64, coherence: f64) -> Realization {
+        Realization {
+            gd: class_gd(class).unwrap(),
+            waviness: WAVINESS,
             coherence,
-            ..RoadSpec::default()
-        };
-        s.set_class(&class.to_string()).unwrap();
-        s
+            seed,
+        }
     }
 
     /// Welch's density of a generated profile, averaged over each octave
@@ -125,7 +168,7 @@ mod tests {
                         .filter(|&i| w.frequency[i] >= lo && w.frequency[i] < 2.0 * lo)
                         .collect();
                     let got: f64 = bins.iter().map(|&i| w.density[i]).sum::<f64>();
-                    let want: f64 = bins.iter().map(|&i| density(&s, w.frequency[i])).sum();
+                    let want: f64 = bins.iter().map(|&i| s.density(w.frequency[i])).sum();
                     let rel = (got - want).abs() / want;
                     assert!(
                         rel < PSD_REL,

@@ -126,6 +126,36 @@ impl Vehicle {
     }
 }
 
+/// The vehicle's tangent: the Jacobian of [`Vehicle::derivative`] and its
+/// product with a tangent frame.
+impl crate::integrate::tangent::TangentOde<14> for Vehicle {
+    fn jacobian(&self, t: f64, y: &State) -> Jacobian {
+        Vehicle::jacobian(self, t, y)
+    }
+
+    /// One evaluation of the derivative and the Jacobian together; the
+    /// product's rows 0–6 are rows 7–13 of `m` (the Jacobian's first seven
+    /// rows are unit rows: the same bits as the general product, 0 + 1·x).
+    #[inline(always)]
+    fn rhs_and_tangent(&self, t: f64, y: &State, dy: &mut State, m: &Jacobian, out: &mut Jacobian) {
+        let j = self.derivative_and_jacobian(t, y, dy);
+        for i in 0..DOF {
+            out[i] = m[DOF + i].map(|x| 0.0 + x);
+        }
+        for i in DOF..2 * DOF {
+            let row = &mut out[i];
+            *row = [0.0; 2 * DOF];
+            for (k, &jik) in j[i].iter().enumerate() {
+                if jik != 0.0 {
+                    for (o, mk) in row.iter_mut().zip(&m[k]) {
+                        *o += jik * mk;
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// `a · b` for 14 × 14 matrices.
 pub fn mat_mul(a: &Jacobian, b: &Jacobian) -> Jacobian {
     let mut out = [[0.0; STATE_LEN]; STATE_LEN];

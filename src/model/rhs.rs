@@ -338,41 +338,6 @@ impl Ode<14> for Vehicle {
     }
 }
 
-impl crate::integrate::tangent::TangentOde<14> for Vehicle {
-    fn jacobian(&self, t: f64, y: &State) -> super::jacobian::Jacobian {
-        Vehicle::jacobian(self, t, y)
-    }
-
-    /// One evaluation of the derivative and the Jacobian together; the
-    /// product's rows 0–6 are rows 7–13 of `m` (the Jacobian's first seven
-    /// rows are unit rows: the same bits as the general product, 0 + 1·x).
-    #[inline(always)]
-    fn rhs_and_tangent(
-        &self,
-        t: f64,
-        y: &State,
-        dy: &mut State,
-        m: &super::jacobian::Jacobian,
-        out: &mut super::jacobian::Jacobian,
-    ) {
-        let j = self.derivative_and_jacobian(t, y, dy);
-        for i in 0..DOF {
-            out[i] = m[DOF + i].map(|x| 0.0 + x);
-        }
-        for i in DOF..2 * DOF {
-            let row = &mut out[i];
-            *row = [0.0; 2 * DOF];
-            for (k, &jik) in j[i].iter().enumerate() {
-                if jik != 0.0 {
-                    for (o, mk) in row.iter_mut().zip(&m[k]) {
-                        *o += jik * mk;
-                    }
-                }
-            }
-        }
-    }
-}
-
 impl Vehicle {
     /// Total mechanical energy relative to static equilibrium: kinetic energy,
     /// spring potentials and gravity (exact invariant when damping and A are 0).

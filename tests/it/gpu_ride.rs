@@ -63,7 +63,7 @@ fn members() -> Vec<RideMember> {
         });
     };
     let spec = iso(7, 20.0, 0.0);
-    let shared = Arc::new(iso8608::generate(&spec, 300.0).unwrap());
+    let shared = Arc::new(iso8608::generate(&spec.realization(), 300.0).unwrap());
     add(p, &spec, Some(shared.clone()), 8.0);
     let stiff = Params {
         n_sf: 1.75,
@@ -80,7 +80,9 @@ fn members() -> Vec<RideMember> {
     add(
         lifting,
         &spec,
-        Some(Arc::new(iso8608::generate(&spec, 300.0).unwrap())),
+        Some(Arc::new(
+            iso8608::generate(&spec.realization(), 300.0).unwrap(),
+        )),
         9.0,
     );
     let sine = RoadSpec {

@@ -129,7 +129,7 @@ fn a_linear_car_on_a_random_road_has_the_frequency_domain_rms() {
     let v = Vehicle::new(&params);
     let speed = 20.0;
     let spec = road(11, speed);
-    let profile = Arc::new(iso8608::generate(&spec, 1000.0).unwrap());
+    let profile = Arc::new(iso8608::generate(&spec.realization(), 1000.0).unwrap());
     let span = profile.left.len() as f64 * profile.dx;
     let input = RoadInput::build(&spec, &params, Some(profile.clone())).unwrap();
     let dt = 1e-3;
@@ -284,7 +284,7 @@ fn the_lanes_measure_what_the_scalar_model_measures() {
             params.tire_contact = fullcar::model::TireContact::Unilateral;
         }
         let spec = road(20 + i, 15.0 + i as f64);
-        let profile = Arc::new(iso8608::generate(&spec, 400.0).unwrap());
+        let profile = Arc::new(iso8608::generate(&spec.realization(), 400.0).unwrap());
         members.push(RideMember {
             params,
             road: RoadInput::build(&spec, &params, Some(profile)).unwrap(),

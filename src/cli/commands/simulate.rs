@@ -101,7 +101,7 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
     let dt = common.run.dt_max;
     let surface = match road.kind {
         RoadKind::Iso8608 => Some(Arc::new(fullcar::model::iso8608::generate(
-            &road,
+            &road.realization(),
             road.speed * args.duration + params.a + params.b + 10.0,
         )?)),
         RoadKind::Profile => Some(Arc::new(Profile::from_csv(

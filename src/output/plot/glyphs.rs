@@ -3,8 +3,7 @@
 //! baseline half the font size below the box's top), so a figure's text
 //! sits in its SVG and PDF where it sits in its PNG.
 
-use super::backend::Font;
-use super::vector::Seg;
+use super::drawn::{Font, Seg};
 use ab_glyph::{Font as _, FontRef, OutlineCurve, Point, ScaleFont};
 use plotters_backend::text_anchor::{HPos, VPos};
 use plotters_backend::{BackendCoord, FontTransform};
@@ -127,7 +126,7 @@ fn rotate(t: &FontTransform, x: f64, y: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::plot::backend::Ink;
+    use crate::output::plot::drawn::Ink;
     use plotters::style::FontStyle;
     use plotters_backend::text_anchor::Pos;
 

@@ -9,6 +9,7 @@ mod basin;
 mod bifurcation;
 mod branch;
 mod classes;
+mod drawn;
 mod glyphs;
 mod heatmap;
 mod overview;

@@ -4,7 +4,7 @@
 //! areas half-open, so cells side by side still tile), then encoded by the
 //! png crate with the resolution in its `pHYs` chunk.
 
-use super::backend::{pixels, FigureError, Font, Ink, Op, Pen, BASE_DPI};
+use super::drawn::{pixels, FigureError, Font, Ink, Op, Pen, BASE_DPI};
 use plotters::prelude::*;
 use plotters_backend::{BackendCoord, DrawingErrorKind};
 use std::path::Path;

@@ -6,19 +6,10 @@
 //! cells, a mesh's lines) become one path, so a dense layer is one element
 //! rather than one per mark.
 
-use super::backend::{FigureError, Ink, Op, Pen};
+use super::drawn::{FigureError, Ink, Op, Pen, Seg};
 use plotters_backend::BackendCoord;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// A path segment, in figure units (y down).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Seg {
-    Move(f64, f64),
-    Line(f64, f64),
-    Cubic(f64, f64, f64, f64, f64, f64),
-    Close,
-}
 
 /// How a path is painted.
 #[derive(Debug, Clone, Copy, PartialEq)]
