@@ -18,6 +18,11 @@ pub const BEATS_UP: (f64, f64) = (7.55, 8.20);
 pub const BEATS_DOWN: (f64, f64) = (7.35, 8.00);
 /// The paper's chaotic range of D_N at 3.4 Hz.
 pub const CHAOS_D_N: (f64, f64) = (0.5, 1.6);
+/// Fig. 4's D_N range.
+pub const D_N_RANGE: (f64, f64) = (0.3, 2.0);
+/// The stiffness check's frequency range (Hz): the paper's jumps and
+/// unstable region.
+pub const STIFFNESS_RANGE: (f64, f64) = (3.0, 5.2);
 
 /// A place where fullcar's sweep changes branch or regime.
 #[derive(Debug, Clone, Copy, PartialEq)]

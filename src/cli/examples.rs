@@ -88,7 +88,7 @@ pub fn text(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cli::args::Cli;
+    use crate::cli::commands::Cli;
     use clap::{CommandFactory, Parser};
 
     #[test]

@@ -8,10 +8,13 @@ use clap::ArgMatches;
 use std::sync::OnceLock;
 
 static MATCHES: OnceLock<ArgMatches> = OnceLock::new();
+static FLAGS: OnceLock<Vec<String>> = OnceLock::new();
 
-/// Keeps the parsed command line (once, by `main`).
-pub fn remember(matches: ArgMatches) {
+/// Keeps the parsed command line and the ids of the flags its subcommand
+/// has (once, by `main`).
+pub fn remember(matches: ArgMatches, flags: Vec<String>) {
     let _ = MATCHES.set(matches);
+    let _ = FLAGS.set(flags);
 }
 
 /// Whether the flag whose field is `id` (`max_periods`) was typed on the
@@ -25,13 +28,7 @@ pub fn typed(id: &str) -> bool {
 
 /// Whether the subcommand run has the flag whose field is `id` at all.
 pub fn has_flag(id: &str) -> bool {
-    use clap::CommandFactory;
-    let Some((name, _)) = MATCHES.get().and_then(ArgMatches::subcommand) else {
-        return false;
-    };
-    let cli = super::args::Cli::command();
-    cli.find_subcommand(name)
-        .is_some_and(|c| c.get_arguments().any(|a| a.get_id() == id))
+    FLAGS.get().is_some_and(|f| f.iter().any(|f| f == id))
 }
 
 /// `max_periods` → `--max-periods`.

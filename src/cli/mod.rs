@@ -5,6 +5,7 @@
 pub mod say;
 pub mod args;
 pub mod commands;
+pub mod determinants;
 pub mod engines;
 pub mod env;
 pub mod examples;
@@ -23,12 +24,17 @@ use std::process::ExitCode;
 pub fn main() -> ExitCode {
     signals::install();
     env::configure_gpu();
-    let parsed = args::Cli::command()
+    let parsed = commands::Cli::command()
         .try_get_matches()
-        .and_then(|m| args::Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+        .and_then(|m| commands::Cli::from_arg_matches(&m).map(|cli| (cli, m)));
     let cli = match parsed {
         Ok((cli, matches)) => {
-            given::remember(matches);
+            let flags = matches
+                .subcommand_name()
+                .and_then(|name| commands::Cli::command().find_subcommand(name).cloned())
+                .map(|c| c.get_arguments().map(|a| a.get_id().to_string()).collect())
+                .unwrap_or_default();
+            given::remember(matches, flags);
             cli
         }
         Err(e) if e.use_stderr() => {
@@ -67,7 +73,7 @@ fn other_commands_hint(e: &clap::Error) -> Option<String> {
         return None;
     };
     let long = arg.strip_prefix("--")?.split('=').next()?;
-    let cli = args::Cli::command();
+    let cli = commands::Cli::command();
     let names: Vec<&str> = cli.get_subcommands().map(|c| c.get_name()).collect();
     let used = std::env::args().find(|a| names.contains(&a.as_str()))?;
     let owners: Vec<String> = cli

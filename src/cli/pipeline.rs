@@ -9,6 +9,7 @@
 //! request, its guards, its writes and its report.
 
 use super::args::{CheckpointArgs, CommonArgs, EngineArgs};
+use super::determinants::Determined;
 use super::engines::{engine, engine_kind};
 use super::progress::Bar;
 use super::settings::{ShardRange, Targets};
@@ -68,7 +69,7 @@ impl Pipeline {
         params: &Params,
         engine_args: &EngineArgs,
         members: usize,
-        args: &impl serde::Serialize,
+        args: &impl Determined,
         more: serde_json::Value,
         checkpoint: &CheckpointArgs,
     ) -> Result<()> {
@@ -162,7 +163,7 @@ pub fn start_run(record: &Path, targets: &Targets) -> Result<Run> {
 
 /// Gives `run` its identity: the effective parameters, the step schedule,
 /// the engine (when it computes), and the command's own determinants
-/// (`args`, serialised without output paths or threads, plus `more`). The
+/// (`args`' [`Determined::determinants`], plus `more`). The
 /// config file, if any, is claimed as an input.
 pub fn identify(
     run: &mut Run,
@@ -170,7 +171,7 @@ pub fn identify(
     common: &CommonArgs,
     params: &Params,
     engine: Option<Kind>,
-    args: &impl serde::Serialize,
+    args: &impl Determined,
     more: serde_json::Value,
 ) -> Result<()> {
     if let Some(c) = &common.params.config {
@@ -182,7 +183,7 @@ pub fn identify(
         "dt_max": common.run.dt_max,
         "min_steps": common.run.min_steps,
         "engine": engine.map(Kind::name),
-        "args": serde_json::to_value(args)?,
+        "args": args.determinants().into_json(),
         "more": more,
     });
     run.identify(Identity::new(command, determinants));

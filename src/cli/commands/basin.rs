@@ -2,7 +2,8 @@
 //! classified, the attractors deduplicated; a table (also as CSV), CSV
 //! labels and a basin image.
 
-use crate::cli::args::{BasinArgs, CommonArgs};
+use crate::cli::args::{CheckpointArgs, CommonArgs, EngineArgs, FigureArgs, FormatArg, ShardArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
@@ -10,6 +11,7 @@ use crate::cli::settings::{
     shard_range, state_entry, table_format,
 };
 use anyhow::{bail, Result};
+use clap::Args;
 use fullcar::analysis::basin::BasinRequest;
 use fullcar::analysis::grid::parse_axis;
 use fullcar::analysis::journal::VerdictRecord;
@@ -20,6 +22,86 @@ use fullcar::output::manifest::{raw_path, BasinShard};
 use fullcar::output::parquet::write_table;
 use fullcar::output::plot::plot_basin;
 use fullcar::output::run::Run;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct BasinArgs {
+    /// Horizontal axis: a state entry and its grid
+    #[arg(
+        long,
+        value_name = "STATE:FROM:TO:N",
+        default_value = "z_s:-0.5:0.5:40",
+        allow_hyphen_values = true
+    )]
+    pub x: String,
+    /// Vertical axis: a state entry and its grid
+    #[arg(
+        long,
+        value_name = "STATE:FROM:TO:N",
+        default_value = "z_s_dot:-5:5:40",
+        allow_hyphen_values = true
+    )]
+    pub y: String,
+    /// Road frequency in Hz (default: the config's or --set's frequency,
+    /// else 3.2 Hz, where up and down sweeps disagree)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// The other initial-state entries (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Periods each cell runs before the first test
+    #[arg(long, allow_hyphen_values = true, default_value_t = 100)]
+    pub transient: u32,
+    /// Poincaré points per cell kept to tell attractors apart
+    #[arg(long, allow_hyphen_values = true, default_value_t = 256)]
+    pub points: u32,
+    /// Most periods a cell may take before it is "unsettled"
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::MAX_PERIODS)]
+    pub max_periods: u32,
+    /// Table of each cell's attractor label and class (the attractor table beside it, as CSV)
+    #[arg(long, value_name = "FILE.csv|parquet")]
+    pub out: PathBuf,
+    /// Basin map (PNG, SVG or PDF by the extension), one colour per attractor, with its legend
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+    #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for BasinArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("frequency", &self.frequency)
+            .with("max_periods", &self.max_periods)
+            .with("points", &self.points)
+            .with("transient", &self.transient)
+            .with("x", &self.x)
+            .with("y", &self.y)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![("initial", why::INITIAL)],
+            d::ensemble_outputs(),
+            d::engine(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 fn state_axis(flag: &str, text: &str) -> Result<(usize, fullcar::analysis::grid::Linspace)> {
     let (name, range) = parse_axis(flag, "STATE:FROM:TO:N", text)?;

@@ -1,9 +1,11 @@
 //! `fullcar bench`: a table (and JSON) of the same ensemble timed on each engine.
 
-use crate::cli::args::{BenchArgs, BenchBackendArg};
+use crate::cli::args::PrecisionArg;
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::env::{cache_dir, command_line, engine_settings};
 use crate::cli::settings::{precision, require_extension, require_positive};
 use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
 use fullcar::analysis::bench::{
     crossover, gpu_from, machine_peak, time_backend, BenchRow, Crossover, FLOPS_PER_RK4_STEP,
 };
@@ -12,6 +14,73 @@ use fullcar::backend::gpu::{GpuBackend, GpuOptions, RunPhases};
 use fullcar::backend::peak::measured_peak_flops;
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{Backend, Precision};
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BenchBackendArg {
+    /// One CPU thread, all CPU threads, and the GPU when there is one
+    All,
+    Cpu,
+    Gpu,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Ensemble sizes, comma separated
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_delimiter = ',',
+        default_value = "1000,16000"
+    )]
+    pub members: Vec<usize>,
+    /// Forcing periods per member (2-6 Hz, so 167-500 steps each)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 2)]
+    pub periods: u32,
+    /// Which engines to time
+    #[arg(long, value_enum, default_value_t = BenchBackendArg::All)]
+    pub backend: BenchBackendArg,
+    /// GPU arithmetic
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
+    /// CPU threads for the multi-threaded run (0: one per core)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
+    pub threads: usize,
+    /// Timed runs per row; each row reports the median run
+    #[arg(long, allow_hyphen_values = true, default_value_t = 3)]
+    pub repeat: u32,
+    /// Do not save the measured GPU/CPU crossover for `--backend auto`
+    #[arg(long)]
+    pub no_save: bool,
+    /// Also write the rows as JSON
+    #[arg(long, value_name = "FILE.json")]
+    pub json: Option<PathBuf>,
+}
+
+impl Determined for BenchArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("backend", &self.backend)
+            .with("members", &self.members)
+            .with("periods", &self.periods)
+            .with("precision", &self.precision)
+            .with("repeat", &self.repeat)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[vec![
+            ("threads", why::THREADS),
+            (
+                "no_save",
+                "whether the measured crossover is kept for later runs",
+            ),
+            ("json", why::OUTPUT),
+        ]])
+    }
+}
 
 /// Members in the one-thread baseline run (throughput does not depend on size).
 const BASELINE_MEMBERS: usize = 2000;
@@ -228,8 +297,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 command_line(),
             )?;
             run.stage(p, "--json")?;
-            let determinants =
-                serde_json::json!({ "fullcar": env!("CARGO_PKG_VERSION"), "args": args });
+            let determinants = serde_json::json!({ "fullcar": env!("CARGO_PKG_VERSION"), "args": args.determinants().into_json() });
             run.identify(fullcar::output::record::Identity::new(
                 "bench",
                 determinants,

@@ -2,7 +2,8 @@
 //! parameter key.
 
 use super::with_points_bar;
-use crate::cli::args::{BifurcationArgs, CommonArgs, ContinuationArg, EngineArgs, StatesArg};
+use crate::cli::args::{CheckpointArgs, CommonArgs, EngineArgs, FigureArgs, FormatArg, ShardArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::engine;
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -11,6 +12,7 @@ use crate::cli::settings::{
     table_format, ShardRange,
 };
 use anyhow::Result;
+use clap::{Args, ValueEnum};
 use fullcar::analysis::bifurcation::{policy, BifurcationRequest, Classes};
 use fullcar::analysis::grid::{param_key, Linspace};
 use fullcar::analysis::journal::Journal;
@@ -21,7 +23,104 @@ use fullcar::output::csv;
 use fullcar::output::parquet::{write_table, TableFormat};
 use fullcar::output::plot::plot_bifurcation;
 use fullcar::output::run::Run;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Which state entries a bifurcation CSV writes per point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StatesArg {
+    /// The seven displacements
+    Displacements,
+    /// All 14 entries: the displacements and their rates
+    All,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContinuationArg {
+    Up,
+    Down,
+}
+
+#[derive(Debug, Args)]
+pub struct BifurcationArgs {
+    /// Parameter key on the horizontal axis
+    #[arg(long, default_value = "d_n")]
+    pub param: String,
+    /// Lowest value of --param
+    #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
+    pub from: f64,
+    /// Highest value of --param
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
+    pub to: f64,
+    /// Number of parameter values
+    #[arg(long, allow_hyphen_values = true, default_value_t = 341)]
+    pub count: usize,
+    /// Periods each value runs before the first test
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::TRANSIENT)]
+    pub transient: u32,
+    /// Poincaré points written per value (the last of its settled window)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 100)]
+    pub points: u32,
+    /// Most periods a value may take before it is "unsettled"
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::MAX_PERIODS)]
+    pub max_periods: u32,
+    /// Start each value from where the previous one ended, in this order
+    #[arg(long, value_enum)]
+    pub continuation: Option<ContinuationArg>,
+    /// State entries written per point: the seven displacements, or all 14 with their rates
+    #[arg(long, value_enum, default_value_t = StatesArg::Displacements)]
+    pub states: StatesArg,
+    /// Initial state entry by column name (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Table to write: the settled points and class of each value
+    #[arg(long, value_name = "FILE.csv|parquet")]
+    pub out: PathBuf,
+    /// Figure of the points against the parameter, one panel per displacement (PNG, SVG or PDF by the extension)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+    #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for BifurcationArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("continuation", &self.continuation)
+            .with("count", &self.count)
+            .with("from", &self.from)
+            .with("max_periods", &self.max_periods)
+            .with("param", &self.param)
+            .with("points", &self.points)
+            .with("states", &self.states)
+            .with("to", &self.to)
+            .with("transient", &self.transient)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![("initial", why::INITIAL)],
+            d::ensemble_outputs(),
+            d::engine(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<BifurcationRequest> {
     let base = effective_params(common)?;

@@ -2,7 +2,8 @@
 //! exponent, as one ensemble; CSV with class and exponent verdict per cell,
 //! and a diverging heat map centred on zero.
 
-use crate::cli::args::{ChaosMapArgs, CommonArgs};
+use crate::cli::args::{CheckpointArgs, CommonArgs, EngineArgs, FigureArgs, FormatArg, ShardArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
@@ -10,6 +11,7 @@ use crate::cli::settings::{
     table_format,
 };
 use anyhow::{bail, Result};
+use clap::Args;
 use fullcar::analysis::chaos::{policy, ChaosMapRequest};
 use fullcar::analysis::grid::{param_key, parse_axis};
 use fullcar::analysis::verdict::{Class, Sign};
@@ -17,6 +19,67 @@ use fullcar::model::params::{axis_label, Value};
 use fullcar::output::csv;
 use fullcar::output::parquet::write_table;
 use fullcar::output::plot::{plot_heatmap, Heatmap};
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct ChaosMapArgs {
+    /// Horizontal axis: a parameter key and its grid
+    #[arg(
+        long,
+        value_name = "KEY:FROM:TO:N",
+        default_value = "frequency:0.5:15:64"
+    )]
+    pub x: String,
+    /// Vertical axis: a parameter key and its grid
+    #[arg(long, value_name = "KEY:FROM:TO:N", default_value = "d_n:0.3:2:32")]
+    pub y: String,
+    /// Periods each cell runs before the first test
+    #[arg(long, allow_hyphen_values = true, default_value_t = 50)]
+    pub transient: u32,
+    /// Most periods a cell may take before its verdict is "undecided"
+    #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = fullcar::analysis::chaos::MAP_MAX_PERIODS)]
+    pub max_periods: u32,
+    /// Table to write: each cell's class, exponent and its sign
+    #[arg(long, value_name = "FILE.csv|parquet")]
+    pub out: PathBuf,
+    /// Heat map of the exponent (PNG, SVG or PDF by the extension), diverging about zero (grey: cells without one)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+    #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for ChaosMapArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("max_periods", &self.max_periods)
+            .with("transient", &self.transient)
+            .with("x", &self.x)
+            .with("y", &self.y)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants as d;
+        d::join(&[
+            d::ensemble_outputs(),
+            d::engine(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 /// Host bytes per settled cell kept until the CSV is written (its verdict
 /// and track), for the memory estimate.

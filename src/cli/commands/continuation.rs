@@ -4,10 +4,12 @@
 //! period-doubling and Neimark–Sacker points as JSON, and a summary that
 //! says why the branch ended.
 
-use crate::cli::args::{BackendArg, CommonArgs, ContinueArgs};
+use crate::cli::args::{BackendArg, CommonArgs, EngineArgs, FigureArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
+use clap::Args;
 use fullcar::analysis::branches::{follow_with, Followed};
 use fullcar::analysis::continuation::{Branch, ContinuationRequest, End};
 use fullcar::analysis::grid::param_key;
@@ -18,6 +20,82 @@ use fullcar::model::STATE_NAMES;
 use fullcar::output::run::record_path;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct ContinueArgs {
+    /// Parameter key continued
+    #[arg(long, default_value = "frequency")]
+    pub param: String,
+    /// Start of the range: the branch starts from the orbit found here
+    #[arg(long, allow_hyphen_values = true)]
+    pub from: f64,
+    /// End of the range (above --from)
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: f64,
+    /// The orbit's period, in forcing periods
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1)]
+    pub period: u32,
+    /// Forcing periods run from --initial at --from before the first orbit is shot for
+    #[arg(long, allow_hyphen_values = true, default_value_t = 200)]
+    pub transient: u32,
+    /// Initial state entry by column name (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Largest arclength step (state in units of the orbit's size, the parameter in units of the range)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.05)]
+    pub ds_max: f64,
+    /// Most points on the branch
+    #[arg(long, allow_hyphen_values = true, default_value_t = 2000)]
+    pub max_points: usize,
+    /// At each period doubling, switch to the period-2k branch and follow it too, this many doublings deep
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
+    pub follow_doublings: u32,
+    /// Branch CSV to write (the bifurcation points as JSON beside it: NAME.points.json)
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Figure (PNG, SVG or PDF by the extension) of max |q| per degree of freedom along the branch: stable solid, unstable dashed, bifurcation points marked (with --vary: the two-parameter diagram of the bifurcation points)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    /// Continue COUNT branches at once, one per value of another key (e.g. d_n=0.5:2:16), each Newton iteration of all of them one ensemble on --backend (monodromy by central differences, f64 only); one CSV with the key's value in its first column
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
+    pub vary: Option<String>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for ContinueArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("ds_max", &self.ds_max)
+            .with("follow_doublings", &self.follow_doublings)
+            .with("from", &self.from)
+            .with("max_points", &self.max_points)
+            .with("param", &self.param)
+            .with("period", &self.period)
+            .with("to", &self.to)
+            .with("transient", &self.transient)
+            .with("vary", &self.vary)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![
+                ("initial", why::INITIAL),
+                ("out", why::OUTPUT),
+                ("plot", why::OUTPUT),
+            ],
+            d::engine(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 /// `branch.csv` → `branch.points.json`.
 pub fn points_path(out: &Path) -> PathBuf {
@@ -31,7 +109,12 @@ pub fn points_path(out: &Path) -> PathBuf {
 /// work estimate.
 const TYPICAL_CORRECTOR: u32 = 4;
 
-pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
+/// The checks every `continue` makes, one branch or many (`--vary`): the
+/// continued key and the starting parameters, the work guarded.
+pub fn setup(
+    common: &CommonArgs,
+    args: &ContinueArgs,
+) -> Result<(&'static str, fullcar::model::Params)> {
     let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
     crate::cli::settings::varied_key(
         &common.params,
@@ -76,9 +159,12 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         "this branch",
         "continue over higher frequencies, with a larger --dt-max or fewer --max-points",
     )?;
-    if let Some(text) = &args.vary {
-        return super::continue_vary::run(common, args, key, base, text);
-    }
+    Ok((key, base))
+}
+
+/// One branch (`continue` without `--vary`).
+pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
+    let (key, base) = setup(common, args)?;
     let e = &args.engine;
     if e.backend != BackendArg::Auto || e.precision.is_some() || e.threads != 0 {
         bail!("--backend, --precision and --threads apply to `continue --vary`; one branch runs on the f64 reference with the exact monodromy");

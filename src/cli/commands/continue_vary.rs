@@ -5,7 +5,8 @@
 //! of the fold, period-doubling and Neimark–Sacker points.
 
 use super::continuation::{points_json, write_rows};
-use crate::cli::args::{CommonArgs, ContinueArgs, EngineArgs, PrecisionArg};
+use crate::cli::args::{CommonArgs, EngineArgs, PrecisionArg};
+use crate::cli::commands::continuation::ContinueArgs;
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::pipeline::{identify, start_run, with_points_bar};
 use crate::cli::settings::{initial_state, main_targets};
@@ -17,7 +18,7 @@ use fullcar::analysis::grid::parse_vary;
 use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
 use fullcar::ensemble::Progress;
 use fullcar::model::params::Value;
-use fullcar::model::Params;
+
 use fullcar::output::plot::{plot_two_parameter, TwoParameterPoint};
 use fullcar::output::run::record_path;
 use serde_json::json;
@@ -25,14 +26,10 @@ use serde_json::json;
 /// Most branches one `--vary` run follows: each has its own thread.
 pub const MAX_BRANCHES: usize = 1024;
 
-/// The `--vary` run: `key` is continued from `base` (at `--from`).
-pub fn run(
-    common: &CommonArgs,
-    args: &ContinueArgs,
-    key: &'static str,
-    base: Params,
-    text: &str,
-) -> Result<()> {
+/// The `--vary` run (`text` its value): the continued key from the
+/// starting parameters of [`super::continuation::setup`], at `--from`.
+pub fn run(common: &CommonArgs, args: &ContinueArgs, text: &str) -> Result<()> {
+    let (key, base) = super::continuation::setup(common, args)?;
     // Newton's tolerance (1e-10) lies below f32's rounding: the engine
     // integrates in f64, a GPU's too.
     if args.engine.precision == Some(PrecisionArg::F32) {

@@ -2,24 +2,87 @@
 //! exponent's standard error (batch means), its convergence, and the verdict.
 
 use super::with_points_bar;
-use crate::cli::args::{CommonArgs, LyapunovArgs};
+use crate::cli::args::{CommonArgs, EngineArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{
     check_budget, effective_params, initial_state, main_targets, require_positive,
 };
 use anyhow::Result;
+use clap::Args;
 use fullcar::analysis::chaos::{exponent_of, policy};
 use fullcar::analysis::verdict::{Class, Sign, EXPONENT_RESOLUTION};
 use fullcar::integrate::lyapunov::CONFIDENCE_SIGMAS;
 use fullcar::output::run::record_path;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct LyapunovArgs {
+    /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// Periods run before the first test
+    #[arg(long, allow_hyphen_values = true, default_value_t = 100)]
+    pub transient: u32,
+    /// Most periods the run may take: it stops once the class and the
+    /// exponent's sign are decided, and says "undecided" if they are not by then
+    #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = fullcar::analysis::chaos::MAX_PERIODS)]
+    pub max_periods: u32,
+    /// Initial state entry by column name (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Also write the result as JSON: exponent, standard error, convergence, class, verdict
+    #[arg(long, value_name = "FILE.json")]
+    pub out: Option<PathBuf>,
+    /// All 14 exponents by repeated QR of the tangent vectors, on the f64 reference
+    #[arg(long)]
+    pub spectrum: bool,
+    /// With --spectrum: forcing periods recorded after --transient
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        default_value_t = 2000,
+        requires = "spectrum"
+    )]
+    pub spectrum_periods: u32,
+    /// With --spectrum: CSV of the running exponents after each recorded period
+    #[arg(long, value_name = "FILE.csv", requires = "spectrum")]
+    pub trace: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+impl Determined for LyapunovArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("frequency", &self.frequency)
+            .with("max_periods", &self.max_periods)
+            .with("spectrum", &self.spectrum)
+            .with("spectrum_periods", &self.spectrum_periods)
+            .with("transient", &self.transient)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![
+                ("initial", why::INITIAL),
+                ("out", why::OUTPUT),
+                ("trace", why::OUTPUT),
+            ],
+            d::engine(),
+            d::common(),
+        ])
+    }
+}
 
 pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     let mut params = effective_params(common)?;
     crate::cli::settings::frequency_flag(&mut params, &common.params, args.frequency, None)?;
-    if args.spectrum {
-        return super::spectrum::run(common, args, params);
-    }
     require_positive("--max-periods", args.max_periods)?;
     let p = policy(
         crate::cli::settings::steps(common, args.transient),

@@ -4,13 +4,29 @@
 //! record names every shard read.
 
 use super::basin::attractors_path;
-use crate::cli::args::MergeArgs;
+use crate::cli::args::FormatArg;
+use clap::Args;
+use std::path::PathBuf;
+
 use crate::cli::pipeline::start_run;
 use crate::cli::settings::main_targets;
 use anyhow::Result;
 use fullcar::output::manifest::{is_basin_shard, manifest_path, merge_all, raw_path};
 use fullcar::output::parquet::write_table;
 use fullcar::output::run::record_path;
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard outputs (each with its .shard.json manifest beside it), any order
+    #[arg(required = true, value_name = "SHARD.csv")]
+    pub shards: Vec<PathBuf>,
+    /// Table to write: the merged output, byte for byte the unsharded run's CSV (or that CSV as Parquet)
+    #[arg(long, value_name = "FILE.csv|parquet")]
+    pub out: PathBuf,
+    /// Format of the merged --out table (its name ends in .csv or .parquet to match)
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+}
 
 pub fn run(args: &MergeArgs) -> Result<()> {
     let mut targets = main_targets(&args.out, args.format.table().extension(), None)?;

@@ -1,5 +1,7 @@
-//! One module per command; each turns validated settings into an analysis call
-//! and its outputs.
+//! The command line's definition ([`Cli`], [`Command`]) and one module per
+//! command, each holding its own flags (clap) beside the code that turns
+//! them into an analysis call and its outputs; the option groups several
+//! commands share are flattened from [`crate::cli::args`].
 
 mod basin;
 mod bench;
@@ -24,11 +26,113 @@ mod sweep;
 mod validate;
 mod verify;
 
-pub use reproduce::SENSITIVITY_COUNT;
-
-use super::args::{Cli, Command, CommonArgs, FigureArgs, LogArgs, RunArgs};
+use crate::cli::args::{CommonArgs, FigureArgs, LogArgs, RunArgs};
 use crate::cli::progress::Bar;
 use anyhow::Result;
+use basin::BasinArgs;
+use bench::BenchArgs;
+use bifurcation::BifurcationArgs;
+use chaos_map::ChaosMapArgs;
+use clap::{Args, Parser, Subcommand};
+use continuation::ContinueArgs;
+use lyapunov::LyapunovArgs;
+use merge::MergeArgs;
+use orbit::OrbitArgs;
+use params::ParamsArgs;
+use poincare::PoincareArgs;
+use reproduce::ReproduceArgs;
+use ride::RideArgs;
+use sensitivity::SensitivityArgs;
+use simulate::SimulateArgs;
+use sweep::SweepArgs;
+use validate::ValidateArgs;
+use verify::VerifyArgs;
+
+/// The command line: one command and its flags.
+#[derive(Debug, Parser)]
+#[command(
+    name = "fullcar",
+    version,
+    about = "Nonlinear 7-DOF full-vehicle model: trajectories, ensembles and the paper's analyses",
+    propagate_version = true
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Every command, its flags defined beside its module.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Integrate one vehicle and write its trajectory as CSV (and optionally a PNG)
+    #[command(after_long_help = crate::cli::examples::text("simulate"))]
+    Simulate(SimulateArgs),
+    /// Print the effective parameter table: key, value, unit, meaning
+    #[command(after_long_help = crate::cli::examples::text("params"))]
+    Params(ParamsArgs),
+    /// List the GPU adapters found and which one `--backend auto` would use
+    #[command(after_long_help = crate::cli::examples::text("info"))]
+    Info,
+    /// Run a built-in ensemble of periodic and chaotic members on the CPU and the GPU and compare
+    #[command(after_long_help = crate::cli::examples::text("validate"))]
+    Validate(ValidateArgs),
+    /// Frequency-response sweep up and/or down as a continuation (the paper's Fig. 2)
+    #[command(after_long_help = crate::cli::examples::text("sweep"))]
+    Sweep(SweepArgs),
+    /// Poincaré map: the state once per period after transients (the paper's Fig. 3)
+    #[command(after_long_help = crate::cli::examples::text("poincare"))]
+    Poincare(PoincareArgs),
+    /// Bifurcation diagram: Poincaré points against a parameter (the paper's Fig. 4)
+    #[command(after_long_help = crate::cli::examples::text("bifurcation"))]
+    Bifurcation(BifurcationArgs),
+    /// Regenerate the paper's Figs. 2-4 at its settings, with CSVs and a summary
+    #[command(after_long_help = crate::cli::examples::text("reproduce"))]
+    Reproduce(ReproduceArgs),
+    /// Largest Lyapunov exponent of one member and the verdict
+    #[command(after_long_help = crate::cli::examples::text("lyapunov"))]
+    Lyapunov(LyapunovArgs),
+    /// A period-k orbit by Newton shooting, its 14 Floquet multipliers and its stability
+    #[command(after_long_help = crate::cli::examples::text("orbit"))]
+    Orbit(OrbitArgs),
+    /// Pseudo-arclength continuation of a period-k orbit over a parameter, through folds, with its bifurcation points
+    #[command(after_long_help = crate::cli::examples::text("continue"))]
+    Continue(ContinueArgs),
+    /// Print a shell completion script (e.g. `fullcar completions bash > ~/.local/share/bash-completion/completions/fullcar`)
+    #[command(after_long_help = crate::cli::examples::text("completions"))]
+    Completions(CompletionsArgs),
+    /// Print the manual page (roff), generated from the same definitions as --help
+    #[command(after_long_help = crate::cli::examples::text("man"))]
+    Man,
+    /// The exponent over a grid of two parameters: a chaos map
+    #[command(name = "chaos-map")]
+    #[command(after_long_help = crate::cli::examples::text("chaos-map"))]
+    ChaosMap(ChaosMapArgs),
+    /// Basins of attraction over a grid of two initial-state entries
+    #[command(after_long_help = crate::cli::examples::text("basin"))]
+    Basin(BasinArgs),
+    /// Time the same ensemble on one CPU thread, all CPU threads and the GPU
+    #[command(after_long_help = crate::cli::examples::text("bench"))]
+    Bench(BenchArgs),
+    /// Join the CSVs of --shard runs into the file one run would have written
+    #[command(after_long_help = crate::cli::examples::text("merge"))]
+    Merge(MergeArgs),
+    /// Which parameter removes the chaos: every parameter scaled, each member classified
+    #[command(after_long_help = crate::cli::examples::text("sensitivity"))]
+    Sensitivity(SensitivityArgs),
+    /// Ride comfort over speeds × road realizations × a parameter: ISO 2631-1 weighted accelerations, suspension travel, tire loads
+    #[command(after_long_help = crate::cli::examples::text("ride"))]
+    Ride(RideArgs),
+    /// Check the files a run record (NAME.run.json) names against their hashes
+    #[command(after_long_help = crate::cli::examples::text("verify"))]
+    Verify(VerifyArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete for
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
 
 /// The shared options of the command `command` runs, where it has them:
 /// those of every integrating command, and those of its figures.
@@ -130,9 +234,13 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Poincare(args) => poincare::run(&args.common, &args),
         Command::Bifurcation(args) => bifurcation::run(&args.common, &args),
         Command::Reproduce(args) => reproduce::run(&args.common, &args),
+        Command::Lyapunov(args) if args.spectrum => spectrum::run(&args.common, &args),
         Command::Lyapunov(args) => lyapunov::run(&args.common, &args),
         Command::Orbit(args) => orbit::run(&args.common, &args),
-        Command::Continue(args) => continuation::run(&args.common, &args),
+        Command::Continue(args) => match &args.vary {
+            Some(text) => continue_vary::run(&args.common, &args, text),
+            None => continuation::run(&args.common, &args),
+        },
         Command::Completions(args) => {
             use clap::CommandFactory;
             let mut cmd = Cli::command();
@@ -182,3 +290,154 @@ fn with_bar<T>(total: u64, label: &str, work: impl FnOnce(&Bar) -> Result<T>) ->
 }
 
 use crate::cli::pipeline::with_points_bar;
+
+#[cfg(test)]
+mod args_tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// Every flag of every command says what it is (clap appends the default).
+    #[test]
+    fn every_flag_has_a_help_line() {
+        let cli = Cli::command();
+        let mut missing = Vec::new();
+        let mut check = |cmd: &clap::Command, name: &str| {
+            for a in cmd.get_arguments() {
+                let id = a.get_id().as_str();
+                if matches!(id, "help" | "version") {
+                    continue;
+                }
+                if a.get_help().is_none() && a.get_long_help().is_none() {
+                    missing.push(format!("{name} --{}", a.get_long().unwrap_or(id)));
+                }
+            }
+        };
+        check(&cli, "fullcar");
+        for sub in cli.get_subcommands() {
+            check(sub, sub.get_name());
+        }
+        assert!(missing.is_empty(), "flags without help: {missing:?}");
+    }
+}
+
+/// The determinants of a parsed command and its other flags, for the
+/// commands whose runs have an identity (None for the rest).
+#[cfg(test)]
+fn determined(
+    command: &Command,
+) -> Option<(
+    crate::cli::determinants::Determinants,
+    Vec<(&'static str, &'static str)>,
+)> {
+    use crate::cli::determinants::Determined;
+    fn of<T: Determined>(
+        a: &T,
+    ) -> Option<(
+        crate::cli::determinants::Determinants,
+        Vec<(&'static str, &'static str)>,
+    )> {
+        Some((a.determinants(), T::elsewhere()))
+    }
+    match command {
+        Command::Simulate(a) => of(a),
+        Command::Sweep(a) => of(a),
+        Command::Poincare(a) => of(a),
+        Command::Bifurcation(a) => of(a),
+        Command::Reproduce(a) => of(a),
+        Command::Lyapunov(a) => of(a),
+        Command::Orbit(a) => of(a),
+        Command::Continue(a) => of(a),
+        Command::ChaosMap(a) => of(a),
+        Command::Basin(a) => of(a),
+        Command::Bench(a) => of(a),
+        Command::Sensitivity(a) => of(a),
+        Command::Ride(a) => of(a),
+        Command::Params(_)
+        | Command::Info
+        | Command::Validate(_)
+        | Command::Completions(_)
+        | Command::Man
+        | Command::Merge(_)
+        | Command::Verify(_) => None,
+    }
+}
+
+#[cfg(test)]
+mod determinant_tests {
+    use super::*;
+    use clap::{CommandFactory, Parser};
+    use std::collections::{BTreeMap, BTreeSet};
+
+    /// Commands whose runs have no identity of their own: they write no
+    /// run record (params, info, validate, completions, man, verify) or take
+    /// their shards' (merge).
+    const WITHOUT_IDENTITY: [&str; 7] = [
+        "params",
+        "info",
+        "validate",
+        "completions",
+        "man",
+        "verify",
+        "merge",
+    ];
+
+    /// Every flag of every command with an identity is one of its
+    /// determinants or listed with why it is not — never neither, never both
+    /// — and no list names a flag the command does not have.
+    #[test]
+    fn every_flag_is_a_determinant_or_says_why_not() {
+        let mut faults = Vec::new();
+        for sub in Cli::command().get_subcommands() {
+            let name = sub.get_name();
+            let line = crate::cli::examples::of(name)[0].1;
+            let parsed = Cli::try_parse_from(line.split_whitespace()).unwrap();
+            let Some((own, elsewhere)) = determined(&parsed.command) else {
+                assert!(
+                    WITHOUT_IDENTITY.contains(&name),
+                    "`{name}` has an identity but no determinants"
+                );
+                continue;
+            };
+            assert!(!WITHOUT_IDENTITY.contains(&name), "{name}");
+            let own: BTreeSet<&str> = own.flags().collect();
+            let other: BTreeMap<&str, &str> = elsewhere.iter().copied().collect();
+            if other.len() != elsewhere.len() {
+                faults.push(format!("{name}: a flag listed twice among the others"));
+            }
+            let ids: BTreeSet<&str> = sub
+                .get_arguments()
+                .map(|a| a.get_id().as_str())
+                .filter(|id| !matches!(*id, "help" | "version"))
+                .collect();
+            for id in &ids {
+                match (own.contains(id), other.contains_key(id)) {
+                    (false, false) => faults.push(format!(
+                        "{name} --{id}: neither a determinant nor said why not"
+                    )),
+                    (true, true) => faults.push(format!(
+                        "{name} --{id}: a determinant and listed as not one"
+                    )),
+                    _ => {}
+                }
+            }
+            for id in own.iter().chain(other.keys()) {
+                if !ids.contains(id) {
+                    faults.push(format!("{name}: `{id}` is not one of its flags"));
+                }
+            }
+        }
+        assert!(faults.is_empty(), "{faults:#?}");
+    }
+
+    /// A flag without a reason is caught: the check above is not vacuous.
+    #[test]
+    fn a_flag_left_out_is_caught() {
+        let parsed = Cli::try_parse_from(["fullcar", "sweep", "--out", "s.csv"]).unwrap();
+        let (own, elsewhere) = determined(&parsed.command).unwrap();
+        let own: BTreeSet<&str> = own.flags().collect();
+        assert!(own.contains("step") && own.contains("max_periods"));
+        assert!(!own.contains("out") && !own.contains("threads"));
+        let other: BTreeSet<&str> = elsewhere.iter().map(|(f, _)| *f).collect();
+        assert!(other.contains("out") && other.contains("vars") && !other.contains("step"));
+    }
+}

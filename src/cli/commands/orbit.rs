@@ -5,17 +5,62 @@
 //! stability verdict. A shooting that does not converge is refused, saying
 //! how far it got.
 
-use crate::cli::args::{CommonArgs, OrbitArgs};
+use crate::cli::args::CommonArgs;
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{
     effective_params, initial_state, main_targets, require_positive, steps,
 };
 use anyhow::Result;
+use clap::Args;
 use fullcar::analysis::orbit::{Orbit, OrbitRequest};
 use fullcar::model::STATE_NAMES;
 use fullcar::output::run::record_path;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct OrbitArgs {
+    /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// The orbit's period, in forcing periods
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1)]
+    pub period: u32,
+    /// Forcing periods run from --initial before Newton starts
+    #[arg(long, allow_hyphen_values = true, default_value_t = 200)]
+    pub transient: u32,
+    /// Initial state entry by column name, e.g. --initial z_s=0.01 (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Newton iterations allowed
+    #[arg(long, allow_hyphen_values = true, default_value_t = 40)]
+    pub max_iterations: u32,
+    /// JSON file to write (the multipliers also as CSV beside it: NAME.multipliers.csv)
+    #[arg(long, value_name = "FILE.json")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+impl Determined for OrbitArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("frequency", &self.frequency)
+            .with("max_iterations", &self.max_iterations)
+            .with("period", &self.period)
+            .with("transient", &self.transient)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![("initial", why::INITIAL), ("out", why::OUTPUT)],
+            d::common(),
+        ])
+    }
+}
 
 /// `orbit.json` → `orbit.multipliers.csv`.
 pub fn multipliers_path(out: &Path) -> PathBuf {

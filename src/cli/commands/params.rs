@@ -3,6 +3,13 @@
 use crate::cli::args::ParamArgs;
 use crate::cli::settings::effective_params;
 use anyhow::Result;
+use clap::Args;
+
+#[derive(Debug, Args)]
+pub struct ParamsArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
 
 pub fn run(options: &ParamArgs) -> Result<()> {
     let params = effective_params(options)?;

@@ -1,18 +1,72 @@
 //! `fullcar poincare`: one member's Poincaré points to CSV and a (q, q̇) figure.
 
 use super::with_bar;
-use crate::cli::args::{CommonArgs, EngineArgs, PoincareArgs};
+use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::guard;
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
+use clap::Args;
 use fullcar::analysis::poincare::{PoincareMap, PoincareRequest};
 use fullcar::ensemble::{member_steps, Status};
 use fullcar::output::csv;
 use fullcar::output::plot::plot_poincare;
 use fullcar::output::run::{record_path, Run};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct PoincareArgs {
+    /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// Forcing periods integrated before the first point
+    #[arg(long, allow_hyphen_values = true, default_value_t = 300)]
+    pub transient: u32,
+    /// Poincaré points (periods recorded)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 500)]
+    pub points: u32,
+    /// Initial state entry by column name (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// CSV file to write: one row per point
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Figure of each degree of freedom's (q, q̇) points (PNG, SVG or PDF by the extension)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for PoincareArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("frequency", &self.frequency)
+            .with("points", &self.points)
+            .with("transient", &self.transient)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![
+                ("initial", why::INITIAL),
+                ("out", why::OUTPUT),
+                ("plot", why::OUTPUT),
+            ],
+            d::engine(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 pub fn request(common: &CommonArgs, args: &PoincareArgs) -> Result<PoincareRequest> {
     let mut params = effective_params(common)?;

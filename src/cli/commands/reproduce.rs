@@ -10,11 +10,13 @@
 
 use super::summary::{self, Findings, StiffnessRun};
 use super::{bifurcation, poincare, sensitivity, sweep, with_points_bar};
-use crate::cli::args::{CommonArgs, ReproduceArgs};
+use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params, main_targets, require_positive, Targets};
 use anyhow::{bail, Context, Result};
+use clap::Args;
 use fullcar::analysis::bifurcation::BifurcationRequest;
 use fullcar::analysis::branches::{follow, Family};
 use fullcar::analysis::chaos::{exponent_of, exponents_of, MAX_PERIODS};
@@ -28,19 +30,69 @@ use fullcar::analysis::sweep::{Direction, SweepRequest};
 use fullcar::model::Params;
 use fullcar::output::parquet::TableFormat;
 use fullcar::output::run::Run;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Output directory (created if missing)
+    #[arg(long, default_value = "fullcar-out")]
+    pub out: PathBuf,
+    /// Sweep frequency step in Hz (the paper's 0.001; larger for a quick look)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.001)]
+    pub step: f64,
+    /// Number of D_N values in the bifurcation diagram
+    #[arg(long, allow_hyphen_values = true, default_value_t = 341)]
+    pub count: usize,
+    /// Poincaré points (Fig. 3) and per D_N value (Fig. 4 uses 100 unless fewer)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 500)]
+    pub points: u32,
+    /// Scale factors per parameter in Fig. 5 (the sensitivity study)
+    #[arg(long, allow_hyphen_values = true, default_value_t = SENSITIVITY_COUNT)]
+    pub sensitivity_count: usize,
+    /// Settle the sweeps one frequency after another (`sweep --serial`)
+    #[arg(long)]
+    pub serial: bool,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for ReproduceArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("count", &self.count)
+            .with("points", &self.points)
+            .with("sensitivity_count", &self.sensitivity_count)
+            .with("serial", &self.serial)
+            .with("step", &self.step)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![("out", why::OUTPUT)],
+            d::engine(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 /// The paper's sweep range, Poincaré frequency and D_N range.
 pub const SWEEP_FROM: f64 = 0.01;
 pub const SWEEP_TO: f64 = 15.0;
 pub const POINCARE_FREQUENCY: f64 = 3.4;
-pub const D_N_RANGE: (f64, f64) = (0.3, 2.0);
+pub use fullcar::analysis::paper::D_N_RANGE;
 /// The stiffness check: suspension springs scaled together, swept over the
 /// range of the paper's jumps and unstable region at a coarser step (the
 /// unscaled springs too, so every scale is read at the same step).
 pub const STIFFNESS_SCALES: [f64; 3] = [0.9, 1.0, 1.1];
-pub const STIFFNESS_RANGE: (f64, f64) = (3.0, 5.2);
+pub use fullcar::analysis::paper::STIFFNESS_RANGE;
 pub const STIFFNESS_STEP: f64 = 0.005;
 /// Frequencies inside the paper's beat ranges whose exponents are measured
 /// (a weakly damped period-1 response beats for a while before it settles).

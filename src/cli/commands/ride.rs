@@ -3,11 +3,16 @@
 //! groups' spread beside it, comfort against speed and (with --vary) a heat
 //! map over speed × value.
 
-use crate::cli::args::{CommonArgs, EngineArgs, MetricArg, PrecisionArg, RideArgs, RunArgs};
+use crate::cli::args::{
+    CommonArgs, EngineArgs, FigureArgs, FormatArg, LogArgs, ParamArgs, PrecisionArg, RoadArgs,
+    RunArgs, DEFAULT_DT_MAX,
+};
 use crate::cli::commands::with_bar;
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params_on_road, main_targets, road_spec, table_format};
 use anyhow::{bail, Result};
+use clap::{Args, ValueEnum};
 use fullcar::analysis::grid::{parse_range, parse_vary};
 use fullcar::analysis::ride::{comfort, groups, RideRequest, RideRow, Settle, COMFORT_BANDS};
 use fullcar::ensemble::{RideRecord, RideSchedule, Status};
@@ -18,6 +23,141 @@ use fullcar::output::plot::{plot_heatmap, plot_ride, Heatmap, RideCurve};
 use fullcar::output::run::record_path;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// A ride metric a figure shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MetricArg {
+    /// W_k-weighted RMS vertical acceleration at the seat [m/s²]
+    WkSeat,
+    /// W_k-weighted RMS vertical acceleration at the centre of gravity [m/s²]
+    WkCg,
+    /// Unweighted RMS vertical acceleration at the centre of gravity [m/s²]
+    RmsCg,
+    /// W_e-weighted RMS roll acceleration [rad/s²]
+    WeRoll,
+    /// W_e-weighted RMS pitch acceleration [rad/s²]
+    WePitch,
+    /// Vibration dose value at the seat [m/s^1.75]
+    VdvSeat,
+    /// Largest W_k-weighted acceleration at the seat [m/s²]
+    PeakSeat,
+    /// Largest suspension travel over the corners [m]
+    TravelMax,
+    /// RMS dynamic tire load over static load, the largest corner [–]
+    LoadRms,
+    /// Fraction of the time off the ground, the largest corner [–]
+    OffGround,
+}
+
+#[derive(Debug, Args)]
+pub struct RideArgs {
+    /// Speeds [m/s]: one value, or FROM:TO:COUNT (default: the road's speed, 20)
+    #[arg(long, value_name = "V|FROM:TO:COUNT", allow_hyphen_values = true)]
+    pub speed: Option<String>,
+    /// Road realizations per speed and value: seeds --seed, --seed + 1, … (iso8608 only) [default: 8]
+    #[arg(long)]
+    pub realizations: Option<u32>,
+    /// Vary one parameter over COUNT values: KEY=FROM:TO:COUNT
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
+    pub vary: Option<String>,
+    /// The seat: metres ahead of and to the left of the centre of gravity, X,Y
+    #[arg(
+        long,
+        value_name = "X,Y",
+        default_value = "0.3,0.35",
+        allow_hyphen_values = true
+    )]
+    pub seat: String,
+    /// Seconds driven before recording, discarding the start from rest [default: 5; a bump: 0, its whole pass recorded]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        conflicts_with = "settle_distance",
+        allow_hyphen_values = true
+    )]
+    pub settle: Option<f64>,
+    /// Metres driven before recording, instead of --settle
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub settle_distance: Option<f64>,
+    /// Most seconds recorded per member
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 300.0,
+        allow_hyphen_values = true
+    )]
+    pub max_time: f64,
+    /// Seconds per batch of the convergence test
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 5.0,
+        allow_hyphen_values = true
+    )]
+    pub batch: f64,
+    /// Stop a member once the batch-means relative standard error of its seat's mean-square W_k acceleration is below this (about half of it on the RMS); 0 records --max-time whole
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+    pub tolerance: f64,
+    /// RK4 step [s]
+    #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_DT_MAX, allow_hyphen_values = true)]
+    pub dt: f64,
+    /// Table to write: one row per member (speed, realization, value, metrics); the spread per speed and value beside it (NAME.summary.csv)
+    #[arg(long, value_name = "FILE.csv|parquet")]
+    pub out: PathBuf,
+    /// Format of the --out table (its name ends in .csv or .parquet to match)
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+    /// Comfort against speed (mean and spread over realizations, ISO 2631-1's comfort bands), with --vary a heat map over speed × value beside it (NAME.map.EXT)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    /// The metric --plot shows [default: wk-seat; a bump: vdv-seat]
+    #[arg(long, value_enum, requires = "plot")]
+    pub metric: Option<MetricArg>,
+    #[command(flatten)]
+    pub road: RoadArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub params: ParamArgs,
+    #[command(flatten)]
+    pub log: LogArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for RideArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("batch", &self.batch)
+            .with("dt", &self.dt)
+            .with("max_time", &self.max_time)
+            .with("realizations", &self.realizations)
+            .with("seat", &self.seat)
+            .with("settle", &self.settle)
+            .with("settle_distance", &self.settle_distance)
+            .with("speed", &self.speed)
+            .with("tolerance", &self.tolerance)
+            .with("vary", &self.vary)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![
+                ("out", why::OUTPUT),
+                ("format", why::OUTPUT),
+                ("plot", why::OUTPUT),
+                ("metric", why::FIGURE),
+            ],
+            d::road(),
+            d::engine(),
+            d::params(),
+            d::progress(),
+            d::figures(),
+        ])
+    }
+}
 
 /// Most members one ride may have.
 pub const MAX_MEMBERS: usize = 1_000_000;

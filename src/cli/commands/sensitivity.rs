@@ -4,7 +4,8 @@
 //! a class map.
 
 use super::with_points_bar;
-use crate::cli::args::{CommonArgs, EngineArgs, SensitivityArgs};
+use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::guard;
 use crate::cli::pipeline::{identify, start_run};
@@ -12,6 +13,7 @@ use crate::cli::settings::{
     check_budget, effective_params, main_targets, require_positive, Targets,
 };
 use anyhow::{bail, Result};
+use clap::Args;
 use fullcar::analysis::bifurcation::policy;
 use fullcar::analysis::grid::param_key;
 use fullcar::analysis::sensitivity::{default_keys, scales, Sensitivity, SensitivityRequest};
@@ -20,6 +22,68 @@ use fullcar::output::csv;
 use fullcar::output::plot::{plot_class_map, ClassMap};
 use fullcar::output::run::{record_path, Run};
 use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// Road frequency in Hz whose response is studied (default: the config's
+    /// or --set's frequency, else the paper's chaotic 3.4 Hz)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// Smallest scale factor of each parameter
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    pub scale_from: f64,
+    /// Largest scale factor of each parameter
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
+    pub scale_to: f64,
+    /// Scale factors per parameter, evenly spaced in ln (an odd count around 1 includes 1)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 101)]
+    pub count: usize,
+    /// Parameters to scale, comma separated (default: every numeric key but frequency)
+    #[arg(long, value_delimiter = ',', value_name = "KEY,KEY,...")]
+    pub params: Vec<String>,
+    /// Periods each member runs before the first test
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::TRANSIENT)]
+    pub transient: u32,
+    /// Most periods a member may take before it is "unsettled"
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::MAX_PERIODS)]
+    pub max_periods: u32,
+    /// CSV of every member's verdict; the ranking goes beside it (.ranking.csv)
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Class map: one row per parameter, the scale across (PNG, SVG or PDF by the extension)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for SensitivityArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("count", &self.count)
+            .with("frequency", &self.frequency)
+            .with("max_periods", &self.max_periods)
+            .with("params", &self.params)
+            .with("scale_from", &self.scale_from)
+            .with("scale_to", &self.scale_to)
+            .with("transient", &self.transient)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![("out", why::OUTPUT), ("plot", why::OUTPUT)],
+            d::engine(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 /// `sens.csv` → `sens.ranking.csv`.
 pub fn ranking_path(out: &Path) -> PathBuf {

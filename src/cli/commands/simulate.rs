@@ -1,12 +1,14 @@
 //! `fullcar simulate`: one trajectory to CSV and, optionally, a PNG figure.
 
-use crate::cli::args::{CommonArgs, MethodArg, SimulateArgs};
+use crate::cli::args::{CommonArgs, FigureArgs, RoadArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{
     effective_params_on_road, initial_state, main_targets, require_positive, road_spec, step_grid,
 };
 use anyhow::{bail, Result};
+use clap::{Args, ValueEnum};
 use fullcar::analysis::simulate::RoadSimulation;
 use fullcar::analysis::simulate::{Method, SimulateRequest, Trajectory};
 use fullcar::ensemble::Status;
@@ -14,8 +16,94 @@ use fullcar::model::road::{Profile, RoadInput, RoadKind, RoadSpec, Wheels};
 use fullcar::model::{Params, Vehicle};
 use fullcar::output::run::{record_path, Run};
 use fullcar::output::{csv, plot};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MethodArg {
+    /// Fixed-step RK4 with a whole number of steps per period
+    Rk4,
+    /// Adaptive Dormand-Prince 5(4) at rtol 1e-12 (the reference)
+    Adaptive,
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Road frequency in Hz (default: the `frequency` parameter, 3.4)
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// Forcing periods to record
+    #[arg(long, allow_hyphen_values = true, default_value_t = 50)]
+    pub periods: u32,
+    /// Forcing periods to integrate before recording
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
+    pub transient: u32,
+    /// Write a row every K steps (every period end is always written)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1)]
+    pub every: u32,
+    /// Initial state entry by column name, e.g. --initial z_s=0.01 (repeatable; others at rest)
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub initial: Vec<String>,
+    /// Integrator
+    #[arg(long, value_enum, default_value_t = MethodArg::Rk4)]
+    pub method: MethodArg,
+    /// CSV file to write
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Figure of the seven displacements against time (PNG, SVG or PDF by the extension)
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    /// Speed on a road other than sine [m/s] [default: the config's [road] speed, else 20]
+    #[arg(long, value_name = "M/S", allow_hyphen_values = true)]
+    pub speed: Option<f64>,
+    /// Seconds simulated on a road other than sine (which counts --periods)
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        allow_hyphen_values = true,
+        default_value_t = 10.0
+    )]
+    pub duration: f64,
+    /// Also write the road height under each wheel, the body's accelerations, the suspension forces and the tire loads
+    #[arg(long)]
+    pub derived: bool,
+    #[command(flatten)]
+    pub road: RoadArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for SimulateArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("derived", &self.derived)
+            .with("duration", &self.duration)
+            .with("every", &self.every)
+            .with("frequency", &self.frequency)
+            .with("method", &self.method)
+            .with("periods", &self.periods)
+            .with("speed", &self.speed)
+            .with("transient", &self.transient)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![
+                ("initial", why::INITIAL),
+                ("out", why::OUTPUT),
+                ("plot", why::OUTPUT),
+            ],
+            d::road(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 /// Host bytes per recorded row (time, state, and the figure's copy) and
 /// bytes per CSV row.

@@ -3,7 +3,8 @@
 //! batch-means error, their sum beside the time average of the Jacobian's
 //! trace (which it must equal), and optionally the convergence trace as CSV.
 
-use crate::cli::args::{BackendArg, CommonArgs, LyapunovArgs};
+use crate::cli::args::{BackendArg, CommonArgs};
+use crate::cli::commands::lyapunov::LyapunovArgs;
 use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{initial_state, main_targets, require_positive, step_grid, Targets};
 use anyhow::{bail, Result};
@@ -14,7 +15,9 @@ use fullcar::output::run::record_path;
 use std::io::Write;
 use std::path::Path;
 
-pub fn run(common: &CommonArgs, args: &LyapunovArgs, params: Params) -> Result<()> {
+pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
+    let mut params = crate::cli::settings::effective_params(common)?;
+    crate::cli::settings::frequency_flag(&mut params, &common.params, args.frequency, None)?;
     if args.engine.backend == BackendArg::Gpu || args.engine.precision.is_some() {
         bail!("--spectrum runs on the f64 CPU reference; leave out --backend gpu and --precision");
     }

@@ -361,8 +361,8 @@ pub fn text(f: &Findings) -> String {
     let _ = writeln!(
         s,
         "Fig. 4, bifurcation over D_N {}-{} at 3.4 Hz, {} values:",
-        crate::cli::commands::reproduce::D_N_RANGE.0,
-        crate::cli::commands::reproduce::D_N_RANGE.1,
+        fullcar::analysis::paper::D_N_RANGE.0,
+        fullcar::analysis::paper::D_N_RANGE.1,
         f.classes.values.len()
     );
     for (a, z, n, class) in &runs {
@@ -387,8 +387,8 @@ pub fn text(f: &Findings) -> String {
     let _ = writeln!(
         s,
         "  the paper's Table I came damaged and its parameters are reconstructed (docs/MODEL.md). Measured here: sweeps of {}-{} Hz at a {} Hz step with both suspension springs (k_sf, k_sr) scaled:",
-        crate::cli::commands::reproduce::STIFFNESS_RANGE.0,
-        crate::cli::commands::reproduce::STIFFNESS_RANGE.1,
+        fullcar::analysis::paper::STIFFNESS_RANGE.0,
+        fullcar::analysis::paper::STIFFNESS_RANGE.1,
         f.stiffness.first().map_or(0.0, |r| r.step)
     );
     let scales: Vec<String> = f
@@ -562,7 +562,7 @@ pub fn json(f: &Findings) -> Value {
             "paper_chaotic": [paper::CHAOS_D_N.0, paper::CHAOS_D_N.1],
         },
         "stiffness_check": {
-            "range_hz": [crate::cli::commands::reproduce::STIFFNESS_RANGE.0, crate::cli::commands::reproduce::STIFFNESS_RANGE.1],
+            "range_hz": [fullcar::analysis::paper::STIFFNESS_RANGE.0, fullcar::analysis::paper::STIFFNESS_RANGE.1],
             "runs": f.stiffness.iter().map(|r| json!({
                 "scale": r.scale,
                 "step_hz": r.step,

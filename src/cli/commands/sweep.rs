@@ -3,7 +3,8 @@
 //! response curves or heat maps.
 
 use super::with_points_bar;
-use crate::cli::args::{CommonArgs, DirectionArg, EngineArgs, SweepArgs};
+use crate::cli::args::{CheckpointArgs, CommonArgs, EngineArgs, FigureArgs, FormatArg, ShardArgs};
+use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{cpu_engines, engine};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -12,6 +13,7 @@ use crate::cli::settings::{
     Targets,
 };
 use anyhow::{bail, Result};
+use clap::{Args, ValueEnum};
 use fullcar::analysis::grid::{frequency_steps, parse_vary};
 use fullcar::analysis::journal::Journal;
 use fullcar::analysis::sweep::{
@@ -25,6 +27,99 @@ use fullcar::output::parquet::{write_table, TableFormat};
 use fullcar::output::plot::{plot_heatmap, plot_sweep, Heatmap};
 use fullcar::output::run::Run;
 use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DirectionArg {
+    Up,
+    Down,
+    Both,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Lowest frequency in Hz
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    pub from: f64,
+    /// Highest frequency in Hz
+    #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
+    pub to: f64,
+    /// Frequency step in Hz
+    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
+    pub step: f64,
+    /// Sweep direction: up (increasing frequency), down, or both as separate tracks
+    #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
+    pub direction: DirectionArg,
+    /// Panels of the response figure, comma separated: any of z_s, phi, theta, z_ufl, z_ufr, z_url, z_urr, or `all` (default: the paper's z_s,phi,theta,z_ufl)
+    #[arg(long, value_delimiter = ',', value_name = "NAME,NAME,...")]
+    pub vars: Vec<String>,
+    /// Periods run at each frequency before the first test (each frequency
+    /// then runs until its verdict is decided)
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
+    pub transient: u32,
+    /// Most periods one frequency may take before it is "unsettled"
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::sweep::MAX_PERIODS)]
+    pub max_periods: u32,
+    /// Start every frequency where the previous one ended (the paper's
+    /// procedure), never from the secant through the two previous settled
+    /// period-1 states
+    #[arg(long)]
+    pub no_predictor: bool,
+    /// Settle each sweep one frequency after another, as one track, instead
+    /// of as windows side by side whose junctions are checked (the serial
+    /// procedure; the windowed one gives its verdicts, docs/VERDICTS.md)
+    #[arg(long)]
+    pub serial: bool,
+    /// Run COUNT sweeps at once, one per value of KEY: KEY=FROM:TO:COUNT
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
+    pub vary: Option<String>,
+    /// Table to write: one row per track and frequency (jumps and bands beside it, as CSV)
+    #[arg(long, value_name = "FILE.csv|parquet")]
+    pub out: PathBuf,
+    /// Response curves (or, with --vary, heat maps per direction); PNG, SVG or PDF by the extension
+    #[arg(long, value_name = "FILE.png|svg|pdf")]
+    pub plot: Option<PathBuf>,
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+    #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+impl Determined for SweepArgs {
+    fn determinants(&self) -> Determinants {
+        Determinants::new()
+            .with("direction", &self.direction)
+            .with("from", &self.from)
+            .with("max_periods", &self.max_periods)
+            .with("no_predictor", &self.no_predictor)
+            .with("serial", &self.serial)
+            .with("step", &self.step)
+            .with("to", &self.to)
+            .with("transient", &self.transient)
+            .with("vary", &self.vary)
+    }
+
+    #[cfg(test)]
+    fn elsewhere() -> Vec<(&'static str, &'static str)> {
+        use crate::cli::determinants::{self as d, why};
+        d::join(&[
+            vec![("vars", why::FIGURE)],
+            d::ensemble_outputs(),
+            d::engine(),
+            d::common(),
+            d::figures(),
+        ])
+    }
+}
 
 /// Validates the flags into a request.
 pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {

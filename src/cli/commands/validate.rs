@@ -3,15 +3,41 @@
 //! against its tolerance with its margin, and a verdict.
 
 use super::{with_bar, with_points_bar};
-use crate::cli::args::{CommonArgs, ValidateArgs};
+use crate::cli::args::{CommonArgs, PrecisionArg, RunArgs};
 use crate::cli::settings::{check_budget, precision, require_positive};
 use anyhow::{bail, Context, Result};
+use clap::Args;
 use fullcar::analysis::validate::{builtin_cases, compare, policy, settle_cases, ClassRow, KS_TOL};
 use fullcar::analysis::validate_ride::{compare_rides, ride_cases, RIDE_REL};
 use fullcar::backend::gpu::{GpuBackend, GpuOptions};
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{Backend, Precision, RideRecord};
 use fullcar::integrate::lyapunov::CONFIDENCE_SIGMAS;
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// GPU arithmetic to validate
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
+    /// Initial states per parameter set
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar_defaults::PER_GROUP)]
+    pub per_set: usize,
+    /// Periods each member runs before the first test
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar_defaults::TRANSIENT)]
+    pub transient: u32,
+    /// Most periods a member may take before it is "unsettled"
+    #[arg(long, allow_hyphen_values = true, default_value_t = fullcar_defaults::MAX_PERIODS)]
+    pub max_periods: u32,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+mod fullcar_defaults {
+    use fullcar::analysis::validate as v;
+    pub const PER_GROUP: usize = v::DEFAULT_PER_GROUP;
+    pub const TRANSIENT: u32 = v::DEFAULT_TRANSIENT;
+    pub const MAX_PERIODS: u32 = v::DEFAULT_MAX_PERIODS;
+}
 
 fn cell(v: Option<f64>, tol: Option<f64>) -> String {
     match (v, tol) {

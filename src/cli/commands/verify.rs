@@ -4,9 +4,21 @@
 //! every text of it printed with control characters escaped, and only the
 //! regular files inside its folder are read unless `--anywhere` is given.
 
-use crate::cli::args::VerifyArgs;
 use anyhow::{bail, Result};
+use clap::Args;
 use fullcar::output::record::{read, verify, Check, Reach};
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct VerifyArgs {
+    /// The run record written beside a run's main output
+    #[arg(value_name = "NAME.run.json")]
+    pub record: PathBuf,
+    /// Also read files the record names outside its folder (an absolute
+    /// path, `..`, a link out of it); without it they are listed, not read
+    #[arg(long)]
+    pub anywhere: bool,
+}
 
 pub fn run(args: &VerifyArgs) -> Result<()> {
     let record = read(&args.record)?;
