@@ -191,54 +191,6 @@ impl Linspace {
     }
 }
 
-fn number(what: &str, text: &str) -> Result<f64, GridSpecError> {
-    text.trim()
-        .parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite())
-        .ok_or_else(|| GridSpecError::Number {
-            what: what.to_string(),
-            text: text.trim().to_string(),
-        })
-}
-
-/// Parses `FROM:TO:COUNT`.
-pub fn parse_range(what: &str, text: &str) -> Result<Linspace, GridSpecError> {
-    let parts: Vec<&str> = text.split(':').collect();
-    let [from, to, count] = parts[..] else {
-        return Err(GridSpecError::Form {
-            what: what.into(),
-            text: text.into(),
-            form: "FROM:TO:COUNT",
-        });
-    };
-    let (from, to) = (number(what, from)?, number(what, to)?);
-    Linspace::new(what, from, to, parse_count(what, count)?)
-}
-
-/// A count: a whole number (`1e3` reads as 1000); one too large for any
-/// grid is refused as too many values, not as a malformed number.
-fn parse_count(what: &str, text: &str) -> Result<usize, GridSpecError> {
-    let text = text.trim();
-    if let Ok(n) = text.parse::<usize>() {
-        return Ok(n);
-    }
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v.fract() == 0.0 && v > MAX_GRID_VALUES as f64 => {
-            Err(GridSpecError::TooLarge {
-                what: what.into(),
-                count: v,
-                max: MAX_GRID_VALUES,
-            })
-        }
-        Ok(v) if v.is_finite() && v.fract() == 0.0 && v >= 0.0 => Ok(v as usize),
-        _ => Err(GridSpecError::Whole {
-            what: what.into(),
-            text: text.into(),
-        }),
-    }
-}
-
 /// A numeric parameter key (or a spelling of one, see
 /// [`resolve`](crate::model::params::resolve)), or the nearest one in the error.
 pub fn param_key(key: &str) -> Result<&'static str, GridSpecError> {
@@ -248,37 +200,6 @@ pub fn param_key(key: &str) -> Result<&'static str, GridSpecError> {
             key: key.to_string(),
             suggestion: nearest(key, TABLE.iter().map(|s| s.key)),
         })
-}
-
-/// Parses `KEY=FROM:TO:COUNT` for a numeric parameter key.
-pub fn parse_vary(text: &str) -> Result<(&'static str, Linspace), GridSpecError> {
-    let (key, range) = text.split_once('=').ok_or_else(|| GridSpecError::Form {
-        what: "--vary".into(),
-        text: text.into(),
-        form: "KEY=FROM:TO:COUNT",
-    })?;
-    let key = param_key(key.trim())?;
-    Ok((key, parse_range(&format!("--vary {key}"), range)?))
-}
-
-/// Parses `KEY:FROM:TO:N` for an axis (`what` names the flag in errors,
-/// `form` the spec's form: `KEY:FROM:TO:N` or `STATE:FROM:TO:N`); returns
-/// the key text and the range.
-pub fn parse_axis<'a>(
-    what: &str,
-    form: &'static str,
-    text: &'a str,
-) -> Result<(&'a str, Linspace), GridSpecError> {
-    let malformed = || GridSpecError::Form {
-        what: what.into(),
-        text: text.into(),
-        form,
-    };
-    let (key, range) = text.split_once(':').ok_or_else(malformed)?;
-    match parse_range(&format!("{what} {}", key.trim()), range) {
-        Err(GridSpecError::Form { .. }) => Err(malformed()),
-        r => Ok((key.trim(), r?)),
-    }
 }
 
 /// Frequencies from `from` to `to` in steps of `step` (the last one ≤ to).
@@ -353,29 +274,22 @@ mod tests {
     #[test]
     fn ranges_and_refusals() {
         assert_eq!(
-            parse_range("x", "0:1:3").unwrap().values(),
+            Linspace::new("x", 0.0, 1.0, 3).unwrap().values(),
             vec![0.0, 0.5, 1.0]
         );
         assert!(matches!(
-            parse_range("x", "1:0:3"),
+            Linspace::new("x", 1.0, 0.0, 3),
             Err(GridSpecError::Reversed { .. })
         ));
         assert!(matches!(
-            parse_range("x", "1:1:3"),
+            Linspace::new("x", 1.0, 1.0, 3),
             Err(GridSpecError::Empty { .. })
         ));
         assert!(matches!(
-            parse_range("x", "0:1:0"),
+            Linspace::new("x", 0.0, 1.0, 0),
             Err(GridSpecError::Count { .. })
         ));
-        assert!(matches!(
-            parse_range("x", "0:1"),
-            Err(GridSpecError::Form { .. })
-        ));
-        assert!(parse_vary("dn=0:1:2")
-            .unwrap_err()
-            .to_string()
-            .contains("d_n"));
+        assert!(param_key("dn").unwrap_err().to_string().contains("d_n"));
         let f = frequency_steps(1.0, 2.0, 0.25).unwrap();
         assert_eq!(f, vec![1.0, 1.25, 1.5, 1.75, 2.0]);
         assert_eq!(frequency_steps(0.01, 15.0, 0.001).unwrap().len(), 14991);

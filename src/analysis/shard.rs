@@ -1,4 +1,4 @@
-//! Sharding: `--shard K/N` runs the K-th of N contiguous, deterministic slices
+//! Sharding: a run of the K-th of N (`--shard K/N`) runs the K-th of N contiguous, deterministic slices
 //! of an ensemble's members, so a large run spreads over machines and
 //! `fullcar merge` joins the slices into the file one run would have written.
 
@@ -7,11 +7,11 @@ use std::ops::Range;
 /// Why a shard spec was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ShardError {
-    /// Text not of the form K/N with 1 <= K <= N.
-    #[error("--shard `{0}` is not of the form K/N with 1 <= K <= N (e.g. 3/8)")]
+    /// Not a shard: K outside 1 to N.
+    #[error("shard {0} is not K/N with 1 <= K <= N (e.g. 3/8)")]
     Form(String),
     /// More shards than members.
-    #[error("--shard {k}/{n}: {members} members cannot be split into {n} non-empty shards")]
+    #[error("shard {k}/{n}: {members} members cannot be split into {n} non-empty shards")]
     TooMany {
         /// The shard asked for.
         k: usize,
@@ -32,20 +32,6 @@ pub struct Shard {
 }
 
 impl Shard {
-    /// Parses `K/N`.
-    pub fn parse(text: &str) -> Result<Shard, ShardError> {
-        let bad = || ShardError::Form(text.to_string());
-        let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let (k, n): (usize, usize) = (
-            k.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        if k == 0 || n == 0 || k > n {
-            return Err(bad());
-        }
-        Ok(Shard { k, n })
-    }
-
     /// This shard's members of `total`: [(k−1)·total/n, k·total/n)
     /// (computed without overflow).
     pub fn range(&self, total: usize) -> Result<Range<usize>, ShardError> {
@@ -75,12 +61,7 @@ mod tests {
             covered.extend(Shard { k, n: 7 }.range(100).unwrap());
         }
         assert_eq!(covered, (0..100).collect::<Vec<_>>());
-        assert!(
-            Shard::parse("0/3").is_err()
-                && Shard::parse("4/3").is_err()
-                && Shard::parse("x").is_err()
-        );
-        assert_eq!(Shard::parse("2/5").unwrap(), Shard { k: 2, n: 5 });
+        assert!(Shard { k: 0, n: 3 }.range(9).is_err() && Shard { k: 4, n: 3 }.range(9).is_err());
         assert!(Shard { k: 1, n: 5 }.range(3).is_err());
     }
 }

@@ -72,6 +72,35 @@ pub struct LogArgs {
     pub progress_every: f64,
 }
 
+/// The road kinds, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RoadKindArg {
+    /// The paper's sinusoid in time
+    Sine,
+    /// That sinusoid in space, driven at --speed
+    SineSpeed,
+    /// An ISO 8608 random profile
+    Iso8608,
+    /// A half-sine bump
+    Bump,
+    /// A measured profile (--profile)
+    Profile,
+}
+
+impl RoadKindArg {
+    /// The library's kind.
+    pub fn kind(self) -> fullcar::model::RoadKind {
+        use fullcar::model::RoadKind;
+        match self {
+            RoadKindArg::Sine => RoadKind::Sine,
+            RoadKindArg::SineSpeed => RoadKind::SineSpeed,
+            RoadKindArg::Iso8608 => RoadKind::Iso8608,
+            RoadKindArg::Bump => RoadKind::Bump,
+            RoadKindArg::Profile => RoadKind::Profile,
+        }
+    }
+}
+
 /// Which tracks a bump lies across.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum BumpSideArg {
@@ -86,11 +115,12 @@ pub enum BumpSideArg {
 #[command(next_help_heading = "Road")]
 pub struct RoadArgs {
     /// The road: sine (the paper's, in time), sine-speed (that sinusoid in space, driven at --speed), iso8608 (a random profile), bump (a half-sine bump) or profile (a measured one from --profile)
-    #[arg(long, value_name = "KIND")]
-    pub road: Option<String>,
+    #[arg(long, value_name = "KIND", value_enum, ignore_case = true)]
+    pub road: Option<RoadKindArg>,
     /// iso8608: the class, A (very good) to H (very poor); sets --gd to the class's geometric mean [default: C]
     #[arg(long, value_name = "A-H", conflicts_with = "gd")]
-    pub class: Option<String>,
+    #[arg(value_parser = crate::cli::values::class)]
+    pub class: Option<char>,
     /// iso8608: G_d(n0), the displacement density at n0 = 0.1 cycles/m [m³]
     #[arg(long, value_name = "M3", allow_hyphen_values = true)]
     pub gd: Option<f64>,
@@ -129,7 +159,8 @@ pub struct RoadArgs {
 pub struct FigureArgs {
     /// Size of every figure, in pixels at 100 dpi (PNG) or points (SVG, PDF), e.g. 2400x1600 (default: each figure's own)
     #[arg(long, value_name = "WxH")]
-    pub size: Option<String>,
+    #[arg(value_parser = crate::cli::values::size)]
+    pub size: Option<crate::cli::values::Size>,
     /// Resolution of PNG figures: the same figure (text, lines, layout) drawn with DPI/100 times the pixels, and the resolution recorded in the file (SVG and PDF are vector graphics and ignore it)
     #[arg(
         long,
@@ -206,7 +237,8 @@ pub struct CheckpointArgs {
 pub struct ShardArgs {
     /// Run only the K-th of N contiguous slices of the members, e.g. --shard 3/8
     #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
-    pub shard: Option<String>,
+    #[arg(value_parser = crate::cli::values::shard)]
+    pub shard: Option<fullcar::analysis::shard::Shard>,
 }
 
 /// How an ensemble command picks its engine.

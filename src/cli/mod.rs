@@ -15,6 +15,7 @@ pub mod pipeline;
 pub mod progress;
 pub mod settings;
 pub mod signals;
+pub mod values;
 
 use clap::{CommandFactory, FromArgMatches};
 use std::process::ExitCode;

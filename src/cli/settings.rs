@@ -243,14 +243,14 @@ pub fn shard_range(
     total: usize,
     plot: Option<&Path>,
 ) -> Result<Option<(fullcar::analysis::shard::Shard, std::ops::Range<usize>)>> {
-    let Some(text) = &args.shard else {
+    let Some(shard) = args.shard else {
         return Ok(None);
     };
-    let shard = fullcar::analysis::shard::Shard::parse(text)?;
     if plot.is_some() {
         bail!("--plot cannot be used with --shard: merge the shards, then plot from the merged CSV's run");
     }
-    Ok(Some((shard, shard.range(total)?)))
+    let range = shard.range(total).map_err(|e| anyhow::anyhow!("--{e}"))?;
+    Ok(Some((shard, range)))
 }
 
 /// The member range of `--shard K/N`, if given.
@@ -291,12 +291,11 @@ pub fn road_spec(
         kind,
         ..RoadSpec::default()
     });
-    if let Some(k) = &road.road {
-        spec.kind =
-            RoadKind::parse(k).ok_or_else(|| fullcar::model::road::RoadError::Kind(k.clone()))?;
+    if let Some(k) = road.road {
+        spec.kind = k.kind();
     }
-    if let Some(c) = &road.class {
-        spec.set_class(c)?;
+    if let Some(c) = road.class {
+        spec.set_class(&c.to_string())?;
     }
     if let Some(g) = road.gd {
         spec.gd = g;

@@ -1,9 +1,10 @@
 //! Property tests: arbitrary strings and numbers fed to every parser of user
-//! input end in a value or an error, never a panic; and whatever a parser
+//! input the library has (the flags' shapes are the binary's:
+//! `cli/values.rs` holds their own) end in a value or an error, never a panic; and whatever a parser
 //! accepts also passes the checks the run applies later (an accepted input
 //! never fails, or misbehaves, deeper in).
 
-use fullcar::analysis::grid::{frequency_steps, parse_axis, parse_range, parse_vary, Linspace};
+use fullcar::analysis::grid::{frequency_steps, Linspace};
 use fullcar::integrate::StepGrid;
 use fullcar::model::config::{apply_override, apply_toml};
 use fullcar::model::params::{Params, Value};
@@ -46,15 +47,6 @@ proptest! {
     }
 
     #[test]
-    fn grid_specs_never_panic(text in inputish()) {
-        if let Ok(r) = parse_range("--x", &text) {
-            prop_assert!(r.count >= 1 && r.from <= r.to);
-        }
-        let _ = parse_vary(&text);
-        let _ = parse_axis("--x", "KEY:FROM:TO:N", &text);
-    }
-
-    #[test]
     fn numeric_ranges_never_panic(from in any_f64(), to in any_f64(), step in any_f64(), count in 0usize..100) {
         if let Ok(f) = frequency_steps(from, to, step) {
             prop_assert!(!f.is_empty() && f.iter().all(|v| v.is_finite() && *v > 0.0));
@@ -81,20 +73,10 @@ proptest! {
     }
 
     #[test]
-    fn accepted_axes_are_finite_ordered_and_complete(text in inputish()) {
-        if let Ok((_, r)) = parse_axis("--x", "KEY:FROM:TO:N", &text) {
-            let v = r.values();
-            prop_assert_eq!(v.len(), r.count);
-            prop_assert!(v.iter().all(|x| x.is_finite()));
-            prop_assert!(v.windows(2).all(|w| w[0] <= w[1]));
-            prop_assert!(v[0] == r.from && (r.count == 1 || v[r.count - 1] == r.to));
-        }
-    }
-
-    #[test]
     fn accepted_shards_tile_their_members(k in 0usize..12, n in 0usize..12, total in 0usize..500) {
         use fullcar::analysis::shard::Shard;
-        if let Ok(s) = Shard::parse(&format!("{k}/{n}")) {
+        let s = Shard { k, n };
+        {
             if s.range(total).is_ok() {
                 let mut covered = Vec::new();
                 for k in 1..=s.n {

@@ -13,7 +13,6 @@ use crate::cli::settings::{
 use anyhow::{bail, Result};
 use clap::Args;
 use fullcar::analysis::basin::BasinRequest;
-use fullcar::analysis::grid::parse_axis;
 use fullcar::analysis::journal::VerdictRecord;
 use fullcar::analysis::settle::{Exponents, Policy, Verdict};
 use fullcar::model::state::STATE_NAMES;
@@ -31,17 +30,19 @@ pub struct BasinArgs {
         long,
         value_name = "STATE:FROM:TO:N",
         default_value = "z_s:-0.5:0.5:40",
+        value_parser = crate::cli::values::state_axis,
         allow_hyphen_values = true
     )]
-    pub x: String,
+    pub x: crate::cli::values::Axis,
     /// Vertical axis: a state entry and its grid
     #[arg(
         long,
         value_name = "STATE:FROM:TO:N",
         default_value = "z_s_dot:-5:5:40",
+        value_parser = crate::cli::values::state_axis,
         allow_hyphen_values = true
     )]
-    pub y: String,
+    pub y: crate::cli::values::Axis,
     /// Road frequency in Hz (default: the config's or --set's frequency,
     /// else 3.2 Hz, where up and down sweeps disagree)
     #[arg(long, allow_hyphen_values = true)]
@@ -103,9 +104,11 @@ impl Determined for BasinArgs {
     }
 }
 
-fn state_axis(flag: &str, text: &str) -> Result<(usize, fullcar::analysis::grid::Linspace)> {
-    let (name, range) = parse_axis(flag, "STATE:FROM:TO:N", text)?;
-    Ok((state_entry(flag, name)?, range))
+fn state_axis(
+    flag: &str,
+    axis: &crate::cli::values::Axis,
+) -> Result<(usize, fullcar::analysis::grid::Linspace)> {
+    Ok((state_entry(flag, &axis.name)?, axis.grid))
 }
 
 pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {

@@ -13,7 +13,7 @@ use crate::cli::settings::{
 use anyhow::{bail, Result};
 use clap::Args;
 use fullcar::analysis::chaos::{policy, ChaosMapRequest};
-use fullcar::analysis::grid::{param_key, parse_axis};
+use fullcar::analysis::grid::param_key;
 use fullcar::analysis::verdict::{Class, Sign};
 use fullcar::model::params::{axis_label, Value};
 use fullcar::output::csv;
@@ -27,12 +27,13 @@ pub struct ChaosMapArgs {
     #[arg(
         long,
         value_name = "KEY:FROM:TO:N",
-        default_value = "frequency:0.5:15:64"
+        default_value = "frequency:0.5:15:64",
+        value_parser = crate::cli::values::param_axis
     )]
-    pub x: String,
+    pub x: crate::cli::values::Axis,
     /// Vertical axis: a parameter key and its grid
-    #[arg(long, value_name = "KEY:FROM:TO:N", default_value = "d_n:0.3:2:32")]
-    pub y: String,
+    #[arg(long, value_name = "KEY:FROM:TO:N", default_value = "d_n:0.3:2:32", value_parser = crate::cli::values::param_axis)]
+    pub y: crate::cli::values::Axis,
     /// Periods each cell runs before the first test
     #[arg(long, allow_hyphen_values = true, default_value_t = 50)]
     pub transient: u32,
@@ -87,9 +88,9 @@ const CELL_BYTES: f64 = 1024.0;
 
 pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
     let base = effective_params(common)?;
-    let axis = |flag: &str, text: &str| -> Result<(&'static str, _)> {
-        let (key, range) = parse_axis(flag, "KEY:FROM:TO:N", text)?;
-        let key = param_key(key).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
+    let axis = |flag: &str, axis: &crate::cli::values::Axis| -> Result<(&'static str, _)> {
+        let range = axis.grid;
+        let key = param_key(&axis.name).map_err(|e| anyhow::anyhow!("{flag}: {e}"))?;
         crate::cli::settings::varied_key(
             &common.params,
             key,

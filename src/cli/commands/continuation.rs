@@ -57,8 +57,8 @@ pub struct ContinueArgs {
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     /// Continue COUNT branches at once, one per value of another key (e.g. d_n=0.5:2:16), each Newton iteration of all of them one ensemble on --backend (monodromy by central differences, f64 only); one CSV with the key's value in its first column
-    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
-    pub vary: Option<String>,
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT", value_parser = crate::cli::values::vary)]
+    pub vary: Option<crate::cli::values::Vary>,
     #[command(flatten)]
     pub engine: EngineArgs,
     #[command(flatten)]

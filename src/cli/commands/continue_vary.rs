@@ -14,7 +14,6 @@ use anyhow::{bail, Result};
 use fullcar::analysis::batched::{run_tasks, FD_REL};
 use fullcar::analysis::branches::{start_and_follow, Family};
 use fullcar::analysis::continuation::ContinuationRequest;
-use fullcar::analysis::grid::parse_vary;
 use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
 use fullcar::ensemble::Progress;
 use fullcar::model::params::Value;
@@ -26,9 +25,13 @@ use serde_json::json;
 /// Most branches one `--vary` run follows: each has its own thread.
 pub const MAX_BRANCHES: usize = 1024;
 
-/// The `--vary` run (`text` its value): the continued key from the
+/// The `--vary` run (`vary` its value): the continued key from the
 /// starting parameters of [`super::continuation::setup`], at `--from`.
-pub fn run(common: &CommonArgs, args: &ContinueArgs, text: &str) -> Result<()> {
+pub fn run(
+    common: &CommonArgs,
+    args: &ContinueArgs,
+    vary: &crate::cli::values::Vary,
+) -> Result<()> {
     let (key, base) = super::continuation::setup(common, args)?;
     // Newton's tolerance (1e-10) lies below f32's rounding: the engine
     // integrates in f64, a GPU's too.
@@ -39,7 +42,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs, text: &str) -> Result<()> {
         precision: Some(PrecisionArg::F64),
         ..args.engine.clone()
     };
-    let (vary, range) = parse_vary(text)?;
+    let (vary, range) = (vary.key, vary.grid);
     crate::cli::settings::varied_key(&common.params, vary, &format!("--vary varies {vary}"))?;
     if vary == key {
         bail!("--vary {vary}: that is the key continued (--param); vary another key");

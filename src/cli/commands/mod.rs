@@ -178,15 +178,10 @@ fn configure_progress(log: &LogArgs) -> Result<()> {
 
 /// Applies `--size` and `--dpi` to every later figure (refused where malformed).
 fn configure_figures(figures: &FigureArgs) -> Result<()> {
-    if let Some(text) = &figures.size {
-        let parsed = text.split_once(['x', 'X']).and_then(|(w, h)| {
-            Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?))
-        });
-        let Some(size) = parsed else {
-            anyhow::bail!("--size {text} is not WIDTHxHEIGHT, e.g. 2400x1600");
-        };
-        fullcar::output::plot::set_size(Some(size))
-            .map_err(|e| anyhow::anyhow!("--size {text}: {e}"))?;
+    if let Some(size) = figures.size {
+        let (w, h) = (size.width, size.height);
+        fullcar::output::plot::set_size(Some((w, h)))
+            .map_err(|e| anyhow::anyhow!("--size {w}x{h}: {e}"))?;
     }
     fullcar::output::plot::set_dpi(figures.dpi)
         .map_err(|e| anyhow::anyhow!("--dpi {}: {e}", figures.dpi))

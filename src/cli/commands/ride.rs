@@ -13,7 +13,6 @@ use crate::cli::pipeline::{identify, start_run};
 use crate::cli::settings::{effective_params_on_road, main_targets, road_spec, table_format};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
-use fullcar::analysis::grid::{parse_range, parse_vary};
 use fullcar::analysis::ride::{comfort, groups, RideRequest, RideRow, Settle, COMFORT_BANDS};
 use fullcar::ensemble::{RideRecord, RideSchedule, Status};
 use fullcar::model::params::axis_label;
@@ -52,22 +51,23 @@ pub enum MetricArg {
 #[derive(Debug, Args)]
 pub struct RideArgs {
     /// Speeds [m/s]: one value, or FROM:TO:COUNT (default: the road's speed, 20)
-    #[arg(long, value_name = "V|FROM:TO:COUNT", allow_hyphen_values = true)]
-    pub speed: Option<String>,
+    #[arg(long, value_name = "V|FROM:TO:COUNT", allow_hyphen_values = true, value_parser = crate::cli::values::speeds)]
+    pub speed: Option<crate::cli::values::Speeds>,
     /// Road realizations per speed and value: seeds --seed, --seed + 1, … (iso8608 only) [default: 8]
     #[arg(long)]
     pub realizations: Option<u32>,
     /// Vary one parameter over COUNT values: KEY=FROM:TO:COUNT
-    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
-    pub vary: Option<String>,
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT", value_parser = crate::cli::values::vary)]
+    pub vary: Option<crate::cli::values::Vary>,
     /// The seat: metres ahead of and to the left of the centre of gravity, X,Y
     #[arg(
         long,
         value_name = "X,Y",
         default_value = "0.3,0.35",
+        value_parser = crate::cli::values::seat,
         allow_hyphen_values = true
     )]
-    pub seat: String,
+    pub seat: crate::cli::values::Seat,
     /// Seconds driven before recording, discarding the start from rest [default: 5; a bump: 0, its whole pass recorded]
     #[arg(
         long,
@@ -185,35 +185,6 @@ fn beside(path: &Path, what: &str, ext: &str) -> PathBuf {
     path.with_file_name(format!("{stem}.{what}.{ext}"))
 }
 
-/// The speeds of `--speed`: one value or FROM:TO:COUNT, each above 0.
-fn speeds(text: Option<&str>, default: f64) -> Result<Vec<f64>> {
-    let values = match text {
-        None => vec![default],
-        Some(t) if t.contains(':') => parse_range("--speed", t)?.values(),
-        Some(t) => vec![t
-            .trim()
-            .parse::<f64>()
-            .map_err(|_| anyhow::anyhow!("--speed {t} is neither a number nor FROM:TO:COUNT"))?],
-    };
-    if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-        bail!("--speed {v} must be above 0 m/s");
-    }
-    Ok(values)
-}
-
-/// The seat of `--seat X,Y` (metres ahead of and left of the centre of gravity).
-fn seat(text: &str) -> Result<(f64, f64)> {
-    let parsed = text
-        .split_once(',')
-        .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)));
-    match parsed {
-        Some((x, y)) if x.is_finite() && y.is_finite() && x.abs() <= 10.0 && y.abs() <= 10.0 => {
-            Ok((x, y))
-        }
-        _ => bail!("--seat {text} is not X,Y in metres (e.g. 0.3,0.35), each within 10 m"),
-    }
-}
-
 /// Refuses a `--set` or `--vary` of a parameter this ride's road does not
 /// read (and says so of a config file's): every ride road lies in space, so
 /// `frequency` never applies; `amplitude` and `beta` shape only `sine-speed`.
@@ -226,11 +197,8 @@ fn unused_road_keys(args: &RideArgs, kind: RoadKind) -> Result<()> {
     for key in unused {
         let how = format!("the {} road does not read {key}", kind.name());
         crate::cli::settings::varied_key(&args.params, key, &how)?;
-        if let Some(text) = &args.vary {
-            let named = text.split_once('=').map(|(k, _)| k.trim());
-            if named.and_then(fullcar::model::params::resolve) == Some(key) {
-                bail!("--vary {text}: {how}; vary a parameter it reads");
-            }
+        if let Some(v) = args.vary.as_ref().filter(|v| v.key == *key) {
+            bail!("--vary {v}: {how}; vary a parameter it reads");
         }
     }
     Ok(())
@@ -268,7 +236,11 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
         bail!("ride drives a road at a speed; the paper's sinusoid in time has none: give --road sine-speed (the same sinusoid in space), iso8608, bump or profile");
     }
     unused_road_keys(args, road.kind)?;
-    let speeds = speeds(args.speed.as_deref(), road.speed)?;
+    let speeds = match &args.speed {
+        Some(s) => s.values.clone(),
+        None if road.speed.is_finite() && road.speed > 0.0 => vec![road.speed],
+        None => bail!("the road's speed {} must be above 0 m/s", road.speed),
+    };
     let random = road.kind == RoadKind::Iso8608;
     let realizations = match args.realizations {
         Some(n) if !random && n != 1 => bail!(
@@ -282,11 +254,8 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
     };
     let vary = match &args.vary {
         None => None,
-        Some(text) if text.trim_start().to_ascii_lowercase().starts_with("speed") => {
-            bail!("--vary {text}: the speeds are ride's own axis, --speed FROM:TO:COUNT; --vary takes a parameter of `fullcar params`")
-        }
-        Some(text) => {
-            let (key, range) = parse_vary(text)?;
+        Some(v) => {
+            let (key, range) = (v.key, v.grid);
             crate::cli::settings::varied_key(&args.params, key, &format!("--vary varies {key}"))?;
             Some((key, range.values()))
         }
@@ -336,7 +305,7 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
         speeds,
         realizations,
         vary,
-        seat: seat(&args.seat)?,
+        seat: (args.seat.x, args.seat.y),
         settle,
         max_time: args.max_time,
         schedule: RideSchedule {

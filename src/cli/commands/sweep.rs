@@ -14,7 +14,7 @@ use crate::cli::settings::{
 };
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
-use fullcar::analysis::grid::{frequency_steps, parse_vary};
+use fullcar::analysis::grid::frequency_steps;
 use fullcar::analysis::journal::Journal;
 use fullcar::analysis::sweep::{
     detect_bands, detect_jumps, policy, Band, Direction, Jump, SweepRequest, SweepRow,
@@ -71,8 +71,8 @@ pub struct SweepArgs {
     #[arg(long)]
     pub serial: bool,
     /// Run COUNT sweeps at once, one per value of KEY: KEY=FROM:TO:COUNT
-    #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
-    pub vary: Option<String>,
+    #[arg(long, value_name = "KEY=FROM:TO:COUNT", value_parser = crate::cli::values::vary)]
+    pub vary: Option<crate::cli::values::Vary>,
     /// Table to write: one row per track and frequency (jumps and bands beside it, as CSV)
     #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
@@ -131,8 +131,8 @@ pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
         "sweep varies frequency from --from to --to",
     )?;
     let vary = match &args.vary {
-        Some(text) => {
-            let (key, range) = parse_vary(text)?;
+        Some(v) => {
+            let (key, range) = (v.key, v.grid);
             if key == "frequency" {
                 bail!("--vary frequency: the frequency is the sweep's own axis; vary another key");
             }
