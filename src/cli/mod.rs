@@ -21,7 +21,8 @@ use clap::{CommandFactory, FromArgMatches};
 use std::process::ExitCode;
 
 /// Parses the command line, runs the command and maps errors to exit codes:
-/// 0 success, 1 a failed run or refused input, 2 a malformed command line.
+/// 0 success, 1 a failed run or refused input (a flag's value of the wrong
+/// shape included), 2 a malformed command line.
 pub fn main() -> ExitCode {
     signals::install();
     env::configure_gpu();
@@ -39,14 +40,17 @@ pub fn main() -> ExitCode {
             cli
         }
         Err(e) if e.use_stderr() => {
-            // A malformed command line: clap's message, user text escaped.
+            // A malformed command line (exit 2), or a flag's value refused
+            // for its shape (exit 1, refused input): clap's message, which
+            // names the flag and the value, user text escaped.
+            let code = if values::is_refused(&e) { 1 } else { 2 };
             let mut text = e.to_string();
             if let Some(hint) = other_commands_hint(&e) {
                 text = format!("{}\n{hint}\n", text.trim_end());
             }
             let lines: Vec<String> = text.lines().map(escape_controls).collect();
             errln!("{}", lines.join("\n"));
-            return ExitCode::from(2);
+            return ExitCode::from(code);
         }
         Err(e) => e.exit(),
     };

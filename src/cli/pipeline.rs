@@ -1,12 +1,13 @@
-//! The frame every ensemble command (sweep, bifurcation, chaos-map, basin)
-//! runs in, written once. In order: the outputs reserved before any work,
-//! with a manifest beside each sharded output under `--shard`; the run's
-//! identity; the checkpoint journal; the engine, chosen for the ensemble's
-//! size; the command's own settling, under a progress bar; then — after the
-//! command has written its files — the manifests, the class counts, the
-//! all-or-nothing commit, and only then the journal's removal (so a commit
-//! that fails leaves the run resumable). A command supplies only its
-//! request, its guards, its writes and its report.
+//! The frame every command that computes runs in, written once. In order:
+//! the outputs reserved before any work, with a manifest beside each sharded
+//! output under `--shard`; the run's identity; the checkpoint journal (where
+//! the command keeps one); the engine, chosen for the ensemble's size; the
+//! command's own work, under a progress bar; then — after the command has
+//! written its files — the manifests, the class counts, the all-or-nothing
+//! commit, the journal's removal only after it (so a commit that fails
+//! leaves the run resumable), and last the report. A command supplies only
+//! its request, its guards, its writes and its report; shards and journals
+//! are optional ([`Pipeline::single`] has neither).
 
 use super::args::{CheckpointArgs, CommonArgs, EngineArgs};
 use super::determinants::Determined;
@@ -52,6 +53,50 @@ impl Pipeline {
             total,
             journal: None,
         })
+    }
+
+    /// A run of one output set without shards or a journal (`orbit`,
+    /// `simulate`, `ride`, …): its targets reserved, the record beside `out`.
+    pub fn single(out: &Path, targets: &Targets) -> Result<Pipeline> {
+        Pipeline::start(out, targets, &[], None, 0)
+    }
+
+    /// [`Pipeline::single`] with its record at `record` (`reproduce`'s
+    /// `run.json` in its folder).
+    pub fn single_at(record: &Path, targets: &Targets) -> Result<Pipeline> {
+        Ok(Pipeline {
+            run: start_run(record, targets)?,
+            shard: None,
+            sharded: Vec::new(),
+            total: 0,
+            journal: None,
+        })
+    }
+
+    /// Gives a run without a journal its identity; `engine` is the engine
+    /// it computes on, where that decides its output.
+    pub fn identify_single(
+        &mut self,
+        command: &str,
+        common: &CommonArgs,
+        params: &Params,
+        engine: Option<Kind>,
+        args: &impl Determined,
+        more: serde_json::Value,
+    ) -> Result<()> {
+        identify(&mut self.run, command, common, params, engine, args, more)
+    }
+
+    /// Commits, then says `report` (nothing is reported of files not in
+    /// place).
+    pub fn finish(
+        self,
+        classes: impl IntoIterator<Item = String>,
+        report: impl FnOnce(),
+    ) -> Result<()> {
+        self.commit(classes, None)?;
+        report();
+        Ok(())
     }
 
     /// The shard this run computes, if any.
@@ -149,11 +194,10 @@ pub fn with_points_bar<T>(
     out
 }
 
-// The stages, also used on their own by the commands that write files
-// without an ensemble frame (simulate, poincare, lyapunov, reproduce, merge).
+// The frame's stages.
 
 /// Starts a run whose record goes to `record`, every target reserved.
-pub fn start_run(record: &Path, targets: &Targets) -> Result<Run> {
+fn start_run(record: &Path, targets: &Targets) -> Result<Run> {
     let mut run = Run::start(record, super::env::command_line())?;
     for (path, what) in targets {
         run.stage(path, what)?;
@@ -165,7 +209,7 @@ pub fn start_run(record: &Path, targets: &Targets) -> Result<Run> {
 /// the engine (when it computes), and the command's own determinants
 /// (`args`' [`Determined::determinants`], plus `more`). The
 /// config file, if any, is claimed as an input.
-pub fn identify(
+fn identify(
     run: &mut Run,
     command: &str,
     common: &CommonArgs,

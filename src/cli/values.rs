@@ -9,6 +9,38 @@ use fullcar::analysis::grid::{param_key, GridSpecError, Linspace, MAX_GRID_VALUE
 use fullcar::analysis::shard::Shard;
 use serde::{Serialize, Serializer};
 
+/// A flag's value refused for its shape: refused input (exit 1, as a value
+/// the command refuses later is), said with the flag and the text — where
+/// clap's own refusals (an unknown flag, a number that is none) are a
+/// malformed command line (exit 2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refused(pub String);
+
+impl std::fmt::Display for Refused {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Refused {}
+
+impl From<GridSpecError> for Refused {
+    fn from(e: GridSpecError) -> Refused {
+        Refused(e.to_string())
+    }
+}
+
+impl From<String> for Refused {
+    fn from(e: String) -> Refused {
+        Refused(e)
+    }
+}
+
+/// Whether clap refused the command line for one of these shapes.
+pub fn is_refused(e: &clap::Error) -> bool {
+    std::error::Error::source(e).is_some_and(|s| s.downcast_ref::<Refused>().is_some())
+}
+
 /// A finite number, or why `text` is not one (`what` names it).
 fn number(what: &str, text: &str) -> Result<f64, GridSpecError> {
     text.trim()
@@ -118,7 +150,11 @@ pub struct Vary {
 as_typed!(Vary);
 
 /// Parses `--vary`.
-pub fn vary(text: &str) -> Result<Vary, String> {
+pub fn vary(text: &str) -> Result<Vary, Refused> {
+    vary_shape(text).map_err(Refused)
+}
+
+fn vary_shape(text: &str) -> Result<Vary, String> {
     if text.trim_start().to_ascii_lowercase().starts_with("speed") {
         return Err(format!("--vary {text}: a ride's speeds are its own axis, --speed FROM:TO:COUNT; --vary takes a parameter of `fullcar params`"));
     }
@@ -143,16 +179,16 @@ pub struct Axis {
 as_typed!(Axis);
 
 /// Parses a parameter axis `KEY:FROM:TO:N`.
-pub fn param_axis(text: &str) -> Result<Axis, GridSpecError> {
+pub fn param_axis(text: &str) -> Result<Axis, Refused> {
     axis("KEY:FROM:TO:N", text)
 }
 
 /// Parses a state axis `STATE:FROM:TO:N`.
-pub fn state_axis(text: &str) -> Result<Axis, GridSpecError> {
+pub fn state_axis(text: &str) -> Result<Axis, Refused> {
     axis("STATE:FROM:TO:N", text)
 }
 
-fn axis(form: &'static str, text: &str) -> Result<Axis, GridSpecError> {
+fn axis(form: &'static str, text: &str) -> Result<Axis, Refused> {
     let (name, grid) = parse_axis("the axis", form, text)?;
     Ok(Axis {
         text: text.to_string(),
@@ -171,7 +207,11 @@ pub struct Speeds {
 as_typed!(Speeds);
 
 /// Parses `--speed`.
-pub fn speeds(text: &str) -> Result<Speeds, String> {
+pub fn speeds(text: &str) -> Result<Speeds, Refused> {
+    speeds_shape(text).map_err(Refused)
+}
+
+fn speeds_shape(text: &str) -> Result<Speeds, String> {
     let values = if text.contains(':') {
         parse_range("--speed", text)
             .map_err(|e| e.to_string())?
@@ -203,7 +243,11 @@ pub struct Seat {
 as_typed!(Seat);
 
 /// Parses `--seat`: two finite numbers, each within 10 m.
-pub fn seat(text: &str) -> Result<Seat, String> {
+pub fn seat(text: &str) -> Result<Seat, Refused> {
+    seat_shape(text).map_err(Refused)
+}
+
+fn seat_shape(text: &str) -> Result<Seat, String> {
     let parsed = text
         .split_once(',')
         .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)));
@@ -222,7 +266,11 @@ pub fn seat(text: &str) -> Result<Seat, String> {
 }
 
 /// Parses `--shard K/N` with 1 <= K <= N.
-pub fn shard(text: &str) -> Result<Shard, String> {
+pub fn shard(text: &str) -> Result<Shard, Refused> {
+    shard_shape(text).map_err(Refused)
+}
+
+fn shard_shape(text: &str) -> Result<Shard, String> {
     let bad = || format!("--shard `{text}` is not of the form K/N with 1 <= K <= N (e.g. 3/8)");
     let (k, n) = text.split_once('/').ok_or_else(bad)?;
     let (k, n): (usize, usize) = (
@@ -245,7 +293,11 @@ pub struct Size {
 }
 
 /// Parses `--size` (its range is the figures' to check).
-pub fn size(text: &str) -> Result<Size, String> {
+pub fn size(text: &str) -> Result<Size, Refused> {
+    size_shape(text).map_err(Refused)
+}
+
+fn size_shape(text: &str) -> Result<Size, String> {
     text.split_once(['x', 'X'])
         .and_then(|(w, h)| {
             Some(Size {
@@ -257,7 +309,11 @@ pub fn size(text: &str) -> Result<Size, String> {
 }
 
 /// Parses `--class`: an ISO 8608 class letter, A to H in either case.
-pub fn class(text: &str) -> Result<char, String> {
+pub fn class(text: &str) -> Result<char, Refused> {
+    class_shape(text).map_err(Refused)
+}
+
+fn class_shape(text: &str) -> Result<char, String> {
     let c = text.trim().to_ascii_uppercase();
     match c.chars().collect::<Vec<_>>()[..] {
         [l] if fullcar::model::iso8608::class_gd(l).is_some() => Ok(l),
@@ -301,14 +357,8 @@ mod tests {
             (vary("speed=5:10:2").err(), "--speed FROM:TO:COUNT"),
             (vary("dn=0:1:3").err(), "d_n"),
             (vary("d_n=1:0:3").err(), "reversed"),
-            (
-                param_axis("d_n").err().map(|e| e.to_string()),
-                "KEY:FROM:TO:N",
-            ),
-            (
-                state_axis("z_s:0:1").err().map(|e| e.to_string()),
-                "STATE:FROM:TO:N",
-            ),
+            (param_axis("d_n").err(), "KEY:FROM:TO:N"),
+            (state_axis("z_s:0:1").err(), "STATE:FROM:TO:N"),
             (speeds("-3").err(), "--speed -3"),
             (speeds("nan").err(), "--speed NaN"),
             (speeds("fast").err(), "--speed fast"),
@@ -321,7 +371,7 @@ mod tests {
             (class("CD").err(), "`CD`"),
         ] {
             let got = got.unwrap_or_else(|| panic!("`{says}` case accepted"));
-            assert!(got.contains(says), "`{says}` not in {got}");
+            assert!(got.0.contains(says), "`{says}` not in {got}");
         }
     }
 

@@ -257,6 +257,10 @@ fn ride_and_road_refusals_name_the_value() {
 /// outputs of the scalar reference (simulate, RK4 and adaptive), the
 /// vectorised CPU engine (poincare) and shooting (orbit) hash as they did
 /// when built from the commit before roads existed (e10e344, x86-64 Linux).
+// The hashes hold the bits of x86-64 Linux builds: f64 sin, cos and powf
+// come from the platform's libm, which may round an ulp differently
+// elsewhere; other platforms are held by the tolerance tests instead.
+#[cfg(all(target_arch = "x86_64", target_os = "linux"))]
 #[test]
 fn sine_road_outputs_are_unchanged_bit_for_bit() {
     use sha2::{Digest, Sha256};

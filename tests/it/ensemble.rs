@@ -247,7 +247,13 @@ fn cpu_per_period_maxima_match_the_scalar_integrator() {
         for _ in 0..2 {
             rk4_period(&v, &grid, &mut y, |_, _| {});
         }
-        for (j, recorded) in r.period_max(m).iter().enumerate() {
+        let records = r.period_max(m);
+        assert_eq!(
+            records.len(),
+            stage.schedule.recorded as usize,
+            "member {m}: one maximum per recorded period"
+        );
+        for (j, recorded) in records.iter().enumerate() {
             let mut max = [0.0f64; 7];
             for (i, q) in max.iter_mut().enumerate() {
                 *q = y[i].abs();

@@ -314,6 +314,81 @@ fn auto_drives_on_the_cpu_what_the_gpu_cannot() {
     assert_eq!(got, want);
 }
 
+/// A device that cannot drive a ride stage, or that is lost while it
+/// drives one: what `auto` must cope with, on any machine, GPU or none.
+struct FakeDevice {
+    lost: bool,
+}
+
+impl Backend for FakeDevice {
+    fn describe(&self) -> String {
+        "fake device".into()
+    }
+
+    fn precision(&self) -> Precision {
+        Precision::F64
+    }
+
+    fn run(
+        &mut self,
+        _: &fullcar::ensemble::Stage,
+        _: &dyn fullcar::ensemble::Progress,
+    ) -> Result<fullcar::ensemble::EnsembleResult, fullcar::ensemble::BackendError> {
+        unreachable!("a ride test runs no ensemble stage")
+    }
+
+    fn ride(
+        &mut self,
+        _: &RideStage,
+        _: &dyn fullcar::ensemble::Progress,
+    ) -> Result<Vec<RideRecord>, fullcar::ensemble::BackendError> {
+        Err(if self.lost {
+            fullcar::ensemble::GpuError::Lost("injected by the test".into()).into()
+        } else {
+            fullcar::ensemble::BackendError::Unsupported("a stage it cannot drive".into())
+        })
+    }
+}
+
+/// Keeps the notices it is given.
+#[derive(Default)]
+struct Notices(std::sync::Mutex<Vec<String>>);
+
+impl fullcar::ensemble::Progress for Notices {
+    fn advance(&self, _: u64) {}
+
+    fn notice(&self, message: &str) {
+        self.0.lock().unwrap().push(message.to_string());
+    }
+}
+
+/// Under `auto`, a ride stage the device refuses, or loses, is driven on
+/// the CPU, said once, with exactly the CPU's records — tested on a fake
+/// device, so on every machine (the real GPU's case is above).
+#[test]
+fn auto_drives_on_the_cpu_what_a_device_refuses_or_loses() {
+    let stage = RideStage {
+        members: members()[..2].to_vec(),
+        schedule: schedule(None),
+    };
+    let want = CpuBackend::new(0)
+        .unwrap()
+        .ride(&stage, &NoProgress)
+        .unwrap();
+    for (lost, says, fell_back) in [
+        (false, "cannot drive this ride stage", false),
+        (true, "driving the ride stage again on the CPU", true),
+    ] {
+        let mut auto = WithFallback::new(Box::new(FakeDevice { lost }), EngineSettings::default());
+        let notices = Notices::default();
+        let got = auto.ride(&stage, &notices).unwrap();
+        assert_eq!(got, want, "lost: {lost}");
+        let said = notices.0.lock().unwrap().clone();
+        assert!(said.len() == 1 && said[0].contains(says), "{said:?}");
+        assert_eq!(auto.fell_back(), fell_back);
+    }
+}
+
 /// An exponent the f64 kernel has no power for is refused by name, with
 /// the engine that can drive it.
 #[test]

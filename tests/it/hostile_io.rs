@@ -573,6 +573,15 @@ fn a_step_that_cannot_resolve_the_road_is_refused_on_every_road_kind() {
             "1",
         ],
     ];
+    // Every road kind in space is among the cases: a kind added to the
+    // list without one fails here, not silently.
+    for kind in fullcar::model::RoadKind::NAMES {
+        let covered = cases.iter().any(|a| a[0] == "ride" && a[2] == kind);
+        assert!(
+            covered || kind == "sine",
+            "no ride case for the `{kind}` road"
+        );
+    }
     for args in cases {
         let mut a: Vec<&str> = args.to_vec();
         if args[2] == "sine-speed" {

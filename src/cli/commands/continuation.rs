@@ -6,7 +6,7 @@
 
 use crate::cli::args::{BackendArg, CommonArgs, EngineArgs, FigureArgs};
 use crate::cli::determinants::{Determinants, Determined};
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
 use clap::Args;
@@ -17,7 +17,6 @@ use fullcar::analysis::orbit::{OrbitRequest, Stability};
 use fullcar::model::params::Value;
 use fullcar::model::state::DOF;
 use fullcar::model::STATE_NAMES;
-use fullcar::output::run::record_path;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -172,10 +171,9 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     let mut targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
     let json_path = points_path(&args.out);
     targets.push((json_path.clone(), "the bifurcation points file".into()));
-    let mut run = start_run(&record_path(&args.out), &targets)?;
+    let mut pipe = Pipeline::single(&args.out, &targets)?;
     let initial = initial_state(&args.initial)?;
-    identify(
-        &mut run,
+    pipe.identify_single(
         "continue",
         common,
         &base,
@@ -212,6 +210,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         errln!("{}", s.describe());
     }
     let branches = family.branches;
+    let run = &mut pipe.run;
     run.write(&args.out, |w| write_branches(w, key, &branches))?;
     run.write(&json_path, |w| {
         Ok(serde_json::to_writer_pretty(
@@ -227,17 +226,18 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         let drawn: Vec<(u32, &Branch)> = branches.iter().map(|b| (b.period, &b.branch)).collect();
         fullcar::output::plot::plot_branch(&run.temp(png)?, key, &drawn, &title)?;
     }
-    for b in &branches {
-        for p in &b.branch.points {
-            run.count(p.stability.name(), 1);
+    let classes = branches.iter().flat_map(|b| {
+        b.branch
+            .points
+            .iter()
+            .map(|p| p.stability.name().to_string())
+    });
+    pipe.finish(classes.collect::<Vec<_>>(), || {
+        for b in &branches {
+            report(key, args.max_points, b);
         }
-    }
-    run.commit()?;
-    for b in &branches {
-        report(key, args.max_points, b);
-    }
-    errln!("wrote {} and {}", args.out.display(), json_path.display());
-    Ok(())
+        errln!("wrote {} and {}", args.out.display(), json_path.display());
+    })
 }
 
 /// Why a branch ended, for the user.

@@ -8,7 +8,7 @@ use super::continuation::{points_json, write_rows};
 use crate::cli::args::{CommonArgs, EngineArgs, PrecisionArg};
 use crate::cli::commands::continuation::ContinueArgs;
 use crate::cli::engines::{engine, engine_kind};
-use crate::cli::pipeline::{identify, start_run, with_points_bar};
+use crate::cli::pipeline::{with_points_bar, Pipeline};
 use crate::cli::settings::{initial_state, main_targets};
 use anyhow::{bail, Result};
 use fullcar::analysis::batched::{run_tasks, FD_REL};
@@ -19,7 +19,6 @@ use fullcar::ensemble::Progress;
 use fullcar::model::params::Value;
 
 use fullcar::output::plot::{plot_two_parameter, TwoParameterPoint};
-use fullcar::output::run::record_path;
 use serde_json::json;
 
 /// Most branches one `--vary` run follows: each has its own thread.
@@ -64,12 +63,11 @@ pub fn run(
     let mut targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
     let json_path = super::continuation::points_path(&args.out);
     targets.push((json_path.clone(), "the bifurcation points file".into()));
-    let mut run = start_run(&record_path(&args.out), &targets)?;
+    let mut pipe = Pipeline::single(&args.out, &targets)?;
     let initial = initial_state(&args.initial)?;
     // Each Newton iteration of a branch is one tangent job: 1 + 2 × 14 members.
     let members = values.len() * 29;
-    identify(
-        &mut run,
+    pipe.identify_single(
         "continue",
         common,
         &base,
@@ -130,6 +128,7 @@ pub fn run(
     if done.is_empty() {
         bail!("no value of --vary {vary} gave a branch (see above)");
     }
+    let run = &mut pipe.run;
     run.write(&args.out, |w| {
         let mut c = ::csv::Writer::from_writer(w);
         let mut first = true;
@@ -156,17 +155,18 @@ pub fn run(
         );
         plot_two_parameter(&run.temp(png)?, (key, vary), &points, &title)?;
     }
-    for (_, f) in &done {
-        for b in &f.branches {
-            for p in &b.branch.points {
-                run.count(p.stability.name(), 1);
-            }
-        }
-    }
-    run.commit()?;
-    report(key, vary, args.max_points, &done);
-    errln!("wrote {} and {}", args.out.display(), json_path.display());
-    Ok(())
+    let classes = done.iter().flat_map(|(_, f)| {
+        f.branches.iter().flat_map(|b| {
+            b.branch
+                .points
+                .iter()
+                .map(|p| p.stability.name().to_string())
+        })
+    });
+    pipe.finish(classes.collect::<Vec<_>>(), || {
+        report(key, vary, args.max_points, &done);
+        errln!("wrote {} and {}", args.out.display(), json_path.display());
+    })
 }
 
 /// Every bifurcation of every value's branches, marked where the branch

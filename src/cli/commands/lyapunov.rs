@@ -5,7 +5,7 @@ use super::with_points_bar;
 use crate::cli::args::{CommonArgs, EngineArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
     check_budget, effective_params, initial_state, main_targets, require_positive,
 };
@@ -14,7 +14,6 @@ use clap::Args;
 use fullcar::analysis::chaos::{exponent_of, policy};
 use fullcar::analysis::verdict::{Class, Sign, EXPONENT_RESOLUTION};
 use fullcar::integrate::lyapunov::CONFIDENCE_SIGMAS;
-use fullcar::output::run::record_path;
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -98,11 +97,10 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         "give fewer --max-periods, a higher --frequency or a larger --dt-max",
     )?;
     let initial = initial_state(&args.initial)?;
-    let mut run = match &args.out {
+    let mut pipe = match &args.out {
         Some(out) => {
-            let mut run = start_run(&record_path(out), &main_targets(out, "json", None)?)?;
-            identify(
-                &mut run,
+            let mut pipe = Pipeline::single(out, &main_targets(out, "json", None)?)?;
+            pipe.identify_single(
                 "lyapunov",
                 common,
                 &params,
@@ -110,7 +108,7 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
                 args,
                 serde_json::json!({ "initial": initial }),
             )?;
-            Some(run)
+            Some(pipe)
         }
         None => None,
     };
@@ -124,6 +122,47 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
             bar,
         )?)
     })?;
+    let verdict = match (&cell.class, cell.sign()) {
+        (Class::Unsettled, _) => format!("undecided within --max-periods {}", args.max_periods),
+        (class, Sign::Undecided) if !matches!(class, Class::Failed(_)) => format!(
+            "{class}, the exponent's sign undecided within --max-periods {}",
+            args.max_periods
+        ),
+        (class, _) => class.to_string(),
+    };
+    if let (Some(mut pipe), Some(out)) = (pipe.take(), &args.out) {
+        let e = cell.exponent.filter(|e| e.value.is_finite());
+        let json = serde_json::json!({
+            "frequency": params.frequency,
+            "d_n": params.d_n,
+            "amplitude": params.amplitude,
+            "class": cell.class.to_string(),
+            "periods": cell.periods,
+            "exponent": e.map(|e| e.value),
+            "standard_error": e.map(|e| e.se),
+            "intervals": e.map(|e| e.intervals),
+            "drift": e.map(|e| e.drift),
+            "drift_se": e.map(|e| e.drift_se),
+            "converged": e.map(|e| e.converged()),
+            "sign": cell.sign().name(),
+            "confidence_sigmas": CONFIDENCE_SIGMAS,
+            "resolution": EXPONENT_RESOLUTION,
+            "verdict": verdict,
+        });
+        pipe.run
+            .write(out, |w| Ok(serde_json::to_writer_pretty(w, &json)?))?;
+        pipe.finish([cell.class.to_string()], || {
+            report(&cell, &params, &verdict);
+            errln!("wrote {}", out.display());
+        })
+    } else {
+        report(&cell, &params, &verdict);
+        Ok(())
+    }
+}
+
+/// Says the exponent, its convergence, its sign, the class and the verdict.
+fn report(cell: &fullcar::analysis::chaos::Cell, params: &fullcar::model::Params, verdict: &str) {
     out!(
         "f = {} Hz, D_N = {}, A = {} m: ",
         params.frequency,
@@ -160,38 +199,5 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         cell.sign().name()
     );
     outln!("class: {}", cell.class);
-    let verdict = match (&cell.class, cell.sign()) {
-        (Class::Unsettled, _) => format!("undecided within --max-periods {}", args.max_periods),
-        (class, Sign::Undecided) if !matches!(class, Class::Failed(_)) => format!(
-            "{class}, the exponent's sign undecided within --max-periods {}",
-            args.max_periods
-        ),
-        (class, _) => class.to_string(),
-    };
     outln!("verdict: {verdict}");
-    if let (Some(mut run), Some(out)) = (run.take(), &args.out) {
-        let e = cell.exponent.filter(|e| e.value.is_finite());
-        let json = serde_json::json!({
-            "frequency": params.frequency,
-            "d_n": params.d_n,
-            "amplitude": params.amplitude,
-            "class": cell.class.to_string(),
-            "periods": cell.periods,
-            "exponent": e.map(|e| e.value),
-            "standard_error": e.map(|e| e.se),
-            "intervals": e.map(|e| e.intervals),
-            "drift": e.map(|e| e.drift),
-            "drift_se": e.map(|e| e.drift_se),
-            "converged": e.map(|e| e.converged()),
-            "sign": cell.sign().name(),
-            "confidence_sigmas": CONFIDENCE_SIGMAS,
-            "resolution": EXPONENT_RESOLUTION,
-            "verdict": verdict,
-        });
-        run.write(out, |w| Ok(serde_json::to_writer_pretty(w, &json)?))?;
-        run.count(cell.class.to_string(), 1);
-        run.commit()?;
-        errln!("wrote {}", out.display());
-    }
-    Ok(())
 }

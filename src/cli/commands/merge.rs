@@ -8,7 +8,7 @@ use crate::cli::args::FormatArg;
 use clap::Args;
 use std::path::PathBuf;
 
-use crate::cli::pipeline::start_run;
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::main_targets;
 use anyhow::Result;
 use fullcar::output::manifest::{is_basin_shard, manifest_path, merge_all, raw_path};
@@ -35,7 +35,8 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     if basin {
         targets.push((attractors_path(&args.out), "the attractor table".into()));
     }
-    let mut run = start_run(&record_path(&args.out), &targets)?;
+    let mut pipe = Pipeline::single(&args.out, &targets)?;
+    let run = &mut pipe.run;
     for shard in &args.shards {
         run.input(shard, "a shard")?;
         // A shard's own run record is the user's: merge never writes over it.
@@ -60,11 +61,11 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         ),
     }
     run.count("shards", args.shards.len() as u64);
-    run.commit()?;
-    errln!(
-        "merged {} shards into {}",
-        args.shards.len(),
-        args.out.display()
-    );
-    Ok(())
+    pipe.finish([], || {
+        errln!(
+            "merged {} shards into {}",
+            args.shards.len(),
+            args.out.display()
+        )
+    })
 }

@@ -7,7 +7,7 @@
 
 use crate::cli::args::CommonArgs;
 use crate::cli::determinants::{Determinants, Determined};
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
     effective_params, initial_state, main_targets, require_positive, steps,
 };
@@ -15,7 +15,6 @@ use anyhow::Result;
 use clap::Args;
 use fullcar::analysis::orbit::{Orbit, OrbitRequest};
 use fullcar::model::STATE_NAMES;
-use fullcar::output::run::record_path;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -101,9 +100,8 @@ pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
     let mut targets = main_targets(&args.out, "json", None)?;
     let csv_path = multipliers_path(&args.out);
     targets.push((csv_path.clone(), "the multipliers file".into()));
-    let mut run = start_run(&record_path(&args.out), &targets)?;
-    identify(
-        &mut run,
+    let mut pipe = Pipeline::single(&args.out, &targets)?;
+    pipe.identify_single(
         "orbit",
         common,
         &params,
@@ -119,15 +117,15 @@ pub fn run(common: &CommonArgs, args: &OrbitArgs) -> Result<()> {
     let orbit = request.run_with(&watched);
     watched.finish();
     let orbit = orbit?;
-    run.write(&args.out, |w| {
+    pipe.run.write(&args.out, |w| {
         Ok(serde_json::to_writer_pretty(w, &orbit_json(&orbit))?)
     })?;
-    run.write(&csv_path, |w| write_multipliers(w, &orbit))?;
-    run.count(orbit.stability.name(), 1);
-    run.commit()?;
-    report(&orbit, params.frequency);
-    errln!("wrote {} and {}", args.out.display(), csv_path.display());
-    Ok(())
+    pipe.run
+        .write(&csv_path, |w| write_multipliers(w, &orbit))?;
+    pipe.finish([orbit.stability.name().to_string()], || {
+        report(&orbit, params.frequency);
+        errln!("wrote {} and {}", args.out.display(), csv_path.display());
+    })
 }
 
 fn orbit_json(o: &Orbit) -> serde_json::Value {

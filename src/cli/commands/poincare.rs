@@ -5,7 +5,7 @@ use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::guard;
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
 use clap::Args;
@@ -13,7 +13,7 @@ use fullcar::analysis::poincare::{PoincareMap, PoincareRequest};
 use fullcar::ensemble::{member_steps, Status};
 use fullcar::output::csv;
 use fullcar::output::plot::plot_poincare;
-use fullcar::output::run::{record_path, Run};
+use fullcar::output::run::Run;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -117,20 +117,14 @@ pub fn execute(
         plot_poincare(&run.temp(png)?, &map.points, &title)?;
     }
     run.count("points", map.points.len() as u64);
-    errln!(
-        "wrote {} Poincare points to {}",
-        map.points.len(),
-        out.display()
-    );
     Ok(map)
 }
 
 pub fn run(common: &CommonArgs, args: &PoincareArgs) -> Result<()> {
     let req = request(common, args)?;
     let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
-    let mut run = start_run(&record_path(&args.out), &targets)?;
-    identify(
-        &mut run,
+    let mut pipe = Pipeline::single(&args.out, &targets)?;
+    pipe.identify_single(
         "poincare",
         common,
         &req.params,
@@ -138,12 +132,18 @@ pub fn run(common: &CommonArgs, args: &PoincareArgs) -> Result<()> {
         args,
         serde_json::json!({ "initial": req.initial }),
     )?;
-    execute(
+    let map = execute(
         &req,
         &args.engine,
         &args.out,
         args.plot.as_deref(),
-        &mut run,
+        &mut pipe.run,
     )?;
-    run.commit()
+    pipe.finish([], || {
+        errln!(
+            "wrote {} Poincare points to {}",
+            map.points.len(),
+            args.out.display()
+        )
+    })
 }

@@ -13,7 +13,7 @@ use super::{bifurcation, poincare, sensitivity, sweep, with_points_bar};
 use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{effective_params, main_targets, require_positive, Targets};
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -302,9 +302,8 @@ fn targets(dir: &Path) -> Result<Targets> {
 
 fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Requests) -> Result<()> {
     let dir = &args.out;
-    let mut run: Run = start_run(&dir.join("run.json"), &targets(dir)?)?;
-    identify(
-        &mut run,
+    let mut pipe = Pipeline::single_at(&dir.join("run.json"), &targets(dir)?)?;
+    pipe.identify_single(
         "reproduce",
         common,
         &base,
@@ -312,6 +311,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         args,
         serde_json::Value::Null,
     )?;
+    let run = &mut pipe.run;
     let (sweep_req, bif_req, sens_req, at_3_4) =
         (&r.sweep, &r.bifurcation, &r.sensitivity, r.at_3_4);
     let all = Instant::now();
@@ -319,7 +319,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
 
     let started = Instant::now();
     let family = continue_branches(base, common)?;
-    write_branches(&mut run, dir, &family, base)?;
+    write_branches(run, dir, &family, base)?;
     timing.push(("fig2_branches", started.elapsed().as_secs_f64()));
 
     let started = Instant::now();
@@ -333,7 +333,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         &dir.join("fig2_sweep.csv"),
         None,
         None,
-        &mut run,
+        run,
         TableFormat::Csv,
     )?;
     let drawn: Vec<_> = family
@@ -363,7 +363,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         &args.engine,
         &dir.join("fig3_poincare.csv"),
         Some(&dir.join("fig3_poincare.png")),
-        &mut run,
+        run,
     )?;
     let policy =
         fullcar::analysis::chaos::policy(crate::cli::settings::steps(common, 100), MAX_PERIODS);
@@ -405,7 +405,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         &dir.join("fig4_bifurcation.csv"),
         Some(&dir.join("fig4_bifurcation.png")),
         None,
-        &mut run,
+        run,
         bifurcation::Table {
             entries: fullcar::model::DOF,
             format: TableFormat::Csv,
@@ -444,7 +444,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         &args.engine,
         &dir.join("fig5_sensitivity.csv"),
         Some(&dir.join("fig5_sensitivity.png")),
-        &mut run,
+        run,
     )?;
     timing.push(("fig5_sensitivity", started.elapsed().as_secs_f64()));
     timing.push(("total", all.elapsed().as_secs_f64()));
@@ -473,19 +473,16 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
     run.write(&dir.join("summary.json"), |w| {
         Ok(serde_json::to_writer_pretty(w, &json)?)
     })?;
-    for c in &classes.classes {
-        run.count(format!("fig4 {c}"), 1);
-    }
-    for row in &swept.rows {
-        run.count(format!("fig2 {}", row.class), 1);
-    }
-    run.commit()?;
-    out!("{text}");
-    errln!(
-        "wrote Figs. 2-5, summary.txt, summary.json and run.json to {}",
-        dir.display()
-    );
-    Ok(())
+    let classes = (classes.classes.iter().map(|c| format!("fig4 {c}")))
+        .chain(swept.rows.iter().map(|row| format!("fig2 {}", row.class)));
+    pipe.finish(classes.collect::<Vec<_>>(), || {
+        sensitivity::report(sens_req, &sens, &dir.join("fig5_sensitivity.csv"));
+        out!("{text}");
+        errln!(
+            "wrote Figs. 2-5, summary.txt, summary.json and run.json to {}",
+            dir.display()
+        );
+    })
 }
 
 /// The continued branches as `fig2_branches.csv`, `.points.json` and `.png`.

@@ -9,7 +9,7 @@ use crate::cli::args::{
 };
 use crate::cli::commands::with_bar;
 use crate::cli::determinants::{Determinants, Determined};
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{effective_params_on_road, main_targets, road_spec, table_format};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
@@ -19,7 +19,6 @@ use fullcar::model::params::axis_label;
 use fullcar::model::road::{Profile, RoadKind, RoadSpec};
 use fullcar::output::parquet::write_table;
 use fullcar::output::plot::{plot_heatmap, plot_ride, Heatmap, RideCurve};
-use fullcar::output::run::record_path;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -351,10 +350,10 @@ pub fn run(args: &RideArgs) -> Result<()> {
     if let (Some(p), Some(_)) = (&args.plot, &req.vary) {
         targets.push((map_path(p), "the heat map".into()));
     }
-    let mut run = start_run(&record_path(&args.out), &targets)?;
+    let mut pipe = Pipeline::single(&args.out, &targets)?;
     let mut more = serde_json::json!({ "road": req.road, "settle": req.settle, "seat": req.seat });
     if let Some(p) = &req.road.profile {
-        run.input(p, "--profile")?;
+        pipe.run.input(p, "--profile")?;
         more["profile"] = crate::cli::pipeline::content_of(p)?;
     }
     let engine_args = ride_engine_args(args)?;
@@ -366,8 +365,7 @@ pub fn run(args: &RideArgs) -> Result<()> {
             log: args.log.clone(),
         },
     };
-    identify(
-        &mut run,
+    pipe.identify_single(
         "ride",
         &common,
         &req.base,
@@ -388,6 +386,7 @@ pub fn run(args: &RideArgs) -> Result<()> {
         Ok(req.run(backend.as_mut(), bar)?)
     })?;
     let key = req.vary.as_ref().map(|(k, _)| *k);
+    let run = &mut pipe.run;
     run.write(&args.out, |w| {
         write_table(format, w, |w| {
             fullcar::output::ride::write_ride(w, key, &rows)
@@ -414,20 +413,21 @@ pub fn run(args: &RideArgs) -> Result<()> {
         "converged",
         rows.iter().filter(|r| r.record.converged).count() as u64,
     );
-    report(&req, &rows);
-    if failed > 0 {
+    pipe.finish([], || {
+        report(&req, &rows);
+        if failed > 0 {
+            errln!(
+                "warning: {failed} of {} members failed (status column); their metrics are empty",
+                rows.len()
+            );
+        }
         errln!(
-            "warning: {failed} of {} members failed (status column); their metrics are empty",
-            rows.len()
+            "wrote {} members to {} and their groups to {}",
+            rows.len(),
+            args.out.display(),
+            summary_path(&args.out).display()
         );
-    }
-    run.commit()?;
-    errln!(
-        "wrote {} members to {} and their groups to {}",
-        rows.len(),
-        args.out.display(),
-        summary_path(&args.out).display()
-    );
+    })?;
     Ok(())
 }
 

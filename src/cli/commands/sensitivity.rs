@@ -8,7 +8,7 @@ use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::guard;
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
     check_budget, effective_params, main_targets, require_positive, Targets,
 };
@@ -20,7 +20,7 @@ use fullcar::analysis::sensitivity::{default_keys, scales, Sensitivity, Sensitiv
 use fullcar::analysis::verdict::Class;
 use fullcar::output::csv;
 use fullcar::output::plot::{plot_class_map, ClassMap};
-use fullcar::output::run::{record_path, Run};
+use fullcar::output::run::Run;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -206,13 +206,19 @@ pub fn execute(
             },
         )?;
     }
+    Ok(s)
+}
+
+/// Says the study's ranking, and where it was written (after the commit).
+pub fn report(req: &SensitivityRequest, s: &Sensitivity, out: &Path) {
+    let members = req.members();
     outln!(
         "f = {} Hz, all parameters unscaled: {}",
         req.base.frequency,
         s.baseline.class
     );
     outln!("smallest change of each parameter that leaves the response non-chaotic:");
-    for c in &ranking {
+    for c in &s.ranking() {
         match c.nearest {
             Some((scale, class)) => outln!(
                 "  {:<10} x{scale:.3} ({:+.1}%): {class}",
@@ -232,15 +238,13 @@ pub fn execute(
         out.display(),
         ranking_path(out).display()
     );
-    Ok(s)
 }
 
 pub fn run(common: &CommonArgs, args: &SensitivityArgs) -> Result<()> {
     let req = request(common, args)?;
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let mut run = start_run(&record_path(out), &targets(out, plot)?)?;
-    identify(
-        &mut run,
+    let mut pipe = Pipeline::single(out, &targets(out, plot)?)?;
+    pipe.identify_single(
         "sensitivity",
         common,
         &req.base,
@@ -248,10 +252,12 @@ pub fn run(common: &CommonArgs, args: &SensitivityArgs) -> Result<()> {
         args,
         serde_json::Value::Null,
     )?;
-    let s = execute(&req, &args.engine, out, plot, &mut run)?;
+    let s = execute(&req, &args.engine, out, plot, &mut pipe.run)?;
     // One count per CSV row: the scaled members and the baseline.
-    for v in s.verdicts.iter().chain([&s.baseline]) {
-        run.count(v.class.to_string(), 1);
-    }
-    run.commit()
+    let classes = s
+        .verdicts
+        .iter()
+        .chain([&s.baseline])
+        .map(|v| v.class.to_string());
+    pipe.finish(classes.collect::<Vec<_>>(), || report(&req, &s, out))
 }

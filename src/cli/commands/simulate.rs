@@ -3,7 +3,7 @@
 use crate::cli::args::{CommonArgs, FigureArgs, RoadArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
     effective_params_on_road, initial_state, main_targets, require_positive, road_spec, step_grid,
 };
@@ -14,7 +14,7 @@ use fullcar::analysis::simulate::{Method, SimulateRequest, Trajectory};
 use fullcar::ensemble::Status;
 use fullcar::model::road::{Profile, RoadInput, RoadKind, RoadSpec, Wheels};
 use fullcar::model::{Params, Vehicle};
-use fullcar::output::run::{record_path, Run};
+use fullcar::output::run::Run;
 use fullcar::output::{csv, plot};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -137,7 +137,7 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     };
     let per_period = request.grid.steps_per_period as f64 / args.every as f64 + 1.0;
     let rows = per_period * args.periods as f64 + 1.0;
-    let mut run = begin(
+    let mut pipe = begin(
         common,
         args,
         &params,
@@ -147,14 +147,14 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     )?;
     let traj = request.run()?;
     let vehicle = &request.vehicle;
-    write(&mut run, args, &traj, vehicle, |t| {
+    write(&mut pipe.run, args, &traj, vehicle, |t| {
         vehicle.road(vehicle.road_phase(t))
     })?;
     let title = format!(
         "fullcar simulate: f = {} Hz, A = {} m, D_N = {}",
         params.frequency, params.amplitude, params.d_n
     );
-    finish(run, &traj, args, &title)?;
+    finish(pipe, &traj, args, &title)?;
     errln!(
         "wrote {} rows ({} steps per period, dt = {:.4e} s) to {}",
         traj.t.len(),
@@ -212,7 +212,7 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         method: method(args.method),
     };
     let rows = sim.steps() as f64 / args.every as f64 + 2.0;
-    let mut run = begin(
+    let mut pipe = begin(
         common,
         args,
         &params,
@@ -224,13 +224,15 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         serde_json::json!({ "initial": sim.initial, "road": road }),
     )?;
     let traj = sim.run()?;
-    write(&mut run, args, &traj, &sim.vehicle, |t| sim.road.wheels(t))?;
+    write(&mut pipe.run, args, &traj, &sim.vehicle, |t| {
+        sim.road.wheels(t)
+    })?;
     let title = format!(
         "fullcar simulate: {}, D_N = {}",
         road.describe(),
         params.d_n
     );
-    finish(run, &traj, args, &title)?;
+    finish(pipe, &traj, args, &title)?;
     let cut = sim.end() < args.duration;
     errln!(
         "wrote {} rows (dt = {dt:.4e} s, {} s{}) to {}",
@@ -252,20 +254,20 @@ fn begin(
     (rows, hint): (f64, &str),
     profile: Option<&Path>,
     more: serde_json::Value,
-) -> Result<Run> {
+) -> Result<Pipeline> {
     // The derived columns about double a row.
     let row_bytes = CSV_ROW_BYTES * if args.derived { 2.0 } else { 1.0 };
     guard::check_memory(rows * ROW_BYTES, "this trajectory", hint)?;
     guard::check_disk(&args.out, rows * row_bytes, hint)?;
     let targets = main_targets(&args.out, "csv", args.plot.as_deref())?;
-    let mut run = start_run(&record_path(&args.out), &targets)?;
+    let mut pipe = Pipeline::single(&args.out, &targets)?;
     let mut more = more;
     if let Some(p) = profile {
-        run.input(p, "--profile")?;
+        pipe.run.input(p, "--profile")?;
         more["profile"] = crate::cli::pipeline::content_of(p)?;
     }
-    identify(&mut run, "simulate", common, params, None, args, more)?;
-    Ok(run)
+    pipe.identify_single("simulate", common, params, None, args, more)?;
+    Ok(pipe)
 }
 
 /// Writes the trajectory; with `--derived`, what `vehicle` feels on the
@@ -290,20 +292,20 @@ fn write(
 }
 
 /// The figure (titled `title`), the counts, a failure said, the commit.
-fn finish(mut run: Run, traj: &Trajectory, args: &SimulateArgs, title: &str) -> Result<()> {
+fn finish(mut pipe: Pipeline, traj: &Trajectory, args: &SimulateArgs, title: &str) -> Result<()> {
     if let Some(png) = &args.plot {
-        plot::plot_trajectory(&run.temp(png)?, &traj.t, &traj.states, title)?;
+        plot::plot_trajectory(&pipe.run.temp(png)?, &traj.t, &traj.states, title)?;
     }
-    run.count("rows", traj.t.len() as u64);
-    run.count(traj.status.name(), 1);
-    if traj.status != Status::Ok {
-        errln!(
-            "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column); try a smaller --dt-max or gentler parameters",
-            traj.status.name(),
-            traj.end()
-        );
-    }
-    run.commit()
+    pipe.run.count("rows", traj.t.len() as u64);
+    pipe.finish([traj.status.name().to_string()], || {
+        if traj.status != Status::Ok {
+            errln!(
+                "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column); try a smaller --dt-max or gentler parameters",
+                traj.status.name(),
+                traj.end()
+            );
+        }
+    })
 }
 
 /// The integrator `--method` names.

@@ -5,13 +5,12 @@
 
 use crate::cli::args::{BackendArg, CommonArgs};
 use crate::cli::commands::lyapunov::LyapunovArgs;
-use crate::cli::pipeline::{identify, start_run};
+use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{initial_state, main_targets, require_positive, step_grid, Targets};
 use anyhow::{bail, Result};
 use fullcar::ensemble::Schedule;
 use fullcar::integrate::spectrum::{lyapunov_spectrum, Spectrum};
 use fullcar::model::{Params, Vehicle};
-use fullcar::output::run::record_path;
 use std::io::Write;
 use std::path::Path;
 
@@ -49,16 +48,12 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
         crate::cli::settings::require_extension(trace, "--trace", "csv")?;
         targets.push((trace.clone(), "--trace".into()));
     }
-    let record = args
-        .out
-        .as_ref()
-        .or(args.trace.as_ref())
-        .map(|p| record_path(p));
-    let mut run = match &record {
-        Some(r) => {
-            let mut run = start_run(r, &targets)?;
-            identify(
-                &mut run,
+    // The run record goes beside --out, else beside --trace.
+    let main = args.out.as_ref().or(args.trace.as_ref());
+    let pipe = match main {
+        Some(main) => {
+            let mut pipe = Pipeline::single(main, &targets)?;
+            pipe.identify_single(
                 "lyapunov-spectrum",
                 common,
                 &params,
@@ -66,7 +61,7 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
                 args,
                 serde_json::json!({ "initial": initial }),
             )?;
-            Some(run)
+            Some(pipe)
         }
         None => None,
     };
@@ -84,8 +79,12 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
             "the member failed (non-finite or beyond the runaway bound) in period {p}; no spectrum"
         );
     }
-    report(&s, &params, args);
-    if let Some(run) = run.as_mut() {
+    let Some(mut pipe) = pipe else {
+        report(&s, &params, args);
+        return Ok(());
+    };
+    {
+        let run = &mut pipe.run;
         if let Some(out) = &args.out {
             run.write(out, |w| {
                 Ok(serde_json::to_writer_pretty(w, &json(&s, &params))?)
@@ -95,23 +94,22 @@ pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
             run.write(trace, |w| write_trace(w, &s, grid.period))?;
         }
     }
-    if let Some(mut run) = run {
-        // What the files hold: the exponents (and their signs), the trace's rows.
-        let positive = s.exponents.iter().filter(|e| e.value > 0.0).count();
-        run.count("exponents", s.exponents.len() as u64);
-        run.count("positive exponents", positive as u64);
-        if args.trace.is_some() {
-            run.count("trace rows", s.trace.len() as u64);
-        }
-        run.commit()?;
+    // What the files hold: the exponents (and their signs), the trace's rows.
+    let positive = s.exponents.iter().filter(|e| e.value > 0.0).count();
+    pipe.run.count("exponents", s.exponents.len() as u64);
+    pipe.run.count("positive exponents", positive as u64);
+    if args.trace.is_some() {
+        pipe.run.count("trace rows", s.trace.len() as u64);
+    }
+    pipe.finish([], || {
+        report(&s, &params, args);
         for p in [args.out.as_deref(), args.trace.as_deref()]
             .into_iter()
             .flatten()
         {
             errln!("wrote {}", Path::new(p).display());
         }
-    }
-    Ok(())
+    })
 }
 
 fn sum(s: &Spectrum) -> f64 {
