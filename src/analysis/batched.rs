@@ -93,9 +93,10 @@ where
     F: FnOnce(&dyn PeriodMaps) -> T + Send,
 {
     if backend.precision() != Precision::F64 {
-        return Err(BackendError::Unsupported(
-            "shooting and continuation need an f64 engine: Newton's tolerance (1e-10) lies below f32's rounding; use --precision f64 or --backend cpu".into(),
-        ));
+        return Err(BackendError::Refused {
+            why: "shooting and continuation need an f64 engine: Newton's tolerance (1e-10) lies below f32's rounding".into(),
+            remedy: crate::ensemble::Remedy::F64,
+        });
     }
     let maps = BatchedMaps {
         shared: Mutex::new(Shared {

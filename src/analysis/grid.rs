@@ -73,12 +73,14 @@ pub enum GridSpecError {
         value: f64,
     },
     /// A frequency sweep whose end is not above its start by a step.
-    #[error("sweep frequencies: --to {to} must be above --from {from}, by at least one --step")]
+    #[error("sweep frequencies: {} {to} must be above {} {from}, by at least one {}", .names.to, .names.from, .names.step)]
     NoSpan {
-        /// `--from`.
+        /// The start.
         from: f64,
-        /// `--to`.
+        /// The end.
         to: f64,
+        /// What the bounds are called.
+        names: RangeNames,
     },
     /// A range whose width overflows f64.
     #[error("{what}: the span from {from:e} to {to:e} overflows (is not a finite number)")]
@@ -202,22 +204,53 @@ pub fn param_key(key: &str) -> Result<&'static str, GridSpecError> {
         })
 }
 
+/// What a sweep's bounds are called in its errors: plain words in the
+/// library ([`RangeNames::PLAIN`]); a caller with flags names its own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RangeNames {
+    /// The start's name.
+    pub from: &'static str,
+    /// The end's name.
+    pub to: &'static str,
+    /// The step's name.
+    pub step: &'static str,
+}
+
+impl RangeNames {
+    /// The library's words.
+    pub const PLAIN: RangeNames = RangeNames {
+        from: "the start",
+        to: "the end",
+        step: "step",
+    };
+}
+
 /// Frequencies from `from` to `to` in steps of `step` (the last one ≤ to).
 pub fn frequency_steps(from: f64, to: f64, step: f64) -> Result<Vec<f64>, GridSpecError> {
+    frequency_steps_named(from, to, step, RangeNames::PLAIN)
+}
+
+/// [`frequency_steps`], its errors naming the bounds `names`.
+pub fn frequency_steps_named(
+    from: f64,
+    to: f64,
+    step: f64,
+    names: RangeNames,
+) -> Result<Vec<f64>, GridSpecError> {
     let what = "sweep frequencies".to_string();
     if from.is_nan() {
         return Err(GridSpecError::Number {
-            what: "--from".into(),
+            what: names.from.into(),
             text: from.to_string(),
         });
     }
     if from <= 0.0 {
         return Err(GridSpecError::NotPositive {
-            what: "--from (a frequency in Hz)".into(),
+            what: format!("{} (a frequency in Hz)", names.from),
             value: from,
         });
     }
-    for (flag, v) in [("--from", from), ("--to", to)] {
+    for (flag, v) in [(names.from, from), (names.to, to)] {
         if !v.is_finite() {
             return Err(GridSpecError::Number {
                 what: flag.into(),
@@ -229,7 +262,7 @@ pub fn frequency_steps(from: f64, to: f64, step: f64) -> Result<Vec<f64>, GridSp
         return Err(GridSpecError::Reversed { what, from, to });
     }
     if from == to {
-        return Err(GridSpecError::NoSpan { from, to });
+        return Err(GridSpecError::NoSpan { from, to, names });
     }
     if !(to - from).is_finite() {
         return Err(GridSpecError::Span { what, from, to });

@@ -109,7 +109,7 @@ pub enum OrbitError {
     #[error("{0}")]
     Invalid(String),
     /// The trajectory failed before or during the shooting.
-    #[error("the trajectory became {} {when}; try another --initial, a longer --transient or gentler parameters", .status.name())]
+    #[error("the trajectory became {} {when}; try another initial state, a longer transient or gentler parameters", .status.name())]
     Failed {
         /// How it failed.
         status: Status,
@@ -117,7 +117,7 @@ pub enum OrbitError {
         when: String,
     },
     /// Newton's method did not converge.
-    #[error("Newton shooting for a period-{period} orbit did not converge in {iterations} iterations: the residual went from {start:.3e} to {best:.3e} (needs {tol:.1e}); try another --period, a longer --transient or another --initial")]
+    #[error("Newton shooting for a period-{period} orbit did not converge in {iterations} iterations: the residual went from {start:.3e} to {best:.3e} (needs {tol:.1e}); try another period, a longer transient or another initial state")]
     NoConvergence {
         /// The period sought.
         period: u32,

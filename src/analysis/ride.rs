@@ -157,9 +157,11 @@ impl RideRequest {
                 };
                 Some(Arc::new(iso8608::generate(&spec, longest)?))
             }
-            RoadKind::Profile => Some(self.measured.clone().ok_or_else(|| {
-                RideError::Request("a profile road needs its CSV (--profile FILE)".into())
-            })?),
+            RoadKind::Profile => {
+                Some(self.measured.clone().ok_or_else(|| {
+                    RideError::Request("a profile road needs its CSV file".into())
+                })?)
+            }
             _ => None,
         })
     }

@@ -62,19 +62,18 @@ pub fn plan(
     let cpu = |reason: String| {
         if precision == Some(Precision::F32) {
             return Err(BackendError::Unsupported(
-                "the cpu backend computes in f64; --precision f32 applies to the gpu backend"
-                    .into(),
+                "the CPU engine computes in f64; f32 is a precision of the GPU engine".into(),
             ));
         }
         Ok((Kind::Cpu, reason))
     };
     match choice {
-        BackendChoice::Cpu => cpu("--backend cpu".into()),
+        BackendChoice::Cpu => cpu("asked for".into()),
         BackendChoice::Gpu if !cfg!(feature = "gpu") => Err(BackendError::Unsupported(
             "this build of fullcar has no GPU backend (it was built without the `gpu` feature)"
                 .into(),
         )),
-        BackendChoice::Gpu => Ok((Kind::Gpu(gpu_precision), "--backend gpu".into())),
+        BackendChoice::Gpu => Ok((Kind::Gpu(gpu_precision), "asked for".into())),
         BackendChoice::Auto => {
             let adapters = adapters();
             let Some(best) = adapters.first() else {
@@ -275,7 +274,8 @@ impl Backend for WithFallback {
                 // `auto` did not insist on the GPU: a stage its ride kernel
                 // cannot drive (say, exponents it has no power for) runs on
                 // the CPU, as said.
-                Err(BackendError::Unsupported(why)) => {
+                Err(e @ (BackendError::Unsupported(_) | BackendError::Refused { .. })) => {
+                    let why = e.to_string();
                     progress.notice(&format!(
                         "note: the GPU cannot drive this ride stage ({why}); driving it on the CPU"
                     ));

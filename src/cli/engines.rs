@@ -15,7 +15,12 @@ pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
     if super::progress::verbose() {
         chosen.backend = Box::new(super::progress::Verbose::new(chosen.backend));
     }
-    errln!("backend: {} ({})", chosen.backend.describe(), chosen.reason);
+    let reason = match args.backend {
+        BackendArg::Auto => chosen.reason.clone(),
+        BackendArg::Cpu => "--backend cpu".into(),
+        BackendArg::Gpu => "--backend gpu".into(),
+    };
+    errln!("backend: {} ({reason})", chosen.backend.describe());
     fullcar::output::record::note_engine(chosen.backend.describe());
     Ok(chosen)
 }

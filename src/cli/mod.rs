@@ -115,7 +115,28 @@ pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
         });
         said.push(text);
     }
+    if let Some(hint) = flag_hint(err) {
+        lines.push(format!("  hint: {hint}"));
+    }
     lines
+}
+
+/// The flags that would run what an engine refused, where the library's
+/// error says another engine can (it names no flag itself).
+fn flag_hint(err: &anyhow::Error) -> Option<&'static str> {
+    use fullcar::ensemble::{BackendError, GpuError, Remedy};
+    let e = err.chain().find_map(|c| c.downcast_ref::<BackendError>())?;
+    Some(match e {
+        BackendError::Refused { remedy, .. } => match remedy {
+            Remedy::CpuEngine => "--backend cpu",
+            Remedy::F64 => "--precision f64, or --backend cpu",
+            Remedy::GpuF64 => "--precision f64",
+            Remedy::F32OrCpu => "--precision f32, or --backend cpu",
+        },
+        BackendError::Gpu(GpuError::NoAdapter) => "--backend cpu",
+        BackendError::Gpu(GpuError::NoF64 { .. }) => "--precision f32, or --backend cpu",
+        _ => return None,
+    })
 }
 
 /// The longest error message said whole (an echoed input can be any

@@ -135,11 +135,27 @@ pub fn varied_key(options: &ParamArgs, key: &str, how: &str) -> Result<()> {
 
 /// The step grid at `frequency` from `--dt-max` and `--min-steps`.
 pub fn step_grid(common: &CommonArgs, frequency: f64) -> Result<StepGrid> {
-    Ok(StepGrid::new(
-        frequency,
-        common.run.dt_max,
-        common.run.min_steps,
-    )?)
+    StepGrid::new(frequency, common.run.dt_max, common.run.min_steps).map_err(schedule_error)
+}
+
+/// A sweep's bounds, by their flags.
+pub const SWEEP_FLAGS: fullcar::analysis::grid::RangeNames = fullcar::analysis::grid::RangeNames {
+    from: "--from",
+    to: "--to",
+    step: "--step",
+};
+
+/// A step grid refused, said by the flags that set it.
+pub fn schedule_error(e: fullcar::integrate::grid::GridError) -> anyhow::Error {
+    use fullcar::integrate::grid::GridError;
+    match e {
+        GridError::DtMax(v) => anyhow::anyhow!("--dt-max = {v} must be finite and > 0"),
+        GridError::MinSteps(v) => anyhow::anyhow!("--min-steps = {v} must be at least 1"),
+        GridError::TooMany(n) => anyhow::anyhow!(
+            "{n} steps per period is too many (--dt-max too small for this frequency)"
+        ),
+        e => e.into(),
+    }
 }
 
 /// The index of a state entry named on the command line by `flag`, or an

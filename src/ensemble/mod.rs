@@ -192,9 +192,43 @@ pub enum BackendError {
     /// The engine cannot run this (a precision it lacks, a setting out of range).
     #[error("{0}")]
     Unsupported(String),
+    /// The engine cannot run this stage, and another can: `remedy` says which.
+    #[error("{why}; {}", .remedy.words())]
+    Refused {
+        /// Why this engine cannot.
+        why: String,
+        /// What runs it instead.
+        remedy: Remedy,
+    },
     /// The checkpoint journal cannot be read or written.
     #[error("checkpoint: {0}")]
     Checkpoint(String),
+}
+
+/// What runs a stage an engine refused, in the library's words (the binary
+/// says it with its flags).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Remedy {
+    /// The f64 CPU engine.
+    CpuEngine,
+    /// An engine in f64: the GPU opened in f64, or the CPU engine.
+    F64,
+    /// The GPU opened in f64 (its ride path).
+    GpuF64,
+    /// The GPU in f32, or the CPU engine.
+    F32OrCpu,
+}
+
+impl Remedy {
+    /// The remedy in words.
+    pub fn words(self) -> &'static str {
+        match self {
+            Remedy::CpuEngine => "the f64 CPU engine runs it",
+            Remedy::F64 => "an f64 engine runs it (the GPU in f64, or the CPU engine)",
+            Remedy::GpuF64 => "the GPU opened in f64 runs it",
+            Remedy::F32OrCpu => "the GPU in f32, or the CPU engine, runs it",
+        }
+    }
 }
 
 /// How the GPU failed. The driver's own words are kept as text: this type
@@ -202,10 +236,10 @@ pub enum BackendError {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum GpuError {
     /// No adapter was found.
-    #[error("no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers, or use --backend cpu)")]
+    #[error("no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers, or run on the CPU engine)")]
     NoAdapter,
     /// The adapter cannot compute in f64.
-    #[error("adapter {adapter} does not support f64 in shaders (SHADER_F64); use --precision f32 or --backend cpu")]
+    #[error("adapter {adapter} does not support f64 in shaders (SHADER_F64); run in f32, or on the CPU engine")]
     NoF64 {
         /// The adapter's name.
         adapter: String,
@@ -308,10 +342,10 @@ pub trait Backend {
         _stage: &RideStage,
         _progress: &dyn Progress,
     ) -> Result<Vec<RideRecord>, BackendError> {
-        Err(BackendError::Unsupported(format!(
-            "{} has no ride path: ride stages run on the f64 CPU engine (--backend cpu)",
-            self.describe()
-        )))
+        Err(BackendError::Refused {
+            why: format!("{} has no ride path", self.describe()),
+            remedy: Remedy::CpuEngine,
+        })
     }
 }
 

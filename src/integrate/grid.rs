@@ -10,16 +10,16 @@ pub const DEFAULT_MIN_STEPS: u32 = 100;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {
     /// `dt_max` not finite and positive.
-    #[error("--dt-max = {0} must be finite and > 0")]
+    #[error("the largest step dt_max = {0} s must be finite and > 0")]
     DtMax(f64),
     /// `min_steps` of zero.
-    #[error("--min-steps = {0} must be at least 1")]
+    #[error("the fewest steps per period min_steps = {0} must be at least 1")]
     MinSteps(u32),
     /// A frequency not finite and positive.
     #[error("frequency = {0} must be finite and > 0")]
     Frequency(f64),
     /// More steps per period than a `u32` holds.
-    #[error("{0} steps per period is too many (dt-max too small for this frequency)")]
+    #[error("{0} steps per period is too many (the largest step dt_max is too small for this frequency)")]
     TooMany(f64),
 }
 

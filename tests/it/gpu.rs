@@ -240,7 +240,16 @@ fn gpu_f64_refuses_exponents_it_cannot_raise() {
         ..Params::default()
     };
     let err = g.run(&stage, &NoProgress).unwrap_err();
-    assert!(matches!(err, BackendError::Unsupported(_)), "{err}");
+    assert!(
+        matches!(
+            err,
+            BackendError::Refused {
+                remedy: fullcar::ensemble::Remedy::F32OrCpu,
+                ..
+            }
+        ),
+        "{err}"
+    );
     assert!(err.to_string().contains("n_usf = 1.3"), "{err}");
 }
 

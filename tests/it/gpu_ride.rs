@@ -402,9 +402,14 @@ fn the_ride_kernel_refuses_exponents_it_cannot_raise_to() {
         members: ms,
         schedule: schedule(None),
     };
-    let e = g.ride(&stage, &NoProgress).unwrap_err().to_string();
-    assert!(
-        e.contains("n_sf = 1.3") && e.contains("--backend cpu"),
-        "{e}"
-    );
+    let err = g.ride(&stage, &NoProgress).unwrap_err();
+    let e = err.to_string();
+    assert!(e.contains("n_sf = 1.3") && e.contains("CPU engine"), "{e}");
+    assert!(matches!(
+        err,
+        fullcar::ensemble::BackendError::Refused {
+            remedy: fullcar::ensemble::Remedy::CpuEngine,
+            ..
+        }
+    ));
 }

@@ -255,9 +255,10 @@ pub fn check_supported(params: &[Params], precision: Precision) -> Result<(), Ba
         return Ok(());
     }
     match unsupported_exponent(params) {
-        Some((i, key, n)) => Err(BackendError::Unsupported(format!(
-            "member {i}: {key} = {n}: the f64 GPU kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU); use --precision f32 or --backend cpu"
-        ))),
+        Some((i, key, n)) => Err(BackendError::Refused {
+            why: format!("member {i}: {key} = {n}: the f64 GPU kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU)"),
+            remedy: crate::ensemble::Remedy::F32OrCpu,
+        }),
         None => Ok(()),
     }
 }

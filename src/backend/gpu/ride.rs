@@ -81,10 +81,13 @@ pub fn plan_chunks(
         let extra = match t {
             Some(t) if !current.tables.contains(t) => {
                 if table_bytes[*t] > limit {
-                    return Err(BackendError::Shape(format!(
-                        "member {i}'s road surface takes {} bytes, more than the GPU's largest buffer ({limit} bytes); drive it on the CPU (--backend cpu)",
-                        table_bytes[*t]
-                    )));
+                    return Err(BackendError::Refused {
+                        why: format!(
+                            "member {i}'s road surface takes {} bytes, more than the GPU's largest buffer ({limit} bytes)",
+                            table_bytes[*t]
+                        ),
+                        remedy: crate::ensemble::Remedy::CpuEngine,
+                    });
                 }
                 table_bytes[*t]
             }
@@ -216,9 +219,10 @@ fn member_rows(
 impl GpuBackend {
     fn ride_kernel(&mut self) -> Result<&RideKernel, BackendError> {
         if self.options.precision != Precision::F64 {
-            return Err(BackendError::Unsupported(
-                "the GPU's ride path runs in f64 (its ISO 2631-1 filters and kilometres of road need it); open the GPU with --precision f64".into(),
-            ));
+            return Err(BackendError::Refused {
+                why: "the GPU's ride path runs in f64 (its ISO 2631-1 filters and kilometres of road need it)".into(),
+                remedy: crate::ensemble::Remedy::GpuF64,
+            });
         }
         if self.ride.is_none() {
             self.ride = Some(ride_kernel(&self.ctx)?);
@@ -243,9 +247,10 @@ impl GpuBackend {
         crate::backend::ride::check(stage)?;
         let params: Vec<_> = stage.members.iter().map(|m| m.params).collect();
         if let Some((i, key, n)) = planning::unsupported_exponent(&params) {
-            return Err(BackendError::Unsupported(format!(
-                "member {i}: {key} = {n}: the GPU's f64 ride kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU); drive this ride with --backend cpu"
-            )));
+            return Err(BackendError::Refused {
+                why: format!("member {i}: {key} = {n}: the GPU's f64 ride kernel supports exponents that are multiples of 0.25 up to 16 (no f64 pow on the GPU)"),
+                remedy: crate::ensemble::Remedy::CpuEngine,
+            });
         }
         self.ride_kernel()?;
         let s = &stage.schedule;

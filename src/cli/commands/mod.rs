@@ -208,7 +208,8 @@ pub fn run(cli: Cli) -> Result<()> {
     if let Some(c) = common {
         configure_progress(&c.log)?;
         // The schedule refused before any work.
-        fullcar::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)?;
+        fullcar::integrate::StepGrid::new(1.0, c.dt_max, c.min_steps)
+            .map_err(crate::cli::settings::schedule_error)?;
     }
     if let Some(f) = figures {
         figures_apply()?;

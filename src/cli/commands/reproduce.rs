@@ -22,7 +22,7 @@ use fullcar::analysis::branches::{follow, Family};
 use fullcar::analysis::chaos::{exponent_of, exponents_of, MAX_PERIODS};
 use fullcar::analysis::continuation::ContinuationRequest;
 use fullcar::analysis::explain::explain;
-use fullcar::analysis::grid::{frequency_steps, Linspace};
+use fullcar::analysis::grid::{frequency_steps_named, Linspace};
 use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
 use fullcar::analysis::poincare::PoincareRequest;
 use fullcar::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
@@ -155,7 +155,7 @@ fn sweep_request(
 ) -> Result<SweepRequest> {
     Ok(SweepRequest {
         base,
-        frequencies: frequency_steps(from, to, step)?,
+        frequencies: frequency_steps_named(from, to, step, crate::cli::settings::SWEEP_FLAGS)?,
         directions: vec![Direction::Up, Direction::Down],
         vary: None,
         policy: sweep::settle_policy(common, 0, fullcar::analysis::sweep::MAX_PERIODS)?,

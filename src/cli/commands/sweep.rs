@@ -14,7 +14,7 @@ use crate::cli::settings::{
 };
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
-use fullcar::analysis::grid::frequency_steps;
+use fullcar::analysis::grid::frequency_steps_named;
 use fullcar::analysis::journal::Journal;
 use fullcar::analysis::sweep::{
     detect_bands, detect_jumps, policy, Band, Direction, Jump, SweepRequest, SweepRow,
@@ -148,7 +148,12 @@ pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
     };
     Ok(SweepRequest {
         base,
-        frequencies: frequency_steps(args.from, args.to, args.step)?,
+        frequencies: frequency_steps_named(
+            args.from,
+            args.to,
+            args.step,
+            crate::cli::settings::SWEEP_FLAGS,
+        )?,
         directions: match args.direction {
             DirectionArg::Up => vec![Direction::Up],
             DirectionArg::Down => vec![Direction::Down],

@@ -79,7 +79,7 @@ impl<'a> AnyBackend<'a> {
             let (w, h) = pixels(size, dpi)?;
             if w as u64 * h as u64 > MAX_PIXELS {
                 return Err(FigureError(format!(
-                    "{w} × {h} pixels ({}x{} at {dpi} dpi) is too large a PNG; lower --dpi or --size",
+                    "{w} × {h} pixels ({}x{} at {dpi} dpi) is too large a PNG; lower its resolution or size",
                     size.0, size.1
                 )));
             }
