@@ -124,6 +124,29 @@ impl BasinRequest {
     }
 }
 
+/// Why basin shards cannot be merged.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShardError {
+    /// The shards' members do not fill their grid and manifests.
+    #[error("the basin shards hold {held} members, their grid {nx} x {ny} and their manifests {members}")]
+    Count {
+        /// Members the shards hold.
+        held: usize,
+        /// The grid's columns.
+        nx: usize,
+        /// The grid's rows.
+        ny: usize,
+        /// Members the manifests name.
+        members: usize,
+    },
+    /// A raw file that is not a list of verdict records.
+    #[error("not a basin shard's raw file: {0}")]
+    NotRaw(String),
+    /// One member's record is malformed.
+    #[error("member {0}: {1}")]
+    Member(usize, super::journal::RecordError),
+}
+
 impl Basin {
     /// The whole basin of a run split by `--shard`: its shards' verdicts
     /// concatenated in shard order, refused unless they fill the x × y grid
@@ -134,28 +157,28 @@ impl Basin {
         y: Vec<f64>,
         shards: Vec<Vec<Verdict>>,
         members: usize,
-    ) -> Result<Basin, String> {
+    ) -> Result<Basin, ShardError> {
         let all: Vec<Verdict> = shards.into_iter().flatten().collect();
         let cells = x.len().checked_mul(y.len());
         if all.len() != members || cells != Some(members) {
-            return Err(format!(
-                "the basin shards hold {} members, their grid {} x {} and their manifests {members}",
-                all.len(),
-                x.len(),
-                y.len()
-            ));
+            return Err(ShardError::Count {
+                held: all.len(),
+                nx: x.len(),
+                ny: y.len(),
+                members,
+            });
         }
         Ok(Basin::classify(x, y, &all))
     }
 
     /// The verdicts a basin shard's raw file holds (its JSON verdict records).
-    pub fn shard_verdicts(text: &str) -> Result<Vec<Verdict>, String> {
+    pub fn shard_verdicts(text: &str) -> Result<Vec<Verdict>, ShardError> {
         let packed: Vec<VerdictRecord> =
-            serde_json::from_str(text).map_err(|e| format!("not a basin shard's raw file: {e}"))?;
+            serde_json::from_str(text).map_err(|e| ShardError::NotRaw(e.to_string()))?;
         packed
             .iter()
             .enumerate()
-            .map(|(i, p)| p.unpack().map_err(|e| format!("member {i}: {e}")))
+            .map(|(i, p)| p.unpack().map_err(|e| ShardError::Member(i, e)))
             .collect()
     }
 

@@ -82,23 +82,36 @@ impl Identity {
     }
 
     /// Refuses `other` (the identity `file` carries) unless it is this run's.
-    pub fn require_same(&self, other: &Identity, file: &Path) -> Result<(), String> {
-        let d = self.differences(other);
-        if d.is_empty() {
+    pub fn require_same(&self, other: &Identity, file: &Path) -> Result<(), OtherRun> {
+        let differences = self.differences(other);
+        if differences.is_empty() {
             return Ok(());
         }
-        let shown: Vec<&str> = d.iter().take(6).map(String::as_str).collect();
-        let more = d.len().saturating_sub(shown.len());
-        Err(format!(
-            "{} belongs to another run: {}{}",
-            file.display(),
-            shown.join("; "),
-            if more > 0 {
-                format!("; and {more} more")
-            } else {
-                String::new()
-            }
-        ))
+        Err(OtherRun {
+            file: file.to_path_buf(),
+            differences,
+        })
+    }
+}
+
+/// A file (a journal, a manifest) that belongs to another run: what
+/// differs, the first six said.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{} belongs to another run: {}", .file.display(), shown(.differences))]
+pub struct OtherRun {
+    /// The file.
+    pub file: std::path::PathBuf,
+    /// Each determinant that differs, `key: here, there`.
+    pub differences: Vec<String>,
+}
+
+fn shown(d: &[String]) -> String {
+    let first: Vec<&str> = d.iter().take(6).map(String::as_str).collect();
+    let more = d.len().saturating_sub(first.len());
+    if more > 0 {
+        format!("{}; and {more} more", first.join("; "))
+    } else {
+        first.join("; ")
     }
 }
 
@@ -165,6 +178,8 @@ mod tests {
             vec!["run.params.d_n: 1.0 here, 1.2 there"]
         );
         let err = a.require_same(&b, Path::new("j.json")).unwrap_err();
+        assert_eq!(err.differences.len(), 1);
+        let err = err.to_string();
         assert!(
             err.contains("j.json belongs to another run") && err.contains("d_n"),
             "{err}"

@@ -48,6 +48,23 @@ fn state_of(b: &[u64]) -> Option<State> {
     (b.len() == STATE_LEN).then(|| std::array::from_fn(|i| f64::from_bits(b[i])))
 }
 
+/// Why a verdict record (a journal line's, a basin shard's) is malformed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RecordError {
+    /// A class name none of the classes has.
+    #[error("unknown class {0:?}")]
+    Class(String),
+    /// An exponent of neither none nor six fields.
+    #[error("{0} exponent fields, not 0 or 6")]
+    ExponentFields(usize),
+    /// A field of the wrong length.
+    #[error("{0} of the wrong length")]
+    Length(&'static str),
+    /// A start none of the starts has.
+    #[error("unknown start {0:?}")]
+    Start(String),
+}
+
 impl VerdictRecord {
     /// The record of verdict `v`.
     pub fn pack(v: &Verdict) -> VerdictRecord {
@@ -68,9 +85,9 @@ impl VerdictRecord {
     }
 
     /// The verdict back, or why the record is malformed.
-    pub fn unpack(&self) -> Result<Verdict, String> {
+    pub fn unpack(&self) -> Result<Verdict, RecordError> {
         let class =
-            Class::parse(&self.class).ok_or_else(|| format!("unknown class {:?}", self.class))?;
+            Class::parse(&self.class).ok_or_else(|| RecordError::Class(self.class.clone()))?;
         let f = |i: usize| f64::from_bits(self.exponent[i]);
         let exponent = match self.exponent.len() {
             0 => None,
@@ -83,17 +100,17 @@ impl VerdictRecord {
                 recent: f(4),
                 recent_se: f(5),
             }),
-            n => return Err(format!("{n} exponent fields, not 0 or 6")),
+            n => return Err(RecordError::ExponentFields(n)),
         };
         if self.max_abs.len() != DOF || !self.points.len().is_multiple_of(STATE_LEN) {
-            return Err("records of the wrong length".into());
+            return Err(RecordError::Length("records"));
         }
         let start = match self.start.as_str() {
             "" | "initial" => Start::Initial,
             "continued" => Start::Continued,
             "predicted" => Start::Predicted,
             "restarted" => Start::Restarted,
-            other => return Err(format!("unknown start {other:?}")),
+            other => return Err(RecordError::Start(other.to_string())),
         };
         Ok(Verdict {
             class,
@@ -101,10 +118,10 @@ impl VerdictRecord {
             exponent,
             max_abs: std::array::from_fn(|i| f64::from_bits(self.max_abs[i])),
             points: self.points.chunks(STATE_LEN).filter_map(state_of).collect(),
-            final_state: state_of(&self.final_state).ok_or("a final state of the wrong length")?,
+            final_state: state_of(&self.final_state).ok_or(RecordError::Length("a final state"))?,
             separation: match self.separation.len() {
                 0 => [0.0; STATE_LEN],
-                _ => state_of(&self.separation).ok_or("a separation of the wrong length")?,
+                _ => state_of(&self.separation).ok_or(RecordError::Length("a separation"))?,
             },
             start,
         })
@@ -195,7 +212,7 @@ fn parse(
                     .into(),
             ));
         }
-        let verdict = line.verdict.unpack().map_err(at)?;
+        let verdict = line.verdict.unpack().map_err(|e| at(e.to_string()))?;
         let track = done.entry(line.track).or_default();
         if line.point != track.len() {
             return Err(at(format!(

@@ -256,8 +256,7 @@ fn merge_basin(ordered: &[&Path], meta: &BasinShard, members: usize) -> Result<(
         );
     }
     let floats = |v: &[u64]| v.iter().map(|b| f64::from_bits(*b)).collect::<Vec<_>>();
-    let basin = Basin::merge_shards(floats(&meta.x), floats(&meta.y), shards, members)
-        .map_err(anyhow::Error::msg)?;
+    let basin = Basin::merge_shards(floats(&meta.x), floats(&meta.y), shards, members)?;
     let mut out = Vec::new();
     crate::output::csv::write_basin(&mut out, (&meta.names.0, &meta.names.1), &basin)?;
     let mut attractors = Vec::new();

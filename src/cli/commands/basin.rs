@@ -205,7 +205,13 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
             })
         };
         let axes = (label(names.0), label(names.1));
-        plot_basin(&run.temp(png)?, &basin, (&axes.0, &axes.1), &title)?;
+        plot_basin(
+            &run.temp(png)?,
+            crate::cli::commands::figure_style(),
+            &basin,
+            (&axes.0, &axes.1),
+            &title,
+        )?;
     }
     let meta = match &shard {
         Some(s) => {

@@ -287,7 +287,13 @@ pub fn execute(
             fixed_settings(p, req.key),
             req.points
         );
-        plot_bifurcation(&run.temp(png)?, &axis_label(req.key), &drawn, &title)?;
+        plot_bifurcation(
+            &run.temp(png)?,
+            crate::cli::commands::figure_style(),
+            &axis_label(req.key),
+            &drawn,
+            &title,
+        )?;
     }
     if failed > 0 {
         errln!(

@@ -173,6 +173,7 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         let title = format!("largest Lyapunov exponent: A = {} m", req.base.amplitude);
         plot_heatmap(
             &run.temp(png)?,
+            crate::cli::commands::figure_style(),
             &title,
             &[panel],
             (&axis_label(x.0), &axis_label(y.0)),

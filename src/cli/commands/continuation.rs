@@ -224,7 +224,13 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
             args.period, args.from, base.amplitude
         );
         let drawn: Vec<(u32, &Branch)> = branches.iter().map(|b| (b.period, &b.branch)).collect();
-        fullcar::output::plot::plot_branch(&run.temp(png)?, key, &drawn, &title)?;
+        fullcar::output::plot::plot_branch(
+            &run.temp(png)?,
+            crate::cli::commands::figure_style(),
+            key,
+            &drawn,
+            &title,
+        )?;
     }
     let classes = branches.iter().flat_map(|b| {
         b.branch

@@ -153,7 +153,13 @@ pub fn run(
             "bifurcation points over {key} and {vary}: period-{} branches from {key} = {}, A = {} m",
             args.period, args.from, base.amplitude
         );
-        plot_two_parameter(&run.temp(png)?, (key, vary), &points, &title)?;
+        plot_two_parameter(
+            &run.temp(png)?,
+            crate::cli::commands::figure_style(),
+            (key, vary),
+            &points,
+            &title,
+        )?;
     }
     let classes = done.iter().flat_map(|(_, f)| {
         f.branches.iter().flat_map(|b| {

@@ -176,15 +176,27 @@ fn configure_progress(log: &LogArgs) -> Result<()> {
     Ok(())
 }
 
-/// Applies `--size` and `--dpi` to every later figure (refused where malformed).
+/// Fixes the figure style from `--size` and `--dpi` (refused where out of range).
 fn configure_figures(figures: &FigureArgs) -> Result<()> {
-    if let Some(size) = figures.size {
-        let (w, h) = (size.width, size.height);
-        fullcar::output::plot::set_size(Some((w, h)))
+    let size = figures.size.map(|s| (s.width, s.height));
+    if let Some((w, h)) = size {
+        fullcar::output::plot::Style::new(Some((w, h)), fullcar::output::plot::BASE_DPI)
             .map_err(|e| anyhow::anyhow!("--size {w}x{h}: {e}"))?;
     }
-    fullcar::output::plot::set_dpi(figures.dpi)
-        .map_err(|e| anyhow::anyhow!("--dpi {}: {e}", figures.dpi))
+    let style = fullcar::output::plot::Style::new(size, figures.dpi)
+        .map_err(|e| anyhow::anyhow!("--dpi {}: {e}", figures.dpi))?;
+    let _ = STYLE.set(style);
+    Ok(())
+}
+
+/// How this run's figures are drawn (`--size`, `--dpi`), fixed once before
+/// any work.
+static STYLE: std::sync::OnceLock<fullcar::output::plot::Style> = std::sync::OnceLock::new();
+
+/// This run's figure style (each figure's own size at 100 dpi where the
+/// command has no figure options).
+pub fn figure_style() -> &'static fullcar::output::plot::Style {
+    STYLE.get_or_init(fullcar::output::plot::Style::default)
 }
 
 /// Refuses `--size` or `--dpi` where no figure is drawn: a command with

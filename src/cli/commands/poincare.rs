@@ -114,7 +114,12 @@ pub fn execute(
             "Poincare map: f = {} Hz, A = {} m, D_N = {}, {} points after {} periods",
             p.frequency, p.amplitude, p.d_n, req.points, req.steps.transient
         );
-        plot_poincare(&run.temp(png)?, &map.points, &title)?;
+        plot_poincare(
+            &run.temp(png)?,
+            crate::cli::commands::figure_style(),
+            &map.points,
+            &title,
+        )?;
     }
     run.count("points", map.points.len() as u64);
     Ok(map)

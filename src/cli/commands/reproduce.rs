@@ -427,6 +427,7 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
     };
     fullcar::output::plot::plot_overview(
         &run.temp(&dir.join("overview.png"))?,
+        crate::cli::commands::figure_style(),
         &overview,
         &format!(
             "Figs. 2-4 at A = {} m, alpha = {} deg, beta = {} deg",
@@ -508,6 +509,7 @@ fn write_branches(run: &mut Run, dir: &Path, family: &Family, base: Params) -> R
     );
     fullcar::output::plot::plot_branch(
         &run.temp(&dir.join("fig2_branches.png"))?,
+        crate::cli::commands::figure_style(),
         "frequency [Hz]",
         &drawn,
         &title,

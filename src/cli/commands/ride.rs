@@ -600,7 +600,14 @@ fn draw(path: &Path, req: &RideRequest, rows: &[RideRow], metric: &Metric) -> Re
     } else {
         metric.axis.to_string()
     };
-    plot_ride(path, &title(req), &curves, &axis, bands)
+    plot_ride(
+        path,
+        crate::cli::commands::figure_style(),
+        &title(req),
+        &curves,
+        &axis,
+        bands,
+    )
 }
 
 /// The metric's mean over speed × the varied value.
@@ -631,6 +638,7 @@ fn draw_map(path: &Path, req: &RideRequest, rows: &[RideRow], metric: &Metric) -
     };
     plot_heatmap(
         path,
+        crate::cli::commands::figure_style(),
         &format!(
             "ride: the mean over {} realization{} (grey: every member failed)",
             req.realizations,

@@ -196,6 +196,7 @@ pub fn execute(
         );
         plot_class_map(
             &run.temp(png)?,
+            crate::cli::commands::figure_style(),
             &title,
             &ClassMap {
                 rows: &rows,

@@ -294,7 +294,13 @@ fn write(
 /// The figure (titled `title`), the counts, a failure said, the commit.
 fn finish(mut pipe: Pipeline, traj: &Trajectory, args: &SimulateArgs, title: &str) -> Result<()> {
     if let Some(png) = &args.plot {
-        plot::plot_trajectory(&pipe.run.temp(png)?, &traj.t, &traj.states, title)?;
+        plot::plot_trajectory(
+            &pipe.run.temp(png)?,
+            crate::cli::commands::figure_style(),
+            &traj.t,
+            &traj.states,
+            title,
+        )?;
     }
     pipe.run.count("rows", traj.t.len() as u64);
     pipe.finish([traj.status.name().to_string()], || {

@@ -489,6 +489,7 @@ pub fn draw(
     let Some((key, values)) = &req.vary else {
         return plot_sweep(
             path,
+            crate::cli::commands::figure_style(),
             rows,
             &format!("{title}, D_N = {}", p.d_n),
             branches,
@@ -525,6 +526,7 @@ pub fn draw(
         .collect();
     plot_heatmap(
         path,
+        crate::cli::commands::figure_style(),
         &title,
         &panels,
         ("frequency [Hz]", &axis_label(key)),

@@ -248,7 +248,13 @@ mod tests {
             .collect();
         for ext in EXTENSIONS {
             let path = dir.path().join(format!("p.{ext}"));
-            super::super::plot_poincare(&path, &points, "a test: z_s [m]").unwrap();
+            super::super::plot_poincare(
+                &path,
+                &super::super::Style::default(),
+                &points,
+                "a test: z_s [m]",
+            )
+            .unwrap();
             let bytes = std::fs::read(&path).unwrap();
             match Format::of(&path).unwrap() {
                 Format::Png => {

@@ -1,6 +1,7 @@
 //! Basin figure: each cell of the initial-state grid coloured by the attractor
 //! it reached, with a legend of attractors.
 
+use super::Style;
 use super::{edges, figure, grid_chart, plot_err, COLOURS, FONT_FAMILY};
 use crate::analysis::basin::Basin;
 use anyhow::Result;
@@ -9,8 +10,14 @@ use std::path::Path;
 
 /// Draws `basin` to `path`, one colour per attractor; `axes` names the two
 /// state entries.
-pub fn plot_basin(path: &Path, basin: &Basin, axes: (&str, &str), title: &str) -> Result<()> {
-    let (root, body) = figure(path, (1200, 950), title)?;
+pub fn plot_basin(
+    path: &Path,
+    style: &Style,
+    basin: &Basin,
+    axes: (&str, &str),
+    title: &str,
+) -> Result<()> {
+    let (root, body) = figure(path, (1200, 950), title, style)?;
     let (ex, ey) = (edges(&basin.x), edges(&basin.y));
     let (x0, x1, y0, y1) = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
     let mut chart = grid_chart(&body, "", (x0, x1), (y0, y1), axes)?;

@@ -2,6 +2,7 @@
 //! Poincaré points against the parameter as small translucent dots, readable
 //! at thousands of values × hundreds of points.
 
+use super::Style;
 use super::{figure, padded_range, panel, plot_err};
 use crate::model::state::{symbol, unit, DOF};
 use anyhow::Result;
@@ -11,11 +12,12 @@ use std::path::Path;
 /// `points[k] = (parameter value, displacements)`.
 pub fn plot_bifurcation(
     path: &Path,
+    style: &Style,
     key: &str,
     points: &[(f64, [f64; DOF])],
     title: &str,
 ) -> Result<()> {
-    let (root, body) = figure(path, (1600, 1100), title)?;
+    let (root, body) = figure(path, (1600, 1100), title, style)?;
     let x = padded_range(points.iter().map(|p| p.0));
     // Point size and opacity from the density: thousands of values ×
     // hundreds of points stay readable as a cloud, a few hundred as dots.

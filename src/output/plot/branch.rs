@@ -3,6 +3,7 @@
 //! fold, period-doubling and Neimark–Sacker points marked and named in a
 //! legend.
 
+use super::Style;
 use super::{figure, padded_range, panel, plot_err, FONT_FAMILY};
 use crate::analysis::continuation::{Branch, Kind};
 use crate::analysis::orbit::Stability;
@@ -30,8 +31,14 @@ pub(super) fn marker(kind: Kind) -> RGBColor {
 }
 
 /// Draws `branches` (each with its period) over parameter `key` to `path`.
-pub fn plot_branch(path: &Path, key: &str, branches: &[(u32, &Branch)], title: &str) -> Result<()> {
-    let (root, body) = figure(path, (1600, 1100), title)?;
+pub fn plot_branch(
+    path: &Path,
+    style: &Style,
+    key: &str,
+    branches: &[(u32, &Branch)],
+    title: &str,
+) -> Result<()> {
+    let (root, body) = figure(path, (1600, 1100), title, style)?;
     let all = || branches.iter().flat_map(|(_, b)| b.points.iter());
     let x = padded_range(all().map(|p| p.value));
     for (dof, area) in body.split_evenly((4, 2)).iter().enumerate().take(DOF) {

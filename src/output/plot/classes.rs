@@ -2,6 +2,7 @@
 //! logarithmic horizontal axis (e.g. a scale factor), each cell coloured by
 //! the verdict's class, with a legend of the classes present.
 
+use super::Style;
 use super::{figure, plot_err, COLOURS, FONT_FAMILY};
 use crate::analysis::verdict::Class;
 use anyhow::Result;
@@ -46,9 +47,9 @@ pub struct ClassMap<'a> {
 }
 
 /// Draws `map` to `path`.
-pub fn plot_class_map(path: &Path, title: &str, map: &ClassMap) -> Result<()> {
+pub fn plot_class_map(path: &Path, style: &Style, title: &str, map: &ClassMap) -> Result<()> {
     let height = (140 + 26 * map.rows.len() as u32).clamp(400, 2400);
-    let (root, body) = figure(path, (1400, height), title)?;
+    let (root, body) = figure(path, (1400, height), title, style)?;
     let lx: Vec<f64> = map.values.iter().map(|v| v.log2()).collect();
     let edges = super::edges(&lx);
     let (x0, x1) = (edges[0], edges[edges.len() - 1]);

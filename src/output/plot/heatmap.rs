@@ -1,6 +1,7 @@
 //! Heat maps over two axes with a colour bar: sweeps over (frequency, KEY) and,
 //! with a diverging map centred on zero, Lyapunov chaos maps.
 
+use super::Style;
 use super::{edges, figure, grid_chart, plot_err, tick_label, Area, FONT_FAMILY};
 use anyhow::Result;
 use plotters::prelude::*;
@@ -63,6 +64,7 @@ impl Scale {
 /// Draws panels side by side with one shared colour scale and a colour bar.
 pub fn plot_heatmap(
     path: &Path,
+    style: &Style,
     title: &str,
     panels: &[Heatmap],
     axes: (&str, &str),
@@ -70,7 +72,7 @@ pub fn plot_heatmap(
     diverging: bool,
 ) -> Result<()> {
     let width = 200 + 700 * panels.len() as u32;
-    let (root, body) = figure(path, (width, 800), title)?;
+    let (root, body) = figure(path, (width, 800), title, style)?;
     let finite = panels
         .iter()
         .flat_map(|p| p.values.iter().flatten().copied());

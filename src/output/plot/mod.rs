@@ -102,53 +102,60 @@ pub type Area<'a> = DrawingArea<AnyBackend<'a>, Shift>;
 pub type Chart<'a, 'b> =
     ChartContext<'a, AnyBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// The size every figure is drawn at instead of its own (the program's
-/// `--size`), or None.
-static SIZE: std::sync::Mutex<Option<(u32, u32)>> = std::sync::Mutex::new(None);
-
 /// Figures smaller or larger than these (pixels or points) are refused.
 pub const SIZE_RANGE: (u32, u32) = (200, 20_000);
 
-/// Draws every later figure at `size` (None: each at its own), as the
-/// program's `--size` asks; refused outside [`SIZE_RANGE`].
-pub fn set_size(size: Option<(u32, u32)>) -> Result<()> {
-    if let Some((w, h)) = size {
-        let (lo, hi) = SIZE_RANGE;
-        if !((lo..=hi).contains(&w) && (lo..=hi).contains(&h)) {
-            return Err(anyhow!(
-                "a figure of {w}x{h} is outside {lo} to {hi} on each side"
-            ));
+/// How figures are drawn: one size for all (else each its own) and the
+/// resolution of PNGs. A value passed to every plot function, never a
+/// process-wide setting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Style {
+    size: Option<(u32, u32)>,
+    dpi: u32,
+}
+
+impl Default for Style {
+    fn default() -> Style {
+        Style {
+            size: None,
+            dpi: BASE_DPI,
         }
     }
-    *SIZE.lock().unwrap_or_else(|e| e.into_inner()) = size;
-    Ok(())
 }
 
-/// The resolution of every later PNG, as the program's `--dpi` asks.
-static DPI: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(BASE_DPI);
-
-/// Draws every later PNG at `dpi` (the same figure with dpi/100 times the
-/// pixels, the resolution recorded in the file); refused outside [`DPI_RANGE`].
-pub fn set_dpi(dpi: u32) -> Result<()> {
-    let (lo, hi) = DPI_RANGE;
-    if !(lo..=hi).contains(&dpi) {
-        return Err(anyhow!("a resolution of {dpi} dpi is outside {lo} to {hi}"));
+impl Style {
+    /// Every figure at `size` (None: each at its own), PNGs at `dpi` (the
+    /// same figure with dpi/100 times the pixels, the resolution recorded in
+    /// the file); refused outside [`SIZE_RANGE`] and [`DPI_RANGE`].
+    pub fn new(size: Option<(u32, u32)>, dpi: u32) -> Result<Style> {
+        if let Some((w, h)) = size {
+            let (lo, hi) = SIZE_RANGE;
+            if !((lo..=hi).contains(&w) && (lo..=hi).contains(&h)) {
+                return Err(anyhow!(
+                    "a figure of {w}x{h} is outside {lo} to {hi} on each side"
+                ));
+            }
+        }
+        let (lo, hi) = DPI_RANGE;
+        if !(lo..=hi).contains(&dpi) {
+            return Err(anyhow!("a resolution of {dpi} dpi is outside {lo} to {hi}"));
+        }
+        Ok(Style { size, dpi })
     }
-    DPI.store(dpi, std::sync::atomic::Ordering::Relaxed);
-    Ok(())
 }
 
-/// A white figure of `size` pixels (or the size set by [`set_size`]) with a
-/// title, in the format of `path`'s extension (PNG, SVG or PDF); returns the
-/// root and the area below the title.
-pub fn figure<'a>(path: &'a Path, size: (u32, u32), title: &str) -> Result<(Area<'a>, Area<'a>)> {
+/// A white figure of `size` pixels (or `style`'s size) with a title, in the
+/// format of `path`'s extension (PNG, SVG or PDF); returns the root and the
+/// area below the title.
+pub fn figure<'a>(
+    path: &'a Path,
+    size: (u32, u32),
+    title: &str,
+    style: &Style,
+) -> Result<(Area<'a>, Area<'a>)> {
     ensure_font();
-    let size = SIZE
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .unwrap_or(size);
-    let dpi = DPI.load(std::sync::atomic::Ordering::Relaxed);
-    let root = AnyBackend::with_dpi(path, size, dpi)?.into_drawing_area();
+    let size = style.size.unwrap_or(size);
+    let root = AnyBackend::with_dpi(path, size, style.dpi)?.into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let (head, body) = root.split_vertically(50);
     head.titled(title, (FONT_FAMILY, 26)).map_err(plot_err)?;

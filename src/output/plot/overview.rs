@@ -4,6 +4,7 @@
 //! the bifurcation diagram of z_s (Fig. 4).
 
 use super::sweep::sweep_panel;
+use super::Style;
 use super::{figure, padded_range, panel, plot_err, COLOURS};
 use crate::analysis::continuation::Branch;
 use crate::analysis::sweep::SweepRow;
@@ -26,8 +27,8 @@ pub struct Overview<'a> {
 }
 
 /// Draws the overview to `path`.
-pub fn plot_overview(path: &Path, o: &Overview, title: &str) -> Result<()> {
-    let (root, body) = figure(path, (2100, 650), title)?;
+pub fn plot_overview(path: &Path, style: &Style, o: &Overview, title: &str) -> Result<()> {
+    let (root, body) = figure(path, (2100, 650), title, style)?;
     let areas = body.split_evenly((1, 3));
     sweep_panel(&areas[0], o.rows, o.branches, 0, true)?;
     let (points, caption) = &o.poincare;

@@ -1,6 +1,7 @@
 //! Poincaré map figure like the paper's Fig. 3: one (q, q̇) panel per degree
 //! of freedom.
 
+use super::Style;
 use super::{figure, padded_range, panel, plot_err, COLOURS};
 use crate::model::state::{symbol, unit, State, DOF};
 use anyhow::Result;
@@ -9,8 +10,8 @@ use std::path::Path;
 
 /// Draws the Poincaré `points` to `path`: one panel per degree of freedom,
 /// its displacement against its rate.
-pub fn plot_poincare(path: &Path, points: &[State], title: &str) -> Result<()> {
-    let (root, body) = figure(path, (1600, 900), title)?;
+pub fn plot_poincare(path: &Path, style: &Style, points: &[State], title: &str) -> Result<()> {
+    let (root, body) = figure(path, (1600, 900), title, style)?;
     let areas = body.split_evenly((2, 4));
     for (dof, area) in areas.iter().enumerate().take(DOF) {
         let x = padded_range(points.iter().map(|p| p[dof]));

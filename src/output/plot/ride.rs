@@ -3,6 +3,7 @@
 //! realizations' range as a translucent band; ISO 2631-1 Annex C's comfort
 //! bands shaded behind, named at the right edge.
 
+use super::Style;
 use super::{figure, legend_at, panel, plot_err, COLOURS, FONT_FAMILY};
 use anyhow::Result;
 use plotters::prelude::*;
@@ -21,12 +22,13 @@ pub struct RideCurve {
 /// comfort bands (`bands`: lower edge and name) behind.
 pub fn plot_ride(
     path: &Path,
+    style: &Style,
     title: &str,
     curves: &[RideCurve],
     y_desc: &str,
     bands: &[(f64, &str)],
 ) -> Result<()> {
-    let (root, body) = figure(path, (1400, 900), title)?;
+    let (root, body) = figure(path, (1400, 900), title, style)?;
     let all = curves.iter().flat_map(|c| c.points.iter());
     let (mut x0, mut x1, mut top) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
     for &(v, _, _, hi) in all {

@@ -6,6 +6,7 @@
 //! wide translucent one. Continued branches may lie beneath, in grey:
 //! stable solid, unstable dashed, their bifurcation points marked.
 
+use super::Style;
 use super::{figure, legend, padded_range, panel, plot_err, COLOURS};
 use crate::analysis::continuation::{Branch, Kind};
 use crate::analysis::sweep::{detect_jumps, Direction, SweepRow};
@@ -62,6 +63,7 @@ pub const PAPER_PANELS: [usize; 4] = [0, 1, 2, 3];
 /// (each with its period; none to draw the sweep alone).
 pub fn plot_sweep(
     path: &Path,
+    style: &Style,
     rows: &[SweepRow],
     title: &str,
     branches: &[(u32, &Branch)],
@@ -71,7 +73,7 @@ pub fn plot_sweep(
     let cols = if dofs.len() > 1 { 2 } else { 1 };
     let grid = (dofs.len().div_ceil(cols).max(1), cols);
     let size = (if cols == 1 { 900 } else { 1400 }, 50 + 475 * grid.0 as u32);
-    let (root, body) = figure(path, size, title)?;
+    let (root, body) = figure(path, size, title, style)?;
     for (area, &dof) in body.split_evenly(grid).iter().zip(&dofs) {
         sweep_panel(area, rows, branches, dof, dof == dofs[0])?;
     }

@@ -1,5 +1,6 @@
 //! Trajectory figure: the seven displacements against time.
 
+use super::Style;
 use super::{figure, legend, padded_range, panel, plot_err, Area, COLOURS};
 use crate::model::state::{symbol, unit, State};
 use anyhow::Result;
@@ -8,8 +9,14 @@ use std::path::Path;
 
 /// Draws the seven displacements against time: body heave, body angles and
 /// wheels in three panels with units and legends.
-pub fn plot_trajectory(path: &Path, t: &[f64], states: &[State], title: &str) -> Result<()> {
-    let (root, body) = figure(path, (1400, 1100), title)?;
+pub fn plot_trajectory(
+    path: &Path,
+    style: &Style,
+    t: &[f64],
+    states: &[State],
+    title: &str,
+) -> Result<()> {
+    let (root, body) = figure(path, (1400, 1100), title, style)?;
     let panels = body.split_evenly((3, 1));
     let groups: [(&[usize], &str); 3] = [
         (&[0], "body heave"),

@@ -6,6 +6,7 @@
 //! kind's curve.
 
 use super::branch::marker;
+use super::Style;
 use super::{figure, legend, padded_range, panel, plot_err};
 use crate::analysis::continuation::Kind;
 use anyhow::Result;
@@ -28,11 +29,12 @@ pub struct TwoParameterPoint {
 /// Draws `points` over the keys `axes` (continued, varied) to `path`.
 pub fn plot_two_parameter(
     path: &Path,
+    style: &Style,
     axes: (&str, &str),
     points: &[TwoParameterPoint],
     title: &str,
 ) -> Result<()> {
-    let (root, body) = figure(path, (1400, 900), title)?;
+    let (root, body) = figure(path, (1400, 900), title, style)?;
     let x = padded_range(points.iter().map(|p| p.x));
     let y = padded_range(points.iter().map(|p| p.y));
     let mut chart = panel(&body, "", x, y, axes.0, axes.1)?;
