@@ -55,33 +55,6 @@ pub trait Determined {
     fn elsewhere() -> Vec<(&'static str, &'static str)>;
 }
 
-/// Why a flag is not among a command's determinants: the reasons, named once.
-#[cfg(test)]
-pub mod why {
-    /// The effective parameters are (`--config`, `--set`, a command's own values).
-    pub const PARAMS: &str = "in the identity as the effective parameters";
-    /// The step schedule is (`--dt-max`, `--min-steps`).
-    pub const SCHEDULE: &str = "in the identity as the step schedule";
-    /// The resolved engine and precision are.
-    pub const ENGINE: &str = "in the identity as the resolved engine and precision";
-    /// The parsed initial state is.
-    pub const INITIAL: &str = "in the identity as the parsed initial state";
-    /// The built road is.
-    pub const ROAD: &str = "in the identity as the road it builds";
-    /// A path or a format of what is written.
-    pub const OUTPUT: &str = "where or how the output is written, not what it holds";
-    /// How figures are drawn.
-    pub const FIGURE: &str = "a figure's look, not the data";
-    /// How progress is shown.
-    pub const PROGRESS: &str = "how progress is shown";
-    /// Threads: the CPU engine is bit-identical across them.
-    pub const THREADS: &str = "the CPU engine is bit-identical across thread counts";
-    /// A shard is a slice of one run: its shards share the run's identity.
-    pub const SHARD: &str = "a slice of the run, whose shards share its identity";
-    /// A checkpoint journal is where verdicts are kept, not what they are.
-    pub const CHECKPOINT: &str = "where verdicts are kept while the run goes on";
-}
-
 /// The parameter options (`--config`, `--set`).
 #[cfg(test)]
 pub fn params() -> Vec<(&'static str, &'static str)> {
@@ -163,4 +136,31 @@ pub fn road() -> Vec<(&'static str, &'static str)> {
 #[cfg(test)]
 pub fn join(parts: &[Vec<(&'static str, &'static str)>]) -> Vec<(&'static str, &'static str)> {
     parts.concat()
+}
+
+/// Why a flag is not among a command's determinants: the reasons, named once.
+#[cfg(test)]
+pub mod why {
+    /// The effective parameters are (`--config`, `--set`, a command's own values).
+    pub const PARAMS: &str = "in the identity as the effective parameters";
+    /// The step schedule is (`--dt-max`, `--min-steps`).
+    pub const SCHEDULE: &str = "in the identity as the step schedule";
+    /// The resolved engine and precision are.
+    pub const ENGINE: &str = "in the identity as the resolved engine and precision";
+    /// The parsed initial state is.
+    pub const INITIAL: &str = "in the identity as the parsed initial state";
+    /// The built road is.
+    pub const ROAD: &str = "in the identity as the road it builds";
+    /// A path or a format of what is written.
+    pub const OUTPUT: &str = "where or how the output is written, not what it holds";
+    /// How figures are drawn.
+    pub const FIGURE: &str = "a figure's look, not the data";
+    /// How progress is shown.
+    pub const PROGRESS: &str = "how progress is shown";
+    /// Threads: the CPU engine is bit-identical across them.
+    pub const THREADS: &str = "the CPU engine is bit-identical across thread counts";
+    /// A shard is a slice of one run: its shards share the run's identity.
+    pub const SHARD: &str = "a slice of the run, whose shards share its identity";
+    /// A checkpoint journal is where verdicts are kept, not what they are.
+    pub const CHECKPOINT: &str = "where verdicts are kept while the run goes on";
 }

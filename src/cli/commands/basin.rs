@@ -83,10 +83,10 @@ pub struct BasinArgs {
 impl Determined for BasinArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("frequency", &self.frequency)
-            .with("max_periods", &self.max_periods)
-            .with("points", &self.points)
-            .with("transient", &self.transient)
+            .with("frequency", self.frequency)
+            .with("max_periods", self.max_periods)
+            .with("points", self.points)
+            .with("transient", self.transient)
             .with("x", &self.x)
             .with("y", &self.y)
     }

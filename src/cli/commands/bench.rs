@@ -61,11 +61,11 @@ pub struct BenchArgs {
 impl Determined for BenchArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("backend", &self.backend)
+            .with("backend", self.backend)
             .with("members", &self.members)
-            .with("periods", &self.periods)
-            .with("precision", &self.precision)
-            .with("repeat", &self.repeat)
+            .with("periods", self.periods)
+            .with("precision", self.precision)
+            .with("repeat", self.repeat)
     }
 
     #[cfg(test)]

@@ -98,15 +98,15 @@ pub struct BifurcationArgs {
 impl Determined for BifurcationArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("continuation", &self.continuation)
-            .with("count", &self.count)
-            .with("from", &self.from)
-            .with("max_periods", &self.max_periods)
+            .with("continuation", self.continuation)
+            .with("count", self.count)
+            .with("from", self.from)
+            .with("max_periods", self.max_periods)
             .with("param", &self.param)
-            .with("points", &self.points)
-            .with("states", &self.states)
-            .with("to", &self.to)
-            .with("transient", &self.transient)
+            .with("points", self.points)
+            .with("states", self.states)
+            .with("to", self.to)
+            .with("transient", self.transient)
     }
 
     #[cfg(test)]

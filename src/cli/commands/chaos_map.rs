@@ -64,8 +64,8 @@ pub struct ChaosMapArgs {
 impl Determined for ChaosMapArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("max_periods", &self.max_periods)
-            .with("transient", &self.transient)
+            .with("max_periods", self.max_periods)
+            .with("transient", self.transient)
             .with("x", &self.x)
             .with("y", &self.y)
     }

@@ -69,14 +69,14 @@ pub struct ContinueArgs {
 impl Determined for ContinueArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("ds_max", &self.ds_max)
-            .with("follow_doublings", &self.follow_doublings)
-            .with("from", &self.from)
-            .with("max_points", &self.max_points)
+            .with("ds_max", self.ds_max)
+            .with("follow_doublings", self.follow_doublings)
+            .with("from", self.from)
+            .with("max_points", self.max_points)
             .with("param", &self.param)
-            .with("period", &self.period)
-            .with("to", &self.to)
-            .with("transient", &self.transient)
+            .with("period", self.period)
+            .with("to", self.to)
+            .with("transient", self.transient)
             .with("vary", &self.vary)
     }
 

@@ -57,11 +57,11 @@ pub struct LyapunovArgs {
 impl Determined for LyapunovArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("frequency", &self.frequency)
-            .with("max_periods", &self.max_periods)
-            .with("spectrum", &self.spectrum)
-            .with("spectrum_periods", &self.spectrum_periods)
-            .with("transient", &self.transient)
+            .with("frequency", self.frequency)
+            .with("max_periods", self.max_periods)
+            .with("spectrum", self.spectrum)
+            .with("spectrum_periods", self.spectrum_periods)
+            .with("transient", self.transient)
     }
 
     #[cfg(test)]

@@ -45,10 +45,10 @@ pub struct OrbitArgs {
 impl Determined for OrbitArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("frequency", &self.frequency)
-            .with("max_iterations", &self.max_iterations)
-            .with("period", &self.period)
-            .with("transient", &self.transient)
+            .with("frequency", self.frequency)
+            .with("max_iterations", self.max_iterations)
+            .with("period", self.period)
+            .with("transient", self.transient)
     }
 
     #[cfg(test)]

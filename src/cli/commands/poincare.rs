@@ -47,9 +47,9 @@ pub struct PoincareArgs {
 impl Determined for PoincareArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("frequency", &self.frequency)
-            .with("points", &self.points)
-            .with("transient", &self.transient)
+            .with("frequency", self.frequency)
+            .with("points", self.points)
+            .with("transient", self.transient)
     }
 
     #[cfg(test)]

@@ -64,11 +64,11 @@ pub struct ReproduceArgs {
 impl Determined for ReproduceArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("count", &self.count)
-            .with("points", &self.points)
-            .with("sensitivity_count", &self.sensitivity_count)
-            .with("serial", &self.serial)
-            .with("step", &self.step)
+            .with("count", self.count)
+            .with("points", self.points)
+            .with("sensitivity_count", self.sensitivity_count)
+            .with("serial", self.serial)
+            .with("step", self.step)
     }
 
     #[cfg(test)]

@@ -127,15 +127,15 @@ pub struct RideArgs {
 impl Determined for RideArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("batch", &self.batch)
-            .with("dt", &self.dt)
-            .with("max_time", &self.max_time)
-            .with("realizations", &self.realizations)
+            .with("batch", self.batch)
+            .with("dt", self.dt)
+            .with("max_time", self.max_time)
+            .with("realizations", self.realizations)
             .with("seat", &self.seat)
-            .with("settle", &self.settle)
-            .with("settle_distance", &self.settle_distance)
+            .with("settle", self.settle)
+            .with("settle_distance", self.settle_distance)
             .with("speed", &self.speed)
-            .with("tolerance", &self.tolerance)
+            .with("tolerance", self.tolerance)
             .with("vary", &self.vary)
     }
 

@@ -64,13 +64,13 @@ pub struct SensitivityArgs {
 impl Determined for SensitivityArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("count", &self.count)
-            .with("frequency", &self.frequency)
-            .with("max_periods", &self.max_periods)
+            .with("count", self.count)
+            .with("frequency", self.frequency)
+            .with("max_periods", self.max_periods)
             .with("params", &self.params)
-            .with("scale_from", &self.scale_from)
-            .with("scale_to", &self.scale_to)
-            .with("transient", &self.transient)
+            .with("scale_from", self.scale_from)
+            .with("scale_to", self.scale_to)
+            .with("transient", self.transient)
     }
 
     #[cfg(test)]

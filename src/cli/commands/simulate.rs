@@ -79,14 +79,14 @@ pub struct SimulateArgs {
 impl Determined for SimulateArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("derived", &self.derived)
-            .with("duration", &self.duration)
-            .with("every", &self.every)
-            .with("frequency", &self.frequency)
-            .with("method", &self.method)
-            .with("periods", &self.periods)
-            .with("speed", &self.speed)
-            .with("transient", &self.transient)
+            .with("derived", self.derived)
+            .with("duration", self.duration)
+            .with("every", self.every)
+            .with("frequency", self.frequency)
+            .with("method", self.method)
+            .with("periods", self.periods)
+            .with("speed", self.speed)
+            .with("transient", self.transient)
     }
 
     #[cfg(test)]

@@ -97,14 +97,14 @@ pub struct SweepArgs {
 impl Determined for SweepArgs {
     fn determinants(&self) -> Determinants {
         Determinants::new()
-            .with("direction", &self.direction)
-            .with("from", &self.from)
-            .with("max_periods", &self.max_periods)
-            .with("no_predictor", &self.no_predictor)
-            .with("serial", &self.serial)
-            .with("step", &self.step)
-            .with("to", &self.to)
-            .with("transient", &self.transient)
+            .with("direction", self.direction)
+            .with("from", self.from)
+            .with("max_periods", self.max_periods)
+            .with("no_predictor", self.no_predictor)
+            .with("serial", self.serial)
+            .with("step", self.step)
+            .with("to", self.to)
+            .with("transient", self.transient)
             .with("vary", &self.vary)
     }
 
