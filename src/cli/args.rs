@@ -254,3 +254,23 @@ pub struct EngineArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
     pub threads: usize,
 }
+
+/// The options every ensemble command (sweep, bifurcation, chaos-map,
+/// basin) shares after its own: the table's format, the shard and the
+/// checkpoint, the engine, the parameters and integration, the figures.
+#[derive(Debug, Args, Clone)]
+pub struct EnsembleArgs {
+    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
+    #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}

@@ -2,7 +2,7 @@
 //! classified, the attractors deduplicated; a table (also as CSV), CSV
 //! labels and a basin image.
 
-use crate::cli::args::{CheckpointArgs, CommonArgs, EngineArgs, FigureArgs, FormatArg, ShardArgs};
+use crate::cli::args::{CommonArgs, EnsembleArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -66,18 +66,7 @@ pub struct BasinArgs {
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
     #[command(flatten)]
-    pub checkpoint: CheckpointArgs,
-    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
-    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
-    pub format: FormatArg,
-    #[command(flatten)]
-    pub shard: ShardArgs,
-    #[command(flatten)]
-    pub engine: EngineArgs,
-    #[command(flatten)]
-    pub common: CommonArgs,
-    #[command(flatten)]
-    pub figures: FigureArgs,
+    pub ensemble: EnsembleArgs,
 }
 
 impl Determined for BasinArgs {
@@ -138,8 +127,8 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     policy.chaos_min_periods = policy.chaos_min_periods.min(args.max_periods);
     check_budget(&policy)?;
     let total = grid_cells(x.1.count, y.1.count)?;
-    let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
-    let format = table_format(args.format, args.shard.shard.is_some())?;
+    let shard = shard_range(&args.ensemble.shard, total, args.plot.as_deref())?;
+    let format = table_format(args.ensemble.format, args.ensemble.shard.shard.is_some())?;
     let mut targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
     targets.push((attractors_path(&args.out), "the attractor table".into()));
     if shard.is_some() {
@@ -168,14 +157,14 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
         "basin",
         common,
         &params,
-        &args.engine,
+        &args.ensemble.engine,
         members,
         args,
         serde_json::json!({ "initial": req.initial }),
-        &args.checkpoint,
+        &args.ensemble.checkpoint,
     )?;
     let (basin, raw) = pipe.settle(
-        &args.engine,
+        &args.ensemble.engine,
         members,
         members as u64,
         "basin",

@@ -2,7 +2,7 @@
 //! parameter key.
 
 use super::with_points_bar;
-use crate::cli::args::{CheckpointArgs, CommonArgs, EngineArgs, FigureArgs, FormatArg, ShardArgs};
+use crate::cli::args::{CommonArgs, EngineArgs, EnsembleArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::engine;
 use crate::cli::guard;
@@ -80,19 +80,8 @@ pub struct BifurcationArgs {
     /// Figure of the points against the parameter, one panel per displacement (PNG, SVG or PDF by the extension)
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
-    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
-    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
-    pub format: FormatArg,
     #[command(flatten)]
-    pub shard: ShardArgs,
-    #[command(flatten)]
-    pub checkpoint: CheckpointArgs,
-    #[command(flatten)]
-    pub engine: EngineArgs,
-    #[command(flatten)]
-    pub common: CommonArgs,
-    #[command(flatten)]
-    pub figures: FigureArgs,
+    pub ensemble: EnsembleArgs,
 }
 
 impl Determined for BifurcationArgs {
@@ -311,7 +300,7 @@ pub fn execute(
 pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
     let mut req = request(common, args)?;
     let total = req.values.len();
-    let shard: Option<ShardRange> = shard_range(&args.shard, total, args.plot.as_deref())?;
+    let shard: Option<ShardRange> = shard_range(&args.ensemble.shard, total, args.plot.as_deref())?;
     if let Some((_, range)) = &shard {
         if req.continuation.is_some() {
             anyhow::bail!("--shard cannot split a --continuation run: each value starts where the previous ended");
@@ -319,7 +308,7 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         req.values = req.values[range.clone()].to_vec();
     }
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let format = table_format(args.format, shard.is_some())?;
+    let format = table_format(args.ensemble.format, shard.is_some())?;
     let targets = main_targets(out, format.extension(), plot)?;
     let mut pipe = Pipeline::start(out, &targets, &[out], shard, total)?;
     let members = if req.continuation.is_some() {
@@ -331,11 +320,11 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         "bifurcation",
         common,
         &req.base,
-        &args.engine,
+        &args.ensemble.engine,
         members,
         args,
         serde_json::json!({ "initial": req.initial }),
-        &args.checkpoint,
+        &args.ensemble.checkpoint,
     )?;
     let (run, journal) = pipe.run_and_journal();
     let entries = match args.states {
@@ -344,7 +333,7 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
     };
     let (classes, _) = execute(
         &req,
-        &args.engine,
+        &args.ensemble.engine,
         out,
         plot,
         journal,

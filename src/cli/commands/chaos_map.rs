@@ -2,7 +2,7 @@
 //! exponent, as one ensemble; CSV with class and exponent verdict per cell,
 //! and a diverging heat map centred on zero.
 
-use crate::cli::args::{CheckpointArgs, CommonArgs, EngineArgs, FigureArgs, FormatArg, ShardArgs};
+use crate::cli::args::{CommonArgs, EnsembleArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -46,19 +46,8 @@ pub struct ChaosMapArgs {
     /// Heat map of the exponent (PNG, SVG or PDF by the extension), diverging about zero (grey: cells without one)
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
-    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
-    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
-    pub format: FormatArg,
     #[command(flatten)]
-    pub shard: ShardArgs,
-    #[command(flatten)]
-    pub checkpoint: CheckpointArgs,
-    #[command(flatten)]
-    pub engine: EngineArgs,
-    #[command(flatten)]
-    pub common: CommonArgs,
-    #[command(flatten)]
-    pub figures: FigureArgs,
+    pub ensemble: EnsembleArgs,
 }
 
 impl Determined for ChaosMapArgs {
@@ -116,8 +105,8 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         || crate::cli::guard::steps_per_period(common, base.frequency),
         |a| crate::cli::guard::mean_steps_per_period(common, a.1.from, a.1.to),
     );
-    let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
-    let format = table_format(args.format, args.shard.shard.is_some())?;
+    let shard = shard_range(&args.ensemble.shard, total, args.plot.as_deref())?;
+    let format = table_format(args.ensemble.format, args.ensemble.shard.shard.is_some())?;
     let targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
     let mut pipe = Pipeline::start(&args.out, &targets, &[&args.out], shard, total)?;
     let mut req = ChaosMapRequest::new(base, x, y, p);
@@ -143,14 +132,14 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         "chaos-map",
         common,
         &req.base,
-        &args.engine,
+        &args.ensemble.engine,
         members,
         args,
         serde_json::json!({ "cells": total }),
-        &args.checkpoint,
+        &args.ensemble.checkpoint,
     )?;
     let map = pipe.settle(
-        &args.engine,
+        &args.ensemble.engine,
         members,
         members as u64,
         "chaos-map",

@@ -142,15 +142,15 @@ fn shared(command: &Command) -> (Option<&RunArgs>, Option<&FigureArgs>) {
         Command::Ride(_) => (None, None),
         Command::Simulate(a) => (Some(&a.common.run), Some(&a.figures)),
         Command::Validate(a) => (Some(&a.run), None),
-        Command::Sweep(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Sweep(a) => (Some(&a.ensemble.common.run), Some(&a.ensemble.figures)),
         Command::Poincare(a) => (Some(&a.common.run), Some(&a.figures)),
-        Command::Bifurcation(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::Bifurcation(a) => (Some(&a.ensemble.common.run), Some(&a.ensemble.figures)),
         Command::Reproduce(a) => (Some(&a.common.run), Some(&a.figures)),
         Command::Lyapunov(a) => (Some(&a.common.run), None),
         Command::Orbit(a) => (Some(&a.common.run), None),
         Command::Continue(a) => (Some(&a.common.run), Some(&a.figures)),
-        Command::ChaosMap(a) => (Some(&a.common.run), Some(&a.figures)),
-        Command::Basin(a) => (Some(&a.common.run), Some(&a.figures)),
+        Command::ChaosMap(a) => (Some(&a.ensemble.common.run), Some(&a.ensemble.figures)),
+        Command::Basin(a) => (Some(&a.ensemble.common.run), Some(&a.ensemble.figures)),
         Command::Sensitivity(a) => (Some(&a.common.run), Some(&a.figures)),
         Command::Params(_)
         | Command::Info
@@ -238,9 +238,9 @@ pub fn run(cli: Cli) -> Result<()> {
             };
             validate::run(&common, &args)
         }
-        Command::Sweep(args) => sweep::run(&args.common, &args),
+        Command::Sweep(args) => sweep::run(&args.ensemble.common, &args),
         Command::Poincare(args) => poincare::run(&args.common, &args),
-        Command::Bifurcation(args) => bifurcation::run(&args.common, &args),
+        Command::Bifurcation(args) => bifurcation::run(&args.ensemble.common, &args),
         Command::Reproduce(args) => reproduce::run(&args.common, &args),
         Command::Lyapunov(args) if args.spectrum => spectrum::run(&args.common, &args),
         Command::Lyapunov(args) => lyapunov::run(&args.common, &args),
@@ -264,8 +264,8 @@ pub fn run(cli: Cli) -> Result<()> {
             crate::cli::say::report_bytes(roff_ascii(&String::from_utf8_lossy(&text)).as_bytes());
             Ok(())
         }
-        Command::ChaosMap(args) => chaos_map::run(&args.common, &args),
-        Command::Basin(args) => basin::run(&args.common, &args),
+        Command::ChaosMap(args) => chaos_map::run(&args.ensemble.common, &args),
+        Command::Basin(args) => basin::run(&args.ensemble.common, &args),
         Command::Bench(args) => bench::run(&args),
         Command::Merge(args) => merge::run(&args),
         Command::Sensitivity(args) => sensitivity::run(&args.common, &args),

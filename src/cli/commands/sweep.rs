@@ -3,7 +3,7 @@
 //! response curves or heat maps.
 
 use super::with_points_bar;
-use crate::cli::args::{CheckpointArgs, CommonArgs, EngineArgs, FigureArgs, FormatArg, ShardArgs};
+use crate::cli::args::{CommonArgs, EngineArgs, EnsembleArgs};
 use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{cpu_engines, engine};
 use crate::cli::guard;
@@ -79,19 +79,8 @@ pub struct SweepArgs {
     /// Response curves (or, with --vary, heat maps per direction); PNG, SVG or PDF by the extension
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
-    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
-    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
-    pub format: FormatArg,
     #[command(flatten)]
-    pub shard: ShardArgs,
-    #[command(flatten)]
-    pub checkpoint: CheckpointArgs,
-    #[command(flatten)]
-    pub engine: EngineArgs,
-    #[command(flatten)]
-    pub common: CommonArgs,
-    #[command(flatten)]
-    pub figures: FigureArgs,
+    pub ensemble: EnsembleArgs,
 }
 
 impl Determined for SweepArgs {
@@ -617,12 +606,12 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
     let panels = panels(&args.vars)?;
     let mut req = request(common, args)?;
     let total = req.total_members();
-    let shard = shard_range(&args.shard, total, args.plot.as_deref())?;
+    let shard = shard_range(&args.ensemble.shard, total, args.plot.as_deref())?;
     if let Some((_, tracks)) = &shard {
         req = req.slice(tracks.clone());
     }
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let format = table_format(args.format, shard.is_some())?;
+    let format = table_format(args.ensemble.format, shard.is_some())?;
     let targets = targets(out, format, plot, shard.is_some())?;
     let (jumps, bands) = (jumps_path(out), bands_path(out));
     let sharded = [out.as_path(), jumps.as_path(), bands.as_path()];
@@ -631,15 +620,15 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
         "sweep",
         common,
         &req.base,
-        &args.engine,
+        &args.ensemble.engine,
         req.member_count(),
         args,
         serde_json::Value::Null,
-        &args.checkpoint,
+        &args.ensemble.checkpoint,
     )?;
     let (run, journal) = pipe.run_and_journal();
     let how = Settling {
-        engine: &args.engine,
+        engine: &args.ensemble.engine,
         mode: Mode::of(args.serial),
     };
     let swept = execute(
