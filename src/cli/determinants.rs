@@ -40,6 +40,28 @@ impl Determinants {
     }
 }
 
+/// Implements [`Determined`] for a command's flags: `determined!(SweepArgs
+/// { from, to, … } elsewhere [list, …])` names the determining fields (by
+/// their flag ids) and the lists of the others with their reasons (built
+/// from [`why`] and the group lists here).
+macro_rules! determined {
+    ($t:ty { $($flag:ident),* $(,)? } elsewhere [$($other:expr),* $(,)?]) => {
+        impl $crate::cli::determinants::Determined for $t {
+            fn determinants(&self) -> $crate::cli::determinants::Determinants {
+                $crate::cli::determinants::Determinants::new()
+                    $(.with(stringify!($flag), &self.$flag))*
+            }
+
+            #[cfg(test)]
+            fn elsewhere() -> Vec<(&'static str, &'static str)> {
+                #[allow(unused_imports)]
+                use $crate::cli::determinants::{self as d, why};
+                d::join(&[$($other),*])
+            }
+        }
+    };
+}
+
 /// A command's flags, each a determinant or listed with why it is not.
 pub trait Determined {
     /// The command's own flags that decide its output, with their values.

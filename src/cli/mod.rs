@@ -4,8 +4,9 @@
 #[macro_use]
 pub mod say;
 pub mod args;
-pub mod commands;
+#[macro_use]
 pub mod determinants;
+pub mod commands;
 pub mod engines;
 pub mod env;
 pub mod examples;

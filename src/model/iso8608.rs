@@ -64,13 +64,7 @@ impl Realization {
 
     /// Checks each setting, by the road's names (`gd`, `waviness`, `coherence`).
     pub fn validate(&self) -> Result<(), RoadError> {
-        let check = |key, value: f64, ok: bool, rule| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(RoadError::Invalid { key, value, rule })
-            }
-        };
+        use super::road::error::check;
         check(
             "gd",
             self.gd,

@@ -3,7 +3,6 @@
 //! labels and a basin image.
 
 use crate::cli::args::{CommonArgs, EnsembleArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
@@ -69,29 +68,16 @@ pub struct BasinArgs {
     pub ensemble: EnsembleArgs,
 }
 
-impl Determined for BasinArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("frequency", self.frequency)
-            .with("max_periods", self.max_periods)
-            .with("points", self.points)
-            .with("transient", self.transient)
-            .with("x", &self.x)
-            .with("y", &self.y)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![("initial", why::INITIAL)],
-            d::ensemble_outputs(),
-            d::engine(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    BasinArgs { frequency, max_periods, points, transient, x, y }
+    elsewhere [
+        vec![("initial", why::INITIAL)],
+        d::ensemble_outputs(),
+        d::engine(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 fn state_axis(
     flag: &str,

@@ -1,7 +1,6 @@
 //! `fullcar bench`: a table (and JSON) of the same ensemble timed on each engine.
 
 use crate::cli::args::PrecisionArg;
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::env::{cache_dir, command_line, engine_settings};
 use crate::cli::settings::{precision, require_extension, require_positive};
 use anyhow::{bail, Context, Result};
@@ -58,29 +57,12 @@ pub struct BenchArgs {
     pub json: Option<PathBuf>,
 }
 
-impl Determined for BenchArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("backend", self.backend)
-            .with("members", &self.members)
-            .with("periods", self.periods)
-            .with("precision", self.precision)
-            .with("repeat", self.repeat)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[vec![
-            ("threads", why::THREADS),
-            (
-                "no_save",
-                "whether the measured crossover is kept for later runs",
-            ),
-            ("json", why::OUTPUT),
-        ]])
-    }
-}
+determined!(
+    BenchArgs { backend, members, periods, precision, repeat }
+    elsewhere [
+        vec![ ("threads", why::THREADS), ( "no_save", "whether the measured crossover is kept for later runs", ), ("json", why::OUTPUT), ],
+    ]
+);
 
 /// Members in the one-thread baseline run (throughput does not depend on size).
 const BASELINE_MEMBERS: usize = 2000;
@@ -297,7 +279,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 command_line(),
             )?;
             run.stage(p, "--json")?;
-            let determinants = serde_json::json!({ "fullcar": env!("CARGO_PKG_VERSION"), "args": args.determinants().into_json() });
+            let determinants = serde_json::json!({ "fullcar": env!("CARGO_PKG_VERSION"), "args": crate::cli::determinants::Determined::determinants(args).into_json() });
             run.identify(fullcar::output::record::Identity::new(
                 "bench",
                 determinants,

@@ -3,7 +3,6 @@
 
 use super::with_points_bar;
 use crate::cli::args::{CommonArgs, EngineArgs, EnsembleArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::engine;
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -84,32 +83,16 @@ pub struct BifurcationArgs {
     pub ensemble: EnsembleArgs,
 }
 
-impl Determined for BifurcationArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("continuation", self.continuation)
-            .with("count", self.count)
-            .with("from", self.from)
-            .with("max_periods", self.max_periods)
-            .with("param", &self.param)
-            .with("points", self.points)
-            .with("states", self.states)
-            .with("to", self.to)
-            .with("transient", self.transient)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![("initial", why::INITIAL)],
-            d::ensemble_outputs(),
-            d::engine(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    BifurcationArgs { continuation, count, from, max_periods, param, points, states, to, transient }
+    elsewhere [
+        vec![("initial", why::INITIAL)],
+        d::ensemble_outputs(),
+        d::engine(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<BifurcationRequest> {
     let base = effective_params(common)?;

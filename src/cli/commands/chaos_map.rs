@@ -3,7 +3,6 @@
 //! and a diverging heat map centred on zero.
 
 use crate::cli::args::{CommonArgs, EnsembleArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
@@ -50,26 +49,15 @@ pub struct ChaosMapArgs {
     pub ensemble: EnsembleArgs,
 }
 
-impl Determined for ChaosMapArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("max_periods", self.max_periods)
-            .with("transient", self.transient)
-            .with("x", &self.x)
-            .with("y", &self.y)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants as d;
-        d::join(&[
-            d::ensemble_outputs(),
-            d::engine(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    ChaosMapArgs { max_periods, transient, x, y }
+    elsewhere [
+        d::ensemble_outputs(),
+        d::engine(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 /// Host bytes per settled cell kept until the CSV is written (its verdict
 /// and track), for the memory estimate.

@@ -5,7 +5,6 @@
 //! says why the branch ended.
 
 use crate::cli::args::{BackendArg, CommonArgs, EngineArgs, FigureArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{effective_params, initial_state, main_targets, require_positive};
 use anyhow::{bail, Result};
@@ -66,35 +65,15 @@ pub struct ContinueArgs {
     pub figures: FigureArgs,
 }
 
-impl Determined for ContinueArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("ds_max", self.ds_max)
-            .with("follow_doublings", self.follow_doublings)
-            .with("from", self.from)
-            .with("max_points", self.max_points)
-            .with("param", &self.param)
-            .with("period", self.period)
-            .with("to", self.to)
-            .with("transient", self.transient)
-            .with("vary", &self.vary)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![
-                ("initial", why::INITIAL),
-                ("out", why::OUTPUT),
-                ("plot", why::OUTPUT),
-            ],
-            d::engine(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    ContinueArgs { ds_max, follow_doublings, from, max_points, param, period, to, transient, vary }
+    elsewhere [
+        vec![ ("initial", why::INITIAL), ("out", why::OUTPUT), ("plot", why::OUTPUT), ],
+        d::engine(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 /// `branch.csv` → `branch.points.json`.
 pub fn points_path(out: &Path) -> PathBuf {

@@ -3,7 +3,6 @@
 
 use super::with_points_bar;
 use crate::cli::args::{CommonArgs, EngineArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
@@ -54,30 +53,14 @@ pub struct LyapunovArgs {
     pub common: CommonArgs,
 }
 
-impl Determined for LyapunovArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("frequency", self.frequency)
-            .with("max_periods", self.max_periods)
-            .with("spectrum", self.spectrum)
-            .with("spectrum_periods", self.spectrum_periods)
-            .with("transient", self.transient)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![
-                ("initial", why::INITIAL),
-                ("out", why::OUTPUT),
-                ("trace", why::OUTPUT),
-            ],
-            d::engine(),
-            d::common(),
-        ])
-    }
-}
+determined!(
+    LyapunovArgs { frequency, max_periods, spectrum, spectrum_periods, transient }
+    elsewhere [
+        vec![ ("initial", why::INITIAL), ("out", why::OUTPUT), ("trace", why::OUTPUT), ],
+        d::engine(),
+        d::common(),
+    ]
+);
 
 pub fn run(common: &CommonArgs, args: &LyapunovArgs) -> Result<()> {
     let mut params = effective_params(common)?;

@@ -6,7 +6,6 @@
 //! how far it got.
 
 use crate::cli::args::CommonArgs;
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
     effective_params, initial_state, main_targets, require_positive, steps,
@@ -42,24 +41,13 @@ pub struct OrbitArgs {
     pub common: CommonArgs,
 }
 
-impl Determined for OrbitArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("frequency", self.frequency)
-            .with("max_iterations", self.max_iterations)
-            .with("period", self.period)
-            .with("transient", self.transient)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![("initial", why::INITIAL), ("out", why::OUTPUT)],
-            d::common(),
-        ])
-    }
-}
+determined!(
+    OrbitArgs { frequency, max_iterations, period, transient }
+    elsewhere [
+        vec![("initial", why::INITIAL), ("out", why::OUTPUT)],
+        d::common(),
+    ]
+);
 
 /// `orbit.json` → `orbit.multipliers.csv`.
 pub fn multipliers_path(out: &Path) -> PathBuf {

@@ -2,7 +2,6 @@
 
 use super::with_bar;
 use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -44,29 +43,15 @@ pub struct PoincareArgs {
     pub figures: FigureArgs,
 }
 
-impl Determined for PoincareArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("frequency", self.frequency)
-            .with("points", self.points)
-            .with("transient", self.transient)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![
-                ("initial", why::INITIAL),
-                ("out", why::OUTPUT),
-                ("plot", why::OUTPUT),
-            ],
-            d::engine(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    PoincareArgs { frequency, points, transient }
+    elsewhere [
+        vec![ ("initial", why::INITIAL), ("out", why::OUTPUT), ("plot", why::OUTPUT), ],
+        d::engine(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 pub fn request(common: &CommonArgs, args: &PoincareArgs) -> Result<PoincareRequest> {
     let mut params = effective_params(common)?;

@@ -11,7 +11,6 @@
 use super::summary::{self, Findings, StiffnessRun};
 use super::{bifurcation, poincare, sensitivity, sweep, with_points_bar};
 use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{effective_params, main_targets, require_positive, Targets};
@@ -61,27 +60,15 @@ pub struct ReproduceArgs {
     pub figures: FigureArgs,
 }
 
-impl Determined for ReproduceArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("count", self.count)
-            .with("points", self.points)
-            .with("sensitivity_count", self.sensitivity_count)
-            .with("serial", self.serial)
-            .with("step", self.step)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![("out", why::OUTPUT)],
-            d::engine(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    ReproduceArgs { count, points, sensitivity_count, serial, step }
+    elsewhere [
+        vec![("out", why::OUTPUT)],
+        d::engine(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 /// The paper's sweep range, Poincaré frequency and D_N range.
 pub const SWEEP_FROM: f64 = 0.01;

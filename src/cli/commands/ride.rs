@@ -8,7 +8,6 @@ use crate::cli::args::{
     RunArgs, DEFAULT_DT_MAX,
 };
 use crate::cli::commands::with_bar;
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{effective_params_on_road, main_targets, road_spec, table_format};
 use anyhow::{bail, Result};
@@ -124,39 +123,17 @@ pub struct RideArgs {
     pub figures: FigureArgs,
 }
 
-impl Determined for RideArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("batch", self.batch)
-            .with("dt", self.dt)
-            .with("max_time", self.max_time)
-            .with("realizations", self.realizations)
-            .with("seat", &self.seat)
-            .with("settle", self.settle)
-            .with("settle_distance", self.settle_distance)
-            .with("speed", &self.speed)
-            .with("tolerance", self.tolerance)
-            .with("vary", &self.vary)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![
-                ("out", why::OUTPUT),
-                ("format", why::OUTPUT),
-                ("plot", why::OUTPUT),
-                ("metric", why::FIGURE),
-            ],
-            d::road(),
-            d::engine(),
-            d::params(),
-            d::progress(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    RideArgs { batch, dt, max_time, realizations, seat, settle, settle_distance, speed, tolerance, vary }
+    elsewhere [
+        vec![ ("out", why::OUTPUT), ("format", why::OUTPUT), ("plot", why::OUTPUT), ("metric", why::FIGURE), ],
+        d::road(),
+        d::engine(),
+        d::params(),
+        d::progress(),
+        d::figures(),
+    ]
+);
 
 /// Most members one ride may have.
 pub const MAX_MEMBERS: usize = 1_000_000;

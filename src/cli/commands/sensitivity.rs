@@ -5,7 +5,6 @@
 
 use super::with_points_bar;
 use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{engine, engine_kind};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -61,29 +60,15 @@ pub struct SensitivityArgs {
     pub figures: FigureArgs,
 }
 
-impl Determined for SensitivityArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("count", self.count)
-            .with("frequency", self.frequency)
-            .with("max_periods", self.max_periods)
-            .with("params", &self.params)
-            .with("scale_from", self.scale_from)
-            .with("scale_to", self.scale_to)
-            .with("transient", self.transient)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![("out", why::OUTPUT), ("plot", why::OUTPUT)],
-            d::engine(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    SensitivityArgs { count, frequency, max_periods, params, scale_from, scale_to, transient }
+    elsewhere [
+        vec![("out", why::OUTPUT), ("plot", why::OUTPUT)],
+        d::engine(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 /// `sens.csv` → `sens.ranking.csv`.
 pub fn ranking_path(out: &Path) -> PathBuf {

@@ -1,7 +1,6 @@
 //! `fullcar simulate`: one trajectory to CSV and, optionally, a PNG figure.
 
 use crate::cli::args::{CommonArgs, FigureArgs, RoadArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::{
@@ -76,34 +75,15 @@ pub struct SimulateArgs {
     pub figures: FigureArgs,
 }
 
-impl Determined for SimulateArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("derived", self.derived)
-            .with("duration", self.duration)
-            .with("every", self.every)
-            .with("frequency", self.frequency)
-            .with("method", self.method)
-            .with("periods", self.periods)
-            .with("speed", self.speed)
-            .with("transient", self.transient)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![
-                ("initial", why::INITIAL),
-                ("out", why::OUTPUT),
-                ("plot", why::OUTPUT),
-            ],
-            d::road(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    SimulateArgs { derived, duration, every, frequency, method, periods, speed, transient }
+    elsewhere [
+        vec![ ("initial", why::INITIAL), ("out", why::OUTPUT), ("plot", why::OUTPUT), ],
+        d::road(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 /// Host bytes per recorded row (time, state, and the figure's copy) and
 /// bytes per CSV row.

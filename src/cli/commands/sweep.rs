@@ -4,7 +4,6 @@
 
 use super::with_points_bar;
 use crate::cli::args::{CommonArgs, EngineArgs, EnsembleArgs};
-use crate::cli::determinants::{Determinants, Determined};
 use crate::cli::engines::{cpu_engines, engine};
 use crate::cli::guard;
 use crate::cli::pipeline::Pipeline;
@@ -83,32 +82,16 @@ pub struct SweepArgs {
     pub ensemble: EnsembleArgs,
 }
 
-impl Determined for SweepArgs {
-    fn determinants(&self) -> Determinants {
-        Determinants::new()
-            .with("direction", self.direction)
-            .with("from", self.from)
-            .with("max_periods", self.max_periods)
-            .with("no_predictor", self.no_predictor)
-            .with("serial", self.serial)
-            .with("step", self.step)
-            .with("to", self.to)
-            .with("transient", self.transient)
-            .with("vary", &self.vary)
-    }
-
-    #[cfg(test)]
-    fn elsewhere() -> Vec<(&'static str, &'static str)> {
-        use crate::cli::determinants::{self as d, why};
-        d::join(&[
-            vec![("vars", why::FIGURE)],
-            d::ensemble_outputs(),
-            d::engine(),
-            d::common(),
-            d::figures(),
-        ])
-    }
-}
+determined!(
+    SweepArgs { direction, from, max_periods, no_predictor, serial, step, to, transient, vary }
+    elsewhere [
+        vec![("vars", why::FIGURE)],
+        d::ensemble_outputs(),
+        d::engine(),
+        d::common(),
+        d::figures(),
+    ]
+);
 
 /// Validates the flags into a request.
 pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {

@@ -1,5 +1,19 @@
 //! Why a road was refused, and the sampling rule a step must meet on one.
 
+/// Refuses setting `key` = `value` with `rule` unless it is finite and `ok`.
+pub(crate) fn check(
+    key: &'static str,
+    value: f64,
+    ok: bool,
+    rule: &'static str,
+) -> Result<(), RoadError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(RoadError::Invalid { key, value, rule })
+    }
+}
+
 /// Why a road was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RoadError {

@@ -168,13 +168,7 @@ impl RoadSpec {
 
     /// Checks every setting the kind uses.
     pub fn validate(&self) -> Result<(), RoadError> {
-        let check = |key, value: f64, ok: bool, rule| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(RoadError::Invalid { key, value, rule })
-            }
-        };
+        use super::error::check;
         check(
             "speed",
             self.speed,
