@@ -131,6 +131,13 @@ pub fn ensemble_outputs() -> Vec<(&'static str, &'static str)> {
     ]
 }
 
+/// Every shared option of an ensemble command (`args::EnsembleArgs` with
+/// `--out` and `--plot`).
+#[cfg(test)]
+pub fn ensemble() -> Vec<(&'static str, &'static str)> {
+    join(&[ensemble_outputs(), engine(), common(), figures()])
+}
+
 /// The road options (`simulate`, `ride`), which the identity holds as the
 /// road they build.
 #[cfg(test)]

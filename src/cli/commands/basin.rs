@@ -72,10 +72,7 @@ determined!(
     BasinArgs { frequency, max_periods, points, transient, x, y }
     elsewhere [
         vec![("initial", why::INITIAL)],
-        d::ensemble_outputs(),
-        d::engine(),
-        d::common(),
-        d::figures(),
+        d::ensemble(),
     ]
 );
 

@@ -87,10 +87,7 @@ determined!(
     BifurcationArgs { continuation, count, from, max_periods, param, points, states, to, transient }
     elsewhere [
         vec![("initial", why::INITIAL)],
-        d::ensemble_outputs(),
-        d::engine(),
-        d::common(),
-        d::figures(),
+        d::ensemble(),
     ]
 );
 

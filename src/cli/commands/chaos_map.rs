@@ -52,10 +52,7 @@ pub struct ChaosMapArgs {
 determined!(
     ChaosMapArgs { max_periods, transient, x, y }
     elsewhere [
-        d::ensemble_outputs(),
-        d::engine(),
-        d::common(),
-        d::figures(),
+        d::ensemble(),
     ]
 );
 

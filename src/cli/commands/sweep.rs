@@ -86,10 +86,7 @@ determined!(
     SweepArgs { direction, from, max_periods, no_predictor, serial, step, to, transient, vary }
     elsewhere [
         vec![("vars", why::FIGURE)],
-        d::ensemble_outputs(),
-        d::engine(),
-        d::common(),
-        d::figures(),
+        d::ensemble(),
     ]
 );
 
