@@ -82,36 +82,19 @@ impl Identity {
     }
 
     /// Refuses `other` (the identity `file` carries) unless it is this run's.
-    pub fn require_same(&self, other: &Identity, file: &Path) -> Result<(), OtherRun> {
+    pub fn require_same(
+        &self,
+        other: &Identity,
+        file: &Path,
+    ) -> Result<(), crate::ensemble::checkpoint::OtherRun> {
         let differences = self.differences(other);
         if differences.is_empty() {
             return Ok(());
         }
-        Err(OtherRun {
+        Err(crate::ensemble::checkpoint::OtherRun {
             file: file.to_path_buf(),
             differences,
         })
-    }
-}
-
-/// A file (a journal, a manifest) that belongs to another run: what
-/// differs, the first six said.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{} belongs to another run: {}", .file.display(), shown(.differences))]
-pub struct OtherRun {
-    /// The file.
-    pub file: std::path::PathBuf,
-    /// Each determinant that differs, `key: here, there`.
-    pub differences: Vec<String>,
-}
-
-fn shown(d: &[String]) -> String {
-    let first: Vec<&str> = d.iter().take(6).map(String::as_str).collect();
-    let more = d.len().saturating_sub(first.len());
-    if more > 0 {
-        format!("{}; and {more} more", first.join("; "))
-    } else {
-        first.join("; ")
     }
 }
 

@@ -10,6 +10,7 @@
 use super::identity::{sha256_hex, Identity, FORMAT};
 use super::settle::member::{Start, Verdict};
 use super::verdict::Class;
+use crate::ensemble::checkpoint::CheckpointError;
 use crate::ensemble::BackendError;
 use crate::integrate::lyapunov::Estimate;
 use crate::model::{State, DOF, STATE_LEN};
@@ -165,11 +166,21 @@ pub struct Journal {
     resumed: usize,
 }
 
-fn corrupt(path: &Path, what: String) -> BackendError {
-    BackendError::Checkpoint(format!(
-        "{} is not a usable checkpoint: {what}; remove it to start afresh",
-        path.display()
-    ))
+fn corrupt(path: &Path, why: String) -> BackendError {
+    CheckpointError::Corrupt {
+        path: path.to_path_buf(),
+        why,
+    }
+    .into()
+}
+
+fn io(what: &'static str, path: &Path, source: std::io::Error) -> BackendError {
+    CheckpointError::Io {
+        what,
+        path: path.to_path_buf(),
+        source,
+    }
+    .into()
 }
 
 /// Decided verdicts by track, in point order.
@@ -197,7 +208,7 @@ fn parse(
     }
     identity
         .require_same(&header.identity, path)
-        .map_err(|e| BackendError::Checkpoint(format!("{e}; remove it or use another file")))?;
+        .map_err(|e| BackendError::Checkpoint(e.into()))?;
     let mut valid = lines[0].len() as u64;
     let mut resumed = 0;
     for (n, l) in lines.iter().enumerate().skip(1) {
@@ -243,12 +254,7 @@ impl Journal {
                 parse(&path, &text, &identity)?
             }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => (BTreeMap::new(), 0, 0),
-            Err(e) => {
-                return Err(BackendError::Checkpoint(format!(
-                    "cannot read {}: {e}",
-                    path.display()
-                )))
-            }
+            Err(e) => return Err(io("read", &path, e)),
         };
         Ok(Journal {
             path,
@@ -275,9 +281,7 @@ impl Journal {
 
     /// Writes down the verdict of point `point` of track `t`.
     pub fn record(&self, t: usize, point: usize, v: &Verdict) -> Result<(), BackendError> {
-        let err = |e: std::io::Error| {
-            BackendError::Checkpoint(format!("cannot write {}: {e}", self.path.display()))
-        };
+        let err = |e: std::io::Error| io("write", &self.path, e);
         let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
         let verdict = VerdictRecord::pack(v);
         let line = serde_json::to_string(&Line {
@@ -339,10 +343,7 @@ impl Journal {
         match std::fs::remove_file(&self.path) {
             Ok(()) => Ok(()),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-            Err(e) => Err(BackendError::Checkpoint(format!(
-                "cannot remove {}: {e}",
-                self.path.display()
-            ))),
+            Err(e) => Err(io("remove", &self.path, e)),
         }
     }
 }

@@ -4,6 +4,7 @@
 pub mod attractor;
 pub mod basin;
 pub mod batched;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod bench;
 pub mod bifurcation;
 pub mod branches;
@@ -11,22 +12,28 @@ pub mod chaos;
 pub mod continuation;
 pub mod explain;
 pub mod grid;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod identity;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod journal;
 mod judging;
 pub mod maps;
 pub mod orbit;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod outlook;
 pub mod paper;
 pub mod poincare;
 pub mod ride;
 pub mod sensitivity;
 pub mod settle;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod shard;
 pub mod simulate;
 pub mod steps;
 pub mod sweep;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod validate;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod validate_ride;
 pub mod verdict;
 pub mod windows;

@@ -3,10 +3,12 @@
 
 mod batch;
 pub mod cpu;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod crossover;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub(crate) mod lanes;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod peak;
 pub mod ride;
 pub mod select;

@@ -2,6 +2,7 @@
 //! schedule, what to record, and the result with a status per member. The
 //! [`Backend`] trait is the only door from analyses to the engines.
 
+pub mod checkpoint;
 mod result;
 pub mod ride;
 mod schedule;
@@ -202,7 +203,7 @@ pub enum BackendError {
     },
     /// The checkpoint journal cannot be read or written.
     #[error("checkpoint: {0}")]
-    Checkpoint(String),
+    Checkpoint(#[from] checkpoint::CheckpointError),
 }
 
 /// What runs a stage an engine refused, in the library's words (the binary

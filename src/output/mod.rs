@@ -3,9 +3,12 @@
 //! record that says how they were made, and the run identity that resumes
 //! and merges check.
 
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod atomic;
 pub mod csv;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod lock;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod manifest;
 #[cfg(feature = "parquet")]
 pub mod parquet;

@@ -4,17 +4,20 @@
 //! pipeline and buffers are built once and reused; between continuation stages
 //! the states stay on the device.
 
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod bindings;
 mod buffers;
 mod device;
 mod engine;
 mod host;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod layout;
 mod pipeline;
 mod planning;
 mod probe;
 mod ride;
 mod ride_kernel;
+#[doc(hidden)] // internal: public for the binary and the tests, not the API
 pub mod ride_layout;
 
 pub use device::{configure, discover, AdapterReport, GpuContext, GpuSetup};
