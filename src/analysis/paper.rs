@@ -134,6 +134,91 @@ pub fn extent(runs: &[(f64, f64, usize, Class)], class: Class) -> Option<(f64, f
     Some((mine.first()?.0, mine.last()?.1))
 }
 
+/// One sweep of the stiffness check: the suspension springs scaled by
+/// `scale`, swept at `step` over [`STIFFNESS_RANGE`], with its jumps and bands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StiffnessRun {
+    /// The springs' scale factor.
+    pub scale: f64,
+    /// The sweep's step (Hz).
+    pub step: f64,
+    /// Its jumps.
+    pub jumps: Vec<Jump>,
+    /// Its bands.
+    pub bands: Vec<Band>,
+}
+
+/// Jumps of one direction and class change, per stiffness scale: the i-th
+/// jump of a group at one scale is the i-th at another.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StiffnessGroup {
+    /// The direction and the classes before and after.
+    pub key: (Direction, Class, Class),
+    /// Each scale's jump frequencies (Hz), in sweep order.
+    pub per_scale: Vec<Vec<f64>>,
+}
+
+/// The stiffness runs' jumps, grouped by direction and class change, each
+/// group in sweep order.
+pub fn stiffness_groups(runs: &[StiffnessRun]) -> Vec<StiffnessGroup> {
+    let mut groups: Vec<StiffnessGroup> = Vec::new();
+    for (r, run) in runs.iter().enumerate() {
+        for j in &run.jumps {
+            let key = (j.direction, j.class_before, j.class_after);
+            let g = match groups.iter_mut().position(|g| g.key == key) {
+                Some(i) => &mut groups[i],
+                None => {
+                    groups.push(StiffnessGroup {
+                        key,
+                        per_scale: vec![Vec::new(); runs.len()],
+                    });
+                    groups.last_mut().expect("pushed")
+                }
+            };
+            g.per_scale[r].push(0.5 * (j.f_before + j.f_after));
+        }
+    }
+    groups
+}
+
+/// Each run's counterpart of the paper's unstable region on the down sweep
+/// (its band's low and high frequency), by scale.
+pub fn stiffness_bands(runs: &[StiffnessRun]) -> Vec<(f64, Option<(f64, f64)>)> {
+    runs.iter()
+        .map(|r| {
+            let b = counterpart(Direction::Down, &r.bands, UNSTABLE_DOWN);
+            (r.scale, b.map(|b| (b.from.min(b.to), b.from.max(b.to))))
+        })
+        .collect()
+}
+
+/// The largest shift (Hz) of a jump or of the unstable band's edges from
+/// the unscaled run's; NaN without an unscaled run.
+pub fn stiffness_largest_shift(runs: &[StiffnessRun]) -> f64 {
+    let Some(unit) = runs.iter().position(|r| r.scale == 1.0) else {
+        return f64::NAN;
+    };
+    let mut largest = 0.0f64;
+    for g in stiffness_groups(runs) {
+        for (r, fs) in g.per_scale.iter().enumerate() {
+            if r != unit && fs.len() == g.per_scale[unit].len() {
+                for (a, b) in fs.iter().zip(&g.per_scale[unit]) {
+                    largest = largest.max((a - b).abs());
+                }
+            }
+        }
+    }
+    let bands = stiffness_bands(runs);
+    if let Some((lo, hi)) = bands[unit].1 {
+        for (_, b) in &bands {
+            if let Some((a, z)) = b {
+                largest = largest.max((a - lo).abs()).max((z - hi).abs());
+            }
+        }
+    }
+    largest
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -183,5 +268,55 @@ mod tests {
         assert!((m[1].fullcar.unwrap().frequency - 3.1425).abs() < 1e-9);
         let c = counterpart(Direction::Down, &bands, UNSTABLE_DOWN).unwrap();
         assert_eq!(c.from, 3.579);
+    }
+
+    fn jump(direction: Direction, at: f64, before: Class, after: Class) -> Jump {
+        Jump {
+            direction,
+            vary: None,
+            f_before: at - 0.0005,
+            f_after: at + 0.0005,
+            before: 0.1,
+            after: 0.2,
+            class_before: before,
+            class_after: after,
+        }
+    }
+
+    /// Jumps are grouped by direction and class change across the scales,
+    /// and the largest shift is read against the unscaled run, band edges
+    /// included.
+    #[test]
+    fn the_stiffness_check_groups_jumps_and_finds_the_largest_shift() {
+        let p1 = Class::Periodic(1);
+        let p2 = Class::Periodic(2);
+        let run = |scale: f64, up: f64, down: f64, band_lo: f64| StiffnessRun {
+            scale,
+            step: 0.005,
+            jumps: vec![
+                jump(Direction::Up, up, p1, p2),
+                jump(Direction::Down, down, p2, p1),
+            ],
+            bands: vec![band(
+                Direction::Down,
+                3.8,
+                band_lo,
+                vec![(Class::Chaotic, 40)],
+            )],
+        };
+        let runs = [
+            run(0.9, 3.90, 4.80, 3.40),
+            run(1.0, 4.00, 5.00, 3.30),
+            run(1.1, 4.12, 5.05, 3.28),
+        ];
+        let g = stiffness_groups(&runs);
+        assert_eq!(g.len(), 2);
+        assert_eq!(g[0].key, (Direction::Up, p1, p2));
+        assert_eq!(g[0].per_scale, vec![vec![3.90], vec![4.00], vec![4.12]]);
+        let b = stiffness_bands(&runs);
+        assert_eq!(b[1], (1.0, Some((3.30, 3.8))));
+        // the down jump at 0.9 moved by 0.20 Hz, more than any band edge
+        assert!((stiffness_largest_shift(&runs) - 0.20).abs() < 1e-9);
+        assert!(stiffness_largest_shift(&runs[..1]).is_nan());
     }
 }

@@ -8,7 +8,7 @@
 //! at 3.4 Hz (Fig. 5, beyond the paper); and a summary (text and JSON) that
 //! states the science beside the paper's own figures.
 
-use super::summary::{self, Findings, StiffnessRun};
+use super::summary::{self, Findings};
 use super::{bifurcation, poincare, sensitivity, sweep, with_points_bar};
 use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
 use crate::cli::engines::{engine, engine_kind};
@@ -23,6 +23,7 @@ use fullcar::analysis::continuation::ContinuationRequest;
 use fullcar::analysis::explain::explain;
 use fullcar::analysis::grid::{frequency_steps_named, Linspace};
 use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
+use fullcar::analysis::paper::StiffnessRun;
 use fullcar::analysis::poincare::PoincareRequest;
 use fullcar::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
 use fullcar::analysis::sweep::{Direction, SweepRequest};

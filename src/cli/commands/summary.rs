@@ -12,7 +12,8 @@ use fullcar::analysis::branches::Family;
 use fullcar::analysis::chaos::Cell;
 use fullcar::analysis::explain::{Edge, Explanation};
 use fullcar::analysis::paper::{
-    self, counterpart, extent, match_nearest, transitions, Match, Transition,
+    self, counterpart, extent, match_nearest, transitions, Match, StiffnessGroup, StiffnessRun,
+    Transition,
 };
 use fullcar::analysis::sensitivity::Change;
 use fullcar::analysis::sweep::{Band, Direction, Jump, SweepRow};
@@ -20,14 +21,6 @@ use fullcar::analysis::verdict::Class;
 use fullcar::model::Params;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
-
-/// One stiffness scale's sweep: its jumps and bands.
-pub struct StiffnessRun {
-    pub scale: f64,
-    pub step: f64,
-    pub jumps: Vec<Jump>,
-    pub bands: Vec<Band>,
-}
 
 /// Everything the summary states.
 pub struct Findings<'a> {
@@ -97,72 +90,17 @@ impl Findings<'_> {
         self.swept.rows.iter().filter(|r| inside(r)).collect()
     }
 
-    /// The stiffness runs' jumps, grouped by direction and class change,
-    /// each group in sweep order; the i-th jump of a group at one scale is
-    /// the i-th at another. Also each run's counterpart of the paper's
-    /// unstable region.
     fn stiffness_groups(&self) -> Vec<StiffnessGroup> {
-        let mut groups: Vec<StiffnessGroup> = Vec::new();
-        for (r, run) in self.stiffness.iter().enumerate() {
-            for j in &run.jumps {
-                let key = (j.direction, j.class_before, j.class_after);
-                let g = match groups.iter_mut().position(|g| g.key == key) {
-                    Some(i) => &mut groups[i],
-                    None => {
-                        groups.push(StiffnessGroup {
-                            key,
-                            per_scale: vec![Vec::new(); self.stiffness.len()],
-                        });
-                        groups.last_mut().expect("pushed")
-                    }
-                };
-                g.per_scale[r].push(0.5 * (j.f_before + j.f_after));
-            }
-        }
-        groups
+        paper::stiffness_groups(self.stiffness)
     }
 
     fn stiffness_bands(&self) -> Vec<(f64, Option<(f64, f64)>)> {
-        self.stiffness
-            .iter()
-            .map(|r| {
-                let b = counterpart(Direction::Down, &r.bands, paper::UNSTABLE_DOWN);
-                (r.scale, b.map(|b| (b.from.min(b.to), b.from.max(b.to))))
-            })
-            .collect()
+        paper::stiffness_bands(self.stiffness)
     }
 
-    /// The largest shift of a jump or band edge from the unscaled run's.
     fn stiffness_largest_shift(&self) -> f64 {
-        let Some(unit) = self.stiffness.iter().position(|r| r.scale == 1.0) else {
-            return f64::NAN;
-        };
-        let mut largest = 0.0f64;
-        for g in self.stiffness_groups() {
-            for (r, fs) in g.per_scale.iter().enumerate() {
-                if r != unit && fs.len() == g.per_scale[unit].len() {
-                    for (a, b) in fs.iter().zip(&g.per_scale[unit]) {
-                        largest = largest.max((a - b).abs());
-                    }
-                }
-            }
-        }
-        let bands = self.stiffness_bands();
-        if let Some((lo, hi)) = bands[unit].1 {
-            for (_, b) in &bands {
-                if let Some((a, z)) = b {
-                    largest = largest.max((a - lo).abs()).max((z - hi).abs());
-                }
-            }
-        }
-        largest
+        paper::stiffness_largest_shift(self.stiffness)
     }
-}
-
-/// Jumps of one direction and class change, per stiffness scale.
-struct StiffnessGroup {
-    key: (Direction, Class, Class),
-    per_scale: Vec<Vec<f64>>,
 }
 
 fn band_line(b: &Band) -> String {
