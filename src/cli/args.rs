@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
 /// The parameter table's options, on every command that reads it.
-#[derive(Debug, Args, Clone, Default)]
+#[derive(Debug, Args, Clone, Default, PartialEq)]
 #[command(next_help_heading = "Parameters")]
 pub struct ParamArgs {
     /// TOML file of parameter assignments (any subset of the keys of `fullcar params`)

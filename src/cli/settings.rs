@@ -15,6 +15,60 @@ pub fn steps(common: &CommonArgs, transient: u32) -> fullcar::analysis::Steps {
     fullcar::analysis::Steps::new(common.run.dt_max, common.run.min_steps, transient)
 }
 
+/// The parameter options as a run resolves them, once: the config file
+/// parsed (its `[road]`, its keys, its values), then each `--set` in order,
+/// the result validated. Every later question — the effective parameters,
+/// where a key got its value, the config's road — is answered from this
+/// one value, so a file edited mid-run cannot give one answer here and
+/// another there. (`effective_params` still reads the `[road]` first on
+/// its own, so that its refusal of a road comes before any other.)
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    /// The effective parameters.
+    pub params: Params,
+    /// The config file's `[road]`, if it has one.
+    pub road: Option<fullcar::model::RoadSpec>,
+    /// The keys the config file assigns.
+    config_keys: Vec<&'static str>,
+}
+
+impl Resolved {
+    fn build(options: &ParamArgs) -> Result<Resolved> {
+        let mut params = Params::default();
+        let (mut road, mut config_keys) = (None, Vec::new());
+        if let Some(path) = &options.config {
+            road = fullcar::model::config::load_road(path)?;
+            load_config(path, &mut params)?;
+            config_keys = fullcar::model::config::config_keys(path)?;
+        }
+        for text in &options.sets {
+            apply_override(text, &mut params)?;
+        }
+        params.validate()?;
+        Ok(Resolved {
+            params,
+            road,
+            config_keys,
+        })
+    }
+}
+
+/// The run's [`Resolved`] parameter options (built on first use; the same
+/// options are resolved once per process).
+pub fn resolved(options: &ParamArgs) -> Result<std::sync::Arc<Resolved>> {
+    type Cache = Option<(ParamArgs, std::sync::Arc<Resolved>)>;
+    static CACHE: std::sync::Mutex<Cache> = std::sync::Mutex::new(None);
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((o, r)) = cache.as_ref() {
+        if o == options {
+            return Ok(r.clone());
+        }
+    }
+    let r = std::sync::Arc::new(Resolved::build(options)?);
+    *cache = Some((options.clone(), r.clone()));
+    Ok(r)
+}
+
 /// Defaults, then the config file, then each `--set` in order; a config
 /// file whose `[road]` is not the paper's sinusoid is refused, since every
 /// command but `simulate` and `ride` integrates that sinusoid.
@@ -36,15 +90,7 @@ pub fn effective_params(options: &impl AsRef<ParamArgs>) -> Result<Params> {
 
 /// [`effective_params`] for a command that drives any road.
 pub fn effective_params_on_road(options: &ParamArgs) -> Result<Params> {
-    let mut params = Params::default();
-    if let Some(path) = &options.config {
-        load_config(path, &mut params)?;
-    }
-    for text in &options.sets {
-        apply_override(text, &mut params)?;
-    }
-    params.validate()?;
-    Ok(params)
+    Ok(resolved(options)?.params)
 }
 
 /// Where parameter `key` got a value before the command's own flags: the
@@ -52,7 +98,7 @@ pub fn effective_params_on_road(options: &ParamArgs) -> Result<Params> {
 pub fn given(options: &ParamArgs, key: &str) -> Result<Option<String>> {
     let mut source = None;
     if let Some(path) = &options.config {
-        if fullcar::model::config::config_keys(path)?.contains(&key) {
+        if resolved(options)?.config_keys.contains(&key) {
             source = Some(format!("config file {}", path.display()));
         }
     }
@@ -300,7 +346,7 @@ pub fn road_spec(
 ) -> Result<fullcar::model::RoadSpec> {
     use fullcar::model::road::{BumpSide, RoadKind, RoadSpec};
     let from_config = match &options.config {
-        Some(path) => fullcar::model::config::load_road(path)?,
+        Some(_) => resolved(options)?.road.clone(),
         None => None,
     };
     let mut spec = from_config.unwrap_or(RoadSpec {
