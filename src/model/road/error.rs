@@ -30,7 +30,7 @@ pub enum RoadError {
     /// An ISO 8608 class other than A–H.
     #[error("road class `{0}` is not one of ISO 8608's A to H")]
     Class(String),
-    /// A road kind name that is none of [`RoadKind::NAMES`].
+    /// A road kind name that is none of [`RoadKind::NAMES`](super::RoadKind::NAMES).
     #[error("road `{0}` is none of sine, sine-speed, iso8608, bump, profile")]
     Kind(String),
     /// A step too long for the road's shortest wave at its speed.
