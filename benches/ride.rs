@@ -11,7 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use fullcar::analysis::ride::{RideRequest, Settle};
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{
-    member_steps, Backend, Initial, NoProgress, Record, RideSchedule, Schedule, Stage,
+    member_steps, Backend, Initial, NoProgress, PerPeriod, RideSchedule, Schedule, Stage,
 };
 use fullcar::integrate::StepGrid;
 use fullcar::model::road::{RoadKind, RoadSpec};
@@ -72,7 +72,7 @@ fn sine_stage(n: usize) -> Stage {
             recorded: 40,
             ..Schedule::default()
         },
-        record: Record {
+        record: PerPeriod {
             max_abs: true,
             poincare: true,
             lyapunov: false,

@@ -8,7 +8,7 @@
 //! largest |z_s|, |φ| and |θ| over the recorded periods.
 
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::{Backend, Initial, NoProgress, Record, Schedule, Stage};
+use fullcar::ensemble::{Backend, Initial, NoProgress, PerPeriod, Schedule, Stage};
 use fullcar::model::{Params, State, STATE_LEN};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -35,9 +35,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Initial::Given(initial.clone()),
         // 200 periods of transient, then 50 recorded
         Schedule::new(200, 50, 1e-3, 100),
-        Record {
+        PerPeriod {
             max_abs: true,
-            ..Record::default()
+            ..PerPeriod::default()
         },
     );
     let mut cpu = CpuBackend::new(0)?;

@@ -10,7 +10,7 @@
 
 use fullcar::backend::gpu::{GpuBackend, GpuOptions};
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::{Backend, Initial, NoProgress, Precision, Record, Schedule, Stage};
+use fullcar::ensemble::{Backend, Initial, NoProgress, PerPeriod, Precision, Schedule, Stage};
 use fullcar::model::{Params, STATE_LEN};
 use std::process::ExitCode;
 
@@ -47,9 +47,9 @@ fn run() -> Result<ExitCode, Box<dyn std::error::Error>> {
         params.clone(),
         Initial::Given(vec![[0.0; STATE_LEN]; members]),
         Schedule::new(120, 30, 1e-3, 100),
-        Record {
+        PerPeriod {
             max_abs: true,
-            ..Record::default()
+            ..PerPeriod::default()
         },
     );
     let reference = CpuBackend::new(0)?.run(&stage, &NoProgress)?;

@@ -15,7 +15,7 @@
 //! - [`integrate`]: the step grid, RK4, the adaptive reference and Lyapunov
 //!   estimates.
 //! - [`ensemble`]: a [`Stage`] of members (parameters and initial states), its
-//!   [`Schedule`] and [`Record`], and the [`Backend`] trait, the only door from
+//!   [`Schedule`] and [`PerPeriod`], and the [`Backend`] trait, the only door from
 //!   analyses to the engines. A failed member is a [`Status`] in the
 //!   [`EnsembleResult`], not an error.
 //! - [`backend`]: the engines — [`CpuBackend`] (f64, vectorised, threaded) and,
@@ -41,7 +41,7 @@
 //!
 //! ```
 //! use fullcar::backend::CpuBackend;
-//! use fullcar::ensemble::{Backend, Initial, NoProgress, Record, Schedule, Stage};
+//! use fullcar::ensemble::{Backend, Initial, NoProgress, PerPeriod, Schedule, Stage};
 //! use fullcar::model::{Params, State};
 //!
 //! let params: Vec<Params> = (0..64)
@@ -53,7 +53,7 @@
 //!     Initial::Given(vec![at_rest; params.len()]),
 //!     // 50 transient periods, 10 recorded; steps of at most 1 ms, at least 100 a period
 //!     Schedule::new(50, 10, 1e-3, 100),
-//!     Record { max_abs: true, ..Record::default() },
+//!     PerPeriod { max_abs: true, ..PerPeriod::default() },
 //! );
 //! let result = CpuBackend::new(0)?.run(&stage, &NoProgress)?;
 //! for (m, p) in params.iter().enumerate() {
@@ -68,8 +68,8 @@
 //! the GPU only where it pays:
 //!
 //! ```no_run
-//! # use fullcar::ensemble::{Initial, Record, Schedule, Stage, NoProgress};
-//! # let stage = Stage::new(vec![], Initial::Given(vec![]), Schedule::default(), Record::default());
+//! # use fullcar::ensemble::{Initial, PerPeriod, Schedule, Stage, NoProgress};
+//! # let stage = Stage::new(vec![], Initial::Given(vec![]), Schedule::default(), PerPeriod::default());
 //! use fullcar::backend::select::{choose, BackendChoice};
 //! use fullcar::backend::EngineSettings;
 //!
@@ -114,5 +114,7 @@ pub mod output;
 pub mod signal;
 
 pub use backend::CpuBackend;
-pub use ensemble::{Backend, EnsembleResult, Initial, Record, Schedule, Stage, Status};
+#[allow(deprecated)]
+pub use ensemble::Record;
+pub use ensemble::{Backend, EnsembleResult, Initial, PerPeriod, Schedule, Stage, Status};
 pub use model::{Params, State, Vehicle};

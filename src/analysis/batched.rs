@@ -11,7 +11,7 @@
 
 use super::maps::{Job, Mapped, PeriodMaps};
 use crate::ensemble::{
-    Backend, BackendError, Initial, Precision, Progress, Record, Schedule, Stage, Status,
+    Backend, BackendError, Initial, PerPeriod, Precision, Progress, Schedule, Stage, Status,
 };
 use crate::model::jacobian::Jacobian;
 use crate::model::{State, STATE_LEN};
@@ -219,9 +219,9 @@ fn integrate(
             params,
             Initial::Given(states),
             Schedule::new(0, *k, f64::from_bits(*dt), *min_steps),
-            Record {
+            PerPeriod {
                 max_abs: true,
-                ..Record::default()
+                ..PerPeriod::default()
             },
         );
         results.push(backend.run(&stage, progress)?);

@@ -3,7 +3,7 @@
 //! f64 peak (estimated and measured, the larger taken).
 
 use crate::ensemble::{
-    member_steps, Backend, BackendError, Initial, NoProgress, Record, Schedule, Stage,
+    member_steps, Backend, BackendError, Initial, NoProgress, PerPeriod, Schedule, Stage,
 };
 use crate::model::Params;
 use std::time::Instant;
@@ -62,7 +62,7 @@ pub fn bench_stage(members: usize, periods: u32) -> Stage {
             recorded: periods.min(1),
             ..Schedule::default()
         },
-        Record {
+        PerPeriod {
             max_abs: true,
             ..Default::default()
         },

@@ -2,7 +2,7 @@
 //! after transients, for one member.
 
 use super::steps::Steps;
-use crate::ensemble::{Backend, BackendError, Initial, Progress, Record, Stage, Status};
+use crate::ensemble::{Backend, BackendError, Initial, PerPeriod, Progress, Stage, Status};
 use crate::model::{Params, State};
 
 /// A validated Poincaré run.
@@ -44,7 +44,7 @@ impl PoincareRequest {
             vec![self.params],
             Initial::Given(vec![self.initial]),
             self.steps.schedule(self.points),
-            Record {
+            PerPeriod {
                 poincare: true,
                 ..Default::default()
             },

@@ -11,7 +11,7 @@ use super::lanes::{
     lane_of, phases_ahead, set_lane, set_mask, LaneState, StepSizes, Unit, VehicleLanes, PHASE_ZERO,
 };
 use super::vector::{sin_cos_v, unrolled, Mask, V};
-use crate::ensemble::{lyapunov_separation, BackendError, Precision, Record, Schedule, Status};
+use crate::ensemble::{lyapunov_separation, BackendError, PerPeriod, Precision, Schedule, Status};
 use crate::integrate::lyapunov::{direction, log_growth, separation, shadow_along};
 use crate::model::{Params, State, Vehicle, DOF, STATE_LEN};
 
@@ -47,7 +47,7 @@ pub(super) struct Batch<'a> {
     pub separation: Option<&'a [State]>,
     pub lengths: &'a [u32],
     pub schedule: &'a Schedule,
-    pub record: Record,
+    pub record: PerPeriod,
     pub out: Records<'a>,
 }
 

@@ -53,7 +53,7 @@ struct Buffers {
 }
 
 impl Buffers {
-    fn new(members: usize, periods: usize, record: crate::ensemble::Record) -> Buffers {
+    fn new(members: usize, periods: usize, record: crate::ensemble::PerPeriod) -> Buffers {
         let slots = |on: bool| if on { members * periods } else { 0 };
         Buffers {
             points: vec![[0.0; 14]; slots(record.poincare)],

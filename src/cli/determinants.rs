@@ -5,7 +5,7 @@
 //! step schedule, the engine) — never from the clap structs as a whole. Every
 //! other flag is listed with the reason it is not among them
 //! ([`Determined::elsewhere`]), so a new flag is a determinant or not by a
-//! decision written down, and a test (below) fails for a flag that is
+//! decision written down, and a test (`commands::determinant_tests`) fails for a flag that is
 //! neither, or both.
 
 use serde::Serialize;
@@ -71,7 +71,7 @@ pub trait Determined {
     /// determinant: an output or a figure, progress, threads (the CPU is
     /// bit-identical across them), or a flag the identity holds in another
     /// form (the effective parameters, the schedule, the engine, the parsed
-    /// initial state, the built road). Checked by the test below; nothing
+    /// initial state, the built road). Checked by that test; nothing
     /// else reads it.
     #[cfg(test)]
     fn elsewhere() -> Vec<(&'static str, &'static str)>;

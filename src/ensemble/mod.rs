@@ -9,7 +9,9 @@ mod schedule;
 
 pub use result::{EnsembleResult, Status};
 pub use ride::{RideMember, RideRecord, RideSchedule, RideStage};
-pub use schedule::{lyapunov_separation, Record, Schedule};
+#[allow(deprecated)]
+pub use schedule::Record;
+pub use schedule::{lyapunov_separation, PerPeriod, Schedule};
 
 use crate::model::{Params, State};
 
@@ -52,7 +54,7 @@ pub struct Stage {
     /// How long they run.
     pub schedule: Schedule,
     /// What is kept of them.
-    pub record: Record,
+    pub record: PerPeriod,
     /// Recorded periods per member, each at most `schedule.recorded` (None:
     /// every member runs `schedule.recorded`). Lets one stage give members at
     /// very different frequencies about equal work.
@@ -66,7 +68,12 @@ pub struct Stage {
 impl Stage {
     /// A stage in which every member runs the whole schedule from the
     /// default Lyapunov direction.
-    pub fn new(params: Vec<Params>, initial: Initial, schedule: Schedule, record: Record) -> Stage {
+    pub fn new(
+        params: Vec<Params>,
+        initial: Initial,
+        schedule: Schedule,
+        record: PerPeriod,
+    ) -> Stage {
         Stage {
             params,
             initial,

@@ -71,9 +71,10 @@ impl Schedule {
     }
 }
 
-/// What to keep per member beyond status and final state.
+/// What to keep per member and recorded period beyond status and final
+/// state (once named `Record`, one of six types of that name).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Record {
+pub struct PerPeriod {
     /// max |q| of each displacement over the recorded periods.
     pub max_abs: bool,
     /// The state at each recorded period end (phase zero).
@@ -89,5 +90,32 @@ pub fn lyapunov_separation(precision: super::Precision) -> f64 {
     match precision {
         super::Precision::F64 => 1e-8,
         super::Precision::F32 => 1e-4,
+    }
+}
+
+/// The old name of [`PerPeriod`].
+#[deprecated(note = "renamed `PerPeriod`: what is kept per member and recorded period")]
+pub type Record = PerPeriod;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Code written against the old name still builds the same value.
+    #[test]
+    #[allow(deprecated)]
+    fn the_old_name_builds_the_same_value() {
+        let old = Record {
+            max_abs: true,
+            ..Record::default()
+        };
+        assert_eq!(
+            old,
+            PerPeriod {
+                max_abs: true,
+                poincare: false,
+                lyapunov: false
+            }
+        );
     }
 }

@@ -3,7 +3,7 @@
 
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{
-    Backend, BackendError, EnsembleResult, Initial, NoProgress, Record, Schedule, Stage, Status,
+    Backend, BackendError, EnsembleResult, Initial, NoProgress, PerPeriod, Schedule, Stage, Status,
 };
 use fullcar::model::{Params, State};
 
@@ -32,7 +32,7 @@ pub fn mixed_stage(members: usize, transient: u32, recorded: u32) -> Stage {
             recorded,
             ..Schedule::default()
         },
-        Record {
+        PerPeriod {
             max_abs: true,
             poincare: true,
             lyapunov: false,

@@ -16,7 +16,7 @@ use fullcar::analysis::Steps;
 use fullcar::backend::gpu::GpuOptions;
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{
-    Backend, BackendError, Initial, NoProgress, Precision, Record, Schedule, Stage,
+    Backend, BackendError, Initial, NoProgress, PerPeriod, Precision, Schedule, Stage,
 };
 use fullcar::model::{Params, State, TireContact, Vehicle, STATE_LEN};
 
@@ -31,7 +31,7 @@ fn cases_stage(per_group: usize, transient: u32, recorded: u32) -> Stage {
             recorded,
             ..Schedule::default()
         },
-        Record {
+        PerPeriod {
             max_abs: true,
             poincare: true,
             ..Default::default()

@@ -5,7 +5,7 @@
 use super::gpu_common::gpu;
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{
-    Backend, EnsembleResult, Initial, NoProgress, Precision, Record, Schedule, Stage,
+    Backend, EnsembleResult, Initial, NoProgress, PerPeriod, Precision, Schedule, Stage,
 };
 use fullcar::integrate::lyapunov::{largest_lyapunov, Estimate};
 use fullcar::integrate::Ode;
@@ -48,7 +48,7 @@ fn lyapunov_stage(params: Vec<Params>, transient: u32, recorded: u32) -> Stage {
             recorded,
             ..Schedule::default()
         },
-        Record {
+        PerPeriod {
             lyapunov: true,
             ..Default::default()
         },

@@ -12,7 +12,7 @@ use fullcar::analysis::sweep::{detect_bands, detect_jumps, Direction, SweepReque
 use fullcar::analysis::verdict::{returns, Class, Sign};
 use fullcar::analysis::Steps;
 use fullcar::backend::CpuBackend;
-use fullcar::ensemble::{Backend, Initial, NoProgress, Record, Schedule, Stage};
+use fullcar::ensemble::{Backend, Initial, NoProgress, PerPeriod, Schedule, Stage};
 use fullcar::integrate::lyapunov::Estimate;
 use fullcar::integrate::{rk4_period, StepGrid};
 use fullcar::model::{Params, State, Vehicle};
@@ -35,7 +35,7 @@ fn run_on(p: &Params, from: State, periods: u32, keep: u32) -> (Vec<State>, Esti
         vec![*p],
         Initial::Given(vec![from]),
         Schedule::new(align, periods, 1e-3, 100),
-        Record {
+        PerPeriod {
             poincare: true,
             lyapunov: true,
             ..Default::default()

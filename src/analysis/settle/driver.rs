@@ -9,7 +9,7 @@ use crate::analysis::journal::Resume;
 use crate::analysis::outlook::Outlook;
 use crate::analysis::verdict::Groups;
 use crate::ensemble::{
-    Backend, BackendError, EnsembleResult, Initial, Progress, Record, Stage, Status, WorkLeft,
+    Backend, BackendError, EnsembleResult, Initial, PerPeriod, Progress, Stage, Status, WorkLeft,
 };
 use crate::model::{State, DOF, STATE_LEN};
 
@@ -323,7 +323,7 @@ fn stage_of(
         params: chosen.iter().map(|&m| *members[m].params()).collect(),
         initial: Initial::Given(chosen.iter().map(|&m| members[m].y).collect()),
         schedule: policy.steps.with_transient(0).schedule(longest),
-        record: Record {
+        record: PerPeriod {
             max_abs: true,
             poincare: true,
             lyapunov,
@@ -350,9 +350,9 @@ fn measure_errors(
         params: checks.iter().map(|&(m, _)| *members[m].params()).collect(),
         initial: Initial::Given(checks.iter().map(|&(m, k)| start(&members[m], k)).collect()),
         schedule: policy.steps.halved().with_transient(0).schedule(longest),
-        record: Record {
+        record: PerPeriod {
             poincare: true,
-            ..Record::default()
+            ..PerPeriod::default()
         },
         lengths: Some(checks.iter().map(|c| c.1 as u32).collect()),
         separation: None,
