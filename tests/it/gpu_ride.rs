@@ -4,6 +4,7 @@
 //! tires, the convergence test and a member that runs away.
 
 use crate::gpu_common::gpu;
+use crate::robustness::Notices;
 use fullcar::backend::select::{EngineSettings, WithFallback};
 use fullcar::backend::CpuBackend;
 use fullcar::ensemble::{
@@ -347,18 +348,6 @@ impl Backend for FakeDevice {
         } else {
             fullcar::ensemble::BackendError::Unsupported("a stage it cannot drive".into())
         })
-    }
-}
-
-/// Keeps the notices it is given.
-#[derive(Default)]
-struct Notices(std::sync::Mutex<Vec<String>>);
-
-impl fullcar::ensemble::Progress for Notices {
-    fn advance(&self, _: u64) {}
-
-    fn notice(&self, message: &str) {
-        self.0.lock().unwrap().push(message.to_string());
     }
 }
 

@@ -43,7 +43,7 @@ impl Backend for Faulty {
 
 /// A progress sink that keeps the notices it is given.
 #[derive(Default)]
-struct Notices(std::sync::Mutex<Vec<String>>);
+pub struct Notices(pub std::sync::Mutex<Vec<String>>);
 
 impl Progress for Notices {
     fn advance(&self, _: u64) {}
