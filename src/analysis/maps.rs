@@ -4,6 +4,9 @@
 //! one branch), or `batched::BatchedMaps` through any `Backend`, where the
 //! maps of many branches run as one ensemble and the monodromy comes from
 //! central differences.
+//!
+//! **Invariant.** Shooting and continuation integrate only through
+//! `PeriodMaps`: no engine has a tangent path in its kernel.
 
 use super::steps::Steps;
 use crate::ensemble::{Schedule, Status};

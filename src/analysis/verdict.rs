@@ -3,6 +3,10 @@
 //! error, chaos and tori from the exponent's sign at a stated confidence, a
 //! torus also by the uniform recurrence of its section. Pure functions of a
 //! member's evidence; [`super::settle`] gathers the evidence.
+//!
+//! **Invariant.** Every class fullcar reports comes from a test here, on
+//! evidence the settling gathered: no analysis classifies by a fixed
+//! transient or a tolerance of its own, and "unsettled" is its own class.
 
 use crate::ensemble::Status;
 use crate::integrate::lyapunov::{Estimate, CONFIDENCE_SIGMAS};

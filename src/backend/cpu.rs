@@ -6,6 +6,9 @@
 //! on its batch (the same arithmetic in every lane, padding lanes repeat a
 //! member), so results are bit-identical for any packing and thread count,
 //! and every vector unit rounds alike (see `backend::units`).
+//!
+//! **Invariant.** CPU results are bit-identical for any thread count, packing
+//! and shard split (tested).
 
 use super::batch::{Batch, Records, Summary};
 use super::lanes::LANES;

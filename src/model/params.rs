@@ -1,6 +1,9 @@
 //! The parameter table of MODEL.md — the one place that names every key, its
 //! default, unit, meaning and validation rule. CLI, config files, CSV headers and
 //! `fullcar params` all read it.
+//!
+//! **Invariant.** Every parameter key, default, unit and rule exists once,
+//! in this table.
 
 use std::fmt;
 

@@ -3,6 +3,10 @@
 //! enough), written under temporary names, then committed together with the
 //! run record (`NAME.run.json`) that hashes them — or, if anything fails,
 //! not at all, every earlier file left exactly as it was.
+//!
+//! **Invariant.** Nothing is written until the run succeeded: every output of
+//! a command goes through one `Run`, reserved before any work and committed
+//! together, named with its size and SHA-256 in the run record.
 
 use super::atomic::{Claims, Staged, Transaction};
 use super::record::{build, engines, sha256_file, FileRecord, Identity, RunRecord, FORMAT};

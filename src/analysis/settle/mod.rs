@@ -15,6 +15,11 @@
 //! exponents are computed), [`member`] (one member's way through its track's
 //! points: what it holds, its tests, its verdicts) and [`driver`] (the
 //! batches of members run as ensembles on an engine, journalled).
+//!
+//! **Invariant.** A member's verdict depends only on its own track: batching,
+//! calls and the number of engines never change one, and a trajectory cut
+//! between calls goes on with the same bits on the CPU (tested: streamed and
+//! whole bifurcations agree).
 
 pub mod driver;
 pub mod member;

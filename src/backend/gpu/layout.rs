@@ -1,6 +1,10 @@
 //! Everything the Rust host and the WGSL kernels must agree on, defined once
 //! here and emitted into the shader prelude: the per-member record, the job
 //! uniform, state and record layouts, status codes and the workgroup size.
+//!
+//! **Invariant.** Whatever Rust and WGSL share is defined once, here (and in
+//! `bindings`), and emitted into the shader source; `tests/it/shaders.rs`
+//! checks every layout and binding with naga.
 
 use crate::backend::vector::{COS_MINIMAX, PIO2_HI, PIO2_LO, SIN_MINIMAX};
 use crate::ensemble::{Precision, Status};
