@@ -90,17 +90,6 @@ pub fn parse_range(what: &str, text: &str) -> Result<Linspace, GridSpecError> {
     Linspace::new(what, from, to, count(what, n)?)
 }
 
-/// Parses `KEY=FROM:TO:COUNT` for a numeric parameter key.
-pub fn parse_vary(text: &str) -> Result<(&'static str, Linspace), GridSpecError> {
-    let (key, range) = text.split_once('=').ok_or_else(|| GridSpecError::Form {
-        what: "--vary".into(),
-        text: text.into(),
-        form: "KEY=FROM:TO:COUNT",
-    })?;
-    let key = param_key(key.trim())?;
-    Ok((key, parse_range(&format!("--vary {key}"), range)?))
-}
-
 /// Parses `KEY:FROM:TO:N` for an axis (`what` names the flag in errors,
 /// `form` the spec's form: `KEY:FROM:TO:N` or `STATE:FROM:TO:N`); returns
 /// the key text and the range.
@@ -138,31 +127,38 @@ macro_rules! as_typed {
     };
 }
 
-/// `--vary KEY=FROM:TO:COUNT`: a numeric parameter key and its grid.
+/// `--vary KEY=FROM:TO:COUNT`: a name and its grid. Which names a command
+/// may vary is the command's to say ([`Vary::key`] for a parameter key).
 #[derive(Debug, Clone)]
 pub struct Vary {
     text: String,
-    /// The key varied.
-    pub key: &'static str,
+    /// The name as typed.
+    pub name: String,
     /// Its values.
     pub grid: Linspace,
 }
 as_typed!(Vary);
 
-/// Parses `--vary`.
-pub fn vary(text: &str) -> Result<Vary, Refused> {
-    vary_shape(text).map_err(Refused)
+impl Vary {
+    /// The numeric parameter key it names (a spelling resolved), or the
+    /// refusal with the nearest key.
+    pub fn key(&self) -> Result<&'static str, Refused> {
+        param_key(&self.name).map_err(|e| Refused(format!("--vary {}: {e}", self.text)))
+    }
 }
 
-fn vary_shape(text: &str) -> Result<Vary, String> {
-    if text.trim_start().to_ascii_lowercase().starts_with("speed") {
-        return Err(format!("--vary {text}: a ride's speeds are its own axis, --speed FROM:TO:COUNT; --vary takes a parameter of `fullcar params`"));
-    }
-    let (key, grid) = parse_vary(text).map_err(|e| e.to_string())?;
+/// Parses `--vary`.
+pub fn vary(text: &str) -> Result<Vary, Refused> {
+    let (name, range) = text.split_once('=').ok_or_else(|| GridSpecError::Form {
+        what: "--vary".into(),
+        text: text.into(),
+        form: "KEY=FROM:TO:COUNT",
+    })?;
+    let name = name.trim();
     Ok(Vary {
         text: text.to_string(),
-        key,
-        grid,
+        name: name.to_string(),
+        grid: parse_range(&format!("--vary {name}"), range)?,
     })
 }
 
@@ -328,7 +324,8 @@ mod tests {
     #[test]
     fn shapes_parse_and_keep_their_text() {
         let v = vary("d_n=0.5:2:4").unwrap();
-        assert_eq!((v.key, v.grid.count), ("d_n", 4));
+        assert_eq!((v.key().unwrap(), v.grid.count), ("d_n", 4));
+        assert_eq!(vary("D_N=0.5:2:4").unwrap().key().unwrap(), "d_n");
         assert_eq!(serde_json::to_value(&v).unwrap(), "d_n=0.5:2:4");
         let a = param_axis("frequency:1:2:3").unwrap();
         assert_eq!(
@@ -354,8 +351,7 @@ mod tests {
     fn a_malformed_value_is_refused_naming_it() {
         for (got, says) in [
             (vary("d_n=0:1").err(), "FROM:TO:COUNT"),
-            (vary("speed=5:10:2").err(), "--speed FROM:TO:COUNT"),
-            (vary("dn=0:1:3").err(), "d_n"),
+            (vary("dn=0:1:3").unwrap().key().err(), "d_n"),
             (vary("d_n=1:0:3").err(), "reversed"),
             (param_axis("d_n").err(), "KEY:FROM:TO:N"),
             (state_axis("z_s:0:1").err(), "STATE:FROM:TO:N"),

@@ -41,7 +41,7 @@ pub fn run(
         precision: Some(PrecisionArg::F64),
         ..args.engine.clone()
     };
-    let (vary, range) = (vary.key, vary.grid);
+    let (vary, range) = (vary.key()?, vary.grid);
     crate::cli::settings::varied_key(&common.params, vary, &format!("--vary varies {vary}"))?;
     if vary == key {
         bail!("--vary {vary}: that is the key continued (--param); vary another key");

@@ -173,7 +173,7 @@ fn unused_road_keys(args: &RideArgs, kind: RoadKind) -> Result<()> {
     for key in unused {
         let how = format!("the {} road does not read {key}", kind.name());
         crate::cli::settings::varied_key(&args.params, key, &how)?;
-        if let Some(v) = args.vary.as_ref().filter(|v| v.key == *key) {
+        if let Some(v) = args.vary.as_ref().filter(|v| v.key().ok() == Some(*key)) {
             bail!("--vary {v}: {how}; vary a parameter it reads");
         }
     }
@@ -230,8 +230,11 @@ fn request(args: &RideArgs) -> Result<RideRequest> {
     };
     let vary = match &args.vary {
         None => None,
+        Some(v) if v.name.eq_ignore_ascii_case("speed") => {
+            bail!("--vary {v}: the speeds are ride's own axis, --speed FROM:TO:COUNT; --vary takes a parameter of `fullcar params`")
+        }
         Some(v) => {
-            let (key, range) = (v.key, v.grid);
+            let (key, range) = (v.key()?, v.grid);
             crate::cli::settings::varied_key(&args.params, key, &format!("--vary varies {key}"))?;
             Some((key, range.values()))
         }

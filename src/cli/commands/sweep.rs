@@ -101,7 +101,7 @@ pub fn request(common: &CommonArgs, args: &SweepArgs) -> Result<SweepRequest> {
     )?;
     let vary = match &args.vary {
         Some(v) => {
-            let (key, range) = (v.key, v.grid);
+            let (key, range) = (v.key()?, v.grid);
             if key == "frequency" {
                 bail!("--vary frequency: the frequency is the sweep's own axis; vary another key");
             }
