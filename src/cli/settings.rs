@@ -6,7 +6,7 @@ use super::args::{CommonArgs, ParamArgs, PrecisionArg};
 use anyhow::{bail, Result};
 use fullcar::ensemble::Precision;
 use fullcar::integrate::StepGrid;
-use fullcar::model::config::{apply_override, load_config};
+use fullcar::model::config::apply_override;
 use fullcar::model::{Params, State};
 use std::path::Path;
 
@@ -16,12 +16,11 @@ pub fn steps(common: &CommonArgs, transient: u32) -> fullcar::analysis::Steps {
 }
 
 /// The parameter options as a run resolves them, once: the config file
-/// parsed (its `[road]`, its keys, its values), then each `--set` in order,
-/// the result validated. Every later question — the effective parameters,
-/// where a key got its value, the config's road — is answered from this
-/// one value, so a file edited mid-run cannot give one answer here and
-/// another there. (`effective_params` still reads the `[road]` first on
-/// its own, so that its refusal of a road comes before any other.)
+/// read and parsed a single time (its `[road]`, its keys, its values), then
+/// each `--set` in order, the result validated. Every later question — the
+/// effective parameters, where a key got its value, the config's road — is
+/// answered from this one value, so a file edited mid-run cannot give one
+/// answer here and another there.
 #[derive(Debug, Clone)]
 pub struct Resolved {
     /// The effective parameters.
@@ -32,14 +31,23 @@ pub struct Resolved {
     config_keys: Vec<&'static str>,
 }
 
+/// A refusal of the config file's `[road]` (the file and the road), said
+/// before its values are read.
+type RoadCheck = dyn Fn(&Path, &fullcar::model::RoadSpec) -> Result<()>;
+
 impl Resolved {
-    fn build(options: &ParamArgs) -> Result<Resolved> {
+    fn build(options: &ParamArgs, check: &RoadCheck) -> Result<Resolved> {
+        use fullcar::model::config::{apply_toml, keys_of_toml, read_config, road_of_toml};
         let mut params = Params::default();
         let (mut road, mut config_keys) = (None, Vec::new());
         if let Some(path) = &options.config {
-            road = fullcar::model::config::load_road(path)?;
-            load_config(path, &mut params)?;
-            config_keys = fullcar::model::config::config_keys(path)?;
+            let text = read_config(path)?;
+            road = road_of_toml(&text, path)?;
+            if let Some(r) = &road {
+                check(path, r)?;
+            }
+            apply_toml(&text, path, &mut params)?;
+            config_keys = keys_of_toml(&text, path)?;
         }
         for text in &options.sets {
             apply_override(text, &mut params)?;
@@ -56,15 +64,22 @@ impl Resolved {
 /// The run's [`Resolved`] parameter options (built on first use; the same
 /// options are resolved once per process).
 pub fn resolved(options: &ParamArgs) -> Result<std::sync::Arc<Resolved>> {
+    resolved_checking(options, &|_, _| Ok(()))
+}
+
+/// [`resolved`], the config's `[road]` put to `check` first (on every call,
+/// the cached one too).
+fn resolved_checking(options: &ParamArgs, check: &RoadCheck) -> Result<std::sync::Arc<Resolved>> {
     type Cache = Option<(ParamArgs, std::sync::Arc<Resolved>)>;
     static CACHE: std::sync::Mutex<Cache> = std::sync::Mutex::new(None);
     let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((o, r)) = cache.as_ref() {
-        if o == options {
-            return Ok(r.clone());
+    if let Some((o, r)) = cache.as_ref().filter(|(o, _)| o == options) {
+        if let (Some(path), Some(road)) = (&o.config, &r.road) {
+            check(path, road)?;
         }
+        return Ok(r.clone());
     }
-    let r = std::sync::Arc::new(Resolved::build(options)?);
+    let r = std::sync::Arc::new(Resolved::build(options, check)?);
     *cache = Some((options.clone(), r.clone()));
     Ok(r)
 }
@@ -73,19 +88,17 @@ pub fn resolved(options: &ParamArgs) -> Result<std::sync::Arc<Resolved>> {
 /// file whose `[road]` is not the paper's sinusoid is refused, since every
 /// command but `simulate` and `ride` integrates that sinusoid.
 pub fn effective_params(options: &impl AsRef<ParamArgs>) -> Result<Params> {
-    let options = options.as_ref();
-    if let Some(path) = &options.config {
-        if let Some(road) = fullcar::model::config::load_road(path)? {
-            if road.kind != fullcar::model::RoadKind::Sine {
-                bail!(
-                    "config file {}: [road] kind = \"{}\" applies to `simulate` and `ride`; this command integrates the paper's sinusoid (kind = \"sine\")",
-                    path.display(),
-                    road.kind.name()
-                );
-            }
+    let sine_only = |path: &Path, road: &fullcar::model::RoadSpec| -> Result<()> {
+        if road.kind != fullcar::model::RoadKind::Sine {
+            bail!(
+                "config file {}: [road] kind = \"{}\" applies to `simulate` and `ride`; this command integrates the paper's sinusoid (kind = \"sine\")",
+                path.display(),
+                road.kind.name()
+            );
         }
-    }
-    effective_params_on_road(options)
+        Ok(())
+    };
+    Ok(resolved_checking(options.as_ref(), &sine_only)?.params)
 }
 
 /// [`effective_params`] for a command that drives any road.

@@ -123,8 +123,12 @@ pub fn read_config(path: &Path) -> Result<String, ConfigError> {
 /// The parameter keys the config file at `path` sets, each as the
 /// parameter table names it (aliases resolved).
 pub fn config_keys(path: &Path) -> Result<Vec<&'static str>, ConfigError> {
-    let text = read_config(path)?;
-    let table = parse_table(&text, path)?;
+    keys_of_toml(&read_config(path)?, path)
+}
+
+/// [`config_keys`] of a config file's text (`path` names it in errors).
+pub fn keys_of_toml(text: &str, path: &Path) -> Result<Vec<&'static str>, ConfigError> {
+    let table = parse_table(text, path)?;
     Ok(table
         .keys()
         .filter(|k| k.as_str() != ROAD_TABLE)
