@@ -58,7 +58,7 @@ impl Pipeline {
     /// A run of one output set without shards or a journal (`orbit`,
     /// `simulate`, `ride`, …): its targets reserved, the record beside `out`.
     pub fn single(out: &Path, targets: &Targets) -> Result<Pipeline> {
-        Pipeline::start(out, targets, &[], None, 0)
+        Pipeline::single_at(&record_path(out), targets)
     }
 
     /// [`Pipeline::single`] with its record at `record` (`reproduce`'s

@@ -178,13 +178,12 @@ fn configure_progress(log: &LogArgs) -> Result<()> {
 
 /// Fixes the figure style from `--size` and `--dpi` (refused where out of range).
 fn configure_figures(figures: &FigureArgs) -> Result<()> {
+    use fullcar::output::plot::{Style, StyleError};
     let size = figures.size.map(|s| (s.width, s.height));
-    if let Some((w, h)) = size {
-        fullcar::output::plot::Style::new(Some((w, h)), fullcar::output::plot::BASE_DPI)
-            .map_err(|e| anyhow::anyhow!("--size {w}x{h}: {e}"))?;
-    }
-    let style = fullcar::output::plot::Style::new(size, figures.dpi)
-        .map_err(|e| anyhow::anyhow!("--dpi {}: {e}", figures.dpi))?;
+    let style = Style::new(size, figures.dpi).map_err(|e| match e {
+        StyleError::Size(w, h) => anyhow::anyhow!("--size {w}x{h}: {e}"),
+        StyleError::Dpi(d) => anyhow::anyhow!("--dpi {d}: {e}"),
+    })?;
     let _ = STYLE.set(style);
     Ok(())
 }

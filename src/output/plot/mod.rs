@@ -127,21 +127,29 @@ impl Style {
     /// Every figure at `size` (None: each at its own), PNGs at `dpi` (the
     /// same figure with dpi/100 times the pixels, the resolution recorded in
     /// the file); refused outside [`SIZE_RANGE`] and [`DPI_RANGE`].
-    pub fn new(size: Option<(u32, u32)>, dpi: u32) -> Result<Style> {
+    pub fn new(size: Option<(u32, u32)>, dpi: u32) -> Result<Style, StyleError> {
         if let Some((w, h)) = size {
             let (lo, hi) = SIZE_RANGE;
             if !((lo..=hi).contains(&w) && (lo..=hi).contains(&h)) {
-                return Err(anyhow!(
-                    "a figure of {w}x{h} is outside {lo} to {hi} on each side"
-                ));
+                return Err(StyleError::Size(w, h));
             }
         }
-        let (lo, hi) = DPI_RANGE;
-        if !(lo..=hi).contains(&dpi) {
-            return Err(anyhow!("a resolution of {dpi} dpi is outside {lo} to {hi}"));
+        if !(DPI_RANGE.0..=DPI_RANGE.1).contains(&dpi) {
+            return Err(StyleError::Dpi(dpi));
         }
         Ok(Style { size, dpi })
     }
+}
+
+/// Why a figure style was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum StyleError {
+    /// A size outside [`SIZE_RANGE`] on a side.
+    #[error("a figure of {0}x{1} is outside {lo} to {hi} on each side", lo = SIZE_RANGE.0, hi = SIZE_RANGE.1)]
+    Size(u32, u32),
+    /// A resolution outside [`DPI_RANGE`].
+    #[error("a resolution of {0} dpi is outside {lo} to {hi}", lo = DPI_RANGE.0, hi = DPI_RANGE.1)]
+    Dpi(u32),
 }
 
 /// A white figure of `size` pixels (or `style`'s size) with a title, in the
