@@ -178,10 +178,15 @@ impl Linspace {
         Ok(Linspace { from, to, count })
     }
 
-    /// Value `i` (0-based), computed from the index and rounded to 12 significant digits.
+    /// Value `i` (0-based): the ends exactly as given, the values between
+    /// computed from the index and rounded to 12 significant digits (a span
+    /// far wider than its end, such as -1e20 to 1, would otherwise end on
+    /// the rounding of the span, not on its end).
     pub fn value(&self, i: usize) -> f64 {
-        if self.count == 1 {
+        if i == 0 {
             self.from
+        } else if i + 1 >= self.count {
+            self.to
         } else {
             round12(self.from + (self.to - self.from) * i as f64 / (self.count - 1) as f64)
         }
