@@ -336,6 +336,7 @@ pub fn write_manifests(
             bytes,
             sha256,
             raw_sha256: raw,
+            columns: run.schema_of(out).cloned(),
             basin: basin.clone(),
         };
         run.write(&manifest_path(out), |w| {

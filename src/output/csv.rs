@@ -101,6 +101,7 @@ pub fn fmt_f64(v: f64) -> String {
     }
 }
 
+use super::table::{ColumnType::*, Field, Table, TableFormat};
 use crate::analysis::bifurcation::Bifurcation;
 use crate::analysis::sweep::{Band, Jump, SweepRow};
 use crate::analysis::verdict::{Class, Sign};
@@ -115,25 +116,51 @@ pub fn max_columns() -> Vec<String> {
         .collect()
 }
 
-/// A number, or an empty field where there is none.
-pub(crate) fn opt(v: Option<f64>) -> String {
-    v.filter(|x| x.is_finite()).map_or(String::new(), fmt_f64)
+/// A value that may be absent, written as it is where present.
+fn maybe(v: Option<f64>) -> Field {
+    v.map_or(Field::Null, Field::Float)
 }
 
-/// The exponent's fields: value, standard error, sign (empty where none).
-fn exponent_fields(e: Option<&Estimate>) -> [String; 3] {
-    [
-        opt(e.map(|e| e.value)),
-        opt(e.map(|e| e.se)),
-        e.map_or(String::new(), |e| Sign::of(e).name().to_string()),
-    ]
+/// `table` with the exponent's columns `lyapunov`, `lyapunov_se` and, with
+/// `sign`, `exponent_sign` (empty where none was computed).
+fn exponent_columns<'a, R>(
+    table: Table<'a, R>,
+    get: impl Fn(&R) -> Option<Estimate> + Clone + 'a,
+    sign: bool,
+) -> Table<'a, R> {
+    let (g, h) = (get.clone(), get.clone());
+    let t = table
+        .col("lyapunov", Float, move |r| {
+            Field::opt(g(r).map(|e| e.value))
+        })
+        .col("lyapunov_se", Float, move |r| {
+            Field::opt(h(r).map(|e| e.se))
+        });
+    if !sign {
+        return t;
+    }
+    t.col("exponent_sign", Text, move |r| {
+        get(r).map_or(Field::Null, |e| Field::text(Sign::of(&e).name()))
+    })
 }
 
 /// `ok`, or the failure's status name.
-fn status_of(class: Class) -> &'static str {
-    match class {
+fn status_of(class: Class) -> Field {
+    Field::text(match class {
         Class::Failed(s) => s.name(),
         _ => "ok",
+    })
+}
+
+/// `table` with the column `key` (a varied parameter's value) where there is one.
+fn key_column<'a, R>(
+    table: Table<'a, R>,
+    key: Option<&str>,
+    get: impl Fn(&R) -> Option<f64> + 'a,
+) -> Table<'a, R> {
+    match key {
+        Some(k) => table.col(k, Float, move |r| maybe(get(r))),
+        None => table,
     }
 }
 
@@ -142,339 +169,374 @@ fn status_of(class: Class) -> &'static str {
 /// empty for members that failed, the exponent's where none was computed;
 /// `start` says where the frequency's integration began (initial,
 /// continued, predicted, restarted).
-pub fn write_sweep(w: &mut dyn Write, key: Option<&str>, rows: &[SweepRow]) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    let mut header = vec!["direction".to_string()];
-    header.extend(key.map(String::from));
-    header.extend(["frequency", "class", "periods"].map(String::from));
-    header.extend(max_columns());
-    header.extend(
-        [
-            "lyapunov",
-            "lyapunov_se",
-            "exponent_sign",
-            "start",
-            "status",
-        ]
-        .map(String::from),
-    );
-    out.write_record(&header)?;
-    for r in rows {
-        let mut rec = vec![r.direction.name().to_string()];
-        rec.extend(r.vary.map(fmt_f64));
-        rec.extend([
-            fmt_f64(r.frequency),
-            r.class.to_string(),
-            r.periods.to_string(),
-        ]);
-        let ok = !matches!(r.class, Class::Failed(_));
-        rec.extend(
-            r.max_abs
-                .iter()
-                .map(|v| if ok { fmt_f64(*v) } else { String::new() }),
-        );
-        rec.extend(exponent_fields(r.exponent.as_ref()));
-        rec.push(r.start.name().into());
-        rec.push(status_of(r.class).into());
-        out.write_record(&rec)?;
-    }
-    out.flush()?;
-    Ok(())
+pub fn sweep_table<'a>(key: Option<&str>) -> Table<'a, SweepRow> {
+    let t = Table::new().col("direction", Text, |r: &SweepRow| {
+        Field::text(r.direction.name())
+    });
+    let t = key_column(t, key, |r| r.vary)
+        .col("frequency", Float, |r| Field::Float(r.frequency))
+        .col("class", Text, |r| Field::text(r.class.to_string()))
+        .col("periods", Integer, |r| Field::count(r.periods))
+        .cols(max_columns(), Float, |r: &SweepRow, i| match r.class {
+            Class::Failed(_) => Field::Null,
+            _ => Field::Float(r.max_abs[i]),
+        });
+    exponent_columns(t, |r| r.exponent, true)
+        .col("start", Text, |r| Field::text(r.start.name()))
+        .col("status", Text, |r| status_of(r.class))
+}
+
+/// Writes [`sweep_table`] in `format`.
+pub fn write_sweep(
+    w: &mut dyn Write,
+    format: TableFormat,
+    key: Option<&str>,
+    rows: &[SweepRow],
+) -> Result<()> {
+    sweep_table(key).write(format, w, rows)
 }
 
 /// Jumps: `direction,[KEY,]frequency_before,frequency_after,max_z_s_before,
 /// max_z_s_after,class_before,class_after`.
+pub fn jumps_table<'a>(key: Option<&str>) -> Table<'a, Jump> {
+    let t = Table::new().col("direction", Text, |j: &Jump| {
+        Field::text(j.direction.name())
+    });
+    key_column(t, key, |j| j.vary)
+        .col("frequency_before", Float, |j| Field::Float(j.f_before))
+        .col("frequency_after", Float, |j| Field::Float(j.f_after))
+        .col("max_z_s_before", Float, |j| Field::Float(j.before))
+        .col("max_z_s_after", Float, |j| Field::Float(j.after))
+        .col("class_before", Text, |j| {
+            Field::text(j.class_before.to_string())
+        })
+        .col("class_after", Text, |j| {
+            Field::text(j.class_after.to_string())
+        })
+}
+
+/// Writes [`jumps_table`] as CSV.
 pub fn write_jumps(w: &mut dyn Write, key: Option<&str>, jumps: &[Jump]) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    let mut header = vec!["direction".to_string()];
-    header.extend(key.map(String::from));
-    header.extend(
-        [
-            "frequency_before",
-            "frequency_after",
-            "max_z_s_before",
-            "max_z_s_after",
-            "class_before",
-            "class_after",
-        ]
-        .map(String::from),
-    );
-    out.write_record(&header)?;
-    for j in jumps {
-        let mut rec = vec![j.direction.name().to_string()];
-        rec.extend(j.vary.map(fmt_f64));
-        rec.extend([j.f_before, j.f_after, j.before, j.after].map(fmt_f64));
-        rec.extend([j.class_before.to_string(), j.class_after.to_string()]);
-        out.write_record(&rec)?;
-    }
-    out.flush()?;
-    Ok(())
+    jumps_table(key).write_csv(w, jumps)
 }
 
 /// Bands: `direction,[KEY,]frequency_from,frequency_to,rows,class,composition`.
+pub fn bands_table<'a>(key: Option<&str>) -> Table<'a, Band> {
+    let t = Table::new().col("direction", Text, |b: &Band| {
+        Field::text(b.direction.name())
+    });
+    key_column(t, key, |b| b.vary)
+        .col("frequency_from", Float, |b| Field::Float(b.from))
+        .col("frequency_to", Float, |b| Field::Float(b.to))
+        .col("rows", Integer, |b| Field::count(b.rows()))
+        .col("class", Text, |b| Field::text(b.label()))
+        .col("composition", Text, |b| Field::text(b.composition()))
+}
+
+/// Writes [`bands_table`] as CSV.
 pub fn write_bands(w: &mut dyn Write, key: Option<&str>, bands: &[Band]) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    let mut header = vec!["direction".to_string()];
-    header.extend(key.map(String::from));
-    header.extend(
-        [
-            "frequency_from",
-            "frequency_to",
-            "rows",
-            "class",
-            "composition",
-        ]
-        .map(String::from),
-    );
-    out.write_record(&header)?;
-    for b in bands {
-        let mut rec = vec![b.direction.name().to_string()];
-        rec.extend(b.vary.map(fmt_f64));
-        rec.extend([
-            fmt_f64(b.from),
-            fmt_f64(b.to),
-            b.rows().to_string(),
-            b.label(),
-            b.composition(),
-        ]);
-        out.write_record(&rec)?;
-    }
-    out.flush()?;
-    Ok(())
+    bands_table(key).write_csv(w, bands)
 }
 
 /// Poincaré points: `period` (the forcing period at whose end the point was
 /// taken, counted from the start; the first is `first_period`), then the 14
-/// state columns with the digits of the engine's `precision`.
+/// state columns with the digits of the engine's `precision`. A row is the
+/// point's index.
+pub fn points_table(
+    points: &[State],
+    first_period: u64,
+    precision: crate::ensemble::Precision,
+) -> Table<'_, usize> {
+    Table::new()
+        .col("period", Integer, move |i: &usize| {
+            Field::count(first_period + *i as u64)
+        })
+        .cols(STATE_NAMES, Float, move |i: &usize, c| {
+            Field::Digits(points[*i][c], precision)
+        })
+}
+
+/// Writes [`points_table`] as CSV.
 pub fn write_points(
     w: &mut dyn Write,
     points: &[State],
     first_period: u64,
     precision: crate::ensemble::Precision,
 ) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    let mut header = vec!["period"];
-    header.extend(STATE_NAMES);
-    out.write_record(&header)?;
-    for (p, period) in points.iter().zip(first_period..) {
-        let mut rec = vec![period.to_string()];
-        rec.extend(p.iter().map(|v| fmt_value(*v, precision)));
-        out.write_record(&rec)?;
-    }
-    out.flush()?;
-    Ok(())
+    let rows: Vec<usize> = (0..points.len()).collect();
+    points_table(points, first_period, precision).write_csv(w, &rows)
 }
 
-/// Header of the bifurcation CSV: `KEY,k,z_s,…,z_urr,class,periods,lyapunov,
-/// lyapunov_se,status`, with the rates `z_s_dot,…,z_urr_dot` after the
-/// displacements where `entries` is 14.
-pub fn bifurcation_header<W: Write>(
-    out: &mut csv::Writer<W>,
-    key: &str,
-    entries: usize,
-) -> Result<()> {
-    let mut header = vec![key, "k"];
-    header.extend(&STATE_NAMES[..entries.clamp(DOF, STATE_LEN)]);
-    header.extend(["class", "periods", "lyapunov", "lyapunov_se", "status"]);
-    out.write_record(&header)?;
-    Ok(())
+/// One row of the bifurcation table: a point of a value's verdict, or the
+/// one row of a value without points (failed, or none recorded).
+#[derive(Debug, Clone)]
+pub struct BifurcationRow {
+    /// The parameter's value.
+    pub value: f64,
+    /// The point's index and state (None: the value has no points).
+    pub point: Option<(usize, State)>,
+    /// The value's class.
+    pub class: Class,
+    /// Periods it ran.
+    pub periods: u32,
+    /// Its exponent, where computed.
+    pub exponent: Option<Estimate>,
+}
+
+/// The rows of `b`, value by value, point by point.
+pub fn bifurcation_rows(b: &Bifurcation) -> Vec<BifurcationRow> {
+    let mut rows = Vec::new();
+    for (v, verdict) in b.values.iter().zip(&b.verdicts) {
+        let row = |point| BifurcationRow {
+            value: *v,
+            point,
+            class: verdict.class,
+            periods: verdict.periods,
+            exponent: verdict.exponent,
+        };
+        if matches!(verdict.class, Class::Failed(_)) || verdict.points.is_empty() {
+            rows.push(row(None));
+            continue;
+        }
+        rows.extend(
+            verdict
+                .points
+                .iter()
+                .enumerate()
+                .map(|(k, p)| row(Some((k, *p)))),
+        );
+    }
+    rows
 }
 
 /// Bifurcation points, long format, one row per point with the value's
-/// verdict, its first `entries` state entries (7 or 14) with the digits of
-/// the engine's `precision`.
-/// A failed value has one row with empty k and displacements.
-pub fn bifurcation_rows<W: Write>(
-    out: &mut csv::Writer<W>,
-    b: &Bifurcation,
-    precision: crate::ensemble::Precision,
+/// verdict: `KEY,k,z_s,…,z_urr,class,periods,lyapunov,lyapunov_se,status`,
+/// with the rates `z_s_dot,…,z_urr_dot` after the displacements where
+/// `entries` is 14, in the digits of the engine's `precision`. A value
+/// without points has one row with empty k and entries.
+pub fn bifurcation_table<'a>(
+    key: &str,
     entries: usize,
-) -> Result<()> {
+    precision: crate::ensemble::Precision,
+) -> Table<'a, BifurcationRow> {
     let entries = entries.clamp(DOF, STATE_LEN);
-    for (v, verdict) in b.values.iter().zip(&b.verdicts) {
-        let e = verdict.exponent.as_ref();
-        let tail = [
-            verdict.class.to_string(),
-            verdict.periods.to_string(),
-            opt(e.map(|e| e.value)),
-            opt(e.map(|e| e.se)),
-            status_of(verdict.class).to_string(),
-        ];
-        if matches!(verdict.class, Class::Failed(_)) || verdict.points.is_empty() {
-            let mut rec = vec![fmt_f64(*v), String::new()];
-            rec.extend(std::iter::repeat_n(String::new(), entries));
-            rec.extend(tail.iter().cloned());
-            out.write_record(&rec)?;
-            continue;
-        }
-        for (k, p) in verdict.points.iter().enumerate() {
-            let mut rec = vec![fmt_f64(*v), k.to_string()];
-            rec.extend(p[..entries].iter().map(|x| fmt_value(*x, precision)));
-            rec.extend(tail.iter().cloned());
-            out.write_record(&rec)?;
-        }
-    }
-    Ok(())
+    let t = Table::new()
+        .col(key, Float, |r: &BifurcationRow| Field::Float(r.value))
+        .col("k", Integer, |r| {
+            r.point.map_or(Field::Null, |p| Field::count(p.0))
+        })
+        .cols(
+            STATE_NAMES[..entries].iter().copied(),
+            Float,
+            move |r: &BifurcationRow, c| {
+                r.point
+                    .map_or(Field::Null, |p| Field::Digits(p.1[c], precision))
+            },
+        )
+        .col("class", Text, |r| Field::text(r.class.to_string()))
+        .col("periods", Integer, |r| Field::count(r.periods));
+    exponent_columns(t, |r| r.exponent, false).col("status", Text, |r| status_of(r.class))
 }
 
 use crate::analysis::basin::Basin;
 use crate::analysis::chaos::ChaosMap;
 
 /// Chaos map cells: `X,Y,class,periods,lyapunov,lyapunov_se,exponent_sign,status`
-/// (the exponent empty on failure).
-pub fn write_chaos_map(w: &mut dyn Write, keys: (&str, &str), map: &ChaosMap) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    out.write_record([
-        keys.0,
-        keys.1,
-        "class",
-        "periods",
-        "lyapunov",
-        "lyapunov_se",
-        "exponent_sign",
-        "status",
-    ])?;
+/// (the exponent empty on failure); a row is a cell's index in `map.cells`.
+pub fn chaos_map_table<'a>(keys: (&str, &str), map: &'a ChaosMap) -> Table<'a, usize> {
     let nx = map.x.len();
-    for (c, k) in map.cells.iter().zip(map.first..) {
-        let failed = matches!(c.class, Class::Failed(_));
-        let e = if failed { None } else { c.exponent.as_ref() };
-        let [value, se, sign] = exponent_fields(e);
-        out.write_record([
-            fmt_f64(map.x[k % nx]),
-            fmt_f64(map.y[k / nx]),
-            c.class.to_string(),
-            c.periods.to_string(),
-            value,
-            se,
-            sign,
-            status_of(c.class).to_string(),
-        ])?;
-    }
-    out.flush()?;
-    Ok(())
+    let t = Table::new()
+        .col(keys.0, Float, move |c: &usize| {
+            Field::Float(map.x[(map.first + c) % nx])
+        })
+        .col(keys.1, Float, move |c: &usize| {
+            Field::Float(map.y[(map.first + c) / nx])
+        })
+        .col("class", Text, |c: &usize| {
+            Field::text(map.cells[*c].class.to_string())
+        })
+        .col("periods", Integer, |c: &usize| {
+            Field::count(map.cells[*c].periods)
+        });
+    exponent_columns(
+        t,
+        |c: &usize| {
+            let cell = &map.cells[*c];
+            cell.exponent
+                .filter(|_| !matches!(cell.class, Class::Failed(_)))
+        },
+        true,
+    )
+    .col("status", Text, |c: &usize| status_of(map.cells[*c].class))
+}
+
+/// Writes [`chaos_map_table`] in `format`.
+pub fn write_chaos_map(
+    w: &mut dyn Write,
+    format: TableFormat,
+    keys: (&str, &str),
+    map: &ChaosMap,
+) -> Result<()> {
+    let rows: Vec<usize> = (0..map.cells.len()).collect();
+    chaos_map_table(keys, map).write(format, w, &rows)
 }
 
 /// Basin cells: `X,Y,attractor,class,periods,lyapunov` (the cell's own
-/// class, the periods it ran, its exponent where computed).
-pub fn write_basin(w: &mut dyn Write, names: (&str, &str), basin: &Basin) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    out.write_record([
-        names.0,
-        names.1,
-        "attractor",
-        "class",
-        "periods",
-        "lyapunov",
-    ])?;
+/// class, the periods it ran, its exponent where computed); a row is a
+/// cell's index in `basin.labels`.
+pub fn basin_table<'a>(names: (&str, &str), basin: &'a Basin) -> Table<'a, usize> {
     let nx = basin.x.len();
-    for (c, (id, k)) in basin.labels.iter().zip(basin.first..).enumerate() {
-        out.write_record([
-            fmt_f64(basin.x[k % nx]),
-            fmt_f64(basin.y[k / nx]),
-            id.to_string(),
-            basin.classes[c].to_string(),
-            basin.periods[c].to_string(),
-            opt(basin.exponents[c]),
-        ])?;
-    }
-    out.flush()?;
-    Ok(())
+    Table::new()
+        .col(names.0, Float, move |c: &usize| {
+            Field::Float(basin.x[(basin.first + c) % nx])
+        })
+        .col(names.1, Float, move |c: &usize| {
+            Field::Float(basin.y[(basin.first + c) / nx])
+        })
+        .col("attractor", Integer, |c: &usize| {
+            Field::count(basin.labels[*c])
+        })
+        .col("class", Text, |c: &usize| {
+            Field::text(basin.classes[*c].to_string())
+        })
+        .col("periods", Integer, |c: &usize| {
+            Field::count(basin.periods[*c])
+        })
+        .col("lyapunov", Float, |c: &usize| {
+            Field::opt(basin.exponents[*c])
+        })
 }
 
+/// Writes [`basin_table`] in `format`.
+pub fn write_basin(
+    w: &mut dyn Write,
+    format: TableFormat,
+    names: (&str, &str),
+    basin: &Basin,
+) -> Result<()> {
+    let rows: Vec<usize> = (0..basin.labels.len()).collect();
+    basin_table(names, basin).write(format, w, &rows)
+}
+
+use crate::analysis::attractor::Attractor;
+
 /// The basin's attractor table: `id,class,period,members,fraction,lyapunov,
-/// max_z_s, and the representative state's 14 entries`.
+/// max_z_s, and the representative state's 14 entries`; `total` members
+/// in all.
+pub fn attractors_table<'a>(total: usize) -> Table<'a, Attractor> {
+    Table::new()
+        .col("id", Integer, |a: &Attractor| Field::count(a.id))
+        .col("class", Text, |a| Field::text(a.class.to_string()))
+        .col("period", Integer, |a| {
+            a.class.period().map_or(Field::Null, Field::count)
+        })
+        .col("members", Integer, |a| Field::count(a.members))
+        .col("fraction", Float, move |a| Field::Float(a.fraction(total)))
+        .col("lyapunov", Float, |a| Field::opt(Some(a.exponent)))
+        .col("max_z_s", Float, |a| Field::Float(a.max_z_s))
+        .cols(STATE_NAMES, Float, |a: &Attractor, i| {
+            Field::Float(a.representative[i])
+        })
+}
+
+/// Writes [`attractors_table`] of `basin` as CSV.
 pub fn write_attractors(w: &mut dyn Write, basin: &Basin) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    let mut header: Vec<String> = [
-        "id", "class", "period", "members", "fraction", "lyapunov", "max_z_s",
-    ]
-    .map(String::from)
-    .to_vec();
-    header.extend(STATE_NAMES.iter().map(|n| n.to_string()));
-    out.write_record(&header)?;
-    let total = basin.labels.len();
-    for a in &basin.attractors {
-        let mut rec = vec![
-            a.id.to_string(),
-            a.class.to_string(),
-            a.class.period().map_or(String::new(), |k| k.to_string()),
-            a.members.to_string(),
-            fmt_f64(a.fraction(total)),
-            opt(Some(a.exponent)),
-            fmt_f64(a.max_z_s),
-        ];
-        rec.extend(a.representative.iter().map(|v| fmt_f64(*v)));
-        out.write_record(&rec)?;
-    }
-    out.flush()?;
-    Ok(())
+    attractors_table(basin.labels.len()).write_csv(w, &basin.attractors)
 }
 
 use crate::analysis::sensitivity::{Change, Sensitivity};
 
+/// One member of a sensitivity study: a key scaled (its value where the
+/// key has one), or the unscaled baseline.
+#[derive(Debug, Clone, Copy)]
+pub struct SensitivityRow<'a> {
+    /// The key scaled, or `baseline`.
+    pub key: &'a str,
+    /// The scale.
+    pub scale: f64,
+    /// The key's scaled value (None: the baseline).
+    pub value: Option<f64>,
+    /// The member's verdict.
+    pub verdict: &'a crate::analysis::settle::Verdict,
+}
+
 /// Sensitivity members: `key,scale,value,class,periods,lyapunov,lyapunov_se,
-/// exponent_sign,max_z_s,status`, key-major, then the unscaled baseline with
-/// key `baseline`.
+/// exponent_sign,max_z_s,status`.
+pub fn sensitivity_table<'a>() -> Table<'a, SensitivityRow<'a>> {
+    let t = Table::new()
+        .col("key", Text, |r: &SensitivityRow| {
+            Field::text(r.key.to_string())
+        })
+        .col("scale", Float, |r| Field::Float(r.scale))
+        .col("value", Float, |r| maybe(r.value))
+        .col("class", Text, |r| Field::text(r.verdict.class.to_string()))
+        .col("periods", Integer, |r| Field::count(r.verdict.periods));
+    exponent_columns(t, |r| r.verdict.exponent, true)
+        .col("max_z_s", Float, |r| Field::Float(r.verdict.max_abs[0]))
+        .col("status", Text, |r| status_of(r.verdict.class))
+}
+
+/// The rows of a sensitivity study, key-major, then the unscaled baseline
+/// with key `baseline`.
+pub fn sensitivity_rows<'a>(
+    s: &'a Sensitivity,
+    base: &crate::model::Params,
+) -> Vec<SensitivityRow<'a>> {
+    let mut rows = Vec::new();
+    for (r, key) in s.keys.iter().enumerate() {
+        let unscaled = base.get(key).unwrap_or(f64::NAN);
+        for (scale, v) in s.scales.iter().zip(s.row(r)) {
+            rows.push(SensitivityRow {
+                key,
+                scale: *scale,
+                value: Some(unscaled * scale),
+                verdict: v,
+            });
+        }
+    }
+    rows.push(SensitivityRow {
+        key: "baseline",
+        scale: 1.0,
+        value: None,
+        verdict: &s.baseline,
+    });
+    rows
+}
+
+/// Writes [`sensitivity_table`] of `s` as CSV.
 pub fn write_sensitivity(
     w: &mut dyn Write,
     s: &Sensitivity,
     base: &crate::model::Params,
 ) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    out.write_record([
-        "key",
-        "scale",
-        "value",
-        "class",
-        "periods",
-        "lyapunov",
-        "lyapunov_se",
-        "exponent_sign",
-        "max_z_s",
-        "status",
-    ])?;
-    let mut row = |key: &str, scale: f64, value: String, v: &crate::analysis::settle::Verdict| {
-        let [l, se, sign] = exponent_fields(v.exponent.as_ref());
-        out.write_record([
-            key.to_string(),
-            fmt_f64(scale),
-            value,
-            v.class.to_string(),
-            v.periods.to_string(),
-            l,
-            se,
-            sign,
-            fmt_f64(v.max_abs[0]),
-            status_of(v.class).to_string(),
-        ])
-    };
-    for (r, key) in s.keys.iter().enumerate() {
-        let unscaled = base.get(key).unwrap_or(f64::NAN);
-        for (scale, v) in s.scales.iter().zip(s.row(r)) {
-            row(key, *scale, fmt_f64(unscaled * scale), v)?;
-        }
-    }
-    row("baseline", 1.0, String::new(), &s.baseline)?;
-    out.flush()?;
-    Ok(())
+    sensitivity_table().write_csv(w, &sensitivity_rows(s, base))
 }
 
 /// The ranking: `rank,key,scale,change_percent,class` (empty where no scale
-/// in the range is non-chaotic).
+/// in the range is non-chaotic); a row is a change's index.
+pub fn ranking_table(ranking: &[Change]) -> Table<'_, usize> {
+    Table::new()
+        .col("rank", Integer, |i: &usize| Field::count(i + 1))
+        .col("key", Text, |i: &usize| {
+            Field::text(ranking[*i].key.to_string())
+        })
+        .col("scale", Float, |i: &usize| {
+            Field::opt(ranking[*i].nearest.map(|n| n.0))
+        })
+        .col("change_percent", Float, |i: &usize| {
+            Field::opt(ranking[*i].percent())
+        })
+        .col("class", Text, |i: &usize| {
+            ranking[*i]
+                .nearest
+                .map_or(Field::Null, |n| Field::text(n.1.to_string()))
+        })
+}
+
+/// Writes [`ranking_table`] as CSV.
 pub fn write_ranking(w: &mut dyn Write, ranking: &[Change]) -> Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    out.write_record(["rank", "key", "scale", "change_percent", "class"])?;
-    for (i, c) in ranking.iter().enumerate() {
-        out.write_record([
-            (i + 1).to_string(),
-            c.key.to_string(),
-            opt(c.nearest.map(|n| n.0)),
-            opt(c.percent()),
-            c.nearest.map_or(String::new(), |n| n.1.to_string()),
-        ])?;
-    }
-    out.flush()?;
-    Ok(())
+    let rows: Vec<usize> = (0..ranking.len()).collect();
+    ranking_table(ranking).write_csv(w, &rows)
 }
 
 #[cfg(test)]

@@ -30,6 +30,10 @@ pub struct Manifest {
     /// SHA-256 of a basin shard's raw file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub raw_sha256: Option<String>,
+    /// The table's columns and their types, as the run declared them
+    /// (absent in the manifests of older versions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub columns: Option<super::table::Schema>,
     /// Set for basin shards: their labels need every member's Poincaré points,
     /// which they keep in a raw file beside the CSV.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -139,6 +143,8 @@ pub struct Merged {
     pub attractors: Option<Vec<u8>>,
     /// The run's identity.
     pub identity: Identity,
+    /// The table's columns and types (for a Parquet file of it).
+    pub schema: Option<super::table::Schema>,
 }
 
 /// Whether the shard at `path` is a basin's (its merge writes an attractor
@@ -179,6 +185,13 @@ pub fn merge_all(shards: &[PathBuf]) -> Result<Merged> {
             );
         }
     }
+    if let Some((_, _, path)) = parts.iter().find(|p| p.0.columns != first.columns) {
+        bail!(
+            "{} declares other column types from {}: they are not shards of one run",
+            path.display(),
+            parts[0].2.display()
+        );
+    }
     parts.sort_by_key(|p| p.0.shard.k);
     let ks: Vec<usize> = parts.iter().map(|p| p.0.shard.k).collect();
     if ks != (1..=first.shard.n).collect::<Vec<_>>() {
@@ -211,6 +224,7 @@ pub fn merge_all(shards: &[PathBuf]) -> Result<Merged> {
             table,
             attractors: Some(attractors),
             identity: first.identity,
+            schema: first.columns,
         });
     }
     let mut out = Vec::new();
@@ -238,6 +252,7 @@ pub fn merge_all(shards: &[PathBuf]) -> Result<Merged> {
         table: out,
         attractors: None,
         identity: first.identity,
+        schema: first.columns,
     })
 }
 
@@ -258,7 +273,12 @@ fn merge_basin(ordered: &[&Path], meta: &BasinShard, members: usize) -> Result<(
     let floats = |v: &[u64]| v.iter().map(|b| f64::from_bits(*b)).collect::<Vec<_>>();
     let basin = Basin::merge_shards(floats(&meta.x), floats(&meta.y), shards, members)?;
     let mut out = Vec::new();
-    crate::output::csv::write_basin(&mut out, (&meta.names.0, &meta.names.1), &basin)?;
+    crate::output::csv::write_basin(
+        &mut out,
+        super::table::TableFormat::Csv,
+        (&meta.names.0, &meta.names.1),
+        &basin,
+    )?;
     let mut attractors = Vec::new();
     crate::output::csv::write_attractors(&mut attractors, &basin)?;
     Ok((out, attractors))

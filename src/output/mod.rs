@@ -17,3 +17,5 @@ pub mod plot;
 pub mod record;
 pub mod ride;
 pub mod run;
+pub mod summary;
+pub mod table;

@@ -1,18 +1,17 @@
-//! The large tables (sweep, bifurcation, chaos map, basin, ride) as Parquet: the
-//! CSV a writer of [`super::csv`] produced, column for column and row for
-//! row, with each column's type fixed by its name (so every run of a
-//! command has one schema, whatever its values): the text columns of
-//! [`TEXT_COLUMNS`], the flags of [`BOOLEAN_COLUMNS`], the counts of
-//! [`INTEGER_COLUMNS`], and every other column a 64-bit float. An empty
-//! field is a null. Values are those of the CSV's text, so both files hold
-//! the same numbers (a float read from its shortest round-trip text is the
-//! float that was written). Snappy compression, which pandas, polars and
-//! pyarrow read by default.
+//! The large tables (sweep, bifurcation, chaos map, basin, ride) as Parquet:
+//! the rows of a [`super::table::Table`] with the types its columns declare
+//! (so every run of a command has one schema, whatever its values), the
+//! fields' values as the CSV's text reads back (the invariant of
+//! [`super::table`]), a null where the CSV field is empty. Snappy
+//! compression, which pandas, polars and pyarrow read by default; row groups
+//! of [`GROUP_ROWS`] rows.
 //!
 //! Written with the parquet crate's own column writers (no Arrow arrays in
 //! between: the Arrow stack took a third of the project's build time and
 //! gave these tables nothing the column writers do not).
 
+use super::table::Field;
+pub use super::table::{ColumnType, Schema, TableFormat};
 use anyhow::{anyhow, Context, Result};
 use parquet::basic::{Compression, LogicalType, Repetition, Type as Physical};
 use parquet::column::writer::ColumnWriter;
@@ -21,100 +20,86 @@ use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
-use parquet::record::Field;
+use parquet::record::Field as Read;
 use parquet::schema::types::Type;
 use std::io::Write;
 use std::sync::Arc;
 
-/// Columns holding words: directions, classes, signs, starts, statuses.
-pub const TEXT_COLUMNS: [&str; 6] = [
-    "direction",
-    "class",
-    "exponent_sign",
-    "start",
-    "status",
-    "comfort",
-];
+/// Rows per row group: a table of a million rows is 16 groups.
+pub const GROUP_ROWS: usize = 65_536;
 
-/// Columns holding `true` or `false`.
-pub const BOOLEAN_COLUMNS: [&str; 1] = ["converged"];
-
-/// Columns holding counts and indices.
-pub const INTEGER_COLUMNS: [&str; 8] = [
-    "periods",
-    "k",
-    "attractor",
-    "period",
-    "realization",
-    "seed",
-    "steps",
-    "members",
-];
-
-/// Rows per row group: a table of a million rows is 16 groups, each
-/// converted from its CSV rows at once.
-const GROUP_ROWS: usize = 65_536;
-
-/// The table formats of `--format`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TableFormat {
-    /// Comma-separated text.
-    Csv,
-    /// Apache Parquet.
-    Parquet,
-}
-
-impl TableFormat {
-    /// The file extension of the format.
-    pub fn extension(self) -> &'static str {
-        match self {
-            TableFormat::Csv => "csv",
-            TableFormat::Parquet => "parquet",
-        }
-    }
-}
-
-/// Writes a table in `format`: `fill` writes its CSV, which is either
-/// passed straight to `out` or converted to Parquet ([`csv_to_parquet`]).
-pub fn write_table(
+/// Writes a table that exists only as CSV text (merged shards) in `format`:
+/// as it is, or as Parquet with the types of `schema` (the columns the run
+/// that wrote it declared), each field read as its column's type and
+/// refused, by row and column, where it does not read as one.
+pub fn write_text(
     format: TableFormat,
     out: &mut dyn Write,
-    fill: impl FnOnce(&mut dyn Write) -> Result<()>,
+    csv: &[u8],
+    schema: Option<&Schema>,
 ) -> Result<()> {
     match format {
-        TableFormat::Csv => fill(out),
+        TableFormat::Csv => Ok(out.write_all(csv)?),
         TableFormat::Parquet => {
-            let mut csv = Vec::new();
-            fill(&mut csv)?;
-            csv_to_parquet(&csv, out)
+            let schema = schema.ok_or_else(|| {
+                anyhow!("the table's column types are not known (shards written by an older fullcar); merge them to CSV")
+            })?;
+            text_to_parquet(csv, schema, out)
         }
     }
 }
 
-/// The type of a Parquet column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ColumnType {
-    /// UTF-8 text.
-    Text,
-    /// A boolean.
-    Boolean,
-    /// A 64-bit signed integer.
-    Integer,
-    /// A 64-bit float.
-    Float,
+/// The CSV `csv` as Parquet with the types of `schema`, whose names must be
+/// the CSV's header.
+pub fn text_to_parquet(csv: &[u8], schema: &Schema, out: &mut dyn Write) -> Result<()> {
+    let mut reader = csv::Reader::from_reader(csv);
+    let names: Vec<&str> = reader.headers()?.iter().collect::<Vec<_>>();
+    let declared: Vec<&str> = schema.iter().map(|c| c.0.as_str()).collect();
+    if names != declared {
+        return Err(anyhow!(
+            "the table's header ({}) is not its declared columns ({})",
+            names.join(","),
+            declared.join(",")
+        ));
+    }
+    let mut sink = Sink::new(schema, out)?;
+    for (i, record) in reader.records().enumerate() {
+        let record = record?;
+        let fields = schema
+            .iter()
+            .enumerate()
+            .map(|(c, (name, ty))| {
+                let s = record.get(c).unwrap_or("");
+                read_field(s, *ty).ok_or_else(|| {
+                    anyhow!("row {}, column `{name}`: {s:?} is not {}", i + 1, what(*ty))
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        sink.push(&fields)?;
+    }
+    sink.finish()
 }
 
-/// The type of a column named `name` (see the module's header).
-pub fn column_type(name: &str) -> ColumnType {
-    if TEXT_COLUMNS.contains(&name) {
-        ColumnType::Text
-    } else if BOOLEAN_COLUMNS.contains(&name) {
-        ColumnType::Boolean
-    } else if INTEGER_COLUMNS.contains(&name) {
-        ColumnType::Integer
-    } else {
-        ColumnType::Float
+fn what(ty: ColumnType) -> &'static str {
+    match ty {
+        ColumnType::Text => "text",
+        ColumnType::Boolean => "true or false",
+        ColumnType::Integer => "an integer",
+        ColumnType::Float => "a number",
     }
+}
+
+/// A CSV field read as a `ty` field (empty: a null).
+fn read_field(s: &str, ty: ColumnType) -> Option<Field> {
+    if s.is_empty() {
+        return Some(Field::Null);
+    }
+    Some(match ty {
+        ColumnType::Text => Field::text(s.to_string()),
+        ColumnType::Boolean => Field::Bool(s.parse().ok()?),
+        ColumnType::Integer => Field::Int(s.parse().ok()?),
+        ColumnType::Float => Field::Float(s.parse().ok()?),
+    })
 }
 
 /// The nullable Parquet column `name` of type `ty`.
@@ -133,134 +118,184 @@ fn schema_field(name: &str, ty: ColumnType) -> Result<Arc<Type>> {
     ))
 }
 
-/// The CSV `csv` (a header row, then rows) as a Parquet file on `out`.
-/// A field that does not read as its column's type is refused with its row
-/// and column, never written as a null.
-pub fn csv_to_parquet(csv: &[u8], out: &mut dyn Write) -> Result<()> {
-    let mut reader = csv::Reader::from_reader(csv);
-    let names: Vec<String> = reader.headers()?.iter().map(String::from).collect();
-    let types: Vec<ColumnType> = names.iter().map(|n| column_type(n)).collect();
-    let fields = names
-        .iter()
-        .zip(&types)
-        .map(|(n, &t)| schema_field(n, t))
-        .collect::<Result<Vec<_>>>()?;
-    let schema = Arc::new(
-        Type::group_type_builder("schema")
-            .with_fields(fields)
-            .build()?,
-    );
-    let props = WriterProperties::builder()
-        .set_compression(Compression::SNAPPY)
-        .set_key_value_metadata(Some(vec![KeyValue::new(
-            "fullcar.version".into(),
-            env!("CARGO_PKG_VERSION").to_string(),
-        )]))
-        .build();
-    let mut bytes = Vec::new();
-    let mut writer = SerializedFileWriter::new(&mut bytes, schema, Arc::new(props))?;
-    let mut rows: Vec<csv::StringRecord> = Vec::new();
-    let mut first_row = 1usize;
-    let mut records = reader.records();
-    loop {
-        let record = records.next().transpose()?;
-        let end = record.is_none();
-        rows.extend(record);
-        if rows.len() == GROUP_ROWS || (end && !rows.is_empty()) {
-            let mut group = writer.next_row_group()?;
-            let mut c = 0;
-            while let Some(mut column) = group.next_column()? {
-                let at = Cell {
-                    rows: &rows,
-                    c,
-                    name: &names[c],
-                    first_row,
-                };
-                write_column(column.untyped(), &at)?;
-                column.close()?;
-                c += 1;
+/// One column's values of the row group being gathered, and its
+/// definition levels (0: null).
+enum Values {
+    Text(Vec<ByteArray>),
+    Boolean(Vec<bool>),
+    Integer(Vec<i64>),
+    Float(Vec<f64>),
+}
+
+struct Buffer {
+    name: String,
+    ty: ColumnType,
+    values: Values,
+    levels: Vec<i16>,
+}
+
+impl Buffer {
+    fn new(name: &str, ty: ColumnType) -> Self {
+        let values = match ty {
+            ColumnType::Text => Values::Text(Vec::new()),
+            ColumnType::Boolean => Values::Boolean(Vec::new()),
+            ColumnType::Integer => Values::Integer(Vec::new()),
+            ColumnType::Float => Values::Float(Vec::new()),
+        };
+        Buffer {
+            name: name.to_string(),
+            ty,
+            values,
+            levels: Vec::new(),
+        }
+    }
+
+    /// Adds `f`, refused where it is not of the column's type.
+    fn push(&mut self, f: &Field, row: usize) -> Result<()> {
+        let present = match (&mut self.values, f) {
+            (_, Field::Null) => false,
+            (Values::Text(v), Field::Text(s)) => {
+                if !s.is_empty() {
+                    v.push(ByteArray::from(s.as_ref()));
+                }
+                !s.is_empty()
             }
-            group.close()?;
-            first_row += rows.len();
-            rows.clear();
-        }
-        if end {
-            break;
-        }
-    }
-    writer.close()?;
-    out.write_all(&bytes)?;
-    Ok(())
-}
-
-/// Column `c` of a row group's rows, for the writers and their refusals.
-struct Cell<'a> {
-    rows: &'a [csv::StringRecord],
-    c: usize,
-    name: &'a str,
-    first_row: usize,
-}
-
-impl Cell<'_> {
-    fn text(&self, i: usize) -> &str {
-        self.rows[i].get(self.c).unwrap_or("")
-    }
-
-    /// The column's non-empty fields parsed by `parse` (refused as not
-    /// `what`, by row and column) and the definition levels (0: null).
-    fn values<T>(
-        &self,
-        what: &str,
-        parse: impl Fn(&str) -> Option<T>,
-    ) -> Result<(Vec<T>, Vec<i16>)> {
-        let mut values = Vec::with_capacity(self.rows.len());
-        let mut levels = Vec::with_capacity(self.rows.len());
-        for i in 0..self.rows.len() {
-            let s = self.text(i);
-            if s.is_empty() {
-                levels.push(0);
-                continue;
+            (Values::Boolean(v), Field::Bool(b)) => {
+                v.push(*b);
+                true
             }
-            let v = parse(s).ok_or_else(|| {
-                anyhow!(
-                    "row {}, column `{}`: {s:?} is not {what}",
-                    self.first_row + i,
-                    self.name
-                )
-            })?;
-            values.push(v);
-            levels.push(1);
+            (Values::Integer(v), Field::Int(i)) => {
+                v.push(*i);
+                true
+            }
+            (Values::Float(v), f @ (Field::Float(_) | Field::Digits(..))) => {
+                v.push(f.float().unwrap_or(f64::NAN));
+                true
+            }
+            (_, f) => {
+                return Err(anyhow!(
+                    "internal error: row {row}, column `{}` of type {:?} given {f:?}",
+                    self.name,
+                    self.ty
+                ))
+            }
+        };
+        self.levels.push(i16::from(present));
+        Ok(())
+    }
+
+    fn write(&mut self, writer: &mut ColumnWriter<'_>) -> Result<()> {
+        let l = Some(self.levels.as_slice());
+        match (writer, &mut self.values) {
+            (ColumnWriter::ByteArrayColumnWriter(w), Values::Text(v)) => {
+                w.write_batch(v, l, None)?;
+                v.clear();
+            }
+            (ColumnWriter::BoolColumnWriter(w), Values::Boolean(v)) => {
+                w.write_batch(v, l, None)?;
+                v.clear();
+            }
+            (ColumnWriter::Int64ColumnWriter(w), Values::Integer(v)) => {
+                w.write_batch(v, l, None)?;
+                v.clear();
+            }
+            (ColumnWriter::DoubleColumnWriter(w), Values::Float(v)) => {
+                w.write_batch(v, l, None)?;
+                v.clear();
+            }
+            _ => return Err(anyhow!("no writer for column `{}`", self.name)),
         }
-        Ok((values, levels))
+        self.levels.clear();
+        Ok(())
     }
 }
 
-/// Writes one column of a row group with the writer of its type.
-fn write_column(writer: &mut ColumnWriter<'_>, cell: &Cell) -> Result<()> {
-    match writer {
-        ColumnWriter::ByteArrayColumnWriter(w) => {
-            let (v, l) = cell.values("text", |s| Some(ByteArray::from(s)))?;
-            w.write_batch(&v, Some(&l), None)?;
-        }
-        ColumnWriter::BoolColumnWriter(w) => {
-            let (v, l) = cell.values("true or false", |s| s.parse::<bool>().ok())?;
-            w.write_batch(&v, Some(&l), None)?;
-        }
-        ColumnWriter::Int64ColumnWriter(w) => {
-            let (v, l) = cell.values("an integer", |s| s.parse::<i64>().ok())?;
-            w.write_batch(&v, Some(&l), None)?;
-        }
-        ColumnWriter::DoubleColumnWriter(w) => {
-            let (v, l) = cell.values("a number", |s| s.parse::<f64>().ok())?;
-            w.write_batch(&v, Some(&l), None)?;
-        }
-        _ => return Err(anyhow!("no writer for column `{}`", cell.name)),
-    }
-    Ok(())
+/// A Parquet file being written row by row: rows are gathered by column
+/// and written a row group at a time; [`Sink::finish`] writes the rest,
+/// the footer, and the file's bytes onto `out`.
+pub struct Sink<'w> {
+    writer: SerializedFileWriter<Vec<u8>>,
+    columns: Vec<Buffer>,
+    rows: usize,
+    written: usize,
+    out: &'w mut dyn Write,
 }
 
-/// The columns of a Parquet file and their types, as [`csv_to_parquet`]
-/// declares them (what the tests check).
+impl<'w> Sink<'w> {
+    /// A file of the columns of `schema`.
+    pub fn new(schema: &Schema, out: &'w mut dyn Write) -> Result<Self> {
+        let fields = schema
+            .iter()
+            .map(|(n, t)| schema_field(n, *t))
+            .collect::<Result<Vec<_>>>()?;
+        let root = Arc::new(
+            Type::group_type_builder("schema")
+                .with_fields(fields)
+                .build()?,
+        );
+        let props = WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            .set_key_value_metadata(Some(vec![KeyValue::new(
+                "fullcar.version".into(),
+                env!("CARGO_PKG_VERSION").to_string(),
+            )]))
+            .build();
+        Ok(Sink {
+            writer: SerializedFileWriter::new(Vec::new(), root, Arc::new(props))?,
+            columns: schema.iter().map(|(n, t)| Buffer::new(n, *t)).collect(),
+            rows: 0,
+            written: 0,
+            out,
+        })
+    }
+
+    /// Adds one row (a field per column).
+    pub fn push(&mut self, fields: &[Field]) -> Result<()> {
+        if fields.len() != self.columns.len() {
+            return Err(anyhow!(
+                "internal error: a row of {} fields for {} columns",
+                fields.len(),
+                self.columns.len()
+            ));
+        }
+        let row = self.written + self.rows + 1;
+        for (c, f) in self.columns.iter_mut().zip(fields) {
+            c.push(f, row)?;
+        }
+        self.rows += 1;
+        if self.rows == GROUP_ROWS {
+            self.flush_group()?;
+        }
+        Ok(())
+    }
+
+    fn flush_group(&mut self) -> Result<()> {
+        let mut group = self.writer.next_row_group()?;
+        let mut c = 0;
+        while let Some(mut column) = group.next_column()? {
+            self.columns[c].write(column.untyped())?;
+            column.close()?;
+            c += 1;
+        }
+        group.close()?;
+        self.written += self.rows;
+        self.rows = 0;
+        Ok(())
+    }
+
+    /// Writes the rows still held, the footer, and the file onto `out`.
+    pub fn finish(mut self) -> Result<()> {
+        if self.rows > 0 {
+            self.flush_group()?;
+        }
+        let bytes = self.writer.into_inner()?;
+        self.out.write_all(&bytes)?;
+        Ok(())
+    }
+}
+
+/// The columns of a Parquet file and their types, as its table declared
+/// them (what the tests check).
 pub fn parquet_columns(path: &std::path::Path) -> Result<Vec<(String, ColumnType)>> {
     let reader = open(path)?;
     let schema = reader.metadata().file_metadata().schema_descr_ptr();
@@ -293,7 +328,7 @@ fn open(path: &std::path::Path) -> Result<SerializedFileReader<std::fs::File>> {
     SerializedFileReader::new(file).with_context(|| format!("cannot read {}", path.display()))
 }
 
-/// Reads a Parquet file written by [`csv_to_parquet`] back into CSV text
+/// Reads a Parquet file written by [`Sink`] back into CSV text
 /// with the same header and fields (floats in shortest round-trip form, as
 /// [`super::csv::fmt_f64`] writes them; nulls empty): what the tests
 /// compare, and a check any reader can repeat.
@@ -305,11 +340,11 @@ pub fn parquet_to_csv(path: &std::path::Path) -> Result<String> {
     for row in reader.get_row_iter(None)? {
         let row = row?;
         let fields = row.get_column_iter().map(|(name, field)| match field {
-            Field::Null => Ok(String::new()),
-            Field::Str(s) => Ok(s.clone()),
-            Field::Bool(b) => Ok(b.to_string()),
-            Field::Long(i) => Ok(i.to_string()),
-            Field::Double(x) => Ok(super::csv::fmt_f64(*x)),
+            Read::Null => Ok(String::new()),
+            Read::Str(s) => Ok(s.clone()),
+            Read::Bool(b) => Ok(b.to_string()),
+            Read::Long(i) => Ok(i.to_string()),
+            Read::Double(x) => Ok(super::csv::fmt_f64(*x)),
             other => Err(anyhow!(
                 "column `{name}` of {} holds {other:?}",
                 path.display()
@@ -322,52 +357,105 @@ pub fn parquet_to_csv(path: &std::path::Path) -> Result<String> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::table::Table;
     use super::*;
+    use crate::ensemble::Precision;
 
-    /// A table with every column type, nulls, and more rows than one row group
-    /// holds reads back as the CSV it came from, with the declared types.
-    #[test]
-    fn a_table_reads_back_as_its_csv() {
-        let mut csv = String::from("direction,frequency,class,periods,max_z_s,status,converged\n");
-        for i in 0..(GROUP_ROWS + 10) {
-            let f = super::super::csv::fmt_f64(0.01 + i as f64 * 1e-3);
-            let max = if i % 7 == 0 {
-                String::new()
-            } else {
-                super::super::csv::fmt_f64(1.0 / (i + 1) as f64)
-            };
-            let flag = ["true", "false", ""][i % 3];
-            csv += &format!("up,{f},period-1,{},{max},ok,{flag}\n", i % 400);
-        }
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("t.parquet");
-        let mut bytes = Vec::new();
-        write_table(TableFormat::Parquet, &mut bytes, |w| {
-            Ok(w.write_all(csv.as_bytes())?)
-        })
-        .unwrap();
-        assert!(bytes.starts_with(b"PAR1") && bytes.ends_with(b"PAR1"));
-        std::fs::write(&path, &bytes).unwrap();
-        assert_eq!(parquet_to_csv(&path).unwrap(), csv);
-        let types: Vec<ColumnType> = parquet_columns(&path)
-            .unwrap()
-            .into_iter()
-            .map(|c| c.1)
-            .collect();
+    type Row = (usize, Option<f64>, Option<bool>);
+
+    /// A table with every column type, nulls, f32 digits and more rows than
+    /// one row group holds.
+    fn table() -> Table<'static, Row> {
         use ColumnType::*;
-        assert_eq!(types, [Text, Float, Text, Integer, Float, Text, Boolean]);
+        Table::new()
+            .col("direction", Text, |_| Field::text("up"))
+            .col("frequency", Float, |r: &Row| {
+                Field::Float(0.01 + r.0 as f64 * 1e-3)
+            })
+            .col("class", Text, |r: &Row| {
+                Field::text(if r.0.is_multiple_of(5) {
+                    ""
+                } else {
+                    "period-1"
+                })
+            })
+            .col("periods", Integer, |r: &Row| Field::count(r.0 % 400))
+            .col("max_z_s", Float, |r: &Row| Field::opt(r.1))
+            .col("z_s", Float, |r: &Row| {
+                Field::Digits(f64::from(1.0f32 / (r.0 + 3) as f32), Precision::F32)
+            })
+            .col("converged", Boolean, |r: &Row| {
+                r.2.map_or(Field::Null, Field::Bool)
+            })
     }
 
-    /// A field that is not its column's type is refused by row and column.
+    fn rows() -> Vec<Row> {
+        (0..GROUP_ROWS + 10)
+            .map(|i| {
+                let max = (i % 7 != 0).then(|| 1.0 / (i + 1) as f64);
+                (i, max, [Some(true), Some(false), None][i % 3])
+            })
+            .collect()
+    }
+
+    /// The spec's Parquet reads back as the spec's CSV, with the declared
+    /// types, and is byte for byte the file its CSV text gives under the
+    /// same schema (the module's invariant: a value is what its text reads).
+    #[test]
+    fn a_table_reads_back_as_its_csv() {
+        let (t, rows) = (table(), rows());
+        let mut csv = Vec::new();
+        t.write(TableFormat::Csv, &mut csv, &rows).unwrap();
+        let mut bytes = Vec::new();
+        t.write(TableFormat::Parquet, &mut bytes, &rows).unwrap();
+        assert!(bytes.starts_with(b"PAR1") && bytes.ends_with(b"PAR1"));
+        let mut from_text = Vec::new();
+        write_text(
+            TableFormat::Parquet,
+            &mut from_text,
+            &csv,
+            Some(&t.schema()),
+        )
+        .unwrap();
+        assert!(bytes == from_text, "the typed and the text path differ");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.parquet");
+        std::fs::write(&path, &bytes).unwrap();
+        assert_eq!(
+            parquet_to_csv(&path).unwrap(),
+            String::from_utf8(csv).unwrap()
+        );
+        assert_eq!(parquet_columns(&path).unwrap(), t.schema());
+    }
+
+    /// A field that is not its column's type is refused by row and column,
+    /// and so is a header that is not the declared columns.
     #[test]
     fn a_field_of_the_wrong_type_is_refused() {
-        let err = csv_to_parquet(b"frequency,periods\n3.2,4\nx,5\n", &mut Vec::new()).unwrap_err();
+        let schema: Schema = vec![
+            ("frequency".into(), ColumnType::Float),
+            ("periods".into(), ColumnType::Integer),
+        ];
+        let parquet = |csv: &[u8]| text_to_parquet(csv, &schema, &mut Vec::new()).unwrap_err();
+        let err = parquet(b"frequency,periods\n3.2,4\nx,5\n");
         assert!(
             err.to_string().contains("row 2, column `frequency`"),
             "{err}"
         );
-        let err = csv_to_parquet(b"frequency,periods\n3.2,4.5\n", &mut Vec::new()).unwrap_err();
+        let err = parquet(b"frequency,periods\n3.2,4.5\n");
         assert!(err.to_string().contains("`periods`"), "{err}");
+        let err = parquet(b"periods,frequency\n4,3.2\n");
+        assert!(
+            err.to_string().contains("not its declared columns"),
+            "{err}"
+        );
+        let err = write_text(TableFormat::Parquet, &mut Vec::new(), b"a\n1\n", None).unwrap_err();
+        assert!(err.to_string().contains("merge them to CSV"), "{err}");
+        let typed: Table<()> = Table::new().col("n", ColumnType::Integer, |_| Field::Float(1.0));
+        let err = typed
+            .write(TableFormat::Parquet, &mut Vec::new(), &[()])
+            .unwrap_err();
+        assert!(err.to_string().contains("column `n`"), "{err}");
     }
 
     /// A header without rows is a table without rows, not an error.
@@ -376,8 +464,14 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("e.parquet");
         let mut bytes = Vec::new();
-        csv_to_parquet(b"frequency,class\n", &mut bytes).unwrap();
+        let empty: Vec<Row> = Vec::new();
+        table()
+            .write(TableFormat::Parquet, &mut bytes, &empty)
+            .unwrap();
         std::fs::write(&path, &bytes).unwrap();
-        assert_eq!(parquet_to_csv(&path).unwrap(), "frequency,class\n");
+        assert_eq!(
+            parquet_to_csv(&path).unwrap(),
+            "direction,frequency,class,periods,max_z_s,z_s,converged\n"
+        );
     }
 }

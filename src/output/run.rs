@@ -33,6 +33,7 @@ pub struct Run {
     identity: Option<Identity>,
     command_line: Vec<String>,
     counts: BTreeMap<String, u64>,
+    schemas: Vec<(PathBuf, super::table::Schema)>,
     threads: usize,
     started: SystemTime,
     clock: Instant,
@@ -52,6 +53,7 @@ impl Run {
             identity: None,
             command_line,
             counts: BTreeMap::new(),
+            schemas: Vec::new(),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             started: SystemTime::now(),
             clock: Instant::now(),
@@ -83,6 +85,32 @@ impl Run {
             .iter_mut()
             .find(|f| f.target == target)
             .with_context(|| format!("internal error: {} was not reserved", target.display()))
+    }
+
+    /// Writes reserved output `target` as `table`'s `rows` in `format`, and
+    /// remembers its columns (a shard's manifest states them, so `merge`
+    /// types a Parquet file as the run declared it).
+    pub fn write_table<'r, R: 'r>(
+        &mut self,
+        target: &Path,
+        format: super::table::TableFormat,
+        table: &super::table::Table<'_, R>,
+        rows: impl IntoIterator<Item = &'r R>,
+    ) -> Result<()> {
+        self.write(target, |w| table.write(format, w, rows))?;
+        self.declare(target, table.schema());
+        Ok(())
+    }
+
+    /// Remembers the columns of the table written to `target`.
+    pub fn declare(&mut self, target: &Path, schema: super::table::Schema) {
+        self.schemas.retain(|(p, _)| p != target);
+        self.schemas.push((target.to_path_buf(), schema));
+    }
+
+    /// The columns declared for `target`, if its table declared them.
+    pub fn schema_of(&self, target: &Path) -> Option<&super::table::Schema> {
+        self.schemas.iter().find(|(p, _)| p == target).map(|s| &s.1)
     }
 
     /// Writes reserved output `target` whole through `fill`.

@@ -117,6 +117,37 @@ fn shards_stay_csv_and_merge_writes_parquet() {
     ]);
     let want = std::fs::read_to_string(&whole).unwrap();
     assert_eq!(parquet_to_csv(Path::new(&merged)).unwrap(), want);
+    // The merged file is the one run's Parquet byte for byte: the columns'
+    // types come from the shards' manifests, as the run declared them.
+    let whole_pq = p(d, "whole.parquet");
+    ok(&[&sweep[..], &["--format", "parquet", "--out", &whole_pq]].concat());
+    assert!(std::fs::read(&whole_pq).unwrap() == std::fs::read(&merged).unwrap());
+    // Manifests that do not state the types (an older fullcar's) still
+    // merge to CSV; to Parquet they are refused, never typed by guess.
+    for s in &shards {
+        let path = format!("{s}.shard.json");
+        let mut m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        assert!(m["columns"].is_array(), "{m}");
+        m.as_object_mut().unwrap().remove("columns");
+        std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
+    }
+    let old = p(d, "old.csv");
+    ok(&["merge", &shards[0], &shards[1], "--out", &old]);
+    assert_eq!(std::fs::read_to_string(&old).unwrap(), want);
+    let old_pq = p(d, "old.parquet");
+    let out = crate::cli_common::fullcar()
+        .args([
+            "merge", &shards[0], &shards[1], "--format", "parquet", "--out", &old_pq,
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("column types are not known"),
+        "{err}"
+    );
+    assert!(!Path::new(&old_pq).exists());
     let refused = tempfile::tempdir().unwrap();
     let (csv_name, pq_name) = (p(refused.path(), "x.csv"), p(refused.path(), "x.parquet"));
     let cases: Vec<(Vec<&str>, &[&str])> = vec![

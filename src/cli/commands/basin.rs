@@ -17,7 +17,6 @@ use fullcar::analysis::settle::{Exponents, Policy, Verdict};
 use fullcar::model::state::STATE_NAMES;
 use fullcar::output::csv;
 use fullcar::output::manifest::{raw_path, BasinShard};
-use fullcar::output::parquet::write_table;
 use fullcar::output::plot::plot_basin;
 use fullcar::output::run::Run;
 use std::path::PathBuf;
@@ -156,9 +155,8 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     let shard = pipe.shard().cloned();
     let run = &mut pipe.run;
     let names = (STATE_NAMES[x.0], STATE_NAMES[y.0]);
-    run.write(&args.out, |w| {
-        write_table(format, w, |w| csv::write_basin(w, names, &basin))
-    })?;
+    let cells: Vec<usize> = (0..basin.labels.len()).collect();
+    run.write_table(&args.out, format, &csv::basin_table(names, &basin), &cells)?;
     run.write(&attractors_path(&args.out), |w| {
         csv::write_attractors(w, &basin)
     })?;

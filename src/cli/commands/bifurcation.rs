@@ -19,7 +19,7 @@ use fullcar::analysis::sweep::Direction;
 use fullcar::analysis::verdict::Class;
 use fullcar::model::params::{axis_label, Value};
 use fullcar::output::csv;
-use fullcar::output::parquet::{write_table, TableFormat};
+use fullcar::output::parquet::TableFormat;
 use fullcar::output::plot::plot_bifurcation;
 use fullcar::output::run::Run;
 use std::path::{Path, PathBuf};
@@ -211,43 +211,44 @@ pub fn execute(
     let mut classes = Classes::default();
     let mut failed = 0;
     let mut seen = 0usize;
+    let table = csv::bifurcation_table(req.key, entries, precision);
     run.write(out, |w| {
-        write_table(format, w, |w| {
-            let mut writer = ::csv::Writer::from_writer(w);
-            csv::bifurcation_header(&mut writer, req.key, entries)?;
-            let mut write_err = None;
-            with_points_bar(req.values.len() as u64, "bifurcation", |bar| {
-                Ok(
-                    req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal, |b| {
-                        if let Err(e) = csv::bifurcation_rows(&mut writer, b, precision, entries) {
-                            write_err = Some(e);
-                            return Err(fullcar::ensemble::BackendError::Shape(
-                                "cannot write the CSV".into(),
-                            ));
-                        }
-                        failed += b
-                            .verdicts
-                            .iter()
-                            .filter(|v| matches!(v.class, Class::Failed(_)))
-                            .count();
-                        classes.extend(b);
-                        for (v, verdict) in b.values.iter().zip(&b.verdicts) {
-                            for p in &verdict.points {
-                                if seen.is_multiple_of(stride) {
-                                    drawn.push((*v, std::array::from_fn(|i| p[i])));
-                                }
-                                seen += 1;
+        let mut writer = table.writer(format, w)?;
+        let mut write_err = None;
+        with_points_bar(req.values.len() as u64, "bifurcation", |bar| {
+            Ok(
+                req.run_chunked(chosen.backend.as_mut(), bar, chunk, journal, |b| {
+                    let written = csv::bifurcation_rows(b)
+                        .iter()
+                        .try_for_each(|r| writer.push(r));
+                    if let Err(e) = written {
+                        write_err = Some(e);
+                        return Err(fullcar::ensemble::BackendError::Shape(
+                            "cannot write the CSV".into(),
+                        ));
+                    }
+                    failed += b
+                        .verdicts
+                        .iter()
+                        .filter(|v| matches!(v.class, Class::Failed(_)))
+                        .count();
+                    classes.extend(b);
+                    for (v, verdict) in b.values.iter().zip(&b.verdicts) {
+                        for p in &verdict.points {
+                            if seen.is_multiple_of(stride) {
+                                drawn.push((*v, std::array::from_fn(|i| p[i])));
                             }
+                            seen += 1;
                         }
-                        Ok(())
-                    })?,
-                )
-            })
-            .map_err(|e| write_err.take().unwrap_or(e))?;
-            writer.flush()?;
-            Ok(())
+                    }
+                    Ok(())
+                })?,
+            )
         })
+        .map_err(|e| write_err.take().unwrap_or(e))?;
+        writer.finish()
     })?;
+    run.declare(out, table.schema());
     if let Some(png) = plot {
         let p = &req.base;
         let title = format!(

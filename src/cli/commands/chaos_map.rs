@@ -16,7 +16,6 @@ use fullcar::analysis::grid::param_key;
 use fullcar::analysis::verdict::{Class, Sign};
 use fullcar::model::params::{axis_label, Value};
 use fullcar::output::csv;
-use fullcar::output::parquet::write_table;
 use fullcar::output::plot::{plot_heatmap, Heatmap};
 use std::path::PathBuf;
 
@@ -131,9 +130,13 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         |b, bar, j| Ok(req.run(b, bar, j)?),
     )?;
     let run = &mut pipe.run;
-    run.write(&args.out, |w| {
-        write_table(format, w, |w| csv::write_chaos_map(w, (x.0, y.0), &map))
-    })?;
+    let cells: Vec<usize> = (0..map.cells.len()).collect();
+    run.write_table(
+        &args.out,
+        format,
+        &csv::chaos_map_table((x.0, y.0), &map),
+        &cells,
+    )?;
     if let Some(png) = &args.plot {
         let panel = Heatmap {
             caption: format!(

@@ -12,7 +12,7 @@ use crate::cli::pipeline::Pipeline;
 use crate::cli::settings::main_targets;
 use anyhow::Result;
 use fullcar::output::manifest::{is_basin_shard, manifest_path, merge_all, raw_path};
-use fullcar::output::parquet::write_table;
+use fullcar::output::parquet::write_text;
 use fullcar::output::run::record_path;
 
 #[derive(Debug, Args)]
@@ -49,7 +49,12 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     let merged = merge_all(&args.shards)?;
     run.identify(merged.identity);
     run.write(&args.out, |w| {
-        write_table(args.format.table(), w, |w| Ok(w.write_all(&merged.table)?))
+        write_text(
+            args.format.table(),
+            w,
+            &merged.table,
+            merged.schema.as_ref(),
+        )
     })?;
     match (basin, &merged.attractors) {
         (true, Some(table)) => {

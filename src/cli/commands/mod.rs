@@ -6,7 +6,6 @@
 mod basin;
 mod bench;
 mod bifurcation;
-mod causes;
 mod chaos_map;
 mod continuation;
 mod continue_vary;
@@ -21,7 +20,6 @@ mod ride;
 mod sensitivity;
 mod simulate;
 mod spectrum;
-mod summary;
 mod sweep;
 mod validate;
 mod verify;

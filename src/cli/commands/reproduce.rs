@@ -8,7 +8,6 @@
 //! at 3.4 Hz (Fig. 5, beyond the paper); and a summary (text and JSON) that
 //! states the science beside the paper's own figures.
 
-use super::summary::{self, Findings};
 use super::{bifurcation, poincare, sensitivity, sweep, with_points_bar};
 use crate::cli::args::{CommonArgs, EngineArgs, FigureArgs};
 use crate::cli::engines::{engine, engine_kind};
@@ -24,12 +23,14 @@ use fullcar::analysis::explain::explain;
 use fullcar::analysis::grid::{frequency_steps_named, Linspace};
 use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
 use fullcar::analysis::paper::StiffnessRun;
+use fullcar::analysis::paper::{Evidence, Findings};
 use fullcar::analysis::poincare::PoincareRequest;
 use fullcar::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
 use fullcar::analysis::sweep::{Direction, SweepRequest};
 use fullcar::model::Params;
 use fullcar::output::parquet::TableFormat;
 use fullcar::output::run::Run;
+use fullcar::output::summary;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -438,12 +439,15 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
     timing.push(("fig5_sensitivity", started.elapsed().as_secs_f64()));
     timing.push(("total", all.elapsed().as_secs_f64()));
 
-    let findings = Findings {
+    let findings = Findings::new(&Evidence {
         base,
         dt_max: common.run.dt_max,
         min_steps: common.run.min_steps,
         step: args.step,
-        swept: &swept,
+        rows: &swept.rows,
+        jumps: &swept.jumps,
+        bands: &swept.bands,
+        windows: swept.windows,
         family: &family,
         explained: &explained,
         at_3_4: at_3_4_cell,
@@ -453,9 +457,9 @@ fn reproduce(common: &CommonArgs, args: &ReproduceArgs, base: Params, r: &Reques
         ranking: sens.ranking(),
         baseline: sens.baseline.class,
         timing,
-    };
+    });
     let text = summary::text(&findings);
-    let json = summary::json(&findings);
+    let json = summary::json(&findings)?;
     run.write(&dir.join("summary.txt"), |w| {
         Ok(w.write_all(text.as_bytes())?)
     })?;

@@ -16,7 +16,6 @@ use fullcar::analysis::ride::{comfort, groups, RideRequest, RideRow, Settle, COM
 use fullcar::ensemble::{RideRecord, RideSchedule, Status};
 use fullcar::model::params::axis_label;
 use fullcar::model::road::{Profile, RoadKind, RoadSpec};
-use fullcar::output::parquet::write_table;
 use fullcar::output::plot::{plot_heatmap, plot_ride, Heatmap, RideCurve};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -367,11 +366,12 @@ pub fn run(args: &RideArgs) -> Result<()> {
     })?;
     let key = req.vary.as_ref().map(|(k, _)| *k);
     let run = &mut pipe.run;
-    run.write(&args.out, |w| {
-        write_table(format, w, |w| {
-            fullcar::output::ride::write_ride(w, key, &rows)
-        })
-    })?;
+    run.write_table(
+        &args.out,
+        format,
+        &fullcar::output::ride::ride_table(key),
+        &rows,
+    )?;
     let sustained = req.road.kind != RoadKind::Bump;
     run.write(&summary_path(&args.out), |w| {
         fullcar::output::ride::write_ride_summary(w, key, &rows, sustained)

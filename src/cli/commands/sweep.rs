@@ -22,7 +22,7 @@ use fullcar::analysis::verdict::Class;
 use fullcar::analysis::windows::{self, WindowReport};
 use fullcar::model::params::axis_label;
 use fullcar::output::csv;
-use fullcar::output::parquet::{write_table, TableFormat};
+use fullcar::output::parquet::TableFormat;
 use fullcar::output::plot::{plot_heatmap, plot_sweep, Heatmap};
 use fullcar::output::run::Run;
 use std::path::{Path, PathBuf};
@@ -372,9 +372,7 @@ pub fn execute(
         windows,
     } = settle(req, how.engine, journal, how.mode)?;
     let key = req.vary.as_ref().map(|(k, _)| *k);
-    run.write(out, |w| {
-        write_table(format, w, |w| csv::write_sweep(w, key, &rows))
-    })?;
+    run.write_table(out, format, &csv::sweep_table(key), &rows)?;
     run.write(&jumps_path(out), |w| csv::write_jumps(w, key, &jumps))?;
     run.write(&bands_path(out), |w| csv::write_bands(w, key, &bands))?;
     if run.has(&summary_path(out)) {

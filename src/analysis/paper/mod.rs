@@ -6,6 +6,9 @@
 use super::sweep::{Band, Direction, Jump};
 use super::verdict::Class;
 
+pub mod findings;
+pub use findings::{Evidence, Findings};
+
 /// Jump frequencies of the paper's sweeps (Hz).
 pub const JUMPS_UP: [f64; 2] = [4.00, 4.45];
 /// Jump frequencies of the paper's downward sweep (Hz).
