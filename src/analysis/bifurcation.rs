@@ -95,8 +95,7 @@ impl BifurcationRequest {
 
     fn params_at(&self, v: f64) -> Result<Params, BackendError> {
         let mut p = self.base;
-        p.set(self.key, &Value::Number(v))
-            .map_err(|e| BackendError::Shape(e.to_string()))?;
+        p.set(self.key, &Value::Number(v))?;
         Ok(p)
     }
 
@@ -210,9 +209,9 @@ impl Classes {
         self.classes.extend(b.verdicts.iter().map(|v| v.class));
     }
 
-    /// Contiguous runs of (sorted) values with the same class:
+    /// Stretches of consecutive (sorted) values with the same class:
     /// (first, last, count, class).
-    pub fn runs(&self) -> Vec<(f64, f64, usize, Class)> {
+    pub fn stretches(&self) -> Vec<(f64, f64, usize, Class)> {
         let mut pairs: Vec<(f64, Class)> = self
             .values
             .iter()

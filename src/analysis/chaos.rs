@@ -162,8 +162,7 @@ impl ChaosMapRequest {
         let (xv, yv) = (self.x.1.value(c % nx), self.y.1.value(c / nx));
         let mut p = self.base;
         for (key, v) in [(self.x.0, xv), (self.y.0, yv)] {
-            p.set(key, &Value::Number(v))
-                .map_err(|e| BackendError::Shape(e.to_string()))?;
+            p.set(key, &Value::Number(v))?;
         }
         Ok(p)
     }

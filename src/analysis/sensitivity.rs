@@ -81,8 +81,7 @@ impl SensitivityRequest {
         let v = p
             .get(key)
             .ok_or_else(|| BackendError::Shape(format!("`{key}` is not a numeric parameter")))?;
-        p.set(key, &Value::Number(v * scale))
-            .map_err(|e| BackendError::Shape(format!("{key} scaled by {scale}: {e}")))?;
+        p.set(key, &Value::Number(v * scale))?;
         Ok(p)
     }
 

@@ -225,9 +225,7 @@ impl SweepRequest {
             for &vary in &values {
                 let mut params = self.base;
                 if let (Some((key, _)), Some(v)) = (&self.vary, vary) {
-                    params
-                        .set(key, &Value::Number(v))
-                        .map_err(|e| BackendError::Shape(e.to_string()))?;
+                    params.set(key, &Value::Number(v))?;
                 }
                 out.push(Member {
                     direction,

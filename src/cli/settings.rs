@@ -6,7 +6,6 @@ use super::args::{CommonArgs, ParamArgs, PrecisionArg};
 use anyhow::{bail, Result};
 use fullcar::ensemble::Precision;
 use fullcar::integrate::StepGrid;
-use fullcar::model::config::apply_override;
 use fullcar::model::{Params, State};
 use std::path::Path;
 
@@ -49,8 +48,13 @@ impl Resolved {
             apply_toml(&text, path, &mut params)?;
             config_keys = keys_of_toml(&text, path)?;
         }
-        for text in &options.sets {
-            apply_override(text, &mut params)?;
+        for s in &options.sets {
+            params
+                .set(
+                    &s.key,
+                    &fullcar::model::params::Value::Text(s.value.clone()),
+                )
+                .map_err(|e| anyhow::anyhow!("override `{s}`: {e}"))?;
         }
         params.validate()?;
         Ok(Resolved {
@@ -115,10 +119,9 @@ pub fn given(options: &ParamArgs, key: &str) -> Result<Option<String>> {
             source = Some(format!("config file {}", path.display()));
         }
     }
-    for text in &options.sets {
-        let named = text.split_once('=').map(|(k, _)| k.trim());
-        if named.and_then(fullcar::model::params::resolve) == Some(key) {
-            source = Some(format!("--set {text}"));
+    for s in &options.sets {
+        if fullcar::model::params::resolve(&s.key) == Some(key) {
+            source = Some(format!("--set {s}"));
         }
     }
     Ok(source)
@@ -223,12 +226,14 @@ pub fn state_entry(flag: &str, name: &str) -> Result<usize> {
     fullcar::model::state::state_entry(name).map_err(|e| anyhow::anyhow!("{flag}: {e}"))
 }
 
-/// A state at rest with the entries named by `--initial NAME=VALUE` set.
-pub fn initial_state(assignments: &[String]) -> Result<State> {
-    fullcar::model::state::assigned_state(assignments).map_err(|e| match e {
-        fullcar::model::state::StateError::Name { .. } => anyhow::anyhow!("--initial: {e}"),
-        e => anyhow::anyhow!("--initial {e}"),
-    })
+/// A state at rest with the entries named by `--initial NAME=VALUE` set
+/// (later assignments win).
+pub fn initial_state(entries: &[crate::cli::values::Entry]) -> Result<State> {
+    let mut y = [0.0; fullcar::model::STATE_LEN];
+    for e in entries {
+        y[e.index] = e.value;
+    }
+    Ok(y)
 }
 
 /// Refuses an output path whose extension is not `ext`.

@@ -227,6 +227,120 @@ fn speeds_shape(text: &str) -> Result<Speeds, String> {
     })
 }
 
+/// A parameter key (`--param`, each of `--params`): resolved to the
+/// table's spelling, refused with the nearest key. Which keys a command may
+/// vary is the command's to say.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Key {
+    text: String,
+    /// The key as the parameter table spells it.
+    pub key: &'static str,
+}
+as_typed!(Key);
+
+/// Parses a parameter key.
+pub fn key(text: &str) -> Result<Key, Refused> {
+    Ok(Key {
+        text: text.to_string(),
+        key: param_key(text.trim())?,
+    })
+}
+
+/// `--vars`: the displacements a sweep's figure shows, as state indices
+/// (`all`: every one).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    text: String,
+    /// The displacements' indices (every one for `all`).
+    pub indices: Vec<usize>,
+}
+as_typed!(Panel);
+
+/// Parses one name of `--vars`: a displacement, or `all`.
+pub fn panel(text: &str) -> Result<Panel, Refused> {
+    let n = text.trim();
+    let dof = fullcar::model::state::DOF;
+    let indices = match fullcar::model::state::state_index(n) {
+        _ if n == "all" => (0..dof).collect(),
+        Ok(i) if i < dof => vec![i],
+        Ok(_) => return Err(Refused(format!("{n}: the panels show displacements (z_s, phi, theta, z_ufl, z_ufr, z_url, z_urr), not rates"))),
+        Err(near) => {
+            return Err(Refused(format!(
+                "{n} is no displacement{}",
+                near.map_or(String::new(), |k| format!(" (did you mean `{k}`?)"))
+            )))
+        }
+    };
+    Ok(Panel {
+        text: text.to_string(),
+        indices,
+    })
+}
+
+/// `--set KEY=VALUE`: a parameter key and its value's text (whether the
+/// key exists and takes the value is said when it is applied, with the
+/// nearest key).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setting {
+    text: String,
+    /// The key as typed (trimmed).
+    pub key: String,
+    /// The value's text (trimmed).
+    pub value: String,
+}
+as_typed!(Setting);
+
+/// Parses `--set`: text before and after the first `=`, the key not empty.
+pub fn setting(text: &str) -> Result<Setting, Refused> {
+    match text.split_once('=') {
+        Some((key, value)) if !key.trim().is_empty() => Ok(Setting {
+            text: text.to_string(),
+            key: key.trim().to_string(),
+            value: value.trim().to_string(),
+        }),
+        _ => Err(Refused(format!(
+            "override `{text}` is not of the form KEY=VALUE"
+        ))),
+    }
+}
+
+/// `--initial NAME=VALUE`: a state entry and its finite value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Entry {
+    text: String,
+    /// The entry's index in the state (MODEL.md's order).
+    pub index: usize,
+    /// Its value.
+    pub value: f64,
+}
+as_typed!(Entry);
+
+/// Parses `--initial`: a state entry's name (the CSV columns', refused
+/// with the nearest) and a finite number.
+pub fn entry(text: &str) -> Result<Entry, Refused> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| Refused(format!("`{text}` is not of the form NAME=VALUE")))?;
+    let name = name.trim();
+    let index = fullcar::model::state::state_entry(name).map_err(|e| Refused(e.to_string()))?;
+    let value = value
+        .trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| {
+            Refused(format!(
+                "{name} = `{}` is not a finite number",
+                value.trim()
+            ))
+        })?;
+    Ok(Entry {
+        text: text.to_string(),
+        index,
+        value,
+    })
+}
+
 /// `--seat X,Y`: metres ahead of and to the left of the centre of gravity.
 #[derive(Debug, Clone)]
 pub struct Seat {
@@ -371,7 +485,44 @@ mod tests {
         }
     }
 
+    /// `--set` and `--initial` keep their text and give the parts typed.
+    #[test]
+    fn assignments_are_split_and_checked() {
+        let s = setting("d_n = 0.7").unwrap();
+        assert_eq!((s.key.as_str(), s.value.as_str()), ("d_n", "0.7"));
+        assert_eq!(s.to_string(), "d_n = 0.7");
+        assert_eq!(setting("tire=linear").unwrap().value, "linear");
+        for bad in ["d_n", "=1", " =1"] {
+            let e = setting(bad).unwrap_err();
+            assert!(e.0.contains("KEY=VALUE") && e.0.contains(bad), "{e}");
+        }
+        let e = entry("z_s=0.01").unwrap();
+        assert_eq!((e.index, e.value), (0, 0.01));
+        assert_eq!(
+            entry("phi_dot = -2").unwrap().index,
+            fullcar::model::DOF + 1
+        );
+        assert!(entry("z_sprung=1").unwrap_err().0.contains("z_sprung"));
+        assert!(entry("z_s").unwrap_err().0.contains("NAME=VALUE"));
+        for bad in ["z_s=", "z_s=nan", "z_s=1e999", "z_s=abc"] {
+            assert!(
+                entry(bad).unwrap_err().0.contains("not a finite number"),
+                "{bad}"
+            );
+        }
+    }
+
     proptest::proptest! {
+        #[test]
+        fn assignments_never_panic(text in "[a-z_ =]{0,10}[-0-9.eE:naif]{0,12}|.{0,20}") {
+            if let Ok(s) = setting(&text) {
+                proptest::prop_assert!(!s.key.is_empty() && s.to_string() == text);
+            }
+            if let Ok(e) = entry(&text) {
+                proptest::prop_assert!(e.index < fullcar::model::STATE_LEN && e.value.is_finite());
+            }
+        }
+
         #[test]
         fn grid_specs_never_panic(text in ".{0,40}") {
             if let Ok(r) = parse_range("--x", &text) {

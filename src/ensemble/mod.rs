@@ -117,24 +117,25 @@ impl Stage {
     pub fn check(&self) -> Result<(), BackendError> {
         if let Initial::Given(states) = &self.initial {
             if states.len() != self.params.len() {
-                return Err(BackendError::Shape(format!(
-                    "{} initial states for {} members",
-                    states.len(),
-                    self.params.len()
-                )));
+                return Err(BackendError::Count {
+                    what: "initial states",
+                    got: states.len(),
+                    members: self.params.len(),
+                });
             }
         }
         for (i, p) in self.params.iter().enumerate() {
             p.validate()
-                .map_err(|e| BackendError::Shape(format!("member {i}: {e}")))?;
+                .map_err(|error| BackendError::Member { index: i, error })?;
         }
         let n = self.params.len();
         if let Some(lengths) = &self.lengths {
             if lengths.len() != n {
-                return Err(BackendError::Shape(format!(
-                    "{} lengths for {n} members",
-                    lengths.len()
-                )));
+                return Err(BackendError::Count {
+                    what: "lengths",
+                    got: lengths.len(),
+                    members: n,
+                });
             }
             if let Some((m, l)) = lengths
                 .iter()
@@ -149,10 +150,11 @@ impl Stage {
         }
         if let Some(sep) = &self.separation {
             if sep.len() != n {
-                return Err(BackendError::Shape(format!(
-                    "{} separations for {n} members",
-                    sep.len()
-                )));
+                return Err(BackendError::Count {
+                    what: "separations",
+                    got: sep.len(),
+                    members: n,
+                });
             }
         }
         self.schedule.check()
@@ -182,7 +184,37 @@ impl Precision {
 /// it is a [`Status`] in the result).
 #[derive(Debug, thiserror::Error)]
 pub enum BackendError {
-    /// The stage's parts do not fit together (counts, lengths, parameters).
+    /// A stage's list of `what` (initial states, lengths, separations)
+    /// whose length is not its member count.
+    #[error("ensemble is malformed: {got} {what} for {members} members")]
+    Count {
+        /// What the list holds.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The stage's members.
+        members: usize,
+    },
+    /// A member whose parameters are refused.
+    #[error("ensemble is malformed: member {index}: {error}")]
+    Member {
+        /// The member's index in the stage.
+        index: usize,
+        /// Why its parameters are refused.
+        error: crate::model::params::ParamError,
+    },
+    /// A parameter an analysis set for its members is refused.
+    #[error("ensemble is malformed: {0}")]
+    Param(#[from] crate::model::params::ParamError),
+    /// A member's step grid cannot be built.
+    #[error("ensemble is malformed: {0}")]
+    Grid(#[from] crate::integrate::grid::GridError),
+    /// The caller that takes an analysis's results as they come stopped
+    /// it (its own error says why).
+    #[error("stopped by the caller")]
+    Stopped,
+    /// Other parts that do not fit together (a member's length beyond the
+    /// schedule, a policy or schedule out of range, a track without points).
     #[error("ensemble is malformed: {0}")]
     Shape(String),
     /// A continuation with no previous stage of the same size.

@@ -55,8 +55,7 @@ impl Schedule {
 
     /// The step grid of a member at `frequency`.
     pub fn grid(&self, frequency: f64) -> Result<StepGrid, BackendError> {
-        StepGrid::new(frequency, self.dt_max, self.min_steps)
-            .map_err(|e| BackendError::Shape(e.to_string()))
+        Ok(StepGrid::new(frequency, self.dt_max, self.min_steps)?)
     }
 
     /// Refuses a runaway bound that is not finite and positive, and a step grid that cannot be.

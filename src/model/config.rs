@@ -70,17 +70,6 @@ pub enum ConfigError {
         /// Why.
         message: String,
     },
-    /// A `--set` that is not `KEY=VALUE`.
-    #[error("override `{0}` is not of the form KEY=VALUE")]
-    NotAnAssignment(String),
-    /// A `--set` the table refuses.
-    #[error("override `{text}`: {source}")]
-    Override {
-        /// The text given.
-        text: String,
-        /// Why.
-        source: ParamError,
-    },
 }
 
 /// Applies every key of the TOML file at `path` to `params`.
@@ -241,22 +230,6 @@ pub fn road_of_toml(text: &str, path: &Path) -> Result<Option<RoadSpec>, ConfigE
     Ok(Some(spec))
 }
 
-/// Applies one `KEY=VALUE` override from the command line.
-pub fn apply_override(text: &str, params: &mut Params) -> Result<(), ConfigError> {
-    let (key, value) = text
-        .split_once('=')
-        .ok_or_else(|| ConfigError::NotAnAssignment(text.to_string()))?;
-    if key.trim().is_empty() {
-        return Err(ConfigError::NotAnAssignment(text.to_string()));
-    }
-    params
-        .set(key.trim(), &Value::Text(value.trim().to_string()))
-        .map_err(|source| ConfigError::Override {
-            text: text.to_string(),
-            source,
-        })
-}
-
 #[cfg(test)]
 mod road_tests {
     use super::*;
@@ -319,14 +292,5 @@ mod tests {
         )
         .unwrap_err();
         assert!(err.to_string().contains("line 2"), "{err}");
-    }
-
-    #[test]
-    fn override_later_wins() {
-        let mut p = Params::default();
-        apply_override("d_n=0.5", &mut p).unwrap();
-        apply_override("d_n = 0.7", &mut p).unwrap();
-        assert_eq!(p.d_n, 0.7);
-        assert!(apply_override("d_n", &mut p).is_err());
     }
 }

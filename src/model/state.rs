@@ -61,9 +61,6 @@ pub fn state_index(name: &str) -> Result<usize, Option<&'static str>> {
 /// Why a state assignment (`NAME=VALUE`) was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StateError {
-    /// Not of the form `NAME=VALUE`.
-    #[error("`{0}` is not of the form NAME=VALUE")]
-    Form(String),
     /// No state entry has this name.
     #[error("unknown state name `{name}`{}; names are those of the CSV columns, e.g. z_s, phi_dot",
         .nearest.map(|n| format!(" (did you mean `{n}`?)")).unwrap_or_default())]
@@ -73,14 +70,6 @@ pub enum StateError {
         /// The nearest valid name, if one is near.
         nearest: Option<&'static str>,
     },
-    /// The value is not a finite number.
-    #[error("{name} = `{value}` is not a finite number")]
-    Value {
-        /// The entry's name.
-        name: String,
-        /// The value given.
-        value: String,
-    },
 }
 
 /// The index of the state entry `name`.
@@ -89,27 +78,4 @@ pub fn state_entry(name: &str) -> Result<usize, StateError> {
         name: name.to_string(),
         nearest,
     })
-}
-
-/// A state at rest with the entries named by `NAME=VALUE` assignments set
-/// (later assignments win).
-pub fn assigned_state(assignments: &[String]) -> Result<State, StateError> {
-    let mut y = [0.0; STATE_LEN];
-    for text in assignments {
-        let (name, value) = text
-            .split_once('=')
-            .ok_or_else(|| StateError::Form(text.clone()))?;
-        let name = name.trim();
-        let index = state_entry(name)?;
-        y[index] = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| StateError::Value {
-                name: name.to_string(),
-                value: value.trim().to_string(),
-            })?;
-    }
-    Ok(y)
 }

@@ -415,7 +415,7 @@ mod tests {
     use crate::analysis::chaos::Cell;
     use crate::analysis::continuation::Kind;
     use crate::analysis::explain::{Cited, Edge, Explanation, Landing};
-    use crate::analysis::paper::{Evidence, StiffnessRun};
+    use crate::analysis::paper::{Evidence, StiffnessSweep};
     use crate::analysis::sensitivity::Change;
     use crate::analysis::settle::member::Start;
     use crate::analysis::sweep::{Band, Direction, Jump, SweepRow};
@@ -481,7 +481,7 @@ mod tests {
         family: Family,
         explained: Vec<Explanation>,
         classes: Classes,
-        stiffness: Vec<StiffnessRun>,
+        stiffness: Vec<StiffnessSweep>,
     }
 
     fn made() -> Made {
@@ -493,7 +493,7 @@ mod tests {
             stable_below: false,
             amplitude: Some(0.0411),
         };
-        let stiff = |scale: f64, down: f64| StiffnessRun {
+        let stiff = |scale: f64, down: f64| StiffnessSweep {
             scale,
             step: 0.005,
             jumps: vec![jump(Direction::Down, down, P1, P2)],

@@ -293,12 +293,20 @@ fn malformed_stages_are_refused() {
     stage.initial = Initial::Given(vec![[0.0; 14]; 2] as Vec<State>);
     assert!(matches!(
         backend.run(&stage, &NoProgress),
-        Err(BackendError::Shape(_))
+        Err(BackendError::Count {
+            what: "initial states",
+            got: 2,
+            members: 3
+        })
     ));
     let mut stage = mixed_stage(3, 0, 1);
     stage.params[1].m_s = -1.0;
-    let err = backend.run(&stage, &NoProgress).unwrap_err().to_string();
-    assert!(err.contains("member 1") && err.contains("m_s"), "{err}");
+    let err = backend.run(&stage, &NoProgress).unwrap_err();
+    assert!(
+        matches!(&err, BackendError::Member { index: 1, error } if error.to_string().contains("m_s")),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("member 1"), "{err}");
 }
 
 /// The batched, vectorised CPU engine against the scalar reference RK4, member

@@ -6,9 +6,9 @@
 
 use fullcar::analysis::grid::{frequency_steps, Linspace};
 use fullcar::integrate::StepGrid;
-use fullcar::model::config::{apply_override, apply_toml};
+use fullcar::model::config::apply_toml;
 use fullcar::model::params::{Params, Value};
-use fullcar::model::state::assigned_state;
+use fullcar::model::state::state_entry;
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -40,10 +40,9 @@ proptest! {
     #[test]
     fn overrides_and_config_files_never_panic(text in inputish()) {
         let mut p = Params::default();
-        let _ = apply_override(&text, &mut p);
         let _ = apply_toml(&text, Path::new("fuzz.toml"), &mut p);
         let _ = p.set(&text, &Value::Text(text.clone()));
-        let _ = assigned_state(std::slice::from_ref(&text));
+        let _ = state_entry(&text);
     }
 
     #[test]
@@ -62,7 +61,11 @@ proptest! {
     #[test]
     fn accepted_parameters_validate(text in inputish()) {
         let mut p = Params::default();
-        if apply_override(&text, &mut p).is_ok() {
+        // What `--set KEY=VALUE` applies: the value's text to the key.
+        let set = text
+            .split_once('=')
+            .is_some_and(|(k, v)| p.set(k.trim(), &Value::Text(v.trim().to_string())).is_ok());
+        if set {
             prop_assert!(p.validate().is_ok(), "{text:?} gave {p:?}");
             prop_assert!(fullcar::model::params::TABLE.iter().all(|s| p.get(s.key).unwrap().is_finite()));
         }

@@ -11,7 +11,7 @@
 
 use super::{
     counterpart, extent, match_nearest, stiffness_bands, stiffness_groups, stiffness_largest_shift,
-    transitions, StiffnessRun, BEATS_DOWN, BEATS_UP, CHAOS_D_N, JUMPS_DOWN, JUMPS_UP,
+    transitions, StiffnessSweep, BEATS_DOWN, BEATS_UP, CHAOS_D_N, JUMPS_DOWN, JUMPS_UP,
     STIFFNESS_RANGE, UNSTABLE_DOWN,
 };
 use crate::analysis::bifurcation::Classes;
@@ -54,7 +54,7 @@ pub struct Evidence<'a> {
     /// Fig. 4's classes over D_N.
     pub classes: &'a Classes,
     /// The stiffness check's sweeps.
-    pub stiffness: &'a [StiffnessRun],
+    pub stiffness: &'a [StiffnessSweep],
     /// Fig. 5's ranking.
     pub ranking: Vec<Change>,
     /// Fig. 5's unscaled class.
@@ -543,7 +543,7 @@ pub struct SweepFindings {
 
 /// A run of consecutive D_N values of one class.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ClassRun {
+pub struct ClassStretch {
     /// Its first value.
     pub from: f64,
     /// Its last value.
@@ -558,7 +558,7 @@ pub struct ClassRun {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BifurcationFindings {
     /// The values' classes as runs.
-    pub runs: Vec<ClassRun>,
+    pub runs: Vec<ClassStretch>,
     /// The first and last chaotic value.
     pub chaotic_extent: Option<[f64; 2]>,
     /// The paper's chaotic range.
@@ -570,7 +570,7 @@ pub struct BifurcationFindings {
 
 /// One stiffness scale's sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StiffnessSweep {
+pub struct StiffnessScale {
     /// The springs' scale.
     pub scale: f64,
     /// Its step (Hz).
@@ -600,7 +600,7 @@ pub struct StiffnessFindings {
     /// Its frequency range (Hz).
     pub range_hz: [f64; 2],
     /// Its sweeps.
-    pub runs: Vec<StiffnessSweep>,
+    pub runs: Vec<StiffnessScale>,
     /// Their jumps grouped.
     pub jump_groups: Vec<JumpGroup>,
     /// The downward sweep's unstable band at each scale (Hz).
@@ -720,12 +720,12 @@ fn sweep_findings(e: &Evidence) -> SweepFindings {
     }
 }
 
-fn stiffness_findings(runs: &[StiffnessRun]) -> StiffnessFindings {
+fn stiffness_findings(runs: &[StiffnessSweep]) -> StiffnessFindings {
     StiffnessFindings {
         range_hz: pair(STIFFNESS_RANGE),
         runs: runs
             .iter()
-            .map(|r| StiffnessSweep {
+            .map(|r| StiffnessScale {
                 scale: r.scale,
                 step_hz: r.step,
                 jumps: r.jumps.iter().map(|j| JumpFact::new(j, &[])).collect(),
@@ -753,7 +753,7 @@ impl Findings {
     /// The findings of `e`.
     pub fn new(e: &Evidence) -> Findings {
         let p = &e.base;
-        let runs = e.classes.runs();
+        let runs = e.classes.stretches();
         Findings {
             settings: Settings {
                 amplitude_m: p.amplitude,
@@ -768,7 +768,7 @@ impl Findings {
             bifurcation_d_n: BifurcationFindings {
                 runs: runs
                     .iter()
-                    .map(|(a, z, n, c)| ClassRun {
+                    .map(|(a, z, n, c)| ClassStretch {
                         from: *a,
                         to: *z,
                         values: *n,

@@ -131,16 +131,17 @@ pub fn counterpart(direction: Direction, bands: &[Band], range: (f64, f64)) -> O
         .max_by(|a, b| overlap(a).total_cmp(&overlap(b)))
 }
 
-/// The extent of `class` among sorted `(value, class)` runs: (first, last).
-pub fn extent(runs: &[(f64, f64, usize, Class)], class: Class) -> Option<(f64, f64)> {
-    let mine: Vec<_> = runs.iter().filter(|r| r.3 == class).collect();
+/// The extent of `class` among sorted stretches of one class
+/// ([`Classes::stretches`](super::bifurcation::Classes::stretches)): (first, last).
+pub fn extent(stretches: &[(f64, f64, usize, Class)], class: Class) -> Option<(f64, f64)> {
+    let mine: Vec<_> = stretches.iter().filter(|r| r.3 == class).collect();
     Some((mine.first()?.0, mine.last()?.1))
 }
 
 /// One sweep of the stiffness check: the suspension springs scaled by
 /// `scale`, swept at `step` over [`STIFFNESS_RANGE`], with its jumps and bands.
 #[derive(Debug, Clone, PartialEq)]
-pub struct StiffnessRun {
+pub struct StiffnessSweep {
     /// The springs' scale factor.
     pub scale: f64,
     /// The sweep's step (Hz).
@@ -161,9 +162,9 @@ pub struct StiffnessGroup {
     pub per_scale: Vec<Vec<f64>>,
 }
 
-/// The stiffness runs' jumps, grouped by direction and class change, each
+/// The stiffness sweeps' jumps, grouped by direction and class change, each
 /// group in sweep order.
-pub fn stiffness_groups(runs: &[StiffnessRun]) -> Vec<StiffnessGroup> {
+pub fn stiffness_groups(runs: &[StiffnessSweep]) -> Vec<StiffnessGroup> {
     let mut groups: Vec<StiffnessGroup> = Vec::new();
     for (r, run) in runs.iter().enumerate() {
         for j in &run.jumps {
@@ -186,7 +187,7 @@ pub fn stiffness_groups(runs: &[StiffnessRun]) -> Vec<StiffnessGroup> {
 
 /// Each run's counterpart of the paper's unstable region on the down sweep
 /// (its band's low and high frequency), by scale.
-pub fn stiffness_bands(runs: &[StiffnessRun]) -> Vec<(f64, Option<(f64, f64)>)> {
+pub fn stiffness_bands(runs: &[StiffnessSweep]) -> Vec<(f64, Option<(f64, f64)>)> {
     runs.iter()
         .map(|r| {
             let b = counterpart(Direction::Down, &r.bands, UNSTABLE_DOWN);
@@ -197,7 +198,7 @@ pub fn stiffness_bands(runs: &[StiffnessRun]) -> Vec<(f64, Option<(f64, f64)>)> 
 
 /// The largest shift (Hz) of a jump or of the unstable band's edges from
 /// the unscaled run's; NaN without an unscaled run.
-pub fn stiffness_largest_shift(runs: &[StiffnessRun]) -> f64 {
+pub fn stiffness_largest_shift(runs: &[StiffnessSweep]) -> f64 {
     let Some(unit) = runs.iter().position(|r| r.scale == 1.0) else {
         return f64::NAN;
     };
@@ -293,7 +294,7 @@ mod tests {
     fn the_stiffness_check_groups_jumps_and_finds_the_largest_shift() {
         let p1 = Class::Periodic(1);
         let p2 = Class::Periodic(2);
-        let run = |scale: f64, up: f64, down: f64, band_lo: f64| StiffnessRun {
+        let run = |scale: f64, up: f64, down: f64, band_lo: f64| StiffnessSweep {
             scale,
             step: 0.005,
             jumps: vec![

@@ -33,7 +33,7 @@ impl GpuBackend {
         }
         for (i, p) in params.iter().enumerate() {
             p.validate()
-                .map_err(|e| BackendError::Shape(format!("member {i}: {e}")))?;
+                .map_err(|error| BackendError::Member { index: i, error })?;
         }
         let precision = self.options.precision;
         planning::check_supported(params, precision)?;

@@ -13,7 +13,7 @@ use crate::cli::settings::{
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use fullcar::analysis::bifurcation::{policy, BifurcationRequest, Classes};
-use fullcar::analysis::grid::{param_key, Linspace};
+use fullcar::analysis::grid::Linspace;
 use fullcar::analysis::journal::Journal;
 use fullcar::analysis::sweep::Direction;
 use fullcar::analysis::verdict::Class;
@@ -44,8 +44,8 @@ pub enum ContinuationArg {
 #[derive(Debug, Args)]
 pub struct BifurcationArgs {
     /// Parameter key on the horizontal axis
-    #[arg(long, default_value = "d_n")]
-    pub param: String,
+    #[arg(long, default_value = "d_n", value_parser = crate::cli::values::key)]
+    pub param: crate::cli::values::Key,
     /// Lowest value of --param
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     pub from: f64,
@@ -71,8 +71,8 @@ pub struct BifurcationArgs {
     #[arg(long, value_enum, default_value_t = StatesArg::Displacements)]
     pub states: StatesArg,
     /// Initial state entry by column name (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
-    pub initial: Vec<String>,
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    pub initial: Vec<crate::cli::values::Entry>,
     /// Table to write: the settled points and class of each value
     #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
@@ -93,7 +93,7 @@ determined!(
 
 pub fn request(common: &CommonArgs, args: &BifurcationArgs) -> Result<BifurcationRequest> {
     let base = effective_params(common)?;
-    let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
+    let key = args.param.key;
     crate::cli::settings::varied_key(
         &common.params,
         key,
@@ -223,9 +223,7 @@ pub fn execute(
                         .try_for_each(|r| writer.push(r));
                     if let Err(e) = written {
                         write_err = Some(e);
-                        return Err(fullcar::ensemble::BackendError::Shape(
-                            "cannot write the CSV".into(),
-                        ));
+                        return Err(fullcar::ensemble::BackendError::Stopped);
                     }
                     failed += b
                         .verdicts
@@ -271,7 +269,7 @@ pub fn execute(
             classes.values.len()
         );
     }
-    for (from, to, n, class) in classes.runs() {
+    for (from, to, n, class) in classes.stretches() {
         outln!("{} {from} .. {to} ({n} values): {class}", req.key);
     }
     errln!("wrote {} values to {}", classes.values.len(), out.display());

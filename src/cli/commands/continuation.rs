@@ -11,7 +11,6 @@ use anyhow::{bail, Result};
 use clap::Args;
 use fullcar::analysis::branches::{follow_with, Followed};
 use fullcar::analysis::continuation::{Branch, ContinuationRequest, End};
-use fullcar::analysis::grid::param_key;
 use fullcar::analysis::orbit::{OrbitRequest, Stability};
 use fullcar::model::params::Value;
 use fullcar::model::state::DOF;
@@ -22,8 +21,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 pub struct ContinueArgs {
     /// Parameter key continued
-    #[arg(long, default_value = "frequency")]
-    pub param: String,
+    #[arg(long, default_value = "frequency", value_parser = crate::cli::values::key)]
+    pub param: crate::cli::values::Key,
     /// Start of the range: the branch starts from the orbit found here
     #[arg(long, allow_hyphen_values = true)]
     pub from: f64,
@@ -37,8 +36,8 @@ pub struct ContinueArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 200)]
     pub transient: u32,
     /// Initial state entry by column name (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
-    pub initial: Vec<String>,
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    pub initial: Vec<crate::cli::values::Entry>,
     /// Largest arclength step (state in units of the orbit's size, the parameter in units of the range)
     #[arg(long, allow_hyphen_values = true, default_value_t = 0.05)]
     pub ds_max: f64,
@@ -93,7 +92,7 @@ pub fn setup(
     common: &CommonArgs,
     args: &ContinueArgs,
 ) -> Result<(&'static str, fullcar::model::Params)> {
-    let key = param_key(&args.param).map_err(|e| anyhow::anyhow!("--param: {e}"))?;
+    let key = args.param.key;
     crate::cli::settings::varied_key(
         &common.params,
         key,

@@ -22,7 +22,7 @@ use fullcar::analysis::continuation::ContinuationRequest;
 use fullcar::analysis::explain::explain;
 use fullcar::analysis::grid::{frequency_steps_named, Linspace};
 use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
-use fullcar::analysis::paper::StiffnessRun;
+use fullcar::analysis::paper::StiffnessSweep;
 use fullcar::analysis::paper::{Evidence, Findings};
 use fullcar::analysis::poincare::PoincareRequest;
 use fullcar::analysis::sensitivity::{default_keys, scales, SensitivityRequest};
@@ -157,7 +157,7 @@ fn stiffness_check(
     base: Params,
     common: &CommonArgs,
     args: &ReproduceArgs,
-) -> Result<Vec<StiffnessRun>> {
+) -> Result<Vec<StiffnessSweep>> {
     let step = STIFFNESS_STEP.max(args.step);
     let reqs = STIFFNESS_SCALES
         .iter()
@@ -175,7 +175,7 @@ fn stiffness_check(
     Ok(STIFFNESS_SCALES
         .iter()
         .zip(swept)
-        .map(|(&scale, s)| StiffnessRun {
+        .map(|(&scale, s)| StiffnessSweep {
             scale,
             step,
             jumps: s.jumps,

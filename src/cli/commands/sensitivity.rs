@@ -14,7 +14,6 @@ use crate::cli::settings::{
 use anyhow::{bail, Result};
 use clap::Args;
 use fullcar::analysis::bifurcation::policy;
-use fullcar::analysis::grid::param_key;
 use fullcar::analysis::sensitivity::{default_keys, scales, Sensitivity, SensitivityRequest};
 use fullcar::analysis::verdict::Class;
 use fullcar::output::csv;
@@ -38,8 +37,8 @@ pub struct SensitivityArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 101)]
     pub count: usize,
     /// Parameters to scale, comma separated (default: every numeric key but frequency)
-    #[arg(long, value_delimiter = ',', value_name = "KEY,KEY,...")]
-    pub params: Vec<String>,
+    #[arg(long, value_delimiter = ',', value_name = "KEY,KEY,...", value_parser = crate::cli::values::key)]
+    pub params: Vec<crate::cli::values::Key>,
     /// Periods each member runs before the first test
     #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::TRANSIENT)]
     pub transient: u32,
@@ -110,7 +109,7 @@ pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<Sensitivit
     } else {
         let mut keys = Vec::new();
         for k in &args.params {
-            let key = param_key(k.trim())?;
+            let key = k.key;
             if key == "frequency" {
                 bail!("--params frequency: the frequency is fixed by --frequency");
             }

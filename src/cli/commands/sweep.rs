@@ -50,8 +50,8 @@ pub struct SweepArgs {
     #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
     pub direction: DirectionArg,
     /// Panels of the response figure, comma separated: any of z_s, phi, theta, z_ufl, z_ufr, z_url, z_urr, or `all` (default: the paper's z_s,phi,theta,z_ufl)
-    #[arg(long, value_delimiter = ',', value_name = "NAME,NAME,...")]
-    pub vars: Vec<String>,
+    #[arg(long, value_delimiter = ',', value_name = "NAME,NAME,...", value_parser = crate::cli::values::panel)]
+    pub vars: Vec<crate::cli::values::Panel>,
     /// Periods run at each frequency before the first test (each frequency
     /// then runs until its verdict is decided)
     #[arg(long, allow_hyphen_values = true, default_value_t = 0)]
@@ -554,27 +554,15 @@ fn report(rows: &[SweepRow], jumps: &[Jump], bands: &[Band], key: Option<&str>) 
 }
 
 /// `--vars`: the figure's panels by name (the paper's four without it).
-pub fn panels(names: &[String]) -> Result<Vec<usize>> {
-    if names.is_empty() {
-        return Ok(fullcar::output::plot::PAPER_PANELS.to_vec());
+pub fn panels(names: &[crate::cli::values::Panel]) -> Result<Vec<usize>> {
+    match names {
+        [] => Ok(fullcar::output::plot::PAPER_PANELS.to_vec()),
+        [one] => Ok(one.indices.clone()),
+        _ => match names.iter().find(|p| p.indices.len() > 1) {
+            Some(all) => bail!("--vars {all} stands alone: it shows every displacement"),
+            None => Ok(names.iter().map(|p| p.indices[0]).collect()),
+        },
     }
-    if names.len() == 1 && names[0].trim() == "all" {
-        return Ok((0..fullcar::model::state::DOF).collect());
-    }
-    names
-        .iter()
-        .map(|n| {
-            let n = n.trim();
-            match fullcar::model::state::state_index(n) {
-                Ok(i) if i < fullcar::model::state::DOF => Ok(i),
-                Ok(_) => bail!("--vars {n}: the panels show displacements (z_s, phi, theta, z_ufl, z_ufr, z_url, z_urr), not rates"),
-                Err(near) => bail!(
-                    "--vars {n} is no displacement{}",
-                    near.map_or(String::new(), |k| format!(" (did you mean `{k}`?)"))
-                ),
-            }
-        })
-        .collect()
 }
 
 pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
