@@ -61,9 +61,10 @@ pub fn plan(
     let gpu_precision = precision.unwrap_or(Precision::F32);
     let cpu = |reason: String| {
         if precision == Some(Precision::F32) {
-            return Err(BackendError::Unsupported(
-                "the CPU engine computes in f64; f32 is a precision of the GPU engine".into(),
-            ));
+            return Err(BackendError::Refused {
+                why: "the CPU engine computes in f64, not f32".into(),
+                remedy: crate::ensemble::Remedy::F32OnGpu,
+            });
         }
         Ok((Kind::Cpu, reason))
     };

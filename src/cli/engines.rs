@@ -9,7 +9,6 @@ use fullcar::backend::select::{choose, plan, BackendChoice, Chosen, Kind};
 
 /// Opens the engine an ensemble of `members` runs on and says which on stderr.
 pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
-    check_precision(args)?;
     let choice = backend_choice(args);
     let settings = super::env::engine_settings(args.threads)?;
     let mut chosen = choose(choice, args.precision.map(precision), members, &settings)?;
@@ -26,16 +25,6 @@ pub fn engine(args: &EngineArgs, members: usize) -> Result<Chosen> {
     Ok(chosen)
 }
 
-/// Refuses `--precision f32` on the CPU engine, which computes in f64.
-fn check_precision(args: &EngineArgs) -> Result<()> {
-    if args.backend == BackendArg::Cpu
-        && args.precision == Some(crate::cli::args::PrecisionArg::F32)
-    {
-        anyhow::bail!("--backend cpu computes in f64; --precision f32 applies to --backend gpu");
-    }
-    Ok(())
-}
-
 fn backend_choice(args: &EngineArgs) -> BackendChoice {
     match args.backend {
         BackendArg::Auto => BackendChoice::Auto,
@@ -46,7 +35,6 @@ fn backend_choice(args: &EngineArgs) -> BackendChoice {
 
 /// The engine an ensemble of `members` runs on, as its identity names it.
 pub fn engine_kind(args: &EngineArgs, members: usize) -> Result<Kind> {
-    check_precision(args)?;
     let settings = super::env::engine_settings(args.threads)?;
     Ok(plan(
         backend_choice(args),

@@ -124,7 +124,7 @@ pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
 
 /// The flags that would run what an engine refused, where the library's
 /// error says another engine can (it names no flag itself).
-fn flag_hint(err: &anyhow::Error) -> Option<&'static str> {
+pub(crate) fn flag_hint(err: &anyhow::Error) -> Option<&'static str> {
     use fullcar::ensemble::{BackendError, GpuError, Remedy};
     let e = err.chain().find_map(|c| c.downcast_ref::<BackendError>())?;
     Some(match e {
@@ -133,6 +133,7 @@ fn flag_hint(err: &anyhow::Error) -> Option<&'static str> {
             Remedy::F64 => "--precision f64, or --backend cpu",
             Remedy::GpuF64 => "--precision f64",
             Remedy::F32OrCpu => "--precision f32, or --backend cpu",
+            Remedy::F32OnGpu => "--backend gpu with --precision f32, or leave --precision f32 out",
         },
         BackendError::Gpu(GpuError::NoAdapter) => "--backend cpu",
         BackendError::Gpu(GpuError::NoF64 { .. }) => "--precision f32, or --backend cpu",

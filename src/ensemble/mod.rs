@@ -257,6 +257,8 @@ pub enum Remedy {
     GpuF64,
     /// The GPU in f32, or the CPU engine.
     F32OrCpu,
+    /// f32 is the GPU engine's precision; every other engine is f64.
+    F32OnGpu,
 }
 
 impl Remedy {
@@ -267,6 +269,9 @@ impl Remedy {
             Remedy::F64 => "an f64 engine runs it (the GPU in f64, or the CPU engine)",
             Remedy::GpuF64 => "the GPU opened in f64 runs it",
             Remedy::F32OrCpu => "the GPU in f32, or the CPU engine, runs it",
+            Remedy::F32OnGpu => {
+                "f32 is a precision of the GPU engine; in f64 the CPU engine runs it"
+            }
         }
     }
 }

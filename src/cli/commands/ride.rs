@@ -360,7 +360,9 @@ pub fn run(args: &RideArgs) -> Result<()> {
         "this ride",
         "fewer speeds, realizations or values",
     )?;
-    let mut backend = crate::cli::engines::engine(&engine_args, req.member_count())?.backend;
+    let mut backend = crate::cli::engines::engine(&engine_args, req.member_count())
+        .map_err(f64_only)?
+        .backend;
     let rows = with_bar(req.member_steps(), "ride", |bar| {
         Ok(req.run(backend.as_mut(), bar)?)
     })?;
@@ -629,4 +631,36 @@ fn draw_map(path: &Path, req: &RideRequest, rows: &[RideRow], metric: &Metric) -
         metric.axis,
         false,
     )
+}
+
+/// An adapter without f64 refused for a ride, which has no f32 path: the
+/// remedy is the CPU engine (the general refusal's hint offers f32).
+fn f64_only(e: anyhow::Error) -> anyhow::Error {
+    use fullcar::ensemble::{BackendError, GpuError, Remedy};
+    match e.downcast_ref::<BackendError>() {
+        Some(BackendError::Gpu(GpuError::NoF64 { adapter })) => BackendError::Refused {
+            why: format!("adapter {adapter} does not support f64 in shaders (SHADER_F64), which a ride needs"),
+            remedy: Remedy::CpuEngine,
+        }
+        .into(),
+        _ => e,
+    }
+}
+
+#[cfg(test)]
+mod f64_tests {
+    /// A ride on an adapter without f64 is pointed to the CPU engine, not
+    /// to an f32 it does not have.
+    #[test]
+    fn a_ride_without_f64_is_sent_to_the_cpu() {
+        use fullcar::ensemble::{BackendError, GpuError};
+        let e = super::f64_only(
+            BackendError::Gpu(GpuError::NoF64 {
+                adapter: "card".into(),
+            })
+            .into(),
+        );
+        assert_eq!(crate::cli::flag_hint(&e), Some("--backend cpu"));
+        assert!(e.to_string().contains("card"), "{e}");
+    }
 }
