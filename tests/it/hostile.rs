@@ -447,6 +447,14 @@ fn grid_cases() -> Vec<Case> {
             out.push(case(&with(base(command), "--initial", v), 1, says));
         }
     }
+    // An entry a basin's axis sets would be dropped: refused instead.
+    for (axis, v) in [("--x", "z_s=0.01"), ("--y", "z_s_dot=-1")] {
+        out.push(case(
+            &with(base("basin"), "--initial", v),
+            1,
+            &format!("basin's {axis} axis"),
+        ));
+    }
     out
 }
 

@@ -97,6 +97,14 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
             STATE_NAMES[x.0]
         );
     }
+    for (flag, axis) in [("--x", x.0), ("--y", y.0)] {
+        if let Some(e) = args.initial.iter().find(|e| e.index == axis) {
+            bail!(
+                "--initial {e}: {} is the basin's {flag} axis, whose grid gives every cell its value; set only the other entries",
+                STATE_NAMES[axis]
+            );
+        }
+    }
     require_positive("--points", args.points)?;
     require_positive("--max-periods", args.max_periods)?;
     let mut policy = Policy::new(
