@@ -260,9 +260,9 @@ pub struct EngineArgs {
 /// checkpoint, the engine, the parameters and integration, the figures.
 #[derive(Debug, Args, Clone)]
 pub struct EnsembleArgs {
-    /// Format of the --out table (its name ends in .csv or .parquet to match); the files beside it stay CSV
-    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
-    pub format: FormatArg,
+    /// Format of the --out table (default: the one its name's extension says, .parquet or else CSV; the name must end to match); the files beside it stay CSV
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
     #[command(flatten)]
     pub shard: ShardArgs,
     #[command(flatten)]

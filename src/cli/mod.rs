@@ -46,7 +46,7 @@ pub fn main() -> ExitCode {
             // names the flag and the value, user text escaped.
             let code = if values::is_refused(&e) { 1 } else { 2 };
             let mut text = e.to_string();
-            if let Some(hint) = other_commands_hint(&e) {
+            if let Some(hint) = other_commands_hint(&e).or_else(|| unit_hint(&e)) {
                 text = format!("{}\n{hint}\n", text.trim_end());
             }
             let lines: Vec<String> = text.lines().map(escape_controls).collect();
@@ -67,6 +67,33 @@ pub fn main() -> ExitCode {
         (Ok(()), None) => ExitCode::SUCCESS,
         (Err(_), None) => ExitCode::FAILURE,
     }
+}
+
+/// For a number given with a unit (`3.4Hz`, `20m/s`): numbers are given
+/// bare, in the units the help states.
+fn unit_hint(e: &clap::Error) -> Option<String> {
+    use clap::error::{ContextKind, ContextValue};
+    if e.kind() != clap::error::ErrorKind::ValueValidation {
+        return None;
+    }
+    let Some(ContextValue::String(value)) = e.get(ContextKind::InvalidValue) else {
+        return None;
+    };
+    let split = value.find(|c: char| c.is_ascii_alphabetic() && c != 'e' && c != 'E')?;
+    let (number, unit) = value.split_at(split);
+    let number = number.trim();
+    if number.parse::<f64>().is_err() || unit.trim().is_empty() {
+        return None;
+    }
+    let base = ["hz", "s", "m", "m/s", "deg", "rad"];
+    let write = if base.contains(&unit.trim().to_ascii_lowercase().as_str()) {
+        format!("write {number}, not {value}")
+    } else {
+        format!("give {value} as a bare number in those units")
+    };
+    Some(format!(
+        "  hint: numbers are given without units, in those the help states (Hz, s, m, m/s): {write}"
+    ))
 }
 
 /// For a flag the command does not have: which commands do have it.

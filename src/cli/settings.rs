@@ -54,7 +54,12 @@ impl Resolved {
                     &s.key,
                     &fullcar::model::params::Value::Text(s.value.clone()),
                 )
-                .map_err(|e| anyhow::anyhow!("override `{s}`: {e}"))?;
+                .map_err(|e| match e {
+                    fullcar::model::params::ParamError::StateEntry { .. } => {
+                        anyhow::anyhow!("override `{s}`: {e}; give it as --initial {s}")
+                    }
+                    e => anyhow::anyhow!("override `{s}`: {e}"),
+                })?;
         }
         params.validate()?;
         Ok(Resolved {
@@ -344,14 +349,33 @@ pub type Targets = Vec<(std::path::PathBuf, String)>;
 /// Parquet (shards are CSV, joined byte for byte by `fullcar merge`, which
 /// writes Parquet itself).
 pub fn table_format(
-    format: super::args::FormatArg,
+    format: Option<super::args::FormatArg>,
+    out: &Path,
     sharded: bool,
 ) -> Result<fullcar::output::parquet::TableFormat> {
-    let table = format.table();
+    let table = out_format(format, out);
     if sharded && table == fullcar::output::parquet::TableFormat::Parquet {
         bail!("--format parquet cannot be used with --shard: write the shards as CSV and give `fullcar merge --format parquet`");
     }
     Ok(table)
+}
+
+/// The table format: `--format` where typed, else the one `--out`'s
+/// extension names (`.parquet`; anything else is CSV), as `--plot` goes by
+/// its extension.
+pub fn out_format(
+    format: Option<super::args::FormatArg>,
+    out: &Path,
+) -> fullcar::output::parquet::TableFormat {
+    use fullcar::output::parquet::TableFormat;
+    let named = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    match (format, named) {
+        (Some(f), _) => f.table(),
+        (None, true) => TableFormat::Parquet,
+        (None, false) => TableFormat::Csv,
+    }
 }
 
 /// The road of the config file's `[road]` table (or the default of kind

@@ -184,6 +184,12 @@ pub enum ParamError {
         /// The nearest known key, if one is close.
         suggestion: Option<&'static str>,
     },
+    /// A state entry (`z_s`) given where a parameter belongs.
+    #[error("`{key}` is a state entry (an initial condition), not a parameter")]
+    StateEntry {
+        /// The name given.
+        key: String,
+    },
     /// A value the key's rule refuses.
     #[error("parameter `{key}` = {value} {rule}")]
     Invalid {
@@ -218,6 +224,8 @@ fn suggestion_text(s: &Option<&'static str>) -> String {
 /// The valid key closest to `key` by edit distance, if close enough to be a
 /// likely typo (ties broken by Jaro–Winkler similarity).
 pub fn nearest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    // Case is no spelling mistake: `Dn` is as near `d_n` as `dn` is.
+    let key = &key.to_ascii_lowercase();
     let limit = ((key.chars().count() + 1) / 3).max(1);
     let candidates: Vec<&'a str> = candidates.into_iter().collect();
     // An abbreviation (`freq`) names the one key it begins.
@@ -312,6 +320,11 @@ impl Params {
             self.tire_contact =
                 TireContact::parse(&text).ok_or(ParamError::BadChoice { value: text })?;
             return Ok(());
+        }
+        if crate::model::state::state_index(key).is_ok() {
+            return Err(ParamError::StateEntry {
+                key: key.to_string(),
+            });
         }
         let spec = spec(key).ok_or_else(|| ParamError::UnknownKey {
             key: key.to_string(),

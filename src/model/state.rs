@@ -50,11 +50,12 @@ pub fn unit(i: usize) -> String {
     }
 }
 
-/// Index of a state entry by its name, or the nearest valid name for the error.
+/// Index of a state entry by its name (in any case, as keys are), or the
+/// nearest valid name for the error.
 pub fn state_index(name: &str) -> Result<usize, Option<&'static str>> {
     STATE_NAMES
         .iter()
-        .position(|n| *n == name)
+        .position(|n| n.eq_ignore_ascii_case(name))
         .ok_or_else(|| super::params::nearest(name, STATE_NAMES))
 }
 

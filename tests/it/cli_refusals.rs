@@ -334,8 +334,8 @@ fn continue_refuses_bad_ranges_and_keys() {
         dir.path(),
         &[
             (
-                vec!["continue", "--from", "5", "--to", "4", "--out", &out],
-                &["--from 5", "--to 4"],
+                vec!["continue", "--from", "4", "--to", "4", "--out", &out],
+                &["--from 4", "--to 4", "different"],
             ),
             (
                 vec![

@@ -189,6 +189,73 @@ fn a_weakly_forced_branch_has_no_bifurcation_and_its_orbits_are_shootings() {
     }
 }
 
+/// A branch is followed from the top of its range down as from the bottom
+/// up: the weakly forced branch from 8 Hz to 0.8 Hz, each point the orbit
+/// Newton shooting finds there; and `continue --from 8 --to 7` starts at
+/// 8 Hz and states its range low to high.
+#[test]
+fn a_branch_is_continued_down_from_the_top_of_its_range() {
+    let p = Params {
+        amplitude: 0.001,
+        ..at(8.0)
+    };
+    let down = continue_frequency(p, 100, (0.8, 8.0), 3000);
+    assert_eq!(down.end, End::RangeEnd);
+    assert_eq!(down.points[0].value, 8.0);
+    assert!(down.points.windows(2).all(|w| w[1].value < w[0].value));
+    assert!(down.points.last().unwrap().value <= 0.8 + 1e-9);
+    assert!(down.bifurcations.is_empty());
+    // Each point is the orbit shooting finds at its frequency, as on the
+    // way up (a_weakly_forced_branch_has_no_bifurcation_…).
+    for pt in down.points.iter().step_by(25) {
+        let y = orbit(
+            Params {
+                frequency: pt.value,
+                ..p
+            },
+            0,
+        );
+        let far = (0..STATE_LEN)
+            .map(|i| (y[i] - pt.state[i]).abs())
+            .fold(0.0, f64::max);
+        let allowed = 4.0 * NEWTON_TOL / (1.0 - pt.multipliers[0].norm());
+        assert!(
+            far <= allowed,
+            "{} Hz: {far:e} (allowed {allowed:e})",
+            pt.value
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("down.csv");
+    crate::cli_common::ok(&[
+        "continue",
+        "--from",
+        "8",
+        "--to",
+        "7",
+        "--set",
+        "amplitude=0.001",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (header, rows) = crate::cli_common::read_csv(&out);
+    let f = header.iter().position(|h| h == "frequency").unwrap();
+    assert_eq!(rows[0][f], "8");
+    // Every point inside the range but the last, the step that left it.
+    let values: Vec<f64> = rows.iter().map(|r| r[f].parse().unwrap()).collect();
+    let (last, inside) = values.split_last().unwrap();
+    assert!(inside.iter().all(|v| (7.0..=8.0).contains(v)), "{values:?}");
+    assert!(*last < 7.0 && *last > 6.9, "{values:?}");
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("down.points.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        (json["from"].as_f64(), json["to"].as_f64()),
+        (Some(7.0), Some(8.0))
+    );
+}
+
 /// From the period doubling at 4.3826 Hz the period-2 branch is found and
 /// continued: stable, as the sweep's period-2 band (4.40-4.95 Hz) says, and
 /// at 4.6 Hz its orbit is the one Newton shooting finds for period 2.

@@ -219,6 +219,8 @@ fn global_cases() -> Vec<Case> {
         for (s, says) in [
             ("d_n", "KEY=VALUE"),
             ("dn=1", "did you mean `d_n`"),
+            ("Dn=0.8", "did you mean `d_n`"),
+            ("z_s=0.1", "give it as --initial z_s=0.1"),
             ("=1", "KEY=VALUE"),
             ("d_n=", "d_n"),
             ("d_n=x", "d_n"),
@@ -320,6 +322,14 @@ fn numeric_cases() -> Vec<Case> {
         ("bifurcation", "--to", "nan", 1, "not a finite number"),
         ("bifurcation", "--count", "99999999", 1, "more than"),
         ("bifurcation", "--param", "dn", 1, "did you mean `d_n`"),
+        ("sweep", "--from", "3Hz", 2, "write 3, not 3Hz"),
+        (
+            "simulate",
+            "--dt-max",
+            "1ms",
+            2,
+            "give 1ms as a bare number",
+        ),
         ("bifurcation", "--param", "tire_contact", 1, "tire_contact"),
         ("bifurcation", "--from", "-1", 1, "d_n"),
         ("bifurcation", "--continuation", "both", 2, "--continuation"),

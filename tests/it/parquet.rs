@@ -164,9 +164,29 @@ fn shards_stay_csv_and_merge_writes_parquet() {
             &["must end in .parquet"],
         ),
         (
-            [&sweep[..], &["--out", &pq_name]].concat(),
+            [&sweep[..], &["--format", "csv", "--out", &pq_name]].concat(),
             &["must end in .csv"],
+        ),
+        // The format named by the extension alone meets the shard's rule too.
+        (
+            [&sweep[..], &["--shard", "1/2", "--out", &pq_name]].concat(),
+            &["--shard", "merge --format parquet"],
         ),
     ];
     check_refused(refused.path(), &cases);
+    // `--out NAME.parquet` without `--format` writes Parquet, as `--plot`
+    // goes by its extension: the same file as with `--format parquet`.
+    let named = p(d, "named.parquet");
+    ok(&[&sweep[..], &["--out", &named]].concat());
+    assert!(std::fs::read(&named).unwrap() == std::fs::read(&whole_pq).unwrap());
+    let merged_named = p(d, "merged_named.parquet");
+    let out = crate::cli_common::fullcar()
+        .args(["merge", &shards[0], &shards[1], "--out", &merged_named])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("column types are not known"),
+        "{err}"
+    );
 }

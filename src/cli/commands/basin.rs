@@ -118,7 +118,11 @@ pub fn run(common: &CommonArgs, args: &BasinArgs) -> Result<()> {
     check_budget(&policy)?;
     let total = grid_cells(x.1.count, y.1.count)?;
     let shard = shard_range(&args.ensemble.shard, total, args.plot.as_deref())?;
-    let format = table_format(args.ensemble.format, args.ensemble.shard.shard.is_some())?;
+    let format = table_format(
+        args.ensemble.format,
+        &args.out,
+        args.ensemble.shard.shard.is_some(),
+    )?;
     let mut targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
     targets.push((attractors_path(&args.out), "the attractor table".into()));
     if shard.is_some() {

@@ -287,7 +287,7 @@ pub fn run(common: &CommonArgs, args: &BifurcationArgs) -> Result<()> {
         req.values = req.values[range.clone()].to_vec();
     }
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let format = table_format(args.ensemble.format, shard.is_some())?;
+    let format = table_format(args.ensemble.format, &args.out, shard.is_some())?;
     let targets = main_targets(out, format.extension(), plot)?;
     let mut pipe = Pipeline::start(out, &targets, &[out], shard, total)?;
     let members = if req.continuation.is_some() {

@@ -35,7 +35,7 @@ pub struct ChaosMapArgs {
     /// Periods each cell runs before the first test
     #[arg(long, allow_hyphen_values = true, default_value_t = 50)]
     pub transient: u32,
-    /// Most periods a cell may take before its verdict is "undecided"
+    /// Most periods a cell may take before it is "unsettled" (its class; an exponent not decided by then is "undecided" in `exponent_sign`)
     #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = fullcar::analysis::chaos::MAP_MAX_PERIODS)]
     pub max_periods: u32,
     /// Table to write: each cell's class, exponent and its sign
@@ -90,7 +90,11 @@ pub fn run(common: &CommonArgs, args: &ChaosMapArgs) -> Result<()> {
         |a| crate::cli::guard::mean_steps_per_period(common, a.1.from, a.1.to),
     );
     let shard = shard_range(&args.ensemble.shard, total, args.plot.as_deref())?;
-    let format = table_format(args.ensemble.format, args.ensemble.shard.shard.is_some())?;
+    let format = table_format(
+        args.ensemble.format,
+        &args.out,
+        args.ensemble.shard.shard.is_some(),
+    )?;
     let targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
     let mut pipe = Pipeline::start(&args.out, &targets, &[&args.out], shard, total)?;
     let mut req = ChaosMapRequest::new(base, x, y, p);

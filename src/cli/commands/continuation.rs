@@ -26,7 +26,7 @@ pub struct ContinueArgs {
     /// Start of the range: the branch starts from the orbit found here
     #[arg(long, allow_hyphen_values = true)]
     pub from: f64,
-    /// End of the range (above --from)
+    /// End of the range, above or below --from: the branch is followed from --from towards it
     #[arg(long, allow_hyphen_values = true)]
     pub to: f64,
     /// The orbit's period, in forcing periods
@@ -82,6 +82,12 @@ pub fn points_path(out: &Path) -> PathBuf {
     out.with_file_name(format!("{stem}.points.json"))
 }
 
+/// The range the branch is followed in, low to high (it starts at --from,
+/// either end).
+pub fn range(args: &ContinueArgs) -> (f64, f64) {
+    (args.from.min(args.to), args.from.max(args.to))
+}
+
 /// The corrector iterations a continuation point typically takes, for the
 /// work estimate.
 const TYPICAL_CORRECTOR: u32 = 4;
@@ -98,8 +104,12 @@ pub fn setup(
         key,
         &format!("continue follows {key} (--param)"),
     )?;
-    if !(args.from.is_finite() && args.to.is_finite()) || args.from >= args.to {
-        bail!("--from {} must be below --to {}", args.from, args.to);
+    if !(args.from.is_finite() && args.to.is_finite()) || args.from == args.to {
+        bail!(
+            "--from {} and --to {} must be two different finite values",
+            args.from,
+            args.to
+        );
     }
     if !(args.ds_max.is_finite() && args.ds_max > 0.0) {
         bail!("--ds-max = {} must be finite and > 0", args.ds_max);
@@ -173,7 +183,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     let request = ContinuationRequest {
         base,
         key,
-        range: (args.from, args.to),
+        range: range(args),
         start: start.fixed_point,
         period: args.period,
         dt_max: common.run.dt_max,
@@ -193,7 +203,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     run.write(&json_path, |w| {
         Ok(serde_json::to_writer_pretty(
             w,
-            &points_json(key, (args.from, args.to), args.max_points, &branches),
+            &points_json(key, range(args), args.max_points, &branches),
         )?)
     })?;
     if let Some(png) = &args.plot {

@@ -90,7 +90,7 @@ pub fn run(
             let request = ContinuationRequest {
                 base: p,
                 key,
-                range: (args.from, args.to),
+                range: super::continuation::range(args),
                 start: initial,
                 period: args.period,
                 dt_max: common.run.dt_max,
@@ -142,7 +142,7 @@ pub fn run(
     let json = json!({
         "vary": vary,
         "values": values.iter().zip(&families).map(|(v, f)| match f {
-            Ok(f) => json!({"value": v, "result": points_json(key, (args.from, args.to), args.max_points, &f.branches)}),
+            Ok(f) => json!({"value": v, "result": points_json(key, super::continuation::range(args), args.max_points, &f.branches)}),
             Err(e) => json!({"value": v, "error": e.to_string()}),
         }).collect::<Vec<_>>(),
     });

@@ -23,13 +23,14 @@ pub struct MergeArgs {
     /// Table to write: the merged output, byte for byte the unsharded run's CSV (or that CSV as Parquet)
     #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
-    /// Format of the merged --out table (its name ends in .csv or .parquet to match)
-    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
-    pub format: FormatArg,
+    /// Format of the --out table (default: the one its name's extension says, .parquet or else CSV; the name must end to match)
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
 }
 
 pub fn run(args: &MergeArgs) -> Result<()> {
-    let mut targets = main_targets(&args.out, args.format.table().extension(), None)?;
+    let format = crate::cli::settings::out_format(args.format, &args.out);
+    let mut targets = main_targets(&args.out, format.extension(), None)?;
     // Basin shards' ids are local: the merged run's attractor table is written.
     let basin = args.shards.first().is_some_and(|s| is_basin_shard(s));
     if basin {
@@ -49,12 +50,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     let merged = merge_all(&args.shards)?;
     run.identify(merged.identity);
     run.write(&args.out, |w| {
-        write_text(
-            args.format.table(),
-            w,
-            &merged.table,
-            merged.schema.as_ref(),
-        )
+        write_text(format, w, &merged.table, merged.schema.as_ref())
     })?;
     match (basin, &merged.attractors) {
         (true, Some(table)) => {

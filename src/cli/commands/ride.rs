@@ -101,9 +101,9 @@ pub struct RideArgs {
     /// Table to write: one row per member (speed, realization, value, metrics); the spread per speed and value beside it (NAME.summary.csv)
     #[arg(long, value_name = "FILE.csv|parquet")]
     pub out: PathBuf,
-    /// Format of the --out table (its name ends in .csv or .parquet to match)
-    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
-    pub format: FormatArg,
+    /// Format of the --out table (default: the one its name's extension says, .parquet or else CSV; the name must end to match)
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
     /// Comfort against speed (mean and spread over realizations, ISO 2631-1's comfort bands), with --vary a heat map over speed × value beside it (NAME.map.EXT)
     #[arg(long, value_name = "FILE.png|svg|pdf")]
     pub plot: Option<PathBuf>,
@@ -323,7 +323,7 @@ fn ride_engine_args(args: &RideArgs) -> Result<EngineArgs> {
 
 pub fn run(args: &RideArgs) -> Result<()> {
     let req = request(args)?;
-    let format = table_format(args.format, false)?;
+    let format = table_format(args.format, &args.out, false)?;
     let mut targets = main_targets(&args.out, format.extension(), args.plot.as_deref())?;
     targets.push((summary_path(&args.out), "the summary table".into()));
     if let (Some(p), Some(_)) = (&args.plot, &req.vary) {

@@ -577,7 +577,7 @@ pub fn run(common: &CommonArgs, args: &SweepArgs) -> Result<()> {
         req = req.slice(tracks.clone());
     }
     let (out, plot) = (&args.out, args.plot.as_deref());
-    let format = table_format(args.ensemble.format, shard.is_some())?;
+    let format = table_format(args.ensemble.format, &args.out, shard.is_some())?;
     let targets = targets(out, format, plot, shard.is_some())?;
     let (jumps, bands) = (jumps_path(out), bands_path(out));
     let sharded = [out.as_path(), jumps.as_path(), bands.as_path()];
