@@ -54,7 +54,10 @@ pub fn of(name: &str) -> &'static [(&'static str, &'static str)] {
             ("32 values of D_N at once: the two-parameter diagram", "fullcar continue --from 3.0 --to 4.2 --vary d_n=0.5:2:32 --out vary.csv --plot vary.png"),
         ],
         "completions" => &[("bash completions", "fullcar completions bash")],
-        "man" => &[("the manual page", "fullcar man")],
+        "man" => &[
+            ("the manual page", "fullcar man"),
+            ("the page of one command, read as man reads it", "fullcar man sweep | man -l -"),
+        ],
         "chaos-map" => &[
             ("where the car is chaotic over frequency and D_N (a GPU job)", "fullcar chaos-map --x frequency:0.5:15:512 --y d_n:0.3:2:256 --backend gpu --out chaos.csv --plot chaos.png"),
         ],

@@ -694,6 +694,35 @@ fn completions_and_the_man_page_come_from_the_definitions() {
         man.contains(".TH fullcar 1") && man.contains("sweep"),
         "a roff page"
     );
+    // A page per command, named as the top page's SEE ALSO names it, with
+    // every one of its flags.
+    for (command, flags) in [
+        ("sweep", &["--vary", "--no-predictor", "--checkpoint"][..]),
+        ("ride", &["--seat", "--metric", "--bump-height"]),
+        ("chaos-map", &["--x", "--shard"]),
+    ] {
+        let page = ok(&["man", command]);
+        let head = format!(".TH fullcar-{command} 1");
+        assert!(
+            page.contains(&head),
+            "{command}: {}",
+            &page[..200.min(page.len())]
+        );
+        for f in flags {
+            assert!(page.contains(&f.replace('-', "\\-")), "{command}: {f}");
+        }
+        assert!(page.is_ascii(), "{command}");
+    }
+    let out = crate::cli_common::fullcar()
+        .args(["man", "swep"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("`swep` is not a command") && err.contains("sweep"),
+        "{err}"
+    );
 }
 
 /// `--plot` writes the format its extension names: SVG and PDF besides PNG.

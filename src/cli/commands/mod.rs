@@ -98,9 +98,9 @@ pub enum Command {
     /// Print a shell completion script (e.g. `fullcar completions bash > ~/.local/share/bash-completion/completions/fullcar`)
     #[command(after_long_help = crate::cli::examples::text("completions"))]
     Completions(CompletionsArgs),
-    /// Print the manual page (roff), generated from the same definitions as --help
+    /// Print the manual page (roff) of fullcar, or of one command (`fullcar man sweep`: fullcar-sweep(1)), generated from the same definitions as --help
     #[command(after_long_help = crate::cli::examples::text("man"))]
-    Man,
+    Man(ManArgs),
     /// The exponent over a grid of two parameters: a chaos map
     #[command(name = "chaos-map")]
     #[command(after_long_help = crate::cli::examples::text("chaos-map"))]
@@ -132,6 +132,51 @@ pub struct CompletionsArgs {
     pub shell: clap_complete::Shell,
 }
 
+#[derive(Debug, Args)]
+pub struct ManArgs {
+    /// The command whose page to print (its page is fullcar-COMMAND(1)); none: fullcar(1)
+    #[arg(value_name = "COMMAND", value_parser = command_name)]
+    pub command: Option<String>,
+}
+
+/// A command's name, refused with the list of them.
+fn command_name(text: &str) -> Result<String, crate::cli::values::Refused> {
+    use clap::CommandFactory;
+    let cli = Cli::command();
+    let names: Vec<&str> = cli.get_subcommands().map(|c| c.get_name()).collect();
+    if names.contains(&text) && text != "help" {
+        return Ok(text.to_string());
+    }
+    let listed: Vec<&str> = names.into_iter().filter(|n| *n != "help").collect();
+    Err(crate::cli::values::Refused(format!(
+        "`{text}` is not a command; the commands are {}",
+        listed.join(", ")
+    )))
+}
+
+/// The man page of fullcar, or of its command `name` as `fullcar-NAME`
+/// (the name the top page's SEE ALSO gives it).
+fn man_page(name: Option<&str>) -> Result<Vec<u8>> {
+    use clap::CommandFactory;
+    let cli = Cli::command();
+    let page = match name {
+        None => cli,
+        Some(name) => {
+            let sub = cli
+                .find_subcommand(name)
+                .cloned()
+                .ok_or_else(|| anyhow::anyhow!("`{name}` is not a command"))?;
+            // clap takes a name for the program's life; this one is printed
+            // once, as the process ends.
+            let page: &'static str = Box::leak(format!("fullcar-{name}").into_boxed_str());
+            sub.name(page).version(env!("CARGO_PKG_VERSION"))
+        }
+    };
+    let mut text = Vec::new();
+    clap_mangen::Man::new(page).render(&mut text)?;
+    Ok(roff_ascii(&String::from_utf8_lossy(&text)).into_bytes())
+}
+
 /// The shared options of the command `command` runs, where it has them:
 /// those of every integrating command, and those of its figures.
 fn shared(command: &Command) -> (Option<&RunArgs>, Option<&FigureArgs>) {
@@ -153,7 +198,7 @@ fn shared(command: &Command) -> (Option<&RunArgs>, Option<&FigureArgs>) {
         Command::Params(_)
         | Command::Info
         | Command::Completions(_)
-        | Command::Man
+        | Command::Man(_)
         | Command::Bench(_)
         | Command::Merge(_)
         | Command::Verify(_) => (None, None),
@@ -254,11 +299,8 @@ pub fn run(cli: Cli) -> Result<()> {
             crate::cli::say::report_bytes(&text);
             Ok(())
         }
-        Command::Man => {
-            use clap::CommandFactory;
-            let mut text = Vec::new();
-            clap_mangen::Man::new(Cli::command()).render(&mut text)?;
-            crate::cli::say::report_bytes(roff_ascii(&String::from_utf8_lossy(&text)).as_bytes());
+        Command::Man(args) => {
+            crate::cli::say::report_bytes(&man_page(args.command.as_deref())?);
             Ok(())
         }
         Command::ChaosMap(args) => chaos_map::run(&args.ensemble.common, &args),
@@ -361,7 +403,7 @@ fn determined(
         | Command::Info
         | Command::Validate(_)
         | Command::Completions(_)
-        | Command::Man
+        | Command::Man(_)
         | Command::Merge(_)
         | Command::Verify(_) => None,
     }
