@@ -14,7 +14,7 @@ pub struct ParamArgs {
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Override one parameter, e.g. --set d_n=1.2 (repeatable; later wins, and wins over --config)
-    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::setting)]
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::setting_parser(), hide_possible_values = true)]
     pub sets: Vec<crate::cli::values::Setting>,
 }
 

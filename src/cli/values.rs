@@ -227,6 +227,109 @@ fn speeds_shape(text: &str) -> Result<Speeds, String> {
     })
 }
 
+/// A parser of flag values that tells shell completions what to offer:
+/// `parse` checks the text as clap's function parsers do (its refusal is
+/// a [`Refused`]), `offer` lists the candidates (parameter keys, state
+/// names, `KEY=` and `NAME=` prefixes).
+#[derive(Clone)]
+pub struct Completing<T> {
+    parse: fn(&str) -> Result<T, Refused>,
+    offer: fn() -> &'static [&'static str],
+}
+
+impl<T: Clone + Send + Sync + 'static> clap::builder::TypedValueParser for Completing<T> {
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        self.parse.parse_ref(cmd, arg, value)
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(
+            (self.offer)()
+                .iter()
+                .map(|v| clap::builder::PossibleValue::new(*v)),
+        ))
+    }
+}
+
+/// `list`, each with `suffix`, made once and kept for the process (clap
+/// takes candidates for the program's life).
+fn suffixed(
+    cell: &'static std::sync::OnceLock<Vec<&'static str>>,
+    list: impl Iterator<Item = &'static str>,
+    suffix: &str,
+) -> &'static [&'static str] {
+    cell.get_or_init(|| {
+        list.map(|k| &*Box::leak(format!("{k}{suffix}").into_boxed_str()))
+            .collect()
+    })
+}
+
+fn keys() -> &'static [&'static str] {
+    static KEYS: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+    suffixed(
+        &KEYS,
+        fullcar::model::params::TABLE.iter().map(|s| s.key),
+        "",
+    )
+}
+
+fn key_assignments() -> &'static [&'static str] {
+    static KEYS: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+    suffixed(&KEYS, fullcar::model::params::all_keys(), "=")
+}
+
+fn state_assignments() -> &'static [&'static str] {
+    static NAMES: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+    suffixed(&NAMES, fullcar::model::STATE_NAMES.iter().copied(), "=")
+}
+
+fn panels() -> &'static [&'static str] {
+    static NAMES: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+    let dof = fullcar::model::STATE_NAMES[..fullcar::model::state::DOF].iter();
+    suffixed(&NAMES, dof.copied().chain(["all"]), "")
+}
+
+/// [`key`], completing parameter keys.
+pub fn key_parser() -> Completing<Key> {
+    Completing {
+        parse: key,
+        offer: keys,
+    }
+}
+
+/// [`setting`], completing `KEY=`.
+pub fn setting_parser() -> Completing<Setting> {
+    Completing {
+        parse: setting,
+        offer: key_assignments,
+    }
+}
+
+/// [`entry`], completing `NAME=`.
+pub fn entry_parser() -> Completing<Entry> {
+    Completing {
+        parse: entry,
+        offer: state_assignments,
+    }
+}
+
+/// [`panel`], completing the displacements and `all`.
+pub fn panel_parser() -> Completing<Panel> {
+    Completing {
+        parse: panel,
+        offer: panels,
+    }
+}
+
 /// A parameter key (`--param`, each of `--params`): resolved to the
 /// table's spelling, refused with the nearest key. Which keys a command may
 /// vary is the command's to say.

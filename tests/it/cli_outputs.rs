@@ -689,6 +689,28 @@ fn completions_and_the_man_page_come_from_the_definitions() {
     );
     let fish = ok(&["completions", "fish"]);
     assert!(fish.contains("complete -c fullcar"));
+    // Values are completed where they are names: parameter keys, `KEY=`,
+    // state entries `NAME=`, panels, road kinds.
+    // One fish entry a flag (its value list spans lines).
+    let entries: Vec<&str> = fish.split("\ncomplete ").collect();
+    let line = |flag: &str| {
+        let flag = format!("-l {flag} ");
+        entries
+            .iter()
+            .find(|l| l.contains("using_subcommand bifurcation") && l.contains(&flag))
+            .unwrap_or_else(|| panic!("no completion of {flag}"))
+            .to_string()
+    };
+    assert!(line("param").contains("k_sf"), "{}", line("param"));
+    assert!(line("set").contains("d_n="), "{}", line("set"));
+    assert!(line("initial").contains("z_s=") && line("initial").contains("phi_dot="));
+    let has = |flag: &str, values: &[&str]| {
+        entries
+            .iter()
+            .any(|l| l.contains(flag) && values.iter().all(|v| l.contains(v)))
+    };
+    assert!(has("-l vars ", &["theta", "all"]));
+    assert!(has("-l road ", &["iso8608"]));
     let man = ok(&["man"]);
     assert!(
         man.contains(".TH fullcar 1") && man.contains("sweep"),

@@ -46,7 +46,7 @@ pub struct BasinArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub frequency: Option<f64>,
     /// The other initial-state entries (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry_parser(), hide_possible_values = true)]
     pub initial: Vec<crate::cli::values::Entry>,
     /// Periods each cell runs before the first test
     #[arg(long, allow_hyphen_values = true, default_value_t = 100)]

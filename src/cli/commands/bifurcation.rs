@@ -44,7 +44,7 @@ pub enum ContinuationArg {
 #[derive(Debug, Args)]
 pub struct BifurcationArgs {
     /// Parameter key on the horizontal axis
-    #[arg(long, default_value = "d_n", value_parser = crate::cli::values::key)]
+    #[arg(long, default_value = "d_n", value_parser = crate::cli::values::key_parser(), hide_possible_values = true)]
     pub param: crate::cli::values::Key,
     /// Lowest value of --param
     #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
@@ -71,7 +71,7 @@ pub struct BifurcationArgs {
     #[arg(long, value_enum, default_value_t = StatesArg::Displacements)]
     pub states: StatesArg,
     /// Initial state entry by column name (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry_parser(), hide_possible_values = true)]
     pub initial: Vec<crate::cli::values::Entry>,
     /// Table to write: the settled points and class of each value
     #[arg(long, value_name = "FILE.csv|parquet")]

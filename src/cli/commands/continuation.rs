@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 pub struct ContinueArgs {
     /// Parameter key continued
-    #[arg(long, default_value = "frequency", value_parser = crate::cli::values::key)]
+    #[arg(long, default_value = "frequency", value_parser = crate::cli::values::key_parser(), hide_possible_values = true)]
     pub param: crate::cli::values::Key,
     /// Start of the range: the branch starts from the orbit found here
     #[arg(long, allow_hyphen_values = true)]
@@ -36,7 +36,7 @@ pub struct ContinueArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 200)]
     pub transient: u32,
     /// Initial state entry by column name (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry_parser(), hide_possible_values = true)]
     pub initial: Vec<crate::cli::values::Entry>,
     /// Largest arclength step (state in units of the orbit's size, the parameter in units of the range)
     #[arg(long, allow_hyphen_values = true, default_value_t = 0.05)]

@@ -28,7 +28,7 @@ pub struct LyapunovArgs {
     #[arg(long = "max-periods", allow_hyphen_values = true, visible_alias = "periods", default_value_t = fullcar::analysis::chaos::MAX_PERIODS)]
     pub max_periods: u32,
     /// Initial state entry by column name (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry_parser(), hide_possible_values = true)]
     pub initial: Vec<crate::cli::values::Entry>,
     /// Also write the result as JSON: exponent, standard error, convergence, class, verdict
     #[arg(long, value_name = "FILE.json")]

@@ -29,7 +29,7 @@ pub struct OrbitArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 200)]
     pub transient: u32,
     /// Initial state entry by column name, e.g. --initial z_s=0.01 (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry_parser(), hide_possible_values = true)]
     pub initial: Vec<crate::cli::values::Entry>,
     /// Newton iterations allowed
     #[arg(long, allow_hyphen_values = true, default_value_t = 40)]

@@ -27,7 +27,7 @@ pub struct PoincareArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 500)]
     pub points: u32,
     /// Initial state entry by column name (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry_parser(), hide_possible_values = true)]
     pub initial: Vec<crate::cli::values::Entry>,
     /// CSV file to write: one row per point
     #[arg(long, value_name = "FILE.csv")]

@@ -37,7 +37,7 @@ pub struct SensitivityArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 101)]
     pub count: usize,
     /// Parameters to scale, comma separated (default: every numeric key but frequency)
-    #[arg(long, value_delimiter = ',', value_name = "KEY,KEY,...", value_parser = crate::cli::values::key)]
+    #[arg(long, value_delimiter = ',', value_name = "KEY,KEY,...", value_parser = crate::cli::values::key_parser(), hide_possible_values = true)]
     pub params: Vec<crate::cli::values::Key>,
     /// Periods each member runs before the first test
     #[arg(long, allow_hyphen_values = true, default_value_t = fullcar::analysis::bifurcation::TRANSIENT)]

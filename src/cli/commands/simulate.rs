@@ -42,7 +42,7 @@ pub struct SimulateArgs {
     #[arg(long, allow_hyphen_values = true, default_value_t = 1)]
     pub every: u32,
     /// Initial state entry by column name, e.g. --initial z_s=0.01 (repeatable; others at rest)
-    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry)]
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true, value_parser = crate::cli::values::entry_parser(), hide_possible_values = true)]
     pub initial: Vec<crate::cli::values::Entry>,
     /// Integrator
     #[arg(long, value_enum, default_value_t = MethodArg::Rk4)]

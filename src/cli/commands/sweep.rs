@@ -50,7 +50,7 @@ pub struct SweepArgs {
     #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
     pub direction: DirectionArg,
     /// Panels of the response figure, comma separated: any of z_s, phi, theta, z_ufl, z_ufr, z_url, z_urr, or `all` (default: the paper's z_s,phi,theta,z_ufl)
-    #[arg(long, value_delimiter = ',', value_name = "NAME,NAME,...", value_parser = crate::cli::values::panel)]
+    #[arg(long, value_delimiter = ',', value_name = "NAME,NAME,...", value_parser = crate::cli::values::panel_parser(), hide_possible_values = true)]
     pub vars: Vec<crate::cli::values::Panel>,
     /// Periods run at each frequency before the first test (each frequency
     /// then runs until its verdict is decided)
