@@ -255,7 +255,7 @@ fn beats(s: &mut String, f: &Findings) {
             if value < 0.0 && value > -0.1 {
                 let _ = write!(
                     s,
-                    ": a weakly damped response, e-folding in {:.0} s ({:.0} periods), beats in a short transient",
+                    ": a weakly damped response, its beats decaying with an e-folding time of {:.0} s ({:.0} periods)",
                     -1.0 / value,
                     -freq / value
                 );
@@ -303,6 +303,11 @@ fn fig3_and_4(s: &mut String, f: &Findings) {
             let _ = writeln!(s, "  no chaotic value; paper: chaos for 0.5 <= D_N <= 1.6");
         }
     }
+}
+
+/// "jump up" → "up".
+fn side(what: &str) -> &str {
+    what.trim_start_matches("jump ")
 }
 
 fn why(s: &mut String, f: &Findings) {
@@ -356,9 +361,30 @@ fn why(s: &mut String, f: &Findings) {
     );
     let _ = writeln!(
         s,
-        "  a 10 % change of the springs moves the jumps and band edges by up to {:.3} Hz, against differences from the paper of up to {:.3} Hz: a parameter set within the reconstruction's uncertainty accounts for the differences.",
+        "  a 10 % change of the springs moves the jumps and band edges by up to {:.3} Hz; fullcar's differ from the paper's by up to {:.3} Hz.",
         st.largest_shift_hz, f.sweep.largest_difference_hz
     );
+    if let Some(best) = &st.best_scaling {
+        let each: Vec<String> = best
+            .paper_comparison
+            .iter()
+            .map(|m| match m.difference_hz {
+                Some(d) => format!("{} {:.2} Hz {d:+.3}", side(m.what), m.paper_hz),
+                None => format!("{} {:.2} Hz none", side(m.what), m.paper_hz),
+            })
+            .collect();
+        let largest = best
+            .largest_difference_hz
+            .map_or("a figure without counterpart".into(), |l| {
+                format!("{l:.3} Hz")
+            });
+        let _ = writeln!(
+            s,
+            "  the nearest of the measured scalings is x{}, from whose transitions the paper's jumps remain: {} Hz (largest {largest}).",
+            best.scale,
+            each.join(", ")
+        );
+    }
 }
 
 fn fig5(s: &mut String, f: &Findings) {
@@ -493,10 +519,13 @@ mod tests {
             stable_below: false,
             amplitude: Some(0.0411),
         };
-        let stiff = |scale: f64, down: f64| StiffnessSweep {
+        let stiff = |scale: f64, up: f64, down: f64| StiffnessSweep {
             scale,
             step: 0.005,
-            jumps: vec![jump(Direction::Down, down, P1, P2)],
+            jumps: vec![
+                jump(Direction::Up, up, P1, P2),
+                jump(Direction::Down, down, P1, P2),
+            ],
             bands: vec![band(Direction::Down, 3.6, 3.2, vec![(Class::Chaotic, 80)])],
         };
         let jumps = vec![
@@ -558,7 +587,11 @@ mod tests {
                 values: vec![0.5, 0.6, 0.7],
                 classes: vec![Class::Chaotic, Class::Chaotic, P1],
             },
-            stiffness: vec![stiff(0.9, 4.8), stiff(1.0, 4.937), stiff(1.1, 5.05)],
+            stiffness: vec![
+                stiff(0.9, 3.95, 4.8),
+                stiff(1.0, 4.02, 4.937),
+                stiff(1.1, 4.1, 5.05),
+            ],
         }
     }
 
@@ -671,7 +704,10 @@ mod tests {
         assert!(text
             .contains("fullcar's 2 rows are 1 periodic, 1 quasi-periodic, 0 chaotic, 0 unsettled"));
         assert!(text.contains("7.7 Hz from rest: period-1, exponent -0.0200 ± 0.0010 1/s"));
-        assert!(text.contains("e-folding in 50 s (385 periods)"), "{text}");
+        assert!(
+            text.contains("e-folding time of 50 s (385 periods)"),
+            "{text}"
+        );
         // Fig. 3 and Fig. 4.
         assert_eq!(json["at_3_4_hz"]["lyapunov"], 0.812);
         assert_eq!(json["at_3_4_hz"]["paper"], "chaotic");
@@ -693,7 +729,8 @@ mod tests {
         );
         // The stiffness check: each scale's jump, the bands, the largest shift.
         let st = &json["stiffness_check"];
-        assert_eq!(st["jump_groups"][0]["frequencies_hz_per_scale"][2][0], 5.05);
+        assert_eq!(st["jump_groups"][1]["frequencies_hz_per_scale"][2][0], 5.05);
+        assert_eq!(st["jump_groups"][0]["direction"], "up");
         assert!(
             text.contains("jumps down (period-1 -> period-2): x0.9 4.800; x1 4.937; x1.1 5.050 Hz"),
             "{text}"
@@ -705,8 +742,26 @@ mod tests {
         let shift = st["largest_shift_hz"].as_f64().unwrap();
         assert!((shift - 0.137).abs() < 1e-9, "{shift}");
         assert!(text.contains(&format!(
-            "by up to {shift:.3} Hz, against differences from the paper of up to"
+            "by up to {shift:.3} Hz; fullcar's differ from the paper's by up to"
         )));
+        // The nearest scaling: the one whose largest difference is least.
+        let best = &st["best_scaling"];
+        let largest = best["largest_difference_hz"].as_f64().unwrap();
+        for other in &m.stiffness {
+            let d = crate::analysis::paper::largest_difference(
+                &crate::analysis::paper::paper_matches(&other.jumps, &other.bands, other.step),
+            );
+            assert!(d >= largest, "x{} is nearer: {d} < {largest}", other.scale);
+        }
+        let line = format!(
+            "the nearest of the measured scalings is x{}, from whose transitions the paper's jumps remain: up 4.00 Hz",
+            best["scale"]
+        );
+        assert!(text.contains(&line), "{line}\n{text}");
+        assert!(
+            text.contains(&format!("(largest {largest:.3} Hz)")),
+            "{text}"
+        );
         // Fig. 5 and the clock.
         assert_eq!(
             json["sensitivity_3_4_hz"]["ranking"][1]["scale"],

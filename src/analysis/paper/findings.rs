@@ -10,8 +10,8 @@
 //! the text joins facts (which explanation belongs to which jump).
 
 use super::{
-    counterpart, extent, match_nearest, stiffness_bands, stiffness_groups, stiffness_largest_shift,
-    transitions, StiffnessSweep, BEATS_DOWN, BEATS_UP, CHAOS_D_N, JUMPS_DOWN, JUMPS_UP,
+    counterpart, extent, largest_difference, paper_matches, stiffness_bands, stiffness_groups,
+    stiffness_largest_shift, Match, StiffnessSweep, BEATS_DOWN, BEATS_UP, CHAOS_D_N,
     STIFFNESS_RANGE, UNSTABLE_DOWN,
 };
 use crate::analysis::bifurcation::Classes;
@@ -314,6 +314,45 @@ pub struct MatchFact {
     pub difference_hz: Option<f64>,
 }
 
+impl From<&Match> for MatchFact {
+    fn from(m: &Match) -> Self {
+        MatchFact {
+            what: m.what,
+            paper_hz: m.paper,
+            fullcar_hz: m.fullcar.map(|t| t.frequency),
+            fullcar_kind: m.fullcar.map(|t| t.kind),
+            difference_hz: m.difference(),
+        }
+    }
+}
+
+/// The single stiffness scaling whose sweeps come nearest the paper's
+/// jumps: the one whose largest difference from a paper figure is least.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BestScaling {
+    /// The springs' scale.
+    pub scale: f64,
+    /// Each paper figure beside that scaling's nearest transition.
+    pub paper_comparison: Vec<MatchFact>,
+    /// The largest |difference| there (Hz; null: a figure has no
+    /// counterpart at any scale).
+    pub largest_difference_hz: Option<f64>,
+}
+
+fn best_scaling(runs: &[StiffnessSweep]) -> Option<BestScaling> {
+    runs.iter()
+        .map(|r| {
+            let m = paper_matches(&r.jumps, &r.bands, r.step);
+            (largest_difference(&m), r.scale, m)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(largest, scale, m)| BestScaling {
+            scale,
+            paper_comparison: m.iter().map(MatchFact::from).collect(),
+            largest_difference_hz: largest.is_finite().then_some(largest),
+        })
+}
+
 /// A bifurcation an explanation cites.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CitedFact {
@@ -607,6 +646,8 @@ pub struct StiffnessFindings {
     pub unstable_band_down_hz_per_scale: Vec<Option<[f64; 2]>>,
     /// The largest shift of a jump or band edge from the unscaled run (Hz).
     pub largest_shift_hz: f64,
+    /// The scaling nearest the paper, and how far its figures remain.
+    pub best_scaling: Option<BestScaling>,
 }
 
 /// One parameter's nearest change that removes the chaos.
@@ -660,13 +701,7 @@ fn pair(p: (f64, f64)) -> [f64; 2] {
 }
 
 fn sweep_findings(e: &Evidence) -> SweepFindings {
-    let ts = |d| transitions(d, e.jumps, e.bands, e.step);
-    let mut matches = match_nearest("jump up", &JUMPS_UP, &ts(Direction::Up));
-    matches.extend(match_nearest(
-        "jump down",
-        &JUMPS_DOWN,
-        &ts(Direction::Down),
-    ));
+    let matches = paper_matches(e.jumps, e.bands, e.step);
     let qp: Vec<BandFact> = e
         .bands
         .iter()
@@ -697,16 +732,7 @@ fn sweep_findings(e: &Evidence) -> SweepFindings {
                 .collect(),
             rows_in_paper_range: beat_rows(e.rows),
         },
-        paper_comparison: matches
-            .iter()
-            .map(|m| MatchFact {
-                what: m.what,
-                paper_hz: m.paper,
-                fullcar_hz: m.fullcar.map(|t| t.frequency),
-                fullcar_kind: m.fullcar.map(|t| t.kind),
-                difference_hz: m.difference(),
-            })
-            .collect(),
+        paper_comparison: matches.iter().map(MatchFact::from).collect(),
         explanations: e.explained.iter().map(ExplanationFact::from).collect(),
         branches_file: "fig2_branches.points.json",
         unstable_region_down: Region {
@@ -746,6 +772,7 @@ fn stiffness_findings(runs: &[StiffnessSweep]) -> StiffnessFindings {
             .map(|(_, b)| b.map(pair))
             .collect(),
         largest_shift_hz: stiffness_largest_shift(runs),
+        best_scaling: best_scaling(runs),
     }
 }
 

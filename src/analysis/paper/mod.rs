@@ -117,6 +117,27 @@ pub fn match_nearest(what: &'static str, paper: &[f64], ours: &[Transition]) -> 
         .collect()
 }
 
+/// The paper's jumps, up then down, each beside the nearest transition of
+/// a sweep's `jumps` and `bands` at `step` in the same direction.
+pub fn paper_matches(jumps: &[Jump], bands: &[Band], step: f64) -> Vec<Match> {
+    let ts = |d| transitions(d, jumps, bands, step);
+    let mut m = match_nearest("jump up", &JUMPS_UP, &ts(Direction::Up));
+    m.extend(match_nearest(
+        "jump down",
+        &JUMPS_DOWN,
+        &ts(Direction::Down),
+    ));
+    m
+}
+
+/// The largest |difference| of `matches` (Hz): infinite where a figure has
+/// no counterpart, 0 for none.
+pub fn largest_difference(matches: &[Match]) -> f64 {
+    matches.iter().fold(0.0f64, |a, m| {
+        a.max(m.difference().map_or(f64::INFINITY, f64::abs))
+    })
+}
+
 /// The aperiodic band of `direction` that overlaps `range` most (or lies
 /// nearest it): fullcar's counterpart of a region of the paper's.
 pub fn counterpart(direction: Direction, bands: &[Band], range: (f64, f64)) -> Option<&Band> {
