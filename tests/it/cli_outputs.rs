@@ -711,6 +711,7 @@ fn completions_and_the_man_page_come_from_the_definitions() {
     };
     assert!(has("-l vars ", &["theta", "all"]));
     assert!(has("-l road ", &["iso8608"]));
+    assert!(ok(&["--help"]).contains("Start with `fullcar reproduce`"));
     let man = ok(&["man"]);
     assert!(
         man.contains(".TH fullcar 1") && man.contains("sweep"),

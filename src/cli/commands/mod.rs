@@ -52,6 +52,7 @@ use verify::VerifyArgs;
     name = "fullcar",
     version,
     about = "Nonlinear 7-DOF full-vehicle model: trajectories, ensembles and the paper's analyses",
+    after_help = "Start with `fullcar reproduce`: the paper's Figs. 2-5 and a summary at its settings, on built-in defaults (`fullcar reproduce --help` for the folder and the steps). `fullcar COMMAND --help` shows a command's options and examples; `fullcar man COMMAND` its manual page.",
     propagate_version = true
 )]
 pub struct Cli {
