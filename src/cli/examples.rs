@@ -56,7 +56,7 @@ pub fn of(name: &str) -> &'static [(&'static str, &'static str)] {
         "completions" => &[("bash completions", "fullcar completions bash")],
         "man" => &[
             ("the manual page", "fullcar man"),
-            ("the page of one command, read as man reads it", "fullcar man sweep | man -l -"),
+            ("the page of one command (pipe it to `man -l -` to read it)", "fullcar man sweep"),
         ],
         "chaos-map" => &[
             ("where the car is chaotic over frequency and D_N (a GPU job)", "fullcar chaos-map --x frequency:0.5:15:512 --y d_n:0.3:2:256 --backend gpu --out chaos.csv --plot chaos.png"),
