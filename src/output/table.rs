@@ -1,6 +1,6 @@
 //! One column spec per table: each column's name, its type and how a row
 //! gives its field. The same spec writes the table as CSV (the field's text)
-//! and as Parquet (the field's typed value, through [`super::parquet`]), so
+//! and as Parquet (the field's typed value, through `output::parquet`), so
 //! the two files can never disagree on a column, its type or its order, and
 //! a column's type is the one its table declares, not guessed from its
 //! name.
