@@ -452,28 +452,7 @@ mod tests {
     const P1: Class = Class::Periodic(1);
     const P2: Class = Class::Periodic(2);
 
-    fn jump(direction: Direction, at: f64, before: Class, after: Class) -> Jump {
-        Jump {
-            direction,
-            vary: None,
-            f_before: at - 0.0005,
-            f_after: at + 0.0005,
-            before: 0.0412,
-            after: 0.0663,
-            class_before: before,
-            class_after: after,
-        }
-    }
-
-    fn band(direction: Direction, from: f64, to: f64, classes: Vec<(Class, usize)>) -> Band {
-        Band {
-            direction,
-            vary: None,
-            from,
-            to,
-            classes,
-        }
-    }
+    use crate::analysis::paper::fixtures::{band, jump};
 
     fn estimate(value: f64, se: f64) -> Estimate {
         Estimate {

@@ -169,6 +169,12 @@ fn a_weakly_forced_branch_has_no_bifurcation_and_its_orbits_are_shootings() {
         b.points.windows(2).all(|w| w[1].value > w[0].value),
         "no turning point"
     );
+    every_tenth_is_shootings_orbit(&b, p);
+}
+
+/// Every tenth point of `b` (over frequency, parameters `p` otherwise) is
+/// the orbit Newton shooting finds at its frequency.
+fn every_tenth_is_shootings_orbit(b: &Branch, p: Params) {
     for pt in b.points.iter().step_by(10) {
         let q = Params {
             frequency: pt.value,
@@ -205,26 +211,8 @@ fn a_branch_is_continued_down_from_the_top_of_its_range() {
     assert!(down.points.windows(2).all(|w| w[1].value < w[0].value));
     assert!(down.points.last().unwrap().value <= 0.8 + 1e-9);
     assert!(down.bifurcations.is_empty());
-    // Each point is the orbit shooting finds at its frequency, as on the
-    // way up (a_weakly_forced_branch_has_no_bifurcation_…).
-    for pt in down.points.iter().step_by(25) {
-        let y = orbit(
-            Params {
-                frequency: pt.value,
-                ..p
-            },
-            0,
-        );
-        let far = (0..STATE_LEN)
-            .map(|i| (y[i] - pt.state[i]).abs())
-            .fold(0.0, f64::max);
-        let allowed = 4.0 * NEWTON_TOL / (1.0 - pt.multipliers[0].norm());
-        assert!(
-            far <= allowed,
-            "{} Hz: {far:e} (allowed {allowed:e})",
-            pt.value
-        );
-    }
+    // Each point is the orbit shooting finds at its frequency, as on the way up.
+    every_tenth_is_shootings_orbit(&down, p);
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("down.csv");
     crate::cli_common::ok(&[

@@ -135,19 +135,21 @@ fn shards_stay_csv_and_merge_writes_parquet() {
     let old = p(d, "old.csv");
     ok(&["merge", &shards[0], &shards[1], "--out", &old]);
     assert_eq!(std::fs::read_to_string(&old).unwrap(), want);
-    let old_pq = p(d, "old.parquet");
-    let out = crate::cli_common::fullcar()
-        .args([
-            "merge", &shards[0], &shards[1], "--format", "parquet", "--out", &old_pq,
-        ])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("column types are not known"),
-        "{err}"
-    );
-    assert!(!Path::new(&old_pq).exists());
+    let untyped = |args: &[&str], out: &str| {
+        let run = crate::cli_common::fullcar()
+            .args(["merge", &shards[0], &shards[1]])
+            .args(args)
+            .args(["--out", out])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            !run.status.success() && err.contains("column types are not known"),
+            "{err}"
+        );
+        assert!(!Path::new(out).exists());
+    };
+    untyped(&["--format", "parquet"], &p(d, "old.parquet"));
     let refused = tempfile::tempdir().unwrap();
     let (csv_name, pq_name) = (p(refused.path(), "x.csv"), p(refused.path(), "x.parquet"));
     let cases: Vec<(Vec<&str>, &[&str])> = vec![
@@ -180,13 +182,5 @@ fn shards_stay_csv_and_merge_writes_parquet() {
     ok(&[&sweep[..], &["--out", &named]].concat());
     assert!(std::fs::read(&named).unwrap() == std::fs::read(&whole_pq).unwrap());
     let merged_named = p(d, "merged_named.parquet");
-    let out = crate::cli_common::fullcar()
-        .args(["merge", &shards[0], &shards[1], "--out", &merged_named])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("column types are not known"),
-        "{err}"
-    );
+    untyped(&[], &merged_named);
 }

@@ -244,11 +244,13 @@ pub fn stiffness_largest_shift(runs: &[StiffnessSweep]) -> f64 {
     largest
 }
 
+/// Sweep results made by hand, for the tests here and in `output`.
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(crate) mod fixtures {
+    use super::{Band, Class, Direction, Jump};
 
-    fn band(direction: Direction, from: f64, to: f64, classes: Vec<(Class, usize)>) -> Band {
+    /// A band of `direction` from `from` to `to` (sweep order) of `classes`.
+    pub fn band(direction: Direction, from: f64, to: f64, classes: Vec<(Class, usize)>) -> Band {
         Band {
             direction,
             vary: None,
@@ -257,6 +259,27 @@ mod tests {
             classes,
         }
     }
+
+    /// A jump midway at `at` between rows a millihertz apart, from a
+    /// settled max |z_s| of 0.0412 m to 0.0663 m.
+    pub fn jump(direction: Direction, at: f64, before: Class, after: Class) -> Jump {
+        Jump {
+            direction,
+            vary: None,
+            f_before: at - 0.0005,
+            f_after: at + 0.0005,
+            before: 0.0412,
+            after: 0.0663,
+            class_before: before,
+            class_after: after,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixtures::{band, jump};
+    use super::*;
 
     #[test]
     fn paper_figures_meet_the_nearest_jump_or_band_edge() {
@@ -293,19 +316,6 @@ mod tests {
         assert!((m[1].fullcar.unwrap().frequency - 3.1425).abs() < 1e-9);
         let c = counterpart(Direction::Down, &bands, UNSTABLE_DOWN).unwrap();
         assert_eq!(c.from, 3.579);
-    }
-
-    fn jump(direction: Direction, at: f64, before: Class, after: Class) -> Jump {
-        Jump {
-            direction,
-            vary: None,
-            f_before: at - 0.0005,
-            f_after: at + 0.0005,
-            before: 0.1,
-            after: 0.2,
-            class_before: before,
-            class_after: after,
-        }
     }
 
     /// Jumps are grouped by direction and class change across the scales,
