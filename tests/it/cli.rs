@@ -321,3 +321,54 @@ fn the_papers_spellings_are_keys() {
         "{table}"
     );
 }
+
+/// Where the paper's bilateral tire pulls its wheel down (a negative load,
+/// beyond what a real tire does), `simulate` says so after its files are
+/// written, counts the rows in the run record, and checks the claim
+/// against the derived columns it wrote; with `tire_contact = unilateral`
+/// no load is negative and nothing is said.
+#[test]
+fn a_pulling_tire_is_said_and_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "simulate",
+            "--frequency",
+            "3.4",
+            "--transient",
+            "60",
+            "--periods",
+            "3",
+            "--derived",
+        ];
+        args.extend(extra);
+        args.extend(["--out", out.to_str().unwrap()]);
+        let said = ok(&args);
+        let (header, rows) = crate::cli_common::read_csv(&out);
+        let loads: Vec<usize> = (0..header.len())
+            .filter(|&i| header[i].starts_with("tire_load_"))
+            .collect();
+        let negative = rows
+            .iter()
+            .filter(|r| loads.iter().any(|&i| r[i].parse::<f64>().unwrap() < 0.0))
+            .count();
+        let record: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(name.replace(".csv", ".run.json"))).unwrap(),
+        )
+        .unwrap();
+        let counted = record["counts"]["rows where a tire pulls its wheel down"].as_u64();
+        (said, negative, counted)
+    };
+    let (said, negative, counted) = run("bilateral.csv", &[]);
+    assert!(negative > 0, "the paper's tire pulls at 3.4 Hz");
+    assert_eq!(counted, Some(negative as u64));
+    assert!(
+        said.contains(&format!("in {negative} rows a tire pulls its wheel down")),
+        "{said}"
+    );
+    assert!(said.contains("tire_contact=unilateral"), "{said}");
+    let (said, negative, counted) = run("unilateral.csv", &["--set", "tire_contact=unilateral"]);
+    assert_eq!((negative, counted), (0, None));
+    assert!(!said.contains("pulls its wheel"), "{said}");
+}

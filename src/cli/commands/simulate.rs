@@ -127,14 +127,14 @@ pub fn run(common: &CommonArgs, args: &SimulateArgs) -> Result<()> {
     )?;
     let traj = request.run()?;
     let vehicle = &request.vehicle;
-    write(&mut pipe.run, args, &traj, vehicle, |t| {
+    let pulling = write(&mut pipe.run, args, &traj, vehicle, |t| {
         vehicle.road(vehicle.road_phase(t))
     })?;
     let title = format!(
         "fullcar simulate: f = {} Hz, A = {} m, D_N = {}",
         params.frequency, params.amplitude, params.d_n
     );
-    finish(pipe, &traj, args, &title)?;
+    finish(pipe, &traj, args, &title, pulling)?;
     errln!(
         "wrote {} rows ({} steps per period, dt = {:.4e} s) to {}",
         traj.t.len(),
@@ -204,7 +204,7 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         serde_json::json!({ "initial": sim.initial, "road": road }),
     )?;
     let traj = sim.run()?;
-    write(&mut pipe.run, args, &traj, &sim.vehicle, |t| {
+    let pulling = write(&mut pipe.run, args, &traj, &sim.vehicle, |t| {
         sim.road.wheels(t)
     })?;
     let title = format!(
@@ -212,7 +212,7 @@ fn run_on_road(common: &CommonArgs, args: &SimulateArgs, road: RoadSpec) -> Resu
         road.describe(),
         params.d_n
     );
-    finish(pipe, &traj, args, &title)?;
+    finish(pipe, &traj, args, &title, pulling)?;
     let cut = sim.end() < args.duration;
     errln!(
         "wrote {} rows (dt = {dt:.4e} s, {} s{}) to {}",
@@ -258,21 +258,61 @@ fn write(
     traj: &Trajectory,
     vehicle: &Vehicle,
     wheels: impl Fn(f64) -> Wheels,
-) -> Result<()> {
+) -> Result<Pulling> {
+    let derive = |t: f64, y: &fullcar::model::State| {
+        let (r, rd) = wheels(t);
+        vehicle.derived(&r, &rd, y)
+    };
     run.write(&args.out, |w| {
         if args.derived {
-            csv::write_trajectory_derived(w, traj, |t, y| {
-                let (r, rd) = wheels(t);
-                vehicle.derived(&r, &rd, y)
-            })
+            csv::write_trajectory_derived(w, traj, derive)
         } else {
             csv::write_trajectory(w, traj)
         }
-    })
+    })?;
+    Ok(pulling(traj, derive))
+}
+
+/// Where a tire pulled its wheel down (a negative load, which only the
+/// paper's bilateral tire can give): the rows where one did, and the most
+/// negative load with its time and corner.
+#[derive(Debug, Clone, Copy, Default)]
+struct Pulling {
+    rows: u64,
+    most: Option<(f64, f64, &'static str)>,
+}
+
+fn pulling(
+    traj: &Trajectory,
+    derive: impl Fn(f64, &fullcar::model::State) -> fullcar::model::rhs::Derived,
+) -> Pulling {
+    let mut out = Pulling::default();
+    for (t, y) in traj.t.iter().zip(&traj.states) {
+        let loads = derive(*t, y).tire_load;
+        let (c, load) = loads
+            .iter()
+            .copied()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((0, 0.0));
+        if load < 0.0 {
+            out.rows += 1;
+            if out.most.is_none_or(|m| load < m.0) {
+                out.most = Some((load, *t, fullcar::model::rhs::CORNERS[c]));
+            }
+        }
+    }
+    out
 }
 
 /// The figure (titled `title`), the counts, a failure said, the commit.
-fn finish(mut pipe: Pipeline, traj: &Trajectory, args: &SimulateArgs, title: &str) -> Result<()> {
+fn finish(
+    mut pipe: Pipeline,
+    traj: &Trajectory,
+    args: &SimulateArgs,
+    title: &str,
+    pulling: Pulling,
+) -> Result<()> {
     if let Some(png) = &args.plot {
         plot::plot_trajectory(
             &pipe.run.temp(png)?,
@@ -283,7 +323,17 @@ fn finish(mut pipe: Pipeline, traj: &Trajectory, args: &SimulateArgs, title: &st
         )?;
     }
     pipe.run.count("rows", traj.t.len() as u64);
+    if pulling.rows > 0 {
+        pipe.run
+            .count("rows where a tire pulls its wheel down", pulling.rows);
+    }
     pipe.finish([traj.status.name().to_string()], || {
+        if let Some((load, t, corner)) = pulling.most {
+            errln!(
+                "note: beyond the model's physical validity: in {} rows a tire pulls its wheel down (tire_load_{corner} {load:.0} N at t = {t:.4} s), as the paper's bilateral tire does; a real tire leaves the road there: `--set tire_contact=unilateral` models that",
+                pulling.rows
+            );
+        }
         if traj.status != Status::Ok {
             errln!(
                 "warning: the trajectory failed ({}) at t = {} s; the last row is the failed state (status column); try a smaller --dt-max or gentler parameters",
