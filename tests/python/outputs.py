@@ -60,6 +60,33 @@ def main(binary):
         fullcar(binary, "ride", "--speed", "10", "--realizations", "2", "--backend", "cpu",
                 "--out", "ride.parquet")
 
+        fullcar(binary, "basin", "--x", "z_s:-0.05:0.05:2", "--y", "z_s_dot:-0.2:0.2:2",
+                "--max-periods", "300", "--backend", "cpu", "--out", "basin.csv")
+        fullcar(binary, "sensitivity", "--count", "3", "--params", "k_sf", "--max-periods", "300",
+                "--backend", "cpu", "--out", "sens.csv")
+        fullcar(binary, "simulate", "--periods", "2", "--derived", "--out", "traj.csv")
+        fullcar(binary, "poincare", "--frequency", "2", "--points", "5", "--backend", "cpu",
+                "--out", "points.csv")
+        fullcar(binary, "ride", "--speed", "10", "--realizations", "2", "--backend", "cpu",
+                "--out", "ride.csv")
+
+        # Every CSV: its words are text, and every other column reads as a
+        # number in pandas, and in polars where its values are given.
+        words = {"direction", "class", "exponent_sign", "start", "status", "comfort", "key",
+                 "composition", "class_before", "class_after", "converged"}
+        tables = sorted(f for f in os.listdir(".") if f.endswith(".csv"))
+        assert len(tables) == 12, tables
+        for name in tables:
+            frame = pd.read_csv(name)
+            for column in frame.columns:
+                # A table without rows (no jump, no band) has no values to type.
+                if column in words or frame.empty:
+                    continue
+                assert pd.api.types.is_numeric_dtype(frame[column]), (name, column, frame[column].dtype)
+            numbers = {c: pl.Float64 for c in frame.columns if c not in words}
+            typed = pl.read_csv(name, schema_overrides=numbers)
+            assert typed.height == len(frame), name
+
         scope = {}
         exec(compile(loading_section(), "docs/OUTPUTS.md (Loading)", "exec"), scope)
         assert len(scope["rows"]) == 101, len(scope["rows"])
@@ -83,8 +110,9 @@ def main(binary):
         assert ride.schema["converged"] == pl.Boolean and ride.schema["seed"] == pl.Int64, ride.schema
         chaos = scope["table"].schema
         assert str(chaos.field("class").type) in ("string", "large_string") and str(chaos.field("lyapunov").type) == "double"
-    print("tests/python/outputs.py: pandas", pd.__version__, "polars", pl.__version__,
-          "pyarrow: every file read with its documented types")
+        print(f"tests/python/outputs.py: pandas {pd.__version__}, polars {pl.__version__}, "
+              f"pyarrow: {len(tables)} CSVs and 4 Parquet files "
+              "read with their documented types")
 
 
 if __name__ == "__main__":
