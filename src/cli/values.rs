@@ -275,11 +275,12 @@ fn suffixed(
 
 fn keys() -> &'static [&'static str] {
     static KEYS: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
-    suffixed(
-        &KEYS,
-        fullcar::model::params::TABLE.iter().map(|s| s.key),
-        "",
-    )
+    KEYS.get_or_init(|| {
+        fullcar::model::params::TABLE
+            .iter()
+            .map(|s| s.key)
+            .collect()
+    })
 }
 
 fn key_assignments() -> &'static [&'static str] {
@@ -294,8 +295,8 @@ fn state_assignments() -> &'static [&'static str] {
 
 fn panels() -> &'static [&'static str] {
     static NAMES: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
-    let dof = fullcar::model::STATE_NAMES[..fullcar::model::state::DOF].iter();
-    suffixed(&NAMES, dof.copied().chain(["all"]), "")
+    let dof = &fullcar::model::STATE_NAMES[..fullcar::model::state::DOF];
+    NAMES.get_or_init(|| dof.iter().copied().chain(["all"]).collect())
 }
 
 /// [`key`], completing parameter keys.

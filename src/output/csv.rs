@@ -186,16 +186,6 @@ pub fn sweep_table<'a>(key: Option<&str>) -> Table<'a, SweepRow> {
         .col("status", Text, |r| status_of(r.class))
 }
 
-/// Writes [`sweep_table`] in `format`.
-pub fn write_sweep(
-    w: &mut dyn Write,
-    format: TableFormat,
-    key: Option<&str>,
-    rows: &[SweepRow],
-) -> Result<()> {
-    sweep_table(key).write(format, w, rows)
-}
-
 /// Jumps: `direction,[KEY,]frequency_before,frequency_after,max_z_s_before,
 /// max_z_s_after,class_before,class_after`.
 pub fn jumps_table<'a>(key: Option<&str>) -> Table<'a, Jump> {
@@ -368,17 +358,6 @@ pub fn chaos_map_table<'a>(keys: (&str, &str), map: &'a ChaosMap) -> Table<'a, u
         true,
     )
     .col("status", Text, |c: &usize| status_of(map.cells[*c].class))
-}
-
-/// Writes [`chaos_map_table`] in `format`.
-pub fn write_chaos_map(
-    w: &mut dyn Write,
-    format: TableFormat,
-    keys: (&str, &str),
-    map: &ChaosMap,
-) -> Result<()> {
-    let rows: Vec<usize> = (0..map.cells.len()).collect();
-    chaos_map_table(keys, map).write(format, w, &rows)
 }
 
 /// Basin cells: `X,Y,attractor,class,periods,lyapunov` (the cell's own

@@ -1,6 +1,6 @@
 //! The ride command's tables: one row per member, and the groups' spread.
 
-use super::table::{ColumnType::*, Field, Table, TableFormat};
+use super::table::{ColumnType::*, Field, Table};
 use crate::analysis::ride::RideRow;
 use crate::ensemble::ride::RideRecord;
 use crate::ensemble::Status;
@@ -64,16 +64,6 @@ pub fn ride_table<'a>(key: Option<&str>) -> Table<'a, RideRow> {
     .col("converged", Boolean, |r| Field::Bool(r.record.converged))
     .col("steps", Integer, |r| Field::count(r.record.steps))
     .col("status", Text, |r| Field::text(r.record.status.name()))
-}
-
-/// Writes [`ride_table`] in `format`.
-pub fn write_ride(
-    w: &mut dyn Write,
-    format: TableFormat,
-    key: Option<&str>,
-    rows: &[RideRow],
-) -> Result<()> {
-    ride_table(key).write(format, w, rows)
 }
 
 /// The ride's groups (speed × value): `speed,[KEY,]members,ok,wk_seat_mean,
