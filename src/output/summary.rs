@@ -359,10 +359,14 @@ fn why(s: &mut String, f: &Findings) {
         "    aperiodic band of the downward sweep: {} Hz",
         bands.join("; ")
     );
+    let differ = f.sweep.largest_difference_hz.map_or(
+        "a paper jump has no counterpart in fullcar's sweep".to_string(),
+        |d| format!("fullcar's differ from the paper's by up to {d:.3} Hz"),
+    );
     let _ = writeln!(
         s,
-        "  a 10 % change of the springs moves the jumps and band edges by up to {:.3} Hz; fullcar's differ from the paper's by up to {:.3} Hz.",
-        st.largest_shift_hz, f.sweep.largest_difference_hz
+        "  a 10 % change of the springs moves the jumps and band edges by up to {:.3} Hz; {differ}.",
+        st.largest_shift_hz
     );
     if let Some(best) = &st.best_scaling {
         let each: Vec<String> = best

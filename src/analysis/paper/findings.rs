@@ -575,9 +575,10 @@ pub struct SweepFindings {
     /// Branches not continued, and why (text only).
     #[serde(skip)]
     pub skipped: Vec<String>,
-    /// The largest |difference| from the paper's jumps (Hz).
+    /// The largest |difference| from the paper's jumps (Hz; None: a paper
+    /// figure has no counterpart).
     #[serde(skip)]
-    pub largest_difference_hz: f64,
+    pub largest_difference_hz: Option<f64>,
 }
 
 /// A run of consecutive D_N values of one class.
@@ -708,10 +709,8 @@ fn sweep_findings(e: &Evidence) -> SweepFindings {
         .filter(|b| b.label() == Class::QuasiPeriodic.to_string())
         .map(|b| BandFact::new(b, e.explained))
         .collect();
-    let largest_difference_hz = matches
-        .iter()
-        .filter_map(|m| m.difference())
-        .fold(0.0f64, |a, d| a.max(d.abs()));
+    let largest = largest_difference(&matches);
+    let largest_difference_hz = largest.is_finite().then_some(largest);
     SweepFindings {
         windows: e.windows,
         jumps: e
