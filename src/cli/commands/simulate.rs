@@ -259,9 +259,14 @@ fn write(
     vehicle: &Vehicle,
     wheels: impl Fn(f64) -> Wheels,
 ) -> Result<Pulling> {
+    // Each row's loads are derived once: for the --derived columns and
+    // for the pulling tire alike.
+    let seen = std::cell::Cell::new(Pulling::default());
     let derive = |t: f64, y: &fullcar::model::State| {
         let (r, rd) = wheels(t);
-        vehicle.derived(&r, &rd, y)
+        let d = vehicle.derived(&r, &rd, y);
+        seen.set(seen.get().with(t, &d.tire_load));
+        d
     };
     run.write(&args.out, |w| {
         if args.derived {
@@ -270,7 +275,12 @@ fn write(
             csv::write_trajectory(w, traj)
         }
     })?;
-    Ok(pulling(traj, derive))
+    if !args.derived {
+        for (t, y) in traj.t.iter().zip(&traj.states) {
+            derive(*t, y);
+        }
+    }
+    Ok(seen.get())
 }
 
 /// Where a tire pulled its wheel down (a negative load, which only the
@@ -282,13 +292,9 @@ struct Pulling {
     most: Option<(f64, f64, &'static str)>,
 }
 
-fn pulling(
-    traj: &Trajectory,
-    derive: impl Fn(f64, &fullcar::model::State) -> fullcar::model::rhs::Derived,
-) -> Pulling {
-    let mut out = Pulling::default();
-    for (t, y) in traj.t.iter().zip(&traj.states) {
-        let loads = derive(*t, y).tire_load;
+impl Pulling {
+    /// With the row at `t` whose tire loads are `loads`.
+    fn with(mut self, t: f64, loads: &[f64; 4]) -> Pulling {
         let (c, load) = loads
             .iter()
             .copied()
@@ -296,13 +302,13 @@ fn pulling(
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .unwrap_or((0, 0.0));
         if load < 0.0 {
-            out.rows += 1;
-            if out.most.is_none_or(|m| load < m.0) {
-                out.most = Some((load, *t, fullcar::model::rhs::CORNERS[c]));
+            self.rows += 1;
+            if self.most.is_none_or(|m| load < m.0) {
+                self.most = Some((load, t, fullcar::model::rhs::CORNERS[c]));
             }
         }
+        self
     }
-    out
 }
 
 /// The figure (titled `title`), the counts, a failure said, the commit.
