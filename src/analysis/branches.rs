@@ -10,7 +10,7 @@
 //! attracts), so it is reported as skipped, not followed to a wrong cycle.
 
 use super::continuation::{
-    Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, Kind,
+    Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, End, Kind,
 };
 use super::maps::{ExactMaps, PeriodMaps};
 use super::orbit::{OrbitRequest, Stability};
@@ -30,13 +30,20 @@ pub struct Followed {
 }
 
 /// Why a period doubling was not followed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SkipReason {
     /// Unstable on both sides: no attracting cycle is born there.
     UnstableBothSides,
     /// No attracting 2k-cycle was found next to it (a subcritical doubling's
     /// cycle repels).
     NoCycle,
+    /// The 2k-branch born here is one already followed: the branch born at
+    /// the doubling `at` ended here, meeting the period-k orbit (the two
+    /// doublings bound one period-doubling bubble).
+    Joined {
+        /// The doubling that branch was born at.
+        at: f64,
+    },
 }
 
 /// A period doubling that was not followed.
@@ -62,6 +69,11 @@ impl Skipped {
             ),
             SkipReason::NoCycle => format!(
                 "no period-{} orbit found next to the doubling at {:.7} (a subcritical doubling's cycle repels)",
+                2 * k,
+                self.value
+            ),
+            SkipReason::Joined { at } => format!(
+                "the period-{} branch born at the doubling at {:.7} is the one born at {at:.7}, which ends there: followed once",
                 2 * k,
                 self.value
             ),
@@ -144,16 +156,32 @@ pub fn start_and_follow(
     follow_with(request, depth, maps)
 }
 
-/// [`follow`] with the maps integrated by `maps`.
+/// [`follow`] with the maps integrated by `maps`: the branches in the
+/// order found (each doubling's in the order of the doublings along its
+/// parent). A period-doubling bubble's 2k-branch is followed once: a
+/// doubling where an already followed 2k-branch of the same parent ended,
+/// meeting the period-k orbit ([`End::Collapsed`]), is skipped as
+/// [`SkipReason::Joined`].
 pub fn follow_with(
     request: ContinuationRequest,
     depth: u32,
     maps: &dyn PeriodMaps,
 ) -> Result<Family, ContinuationError> {
-    let mut queue = vec![(request, None, 0)];
+    let mut queue = std::collections::VecDeque::from([(request, None, 0, None)]);
     let mut family = Family::default();
-    while let Some((req, born_at, level)) = queue.pop() {
+    while let Some((req, born_at, level, parent)) = queue.pop_front() {
+        if let (Some(value), Some(parent)) = (born_at, parent) {
+            if let Some(at) = joined(&family, parent, req.period, value) {
+                family.skipped.push(Skipped {
+                    period: req.period / 2,
+                    value,
+                    reason: SkipReason::Joined { at },
+                });
+                continue;
+            }
+        }
         let branch = req.run_with(maps)?;
+        let index = family.branches.len();
         if level < depth {
             for pd in branch
                 .bifurcations
@@ -170,7 +198,7 @@ pub fn follow_with(
                     continue;
                 }
                 match req.doubled_with(maps, pd) {
-                    Some(next) => queue.push((next, Some(pd.value), level + 1)),
+                    Some(next) => queue.push_back((next, Some(pd.value), level + 1, Some(index))),
                     None => family.skipped.push(skip(SkipReason::NoCycle)),
                 }
             }
@@ -183,6 +211,37 @@ pub fn follow_with(
         });
     }
     Ok(family)
+}
+
+/// The doubling of branch `parent` at `value`, where an already followed
+/// period-`period` branch of that parent ended: the doubling that branch
+/// was born at. The end's estimate is matched to the nearest of the
+/// parent's doublings, and only if it lies nearer to `value` than to any
+/// other.
+fn joined(family: &Family, parent: usize, period: u32, value: f64) -> Option<f64> {
+    let doublings: Vec<f64> = family.branches[parent]
+        .branch
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == Kind::PeriodDoubling)
+        .map(|b| b.value)
+        .collect();
+    let nearest = |x: f64| {
+        doublings
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs()))
+    };
+    family.branches.iter().find_map(|f| match f.branch.end {
+        End::Collapsed { value: end }
+            if f.period == period
+                && f.born_at.is_some_and(|b| doublings.contains(&b))
+                && nearest(end) == Some(value) =>
+        {
+            f.born_at
+        }
+        _ => None,
+    })
 }
 
 /// A bifurcation where a branch loses or gains stability: stable on one

@@ -4,7 +4,7 @@
 //! the branch crosses a period doubling; the weakly forced car's branch has
 //! no bifurcation, and its orbits are those shooting finds.
 
-use fullcar::analysis::continuation::{Branch, ContinuationRequest, End, Kind};
+use fullcar::analysis::continuation::{Branch, ContinuationRequest, End, Heading, Kind};
 use fullcar::analysis::grid::frequency_steps;
 use fullcar::analysis::orbit::{OrbitRequest, Stability, NEWTON_TOL};
 use fullcar::analysis::sweep::{detect_jumps, policy, Direction, SweepRequest, MAX_PERIODS};
@@ -32,6 +32,12 @@ fn continue_frequency(p: Params, transient: u32, range: (f64, f64), points: usiz
         base: p,
         key: "frequency",
         range,
+        // Up from inside the range, down from its top.
+        heading: if p.frequency < range.1 {
+            Heading::Up
+        } else {
+            Heading::Down
+        },
         start: orbit(p, transient),
         period: 1,
         dt_max: 1e-3,
@@ -259,6 +265,7 @@ fn the_period_two_branch_is_followed_from_the_doubling() {
         base: at(4.2),
         key: "frequency",
         range: (4.0, 4.7),
+        heading: Heading::Up,
         start: orbit(at(4.2), 300),
         period: 1,
         dt_max: 1e-3,
@@ -270,11 +277,11 @@ fn the_period_two_branch_is_followed_from_the_doubling() {
         .doubled(pd)
         .expect("a period-2 orbit next to the doubling");
     assert_eq!(req.period, 2);
-    assert!(
-        req.range.0 > pd.value && req.range.1 == 4.7,
-        "{:?}",
-        req.range
-    );
+    // Over the whole range, first away from the doubling (upward: the
+    // period-2 orbit exists above it).
+    assert_eq!(req.range, (4.0, 4.7));
+    assert_eq!(req.heading, Heading::Up);
+    assert!(req.base.frequency > pd.value, "{}", req.base.frequency);
     let two = req.run().unwrap();
     assert_eq!(two.end, End::RangeEnd);
     let inside: Vec<_> = two.points.iter().filter(|p| p.value > 4.41).collect();
@@ -323,6 +330,7 @@ fn explain_names_the_fold_and_the_doublings_that_bound_the_sweeps_bands() {
             base: p,
             key: "frequency",
             range: (3.0, 5.2),
+            heading: Heading::Up,
             start: orbit(p, 200),
             period: 1,
             dt_max: 1e-3,
@@ -408,6 +416,7 @@ fn batched_matches_exact(
             base: p,
             key: "frequency",
             range,
+            heading: Heading::Up,
             start: [0.0; STATE_LEN],
             period: 1,
             dt_max: 1e-3,
@@ -473,4 +482,95 @@ fn a_branch_continued_on_the_gpu_finds_the_exact_fold() {
         return;
     };
     batched_matches_exact(&mut g, (3.0, 3.9), &[1.0]);
+}
+
+/// The period-doubling bubble between 4.3826 and 4.9365 Hz: its period-2
+/// branch is followed once, from the first doubling until it meets the
+/// period-1 orbit again at the second (beyond it the corrector would
+/// follow the same orbit shifted by one period back over the bubble, and
+/// list every fold twice); the second doubling is not followed again.
+/// Checked independently of the end test: at the last point the period-2
+/// orbit's split P(y) − y is small beside its size inside the bubble, the
+/// period-1 branch's doubling lies within the last step, and the folds on
+/// the branch are distinct, none of them at the meeting.
+#[test]
+fn a_period_doubling_bubbles_branch_is_followed_once() {
+    use fullcar::analysis::branches::{follow, SkipReason};
+    let p = at(4.2);
+    let family = follow(
+        ContinuationRequest {
+            base: p,
+            key: "frequency",
+            range: (4.0, 5.2),
+            heading: Heading::Up,
+            start: orbit(p, 300),
+            period: 1,
+            dt_max: 1e-3,
+            min_steps: 100,
+            ds: (0.005, 1e-6, 0.05),
+            max_points: 2000,
+        },
+        1,
+    )
+    .unwrap();
+    let doublings: Vec<f64> = family.branches[0]
+        .branch
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == Kind::PeriodDoubling)
+        .map(|b| b.value)
+        .collect();
+    assert_eq!(doublings.len(), 2, "{doublings:?}");
+    let twos: Vec<_> = family.branches.iter().filter(|b| b.period == 2).collect();
+    assert_eq!(twos.len(), 1, "one period-2 branch for the bubble");
+    let two = &twos[0];
+    let End::Collapsed { value } = two.branch.end else {
+        panic!(
+            "the bubble's branch ends where it meets the period-1 orbit: {:?}",
+            two.branch.end
+        );
+    };
+    let (born, other) = (two.born_at.unwrap(), doublings[1]);
+    assert_eq!(born, doublings[0]);
+    let last = two.branch.points.last().unwrap();
+    let before = &two.branch.points[two.branch.points.len() - 2];
+    let step = (last.value - before.value).abs();
+    assert!(
+        (value - other).abs() <= step.max(1e-4),
+        "ends at {value}, the doubling at {other} (last step {step})"
+    );
+    assert!(family
+        .skipped
+        .iter()
+        .any(|s| s.value == other && s.reason == SkipReason::Joined { at: born }));
+    // The split, independently of the test that ended the branch.
+    let split = |b: &fullcar::analysis::continuation::BranchPoint| {
+        use fullcar::analysis::maps::{ExactMaps, PeriodMaps};
+        let q = at(b.value);
+        let (once, _) = ExactMaps
+            .plain(&q, &Steps::new(1e-3, 100, 0), 1, &b.state)
+            .unwrap();
+        (0..STATE_LEN)
+            .map(|i| (once[i] - b.state[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    let widest = two.branch.points.iter().map(split).fold(0.0, f64::max);
+    assert!(split(last) <= 0.1 * widest, "{} of {widest}", split(last));
+    // Each fold once: none two within 1e-4 Hz.
+    let mut folds: Vec<f64> = two
+        .branch
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == Kind::Fold)
+        .map(|b| b.value)
+        .collect();
+    folds.sort_by(f64::total_cmp);
+    assert!(!folds.is_empty());
+    assert!(folds.windows(2).all(|w| w[1] - w[0] > 1e-4), "{folds:?}");
+    // The meeting is no fold (the 2-period map has a multiplier of +1
+    // there by construction).
+    assert!(
+        folds.iter().all(|f| (f - value).abs() > step.max(1e-4)),
+        "{folds:?} beside the meeting at {value}"
+    );
 }

@@ -10,6 +10,11 @@ use nalgebra::Complex;
 pub const PARAM_STEP: f64 = 1e-6;
 /// A located bifurcation's parameter is known to this relative width.
 pub const LOCATE_REL: f64 = 1e-6;
+/// An orbit of even period k is a genuine period-k orbit (not the
+/// period-k/2 orbit traced twice) while P^{k/2}(y) − y exceeds this times
+/// the orbit's size; the same bound tells a cycle found next to a doubling
+/// from the orbit it doubles.
+pub const DISTINCT_REL: f64 = 1e-6;
 /// Corrector iterations per step.
 pub const MAX_CORRECTOR: u32 = 12;
 /// A multiplier counts as real when its imaginary part is below this
@@ -25,6 +30,9 @@ pub struct ContinuationRequest {
     pub key: &'static str,
     /// The branch is followed while the parameter lies in this range.
     pub range: (f64, f64),
+    /// Which way along the parameter the branch is first followed from
+    /// the base value.
+    pub heading: Heading,
     /// A state on (or near) the orbit at `base`, phase zero.
     pub start: State,
     /// The orbit's period in forcing periods.
@@ -37,6 +45,34 @@ pub struct ContinuationRequest {
     pub ds: (f64, f64, f64),
     /// Most points on the branch.
     pub max_points: usize,
+}
+
+/// Which way a branch is first followed in its parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Heading {
+    /// Towards larger values.
+    Up,
+    /// Towards smaller values.
+    Down,
+}
+
+impl Heading {
+    /// +1 up, −1 down.
+    pub fn sign(self) -> f64 {
+        match self {
+            Heading::Up => 1.0,
+            Heading::Down => -1.0,
+        }
+    }
+
+    /// From `from` towards `to`.
+    pub fn towards(from: f64, to: f64) -> Heading {
+        if to < from {
+            Heading::Down
+        } else {
+            Heading::Up
+        }
+    }
 }
 
 /// One point of a branch.
@@ -126,6 +162,19 @@ pub enum End {
     },
     /// The orbit's trajectory failed.
     Failed(Status),
+    /// A period-k orbit (k even) met the period-k/2 orbit at one of its
+    /// period doublings: P^{k/2}(y) − y went through zero between the last
+    /// point and the next, which would be the same orbit shifted by half
+    /// its period, so the branch would retrace itself from there.
+    Collapsed {
+        /// The parameter where the two orbits meet, estimated from the
+        /// two points on either side (the split grows as the square root
+        /// of the distance from it).
+        value: f64,
+    },
+    /// The branch came back to its first point: a closed curve, followed
+    /// once round.
+    Closed,
 }
 
 /// A continued branch.

@@ -8,7 +8,10 @@
 //! map; ∂/∂λ a central difference of the map (relative step
 //! [`PARAM_STEP`]). Each step predicts along the tangent and corrects by
 //! Newton; the step grows after an easy correction and halves after a
-//! failed one. A branch ends with a stated reason, never silently.
+//! failed one. A branch ends with a stated reason, never silently, and
+//! where it would retrace itself (`retrace`: an even-period orbit meeting
+//! the orbit of half its period, a closed curve back at its start) it
+//! ends, so each bifurcation on it is listed once.
 //!
 //! Bifurcations are read from the multipliers at consecutive points (see
 //! `tests_of`): where the number outside the unit circle changes, a sign
@@ -18,23 +21,26 @@
 //!
 //! Parts: [`branch`] (the request and what a branch holds), `corrector`
 //! (Newton on the extended system, the tangent, each point's multipliers),
-//! `locate` (the crossings between points and their bisection) and
+//! `locate` (the crossings between points and their bisection), `retrace`
+//! (where a branch would go back over itself) and
 //! `switch` (onto the period-2k branch at a doubling); here, the walk
 //! along the branch.
 
 pub mod branch;
 mod corrector;
 mod locate;
+mod retrace;
 mod switch;
 
 pub use branch::{
-    Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, End, Kind,
-    LOCATE_REL, MAX_CORRECTOR, PARAM_STEP, REAL_TOL,
+    Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, End, Heading, Kind,
+    DISTINCT_REL, LOCATE_REL, MAX_CORRECTOR, PARAM_STEP, REAL_TOL,
 };
 pub use switch::DOUBLING_TRANSIENT;
 
 use corrector::{join, split};
 use locate::crossings;
+use retrace::Watch;
 
 use crate::analysis::judging::{with_judges, Judges, Slot};
 use crate::analysis::maps::{ExactMaps, PeriodMaps};
@@ -43,9 +49,8 @@ use crate::model::STATE_LEN;
 use nalgebra::DVector;
 
 impl ContinuationRequest {
-    /// Follows the branch from `start` at the base value upward in the
-    /// parameter (or downward when the range lies below it), on the f64
-    /// reference with the exact monodromy.
+    /// Follows the branch from `start` at the base value, first the way
+    /// `heading` says, on the f64 reference with the exact monodromy.
     pub fn run(&self) -> Result<Branch, ContinuationError> {
         self.run_with(&ExactMaps)
     }
@@ -92,7 +97,7 @@ impl ContinuationRequest {
                 self.key
             )));
         }
-        let direction = if v0 < to { 1.0 } else { -1.0 };
+        let direction = self.heading.sign();
         let mut x = join(&self.start, v0);
         // Arclength is measured in scaled coordinates: the state in units of
         // the current orbit's size, the parameter in units of the range.
@@ -117,6 +122,8 @@ impl ContinuationRequest {
             .component_mul(&scale);
         let first = self.point(maps, &c0).map_err(ContinuationError::Failed)?;
         let first = self.judged(judges, Slot::Point(0), first, &c0);
+        let mut watch = Watch::new(self, maps, &first, &c0.x, &real_tangent, &scale)
+            .map_err(ContinuationError::Failed)?;
         x = c0.x;
         let mut points = vec![first];
         let mut bifurcations = Vec::new();
@@ -131,10 +138,27 @@ impl ContinuationRequest {
             match self.correct(maps, &predicted, &tangent, &scale) {
                 Ok(c) => {
                     let point = match self.point(maps, &c) {
-                        Ok(p) => self.judged(judges, Slot::Point(points.len()), p, &c),
+                        Ok(p) => p,
                         Err(s) => break End::Failed(s),
                     };
+                    let next = Self::tangent(&c.jac, &tangent, &scale).unwrap_or(tangent.clone());
+                    let next = next.component_mul(&scale);
                     let previous = points.last().expect("a first point");
+                    if ds / 2.0 >= ds_min
+                        && Self::hides_crossings((previous, &point), (&real_tangent, &next))
+                    {
+                        ds /= 2.0;
+                        continue;
+                    }
+                    let point = self.judged(judges, Slot::Point(points.len()), point, &c);
+                    match watch.check(self, maps, &point, &c.x, &next, ds) {
+                        Ok(Some(end)) => {
+                            retrace::drop_meeting(&mut bifurcations, &end, points.len());
+                            break end;
+                        }
+                        Ok(None) => {}
+                        Err(s) => break End::Failed(s),
+                    }
                     for kind in crossings(previous, &point) {
                         let ends = (previous.clone(), (point.clone(), c.clone()));
                         if let Some((b, c)) =
@@ -149,8 +173,7 @@ impl ContinuationRequest {
                         }
                     }
                     let value = point.value;
-                    let next = Self::tangent(&c.jac, &tangent, &scale).unwrap_or(tangent.clone());
-                    (x, real_tangent) = (c.x, next.component_mul(&scale));
+                    (x, real_tangent) = (c.x, next);
                     points.push(point);
                     if !(from..=to).contains(&value) {
                         break End::RangeEnd;

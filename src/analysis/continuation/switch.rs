@@ -7,7 +7,7 @@ use crate::model::jacobian::Jacobian;
 use crate::model::{State, STATE_LEN};
 use nalgebra::{DMatrix, DVector};
 
-use super::branch::{Bifurcation, ContinuationRequest, Kind, REAL_TOL};
+use super::branch::{Bifurcation, ContinuationRequest, Heading, Kind, DISTINCT_REL, REAL_TOL};
 
 /// Periods run from next to a doubling's orbit before shooting for the
 /// 2k-cycle: at 1 % of the range past the doubling the period-k orbit's
@@ -32,14 +32,17 @@ fn eigenvector_near(m: &Jacobian, mu: f64) -> Option<DVector<f64>> {
 
 impl ContinuationRequest {
     /// The request that follows the period-2k branch born at the period
-    /// doubling `b` of this branch, over the rest of the range on the side
-    /// where it exists: from the doubling's orbit displaced along the
+    /// doubling `b` of this branch, on the side where it exists: from the doubling's orbit displaced along the
     /// eigenvector of the multiplier at −1, just past the doubling, the
     /// trajectory runs [`DOUBLING_TRANSIENT`] periods and Newton shoots for
     /// the 2k-cycle; it is accepted only if it is not the period-k orbit
     /// itself (its k-period map moves it). So it finds the attracting
     /// 2k-cycle of a supercritical doubling; None where no such orbit is
-    /// found (a subcritical doubling's cycle repels).
+    /// found (a subcritical doubling's cycle repels). The 2k-branch is
+    /// followed over this branch's whole range, first away from the
+    /// doubling: it may fold back past its start, and a period-doubling
+    /// bubble's branch ends where it meets the period-k orbit at the
+    /// bubble's other doubling.
     pub fn doubled(&self, b: &Bifurcation) -> Option<ContinuationRequest> {
         self.doubled_with(&ExactMaps, b)
     }
@@ -92,17 +95,12 @@ impl ContinuationRequest {
                         continue;
                     };
                     let split: State = std::array::from_fn(|i| once[i] - fixed[i]);
-                    if sup(&split) <= 1e-6 * size {
+                    if sup(&split) <= DISTINCT_REL * size {
                         continue; // Newton went back to the period-k orbit
                     }
-                    let range = if side > 0.0 {
-                        (lambda, to)
-                    } else {
-                        (from, lambda)
-                    };
                     return Some(ContinuationRequest {
                         base: p,
-                        range,
+                        heading: Heading::towards(value, lambda),
                         start: fixed,
                         period: k,
                         ..self.clone()

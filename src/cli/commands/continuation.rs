@@ -10,7 +10,7 @@ use crate::cli::settings::{effective_params, initial_state, main_targets, requir
 use anyhow::{bail, Result};
 use clap::Args;
 use fullcar::analysis::branches::{follow_with, Followed};
-use fullcar::analysis::continuation::{Branch, ContinuationRequest, End};
+use fullcar::analysis::continuation::{Branch, ContinuationRequest, End, Heading};
 use fullcar::analysis::orbit::{OrbitRequest, Stability};
 use fullcar::model::params::Value;
 use fullcar::model::state::DOF;
@@ -184,6 +184,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
         base,
         key,
         range: range(args),
+        heading: Heading::towards(args.from, args.to),
         start: start.fixed_point,
         period: args.period,
         dt_max: common.run.dt_max,
@@ -243,6 +244,10 @@ pub fn end_text(end: &End, range: (f64, f64), max_points: usize) -> String {
             format!("the corrector did not converge at the smallest step (residual {residual:.3e})")
         }
         End::Failed(s) => format!("the orbit's trajectory became {}", s.name()),
+        End::Collapsed { value } => format!(
+            "met the orbit of half its period at about {value:.7}, where that orbit doubles (past it the branch would retrace itself)"
+        ),
+        End::Closed => "came back to its first point: a closed curve, followed once round".into(),
     }
 }
 

@@ -13,7 +13,7 @@ use crate::cli::settings::{initial_state, main_targets};
 use anyhow::{bail, Result};
 use fullcar::analysis::batched::{run_tasks, FD_REL};
 use fullcar::analysis::branches::{start_and_follow, Family};
-use fullcar::analysis::continuation::ContinuationRequest;
+use fullcar::analysis::continuation::{ContinuationRequest, Heading};
 use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
 use fullcar::ensemble::Progress;
 use fullcar::model::params::Value;
@@ -91,6 +91,7 @@ pub fn run(
                 base: p,
                 key,
                 range: super::continuation::range(args),
+                heading: Heading::towards(args.from, args.to),
                 start: initial,
                 period: args.period,
                 dt_max: common.run.dt_max,

@@ -18,7 +18,7 @@ use clap::Args;
 use fullcar::analysis::bifurcation::BifurcationRequest;
 use fullcar::analysis::branches::{follow, Family};
 use fullcar::analysis::chaos::{exponent_of, exponents_of, MAX_PERIODS};
-use fullcar::analysis::continuation::ContinuationRequest;
+use fullcar::analysis::continuation::{ContinuationRequest, Heading};
 use fullcar::analysis::explain::explain;
 use fullcar::analysis::grid::{frequency_steps_named, Linspace};
 use fullcar::analysis::orbit::{OrbitRequest, MAX_ITERATIONS};
@@ -125,6 +125,7 @@ fn continue_branches(base: Params, common: &CommonArgs) -> Result<Family> {
         base: params,
         key: "frequency",
         range: (SWEEP_FROM, SWEEP_TO),
+        heading: Heading::Up,
         start: start.fixed_point,
         period: 1,
         dt_max: common.run.dt_max,
