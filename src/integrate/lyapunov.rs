@@ -74,6 +74,10 @@ pub fn log_growth(growth: f64) -> f64 {
 
 /// Standard errors a decided exponent keeps from its threshold.
 pub const CONFIDENCE_SIGMAS: f64 = 3.0;
+/// An exponent has converged where its run's two halves agree within this
+/// many combined standard errors (about 95 % of converged runs pass one
+/// check; a drift of 2.3 of them, a transient still in the mean, does not).
+pub const CONVERGED_SIGMAS: f64 = 2.0;
 /// Fewest batches a standard error is computed from; shorter runs have none.
 pub const MIN_BATCHES: usize = 8;
 /// Fewest batches of each half for the convergence check and the second
@@ -114,9 +118,9 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    /// The halves agree within their combined errors.
+    /// The halves agree within [`CONVERGED_SIGMAS`] combined standard errors.
     pub fn converged(&self) -> bool {
-        self.drift_se.is_finite() && self.drift.abs() <= CONFIDENCE_SIGMAS * self.drift_se
+        self.drift_se.is_finite() && self.drift.abs() <= CONVERGED_SIGMAS * self.drift_se
     }
 }
 

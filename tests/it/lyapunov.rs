@@ -230,3 +230,51 @@ fn gpu_exponents_agree_with_cpu() {
         first += count;
     }
 }
+
+/// A periodic verdict's exponent is the orbit's own, not an average over
+/// the transient before it: at 3.4 Hz, D_N 0.35 settles on period 1 after
+/// a short transient and D_N 0.425 and 0.45 after a chaotic one (1,000 to
+/// 4,400 periods, measured); each member's exponent agrees with the
+/// largest Floquet exponent ln|μ|/(kT) of the orbit Newton shooting finds
+/// where the member ended, within three of its standard errors and the
+/// resolution, and its sign is negative. Before, D_N 0.45 said period-1
+/// with an exponent of +0.355 ± 0.050 1/s (the orbit's is −0.17), and D_N
+/// 0.35 −0.109 ± 0.0045 against −0.134.
+#[test]
+fn a_periodic_verdicts_exponent_is_its_orbits_floquet_exponent() {
+    use fullcar::analysis::chaos::{exponent_of, policy, MAX_PERIODS};
+    use fullcar::analysis::orbit::OrbitRequest;
+    use fullcar::analysis::verdict::{Class, Sign, EXPONENT_RESOLUTION};
+    use fullcar::analysis::Steps;
+    for d_n in [0.35, 0.425, 0.45] {
+        let p = Params {
+            frequency: 3.4,
+            d_n,
+            ..Params::default()
+        };
+        let rule = policy(Steps::default(), MAX_PERIODS);
+        let mut cpu = CpuBackend::new(0).unwrap();
+        let cell = exponent_of(&mut cpu, p, [0.0; 14], &rule, &NoProgress).unwrap();
+        let Class::Periodic(k) = cell.class else {
+            panic!("D_N {d_n}: {cell:?}");
+        };
+        let e = cell.exponent.expect("an exponent");
+        let orbit = OrbitRequest {
+            params: p,
+            initial: [0.0; 14],
+            steps: Steps::default().with_transient(cell.periods),
+            period: k as u32,
+            max_iterations: 40,
+        }
+        .run()
+        .unwrap();
+        let floquet = orbit.multipliers[0].modulus.ln() / (k as f64 * p.period());
+        assert!(
+            (e.value - floquet).abs() <= 3.0 * e.se + EXPONENT_RESOLUTION,
+            "D_N {d_n}: {:.4} ± {:.4} against the orbit's {floquet:.4}",
+            e.value,
+            e.se
+        );
+        assert_eq!(cell.sign(), Sign::Negative, "D_N {d_n}: {e:?}");
+    }
+}

@@ -104,6 +104,8 @@ pub(super) struct Member<'a> {
     pub(super) error: Option<(usize, Groups)>,
     /// A settled class waiting for its exponent's sign.
     pub(super) settled: Option<Class>,
+    /// The exponent was restarted on the settled orbit at this point.
+    pub(super) orbit_exponent: bool,
     /// The period-1 orbit the section winds around, once a torus candidate
     /// asked for it at this point.
     pub(super) enclosed: Enclosure,
@@ -145,6 +147,7 @@ impl<'a> Member<'a> {
             lyap: None,
             error: None,
             settled: None,
+            orbit_exponent: false,
             enclosed: Enclosure::Unasked,
             start: Start::Initial,
             verdicts: Vec::with_capacity(track.points.len()),
@@ -170,6 +173,7 @@ impl<'a> Member<'a> {
         self.lyap = (policy.exponents == Exponents::Always).then_some(0);
         self.error = None;
         self.settled = None;
+        self.orbit_exponent = false;
         self.enclosed = Enclosure::Unasked;
     }
 
@@ -201,6 +205,14 @@ impl<'a> Member<'a> {
         self.y = r.final_state[i];
     }
 
+    /// Starts the exponent afresh from here (its separation's direction
+    /// kept; the first [`ALIGN`] periods again not counted).
+    fn restart_exponent(&mut self) {
+        self.growth = GrowthSeries::default();
+        self.lyap = Some(0);
+        self.orbit_exponent = true;
+    }
+
     pub(super) fn exponent(&self) -> Option<Estimate> {
         self.lyap?;
         (self.growth.intervals() > 0).then(|| self.growth.estimate(self.params().period()))
@@ -220,10 +232,16 @@ impl<'a> Member<'a> {
                 .is_some_and(|e| Sign::of(e) != Sign::Undecided)
         };
         if let Some(class) = self.settled {
-            if decided_sign() || self.periods >= policy.max_periods {
-                return Next::Decide(class);
+            // The exponent restarted on the settled orbit: a positive sign
+            // contradicts its period (the trajectory is leaving a saddle
+            // orbit, or the returns only looked periodic), so neither is
+            // stated.
+            match exponent.as_ref().map(Sign::of) {
+                Some(Sign::Positive) => return Next::Decide(Class::Unsettled),
+                Some(Sign::Negative | Sign::Zero) => return Next::Decide(class),
+                _ if self.periods >= policy.max_periods => return Next::Decide(class),
+                _ => return Next::RunTo(self.next_time(policy, None)),
             }
-            return Next::RunTo(self.next_time(policy, None));
         }
         let k = candidate(points);
         if let Some(k) = k {
@@ -237,13 +255,14 @@ impl<'a> Member<'a> {
                             let more = (policy.keep - points.len()) as u32;
                             return Next::RunTo(self.periods + more);
                         }
-                        if !policy.decide_exponent || decided_sign() {
+                        if !policy.decide_exponent {
                             return Next::Decide(class);
                         }
+                        // The exponent of a periodic verdict is the orbit's
+                        // own: it starts again here, where the member is on
+                        // the orbit, so no transient is averaged in.
                         self.settled = Some(class);
-                        if self.lyap.is_none() {
-                            self.lyap = Some(0);
-                        }
+                        self.restart_exponent();
                         return Next::RunTo(self.next_time(policy, None));
                     }
                     PeriodTest::Ambiguous => {
@@ -356,10 +375,16 @@ impl<'a> Member<'a> {
         Some(std::array::from_fn(|i| 2.0 * y[i] - x[i]))
     }
 
-    /// Records the verdict at this point and moves to the next.
+    /// Records the verdict at this point and moves to the next. A periodic
+    /// verdict keeps an exponent only where it was measured on the orbit
+    /// (restarted when it settled): one running since an aperiodic stretch
+    /// before it would state that stretch's exponent beside the period.
     pub(super) fn decide(&mut self, class: Class, policy: &Policy) {
         self.window.make_contiguous();
-        let exponent = self.exponent();
+        let exponent = match class {
+            Class::Periodic(_) if !self.orbit_exponent => None,
+            _ => self.exponent(),
+        };
         let points = self.window.as_slices().0;
         let last = match class {
             Class::Periodic(k) => k.min(self.maxes.len()),
