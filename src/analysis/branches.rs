@@ -413,6 +413,7 @@ pub(crate) mod tests {
             width: 1e-6,
             point: point(2.0, Undecided, 0.5),
             index: 2,
+            grid: None,
         };
         Branch {
             points,

@@ -68,6 +68,8 @@ pub struct Cited {
     pub stable_below: bool,
     /// The stable stretch's max |z_s| at the row compared, where it reaches it.
     pub amplitude: Option<f64>,
+    /// The step grid's error of `value` (Hz), where it was measured.
+    pub error: Option<f64>,
 }
 
 /// The stable orbit a sweep lands on.
@@ -164,6 +166,7 @@ impl Between<'_> {
             branch: m.branch,
             stable_below: m.stable_below(),
             amplitude: m.amplitude_at(self.orbit_row().frequency),
+            error: m.bifurcation.grid.map(|g| g.error),
         }
     }
 
@@ -346,6 +349,7 @@ mod tests {
             width: 1e-6,
             point: point(value, Undecided, z),
             index,
+            grid: None,
         };
         let branch = Branch {
             points,

@@ -38,9 +38,25 @@ fn jump_line(j: &JumpFact) -> String {
 
 fn cited(c: &CitedFact) -> String {
     format!(
-        "the {} of the period-{} orbit at {:.6} Hz (stable {} it)",
-        c.kind, c.period, c.frequency_hz, c.stable_side
+        "the {} of the period-{} orbit at {} (stable {} it)",
+        c.kind,
+        c.period,
+        hz(c.frequency_hz, c.frequency_error_hz),
+        c.stable_side
     )
+}
+
+/// A bifurcation's frequency to the digits its step grid's error allows,
+/// with that error ("3.83861 Hz ± 5e-6"); six decimals where no error was
+/// measured.
+pub fn hz(value: f64, error: Option<f64>) -> String {
+    match error {
+        Some(e) => format!(
+            "{value:.*} Hz ± {e:.0e}",
+            crate::analysis::continuation::decimals_for(e)
+        ),
+        None => format!("{value:.6} Hz"),
+    }
 }
 
 /// The sentences for one edge, each to be indented by the caller.
@@ -107,7 +123,12 @@ pub fn branch_lines(branches: &[BranchFact], skipped: &[String]) -> Vec<String> 
             b.period, b.span.0, b.span.1, b.points
         ));
         for x in &b.bifurcations {
-            out.push(format!("  {:<15} {:.6} Hz  ({})", x.kind, x.value, x.side));
+            out.push(format!(
+                "  {:<15} {}  ({})",
+                x.kind,
+                hz(x.value, x.error),
+                x.side
+            ));
         }
         if b.hidden > 0 {
             out.push(format!(
@@ -501,6 +522,7 @@ mod tests {
             branch: 0,
             stable_below: false,
             amplitude: Some(0.0411),
+            error: Some(3.2e-5),
         };
         let stiff = |scale: f64, up: f64, down: f64| StiffnessSweep {
             scale,
@@ -642,14 +664,23 @@ mod tests {
         }
         // The down jump's cause, on the line after it.
         let cause =
-            "      caused by the fold of the period-1 orbit at 4.937123 Hz (stable above it)";
+            "      caused by the fold of the period-1 orbit at 4.93712 Hz ± 3e-5 (stable above it)";
         let after_jump = text.split("    4.9370 Hz  settled").nth(1).unwrap();
         assert_eq!(after_jump.lines().nth(1), Some(cause), "{text}");
         assert!(text.contains("      lands on the stable period-2 orbit of branch 1 (branch max|z_s| 0.0661 m, sweep 0.0663 m)"));
         assert_eq!(sw["explanations"][0]["causes"][0]["type"], "fold");
         assert_eq!(sw["explanations"][0]["causes"][0]["stable_side"], "above");
+        // The value in full, its step grid's error beside it.
+        assert_eq!(
+            sw["explanations"][0]["causes"][0]["frequency_hz"],
+            4.9371234
+        );
+        assert_eq!(
+            sw["explanations"][0]["causes"][0]["frequency_error_hz"],
+            3.2e-5
+        );
         // The chaotic band's start, without a cause, names the nearest.
-        assert!(text.contains("; nearest: the fold of the period-1 orbit at 4.937123 Hz (stable above it), 1.3571 Hz away"));
+        assert!(text.contains("; nearest: the fold of the period-1 orbit at 4.93712 Hz ± 3e-5 (stable above it), 1.3571 Hz away"));
         assert_eq!(sw["explanations"][1]["nearest"]["distance_hz"], 1.3571);
         // The two-row band is counted, not listed.
         assert!(text.contains("and 1 bands of fewer than 3 rows"), "{text}");

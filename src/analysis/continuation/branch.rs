@@ -126,6 +126,42 @@ pub struct Bifurcation {
     pub point: BranchPoint,
     /// It lies between the branch's points `index` and `index + 1`.
     pub index: usize,
+    /// Where the same fit puts it on finer step grids, and the error of
+    /// `value` they show (None where a fit failed).
+    pub grid: Option<GridError>,
+}
+
+/// A bifurcation's discretisation error (`continuation::grid`): its value
+/// on the dt/2 grid (and the dt/4 grid where dt and dt/2 differ by more
+/// than the location's width), the error of the value on the dt grid, and
+/// the extrapolated value where three grids show the difference shrinking.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridError {
+    /// On the dt/2 grid.
+    pub half: f64,
+    /// On the dt/4 grid.
+    pub quarter: Option<f64>,
+    /// The error of the dt grid's value (at least the location's width).
+    pub error: f64,
+    /// Richardson's extrapolation to dt → 0.
+    pub extrapolated: Option<f64>,
+}
+
+impl GridError {
+    /// The decimals a value with this error is quoted to: those down to
+    /// the error's first significant digit.
+    pub fn decimals(&self) -> usize {
+        decimals_for(self.error)
+    }
+}
+
+/// The decimals down to the first significant digit of `error` (0 to 9).
+pub fn decimals_for(error: f64) -> usize {
+    if !(error.is_finite() && error > 0.0) {
+        return 6;
+    }
+    let rounded: f64 = format!("{error:.0e}").parse().unwrap_or(error);
+    (-rounded.log10().floor()).clamp(0.0, 9.0) as usize
 }
 
 impl Bifurcation {

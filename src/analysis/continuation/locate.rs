@@ -86,6 +86,7 @@ impl ContinuationRequest {
             width,
             point,
             index: 0,
+            grid: None,
         };
         Some((b, c_hi))
     }

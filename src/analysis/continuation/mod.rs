@@ -28,13 +28,14 @@
 
 pub mod branch;
 mod corrector;
+mod grid;
 mod locate;
 mod retrace;
 mod switch;
 
 pub use branch::{
-    Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, End, Heading, Kind,
-    DISTINCT_REL, LOCATE_REL, MAX_CORRECTOR, PARAM_STEP, REAL_TOL,
+    decimals_for, Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, End,
+    GridError, Heading, Kind, DISTINCT_REL, LOCATE_REL, MAX_CORRECTOR, PARAM_STEP, REAL_TOL,
 };
 pub use switch::DOUBLING_TRANSIENT;
 
@@ -165,9 +166,18 @@ impl ContinuationRequest {
                             self.locate(maps, kind, &x, &tangent, &scale, ds, ends)
                         {
                             let slot = Slot::Bifurcation(bifurcations.len());
+                            let at =
+                                Self::tangent(&c.jac, &tangent, &scale).unwrap_or(tangent.clone());
+                            let h = if kind == Kind::Fold {
+                                1e-3
+                            } else {
+                                (ds / 4.0).min(1e-4)
+                            };
+                            let grid = self.grid_error(maps, kind, (&c.x, &at, &scale), h, b.width);
                             bifurcations.push(Bifurcation {
                                 index: points.len() - 1,
                                 point: self.judged(judges, slot, b.point, &c),
+                                grid,
                                 ..b
                             });
                         }

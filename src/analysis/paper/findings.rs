@@ -361,6 +361,8 @@ pub struct CitedFact {
     pub kind: &'static str,
     /// Where (Hz).
     pub frequency_hz: f64,
+    /// The step grid's error of `frequency_hz` (Hz), where it was measured.
+    pub frequency_error_hz: Option<f64>,
     /// The period of the orbit that bifurcates.
     pub period: u32,
     /// The branch it lies on.
@@ -376,6 +378,7 @@ impl From<&Cited> for CitedFact {
         CitedFact {
             kind: c.kind.name(),
             frequency_hz: c.value,
+            frequency_error_hz: c.error,
             period: c.period,
             branch: c.branch,
             stable_side: if c.stable_below { "below" } else { "above" },
@@ -483,6 +486,8 @@ pub struct BranchPoint {
     pub kind: &'static str,
     /// Where (Hz).
     pub value: f64,
+    /// The step grid's error of `value` (Hz), where it was measured.
+    pub error: Option<f64>,
     /// `stable below` or `stable above`.
     pub side: &'static str,
 }
@@ -520,6 +525,7 @@ fn branch_facts(family: &Family) -> Vec<BranchFact> {
                     Some(below) => bifurcations.push(BranchPoint {
                         kind: x.kind.name(),
                         value: x.value,
+                        error: x.grid.map(|g| g.error),
                         side: if below {
                             "stable below"
                         } else {

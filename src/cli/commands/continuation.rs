@@ -330,6 +330,12 @@ fn branch_json(index: usize, f: &Followed, max_points: usize) -> serde_json::Val
             "type": x.kind.name(),
             "value": x.value,
             "bracket_width": x.width,
+            "grid": x.grid.map(|g| json!({
+                "half_step": g.half,
+                "quarter_step": g.quarter,
+                "error": g.error,
+                "extrapolated": g.extrapolated,
+            })),
             "stable_side": b.stable_below(x).map(|below| if below { "below" } else { "above" }),
             "critical_multiplier": [x.critical().re, x.critical().im],
             "state": x.point.state,
@@ -354,12 +360,31 @@ fn report(key: &str, max_points: usize, f: &Followed) {
     for x in &b.bifurcations {
         let m = x.critical();
         outln!(
-            "  {:<15} at {key} = {:.7} (bracket {:.1e}); crossing multiplier {:+.4} {:+.4}i",
+            "  {:<15} at {key} = {}; crossing multiplier {:+.4} {:+.4}i",
             x.kind.name(),
-            x.value,
-            x.width,
+            quoted(x),
             m.re,
             m.im
         );
+    }
+}
+
+/// A bifurcation's value to the digits its step grid's error allows, with
+/// that error and the location's bracket (all digits where no grid error
+/// was measured, said so).
+pub fn quoted(x: &fullcar::analysis::continuation::Bifurcation) -> String {
+    match x.grid {
+        Some(g) => format!(
+            "{:.*} ± {:.0e} (step grid: dt/2{}; located to {:.1e})",
+            g.decimals(),
+            x.value,
+            g.error,
+            if g.quarter.is_some() { ", dt/4" } else { "" },
+            x.width
+        ),
+        None => format!(
+            "{:.7} (located to {:.1e}; its step grid's error not measured)",
+            x.value, x.width
+        ),
     }
 }

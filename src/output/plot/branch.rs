@@ -112,7 +112,11 @@ fn legend<'a, 'b: 'a>(chart: &mut super::Chart<'a, 'b>, branches: &[(u32, &Branc
         chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
             .map_err(plot_err)?
-            .label(format!("{} at {:.5}", b.kind.name(), b.value))
+            .label(match b.grid {
+                // To the digits its step grid's error allows.
+                Some(g) => format!("{} at {:.*}", b.kind.name(), g.decimals(), b.value),
+                None => format!("{} at {:.5}", b.kind.name(), b.value),
+            })
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
     }
     chart
