@@ -91,6 +91,15 @@ pub struct Family {
 }
 
 impl Branch {
+    /// The parameters of its bifurcations of `kind`, in arclength order.
+    pub fn values_of(&self, kind: Kind) -> Vec<f64> {
+        self.bifurcations
+            .iter()
+            .filter(|b| b.kind == kind)
+            .map(|b| b.value)
+            .collect()
+    }
+
     /// The branch's points on either side of `b` (in arclength order).
     pub fn sides(&self, b: &Bifurcation) -> Option<(&BranchPoint, &BranchPoint)> {
         Some((self.points.get(b.index)?, self.points.get(b.index + 1)?))
@@ -219,13 +228,9 @@ pub fn follow_with(
 /// parent's doublings, and only if it lies nearer to `value` than to any
 /// other.
 fn joined(family: &Family, parent: usize, period: u32, value: f64) -> Option<f64> {
-    let doublings: Vec<f64> = family.branches[parent]
+    let doublings = family.branches[parent]
         .branch
-        .bifurcations
-        .iter()
-        .filter(|b| b.kind == Kind::PeriodDoubling)
-        .map(|b| b.value)
-        .collect();
+        .values_of(Kind::PeriodDoubling);
     let nearest = |x: f64| {
         doublings
             .iter()

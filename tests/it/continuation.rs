@@ -29,15 +29,26 @@ fn orbit(p: Params, transient: u32) -> [f64; STATE_LEN] {
 
 fn continue_frequency(p: Params, transient: u32, range: (f64, f64), points: usize) -> Branch {
     ContinuationRequest {
-        base: p,
-        key: "frequency",
-        range,
         // Up from inside the range, down from its top.
         heading: if p.frequency < range.1 {
             Heading::Up
         } else {
             Heading::Down
         },
+        ..up_from(p, transient, range, points)
+    }
+    .run()
+    .unwrap()
+}
+
+/// The period-1 branch over frequency from the orbit at `p` (after
+/// `transient` periods from rest), up over `range`, at the default grid.
+fn up_from(p: Params, transient: u32, range: (f64, f64), points: usize) -> ContinuationRequest {
+    ContinuationRequest {
+        base: p,
+        key: "frequency",
+        range,
+        heading: Heading::Up,
         start: orbit(p, transient),
         period: 1,
         dt_max: 1e-3,
@@ -45,8 +56,6 @@ fn continue_frequency(p: Params, transient: u32, range: (f64, f64), points: usiz
         ds: (0.005, 1e-6, 0.05),
         max_points: points,
     }
-    .run()
-    .unwrap()
 }
 
 fn at(frequency: f64) -> Params {
@@ -325,22 +334,7 @@ fn explain_names_the_fold_and_the_doublings_that_bound_the_sweeps_bands() {
     use fullcar::analysis::sweep::{detect_bands, detect_jumps};
     let step = 0.01;
     let p = at(3.0);
-    let family = follow(
-        ContinuationRequest {
-            base: p,
-            key: "frequency",
-            range: (3.0, 5.2),
-            heading: Heading::Up,
-            start: orbit(p, 200),
-            period: 1,
-            dt_max: 1e-3,
-            min_steps: 100,
-            ds: (0.005, 1e-6, 0.05),
-            max_points: 2000,
-        },
-        0,
-    )
-    .unwrap();
+    let family = follow(up_from(p, 200, (3.0, 5.2), 2000), 0).unwrap();
     let rows = SweepRequest::new(
         Params::default(),
         frequency_steps(3.0, 5.2, step).unwrap(),
@@ -497,29 +491,8 @@ fn a_branch_continued_on_the_gpu_finds_the_exact_fold() {
 fn a_period_doubling_bubbles_branch_is_followed_once() {
     use fullcar::analysis::branches::{follow, SkipReason};
     let p = at(4.2);
-    let family = follow(
-        ContinuationRequest {
-            base: p,
-            key: "frequency",
-            range: (4.0, 5.2),
-            heading: Heading::Up,
-            start: orbit(p, 300),
-            period: 1,
-            dt_max: 1e-3,
-            min_steps: 100,
-            ds: (0.005, 1e-6, 0.05),
-            max_points: 2000,
-        },
-        1,
-    )
-    .unwrap();
-    let doublings: Vec<f64> = family.branches[0]
-        .branch
-        .bifurcations
-        .iter()
-        .filter(|b| b.kind == Kind::PeriodDoubling)
-        .map(|b| b.value)
-        .collect();
+    let family = follow(up_from(p, 300, (4.0, 5.2), 2000), 1).unwrap();
+    let doublings = family.branches[0].branch.values_of(Kind::PeriodDoubling);
     assert_eq!(doublings.len(), 2, "{doublings:?}");
     let twos: Vec<_> = family.branches.iter().filter(|b| b.period == 2).collect();
     assert_eq!(twos.len(), 1, "one period-2 branch for the bubble");

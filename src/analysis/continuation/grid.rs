@@ -4,7 +4,10 @@
 //! dt grid, on the dt/2 grid and, where those two differ by more than the
 //! location's width, on the dt/4 grid:
 //! - a fold: the vertex of the parabola through three points of the
-//!   branch on slices across its tangent there (arclength −h, 0, +h);
+//!   branch on slices across its tangent there (arclength −h, 0, +h),
+//!   centred again on the vertex until it lies within them; h from
+//!   [`FOLD_WIDTHS`], the first that holds (a flat fold's parameter drops
+//!   too little over a short h for the corrector's accuracy);
 //! - a period doubling or a Neimark–Sacker point: the zero of the
 //!   critical multiplier's |μ| − 1 along the branch, by secant steps from
 //!   two slices ±h.
@@ -25,6 +28,8 @@ use super::corrector::split;
 /// The differences between grids count as shrinking with the step where
 /// each is at most 1/this of the one before (an observed order above 1).
 pub const MIN_RATIO: f64 = 2.0;
+/// The half-widths (scaled arclength) a fold's fit tries, in order.
+pub const FOLD_WIDTHS: [f64; 3] = [1e-3, 4e-3, 1.6e-2];
 /// Times a fold's three samples are centred again on their vertex.
 const FOLD_RECENTRES: usize = 3;
 /// Secant steps of the multiplier's zero.
@@ -89,17 +94,23 @@ impl ContinuationRequest {
     }
 
     /// The grid error of the `kind` bifurcation located to `width` near `x`
-    /// (see the module's header); None where a fit fails on a grid.
+    /// (see the module's header), fitted with the first of the half-widths
+    /// `hs` that holds on the dt and dt/2 grids; None where none does.
     pub(super) fn grid_error(
         &self,
         maps: &dyn PeriodMaps,
         kind: Kind,
         near: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
-        h: f64,
+        hs: &[f64],
         width: f64,
     ) -> Option<GridError> {
+        // The first half-width at which the fit holds on both grids (one
+        // half-width for all grids, so the fit's own bias cancels).
+        let (h, l1, l2) = hs.iter().find_map(|&h| {
+            let on = |factor: u32| self.finer(factor).fitted(maps, kind, near, h);
+            Some((h, on(1)?, on(2)?))
+        })?;
         let on = |factor: u32| self.finer(factor).fitted(maps, kind, near, h);
-        let (l1, l2) = (on(1)?, on(2)?);
         let d12 = (l1 - l2).abs();
         let quarter = if d12 > 2.0 * width {
             Some(on(4)?)

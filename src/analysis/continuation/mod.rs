@@ -168,12 +168,14 @@ impl ContinuationRequest {
                             let slot = Slot::Bifurcation(bifurcations.len());
                             let at =
                                 Self::tangent(&c.jac, &tangent, &scale).unwrap_or(tangent.clone());
-                            let h = if kind == Kind::Fold {
-                                1e-3
+                            let h = [(ds / 4.0).min(1e-4)];
+                            let hs: &[f64] = if kind == Kind::Fold {
+                                &grid::FOLD_WIDTHS
                             } else {
-                                (ds / 4.0).min(1e-4)
+                                &h
                             };
-                            let grid = self.grid_error(maps, kind, (&c.x, &at, &scale), h, b.width);
+                            let grid =
+                                self.grid_error(maps, kind, (&c.x, &at, &scale), hs, b.width);
                             bifurcations.push(Bifurcation {
                                 index: points.len() - 1,
                                 point: self.judged(judges, slot, b.point, &c),
