@@ -10,7 +10,7 @@
 //! attracts), so it is reported as skipped, not followed to a wrong cycle.
 
 use super::continuation::{
-    Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, End, Kind,
+    quote, Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest, End, Kind,
 };
 use super::maps::{ExactMaps, PeriodMaps};
 use super::orbit::{OrbitRequest, Stability};
@@ -23,6 +23,8 @@ pub struct Followed {
     pub period: u32,
     /// The parameter of the doubling it was born at (None: the branch asked for).
     pub born_at: Option<f64>,
+    /// That doubling's step grid's error, where measured.
+    pub born_error: Option<f64>,
     /// The range it was followed over.
     pub range: (f64, f64),
     /// The branch.
@@ -43,6 +45,8 @@ pub enum SkipReason {
     Joined {
         /// The doubling that branch was born at.
         at: f64,
+        /// Its step grid's error, where measured.
+        at_error: Option<f64>,
     },
 }
 
@@ -53,6 +57,8 @@ pub struct Skipped {
     pub period: u32,
     /// The parameter there.
     pub value: f64,
+    /// Its step grid's error, where measured.
+    pub error: Option<f64>,
     /// Why.
     pub reason: SkipReason,
 }
@@ -61,21 +67,20 @@ impl Skipped {
     /// One sentence for the user.
     pub fn describe(&self) -> String {
         let k = self.period;
+        let here = quote(self.value, self.error);
         match self.reason {
             SkipReason::UnstableBothSides => format!(
-                "the period-{k} orbit is unstable on both sides of the doubling at {:.7}: no attracting period-{} cycle is born there, so none is followed",
-                self.value,
+                "the period-{k} orbit is unstable on both sides of the doubling at {here}: no attracting period-{} cycle is born there, so none is followed",
                 2 * k
             ),
             SkipReason::NoCycle => format!(
-                "no period-{} orbit found next to the doubling at {:.7} (a subcritical doubling's cycle repels)",
-                2 * k,
-                self.value
+                "no period-{} orbit found next to the doubling at {here} (a subcritical doubling's cycle repels)",
+                2 * k
             ),
-            SkipReason::Joined { at } => format!(
-                "the period-{} branch born at the doubling at {:.7} is the one born at {at:.7}, which ends there: followed once",
+            SkipReason::Joined { at, at_error } => format!(
+                "the period-{} branch born at the doubling at {here} is the one born at {}, which ends there: followed once",
                 2 * k,
-                self.value
+                quote(at, at_error)
             ),
         }
     }
@@ -176,15 +181,17 @@ pub fn follow_with(
     depth: u32,
     maps: &dyn PeriodMaps,
 ) -> Result<Family, ContinuationError> {
-    let mut queue = std::collections::VecDeque::from([(request, None, 0, None)]);
+    let mut queue = std::collections::VecDeque::from([(request, None, None, 0, None)]);
     let mut family = Family::default();
-    while let Some((req, born_at, level, parent)) = queue.pop_front() {
+    while let Some((req, born_at, born_error, level, parent)) = queue.pop_front() {
         if let (Some(value), Some(parent)) = (born_at, parent) {
-            if let Some(at) = joined(&family, parent, req.period, value) {
+            if let Some(other) = joined(&family, parent, req.period, value) {
+                let (at, at_error) = (other.born_at.unwrap_or(value), other.born_error);
                 family.skipped.push(Skipped {
                     period: req.period / 2,
                     value,
-                    reason: SkipReason::Joined { at },
+                    error: born_error,
+                    reason: SkipReason::Joined { at, at_error },
                 });
                 continue;
             }
@@ -197,9 +204,11 @@ pub fn follow_with(
                 .iter()
                 .filter(|b| b.kind == Kind::PeriodDoubling)
             {
+                let error = pd.grid.map(|g| g.error);
                 let skip = |reason| Skipped {
                     period: req.period,
                     value: pd.value,
+                    error,
                     reason,
                 };
                 if branch.stable_side(pd).is_none() {
@@ -207,7 +216,9 @@ pub fn follow_with(
                     continue;
                 }
                 match req.doubled_with(maps, pd) {
-                    Some(next) => queue.push_back((next, Some(pd.value), level + 1, Some(index))),
+                    Some(next) => {
+                        queue.push_back((next, Some(pd.value), error, level + 1, Some(index)))
+                    }
                     None => family.skipped.push(skip(SkipReason::NoCycle)),
                 }
             }
@@ -215,6 +226,7 @@ pub fn follow_with(
         family.branches.push(Followed {
             period: req.period,
             born_at,
+            born_error,
             range: req.range,
             branch,
         });
@@ -222,12 +234,11 @@ pub fn follow_with(
     Ok(family)
 }
 
-/// The doubling of branch `parent` at `value`, where an already followed
-/// period-`period` branch of that parent ended: the doubling that branch
-/// was born at. The end's estimate is matched to the nearest of the
+/// The already followed period-`period` branch of branch `parent` that
+/// ended at its doubling at `value` (it was born at another). The end's estimate is matched to the nearest of the
 /// parent's doublings, and only if it lies nearer to `value` than to any
 /// other.
-fn joined(family: &Family, parent: usize, period: u32, value: f64) -> Option<f64> {
+fn joined(family: &Family, parent: usize, period: u32, value: f64) -> Option<&Followed> {
     let doublings = family.branches[parent]
         .branch
         .values_of(Kind::PeriodDoubling);
@@ -237,15 +248,13 @@ fn joined(family: &Family, parent: usize, period: u32, value: f64) -> Option<f64
             .copied()
             .min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs()))
     };
-    family.branches.iter().find_map(|f| match f.branch.end {
-        End::Collapsed { value: end }
-            if f.period == period
+    family.branches.iter().find(|f| match f.branch.end {
+        End::Collapsed { value: end } => {
+            f.period == period
                 && f.born_at.is_some_and(|b| doublings.contains(&b))
-                && nearest(end) == Some(value) =>
-        {
-            f.born_at
+                && nearest(end) == Some(value)
         }
-        _ => None,
+        _ => false,
     })
 }
 
@@ -433,6 +442,7 @@ pub(crate) mod tests {
             branches: vec![Followed {
                 period: 1,
                 born_at: None,
+                born_error: None,
                 range: (1.0, 3.0),
                 branch: folded(),
             }],
@@ -474,6 +484,7 @@ pub(crate) mod tests {
             branches: vec![Followed {
                 period: 1,
                 born_at: None,
+                born_error: None,
                 range: (1.0, 3.0),
                 branch: b,
             }],

@@ -360,6 +360,7 @@ mod tests {
             branches: vec![Followed {
                 period: 1,
                 born_at: None,
+                born_error: None,
                 range: (1.0, 3.0),
                 branch,
             }],

@@ -116,7 +116,7 @@ pub fn branch_lines(branches: &[BranchFact], skipped: &[String]) -> Vec<String> 
     let mut out = Vec::new();
     for (i, b) in branches.iter().enumerate() {
         let born = b.born_at.map_or(String::new(), |v| {
-            format!(", born at the doubling at {v:.6} Hz")
+            format!(", born at the doubling at {}", hz(v, b.born_error))
         });
         out.push(format!(
             "branch {i}: period-{} over {:.4}-{:.4} Hz{born}, {} points",

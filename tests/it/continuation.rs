@@ -512,10 +512,9 @@ fn a_period_doubling_bubbles_branch_is_followed_once() {
         (value - other).abs() <= step.max(1e-4),
         "ends at {value}, the doubling at {other} (last step {step})"
     );
-    assert!(family
-        .skipped
-        .iter()
-        .any(|s| s.value == other && s.reason == SkipReason::Joined { at: born }));
+    assert!(family.skipped.iter().any(
+        |s| s.value == other && matches!(s.reason, SkipReason::Joined { at, .. } if at == born)
+    ));
     // The split, independently of the test that ended the branch.
     let split = |b: &fullcar::analysis::continuation::BranchPoint| {
         use fullcar::analysis::maps::{ExactMaps, PeriodMaps};

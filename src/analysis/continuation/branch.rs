@@ -155,6 +155,15 @@ impl GridError {
     }
 }
 
+/// `value` to the digits its step grid's `error` allows, with that error
+/// ("4.24361 ± 4e-6"); seven decimals where no error was measured.
+pub fn quote(value: f64, error: Option<f64>) -> String {
+    match error {
+        Some(e) => format!("{value:.*} ± {e:.0e}", decimals_for(e)),
+        None => format!("{value:.7}"),
+    }
+}
+
 /// The decimals down to the first significant digit of `error` (0 to 9).
 pub fn decimals_for(error: f64) -> usize {
     if !(error.is_finite() && error > 0.0) {

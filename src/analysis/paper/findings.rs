@@ -501,6 +501,8 @@ pub struct BranchFact {
     pub span: (f64, f64),
     /// The doubling it was born at (Hz).
     pub born_at: Option<f64>,
+    /// That doubling's step grid's error (Hz), where measured.
+    pub born_error: Option<f64>,
     /// Its points.
     pub points: usize,
     /// Its bifurcations where stability changes.
@@ -539,6 +541,7 @@ fn branch_facts(family: &Family) -> Vec<BranchFact> {
                 period: f.period,
                 span: (lo, hi),
                 born_at: f.born_at,
+                born_error: f.born_error,
                 points: b.points.len(),
                 bifurcations,
                 hidden,

@@ -245,7 +245,7 @@ pub fn end_text(end: &End, range: (f64, f64), max_points: usize) -> String {
         }
         End::Failed(s) => format!("the orbit's trajectory became {}", s.name()),
         End::Collapsed { value } => format!(
-            "met the orbit of half its period at about {value:.7}, where that orbit doubles (past it the branch would retrace itself)"
+            "met the orbit of half its period at about {value:.4} (estimated from the points on either side), where that orbit doubles (past it the branch would retrace itself)"
         ),
         End::Closed => "came back to its first point: a closed curve, followed once round".into(),
     }
@@ -352,7 +352,8 @@ fn report(key: &str, max_points: usize, f: &Followed) {
         "period-{} branch over {key}{}: {} points ({unstable} unstable, {undecided} undecided); {}",
         f.period,
         f.born_at.map_or(String::new(), |v| format!(
-            " (born at the doubling at {v:.7})"
+            " (born at the doubling at {})",
+            fullcar::analysis::continuation::quote(v, f.born_error)
         )),
         b.points.len(),
         end_text(&b.end, f.range, max_points)
