@@ -604,3 +604,39 @@ fn a_bifurcations_grid_error_holds_against_a_finer_grid() {
         );
     }
 }
+
+/// A step hides no pair of crossings: from 3 Hz the branches up to 4.6 Hz
+/// and up to 8 Hz (whose steps differ, the parameter being measured in
+/// units of the range) find the same bifurcations in 3.4–4.25 Hz, the
+/// folds 2.2 mHz apart at 4.2033/4.2055 Hz among them; before the steps
+/// were halved where they might hide a pair, the run to 4.6 Hz stepped
+/// over those two folds.
+#[test]
+fn close_pairs_are_found_whatever_the_range() {
+    let p = at(3.0);
+    let found = |to: f64| {
+        let b = up_from(p, 200, (3.0, to), 3000).run().unwrap();
+        let mut v: Vec<(Kind, f64)> = b
+            .bifurcations
+            .iter()
+            .filter(|x| (3.4..4.25).contains(&x.value))
+            .map(|x| (x.kind, x.value))
+            .collect();
+        v.sort_by(|a, b| a.1.total_cmp(&b.1));
+        v
+    };
+    let (narrow, wide) = (found(4.6), found(8.0));
+    assert_eq!(narrow.len(), wide.len(), "{narrow:?}\n{wide:?}");
+    for (a, b) in narrow.iter().zip(&wide) {
+        assert!(
+            a.0 == b.0 && (a.1 - b.1).abs() < 1e-4,
+            "{a:?} against {b:?}"
+        );
+    }
+    let folds = |v: &[(Kind, f64)]| {
+        v.iter()
+            .filter(|x| x.0 == Kind::Fold && (4.20..4.21).contains(&x.1))
+            .count()
+    };
+    assert_eq!(folds(&narrow), 2, "{narrow:?}");
+}
