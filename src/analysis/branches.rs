@@ -67,7 +67,7 @@ impl Skipped {
     /// One sentence for the user.
     pub fn describe(&self) -> String {
         let k = self.period;
-        let here = quote(self.value, self.error);
+        let here = quote(self.value, self.error, "");
         match self.reason {
             SkipReason::UnstableBothSides => format!(
                 "the period-{k} orbit is unstable on both sides of the doubling at {here}: no attracting period-{} cycle is born there, so none is followed",
@@ -80,7 +80,7 @@ impl Skipped {
             SkipReason::Joined { at, at_error } => format!(
                 "the period-{} branch born at the doubling at {here} is the one born at {}, which ends there: followed once",
                 2 * k,
-                quote(at, at_error)
+                quote(at, at_error, "")
             ),
         }
     }

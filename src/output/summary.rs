@@ -50,13 +50,7 @@ fn cited(c: &CitedFact) -> String {
 /// with that error ("3.83861 Hz ± 5e-6"); six decimals where no error was
 /// measured.
 pub fn hz(value: f64, error: Option<f64>) -> String {
-    match error {
-        Some(e) => format!(
-            "{value:.*} Hz ± {e:.0e}",
-            crate::analysis::continuation::decimals_for(e)
-        ),
-        None => format!("{value:.6} Hz"),
-    }
+    crate::analysis::continuation::quote(value, error, " Hz")
 }
 
 /// The sentences for one edge, each to be indented by the caller.

@@ -155,12 +155,13 @@ impl GridError {
     }
 }
 
-/// `value` to the digits its step grid's `error` allows, with that error
-/// ("4.24361 ± 4e-6"); seven decimals where no error was measured.
-pub fn quote(value: f64, error: Option<f64>) -> String {
+/// `value` and its `unit` to the digits its step grid's `error` allows,
+/// with that error ("4.24361 Hz ± 4e-6"); six decimals (the location's
+/// width, 1e-6 relative) where no error was measured.
+pub fn quote(value: f64, error: Option<f64>, unit: &str) -> String {
     match error {
-        Some(e) => format!("{value:.*} ± {e:.0e}", decimals_for(e)),
-        None => format!("{value:.7}"),
+        Some(e) => format!("{value:.*}{unit} ± {e:.0e}", decimals_for(e)),
+        None => format!("{value:.6}{unit}"),
     }
 }
 
@@ -178,19 +179,24 @@ impl Bifurcation {
     /// doubling, and the complex one nearest the unit circle at a
     /// Neimark–Sacker point.
     pub fn critical(&self) -> Complex<f64> {
-        let distance = |m: &Complex<f64>| match self.kind {
-            Kind::Fold => (m - Complex::new(1.0, 0.0)).norm(),
-            Kind::PeriodDoubling => (m + Complex::new(1.0, 0.0)).norm(),
-            Kind::NeimarkSacker if m.im.abs() > REAL_TOL * m.norm() => (m.norm() - 1.0).abs(),
-            Kind::NeimarkSacker => f64::INFINITY,
-        };
-        self.point
-            .multipliers
-            .iter()
-            .copied()
-            .min_by(|a, b| distance(a).total_cmp(&distance(b)))
-            .unwrap_or_default()
+        critical_of(self.kind, &self.point.multipliers).unwrap_or_default()
     }
+}
+
+/// The multiplier of `mu` a `kind` bifurcation's test watches: nearest +1
+/// at a fold, −1 at a period doubling, and the complex one nearest the unit
+/// circle at a Neimark–Sacker point (None where there is none).
+pub fn critical_of(kind: Kind, mu: &[Complex<f64>]) -> Option<Complex<f64>> {
+    let distance = |m: &Complex<f64>| match kind {
+        Kind::Fold => (m - Complex::new(1.0, 0.0)).norm(),
+        Kind::PeriodDoubling => (m + Complex::new(1.0, 0.0)).norm(),
+        Kind::NeimarkSacker if m.im.abs() > REAL_TOL * m.norm() => (m.norm() - 1.0).abs(),
+        Kind::NeimarkSacker => f64::INFINITY,
+    };
+    mu.iter()
+        .copied()
+        .filter(|m| distance(m).is_finite())
+        .min_by(|a, b| distance(a).total_cmp(&distance(b)))
 }
 
 /// Why a branch ended.

@@ -22,8 +22,9 @@
 use crate::analysis::maps::PeriodMaps;
 use nalgebra::DVector;
 
-use super::branch::{ContinuationRequest, GridError, Kind, REAL_TOL};
+use super::branch::{critical_of, ContinuationRequest, GridError, Kind};
 use super::corrector::split;
+use super::locate::vertex;
 
 /// The differences between grids count as shrinking with the step where
 /// each is at most 1/this of the one before (an observed order above 1).
@@ -59,7 +60,9 @@ impl ContinuationRequest {
             let predicted = x + tangent.component_mul(scale) * s;
             let c = self.correct(maps, &predicted, tangent, scale).ok()?;
             let mu = crate::analysis::orbit::eigenvalues(&c.monodromy);
-            Some((split(&c.x).1, critical(kind, &mu)))
+            // |μ| − 1 of the multiplier the test watches (unused at a fold).
+            let g = critical_of(kind, &mu).map(|m| m.norm() - 1.0);
+            Some((split(&c.x).1, g))
         };
         if kind == Kind::Fold {
             // Centred again on the vertex until it lies within the samples.
@@ -106,14 +109,11 @@ impl ContinuationRequest {
     ) -> Option<GridError> {
         // The first half-width at which the fit holds on both grids (one
         // half-width for all grids, so the fit's own bias cancels).
-        let (h, l1, l2) = hs.iter().find_map(|&h| {
-            let on = |factor: u32| self.finer(factor).fitted(maps, kind, near, h);
-            Some((h, on(1)?, on(2)?))
-        })?;
-        let on = |factor: u32| self.finer(factor).fitted(maps, kind, near, h);
+        let on = |factor: u32, h: f64| self.finer(factor).fitted(maps, kind, near, h);
+        let (h, l1, l2) = hs.iter().find_map(|&h| Some((h, on(1, h)?, on(2, h)?)))?;
         let d12 = (l1 - l2).abs();
         let quarter = if d12 > 2.0 * width {
-            Some(on(4)?)
+            Some(on(4, h)?)
         } else {
             None
         };
@@ -139,57 +139,9 @@ impl ContinuationRequest {
     }
 }
 
-/// The vertex (arclength, parameter) of the parabola through three
-/// samples (None where they lie on a line).
-fn vertex(samples: [(f64, f64); 3]) -> Option<(f64, f64)> {
-    let [(s0, l0), (s1, l1), (s2, l2)] = samples;
-    let a = (l1 - l0) / (s1 - s0);
-    let b = ((l2 - l1) / (s2 - s1) - a) / (s2 - s0);
-    let s = 0.5 * (s0 + s1 - a / b);
-    let value = l0 + a * (s - s0) + b * (s - s0) * (s - s1);
-    (s.is_finite() && value.is_finite()).then_some((s, value))
-}
-
-/// |μ| − 1 of the multiplier a `kind` bifurcation's test watches: the real
-/// one nearest −1 at a period doubling, the complex one nearest the unit
-/// circle at a Neimark–Sacker point (None at a fold, or where there is
-/// none).
-fn critical(kind: Kind, mu: &[nalgebra::Complex<f64>]) -> Option<f64> {
-    let real = |m: &&nalgebra::Complex<f64>| m.im.abs() <= REAL_TOL * m.norm();
-    let nearest = |a: &&nalgebra::Complex<f64>, b: &&nalgebra::Complex<f64>, to: f64| {
-        (a.norm() - to).abs().total_cmp(&(b.norm() - to).abs())
-    };
-    match kind {
-        Kind::Fold => None,
-        Kind::PeriodDoubling => mu
-            .iter()
-            .filter(real)
-            .filter(|m| m.re < 0.0)
-            .min_by(|a, b| (a.re + 1.0).abs().total_cmp(&(b.re + 1.0).abs()))
-            .map(|m| m.norm() - 1.0),
-        Kind::NeimarkSacker => mu
-            .iter()
-            .filter(|m| !real(m))
-            .min_by(|a, b| nearest(a, b, 1.0))
-            .map(|m| m.norm() - 1.0),
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::vertex;
     use crate::analysis::continuation::decimals_for;
-
-    #[test]
-    fn a_parabolas_vertex_lies_where_the_parameter_turns() {
-        let l = |s: f64| 2.0 - 0.5 * (s + 0.3) * (s + 0.3);
-        let (s, v) = vertex([(0.0, l(0.0)), (0.1, l(0.1)), (-0.1, l(-0.1))]).unwrap();
-        assert!(
-            (s + 0.3).abs() < 1e-12 && (v - 2.0).abs() < 1e-12,
-            "{s} {v}"
-        );
-        assert_eq!(vertex([(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)]), None);
-    }
 
     #[test]
     fn a_value_is_quoted_down_to_its_errors_first_digit() {

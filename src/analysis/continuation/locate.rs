@@ -139,20 +139,24 @@ impl ContinuationRequest {
 /// the parameter does not turn there: a branch point, through which it
 /// goes on).
 fn turning_point(samples: [(f64, f64); 3]) -> Option<f64> {
+    let (s, value) = vertex(samples)?;
+    let arclengths = samples.map(|x| x.0);
+    let low = arclengths.iter().copied().fold(f64::INFINITY, f64::min);
+    let high = arclengths.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (low..=high).contains(&s).then_some(value)
+}
+
+/// The vertex (arclength, parameter) of the parabola through three samples
+/// (None where they lie on a line).
+pub(super) fn vertex(samples: [(f64, f64); 3]) -> Option<(f64, f64)> {
     let [(s0, l0), (s1, l1), (s2, l2)] = samples;
-    // Newton's divided differences: λ = l0 + a(s − s0) + b(s − s0)(s − s1).
+    // Newton's divided differences: λ = l0 + a(s − s0) + b(s − s0)(s − s1),
+    // so dλ/ds = a + b(2s − s0 − s1) = 0 at the vertex.
     let a = (l1 - l0) / (s1 - s0);
     let b = ((l2 - l1) / (s2 - s1) - a) / (s2 - s0);
-    if !(b.is_finite() && a.is_finite()) || b == 0.0 {
-        return None;
-    }
-    // dλ/ds = a + b(2s − s0 − s1) = 0.
     let s = 0.5 * (s0 + s1 - a / b);
-    let (low, high) = (s0.min(s1).min(s2), s0.max(s1).max(s2));
-    if !(low..=high).contains(&s) {
-        return None;
-    }
-    Some(l0 + a * (s - s0) + b * (s - s0) * (s - s1))
+    let value = l0 + a * (s - s0) + b * (s - s0) * (s - s1);
+    (s.is_finite() && value.is_finite()).then_some((s, value))
 }
 
 /// The kinds whose counts outside the unit circle differ between `a` and `b`.
@@ -176,7 +180,18 @@ pub(super) fn crossings(a: &BranchPoint, b: &BranchPoint) -> Vec<Kind> {
 
 #[cfg(test)]
 mod tests {
-    use super::turning_point;
+    use super::{turning_point, vertex};
+
+    #[test]
+    fn a_parabolas_vertex_lies_where_the_parameter_turns() {
+        let l = |s: f64| 2.0 - 0.5 * (s + 0.3) * (s + 0.3);
+        let (s, v) = vertex([(0.0, l(0.0)), (0.1, l(0.1)), (-0.1, l(-0.1))]).unwrap();
+        assert!(
+            (s + 0.3).abs() < 1e-12 && (v - 2.0).abs() < 1e-12,
+            "{s} {v}"
+        );
+        assert_eq!(vertex([(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)]), None);
+    }
 
     #[test]
     fn a_folds_value_is_the_vertex_even_where_both_ends_agree() {

@@ -34,8 +34,9 @@ mod retrace;
 mod switch;
 
 pub use branch::{
-    decimals_for, quote, Bifurcation, Branch, BranchPoint, ContinuationError, ContinuationRequest,
-    End, GridError, Heading, Kind, DISTINCT_REL, LOCATE_REL, MAX_CORRECTOR, PARAM_STEP, REAL_TOL,
+    critical_of, decimals_for, quote, Bifurcation, Branch, BranchPoint, ContinuationError,
+    ContinuationRequest, End, GridError, Heading, Kind, DISTINCT_REL, LOCATE_REL, MAX_CORRECTOR,
+    PARAM_STEP, REAL_TOL,
 };
 pub use switch::DOUBLING_TRANSIENT;
 

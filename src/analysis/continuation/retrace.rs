@@ -102,7 +102,7 @@ impl Watch {
             if along <= 0.0 || !distinct(&split, &point.state) {
                 let before = dot(&previous, &previous).sqrt();
                 return Ok(Some(End::Collapsed {
-                    value: vertex((value, before), (point.value, along)),
+                    value: meeting((value, before), (point.value, along)),
                 }));
             }
             self.split = Some((split, point.value));
@@ -145,7 +145,7 @@ fn dot(a: &State, b: &State) -> f64 {
 /// near a doubling the parameter is a parabola in the split, λ = λ* + c·a²
 /// (a pitchfork of the k-period map), so λ* follows from the two; where
 /// the two splits have one size (no parabola to fit), their mean.
-fn vertex((l1, a1): (f64, f64), (l2, a2): (f64, f64)) -> f64 {
+fn meeting((l1, a1): (f64, f64), (l2, a2): (f64, f64)) -> f64 {
     let denominator = a1 * a1 - a2 * a2;
     if denominator.abs() <= 1e-9 * (a1 * a1 + a2 * a2) {
         return 0.5 * (l1 + l2);
@@ -156,7 +156,7 @@ fn vertex((l1, a1): (f64, f64), (l2, a2): (f64, f64)) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{vertex, Watch};
+    use super::{meeting, Watch};
     use crate::analysis::continuation::{BranchPoint, ContinuationRequest, End, Heading};
     use crate::analysis::maps::ExactMaps;
     use crate::analysis::orbit::Stability;
@@ -233,11 +233,11 @@ mod tests {
     }
 
     #[test]
-    fn the_vertex_of_a_pitchfork_follows_from_two_points_on_its_arms() {
+    fn the_meeting_point_follows_from_two_points_on_the_pitchforks_arms() {
         // λ = 2 + 3a²: the points a = 0.1 and a = −0.2.
         let (l1, l2) = (2.0 + 3.0 * 0.01, 2.0 + 3.0 * 0.04);
-        assert!((vertex((l1, 0.1), (l2, -0.2)) - 2.0).abs() < 1e-12);
+        assert!((meeting((l1, 0.1), (l2, -0.2)) - 2.0).abs() < 1e-12);
         // Equal sizes: the mean.
-        assert_eq!(vertex((1.0, 0.1), (1.2, -0.1)), 1.1);
+        assert_eq!(meeting((1.0, 0.1), (1.2, -0.1)), 1.1);
     }
 }

@@ -10,7 +10,7 @@ use crate::cli::settings::{effective_params, initial_state, main_targets, requir
 use anyhow::{bail, Result};
 use clap::Args;
 use fullcar::analysis::branches::{follow_with, Followed};
-use fullcar::analysis::continuation::{Branch, ContinuationRequest, End, Heading};
+use fullcar::analysis::continuation::{quote, Branch, ContinuationRequest, End, Heading};
 use fullcar::analysis::orbit::{OrbitRequest, Stability};
 use fullcar::model::params::Value;
 use fullcar::model::state::DOF;
@@ -353,7 +353,7 @@ fn report(key: &str, max_points: usize, f: &Followed) {
         f.period,
         f.born_at.map_or(String::new(), |v| format!(
             " (born at the doubling at {})",
-            fullcar::analysis::continuation::quote(v, f.born_error)
+            quote(v, f.born_error, "")
         )),
         b.points.len(),
         end_text(&b.end, f.range, max_points)
@@ -374,18 +374,16 @@ fn report(key: &str, max_points: usize, f: &Followed) {
 /// that error and the location's bracket (all digits where no grid error
 /// was measured, said so).
 pub fn quoted(x: &fullcar::analysis::continuation::Bifurcation) -> String {
+    let value = quote(x.value, x.grid.map(|g| g.error), "");
     match x.grid {
         Some(g) => format!(
-            "{:.*} ± {:.0e} (step grid: dt/2{}; located to {:.1e})",
-            g.decimals(),
-            x.value,
-            g.error,
+            "{value} (step grid: dt/2{}; located to {:.1e})",
             if g.quarter.is_some() { ", dt/4" } else { "" },
             x.width
         ),
         None => format!(
-            "{:.7} (located to {:.1e}; its step grid's error not measured)",
-            x.value, x.width
+            "{value} (located to {:.1e}; its step grid's error not measured)",
+            x.width
         ),
     }
 }
