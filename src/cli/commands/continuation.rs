@@ -195,9 +195,7 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
     let family = follow_with(request, args.follow_doublings, &watched);
     watched.finish();
     let family = family?;
-    for s in &family.skipped {
-        errln!("{}", s.describe());
-    }
+    let skipped = family.skipped;
     let branches = family.branches;
     let run = &mut pipe.run;
     run.write(&args.out, |w| write_branches(w, key, &branches))?;
@@ -228,6 +226,9 @@ pub fn run(common: &CommonArgs, args: &ContinueArgs) -> Result<()> {
             .map(|p| p.stability.name().to_string())
     });
     pipe.finish(classes.collect::<Vec<_>>(), || {
+        for s in &skipped {
+            errln!("{}", s.describe());
+        }
         for b in &branches {
             report(key, args.max_points, b);
         }
