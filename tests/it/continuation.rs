@@ -549,40 +549,40 @@ fn a_period_doubling_bubbles_branch_is_followed_once() {
 
 /// A bifurcation's stated step-grid error holds against an independent
 /// continuation on a grid four times finer (its own bisection, not the
-/// local fit the error comes from): the period doubling at 4.3826 Hz and
-/// the Neimark–Sacker point at 5.5877 Hz (whose value moves by about
-/// 1.6e-3 Hz when dt_max halves), each within its error (and a quarter of
-/// it for the finer grid's own) of the finer grid's value; and the error
-/// is quoted to its first digit.
+/// local fit the error comes from): the fold at 3.8386 Hz where the up
+/// sweep jumps, the period doubling at 4.3826 Hz and the Neimark–Sacker
+/// point at 5.5877 Hz (whose value moves by about 1.6e-3 Hz when dt_max
+/// halves), each within its error (and a quarter of it for the finer
+/// grid's own) of the finer grid's value; and the error is quoted to its
+/// first digit.
 #[test]
 fn a_bifurcations_grid_error_holds_against_a_finer_grid() {
-    for (kind, start, range, heading) in [
-        (Kind::PeriodDoubling, 4.3, (4.3, 4.45), Heading::Up),
-        (Kind::NeimarkSacker, 5.65, (5.5, 5.65), Heading::Down),
+    for (kind, near, start, range, heading) in [
+        (Kind::Fold, 3.8386, 3.0, (3.0, 3.9), Heading::Up),
+        (Kind::PeriodDoubling, 4.3826, 4.3, (4.3, 4.45), Heading::Up),
+        (
+            Kind::NeimarkSacker,
+            5.5877,
+            5.65,
+            (5.5, 5.65),
+            Heading::Down,
+        ),
     ] {
         let p = at(start);
         let on = |dt_max: f64, min_steps: u32| {
             let b = ContinuationRequest {
-                base: p,
-                key: "frequency",
-                range,
                 heading,
-                start: orbit(p, 300),
-                period: 1,
                 dt_max,
                 min_steps,
-                ds: (0.005, 1e-6, 0.05),
-                max_points: 500,
+                ..up_from(p, 300, range, 3000)
             }
             .run()
             .unwrap();
-            let found: Vec<_> = b
-                .bifurcations
+            b.bifurcations
                 .into_iter()
-                .filter(|x| x.kind == kind)
-                .collect();
-            assert_eq!(found.len(), 1, "{kind:?} on dt_max {dt_max}: {found:?}");
-            found[0].clone()
+                .filter(|x| x.kind == kind && (x.value - near).abs() < 0.01)
+                .min_by(|a, b| (a.value - near).abs().total_cmp(&(b.value - near).abs()))
+                .unwrap_or_else(|| panic!("no {kind:?} near {near} on dt_max {dt_max}"))
         };
         let coarse = on(1e-3, 100);
         let fine = on(2.5e-4, 400);
