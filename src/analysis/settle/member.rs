@@ -102,10 +102,9 @@ pub(super) struct Member<'a> {
     pub(super) lyap: Option<u32>,
     /// The integration error measured for period k.
     pub(super) error: Option<(usize, Groups)>,
-    /// A settled class waiting for its exponent's sign.
+    /// A settled class waiting for its exponent's sign (its exponent
+    /// restarted on the orbit when it settled).
     pub(super) settled: Option<Class>,
-    /// The exponent was restarted on the settled orbit at this point.
-    pub(super) orbit_exponent: bool,
     /// The period-1 orbit the section winds around, once a torus candidate
     /// asked for it at this point.
     pub(super) enclosed: Enclosure,
@@ -147,7 +146,6 @@ impl<'a> Member<'a> {
             lyap: None,
             error: None,
             settled: None,
-            orbit_exponent: false,
             enclosed: Enclosure::Unasked,
             start: Start::Initial,
             verdicts: Vec::with_capacity(track.points.len()),
@@ -173,7 +171,6 @@ impl<'a> Member<'a> {
         self.lyap = (policy.exponents == Exponents::Always).then_some(0);
         self.error = None;
         self.settled = None;
-        self.orbit_exponent = false;
         self.enclosed = Enclosure::Unasked;
     }
 
@@ -210,7 +207,6 @@ impl<'a> Member<'a> {
     fn restart_exponent(&mut self) {
         self.growth = GrowthSeries::default();
         self.lyap = Some(0);
-        self.orbit_exponent = true;
     }
 
     pub(super) fn exponent(&self) -> Option<Estimate> {
@@ -382,7 +378,7 @@ impl<'a> Member<'a> {
     pub(super) fn decide(&mut self, class: Class, policy: &Policy) {
         self.window.make_contiguous();
         let exponent = match class {
-            Class::Periodic(_) if !self.orbit_exponent => None,
+            Class::Periodic(_) if self.settled.is_none() => None,
             _ => self.exponent(),
         };
         let points = self.window.as_slices().0;
