@@ -39,6 +39,10 @@ pub struct VerdictRecord {
     separation: Vec<u64>,
     #[serde(default)]
     start: String,
+    /// A periodic verdict's stated distance per group (empty: none, or a
+    /// record written before it was kept).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    distance: Vec<u64>,
 }
 
 fn bits(v: impl IntoIterator<Item = f64>) -> Vec<u64> {
@@ -82,6 +86,7 @@ impl VerdictRecord {
             final_state: bits(v.final_state),
             separation: bits(v.separation),
             start: v.start.name().into(),
+            distance: v.distance.map_or(Vec::new(), bits),
         }
     }
 
@@ -125,6 +130,14 @@ impl VerdictRecord {
                 _ => state_of(&self.separation).ok_or(RecordError::Length("a separation"))?,
             },
             start,
+            distance: match self.distance.len() {
+                0 => None,
+                2 => Some([
+                    f64::from_bits(self.distance[0]),
+                    f64::from_bits(self.distance[1]),
+                ]),
+                _ => return Err(RecordError::Length("a distance")),
+            },
         })
     }
 }
@@ -397,6 +410,7 @@ mod tests {
             final_state: [z; STATE_LEN],
             separation: [z / 2.0; STATE_LEN],
             start: Start::Predicted,
+            distance: Some([z / 4.0, z / 8.0]),
         }
     }
 

@@ -24,6 +24,7 @@ pub mod outlook;
 pub mod paper;
 pub mod poincare;
 pub mod ride;
+pub mod rounding;
 pub mod sensitivity;
 pub mod settle;
 #[doc(hidden)] // internal: public for the binary and the tests, not the API

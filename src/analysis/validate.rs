@@ -192,22 +192,45 @@ fn periodic_row(
     members: &[usize],
     reference: &[Verdict],
     test: &[Verdict],
-    tol: f64,
+    precision: Precision,
 ) -> ClassRow {
     let mut row = ClassRow::new(format!("period-{k}"), members.len());
-    let mut dev = 0.0f64;
+    // The member whose deviation is the largest share of its tolerance.
+    let (mut dev, mut tol, mut worst) = (0.0f64, point_tol(precision, &test[members[0]]), 0.0f64);
     for &m in members {
+        let t = point_tol(precision, &test[m]);
+        let d = if test[m].class == reference[m].class {
+            orbit_distance(orbit(&reference[m]), orbit(&test[m]))
+        } else {
+            f64::INFINITY
+        };
+        if d / t > worst || d.is_nan() {
+            (dev, tol, worst) = (d, t, d / t);
+        }
         if test[m].class == reference[m].class {
             row.same_class += 1;
-            dev = dev.max(orbit_distance(orbit(&reference[m]), orbit(&test[m])));
-        } else {
-            dev = f64::INFINITY;
         }
     }
     row.point_dev = Some(dev);
     row.point_tol = Some(tol);
-    row.pass = row.same_class == members.len() && dev <= tol;
+    row.pass = row.same_class == members.len() && worst <= 1.0;
     row
+}
+
+/// The tolerance on a tested member's orbit: [`POINT_TOL_F64`], or in f32
+/// [`POINT_TOL_F32`] widened to twice the member's stated distance from its
+/// cycle on top of the f64 tolerance, where that is larger: at the f32
+/// floor the member lies up to r / (1 − ρ) from the engine's rounded cycle,
+/// and that cycle as far again from the exact one (its rounding each
+/// period, at most r, piled up at the same rate).
+pub fn point_tol(precision: Precision, tested: &Verdict) -> f64 {
+    match precision {
+        Precision::F64 => POINT_TOL_F64,
+        Precision::F32 => {
+            let stated = tested.distance.map_or(0.0, |d| d[0]);
+            POINT_TOL_F32.max(POINT_TOL_F64 + 2.0 * stated)
+        }
+    }
 }
 
 /// A parameter set's members: its name and member indices.
@@ -267,10 +290,6 @@ pub fn compare(
     test: &[Verdict],
     precision: Precision,
 ) -> Vec<ClassRow> {
-    let tol = match precision {
-        Precision::F64 => POINT_TOL_F64,
-        Precision::F32 => POINT_TOL_F32,
-    };
     let mut periodic: Vec<(usize, Vec<usize>)> = Vec::new();
     let mut aperiodic: Vec<(Class, Vec<Group>)> = Vec::new();
     let (mut unsettled, mut lost) = (0, 0);
@@ -300,7 +319,7 @@ pub fn compare(
     periodic.sort_by_key(|(k, _)| *k);
     let mut rows: Vec<ClassRow> = periodic
         .iter()
-        .map(|(k, members)| periodic_row(*k, members, reference, test, tol))
+        .map(|(k, members)| periodic_row(*k, members, reference, test, precision))
         .collect();
     rows.extend(
         aperiodic

@@ -8,6 +8,8 @@
 //! evidence the settling gathered: no analysis classifies by a fixed
 //! transient or a tolerance of its own, and "unsettled" is its own class.
 
+use super::rounding::{descent, floor_distance};
+pub use super::rounding::{Floor, FLOOR_F32, FLOOR_F64};
 use crate::ensemble::Status;
 use crate::integrate::lyapunov::{Estimate, CONFIDENCE_SIGMAS};
 use crate::model::{State, DOF};
@@ -26,13 +28,6 @@ pub const CANDIDATE_SLACK: f64 = 4.0;
 /// for any order p ≥ 1; measured orders here are 1.5–4.6, the dampers' switch
 /// and the tire's |d|^1.25 spoil RK4's fourth order).
 pub const RICHARDSON_FACTOR: f64 = 2.0;
-/// The rounding floor of returns, relative to the orbit's size, per
-/// precision: f32 rounds at 1.2e-7 and a period of a few hundred steps
-/// accumulates about √n of that; f64 is far below any integration error.
-pub const FLOOR_F64: f64 = 1e-12;
-/// The f32 counterpart of [`FLOOR_F64`].
-pub const FLOOR_F32: f64 = 1e-5;
-
 /// Exponents smaller than this (1/s) are zero at fullcar's resolution: an
 /// e-folding in 50 s or more.
 pub const EXPONENT_RESOLUTION: f64 = 0.02;
@@ -236,25 +231,66 @@ pub fn candidate(points: &[State]) -> Option<usize> {
 }
 
 /// The member's estimated distance to its k-cycle in each group, where it
-/// settles: its last block of k-returns over (1 − ρ) within
-/// [`RICHARDSON_FACTOR`] times `error`, or returns at the rounding floor
-/// (`floor`, relative to the group's size). None where it does not settle.
-pub fn settled_distance(points: &[State], k: usize, error: Groups, floor: f64) -> Option<Groups> {
-    let rho = contraction(points, k)?;
-    let last = block_returns(points, k, 0)?;
+/// settles: its last block of k-returns r over (1 − ρ) within
+/// [`RICHARDSON_FACTOR`] times `error`; or, where the returns have reached
+/// the engine's rounding floor and stopped shrinking, the distance
+/// [`floor_distance`] states there, with ρ the slowest of the window's
+/// descent and `orbit` (the k-map's contraction from the orbit's exponent).
+pub fn settled_distance(
+    points: &[State],
+    k: usize,
+    error: Groups,
+    floor: Floor,
+    orbit: Option<f64>,
+) -> Distance {
+    let Some(rho) = contraction(points, k) else {
+        return Distance::Not;
+    };
+    let Some(last) = block_returns(points, k, 0) else {
+        return Distance::Not;
+    };
     let sizes = group_size(points);
-    let mut distance = [0.0f64; 2];
-    for g in 0..2 {
-        let r = last[g];
-        if r <= floor * sizes[g] {
-            distance[g] = r;
-        } else if r <= RICHARDSON_FACTOR * error[g] * (1.0 - rho) {
-            distance[g] = r / (1.0 - rho);
-        } else {
-            return None;
-        }
+    let within = |g: usize| last[g] <= RICHARDSON_FACTOR * error[g] * (1.0 - rho);
+    if (0..2).all(within) {
+        return Distance::Settled(last.map(|r| r / (1.0 - rho)));
     }
-    Some(distance)
+    let at_floor = |g: usize| last[g] <= floor.rel * sizes[g];
+    if !(0..2).all(|g| within(g) || at_floor(g)) {
+        return Distance::Not;
+    }
+    // Returns still shrinking at an amplified floor bring the member
+    // closer: it runs on until they stop.
+    if floor.amplified && rho < 1.0 {
+        return Distance::Not;
+    }
+    let shown = match (descent(points, k), orbit) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    };
+    let Some(at) = floor_distance(floor, last, shown) else {
+        return Distance::Unbounded;
+    };
+    let mut d = [0.0; 2];
+    for g in 0..2 {
+        d[g] = if at_floor(g) {
+            at[g]
+        } else {
+            last[g] / (1.0 - rho)
+        };
+    }
+    Distance::Settled(d)
+}
+
+/// How far a member is from its k-cycle, as far as its window shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Distance {
+    /// Settled, this far from the cycle in each group.
+    Settled(Groups),
+    /// At an amplified rounding floor with no contraction shown: the
+    /// orbit's exponent must bound ρ before a distance can be stated.
+    Unbounded,
+    /// Not settled.
+    Not,
 }
 
 /// What the period test says of a candidate k.
@@ -267,6 +303,9 @@ pub enum PeriodTest {
     /// period doubling cannot yet be told from a slowly decaying flip of
     /// the shorter one.
     Ambiguous,
+    /// At an amplified rounding floor with no contraction shown
+    /// ([`Distance::Unbounded`]).
+    Unbounded,
     /// Not settled onto the k-cycle.
     No,
 }
@@ -302,7 +341,10 @@ fn split_steady(points: &[State], d: usize) -> Option<bool> {
 /// its k-period return r over (1 − ρ) with ρ the k-map's contraction
 /// ([`contraction`]), is within [`RICHARDSON_FACTOR`] times `error` (the
 /// difference of k periods integrated at dt and dt/2 from the same state),
-/// in both groups, or r is at the rounding floor: the member is then closer
+/// in both groups, or r is at the rounding floor and stopped shrinking
+/// there (its distance then as [`settled_distance`] states it; `orbit` is
+/// the k-map's contraction from the orbit's exponent, where measured): the
+/// member is then closer
 /// to its cycle than the integration is to the true one, so a longer
 /// transient would change its points by less than they are known. The
 /// contraction matters next to a bifurcation, where returns shrink slowly
@@ -313,16 +355,24 @@ fn split_steady(points: &[State], d: usize) -> Option<bool> {
 /// differ by less than the integration error has the shorter period, as far
 /// as the integration can tell); and every shorter period must be split by
 /// [`SPLIT_MARGIN`] times that, else the test is [`PeriodTest::Ambiguous`].
-pub fn period_test(points: &[State], k: usize, error: Groups, floor: f64) -> PeriodTest {
-    let Some(distance) = settled_distance(points, k, error, floor) else {
-        return PeriodTest::No;
+pub fn period_test(
+    points: &[State],
+    k: usize,
+    error: Groups,
+    floor: Floor,
+    orbit: Option<f64>,
+) -> PeriodTest {
+    let distance = match settled_distance(points, k, error, floor, orbit) {
+        Distance::Settled(d) => d,
+        Distance::Unbounded => return PeriodTest::Unbounded,
+        Distance::Not => return PeriodTest::No,
     };
     let sizes = group_size(points);
     // The largest ratio of a d-split to its tolerance, over the groups.
     let split = |d: usize| {
         block_returns(points, d, 0).map_or(f64::INFINITY, |r| {
             (0..2).fold(0.0f64, |a, g| {
-                let tol = RICHARDSON_FACTOR * (error[g] + distance[g]) + floor * sizes[g];
+                let tol = RICHARDSON_FACTOR * (error[g] + distance[g]) + floor.rel * sizes[g];
                 a.max(if tol > 0.0 { r[g] / tol } else { f64::INFINITY })
             })
         })
@@ -339,8 +389,8 @@ pub fn period_test(points: &[State], k: usize, error: Groups, floor: f64) -> Per
 }
 
 /// The settled period of a candidate k, if [`period_test`] settles it.
-pub fn settled_period(points: &[State], k: usize, error: Groups, floor: f64) -> Option<usize> {
-    match period_test(points, k, error, floor) {
+pub fn settled_period(points: &[State], k: usize, error: Groups, floor: Floor) -> Option<usize> {
+    match period_test(points, k, error, floor, None) {
         PeriodTest::Settled(d) => Some(d),
         _ => None,
     }
@@ -529,12 +579,12 @@ mod tests {
         let tol = s / 10.0;
         // the tolerance is 2·(error + distance); the distance here is ~0
         assert_eq!(
-            period_test(&steady, 2, [tol / 2.0, 1.0], FLOOR_F64),
+            period_test(&steady, 2, [tol / 2.0, 1.0], FLOOR_F64, None),
             PeriodTest::Settled(2)
         );
         // the same split against a tolerance of 0.4 s: five times it
         assert_eq!(
-            period_test(&steady, 2, [0.2 * s, 1.0], FLOOR_F64),
+            period_test(&steady, 2, [0.2 * s, 1.0], FLOOR_F64, None),
             PeriodTest::Ambiguous
         );
         // a split that shrinks by 30 % over 64 periods is not steady; the

@@ -601,6 +601,7 @@ mod tests {
             final_state: [y; STATE_LEN],
             separation: [0.0; STATE_LEN],
             start: Start::Continued,
+            distance: None,
         }
     }
 

@@ -354,3 +354,59 @@ fn gpu_rhs_matches_the_cpu_at_random_states() {
         );
     }
 }
+
+/// Issue 25 item 8: on the GPU in f32 a settled orbit's points lie within
+/// the tolerance its stated distance gives (validate's, on top of the f64
+/// one) of the grid's own fixed point, for orbits that attract fast and
+/// slowly (|μ| 0.59 to 0.996), started from rest and continued from a
+/// nearby point (where the returns reach the floor before the window).
+#[test]
+fn an_f32_orbit_lies_within_its_stated_tolerance_of_the_grids_fixed_point() {
+    use fullcar::analysis::bifurcation::policy;
+    use fullcar::analysis::settle::{settle, Track};
+    use fullcar::analysis::validate::point_tol;
+    use fullcar::integrate::{rk4_period, StepGrid};
+    let Some(mut g) = gpu(Precision::F32) else {
+        return;
+    };
+    let at = |f: f64| Params {
+        frequency: f,
+        ..Params::default()
+    };
+    let tracks: Vec<Track> = [1.0, 3.0, 5.0, 5.45]
+        .iter()
+        .map(|&f| Track {
+            points: vec![at(f)],
+            initial: [0.0; STATE_LEN],
+        })
+        .chain([Track {
+            points: vec![at(5.0), at(5.001)],
+            initial: [0.0; STATE_LEN],
+        }])
+        .collect();
+    let steps = Steps::new(1e-3, 100, 100);
+    let verdicts = settle(&mut g, &tracks, &policy(steps, 8192, 4), &NoProgress).unwrap();
+    for (track, vs) in tracks.iter().zip(&verdicts) {
+        for (p, v) in track.points.iter().zip(vs) {
+            let f = p.frequency;
+            assert_eq!(
+                v.class,
+                fullcar::analysis::verdict::Class::Periodic(1),
+                "{f} Hz"
+            );
+            // The grid's own fixed point: 6000 more periods in f64.
+            let (vehicle, grid) = (Vehicle::new(p), StepGrid::new(f, 1e-3, 100).unwrap());
+            let mut fixed = v.final_state;
+            for _ in 0..6000 {
+                rk4_period(&vehicle, &grid, &mut fixed, |_, _| {});
+            }
+            let last = v.points.last().unwrap();
+            let dev = (0..7).fold(0.0f64, |m, i| m.max((last[i] - fixed[i]).abs()));
+            let tol = point_tol(Precision::F32, v);
+            assert!(
+                dev <= tol,
+                "{f} Hz: {dev:e} from the fixed point, tolerance {tol:e}"
+            );
+        }
+    }
+}

@@ -4,12 +4,13 @@
 
 use super::policy::{Exponents, Policy, ALIGN, CHECK_GROWTH, PREDICT_REL};
 use crate::analysis::orbit::{enclosed_orbit, keeps_away, Enclosed};
+use crate::analysis::rounding::{from_exponent, Floor};
 use crate::analysis::verdict::{
-    aperiodic_class, block_returns, candidate, contraction, period_test, Class, Groups, PeriodTest,
-    Sign, MAX_PERIOD, RICHARDSON_FACTOR,
+    aperiodic_class, block_returns, candidate, contraction, period_test, settled_distance, Class,
+    Distance, Groups, PeriodTest, Sign, MAX_PERIOD, RICHARDSON_FACTOR,
 };
 use crate::ensemble::{EnsembleResult, Status};
-use crate::integrate::lyapunov::{Estimate, GrowthSeries};
+use crate::integrate::lyapunov::{Estimate, GrowthSeries, CONFIDENCE_SIGMAS};
 use crate::model::{Params, State, DOF, STATE_LEN};
 use std::collections::VecDeque;
 
@@ -70,6 +71,10 @@ pub struct Verdict {
     pub separation: State,
     /// Where this point's integration started.
     pub start: Start,
+    /// A periodic verdict's stated distance from its cycle per group
+    /// (displacements, rates), as the period test estimated it; None for
+    /// other classes and in records written before it was kept.
+    pub distance: Option<Groups>,
 }
 
 impl Verdict {
@@ -105,6 +110,11 @@ pub(super) struct Member<'a> {
     /// A settled class waiting for its exponent's sign (its exponent
     /// restarted on the orbit when it settled).
     pub(super) settled: Option<Class>,
+    /// The settled class's distance from its cycle.
+    pub(super) distance: Option<Groups>,
+    /// The exponent restarted where the returns reached an amplified
+    /// rounding floor with no contraction shown, to bound it.
+    pub(super) floor_exponent: bool,
     /// The period-1 orbit the section winds around, once a torus candidate
     /// asked for it at this point.
     pub(super) enclosed: Enclosure,
@@ -146,6 +156,8 @@ impl<'a> Member<'a> {
             lyap: None,
             error: None,
             settled: None,
+            distance: None,
+            floor_exponent: false,
             enclosed: Enclosure::Unasked,
             start: Start::Initial,
             verdicts: Vec::with_capacity(track.points.len()),
@@ -171,6 +183,8 @@ impl<'a> Member<'a> {
         self.lyap = (policy.exponents == Exponents::Always).then_some(0);
         self.error = None;
         self.settled = None;
+        self.distance = None;
+        self.floor_exponent = false;
         self.enclosed = Enclosure::Unasked;
     }
 
@@ -215,7 +229,7 @@ impl<'a> Member<'a> {
     }
 
     /// The test at a check time, on an engine whose returns have rounding floor `floor`.
-    pub(super) fn test(&mut self, status: Status, policy: &Policy, floor: f64) -> Next {
+    pub(super) fn test(&mut self, status: Status, policy: &Policy, floor: Floor) -> Next {
         if status != Status::Ok {
             return Next::Decide(Class::Failed(status));
         }
@@ -242,33 +256,30 @@ impl<'a> Member<'a> {
         let k = candidate(points);
         if let Some(k) = k {
             match self.error {
-                Some((ek, error)) if ek == k => match period_test(points, k, error, floor) {
-                    PeriodTest::Settled(d) => {
-                        let class = Class::Periodic(d);
-                        // A verdict keeps integrated points only: run on
-                        // until the window holds as many as it keeps.
-                        if points.len() < policy.keep {
-                            let more = (policy.keep - points.len()) as u32;
-                            return Next::RunTo(self.periods + more);
+                Some((ek, error)) if ek == k => {
+                    let orbit = self.orbit_contraction(exponent.as_ref(), k);
+                    match period_test(points, k, error, floor, orbit) {
+                        PeriodTest::Settled(d) => {
+                            if let Distance::Settled(g) =
+                                settled_distance(points, k, error, floor, orbit)
+                            {
+                                self.distance = Some(g);
+                            }
+                            return self.settle_on(Class::Periodic(d), policy);
                         }
-                        if !policy.decide_exponent {
-                            return Next::Decide(class);
+                        PeriodTest::Ambiguous => return self.run_on(policy),
+                        PeriodTest::Unbounded => {
+                            // At the f32 floor with no contraction in sight:
+                            // the orbit's exponent, measured from here, bounds it.
+                            if !self.floor_exponent {
+                                self.floor_exponent = true;
+                                self.restart_exponent();
+                            }
+                            return self.run_on(policy);
                         }
-                        // The exponent of a periodic verdict is the orbit's
-                        // own: it starts again here, where the member is on
-                        // the orbit, so no transient is averaged in.
-                        self.settled = Some(class);
-                        self.restart_exponent();
-                        return Next::RunTo(self.next_time(policy, None));
+                        PeriodTest::No => {}
                     }
-                    PeriodTest::Ambiguous => {
-                        if self.periods >= policy.max_periods {
-                            return Next::Decide(Class::Unsettled);
-                        }
-                        return Next::RunTo(self.next_time(policy, None));
-                    }
-                    PeriodTest::No => {}
-                },
+                }
                 _ => return Next::Check(k),
             }
         }
@@ -312,6 +323,51 @@ impl<'a> Member<'a> {
             return Next::Decide(Class::Unsettled);
         }
         Next::RunTo(self.next_time(policy, k))
+    }
+
+    /// A period-k verdict once its points are kept: decided at once, or,
+    /// where the policy decides exponents, after the orbit's own exponent
+    /// (restarted here unless it already runs on the orbit) has its sign.
+    fn settle_on(&mut self, class: Class, policy: &Policy) -> Next {
+        let points = self.window.len();
+        // A verdict keeps integrated points only: run on until the window
+        // holds as many as it keeps.
+        if points < policy.keep {
+            let more = (policy.keep - points) as u32;
+            return Next::RunTo(self.periods + more);
+        }
+        if !policy.decide_exponent {
+            return Next::Decide(class);
+        }
+        // The exponent of a periodic verdict is the orbit's own: it starts
+        // again here, where the member is on the orbit, so no transient is
+        // averaged in.
+        self.settled = Some(class);
+        if !self.floor_exponent {
+            self.restart_exponent();
+        }
+        Next::RunTo(self.next_time(policy, None))
+    }
+
+    /// Runs on to the next check, or ends unsettled where the budget is spent.
+    fn run_on(&self, policy: &Policy) -> Next {
+        if self.periods >= policy.max_periods {
+            return Next::Decide(Class::Unsettled);
+        }
+        Next::RunTo(self.next_time(policy, None))
+    }
+
+    /// The k-map's contraction from the exponent restarted at the rounding
+    /// floor, where its upper bound at [`CONFIDENCE_SIGMAS`] standard errors
+    /// is negative (a bound needs no decided sign: the orbit's exponent
+    /// only has to be shown below zero by this much).
+    fn orbit_contraction(&self, exponent: Option<&Estimate>, k: usize) -> Option<f64> {
+        let e = exponent.filter(|e| self.floor_exponent && e.se.is_finite())?;
+        from_exponent(
+            e.value + CONFIDENCE_SIGMAS * e.se,
+            k,
+            self.params().period(),
+        )
     }
 
     /// The next check: for a converging candidate, when its returns are
@@ -402,6 +458,10 @@ impl<'a> Member<'a> {
             final_state: self.y,
             separation: self.separation,
             start: self.start,
+            distance: match class {
+                Class::Periodic(_) => self.distance,
+                _ => None,
+            },
         });
         self.begin_next(policy);
     }

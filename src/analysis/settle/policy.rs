@@ -1,8 +1,8 @@
 //! How members settle: the step rule and transient, the window tested, the
 //! period budget, when exponents are computed, and the memory a call may use.
 
+use crate::analysis::rounding::{Floor, FLOOR_F32, FLOOR_F64};
 use crate::analysis::steps::Steps;
-use crate::analysis::verdict::{FLOOR_F32, FLOOR_F64};
 use crate::ensemble::{BackendError, Precision};
 use crate::model::{DOF, STATE_LEN};
 
@@ -50,7 +50,7 @@ pub struct Policy {
 pub const PREDICT_REL: f64 = 0.01;
 
 /// The rounding floor of returns on an engine of `precision`.
-pub(super) fn floor(precision: Precision) -> f64 {
+pub(super) fn floor(precision: Precision) -> Floor {
     match precision {
         Precision::F64 => FLOOR_F64,
         Precision::F32 => FLOOR_F32,
