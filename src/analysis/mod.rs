@@ -24,6 +24,7 @@ pub mod outlook;
 pub mod paper;
 pub mod poincare;
 pub mod ride;
+pub mod rotation;
 pub mod rounding;
 pub mod sensitivity;
 pub mod settle;

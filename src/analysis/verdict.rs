@@ -219,7 +219,13 @@ fn group_size(points: &[State]) -> Groups {
 /// displacement returns are below [`CANDIDATE_REL`] of the orbit's size and
 /// within [`CANDIDATE_SLACK`] of the best k's.
 pub fn candidate(points: &[State]) -> Option<usize> {
-    let longest = MAX_PERIOD.min(points.len() / 3);
+    candidate_within(points, MAX_PERIOD)
+}
+
+/// [`candidate`] among periods up to `longest` (a torus candidate's long
+/// window searches further, see [`crate::analysis::rotation`]).
+pub fn candidate_within(points: &[State], longest: usize) -> Option<usize> {
+    let longest = longest.min(points.len() / 3);
     let r: Vec<(usize, f64)> = (1..=longest)
         .filter_map(|k| returns(points, k).map(|g| (k, g[0])))
         .collect();
@@ -323,11 +329,22 @@ pub const SPLIT_SPAN: usize = 64;
 /// Relative change allowed between them (see [`SPLIT_MARGIN`]).
 pub const SPLIT_DRIFT: f64 = 0.1;
 
-/// Whether the d-returns of the window's end match those [`SPLIT_SPAN`]
-/// periods earlier within [`SPLIT_DRIFT`] (None: the window is too short).
-fn split_steady(points: &[State], d: usize) -> Option<bool> {
-    let far = SPLIT_SPAN.div_ceil(block_len(d));
-    let (now, then) = (block_returns(points, d, 0)?, block_returns(points, d, far)?);
+/// Whether the d-returns of a k-cycle's window end match those
+/// [`SPLIT_SPAN`] periods earlier within [`SPLIT_DRIFT`] (None: the window
+/// is too short). Each side takes the largest d-return over whole cycles
+/// (at least [`block_len`]`(d)` returns, a multiple of k): a block shorter
+/// than the cycle sees other points of it at each end, and its largest
+/// return changes with the phase although nothing drifts (a period-24
+/// cycle's 1-returns over blocks of 4 differ by the cycle's shape).
+fn split_steady(points: &[State], d: usize, k: usize) -> Option<bool> {
+    let len = block_len(d).div_ceil(k) * k;
+    let n = points.len();
+    let far = SPLIT_SPAN.div_ceil(len) * len;
+    if n < d + far + len {
+        return None;
+    }
+    let now = returns_over(points, d, len);
+    let then = returns_over(&points[..n - far], d, len);
     Some((0..2).all(|g| {
         if then[g] == 0.0 {
             return now[g] == 0.0;
@@ -381,7 +398,7 @@ pub fn period_test(
     if let Some(&d) = divisors.iter().find(|&&d| split(d) <= 1.0) {
         return PeriodTest::Settled(d);
     }
-    let real = |d: usize| split(d) >= SPLIT_MARGIN && split_steady(points, d) == Some(true);
+    let real = |d: usize| split(d) >= SPLIT_MARGIN && split_steady(points, d, k) == Some(true);
     if !divisors.iter().all(|&d| real(d)) {
         return PeriodTest::Ambiguous;
     }
@@ -589,7 +606,7 @@ mod tests {
         );
         // a split that shrinks by 30 % over 64 periods is not steady; the
         // test needs the window to reach that far back
-        assert_eq!(split_steady(&steady, 1), Some(true));
+        assert_eq!(split_steady(&steady, 1, 2), Some(true));
         let drifting: Vec<State> = (0..90)
             .map(|j| {
                 pt(
@@ -598,8 +615,29 @@ mod tests {
                 )
             })
             .collect();
-        assert_eq!(split_steady(&drifting, 1), Some(false));
-        assert_eq!(split_steady(&drifting[..40], 1), None);
+        assert_eq!(split_steady(&drifting, 1, 2), Some(false));
+        assert_eq!(split_steady(&drifting[..40], 1, 2), None);
+    }
+
+    #[test]
+    fn a_long_cycle_whose_splits_vary_around_it_is_settled() {
+        // a period-24 cycle on a closed curve (rotation 5/24): its 1-returns
+        // over four points change with the place on the curve, not in time
+        let at = |j: usize| {
+            let a = std::f64::consts::TAU * (5 * j % 24) as f64 / 24.0;
+            let mut s = pt(
+                0.1 + 0.01 * a.cos() + 0.006 * (3.0 * a).cos(),
+                0.2 + 0.05 * a.sin(),
+            );
+            s[1] = 0.02 * (2.0 * a).sin();
+            s
+        };
+        let cycle: Vec<State> = (0..128).map(at).collect();
+        assert_eq!(candidate(&cycle), Some(24));
+        assert_eq!(
+            period_test(&cycle, 24, [1e-6, 1e-6], FLOOR_F64, None),
+            PeriodTest::Settled(24)
+        );
     }
 
     #[test]

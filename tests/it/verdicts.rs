@@ -7,6 +7,7 @@
 
 use super::analyses::{bifurcation_at, sweep_rows};
 use fullcar::analysis::chaos::{exponent_of, policy as exponent_policy, MAX_PERIODS};
+use fullcar::analysis::rotation::LOCK_MAX_PERIOD;
 use fullcar::analysis::settle::{Exponents, Policy, Track, Verdict};
 use fullcar::analysis::sweep::{detect_bands, detect_jumps, Direction, SweepRequest};
 use fullcar::analysis::verdict::{returns, Class, Sign};
@@ -59,7 +60,7 @@ fn size(points: &[State]) -> f64 {
 
 fn check_longer(p: &Params, v: &Verdict) {
     let periods = (10 * v.periods).max(2000);
-    let (points, e) = run_on(p, v.final_state, periods, 96);
+    let (points, e) = run_on(p, v.final_state, periods, 800);
     match v.class {
         Class::Periodic(k) => {
             let r = returns(&points, k).unwrap()[0];
@@ -94,7 +95,8 @@ fn check_longer(p: &Params, v: &Verdict) {
                 "d_n {}: quasi-periodic, but {e:?}",
                 p.d_n
             );
-            let r = (1..=32)
+            // No period up to the longest the torus test excludes.
+            let r = (1..=LOCK_MAX_PERIOD)
                 .map(|k| returns(&points, k).unwrap()[0])
                 .fold(f64::INFINITY, f64::min);
             assert!(
@@ -123,6 +125,34 @@ fn bifurcation_verdicts_hold_over_ten_times_the_periods() {
             Class::Chaotic,
             Class::QuasiPeriodic,
             Class::Periodic(1)
+        ]
+    );
+    for (d_n, v) in values.iter().zip(&b.verdicts) {
+        let p = Params {
+            frequency: 3.4,
+            d_n: *d_n,
+            ..Params::default()
+        };
+        check_longer(&p, v);
+    }
+}
+
+/// Issue 25 item 2: phase locking on the torus is its period, however long.
+/// At 3.4 Hz, D_N 0.66 and 1.2 were "quasi-periodic" after 858 and 1340
+/// periods; 20,000-period runs repeat after 76 and 24 periods to 1e-12 of
+/// their span. D_N 1.37 stays a torus: its rotation number, measured to
+/// 1e-8 over 768 periods, has no fraction of denominator up to 256 near it.
+#[test]
+fn a_locked_orbit_is_its_period_and_a_torus_excludes_locking() {
+    let values = vec![0.66, 1.2, 1.37];
+    let b = bifurcation_at(values.clone(), 128);
+    let classes: Vec<Class> = b.verdicts.iter().map(|v| v.class).collect();
+    assert_eq!(
+        classes,
+        [
+            Class::Periodic(76),
+            Class::Periodic(24),
+            Class::QuasiPeriodic
         ]
     );
     for (d_n, v) in values.iter().zip(&b.verdicts) {

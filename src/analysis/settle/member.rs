@@ -4,10 +4,11 @@
 
 use super::policy::{Exponents, Policy, ALIGN, CHECK_GROWTH, PREDICT_REL};
 use crate::analysis::orbit::{enclosed_orbit, keeps_away, Enclosed};
+use crate::analysis::rotation::{locking, Locking, LOCK_MAX_PERIOD, LOCK_WINDOW};
 use crate::analysis::rounding::{from_exponent, Floor};
 use crate::analysis::verdict::{
-    aperiodic_class, block_returns, candidate, contraction, period_test, settled_distance, Class,
-    Distance, Groups, PeriodTest, Sign, MAX_PERIOD, RICHARDSON_FACTOR,
+    aperiodic_class, block_returns, candidate_within, contraction, period_test, settled_distance,
+    Class, Distance, Groups, PeriodTest, Sign, MAX_PERIOD, RICHARDSON_FACTOR,
 };
 use crate::ensemble::{EnsembleResult, Status};
 use crate::integrate::lyapunov::{Estimate, GrowthSeries, CONFIDENCE_SIGMAS};
@@ -101,6 +102,9 @@ pub(super) struct Member<'a> {
     pub(super) periods: u32,
     pub(super) next_check: u32,
     pub(super) window: VecDeque<State>,
+    /// Points the window holds: the policy's, or [`LOCK_WINDOW`] once the
+    /// member is a torus candidate (to search long periods and its rotation).
+    pub(super) cap: usize,
     pub(super) maxes: VecDeque<[f64; DOF]>,
     pub(super) growth: GrowthSeries,
     /// Periods since the exponent started (None: not computed).
@@ -151,6 +155,7 @@ impl<'a> Member<'a> {
             periods: 0,
             next_check: 0,
             window: VecDeque::new(),
+            cap: policy.window as usize,
             maxes: VecDeque::new(),
             growth: GrowthSeries::default(),
             lyap: None,
@@ -178,6 +183,7 @@ impl<'a> Member<'a> {
         self.periods = 0;
         self.next_check = policy.steps.transient + policy.first;
         self.window.clear();
+        self.cap = policy.window as usize;
         self.maxes.clear();
         self.growth = GrowthSeries::default();
         self.lyap = (policy.exponents == Exponents::Always).then_some(0);
@@ -190,7 +196,7 @@ impl<'a> Member<'a> {
 
     /// Takes in member `i` of a call's result.
     pub(super) fn absorb(&mut self, r: &EnsembleResult, i: usize, policy: &Policy) {
-        let w = policy.window as usize;
+        let w = self.cap;
         let keep_from = policy.steps.transient.saturating_sub(self.periods) as usize;
         for (j, (p, q)) in r.points(i).iter().zip(r.period_max(i)).enumerate() {
             if j < keep_from {
@@ -253,7 +259,12 @@ impl<'a> Member<'a> {
                 _ => return Next::RunTo(self.next_time(policy, None)),
             }
         }
-        let k = candidate(points);
+        let longest = if self.cap > policy.window as usize {
+            LOCK_MAX_PERIOD
+        } else {
+            MAX_PERIOD
+        };
+        let k = candidate_within(points, longest);
         if let Some(k) = k {
             match self.error {
                 Some((ek, error)) if ek == k => {
@@ -286,11 +297,12 @@ impl<'a> Member<'a> {
         // No period in sight: the exponent decides (it starts once the
         // window could have shown a period up to half the longest and shows
         // none, or is full).
-        let full = points.len() == policy.window as usize;
+        let full = points.len() == self.cap;
         if self.lyap.is_none() && (full || (k.is_none() && points.len() >= 3 * MAX_PERIOD / 2)) {
             self.lyap = Some(0);
         } else if full {
             let class = aperiodic_class(points, exponent.as_ref());
+            let decided_negative = exponent.as_ref().map(Sign::of) == Some(Sign::Negative);
             // A closed curve around a stable orbit (or one within its error
             // of the unit circle) that does not keep away from it is a
             // slowly converging focus, not a torus.
@@ -315,7 +327,23 @@ impl<'a> Member<'a> {
                     if policy.decide_exponent
                         && !decided_sign()
                         && self.periods < policy.max_periods => {}
+                // A torus must exclude locking: its window grows to
+                // LOCK_WINDOW, where periods up to LOCK_MAX_PERIOD are
+                // searched and the rotation number must be irrational
+                // within its error; until then it runs on.
+                Some(Class::QuasiPeriodic) if self.cap < LOCK_WINDOW => {
+                    self.cap = LOCK_WINDOW;
+                    if self.periods >= policy.max_periods {
+                        return Next::Decide(Class::Unsettled);
+                    }
+                    let more = (LOCK_WINDOW - points.len()) as u32;
+                    return Next::RunTo((self.periods + more).min(policy.max_periods));
+                }
+                Some(Class::QuasiPeriodic) if !matches!(locking(points), Locking::Excluded(_)) => {}
                 Some(class) => return Next::Decide(class),
+                // Attracting (its exponent decided negative) with no period
+                // up to MAX_PERIOD: a long cycle, searched for in the long window.
+                None if decided_negative && self.cap < LOCK_WINDOW => self.cap = LOCK_WINDOW,
                 None => {}
             }
         }
