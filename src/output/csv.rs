@@ -423,6 +423,7 @@ pub fn write_attractors(w: &mut dyn Write, basin: &Basin) -> Result<()> {
     attractors_table(basin.labels.len()).write_csv(w, &basin.attractors)
 }
 
+use crate::analysis::sensitivity::thresholds::{Edge, Window};
 use crate::analysis::sensitivity::{Change, Sensitivity};
 
 /// One member of a sensitivity study: a key scaled (its value where the
@@ -491,25 +492,74 @@ pub fn write_sensitivity(
     sensitivity_table().write_csv(w, &sensitivity_rows(s, base))
 }
 
-/// The ranking: `rank,key,scale,change_percent,class` (empty where no scale
-/// in the range is non-chaotic); a row is a change's index.
+/// The ranking: `rank,key,scale,change_percent,change_error_percent,class,
+/// settled_to,narrower_windows` (empty where no change in the range leaves
+/// chaos for the stated stretch); a row is a change's index.
 pub fn ranking_table(ranking: &[Change]) -> Table<'_, usize> {
+    let at = |i: &usize| ranking[*i].nearest;
     Table::new()
         .col("rank", Integer, |i: &usize| Field::count(i + 1))
         .col("key", Text, |i: &usize| {
             Field::text(ranking[*i].key.to_string())
         })
-        .col("scale", Float, |i: &usize| {
-            Field::opt(ranking[*i].nearest.map(|n| n.0))
+        .col("scale", Float, move |i: &usize| {
+            Field::opt(at(i).map(|n| n.edge.scale()))
         })
         .col("change_percent", Float, |i: &usize| {
             Field::opt(ranking[*i].percent())
         })
-        .col("class", Text, |i: &usize| {
-            ranking[*i]
-                .nearest
-                .map_or(Field::Null, |n| Field::text(n.1.to_string()))
+        .col("change_error_percent", Float, |i: &usize| {
+            Field::opt(ranking[*i].percent_error())
         })
+        .col("class", Text, move |i: &usize| {
+            at(i).map_or(Field::Null, |n| Field::text(n.class.to_string()))
+        })
+        .col("settled_to", Float, move |i: &usize| {
+            Field::opt(at(i).map(|n| n.until.scale()))
+        })
+        .col("narrower_windows", Integer, move |i: &usize| {
+            at(i).map_or(Field::Null, |n| Field::count(n.narrower))
+        })
+}
+
+/// The windows of a sensitivity study: `key,window,class,members,
+/// from_scale,from_error_percent,from_by,to_scale,to_error_percent,to_by`
+/// (`by`: `range`, `bisection` (to the threshold tolerance) or `bracket`
+/// (between two members farther apart); the error empty at the range's end).
+pub fn windows_table<'a>(keys: &'a [&'static str]) -> Table<'a, (usize, usize, Window)> {
+    let percent = |e: &Edge| e.error().map(|x| 100.0 * x * e.scale());
+    Table::new()
+        .col("key", Text, move |r: &(usize, usize, Window)| {
+            Field::text(keys[r.0].to_string())
+        })
+        .col("window", Integer, |r: &(usize, usize, Window)| {
+            Field::count(r.1 + 1)
+        })
+        .col("class", Text, |r| Field::text(r.2.class.to_string()))
+        .col("members", Integer, |r| Field::count(r.2.members))
+        .col("from_scale", Float, |r| Field::Float(r.2.from.scale()))
+        .col("from_error_percent", Float, move |r| {
+            Field::opt(percent(&r.2.from))
+        })
+        .col("from_by", Text, |r| Field::text(r.2.from.by().to_string()))
+        .col("to_scale", Float, |r| Field::Float(r.2.to.scale()))
+        .col("to_error_percent", Float, move |r| {
+            Field::opt(percent(&r.2.to))
+        })
+        .col("to_by", Text, |r| Field::text(r.2.to.by().to_string()))
+}
+
+/// Writes [`windows_table`] of every key of `s` as CSV.
+pub fn write_windows(w: &mut dyn Write, s: &Sensitivity) -> Result<()> {
+    let rows: Vec<(usize, usize, Window)> = (0..s.keys.len())
+        .flat_map(|r| {
+            s.windows(r)
+                .into_iter()
+                .enumerate()
+                .map(move |(i, w)| (r, i, w))
+        })
+        .collect();
+    windows_table(&s.keys).write_csv(w, &rows)
 }
 
 /// Writes [`ranking_table`] as CSV.

@@ -7,6 +7,8 @@ use crate::analysis::paper::findings::{
     BandFact, BranchFact, CitedFact, ExplanationFact, JumpFact, MatchFact,
 };
 use crate::analysis::paper::{Findings, D_N_RANGE, STIFFNESS_RANGE};
+use crate::analysis::sensitivity::describe_change;
+use crate::analysis::sensitivity::thresholds::{STRETCH_REL, THRESHOLD_REL};
 use std::fmt::Write as _;
 
 /// Bands shorter than this many rows (flickers next to a bifurcation) are
@@ -413,16 +415,24 @@ fn fig5(s: &mut String, f: &Findings) {
         "\nBeyond the paper, Fig. 5: which single parameter change makes 3.4 Hz non-chaotic (all unscaled: {}):",
         se.unscaled
     );
+    let _ = writeln!(
+        s,
+        "  (the change nearest x1 past which the response stays settled for at least x{:.2}, its threshold bisected to {:.1} %)",
+        1.0 + STRETCH_REL,
+        100.0 * THRESHOLD_REL
+    );
     for (i, ch) in se.ranking.iter().take(10).enumerate() {
-        match (ch.scale, &ch.class) {
-            (Some(scale), Some(class)) => {
-                let _ = writeln!(
-                    s,
-                    "  {:>2}. {:<10} x{scale:.3} ({:+.1} %): {class}",
-                    i + 1,
-                    ch.key,
-                    ch.change_percent.unwrap_or(f64::NAN)
+        match (ch.scale, ch.change_percent, &ch.class, ch.settled_to) {
+            (Some(scale), Some(percent), Some(class), Some(to)) => {
+                let d = describe_change(
+                    scale,
+                    percent,
+                    ch.change_error_percent,
+                    class,
+                    to,
+                    ch.narrower_windows,
                 );
+                let _ = writeln!(s, "  {:>2}. {:<10} {d}", i + 1, ch.key);
             }
             _ => {
                 let _ = writeln!(s, "  {:>2}. {:<10} none within x0.5..x2", i + 1, ch.key);
@@ -461,6 +471,7 @@ mod tests {
     use crate::analysis::continuation::Kind;
     use crate::analysis::explain::{Cited, Edge, Explanation, Landing};
     use crate::analysis::paper::{Evidence, StiffnessSweep};
+    use crate::analysis::sensitivity::thresholds::{Edge as ThresholdEdge, Leaving};
     use crate::analysis::sensitivity::Change;
     use crate::analysis::settle::member::Start;
     use crate::analysis::sweep::{Band, Direction, Jump, SweepRow};
@@ -624,7 +635,16 @@ mod tests {
             ranking: vec![
                 Change {
                     key: "d_n",
-                    nearest: Some((1.26, P1)),
+                    nearest: Some(Leaving {
+                        edge: ThresholdEdge::Between {
+                            scale: 1.26,
+                            error: 4e-4,
+                        },
+                        class: P1,
+                        until: ThresholdEdge::Range(2.0),
+                        narrower: 1,
+                        needs: (1.2605, 1.323),
+                    }),
                 },
                 Change {
                     key: "k_sf",
@@ -776,7 +796,7 @@ mod tests {
             serde_json::Value::Null
         );
         assert!(
-            text.contains("   1. d_n        x1.260 (+26.0 %): period-1"),
+            text.contains("   1. d_n        x1.2600 (+26.00 % ± 5e-2): period-1, settled to x2.000; 1 narrower settled window nearer x1, where the chaos returned"),
             "{text}"
         );
         assert!(text.contains("   2. k_sf       none within x0.5..x2"));

@@ -228,6 +228,7 @@ fn reproduce_writes_every_figure_and_a_summary() {
         "fig4_bifurcation.png",
         "fig5_sensitivity.csv",
         "fig5_sensitivity.ranking.csv",
+        "fig5_sensitivity.windows.csv",
         "fig5_sensitivity.png",
         "overview.png",
         "summary.txt",
@@ -240,7 +241,7 @@ fn reproduce_writes_every_figure_and_a_summary() {
     // The run record names every file written, and they verify.
     let record: serde_json::Value =
         serde_json::from_slice(&std::fs::read(Path::new(&out).join("run.json")).unwrap()).unwrap();
-    assert_eq!(record["files"].as_array().unwrap().len(), 18);
+    assert_eq!(record["files"].as_array().unwrap().len(), 19);
     check_figure(&Path::new(&out).join("overview.png"), (2100, 650));
     ok(&["verify", &format!("{out}/run.json")]);
     let summary = std::fs::read_to_string(Path::new(&out).join("summary.txt")).unwrap();

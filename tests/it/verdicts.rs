@@ -113,20 +113,26 @@ fn check_longer(p: &Params, v: &Verdict) {
 fn bifurcation_verdicts_hold_over_ten_times_the_periods() {
     // period-1 (slow), period-1 after a long chaotic transient, chaotic,
     // chaotic, quasi-periodic, period-1 (fast)
-    let values = vec![0.35, 0.375, 0.6, 1.0, 1.35, 1.8];
-    let b = bifurcation_at(values.clone(), 64);
-    let classes: Vec<Class> = b.verdicts.iter().map(|v| v.class).collect();
-    assert_eq!(
-        classes,
-        [
+    holds_at_3_4(
+        &[0.35, 0.375, 0.6, 1.0, 1.35, 1.8],
+        64,
+        &[
             Class::Periodic(1),
             Class::Periodic(1),
             Class::Chaotic,
             Class::Chaotic,
             Class::QuasiPeriodic,
-            Class::Periodic(1)
-        ]
+            Class::Periodic(1),
+        ],
     );
+}
+
+/// The bifurcation's verdicts at 3.4 Hz over D_N `values` are `expected`,
+/// and each holds over ten times its periods ([`check_longer`]).
+fn holds_at_3_4(values: &[f64], points: u32, expected: &[Class]) {
+    let b = bifurcation_at(values.to_vec(), points);
+    let classes: Vec<Class> = b.verdicts.iter().map(|v| v.class).collect();
+    assert_eq!(classes, expected);
     for (d_n, v) in values.iter().zip(&b.verdicts) {
         let p = Params {
             frequency: 3.4,
@@ -144,25 +150,15 @@ fn bifurcation_verdicts_hold_over_ten_times_the_periods() {
 /// 1e-8 over 768 periods, has no fraction of denominator up to 256 near it.
 #[test]
 fn a_locked_orbit_is_its_period_and_a_torus_excludes_locking() {
-    let values = vec![0.66, 1.2, 1.37];
-    let b = bifurcation_at(values.clone(), 128);
-    let classes: Vec<Class> = b.verdicts.iter().map(|v| v.class).collect();
-    assert_eq!(
-        classes,
-        [
+    holds_at_3_4(
+        &[0.66, 1.2, 1.37],
+        128,
+        &[
             Class::Periodic(76),
             Class::Periodic(24),
-            Class::QuasiPeriodic
-        ]
+            Class::QuasiPeriodic,
+        ],
     );
-    for (d_n, v) in values.iter().zip(&b.verdicts) {
-        let p = Params {
-            frequency: 3.4,
-            d_n: *d_n,
-            ..Params::default()
-        };
-        check_longer(&p, v);
-    }
 }
 
 #[test]
@@ -449,4 +445,103 @@ fn a_slow_flip_below_a_period_doubling_is_no_period_two_orbit() {
             assert_eq!(r.class, Class::Periodic(2), "{} Hz", r.frequency);
         }
     }
+}
+
+/// Issue 25 item 3: `sensitivity` locates where chaos ends by bisection and
+/// finds chaos that comes back. n_sf at 3.4 Hz, scanned at ×0.9–×1.11 in
+/// 5 steps of 5.4 %: chaos ends near ×0.99 and ×1.02, settles over
+/// ×1.02–×1.04 (period 9, 18, 72) and comes back to about ×1.06; the scan's
+/// members at ×1 and ×1.054 are both chaotic, so only the search between 1
+/// and the nearest change can find that window. Checked
+/// against members settled on their own: ×1.03 is settled and ×1.05
+/// chaotic, and the ranked change's stretch is settled at scales the
+/// search did not visit.
+#[test]
+fn sensitivity_thresholds_are_bisected_and_returning_chaos_is_a_window() {
+    use fullcar::analysis::bifurcation::policy;
+    use fullcar::analysis::sensitivity::thresholds::{
+        side, Side, FAR_REL, STRETCH_REL, THRESHOLD_REL,
+    };
+    use fullcar::analysis::sensitivity::{scales, SensitivityRequest};
+    let steps = Steps::new(1e-3, 100, 100);
+    let req = SensitivityRequest {
+        base: Params::default(),
+        keys: vec!["n_sf"],
+        scales: scales(0.9, 1.0 / 0.9, 5),
+        policy: policy(steps, 8192, 0),
+    };
+    let mut cpu = CpuBackend::new(0).unwrap();
+    let s = req.run(&mut cpu, &NoProgress).unwrap();
+    assert_eq!(s.baseline.class, Class::Chaotic);
+    let w = s.windows(0);
+    let sides: Vec<Side> = w.iter().map(|w| side(w.class)).collect();
+    // Above 1: chaos, a settled stretch, chaos again, settled.
+    let at_one = w
+        .iter()
+        .position(|w| w.from.scale() < 1.0 && w.to.scale() > 1.0)
+        .unwrap();
+    assert_eq!(sides[at_one], Side::Chaotic);
+    let up: Vec<Side> = sides[at_one..]
+        .iter()
+        .copied()
+        .fold(Vec::new(), |mut v, x| {
+            if v.last() != Some(&x) {
+                v.push(x);
+            }
+            v
+        });
+    // (The stretch between may hold members the budget left unsettled:
+    // period 72 near ×1.027 needs more than 8192 periods.)
+    assert!(
+        up.len() >= 4
+            && up[0] == Side::Chaotic
+            && up[1] != Side::Chaotic
+            && up[2] == Side::Chaotic
+            && up[3] == Side::Settled,
+        "{w:?}"
+    );
+    // Every edge between chaos and a settled class is bisected to the
+    // tolerance: THRESHOLD_REL out to the ranked stretch's end, FAR_REL beyond.
+    let reach = s.ranking()[0].nearest.unwrap().needs.1.ln().abs();
+    for p in w.windows(2) {
+        let (a, b) = (side(p[0].class), side(p[1].class));
+        if a != b && a != Side::Neither && b != Side::Neither {
+            let e = p[0].to;
+            let tol = if e.scale().ln().abs() <= reach {
+                THRESHOLD_REL
+            } else {
+                FAR_REL
+            };
+            assert!(2.0 * e.error().unwrap() <= tol * 1.000001, "{p:?}");
+        }
+    }
+    let mut class_at = |scale: f64| {
+        let mut p = Params::default();
+        p.n_sf *= scale;
+        bifurcation_policy_class(&mut cpu, p, steps)
+    };
+    assert_ne!(side(class_at(1.03)), Side::Chaotic);
+    assert_eq!(class_at(1.05), Class::Chaotic);
+    // The ranked change: settled over its stretch, away from the members visited.
+    let change = &s.ranking()[0];
+    let l = change.nearest.expect("a change that leaves chaos");
+    let e = l.edge.scale();
+    let toward = if e < 1.0 {
+        1.0 / (1.0 + STRETCH_REL)
+    } else {
+        1.0 + STRETCH_REL
+    };
+    for f in [0.17, 0.43, 0.71, 0.97] {
+        let scale = e * toward.powf(f);
+        assert_eq!(side(class_at(scale)), Side::Settled, "x{scale}: {l:?}");
+    }
+}
+
+fn bifurcation_policy_class(cpu: &mut CpuBackend, p: Params, steps: Steps) -> Class {
+    let track = Track {
+        points: vec![p],
+        initial: [0.0; 14],
+    };
+    let policy = fullcar::analysis::bifurcation::policy(steps, 8192, 0);
+    fullcar::analysis::settle::settle(cpu, &[track], &policy, &NoProgress).unwrap()[0][0].class
 }

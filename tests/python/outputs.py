@@ -73,9 +73,9 @@ def main(binary):
         # Every CSV: its words are text, and every other column reads as a
         # number in pandas, and in polars where its values are given.
         words = {"direction", "class", "exponent_sign", "start", "status", "comfort", "key",
-                 "composition", "class_before", "class_after", "converged"}
+                 "composition", "class_before", "class_after", "converged", "from_by", "to_by"}
         tables = sorted(f for f in os.listdir(".") if f.endswith(".csv"))
-        assert len(tables) == 12, tables
+        assert len(tables) == 13, tables
         for name in tables:
             frame = pd.read_csv(name)
             for column in frame.columns:

@@ -669,8 +669,15 @@ pub struct RankedChange {
     pub scale: Option<f64>,
     /// That change in percent.
     pub change_percent: Option<f64>,
+    /// Its error in percentage points (half the threshold's bracket; None
+    /// at the scan's resolution where no bisection was possible).
+    pub change_error_percent: Option<f64>,
     /// The class there.
     pub class: Option<String>,
+    /// The scale where the settled stretch beyond it ends.
+    pub settled_to: Option<f64>,
+    /// Settled windows nearer 1 passed over: chaos returned within the stretch.
+    pub narrower_windows: usize,
 }
 
 /// Fig. 5's findings.
@@ -822,9 +829,12 @@ impl Findings {
                     .iter()
                     .map(|c| RankedChange {
                         key: c.key,
-                        scale: c.nearest.map(|n| n.0),
+                        scale: c.nearest.map(|n| n.edge.scale()),
                         change_percent: c.percent(),
-                        class: c.nearest.map(|n| n.1.to_string()),
+                        change_error_percent: c.percent_error(),
+                        class: c.nearest.map(|n| n.class.to_string()),
+                        settled_to: c.nearest.map(|n| n.until.scale()),
+                        narrower_windows: c.nearest.map_or(0, |n| n.narrower),
                     })
                     .collect(),
             },

@@ -71,10 +71,19 @@ determined!(
 
 /// `sens.csv` → `sens.ranking.csv`.
 pub fn ranking_path(out: &Path) -> PathBuf {
+    beside(out, "ranking")
+}
+
+/// `sens.csv` → `sens.windows.csv`.
+pub fn windows_path(out: &Path) -> PathBuf {
+    beside(out, "windows")
+}
+
+fn beside(out: &Path, what: &str) -> PathBuf {
     let stem = out
         .file_stem()
         .map_or("sensitivity".into(), |s| s.to_string_lossy().to_string());
-    out.with_file_name(format!("{stem}.ranking.csv"))
+    out.with_file_name(format!("{stem}.{what}.csv"))
 }
 
 pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<SensitivityRequest> {
@@ -139,6 +148,7 @@ pub fn request(common: &CommonArgs, args: &SensitivityArgs) -> Result<Sensitivit
 pub fn targets(out: &Path, plot: Option<&Path>) -> Result<Targets> {
     let mut t = main_targets(out, "csv", plot)?;
     t.push((ranking_path(out), "the ranking file".into()));
+    t.push((windows_path(out), "the windows file".into()));
     Ok(t)
 }
 
@@ -171,11 +181,23 @@ pub fn execute(
     let ranking = s.ranking();
     run.write(out, |w| csv::write_sensitivity(w, &s, &req.base))?;
     run.write(&ranking_path(out), |w| csv::write_ranking(w, &ranking))?;
+    run.write(&windows_path(out), |w| csv::write_windows(w, &s))?;
     if let Some(png) = plot {
         let rows: Vec<String> = s.keys.iter().map(|k| k.to_string()).collect();
         let classes: Vec<Class> = s.verdicts.iter().map(|v| v.class).collect();
+        let ticks: Vec<(usize, f64)> = (0..s.keys.len())
+            .flat_map(|r| {
+                let w = s.windows(r);
+                let edges: Vec<f64> = w
+                    .windows(2)
+                    .filter(|p| p[0].class == Class::Chaotic || p[1].class == Class::Chaotic)
+                    .map(|p| p[0].to.scale())
+                    .collect();
+                edges.into_iter().map(move |e| (r, e))
+            })
+            .collect();
         let title = format!(
-            "class at f = {} Hz with one parameter scaled (unscaled: {})",
+            "class at f = {} Hz with one parameter scaled (unscaled: {}; bars: located edges of chaos)",
             req.base.frequency, s.baseline.class
         );
         plot_class_map(
@@ -188,6 +210,7 @@ pub fn execute(
                 classes: &classes,
                 x_desc: "scale factor of the parameter (others unscaled)",
                 marker: Some(1.0),
+                ticks: &ticks,
             },
         )?;
     }
@@ -202,14 +225,14 @@ pub fn report(req: &SensitivityRequest, s: &Sensitivity, out: &Path) {
         req.base.frequency,
         s.baseline.class
     );
-    outln!("smallest change of each parameter that leaves the response non-chaotic:");
+    outln!(
+        "smallest change of each parameter past which the response is settled for at least x{:.2} (thresholds bisected to {:.1} %):",
+        1.0 + fullcar::analysis::sensitivity::thresholds::STRETCH_REL,
+        100.0 * fullcar::analysis::sensitivity::thresholds::THRESHOLD_REL
+    );
     for c in &s.ranking() {
-        match c.nearest {
-            Some((scale, class)) => outln!(
-                "  {:<10} x{scale:.3} ({:+.1}%): {class}",
-                c.key,
-                c.percent().unwrap_or(f64::NAN)
-            ),
+        match c.describe() {
+            Some(d) => outln!("  {:<10} {d}", c.key),
             None => outln!(
                 "  {:<10} none within x{:.3}..x{:.3}",
                 c.key,
@@ -219,9 +242,14 @@ pub fn report(req: &SensitivityRequest, s: &Sensitivity, out: &Path) {
         }
     }
     errln!(
-        "wrote {members} members to {} and the ranking to {}",
+        "located the edges of chaos with {} more members (bisection, and the stretches sampled)",
+        s.refined
+    );
+    errln!(
+        "wrote {members} members to {}, the ranking to {} and the windows to {}",
         out.display(),
-        ranking_path(out).display()
+        ranking_path(out).display(),
+        windows_path(out).display()
     );
 }
 

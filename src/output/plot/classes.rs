@@ -44,6 +44,10 @@ pub struct ClassMap<'a> {
     pub x_desc: &'a str,
     /// Where to draw a vertical line, if anywhere (e.g. the scale 1).
     pub marker: Option<f64>,
+    /// Located edges within rows (row, value): a short black bar across the
+    /// row at each (e.g. the bisected thresholds between chaos and a settled
+    /// response).
+    pub ticks: &'a [(usize, f64)],
 }
 
 /// Draws `map` to `path`.
@@ -88,6 +92,14 @@ pub fn plot_class_map(path: &Path, style: &Style, title: &str, map: &ClassMap) -
         root.draw(&Text::new(label.clone(), (px - 100, py - 8), style.clone()))
             .map_err(plot_err)?;
     }
+    let bars = map.ticks.iter().map(|&(r, v)| {
+        let x = v.log2();
+        PathElement::new(
+            [(x, y_of(r) + 0.1), (x, y_of(r) + 0.9)],
+            BLACK.stroke_width(3),
+        )
+    });
+    chart.draw_series(bars).map_err(plot_err)?;
     if let Some(m) = map.marker {
         let x = m.log2();
         chart
