@@ -379,11 +379,38 @@ pub fn period_test(
     floor: Floor,
     orbit: Option<f64>,
 ) -> PeriodTest {
+    period_and_distance(points, k, error, floor, orbit).0
+}
+
+/// [`period_test`], with the member's distance from its k-cycle where
+/// [`settled_distance`] states one.
+pub fn period_and_distance(
+    points: &[State],
+    k: usize,
+    error: Groups,
+    floor: Floor,
+    orbit: Option<f64>,
+) -> (PeriodTest, Option<Groups>) {
     let distance = match settled_distance(points, k, error, floor, orbit) {
         Distance::Settled(d) => d,
-        Distance::Unbounded => return PeriodTest::Unbounded,
-        Distance::Not => return PeriodTest::No,
+        Distance::Unbounded => return (PeriodTest::Unbounded, None),
+        Distance::Not => return (PeriodTest::No, None),
     };
+    (
+        split_test(points, k, error, floor, distance),
+        Some(distance),
+    )
+}
+
+/// The smallest period of a k-cycle the member is `distance` from (see
+/// [`period_test`]).
+fn split_test(
+    points: &[State],
+    k: usize,
+    error: Groups,
+    floor: Floor,
+    distance: Groups,
+) -> PeriodTest {
     let sizes = group_size(points);
     // The largest ratio of a d-split to its tolerance, over the groups.
     let split = |d: usize| {

@@ -7,8 +7,8 @@ use crate::analysis::orbit::{enclosed_orbit, keeps_away, Enclosed};
 use crate::analysis::rotation::{locking, Locking, LOCK_MAX_PERIOD, LOCK_WINDOW};
 use crate::analysis::rounding::{from_exponent, Floor};
 use crate::analysis::verdict::{
-    aperiodic_class, block_returns, candidate_within, contraction, period_test, settled_distance,
-    Class, Distance, Groups, PeriodTest, Sign, MAX_PERIOD, RICHARDSON_FACTOR,
+    aperiodic_class, block_returns, candidate_within, contraction, period_and_distance, Class,
+    Groups, PeriodTest, Sign, MAX_PERIOD, RICHARDSON_FACTOR,
 };
 use crate::ensemble::{EnsembleResult, Status};
 use crate::integrate::lyapunov::{Estimate, GrowthSeries, CONFIDENCE_SIGMAS};
@@ -269,13 +269,10 @@ impl<'a> Member<'a> {
             match self.error {
                 Some((ek, error)) if ek == k => {
                     let orbit = self.orbit_contraction(exponent.as_ref(), k);
-                    match period_test(points, k, error, floor, orbit) {
+                    let (test, distance) = period_and_distance(points, k, error, floor, orbit);
+                    match test {
                         PeriodTest::Settled(d) => {
-                            if let Distance::Settled(g) =
-                                settled_distance(points, k, error, floor, orbit)
-                            {
-                                self.distance = Some(g);
-                            }
+                            self.distance = distance;
                             return self.settle_on(Class::Periodic(d), policy);
                         }
                         PeriodTest::Ambiguous => return self.run_on(policy),
