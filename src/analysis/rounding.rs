@@ -7,7 +7,7 @@
 //! with |μ| = 0.94 multiplies its floor by 17); in f64 the floor is 1e-12 of
 //! the orbit, far below any integration error, and is stated as it is.
 
-use super::verdict::{block_len, block_returns, Groups};
+use super::verdict::{block_returns, k_map_rate, Groups};
 use crate::model::State;
 
 /// Where an engine's returns stop shrinking, relative to the orbit's size.
@@ -46,13 +46,12 @@ pub const DESCENT_MARGIN: f64 = 10.0;
 /// the floor before the window began).
 pub fn descent(points: &[State], k: usize) -> Option<f64> {
     let last = block_returns(points, k, 0)?;
-    let len = block_len(k) as f64;
     let mut rho: Option<f64> = None;
     let mut b = 1;
     while let Some(earlier) = block_returns(points, k, b) {
         for (l, e) in last.iter().zip(earlier) {
-            if e.is_finite() && *l >= 0.0 && e >= DESCENT_MARGIN * l && e > 0.0 {
-                let r = (l / e).powf(k as f64 / (b as f64 * len));
+            if e.is_finite() && e > 0.0 && e >= DESCENT_MARGIN * l {
+                let r = k_map_rate(l / e, k, b);
                 rho = Some(rho.map_or(r, |x: f64| x.max(r)));
             }
         }

@@ -167,6 +167,12 @@ pub fn block_returns(points: &[State], k: usize, b: usize) -> Option<Groups> {
     (n >= k + (b + 1) * len).then(|| returns_over(&points[..n - b * len], k, len))
 }
 
+/// The k-map's contraction per application from the ratio of the last
+/// block's returns to those `b` blocks earlier.
+pub fn k_map_rate(ratio: f64, k: usize, b: usize) -> f64 {
+    ratio.powf(k as f64 / (b * block_len(k)) as f64)
+}
+
 /// Blocks compared with the last when estimating the contraction.
 const EARLIER_BLOCKS: usize = 3;
 
@@ -177,7 +183,6 @@ const EARLIER_BLOCKS: usize = 3;
 /// contraction). None where fewer than two blocks fit in the window.
 pub fn contraction(points: &[State], k: usize) -> Option<f64> {
     let last = block_returns(points, k, 0)?;
-    let len = block_len(k) as f64;
     let mut rho: Option<f64> = None;
     for b in 1..=EARLIER_BLOCKS {
         let Some(earlier) = block_returns(points, k, b) else {
@@ -192,7 +197,7 @@ pub fn contraction(points: &[State], k: usize) -> Option<f64> {
         let r = if ratio >= 1.0 || ratio.is_nan() {
             1.0
         } else {
-            ratio.powf(k as f64 / (b as f64 * len))
+            k_map_rate(ratio, k, b)
         };
         rho = Some(rho.map_or(r, |x: f64| x.max(r)));
     }
